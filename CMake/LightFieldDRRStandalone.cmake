@@ -1,0 +1,83 @@
+# Stand-in for ITKModuleExternal when building against an *installed* ITK (Debian's libinsighttoolkit5-dev
+# ships no ITKModuleMacros/ITKModuleTest). It defines just the module commands this module uses, so that
+# itk-module.cmake, src/, test/ and examples/ stay as they would be written for an upstream ITK build tree.
+include(GenerateExportHeader)
+include(CTest)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(ITK_TEST_OUTPUT_DIR "${CMAKE_BINARY_DIR}/Testing/Temporary")
+file(MAKE_DIRECTORY "${ITK_TEST_OUTPUT_DIR}")
+
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra)
+endif()
+
+find_program(LightFieldDRR_CCACHE ccache)
+if(LightFieldDRR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${LightFieldDRR_CCACHE}")
+  set(CMAKE_C_COMPILER_LAUNCHER "${LightFieldDRR_CCACHE}")
+endif()
+
+macro(itk_module _name)
+  cmake_parse_arguments(_itkmod "EXCLUDE_FROM_DEFAULT;ENABLE_SHARED" "DESCRIPTION"
+                        "DEPENDS;PRIVATE_DEPENDS;COMPILE_DEPENDS;TEST_DEPENDS" ${ARGN})
+  set(itk-module ${_name})
+  set(${_name}_DEPENDS ${_itkmod_DEPENDS} ${_itkmod_PRIVATE_DEPENDS} ${_itkmod_COMPILE_DEPENDS})
+  set(${_name}_TEST_DEPENDS ${_itkmod_TEST_DEPENDS})
+endmacro()
+
+include(${CMAKE_CURRENT_SOURCE_DIR}/itk-module.cmake)
+
+# The command-line tool reads every common format and DICOM series, so the IO modules are always loaded.
+set(_lfdrr_itk_components ${${itk-module}_DEPENDS} ${${itk-module}_TEST_DEPENDS} ITKImageIO ITKIOGDCM
+                          ITKIOTransformBase)
+list(REMOVE_ITEM _lfdrr_itk_components ITKGoogleTest ITKTestKernel)
+list(REMOVE_DUPLICATES _lfdrr_itk_components)
+find_package(ITK 5.2 REQUIRED COMPONENTS ${_lfdrr_itk_components})
+include(${ITK_USE_FILE})
+
+set(${itk-module}_INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_BINARY_DIR}/include)
+
+function(itk_module_add_library _name)
+  add_library(${_name} SHARED ${ARGN})
+  generate_export_header(${_name} EXPORT_MACRO_NAME ${_name}_EXPORT EXPORT_FILE_NAME
+                         ${CMAKE_BINARY_DIR}/include/${_name}Export.h)
+  target_include_directories(${_name} PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/include)
+  target_link_libraries(${_name} PUBLIC ${ITK_LIBRARIES} OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)
+endfunction()
+
+macro(itk_module_test)
+  set(${itk-module}-Test_LIBRARIES ${itk-module} ${ITK_LIBRARIES})
+endmacro()
+
+# Builds <Mod>GTestDriver from the given sources; each TEST() becomes a ctest case.
+function(CreateGoogleTestDriver _kit _libs _srcs)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(${_kit}GTestDriver ${_srcs})
+  target_link_libraries(${_kit}GTestDriver PRIVATE ${_libs} GTest::gtest GTest::gtest_main)
+  # ${_kit}_TEST_LABELS (optional) labels every case of the driver, e.g. DATA or RUNS_LONG.
+  set(_labels ${_kit})
+  if(${_kit}_TEST_LABELS)
+    list(APPEND _labels ${${_kit}_TEST_LABELS})
+  endif()
+  gtest_discover_tests(${_kit}GTestDriver DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${ITK_TEST_OUTPUT_DIR}
+                       PROPERTIES ENVIRONMENT "ITK_TEST_OUTPUT_DIR=${ITK_TEST_OUTPUT_DIR}" LABELS "${_labels}")
+endfunction()
+
+function(itk_add_test)
+  add_test(${ARGN})
+endfunction()
+
+macro(itk_module_examples)
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/examples)
+endmacro()
+
+# The part of itk_module_impl() this module needs: its library and its tests. wrapping/ is only read by
+# ITK builds with ITK_WRAPPING on, which Debian's ITK is not.
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/src)
+if(BUILD_TESTING)
+  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/test ${CMAKE_CURRENT_BINARY_DIR}/test)
+endif()

@@ -1,0 +1,2 @@
+add_executable(lfdrr lfdrr/lfdrr.cxx)
+target_link_libraries(lfdrr PRIVATE LightFieldDRR)

@@ -1,0 +1,163 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkProjectionGeometry_h
+#define itkProjectionGeometry_h
+
+#include "LightFieldDRRExport.h"
+
+#include "itkObject.h"
+#include "itkObjectFactory.h"
+#include "itkPoint.h"
+#include "itkVector.h"
+#include "itkSize.h"
+#include "itkEuler3DTransform.h"
+
+#include <array>
+#include <string>
+
+namespace itk
+{
+/** \class ProjectionGeometry
+ * \brief A point source and a flat detector in CT world coordinates (mm), plus the isocenter.
+ *
+ * The detector pixel \f$(i, j)\f$ (\f$i\f$ the column, the fast index of the DRR) has its centre at
+ * \f$D_0 + i\,s_u\,\mathbf{u} + j\,s_v\,\mathbf{v}\f$, with \f$D_0\f$ the centre of pixel (0, 0) and
+ * \f$\mathbf{u}, \mathbf{v}\f$ orthonormal. The ray of a pixel runs from the source to that centre.
+ *
+ * FromConventional() builds the geometry from SAD, SID and a gantry angle \f$\theta\f$ about the patient's
+ * long (z) axis through the isocenter \f$c\f$ (LPS coordinates, IEC 61217 for a head-first supine patient):
+ * source \f$S = c + \mathrm{SAD}\,(\sin\theta, -\cos\theta, 0)\f$ (gantry 0: anterior; 90: patient's left),
+ * detector centre \f$c - (\mathrm{SID}-\mathrm{SAD})\,(\sin\theta, -\cos\theta, 0)\f$,
+ * \f$\mathbf{u} = (\cos\theta, \sin\theta, 0)\f$ and \f$\mathbf{v} = (0, 0, -1)\f$ (head at the top row), so that
+ * an AP view is seen as a radiograph is read, patient's right on the viewer's left.
+ *
+ * A pose \f$v = (\delta x, \delta y, \delta z, \theta_x, \theta_y, \theta_z)\f$ (mm, degrees) moves a CT point
+ * \f$p\f$ to \f$R(p - c) + c + t\f$ with \f$R = R_z R_y R_x\f$; MakePoseTransform() returns that motion.
+ *
+ * The JSON form (ReadJSON(), WriteJSON()) is
+ * `{"source": [x,y,z], "detector": {"origin": [..], "u": [..], "v": [..], "spacing": [su,sv], "size": [nu,nv]},
+ *   "isocenter": [x,y,z]}`.
+ *
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT ProjectionGeometry : public Object
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(ProjectionGeometry);
+
+  using Self = ProjectionGeometry;
+  using Superclass = Object;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(ProjectionGeometry, Object);
+
+  using PointType = Point<double, 3>;
+  using VectorType = Vector<double, 3>;
+  using SpacingType = Vector<double, 2>;
+  using SizeType = Size<2>;
+  using PoseType = std::array<double, 6>;
+  using TransformType = Euler3DTransform<double>;
+
+  /** Largest detector side accepted by Validate(): refuses absurd sizes before anything is allocated. */
+  static constexpr SizeValueType MaximumDetectorSide = 16384;
+
+  itkSetMacro(SourcePoint, PointType);
+  itkGetConstReferenceMacro(SourcePoint, PointType);
+  /** Centre of pixel (0, 0). */
+  itkSetMacro(DetectorOrigin, PointType);
+  itkGetConstReferenceMacro(DetectorOrigin, PointType);
+  /** Unit direction of increasing column index i. */
+  itkSetMacro(DetectorU, VectorType);
+  itkGetConstReferenceMacro(DetectorU, VectorType);
+  /** Unit direction of increasing row index j. */
+  itkSetMacro(DetectorV, VectorType);
+  itkGetConstReferenceMacro(DetectorV, VectorType);
+  itkSetMacro(DetectorSpacing, SpacingType);
+  itkGetConstReferenceMacro(DetectorSpacing, SpacingType);
+  itkSetMacro(DetectorSize, SizeType);
+  itkGetConstReferenceMacro(DetectorSize, SizeType);
+  itkSetMacro(Isocenter, PointType);
+  itkGetConstReferenceMacro(Isocenter, PointType);
+
+  /** World position of the centre of pixel (i, j); fractional indices give points between centres. */
+  PointType
+  GetPixelCenter(double i, double j) const;
+
+  /** Centre of the detector (the middle of its pixel grid). */
+  PointType
+  GetDetectorCenter() const;
+
+  /** Unit vector u x v. */
+  VectorType
+  GetDetectorNormal() const;
+
+  /** Throws an ExceptionObject whose description says what is wrong (non-finite values, u and v not
+   * orthonormal, zero spacing or size, a detector through or behind the source, an isocenter outside the
+   * beam). */
+  void
+  Validate() const;
+
+  /** Builds the geometry of a gantry-mounted source and detector; see the class description. */
+  static Pointer
+  FromConventional(double             sad,
+                   double             sid,
+                   double             gantryDegrees,
+                   const PointType &  isocenter,
+                   const SizeType &   size,
+                   const SpacingType & spacing);
+
+  /** The motion of the CT for pose v: Euler3DTransform, ZYX order, centred on the isocenter, degrees in. */
+  TransformType::Pointer
+  MakePoseTransform(const PoseType & pose) const;
+
+  /** Reads and validates a JSON geometry file; errors name the file and the key. */
+  void
+  ReadJSON(const std::string & fileName);
+
+  /** Parses JSON text; `sourceName` names the origin of the text in error messages. */
+  void
+  FromJSONString(const std::string & text, const std::string & sourceName);
+
+  std::string
+  ToJSONString() const;
+
+  /** Writes the JSON form atomically (a temporary file in the same folder, then a rename). */
+  void
+  WriteJSON(const std::string & fileName) const;
+
+protected:
+  ProjectionGeometry();
+  ~ProjectionGeometry() override = default;
+
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+
+private:
+  PointType   m_SourcePoint;
+  PointType   m_DetectorOrigin;
+  VectorType  m_DetectorU;
+  VectorType  m_DetectorV;
+  SpacingType m_DetectorSpacing;
+  SizeType    m_DetectorSize;
+  PointType   m_Isocenter;
+};
+} // namespace itk
+
+#endif

@@ -1,0 +1,133 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkRayCastDRRImageFilter_h
+#define itkRayCastDRRImageFilter_h
+
+#include "itkImageToImageFilter.h"
+#include "itkProjectionGeometry.h"
+#include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
+
+namespace itk
+{
+/** \class RayCastDRRImageFilter
+ * \brief Renders a DRR from a CT by casting one exact Siddon-Jacobs ray per detector pixel.
+ *
+ * Input 0 is the 3-D CT; the output is a 2-D image with the detector's pixel grid (pixel (i, j) at index
+ * [i, j], spacing \f$(s_u, s_v)\f$, origin chosen so that the detector centre is at (0, 0)). Each pixel holds
+ * the radiological path of the ray from the source to the pixel centre, computed by
+ * SiddonJacobsRayCastInterpolateImageFunction::IntegrateRay().
+ *
+ * The pose (SetTransform) is the motion \f$G\f$ of the CT (SPEC section 2: ProjectionGeometry::MakePoseTransform());
+ * the rays are moved by \f$G^{-1}\f$ instead of the volume, so the CT is never resampled.
+ *
+ * Pixels are rendered in parallel with OpenMP, tile by tile (16 x 16 rays share cache lines), with
+ * NumberOfThreads threads (0: all cores), or serially when Serial is on; the paper calls the two PRC and RC.
+ * Every pixel is computed on its own, so the image is bit-identical whatever the thread count.
+ *
+ * \sa SiddonJacobsRayCastInterpolateImageFunction, ProjectionGeometry
+ * \ingroup LightFieldDRR
+ */
+template <typename TInputImage, typename TOutputImage = Image<float, 2>>
+class ITK_TEMPLATE_EXPORT RayCastDRRImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(RayCastDRRImageFilter);
+
+  using Self = RayCastDRRImageFilter;
+  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(RayCastDRRImageFilter, ImageToImageFilter);
+
+  using InputImageType = TInputImage;
+  using OutputImageType = TOutputImage;
+  using OutputPixelType = typename OutputImageType::PixelType;
+  using GeometryType = ProjectionGeometry;
+  using TransformType = Transform<double, 3, 3>;
+  using InterpolatorType = SiddonJacobsRayCastInterpolateImageFunction<InputImageType, double>;
+
+  static_assert(TInputImage::ImageDimension == 3, "the CT must be 3-D");
+  static_assert(TOutputImage::ImageDimension == 2, "the DRR is 2-D");
+
+  /** The source and detector. Required. */
+  itkSetConstObjectMacro(Geometry, GeometryType);
+  itkGetConstObjectMacro(Geometry, GeometryType);
+
+  /** The motion of the CT (the pose); the identity if none is set. Must be invertible. */
+  itkSetConstObjectMacro(Transform, TransformType);
+  itkGetConstObjectMacro(Transform, TransformType);
+
+  /** OpenMP threads for the parallel mode; 0 means all cores. */
+  itkSetMacro(NumberOfThreads, int);
+  itkGetConstMacro(NumberOfThreads, int);
+
+  /** Render on the calling thread only, without OpenMP (the paper's RC). */
+  itkSetMacro(Serial, bool);
+  itkGetConstMacro(Serial, bool);
+  itkBooleanMacro(Serial);
+
+  /** HU to attenuation, see SiddonJacobsRayCastInterpolateImageFunction. Off by default. */
+  itkSetMacro(ConvertHUToAttenuation, bool);
+  itkGetConstMacro(ConvertHUToAttenuation, bool);
+  itkBooleanMacro(ConvertHUToAttenuation);
+  itkSetMacro(WaterAttenuation, double);
+  itkGetConstMacro(WaterAttenuation, double);
+  itkSetMacro(Threshold, double);
+  itkGetConstMacro(Threshold, double);
+
+  /** The ray caster, once the filter has run. */
+  itkGetConstObjectMacro(Interpolator, InterpolatorType);
+
+protected:
+  RayCastDRRImageFilter();
+  ~RayCastDRRImageFilter() override = default;
+
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+
+  void
+  GenerateOutputInformation() override;
+  void
+  GenerateInputRequestedRegion() override;
+  /** The CT and the DRR live in different spaces. */
+  void
+  VerifyInputInformation() ITKv5_CONST override
+  {}
+  void
+  GenerateData() override;
+
+private:
+  typename GeometryType::ConstPointer  m_Geometry;
+  typename TransformType::ConstPointer m_Transform;
+  typename InterpolatorType::Pointer   m_Interpolator;
+  int                                  m_NumberOfThreads{ 0 };
+  bool                                 m_Serial{ false };
+  bool                                 m_ConvertHUToAttenuation{ false };
+  double                               m_WaterAttenuation{ 0.02 };
+  double                               m_Threshold{ 0.0 };
+  ModifiedTimeType                     m_InterpolatorTime{ 0 };
+};
+} // namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkRayCastDRRImageFilter.hxx"
+#endif
+
+#endif

@@ -1,0 +1,204 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkRayCastDRRImageFilter_hxx
+#define itkRayCastDRRImageFilter_hxx
+
+#include "itkRayCastDRRImageFilter.h"
+
+#include <atomic>
+#include <omp.h>
+
+namespace itk
+{
+template <typename TInputImage, typename TOutputImage>
+RayCastDRRImageFilter<TInputImage, TOutputImage>::RayCastDRRImageFilter()
+{
+  this->SetNumberOfRequiredInputs(1);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateOutputInformation()
+{
+  if (!m_Geometry)
+  {
+    itkExceptionMacro("no projection geometry is set");
+  }
+  m_Geometry->Validate();
+  OutputImageType * output = this->GetOutput();
+  const auto &      size = m_Geometry->GetDetectorSize();
+  const auto &      spacing = m_Geometry->GetDetectorSpacing();
+  typename OutputImageType::RegionType    region;
+  typename OutputImageType::SizeType      outSize;
+  typename OutputImageType::SpacingType   outSpacing;
+  typename OutputImageType::PointType     outOrigin;
+  for (unsigned int d = 0; d < 2; ++d)
+  {
+    outSize[d] = size[d];
+    outSpacing[d] = spacing[d];
+    outOrigin[d] = -0.5 * (static_cast<double>(size[d]) - 1.0) * spacing[d];
+  }
+  region.SetSize(outSize);
+  output->SetLargestPossibleRegion(region);
+  output->SetSpacing(outSpacing);
+  output->SetOrigin(outOrigin);
+  typename OutputImageType::DirectionType direction;
+  direction.SetIdentity();
+  output->SetDirection(direction);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateInputRequestedRegion()
+{
+  Superclass::GenerateInputRequestedRegion();
+  if (auto * input = const_cast<InputImageType *>(this->GetInput()))
+  {
+    input->SetRequestedRegionToLargestPossibleRegion();
+  }
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
+{
+  const InputImageType * input = this->GetInput();
+  OutputImageType *      output = this->GetOutput();
+  output->SetBufferedRegion(output->GetRequestedRegion());
+  output->Allocate();
+
+  // The weights are rebuilt only when the CT or the conversion changed: a new pose reuses them.
+  const bool stale = !m_Interpolator || m_Interpolator->GetInputImage() != input ||
+                     input->GetMTime() > m_InterpolatorTime ||
+                     m_Interpolator->GetConvertHUToAttenuation() != m_ConvertHUToAttenuation ||
+                     m_Interpolator->GetWaterAttenuation() != m_WaterAttenuation ||
+                     m_Interpolator->GetThreshold() != m_Threshold;
+  if (stale)
+  {
+    m_Interpolator = InterpolatorType::New();
+    m_Interpolator->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
+    m_Interpolator->SetWaterAttenuation(m_WaterAttenuation);
+    m_Interpolator->SetThreshold(m_Threshold);
+    m_Interpolator->SetInputImage(input);
+    m_InterpolatorTime = input->GetMTime();
+  }
+
+  typename TransformType::ConstPointer inverse;
+  if (m_Transform)
+  {
+    inverse = m_Transform->GetInverseTransform().GetPointer();
+    if (!inverse)
+    {
+      itkExceptionMacro("the pose transform is not invertible");
+    }
+  }
+  auto toCT = [&inverse](const ProjectionGeometry::PointType & p) {
+    return inverse ? inverse->TransformPoint(p) : p;
+  };
+  const auto source = toCT(m_Geometry->GetSourcePoint());
+  if (m_Interpolator->IsInsideVolume(source))
+  {
+    itkExceptionMacro("the source lies inside the CT volume (at this pose); move it outside the CT");
+  }
+
+  const auto &   size = m_Geometry->GetDetectorSize();
+  const int      nu = static_cast<int>(size[0]);
+  const int      nv = static_cast<int>(size[1]);
+  constexpr int  tile = 16;
+  const int      tilesU = (nu + tile - 1) / tile;
+  const int      tilesV = (nv + tile - 1) / tile;
+  const int      tiles = tilesU * tilesV;
+  OutputPixelType * buffer = output->GetBufferPointer();
+  const InterpolatorType & caster = *m_Interpolator;
+  const ProjectionGeometry & geometry = *m_Geometry;
+
+  auto renderTile = [&](int t) {
+    const int u0 = (t % tilesU) * tile;
+    const int v0 = (t / tilesU) * tile;
+    const int u1 = std::min(u0 + tile, nu);
+    const int v1 = std::min(v0 + tile, nv);
+    for (int j = v0; j < v1; ++j)
+    {
+      for (int i = u0; i < u1; ++i)
+      {
+        const auto target = toCT(geometry.GetPixelCenter(i, j));
+        buffer[static_cast<size_t>(j) * nu + i] = static_cast<OutputPixelType>(caster.IntegrateRay(source, target));
+      }
+    }
+  };
+
+  std::atomic<int>  done{ 0 };
+  std::atomic<bool> abort{ false };
+  this->UpdateProgress(0.0f);
+  if (m_Serial)
+  {
+    for (int t = 0; t < tiles && !this->GetAbortGenerateData(); ++t)
+    {
+      renderTile(t);
+      this->UpdateProgress(static_cast<float>(t + 1) / tiles);
+    }
+  }
+  else
+  {
+    const int threads = m_NumberOfThreads > 0 ? m_NumberOfThreads : omp_get_num_procs();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+    for (int t = 0; t < tiles; ++t)
+    {
+      if (abort.load(std::memory_order_relaxed))
+      {
+        continue;
+      }
+      renderTile(t);
+      const int finished = ++done;
+      // Observers run on the calling thread only (thread 0 of the team).
+      if (omp_get_thread_num() == 0)
+      {
+        this->UpdateProgress(static_cast<float>(finished) / tiles);
+        if (this->GetAbortGenerateData())
+        {
+          abort = true;
+        }
+      }
+    }
+  }
+  if (abort || this->GetAbortGenerateData())
+  {
+    ProcessAborted e(__FILE__, __LINE__);
+    e.SetDescription("DRR rendering aborted");
+    throw e;
+  }
+  this->UpdateProgress(1.0f);
+}
+
+template <typename TInputImage, typename TOutputImage>
+void
+RayCastDRRImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  itkPrintSelfObjectMacro(Geometry);
+  itkPrintSelfObjectMacro(Transform);
+  itkPrintSelfObjectMacro(Interpolator);
+  os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
+  os << indent << "Serial: " << (m_Serial ? "On" : "Off") << std::endl;
+  os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
+  os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
+  os << indent << "Threshold: " << m_Threshold << std::endl;
+}
+} // namespace itk
+
+#endif

@@ -1,0 +1,188 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkSiddonJacobsRayCastInterpolateImageFunction_h
+#define itkSiddonJacobsRayCastInterpolateImageFunction_h
+
+#include "itkInterpolateImageFunction.h"
+#include "itkTransform.h"
+
+#include <vector>
+
+namespace itk
+{
+/** \class SiddonJacobsRayCastInterpolateImageFunction
+ * \brief The exact radiological path of a ray through a voxelised volume, as an ITK interpolator.
+ *
+ * For the ray from the (transformed) focal point \f$S\f$ through a point \f$P\f$ it returns
+ * \f$d = \sum_{ijk} l(i,j,k)\,w(i,j,k)\f$, with \f$l\f$ the length (mm) of the ray inside voxel \f$(i,j,k)\f$
+ * and \f$w\f$ the voxel's weight: the stored value \f$f\f$, or, with ConvertHUToAttenuation on,
+ * \f$\mu = \mu_{water}(1 + f/1000)\f$ clamped at 0; values at or below the threshold count 0 and others count
+ * \f$w - \mathrm{threshold}\f$, as in ITK's RayCastInterpolateImageFunction.
+ *
+ * The ray is the half-line from \f$S\f$ through \f$P\f$; it is clipped to the volume first and then walked
+ * voxel by voxel with Jacobs' incremental form of Siddon's algorithm: the parametric distances to the next
+ * crossing of each family of voxel planes are updated by constant steps, and voxel indices change by
+ * \f$\pm 1\f$. Voxel boundaries come from the image's origin, spacing *and direction*: the walk runs in
+ * continuous-index space, where the volume is a grid of unit cubes, which keeps it exact for any direction
+ * matrix. A voxel is the half-open cell \f$[k - \frac12, k + \frac12)\f$ in index units, so a ray lying
+ * exactly in a plane of voxel faces counts the voxels on the upper side of that plane.
+ *
+ * The interface is the one of RayCastInterpolateImageFunction (Transform, FocalPoint, Threshold), so that it
+ * drops into ResampleImageFilter and ImageRegistrationMethod: Evaluate(p) integrates along the ray from
+ * Transform(FocalPoint) through p, and the caller (ResampleImageFilter) has already transformed p.
+ *
+ * SetInputImage() precomputes the voxel weights; after that, Evaluate() and IntegrateRay() are const, free of
+ * side effects, and may be called from any number of threads at once. Changing an option re-initialises
+ * the weights at once.
+ *
+ * References: R. L. Siddon, "Fast calculation of the exact radiological path for a three-dimensional CT
+ * array", Med. Phys. 12(2), 1985; F. Jacobs, E. Sundermann, B. De Sutter, M. Christiaens, I. Lemahieu,
+ * "A fast algorithm to calculate the exact radiological path through a pixel or voxel space", J. Comput.
+ * Inf. Technol. 6(1), 1998.
+ *
+ * \warning 3-D images only.
+ * \sa RayCastInterpolateImageFunction, RayCastDRRImageFilter
+ * \ingroup LightFieldDRR
+ * \ingroup ImageFunctions
+ */
+template <typename TInputImage, typename TCoordRep = double>
+class ITK_TEMPLATE_EXPORT SiddonJacobsRayCastInterpolateImageFunction
+  : public InterpolateImageFunction<TInputImage, TCoordRep>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(SiddonJacobsRayCastInterpolateImageFunction);
+
+  using Self = SiddonJacobsRayCastInterpolateImageFunction;
+  using Superclass = InterpolateImageFunction<TInputImage, TCoordRep>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkTypeMacro(SiddonJacobsRayCastInterpolateImageFunction, InterpolateImageFunction);
+  itkNewMacro(Self);
+
+  static constexpr unsigned int InputImageDimension = TInputImage::ImageDimension;
+  static_assert(InputImageDimension == 3, "SiddonJacobsRayCastInterpolateImageFunction needs 3-D images");
+
+  using TransformType = Transform<TCoordRep, 3, 3>;
+  using TransformPointer = typename TransformType::Pointer;
+  using InputPointType = typename TransformType::InputPointType;
+  using OutputType = typename Superclass::OutputType;
+  using InputImageType = typename Superclass::InputImageType;
+  using PointType = typename Superclass::PointType;
+  using IndexType = typename Superclass::IndexType;
+  using ContinuousIndexType = typename Superclass::ContinuousIndexType;
+  using SizeType = typename InputImageType::SizeType;
+
+  /** The transform applied to the focal point (the source); the identity if none is set. */
+  itkSetObjectMacro(Transform, TransformType);
+  itkGetModifiableObjectMacro(Transform, TransformType);
+
+  /** The position of the ray source. */
+  itkSetMacro(FocalPoint, InputPointType);
+  itkGetConstMacro(FocalPoint, InputPointType);
+
+  /** Voxel weights at or below this value are ignored, and the threshold is subtracted from the others (as in
+   * RayCastInterpolateImageFunction; default 0). Minus infinity sums every value as it is stored. */
+  void
+  SetThreshold(double threshold);
+  itkGetConstMacro(Threshold, double);
+
+  /** Converts Hounsfield units to linear attenuation (1/mm) before integrating; off by default, as ITK's. */
+  void
+  SetConvertHUToAttenuation(bool convert);
+  itkGetConstMacro(ConvertHUToAttenuation, bool);
+  itkBooleanMacro(ConvertHUToAttenuation);
+
+  /** \f$\mu_{water}\f$ in 1/mm, used by the HU conversion (default 0.02). */
+  void
+  SetWaterAttenuation(double mu);
+  itkGetConstMacro(WaterAttenuation, double);
+
+  /** Sets the volume and precomputes the voxel weights. */
+  void
+  SetInputImage(const InputImageType * image) override;
+
+  /** The path integral along the ray from Transform(FocalPoint) through `point`. */
+  OutputType
+  Evaluate(const PointType & point) const override;
+
+  OutputType
+  EvaluateAtContinuousIndex(const ContinuousIndexType & index) const override;
+
+  /** The exact path integral along the half-line from `source` through `target`, both in world coordinates.
+   * The core of Evaluate(); thread-safe. */
+  double
+  IntegrateRay(const InputPointType & source, const InputPointType & target) const;
+
+  /** Whether the point lies inside the volume's bounding box (voxel faces included). */
+  bool
+  IsInsideVolume(const InputPointType & point) const;
+
+  /** Rays are evaluated for any point: the point only fixes the ray's direction. */
+  bool
+  IsInsideBuffer(const PointType &) const override
+  {
+    return true;
+  }
+  bool
+  IsInsideBuffer(const ContinuousIndexType &) const override
+  {
+    return true;
+  }
+  bool
+  IsInsideBuffer(const IndexType &) const override
+  {
+    return true;
+  }
+
+  /** A ray reads the whole volume. */
+  SizeType
+  GetRadius() const override;
+
+protected:
+  SiddonJacobsRayCastInterpolateImageFunction();
+  ~SiddonJacobsRayCastInterpolateImageFunction() override = default;
+
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+
+  /** Recomputes the voxel weights and the world-to-grid mapping from the current image and options. */
+  void
+  Initialize();
+
+private:
+  TransformPointer m_Transform;
+  InputPointType   m_FocalPoint;
+  double           m_Threshold{ 0.0 };
+  bool             m_ConvertHUToAttenuation{ false };
+  double           m_WaterAttenuation{ 0.02 };
+
+  // Voxel weights in buffer order, and the affine map from world points to grid coordinates in which voxel
+  // (i, j, k) is the unit cube [i, i+1) x [j, j+1) x [k, k+1).
+  std::vector<float> m_Weights;
+  double             m_WorldToGrid[3][3]{};
+  double             m_GridOffset[3]{};
+  int                m_GridSize[3]{ 0, 0, 0 };
+};
+} // namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkSiddonJacobsRayCastInterpolateImageFunction.hxx"
+#endif
+
+#endif

@@ -1,0 +1,368 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkProjectionGeometry.h"
+#include "itkMath.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+namespace itk
+{
+namespace
+{
+using json = nlohmann::json;
+
+[[noreturn]] void
+Fail(const std::string & message)
+{
+  ExceptionObject e(__FILE__, __LINE__, message, ITK_LOCATION);
+  throw e;
+}
+
+bool
+AllFinite(const double * v, unsigned int n)
+{
+  for (unsigned int k = 0; k < n; ++k)
+  {
+    if (!std::isfinite(v[k]))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Reads `n` numbers from `parent[key]`, naming the key path and the file in every error.
+std::array<double, 3>
+ReadNumbers(const json & parent, const char * key, unsigned int n, const std::string & path, const std::string & src)
+{
+  const std::string where = src + ": '" + path + key + "'";
+  if (!parent.contains(key))
+  {
+    Fail(where + " is missing");
+  }
+  const json & a = parent.at(key);
+  if (!a.is_array() || a.size() != n)
+  {
+    Fail(where + " must be an array of " + std::to_string(n) + " numbers");
+  }
+  std::array<double, 3> out{ 0, 0, 0 };
+  for (unsigned int k = 0; k < n; ++k)
+  {
+    if (!a[k].is_number())
+    {
+      Fail(where + " must be an array of " + std::to_string(n) + " numbers");
+    }
+    out[k] = a[k].get<double>();
+    if (!std::isfinite(out[k]))
+    {
+      Fail(where + " holds a value that is not finite");
+    }
+  }
+  return out;
+}
+} // namespace
+
+ProjectionGeometry::ProjectionGeometry()
+{
+  m_SourcePoint.Fill(0.0);
+  m_DetectorOrigin.Fill(0.0);
+  m_DetectorU.Fill(0.0);
+  m_DetectorU[0] = 1.0;
+  m_DetectorV.Fill(0.0);
+  m_DetectorV[2] = -1.0;
+  m_DetectorSpacing.Fill(1.0);
+  m_DetectorSize.Fill(1);
+  m_Isocenter.Fill(0.0);
+}
+
+ProjectionGeometry::PointType
+ProjectionGeometry::GetPixelCenter(double i, double j) const
+{
+  return m_DetectorOrigin + m_DetectorU * (i * m_DetectorSpacing[0]) + m_DetectorV * (j * m_DetectorSpacing[1]);
+}
+
+ProjectionGeometry::PointType
+ProjectionGeometry::GetDetectorCenter() const
+{
+  return this->GetPixelCenter(0.5 * (static_cast<double>(m_DetectorSize[0]) - 1.0),
+                              0.5 * (static_cast<double>(m_DetectorSize[1]) - 1.0));
+}
+
+ProjectionGeometry::VectorType
+ProjectionGeometry::GetDetectorNormal() const
+{
+  VectorType n = CrossProduct(m_DetectorU, m_DetectorV);
+  const double norm = n.GetNorm();
+  if (norm > 0.0)
+  {
+    n /= norm;
+  }
+  return n;
+}
+
+void
+ProjectionGeometry::Validate() const
+{
+  if (!AllFinite(m_SourcePoint.GetDataPointer(), 3) || !AllFinite(m_DetectorOrigin.GetDataPointer(), 3) ||
+      !AllFinite(m_DetectorU.GetDataPointer(), 3) || !AllFinite(m_DetectorV.GetDataPointer(), 3) ||
+      !AllFinite(m_DetectorSpacing.GetDataPointer(), 2) || !AllFinite(m_Isocenter.GetDataPointer(), 3))
+  {
+    Fail("geometry holds a value that is not finite");
+  }
+  constexpr double tol = 1e-6;
+  if (std::abs(m_DetectorU.GetNorm() - 1.0) > tol || std::abs(m_DetectorV.GetNorm() - 1.0) > tol ||
+      std::abs(m_DetectorU * m_DetectorV) > tol)
+  {
+    Fail("detector directions u and v must be orthonormal (unit length, perpendicular)");
+  }
+  if (!(m_DetectorSpacing[0] > 0.0) || !(m_DetectorSpacing[1] > 0.0))
+  {
+    Fail("detector spacing must be positive");
+  }
+  if (m_DetectorSize[0] == 0 || m_DetectorSize[1] == 0)
+  {
+    Fail("detector size must be at least 1x1");
+  }
+  if (m_DetectorSize[0] > MaximumDetectorSide || m_DetectorSize[1] > MaximumDetectorSide)
+  {
+    Fail("detector size " + std::to_string(m_DetectorSize[0]) + "x" + std::to_string(m_DetectorSize[1]) +
+         " exceeds the limit of " + std::to_string(MaximumDetectorSide) + " pixels per side");
+  }
+  const VectorType n = this->GetDetectorNormal();
+  const double     distance = (m_DetectorOrigin - m_SourcePoint) * n;
+  if (std::abs(distance) < 1e-3)
+  {
+    Fail("the detector plane passes through the source");
+  }
+  const VectorType beam = this->GetDetectorCenter() - m_SourcePoint;
+  const VectorType toIso = m_Isocenter - m_SourcePoint;
+  if (toIso.GetNorm() < 1e-3)
+  {
+    Fail("the source lies on the isocenter");
+  }
+  if (std::abs(n * beam) < 0.1 * beam.GetNorm()) // more than 84 degrees off the beam
+  {
+    Fail("the detector plane is (nearly) parallel to the beam: the source does not face the detector");
+  }
+  if (toIso * beam <= 0.0)
+  {
+    Fail("the detector lies behind the source (the isocenter and the detector are on opposite sides of it)");
+  }
+  if ((this->GetDetectorCenter() - m_Isocenter) * beam <= 0.0)
+  {
+    Fail("the detector lies between the source and the isocenter; it must be beyond the isocenter");
+  }
+}
+
+ProjectionGeometry::Pointer
+ProjectionGeometry::FromConventional(double              sad,
+                                     double              sid,
+                                     double              gantryDegrees,
+                                     const PointType &   isocenter,
+                                     const SizeType &    size,
+                                     const SpacingType & spacing)
+{
+  if (!std::isfinite(sad) || !std::isfinite(sid) || !std::isfinite(gantryDegrees) || !(sad > 0.0))
+  {
+    Fail("SAD must be a positive number and SID and the gantry angle finite");
+  }
+  if (!(sid > sad))
+  {
+    Fail("SID must be larger than SAD (the detector lies beyond the isocenter)");
+  }
+  const double theta = gantryDegrees * Math::pi / 180.0;
+  VectorType   towardSource;
+  towardSource[0] = std::sin(theta);
+  towardSource[1] = -std::cos(theta);
+  towardSource[2] = 0.0;
+
+  Pointer g = Self::New();
+  g->m_Isocenter = isocenter;
+  g->m_SourcePoint = isocenter + towardSource * sad;
+  g->m_DetectorU[0] = std::cos(theta);
+  g->m_DetectorU[1] = std::sin(theta);
+  g->m_DetectorU[2] = 0.0;
+  g->m_DetectorV.Fill(0.0);
+  g->m_DetectorV[2] = -1.0;
+  g->m_DetectorSpacing = spacing;
+  g->m_DetectorSize = size;
+  const PointType center = isocenter - towardSource * (sid - sad);
+  g->m_DetectorOrigin = center - g->m_DetectorU * (0.5 * (static_cast<double>(size[0]) - 1.0) * spacing[0]) -
+                        g->m_DetectorV * (0.5 * (static_cast<double>(size[1]) - 1.0) * spacing[1]);
+  g->Validate();
+  return g;
+}
+
+ProjectionGeometry::TransformType::Pointer
+ProjectionGeometry::MakePoseTransform(const PoseType & pose) const
+{
+  auto transform = TransformType::New();
+  transform->SetComputeZYX(true);
+  transform->SetCenter(m_Isocenter);
+  constexpr double          degree = Math::pi / 180.0;
+  TransformType::ParametersType p(6);
+  p[0] = pose[3] * degree;
+  p[1] = pose[4] * degree;
+  p[2] = pose[5] * degree;
+  p[3] = pose[0];
+  p[4] = pose[1];
+  p[5] = pose[2];
+  transform->SetParameters(p);
+  return transform;
+}
+
+void
+ProjectionGeometry::ReadJSON(const std::string & fileName)
+{
+  std::ifstream in(fileName, std::ios::binary);
+  if (!in)
+  {
+    Fail(fileName + ": cannot open geometry file (" + std::strerror(errno) + ")");
+  }
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  this->FromJSONString(buffer.str(), fileName);
+}
+
+void
+ProjectionGeometry::FromJSONString(const std::string & text, const std::string & src)
+{
+  json doc;
+  try
+  {
+    doc = json::parse(text);
+  }
+  catch (const json::parse_error & e)
+  {
+    Fail(src + ": invalid JSON at byte " + std::to_string(e.byte));
+  }
+  catch (const json::exception &)
+  {
+    Fail(src + ": invalid JSON (a number out of range)");
+  }
+  if (!doc.is_object())
+  {
+    Fail(src + ": a geometry must be a JSON object");
+  }
+  if (!doc.contains("detector") || !doc.at("detector").is_object())
+  {
+    Fail(src + ": 'detector' is missing or is not an object");
+  }
+  const json & det = doc.at("detector");
+  const auto   s = ReadNumbers(doc, "source", 3, "", src);
+  const auto   iso = ReadNumbers(doc, "isocenter", 3, "", src);
+  const auto   o = ReadNumbers(det, "origin", 3, "detector.", src);
+  const auto   u = ReadNumbers(det, "u", 3, "detector.", src);
+  const auto   v = ReadNumbers(det, "v", 3, "detector.", src);
+  const auto   sp = ReadNumbers(det, "spacing", 2, "detector.", src);
+  const auto   sz = ReadNumbers(det, "size", 2, "detector.", src);
+  for (unsigned int k = 0; k < 2; ++k)
+  {
+    if (sz[k] < 1.0 || sz[k] != std::floor(sz[k]) || sz[k] > static_cast<double>(MaximumDetectorSide))
+    {
+      Fail(src + ": 'detector.size' must hold two whole numbers from 1 to " + std::to_string(MaximumDetectorSide));
+    }
+  }
+  for (unsigned int k = 0; k < 3; ++k)
+  {
+    m_SourcePoint[k] = s[k];
+    m_Isocenter[k] = iso[k];
+    m_DetectorOrigin[k] = o[k];
+    m_DetectorU[k] = u[k];
+    m_DetectorV[k] = v[k];
+  }
+  m_DetectorSpacing[0] = sp[0];
+  m_DetectorSpacing[1] = sp[1];
+  m_DetectorSize[0] = static_cast<SizeValueType>(sz[0]);
+  m_DetectorSize[1] = static_cast<SizeValueType>(sz[1]);
+  this->Modified();
+  try
+  {
+    this->Validate();
+  }
+  catch (const ExceptionObject & e)
+  {
+    Fail(src + ": " + e.GetDescription());
+  }
+}
+
+std::string
+ProjectionGeometry::ToJSONString() const
+{
+  auto arr = [](const double * v, unsigned int n) {
+    json a = json::array();
+    for (unsigned int k = 0; k < n; ++k)
+    {
+      a.push_back(v[k]);
+    }
+    return a;
+  };
+  json doc;
+  doc["source"] = arr(m_SourcePoint.GetDataPointer(), 3);
+  doc["detector"]["origin"] = arr(m_DetectorOrigin.GetDataPointer(), 3);
+  doc["detector"]["u"] = arr(m_DetectorU.GetDataPointer(), 3);
+  doc["detector"]["v"] = arr(m_DetectorV.GetDataPointer(), 3);
+  doc["detector"]["spacing"] = arr(m_DetectorSpacing.GetDataPointer(), 2);
+  doc["detector"]["size"] = json::array({ m_DetectorSize[0], m_DetectorSize[1] });
+  doc["isocenter"] = arr(m_Isocenter.GetDataPointer(), 3);
+  return doc.dump(2) + "\n";
+}
+
+void
+ProjectionGeometry::WriteJSON(const std::string & fileName) const
+{
+  const std::string tmp = fileName + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << this->ToJSONString();
+    out.close();
+    if (out.fail())
+    {
+      std::remove(tmp.c_str());
+      Fail(fileName + ": cannot write geometry file");
+    }
+  }
+  if (std::rename(tmp.c_str(), fileName.c_str()) != 0)
+  {
+    const std::string reason = std::strerror(errno);
+    std::remove(tmp.c_str());
+    Fail(fileName + ": cannot write geometry file (" + reason + ")");
+  }
+}
+
+void
+ProjectionGeometry::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "SourcePoint: " << m_SourcePoint << std::endl;
+  os << indent << "DetectorOrigin: " << m_DetectorOrigin << std::endl;
+  os << indent << "DetectorU: " << m_DetectorU << std::endl;
+  os << indent << "DetectorV: " << m_DetectorV << std::endl;
+  os << indent << "DetectorSpacing: " << m_DetectorSpacing << std::endl;
+  os << indent << "DetectorSize: " << m_DetectorSize << std::endl;
+  os << indent << "Isocenter: " << m_Isocenter << std::endl;
+}
+} // namespace itk

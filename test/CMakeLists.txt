@@ -1,0 +1,25 @@
+itk_module_test()
+
+# Where the real CT volumes live (../shared/data beside the project unless LFDRR_DATA_DIR says otherwise).
+set(LFDRR_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of the real CT volumes")
+
+# Unit tests against analytic oracles and ITK's own classes: fast, no data needed.
+set(LightFieldDRRGTests
+    itkProjectionGeometryGTest.cxx
+    itkSiddonJacobsRayCastInterpolateImageFunctionGTest.cxx
+    itkRayCastDRRImageFilterGTest.cxx)
+CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
+
+# Tests on the real CT volumes and against plastimatch.
+set(LightFieldDRRData_TEST_LABELS DATA RUNS_LONG)
+set(LightFieldDRRDataGTests itkRealDataGTest.cxx)
+CreateGoogleTestDriver(LightFieldDRRData "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRDataGTests}")
+target_compile_definitions(LightFieldDRRDataGTestDriver PRIVATE LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
+
+# The lfdrr command line: exit codes, messages, files.
+set(LightFieldDRRCommandLine_TEST_LABELS CLI)
+set(LightFieldDRRCommandLineGTests lfdrrCommandLineGTest.cxx)
+CreateGoogleTestDriver(LightFieldDRRCommandLine "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRCommandLineGTests}")
+target_compile_definitions(LightFieldDRRCommandLineGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
+                                                                       LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
+add_dependencies(LightFieldDRRCommandLineGTestDriver lfdrr)

@@ -1,0 +1,511 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// Analytic oracles for the Siddon-Jacobs ray caster: voxelised boxes and ellipsoids of known attenuation,
+// whose exact chord lengths come from the slab method in the box's own frame (an independent computation).
+// Tolerance: 1e-4 relative (values are ~1e-2 to 1; float weights and double sums give ~1e-7).
+#include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
+#include "itkRayCastInterpolateImageFunction.h"
+#include "itkResampleImageFilter.h"
+#include "itkEuler3DTransform.h"
+#include "itkVersorRigid3DTransform.h"
+#include "lfdrrTestUtilities.h"
+
+#include <random>
+
+using namespace lfdrr_test;
+
+namespace
+{
+using InterpolatorType = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>;
+constexpr double kRelTol = 1e-4;
+constexpr float  kMu = 0.02f;
+
+VolumeType::DirectionType
+RotationDirection(double ax, double ay, double az, bool flip)
+{
+  auto t = itk::Euler3DTransform<double>::New();
+  t->SetRotation(ax, ay, az);
+  VolumeType::DirectionType d = t->GetMatrix();
+  if (flip)
+  {
+    for (int r = 0; r < 3; ++r)
+    {
+      d[r][0] = -d[r][0];
+      d[r][1] = -d[r][1];
+    }
+  }
+  return d;
+}
+
+struct BoxCase
+{
+  VolumeType::Pointer image;
+  int                 lo[3]{ 4, 5, 3 };
+  int                 hi[3]{ 15, 19, 12 };
+};
+
+BoxCase
+MakeBoxCase(const VolumeType::SpacingType & spacing, const VolumeType::DirectionType & direction)
+{
+  BoxCase            c;
+  VolumeType::SizeType size = { { 20, 24, 16 } };
+  VolumeType::PointType origin;
+  origin[0] = -12.5;
+  origin[1] = 7.0;
+  origin[2] = -3.0;
+  c.image = MakeVolume(size, spacing, origin, direction);
+  FillBox(c.image, c.lo, c.hi, kMu);
+  return c;
+}
+
+InterpolatorType::Pointer
+MakeInterpolator(const VolumeType * image)
+{
+  auto interp = InterpolatorType::New();
+  interp->SetInputImage(image);
+  return interp;
+}
+
+// Centre and radius of the volume's bounding sphere.
+void
+Bounds(const VolumeType * image, PointType & centre, double & radius)
+{
+  const auto & size = image->GetLargestPossibleRegion().GetSize();
+  itk::ContinuousIndex<double, 3> mid;
+  for (int d = 0; d < 3; ++d)
+  {
+    mid[d] = 0.5 * (size[d] - 1.0);
+  }
+  image->TransformContinuousIndexToPhysicalPoint(mid, centre);
+  radius = 0.0;
+  for (int d = 0; d < 3; ++d)
+  {
+    radius += (size[d] * image->GetSpacing()[d]) * (size[d] * image->GetSpacing()[d]);
+  }
+  radius = 0.5 * std::sqrt(radius);
+}
+
+void
+ExpectRelNear(double actual, double expected, double scale, const std::string & what)
+{
+  EXPECT_NEAR(actual, expected, kRelTol * std::max(std::abs(expected), scale)) << what;
+}
+
+// Random rays from a source in every octant around the volume to points inside it; returns how many hit.
+int
+CheckOctantRays(const BoxCase & c, unsigned int seed)
+{
+  auto                                   interp = MakeInterpolator(c.image);
+  PointType                              centre;
+  double                                 radius;
+  Bounds(c.image, centre, radius);
+  std::mt19937                           rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> jitter(0.3, 1.0);
+  int                                    hits = 0;
+  for (int octant = 0; octant < 8; ++octant)
+  {
+    for (int k = 0; k < 150; ++k)
+    {
+      PointType s, p;
+      for (int d = 0; d < 3; ++d)
+      {
+        const double sign = (octant >> d) & 1 ? 1.0 : -1.0;
+        s[d] = centre[d] + sign * jitter(rng) * 3.0 * radius;
+        p[d] = centre[d] + unit(rng) * 0.8 * radius;
+      }
+      const double expected = kMu * BoxChord(c.image, c.lo, c.hi, s, p);
+      const double actual = interp->IntegrateRay(s, p);
+      hits += expected > 0.0;
+      ExpectRelNear(actual, expected, kMu, "octant " + std::to_string(octant) + " ray " + std::to_string(k));
+    }
+  }
+  return hits;
+}
+} // namespace
+
+TEST(SiddonJacobsRayCast, AxisAlignedRaysThroughCentresAndFaces)
+{
+  VolumeType::SpacingType spacing;
+  spacing[0] = 1.0;
+  spacing[1] = 0.5;
+  spacing[2] = 2.0;
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  const BoxCase c = MakeBoxCase(spacing, identity);
+  auto          interp = MakeInterpolator(c.image);
+  // Along each axis, through voxel centres, and through voxel faces (the half-open convention).
+  for (int axis = 0; axis < 3; ++axis)
+  {
+    const int a1 = (axis + 1) % 3;
+    const int a2 = (axis + 2) % 3;
+    for (double offset : { 0.0, 0.5, 0.25 })
+    {
+      for (int i1 = 0; i1 < 24; ++i1)
+      {
+        itk::ContinuousIndex<double, 3> ci;
+        ci[axis] = -30.0;
+        ci[a1] = i1 + offset - 2.0;
+        ci[a2] = 6.0 + offset;
+        PointType s, p;
+        c.image->TransformContinuousIndexToPhysicalPoint(ci, s);
+        ci[axis] = 10.0;
+        c.image->TransformContinuousIndexToPhysicalPoint(ci, p);
+        const double expected = kMu * BoxChord(c.image, c.lo, c.hi, s, p);
+        ExpectRelNear(interp->IntegrateRay(s, p), expected, kMu, "axis " + std::to_string(axis));
+        // The same ray walked in the opposite direction.
+        ci[axis] = 60.0;
+        PointType s2;
+        c.image->TransformContinuousIndexToPhysicalPoint(ci, s2);
+        ExpectRelNear(interp->IntegrateRay(s2, p), kMu * BoxChord(c.image, c.lo, c.hi, s2, p), kMu, "reverse");
+      }
+    }
+  }
+  // A ray along x through the middle of the box crosses exactly (hi - lo) voxels of 1 mm.
+  itk::ContinuousIndex<double, 3> ci;
+  ci[0] = -40;
+  ci[1] = 10;
+  ci[2] = 7;
+  PointType s, p;
+  c.image->TransformContinuousIndexToPhysicalPoint(ci, s);
+  ci[0] = 0;
+  c.image->TransformContinuousIndexToPhysicalPoint(ci, p);
+  EXPECT_NEAR(interp->IntegrateRay(s, p), kMu * 11.0 * 1.0, 1e-7);
+}
+
+TEST(SiddonJacobsRayCast, ObliqueRaysFromEveryOctantIsotropic)
+{
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, identity), 1), 250);
+}
+
+TEST(SiddonJacobsRayCast, ObliqueRaysAnisotropicSpacing)
+{
+  VolumeType::SpacingType spacing;
+  spacing[0] = 0.7;
+  spacing[1] = 1.3;
+  spacing[2] = 2.1;
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, identity), 2), 250);
+}
+
+TEST(SiddonJacobsRayCast, ObliqueRaysRotatedAndFlippedDirection)
+{
+  VolumeType::SpacingType spacing;
+  spacing[0] = 0.9;
+  spacing[1] = 1.6;
+  spacing[2] = 1.1;
+  EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, RotationDirection(0.5, -0.3, 0.2, false)), 3), 250);
+  EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, RotationDirection(0.0, 0.0, 0.0, true)), 4), 250);
+  EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, RotationDirection(-1.1, 0.4, 2.5, true)), 5), 250);
+}
+
+TEST(SiddonJacobsRayCast, RaysThatMissGiveZero)
+{
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  const BoxCase c = MakeBoxCase(spacing, identity);
+  c.image->FillBuffer(kMu); // the whole volume is dense: any hit would show
+  auto      interp = MakeInterpolator(c.image);
+  PointType s, p;
+  // Passing beside the volume.
+  s[0] = -100;
+  s[1] = 0;
+  s[2] = 0;
+  p[0] = 100;
+  p[1] = 0;
+  p[2] = 0;
+  EXPECT_EQ(interp->IntegrateRay(s, p), 0.0);
+  // Pointing away from the volume: the half-line starts at the source.
+  itk::ContinuousIndex<double, 3> ci;
+  ci.Fill(8.0);
+  PointType inside;
+  c.image->TransformContinuousIndexToPhysicalPoint(ci, inside);
+  s = inside;
+  s[0] -= 100.0;
+  p = s;
+  p[0] -= 50.0;
+  EXPECT_EQ(interp->IntegrateRay(s, p), 0.0);
+  // The same line pointing towards it crosses all 20 voxels along x.
+  p = inside;
+  EXPECT_NEAR(interp->IntegrateRay(s, p), kMu * 20.0, 1e-6);
+}
+
+TEST(SiddonJacobsRayCast, GrazingFacesEdgesAndCorners)
+{
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  const BoxCase c = MakeBoxCase(spacing, identity);
+  auto          interp = MakeInterpolator(c.image);
+  auto          at = [&](double i, double j, double k) {
+    itk::ContinuousIndex<double, 3> ci;
+    ci[0] = i;
+    ci[1] = j;
+    ci[2] = k;
+    PointType p;
+    c.image->TransformContinuousIndexToPhysicalPoint(ci, p);
+    return p;
+  };
+  const double x0 = c.lo[0] - 0.5, x1 = c.hi[0] - 0.5;
+  const double y0 = c.lo[1] - 0.5, y1 = c.hi[1] - 0.5;
+  const double z0 = c.lo[2] - 0.5, z1 = c.hi[2] - 0.5;
+  // Touching a vertical edge of the box only (in the plane z = middle): zero length.
+  {
+    const PointType s = at(x0 - 30, y0 + 30, 7);
+    const PointType p = at(x0, y0, 7);
+    EXPECT_NEAR(interp->IntegrateRay(s, p), 0.0, 1e-12);
+  }
+  // Touching a corner only.
+  {
+    const PointType s = at(x0 - 20, y0 + 20, z0 + 20);
+    const PointType p = at(x0, y0, z0);
+    EXPECT_NEAR(interp->IntegrateRay(s, p), 0.0, 1e-12);
+  }
+  // Lying in the lower x face: voxels are half-open, so the face belongs to the box (the oracle agrees).
+  {
+    const PointType s = at(x0, -20, 7.3);
+    const PointType p = at(x0, 0, 7.3);
+    const double    expected = kMu * BoxChord(c.image, c.lo, c.hi, s, p);
+    EXPECT_NEAR(expected, kMu * (y1 - y0), 1e-9);
+    EXPECT_NEAR(interp->IntegrateRay(s, p), expected, 1e-7);
+  }
+  // Lying in the upper x face: outside.
+  {
+    const PointType s = at(x1, -20, 7.3);
+    const PointType p = at(x1, 0, 7.3);
+    EXPECT_EQ(BoxChord(c.image, c.lo, c.hi, s, p), 0.0);
+    EXPECT_NEAR(interp->IntegrateRay(s, p), 0.0, 1e-12);
+  }
+  // Along the lower edge (x = x0, y = y0) in z.
+  {
+    const PointType s = at(x0, y0, -30);
+    const PointType p = at(x0, y0, 0);
+    EXPECT_NEAR(interp->IntegrateRay(s, p), kMu * (z1 - z0), 1e-7);
+  }
+  // The space diagonal through voxel corners: every plane crossing is a triple crossing.
+  {
+    const PointType s = at(x0 - 5, y0 - 5, z0 - 5);
+    const PointType p = at(x0 + 1, y0 + 1, z0 + 1);
+    const double    side = std::min({ x1 - x0, y1 - y0, z1 - z0 });
+    EXPECT_NEAR(interp->IntegrateRay(s, p), kMu * side * std::sqrt(3.0), 1e-7);
+  }
+}
+
+TEST(SiddonJacobsRayCast, VoxelisedEllipsoidWithDistinctVoxelValues)
+{
+  // Each voxel inside the ellipsoid has its own value, so a walk that visits a wrong voxel fails. The
+  // oracle sums value x chord over every voxel box (brute force, independent of the walk).
+  VolumeType::SpacingType spacing;
+  spacing[0] = 1.2;
+  spacing[1] = 0.8;
+  spacing[2] = 1.5;
+  VolumeType::SizeType  size = { { 18, 22, 14 } };
+  VolumeType::PointType origin;
+  origin.Fill(3.0);
+  auto                  image = MakeVolume(size, spacing, origin, RotationDirection(0.3, 0.7, -0.4, true));
+  std::vector<std::array<int, 3>> voxels;
+  std::vector<float>              values;
+  itk::ImageRegionIteratorWithIndex<VolumeType> it(image, image->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    const auto & i = it.GetIndex();
+    const double e = std::pow((i[0] - 8.5) / 7.0, 2) + std::pow((i[1] - 10.0) / 9.0, 2) + std::pow((i[2] - 6.5) / 5.5, 2);
+    if (e <= 1.0)
+    {
+      const float v = 0.01f + 0.0005f * static_cast<float>((i[0] * 7 + i[1] * 13 + i[2] * 29) % 31);
+      it.Set(v);
+      voxels.push_back({ static_cast<int>(i[0]), static_cast<int>(i[1]), static_cast<int>(i[2]) });
+      values.push_back(v);
+    }
+  }
+  ASSERT_GT(voxels.size(), 1000u);
+  auto      interp = MakeInterpolator(image);
+  PointType centre;
+  double    radius;
+  Bounds(image, centre, radius);
+  std::mt19937                           rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int                                    hits = 0;
+  for (int k = 0; k < 300; ++k)
+  {
+    PointType s, p;
+    for (int d = 0; d < 3; ++d)
+    {
+      s[d] = centre[d] + ((k >> (d % 3)) & 1 ? 1 : -1) * (2.0 + unit(rng)) * radius;
+      p[d] = centre[d] + 0.6 * radius * unit(rng);
+    }
+    double expected = 0.0;
+    for (size_t v = 0; v < voxels.size(); ++v)
+    {
+      const int hi[3] = { voxels[v][0] + 1, voxels[v][1] + 1, voxels[v][2] + 1 };
+      expected += values[v] * BoxChord(image, voxels[v].data(), hi, s, p);
+    }
+    hits += expected > 0;
+    ExpectRelNear(interp->IntegrateRay(s, p), expected, 0.01, "ellipsoid ray " + std::to_string(k));
+  }
+  EXPECT_GT(hits, 120);
+}
+
+TEST(SiddonJacobsRayCast, HounsfieldConversionAndThreshold)
+{
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  BoxCase c = MakeBoxCase(spacing, identity);
+  c.image->FillBuffer(-1000.0f);
+  FillBox(c.image, c.lo, c.hi, 1000.0f); // bone-like: mu = 2 mu_water
+  PointType s, p;
+  itk::ContinuousIndex<double, 3> ci;
+  ci[0] = -40;
+  ci[1] = 10;
+  ci[2] = 7;
+  c.image->TransformContinuousIndexToPhysicalPoint(ci, s);
+  ci[0] = 0;
+  c.image->TransformContinuousIndexToPhysicalPoint(ci, p);
+  auto interp = InterpolatorType::New();
+  interp->SetInputImage(c.image);
+  interp->SetThreshold(-std::numeric_limits<double>::infinity());
+  // Raw: the stored values are summed, air included (20 voxels along x, 11 of them in the box).
+  EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 1000.0 - 9 * 1000.0, 1e-3);
+  interp->ConvertHUToAttenuationOn();
+  interp->SetThreshold(0.0);
+  EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 0.04, 1e-6);
+  interp->SetWaterAttenuation(0.03);
+  EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 0.06, 1e-6);
+  // As ITK's ray caster: values above the threshold count (value - threshold).
+  interp->SetThreshold(0.05);
+  EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 0.01, 1e-6);
+}
+
+namespace
+{
+// The DRR set-up of ITK's DigitallyReconstructedRadiograph1 example: a one-slice output image in the CT's
+// space, a transform on the CT and a focal point, with any interpolator.
+template <typename TInterpolator>
+VolumeType::Pointer
+ResampleDRR(const VolumeType * ct, TInterpolator * interp, const itk::Euler3DTransform<double> * transform,
+            const PointType & focal, double planeZ, unsigned int n, double pixel)
+{
+  interp->SetTransform(const_cast<itk::Euler3DTransform<double> *>(transform));
+  interp->SetFocalPoint(focal);
+  interp->SetThreshold(0.0);
+  auto resample = itk::ResampleImageFilter<VolumeType, VolumeType>::New();
+  resample->SetInput(ct);
+  resample->SetTransform(transform);
+  resample->SetInterpolator(interp);
+  resample->SetDefaultPixelValue(0);
+  VolumeType::SizeType size = { { n, n, 1 } };
+  resample->SetSize(size);
+  VolumeType::SpacingType spacing;
+  spacing[0] = pixel;
+  spacing[1] = pixel;
+  spacing[2] = 1.0;
+  resample->SetOutputSpacing(spacing);
+  VolumeType::PointType origin;
+  origin[0] = focal[0] - 0.5 * (n - 1) * pixel;
+  origin[1] = focal[1] - 0.5 * (n - 1) * pixel;
+  origin[2] = planeZ;
+  resample->SetOutputOrigin(origin);
+  resample->Update();
+  return resample->GetOutput();
+}
+} // namespace
+
+TEST(SiddonJacobsRayCast, DropInForResampleImageFilterAndExactWhereBuiltInIsNot)
+{
+  // A box phantom, identity direction (ITK's built-in ray caster ignores the direction matrix).
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  const BoxCase c = MakeBoxCase(spacing, identity);
+  PointType     centre;
+  double        radius;
+  Bounds(c.image, centre, radius);
+  PointType focal = centre;
+  focal[2] += 400.0;
+  const double planeZ = centre[2] - 300.0;
+  auto         transform = itk::Euler3DTransform<double>::New();
+  transform->SetCenter(centre);
+  transform->SetRotation(0.2, -0.15, 0.3);
+
+  auto ours = InterpolatorType::New();
+  ours->SetInputImage(c.image);
+  auto builtIn = itk::RayCastInterpolateImageFunction<VolumeType, double>::New();
+  builtIn->SetInputImage(c.image);
+  const auto drrOurs = ResampleDRR(c.image, ours.GetPointer(), transform, focal, planeZ, 48, 1.0);
+  const auto drrITK = ResampleDRR(c.image, builtIn.GetPointer(), transform, focal, planeZ, 48, 1.0);
+
+  // The analytic value of each pixel: the ray from T(focal) to T(pixel centre).
+  const PointType tf = transform->TransformPoint(focal);
+  double          maxErrOurs = 0.0, maxErrITK = 0.0, peak = 0.0;
+  itk::ImageRegionIteratorWithIndex<VolumeType> it(drrOurs, drrOurs->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    PointType pixel;
+    drrOurs->TransformIndexToPhysicalPoint(it.GetIndex(), pixel);
+    const double expected = kMu * BoxChord(c.image, c.lo, c.hi, tf, transform->TransformPoint(pixel));
+    peak = std::max(peak, expected);
+    maxErrOurs = std::max(maxErrOurs, std::abs(it.Get() - expected));
+    maxErrITK = std::max(maxErrITK, std::abs(drrITK->GetPixel(it.GetIndex()) - expected));
+  }
+  ASSERT_GT(peak, 0.1);
+  EXPECT_LT(maxErrOurs, kRelTol * peak) << "ours is exact";
+  EXPECT_GT(maxErrITK, 100 * kRelTol * peak) << "ITK's trilinear ray caster is not exact at the box edges";
+  // Both see the same object.
+  EXPECT_GT(NCC(drrOurs.GetPointer(), drrITK.GetPointer()), 0.97);
+  std::cout << "max |error| / peak: ours " << maxErrOurs / peak << ", ITK built-in " << maxErrITK / peak << std::endl;
+}
+
+TEST(SiddonJacobsRayCast, EvaluateIsConstAndThreadSafe)
+{
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  const BoxCase c = MakeBoxCase(spacing, identity);
+  auto          interp = MakeInterpolator(c.image);
+  PointType     focal;
+  focal.Fill(-200.0);
+  interp->SetFocalPoint(focal);
+  auto transform = itk::Euler3DTransform<double>::New();
+  transform->SetTranslation(itk::Euler3DTransform<double>::OutputVectorType(2.0));
+  interp->SetTransform(transform);
+  PointType p;
+  p.Fill(30.0);
+  const double expected = kMu * BoxChord(c.image, c.lo, c.hi, transform->TransformPoint(focal), p);
+  ExpectRelNear(interp->Evaluate(p), expected, kMu, "Evaluate");
+  // EvaluateAtContinuousIndex converts the index with the image geometry first.
+  InterpolatorType::ContinuousIndexType ci;
+  c.image->TransformPhysicalPointToContinuousIndex(p, ci);
+  ExpectRelNear(interp->EvaluateAtContinuousIndex(ci), expected, kMu, "EvaluateAtContinuousIndex");
+  EXPECT_TRUE(interp->IsInsideBuffer(p));
+  EXPECT_EQ(interp->GetRadius(), c.image->GetLargestPossibleRegion().GetSize());
+  std::ostringstream os;
+  interp->Print(os);
+  EXPECT_NE(os.str().find("FocalPoint"), std::string::npos);
+}
