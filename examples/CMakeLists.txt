@@ -1,2 +1,22 @@
-add_executable(lfdrr lfdrr/lfdrr.cxx)
-target_link_libraries(lfdrr PRIVATE LightFieldDRR)
+find_package(CLI11 REQUIRED)
+
+# lfdrr: the command-line tool, one file per subcommand.
+add_executable(lfdrr
+  lfdrr/lfdrr.cxx
+  lfdrr/lfdrrCommon.cxx
+  lfdrr/lfdrrPhantomCommand.cxx
+  lfdrr/lfdrrGeometryCommand.cxx
+  lfdrr/lfdrrDRRCommand.cxx)
+target_link_libraries(lfdrr PRIVATE LightFieldDRR CLI11::CLI11)
+
+# The ITK way, in a page: ResampleImageFilter with the Siddon-Jacobs interpolator.
+add_executable(DigitallyReconstructedRadiograph DigitallyReconstructedRadiograph.cxx)
+target_link_libraries(DigitallyReconstructedRadiograph PRIVATE LightFieldDRR)
+if(BUILD_TESTING)
+  add_test(NAME DigitallyReconstructedRadiographExample
+           COMMAND DigitallyReconstructedRadiograph ${ITK_TEST_OUTPUT_DIR}/example_drr.png)
+  add_test(NAME DigitallyReconstructedRadiographExampleRotated
+           COMMAND DigitallyReconstructedRadiograph ${ITK_TEST_OUTPUT_DIR}/example_drr_rot.png "" 0 0 30)
+  set_tests_properties(DigitallyReconstructedRadiographExample DigitallyReconstructedRadiographExampleRotated
+                       PROPERTIES LABELS EXAMPLE)
+endif()

@@ -1,0 +1,119 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef lfdrrCommon_h
+#define lfdrrCommon_h
+
+// What every lfdrr subcommand shares: option parsing (poses, sizes, points), reading and checking a CT,
+// atomic image writing, progress lines and timing. Parsing and printing only; the algorithms are in include/.
+#include "itkImage.h"
+#include "itkProjectionGeometry.h"
+#include "itkProcessObject.h"
+
+#include <CLI/CLI.hpp>
+
+#include <array>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace lfdrr
+{
+using CTImageType = itk::Image<float, 3>;
+using DRRImageType = itk::Image<float, 2>;
+using PoseType = itk::ProjectionGeometry::PoseType;
+
+/** A failure to report as one line "lfdrr <command>: error: <what>", exit status 1. */
+class Error : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/** The first line of an ITK exception's description, trimmed (ITK's are several lines long). */
+std::string
+OneLine(const std::string & text);
+
+/** "tx,ty,tz,rx,ry,rz" (mm, degrees); `option` names the option in errors. */
+PoseType
+ParsePose(const std::string & text, const std::string & option);
+
+/** `count` comma-separated finite numbers. */
+std::vector<double>
+ParseNumbers(const std::string & text, std::size_t count, const std::string & option);
+
+/** "NUxNV" with both whole numbers from 1 to `maximum`. */
+std::array<unsigned int, 2>
+ParseSize(const std::string & text, const std::string & option, unsigned int maximum);
+
+/** A thread count: 1 to 1024. */
+int
+CheckThreads(int threads, const std::string & option);
+
+/** Reads a CT volume (any format ITK reads, or a DICOM series folder) as float and checks it: 3-D, one
+ * component, not empty, finite values, positive spacing, orthonormal direction. Errors name the file. */
+CTImageType::Pointer
+ReadCT(const std::string & path);
+
+/** Reads and validates a geometry JSON file. */
+itk::ProjectionGeometry::Pointer
+ReadGeometry(const std::string & path);
+
+/** Fails unless the output path has one of the given extensions and its folder exists. */
+void
+CheckOutputPath(const std::string & path, const std::vector<std::string> & extensions, const std::string & option);
+
+/** Lower-case extension, ".nii.gz" counted as one. */
+std::string
+Extension(const std::string & path);
+
+/** Writes a DRR by extension: .mha/.nrrd/.nii/.nii.gz the float values; .png 8-bit and .tif/.tiff 16-bit,
+ * rescaled from the image's range, for viewing. Atomic: a temporary file beside it, then a rename. */
+void
+WriteDRR(const DRRImageType * image, const std::string & path);
+
+/** Writes a volume as 16-bit integers, atomically. */
+void
+WriteVolume(const itk::Image<short, 3> * image, const std::string & path);
+
+/** Runs `write(temporaryPath)` and renames the result onto `path`; removes the temporary file on any
+ * failure or on SIGINT/SIGTERM. */
+void
+WriteAtomically(const std::string & path, const std::function<void(const std::string &)> & write);
+
+/** Prints a progress line on stderr while `filter` runs, when stderr is a terminal. */
+void
+ShowProgress(itk::ProcessObject * filter, const std::string & label);
+
+/** Milliseconds since `start`. */
+double
+MillisecondsSince(std::chrono::steady_clock::time_point start);
+
+double
+Median(std::vector<double> values);
+
+/** The subcommands: each adds itself to the application. */
+void
+AddPhantomCommand(CLI::App & app);
+void
+AddGeometryCommand(CLI::App & app);
+void
+AddDRRCommand(CLI::App & app);
+} // namespace lfdrr
+
+#endif

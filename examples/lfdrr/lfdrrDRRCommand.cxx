@@ -1,0 +1,115 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// lfdrr drr: renders a DRR from a CT by exact ray casting.
+#include "lfdrrCommon.h"
+
+#include "itkRayCastDRRImageFilter.h"
+
+#include <iomanip>
+#include <iostream>
+#include <omp.h>
+
+namespace lfdrr
+{
+void
+AddDRRCommand(CLI::App & app)
+{
+  struct Options
+  {
+    std::string ct;
+    std::string geometry;
+    std::string pose = "0,0,0,0,0,0";
+    int         threads = 0;
+    bool        serial = false;
+    bool        raw = false;
+    double      muWater = 0.02;
+    int         repeat = 1;
+    std::string output;
+  };
+  auto   options = std::make_shared<Options>();
+  auto * cmd = app.add_subcommand(
+    "drr",
+    "Render a DRR: for each detector pixel, the exact radiological path (Siddon-Jacobs) of the ray from the "
+    "source to the pixel centre through the CT moved by the pose.");
+  cmd->add_option("--ct", options->ct, "CT volume (MHA, NRRD, NIfTI, ... or a DICOM series folder), in HU")
+    ->required();
+  cmd->add_option("--geometry", options->geometry, "Projection geometry (JSON, see 'lfdrr geometry')")->required();
+  cmd->add_option("--pose", options->pose,
+                  "Pose of the CT tx,ty,tz,rx,ry,rz (mm, degrees; rotation Rz*Ry*Rx about the isocenter)")
+    ->capture_default_str();
+  auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads (default: all cores)");
+  cmd->add_flag("--serial", options->serial, "Render on one thread without OpenMP (the paper's RC)");
+  cmd->add_flag("--raw", options->raw, "Sum the stored voxel values instead of converting HU to attenuation");
+  cmd->add_option("--mu-water", options->muWater, "Attenuation of water, 1/mm, for mu = mu_water (1 + HU/1000)")
+    ->capture_default_str()
+    ->check(CLI::Range(1e-6, 10.0));
+  cmd->add_option("--repeat", options->repeat,
+                  "Render N times in-process and print 'median render time: <ms> ms' (benchmarking)")
+    ->capture_default_str()
+    ->check(CLI::Range(1, 100000));
+  cmd->add_option("-o,--output", options->output,
+                  "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view")
+    ->required();
+  cmd->callback([options, threads]() {
+    const std::vector<std::string> formats = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
+    CheckOutputPath(options->output, formats, "--output");
+    const auto pose = ParsePose(options->pose, "--pose");
+    const int  nThreads = threads->count() ? CheckThreads(options->threads, "--threads") : omp_get_num_procs();
+    const auto geometry = ReadGeometry(options->geometry);
+    const auto ct = ReadCT(options->ct);
+
+    auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
+    filter->SetInput(ct);
+    filter->SetGeometry(geometry);
+    filter->SetTransform(geometry->MakePoseTransform(pose));
+    filter->SetNumberOfThreads(nThreads);
+    filter->SetSerial(options->serial);
+    filter->SetConvertHUToAttenuation(!options->raw);
+    filter->SetWaterAttenuation(options->muWater);
+    if (options->raw)
+    {
+      filter->SetThreshold(-std::numeric_limits<double>::infinity());
+    }
+    ShowProgress(filter, "rendering");
+    std::vector<double> times;
+    try
+    {
+      for (int k = 0; k < options->repeat; ++k)
+      {
+        filter->Modified();
+        const auto start = std::chrono::steady_clock::now();
+        filter->Update();
+        times.push_back(MillisecondsSince(start));
+      }
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      throw Error(OneLine(e.GetDescription()));
+    }
+    WriteDRR(filter->GetOutput(), options->output);
+    const auto & size = geometry->GetDetectorSize();
+    std::cout << std::fixed << std::setprecision(2) << "rendered " << size[0] << "x" << size[1] << " DRR ("
+              << (options->serial ? std::string("serial") : std::to_string(nThreads) + " threads")
+              << ") in " << times.front() << " ms; written to " << options->output << std::endl;
+    if (options->repeat > 1)
+    {
+      std::cout << "median render time: " << Median({ times.begin() + 1, times.end() }) << " ms" << std::endl;
+    }
+  });
+}
+} // namespace lfdrr

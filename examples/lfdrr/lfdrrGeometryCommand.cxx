@@ -1,0 +1,103 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// lfdrr geometry: writes a projection geometry from SAD, SID and a gantry angle.
+#include "lfdrrCommon.h"
+
+#include <iostream>
+
+namespace lfdrr
+{
+void
+AddGeometryCommand(CLI::App & app)
+{
+  struct Options
+  {
+    double      sad = 1000.0;
+    double      sid = 1500.0;
+    double      gantry = 0.0;
+    std::string detector = "512x512";
+    std::string spacing = "0.8";
+    std::string isocenter;
+    std::string ct;
+    std::string output;
+  };
+  auto   options = std::make_shared<Options>();
+  auto * cmd = app.add_subcommand(
+    "geometry",
+    "Write a projection geometry (JSON) for a gantry-mounted source and flat detector. Gantry 0 puts the source "
+    "anterior of a head-first supine patient (LPS -y), 90 at the patient's left (+x); detector columns run "
+    "along (cos g, sin g, 0), rows towards the feet (-z).");
+  cmd->add_option("--sad", options->sad, "Source to isocenter distance, mm")->capture_default_str();
+  cmd->add_option("--sid", options->sid, "Source to detector (image) distance, mm; larger than SAD")
+    ->capture_default_str();
+  cmd->add_option("--gantry", options->gantry, "Gantry angle, degrees")->capture_default_str();
+  cmd->add_option("--detector", options->detector, "Detector pixels NUxNV (columns x rows)")->capture_default_str();
+  cmd->add_option("--spacing", options->spacing, "Detector pixel spacing SU[,SV] in mm")->capture_default_str();
+  auto * iso = cmd->add_option("--isocenter", options->isocenter, "Isocenter X,Y,Z in CT world coordinates, mm");
+  auto * ct = cmd->add_option("--ct", options->ct, "Put the isocenter at the centre of this CT (file or DICOM folder)");
+  iso->excludes(ct);
+  cmd->add_option("-o,--output", options->output, "Output geometry file (.json)")->required();
+  cmd->callback([options, iso, ct]() {
+    if (iso->count() == 0 && ct->count() == 0)
+    {
+      throw Error("--isocenter or --ct is required");
+    }
+    CheckOutputPath(options->output, { ".json" }, "--output");
+    const auto size = ParseSize(options->detector, "--detector", itk::ProjectionGeometry::MaximumDetectorSide);
+    const std::size_t nSpacing = options->spacing.find(',') == std::string::npos ? 1 : 2;
+    const auto        sp = ParseNumbers(options->spacing, nSpacing, "--spacing");
+    itk::ProjectionGeometry::SpacingType spacing;
+    spacing[0] = sp[0];
+    spacing[1] = sp.back();
+    if (!(spacing[0] > 0.0 && spacing[1] > 0.0))
+    {
+      throw Error("--spacing: the pixel spacing must be positive");
+    }
+    itk::ProjectionGeometry::PointType centre;
+    if (!options->isocenter.empty())
+    {
+      const auto c = ParseNumbers(options->isocenter, 3, "--isocenter");
+      std::copy(c.begin(), c.end(), centre.Begin());
+    }
+    else
+    {
+      const auto image = ReadCT(options->ct);
+      itk::ContinuousIndex<double, 3> middle;
+      const auto &                    region = image->GetLargestPossibleRegion();
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        middle[d] = region.GetIndex()[d] + 0.5 * (static_cast<double>(region.GetSize()[d]) - 1.0);
+      }
+      image->TransformContinuousIndexToPhysicalPoint(middle, centre);
+    }
+    itk::ProjectionGeometry::Pointer geometry;
+    try
+    {
+      geometry = itk::ProjectionGeometry::FromConventional(
+        options->sad, options->sid, options->gantry, centre, { { size[0], size[1] } }, spacing);
+      geometry->WriteJSON(options->output);
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      throw Error(OneLine(e.GetDescription()));
+    }
+    std::cout << "geometry written to " << options->output << ": isocenter (" << centre[0] << ", " << centre[1]
+              << ", " << centre[2] << ") mm, " << size[0] << "x" << size[1] << " pixels" << std::endl;
+  });
+}
+} // namespace lfdrr
