@@ -1,1 +1,271 @@
-#include <gtest/gtest.h>
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// The lfdrr command line as a user meets it: every subcommand's help, the normal runs, and bad input, each
+// checked for a non-zero exit, a one-line message naming the file or option and the problem, and no output
+// file (nor a temporary one) left behind.
+#include "lfdrrTestUtilities.h"
+
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <cstdio>
+#include <dirent.h>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace
+{
+struct Result
+{
+  int         status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string
+ReadText(const std::string & path)
+{
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool
+Exists(const std::string & path)
+{
+  std::ifstream in(path);
+  return in.good();
+}
+
+std::set<std::string>
+Listing(const std::string & dir)
+{
+  std::set<std::string> names;
+  if (DIR * d = opendir(dir.c_str()))
+  {
+    while (dirent * e = readdir(d))
+    {
+      const std::string n = e->d_name;
+      if (n != "." && n != "..")
+      {
+        names.insert(n);
+      }
+    }
+    closedir(d);
+  }
+  return names;
+}
+
+// A fresh folder per test, with the phantom and a geometry that fit each other.
+class CommandLine : public ::testing::Test
+{
+protected:
+  std::string dir;
+
+  void
+  SetUp() override
+  {
+    const auto * info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = lfdrr_test::OutputDir() + "/cli_" + info->name();
+    std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+    char absolute[4096];
+    ASSERT_NE(realpath(dir.c_str(), absolute), nullptr);
+    dir = absolute;
+  }
+
+  Result
+  Run(const std::string & args) const
+  {
+    Result            r;
+    const std::string out = dir + "/.stdout", err = dir + "/.stderr";
+    const std::string cmd = std::string("cd '") + dir + "' && " + LFDRR_EXECUTABLE + " " + args + " >'" + out +
+                            "' 2>'" + err + "' </dev/null";
+    const int raw = std::system(cmd.c_str());
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    r.out = ReadText(out);
+    r.err = ReadText(err);
+    std::remove(out.c_str());
+    std::remove(err.c_str());
+    return r;
+  }
+
+  void
+  MakePhantomAndGeometry() const
+  {
+    ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
+    ASSERT_EQ(Run("geometry --sad 1000 --sid 1500 --gantry 0 --detector 32x24 --spacing 8 --ct ct.mha -o g.json").status,
+              0);
+  }
+
+  // The run fails with status 1 or 2, one line on stderr naming `subject` and saying `problem`, and leaves the
+  // folder as it was.
+  void
+  ExpectRefused(const std::string & args, const std::string & subject, const std::string & problem) const
+  {
+    const auto before = Listing(dir);
+    const auto r = Run(args);
+    EXPECT_TRUE(r.status == 1 || r.status == 2) << args << " exited " << r.status;
+    EXPECT_NE(r.err.find(subject), std::string::npos) << args << " -> " << r.err;
+    EXPECT_NE(r.err.find(problem), std::string::npos) << args << " -> " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_EQ(Listing(dir), before) << args << " left a file behind";
+  }
+
+  // A hand-written MetaImage, so that its header can say anything.
+  void
+  WriteMHA(const std::string & name, const std::string & header, const std::vector<float> & data) const
+  {
+    std::ofstream f(dir + "/" + name, std::ios::binary);
+    f << header << "ElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
+    f.write(reinterpret_cast<const char *>(data.data()), data.size() * sizeof(float));
+  }
+};
+
+const char * kHeader3D = "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 1 1\n";
+} // namespace
+
+TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
+{
+  const std::map<std::string, std::vector<std::string>> options = {
+    { "phantom", { "--size", "--fov", "--output" } },
+    { "geometry", { "--sad", "--sid", "--gantry", "--detector", "--spacing", "--isocenter", "--ct", "--output" } },
+    { "drr", { "--ct", "--geometry", "--pose", "--threads", "--serial", "--raw", "--repeat", "--output" } },
+  };
+  for (const auto & [name, opts] : options)
+  {
+    const auto r = Run(name + " --help");
+    EXPECT_EQ(r.status, 0) << name;
+    for (const auto & o : opts)
+    {
+      EXPECT_NE(r.out.find(o), std::string::npos) << name << " --help lacks " << o;
+    }
+  }
+  const auto r = Run("");
+  EXPECT_NE(r.status, 0);
+}
+
+TEST_F(CommandLine, PhantomGeometryAndDRR)
+{
+  MakePhantomAndGeometry();
+  const auto json = ReadText(dir + "/g.json");
+  for (const char * key : { "\"source\"", "\"detector\"", "\"origin\"", "\"u\"", "\"v\"", "\"spacing\"", "\"size\"",
+                            "\"isocenter\"" })
+  {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  auto r = Run("drr --ct ct.mha --geometry g.json -o ap.mha --repeat 3");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("median render time: "), std::string::npos) << r.out;
+  EXPECT_TRUE(Exists(dir + "/ap.mha"));
+  r = Run("drr --ct ct.mha --geometry g.json --pose 1,2,3,4,5,6 --serial -o ap.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("serial"), std::string::npos);
+  r = Run("drr --ct ct.mha --geometry g.json --threads 3 --raw -o raw.nrrd");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(Run("drr --ct ct.mha --geometry g.json -o ap.tif").status, 0);
+  EXPECT_EQ(Run("drr --ct ct.mha --geometry g.json -o ap.nii.gz").status, 0);
+  EXPECT_EQ(Run("geometry --sad 800 --sid 1200 --gantry 90 --detector 16x16 --spacing 2,3 --isocenter 1,2,3 -o l.json")
+              .status,
+            0);
+  // Only the requested files: no temporaries.
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{ "ct.mha", "g.json", "ap.mha", "ap.png", "raw.nrrd", "ap.tif",
+                                                   "ap.nii.gz", "l.json" }));
+}
+
+TEST_F(CommandLine, BadCTFilesAreRefused)
+{
+  MakePhantomAndGeometry();
+  const std::string drr = "drr --geometry g.json -o out.mha --ct ";
+  ExpectRefused(drr + "missing.mha", "missing.mha", "no such file");
+  { std::ofstream(dir + "/empty.mha"); }
+  ExpectRefused(drr + "empty.mha", "empty.mha", "empty");
+  { std::ofstream(dir + "/text.mha") << "this is not an image\n"; }
+  ExpectRefused(drr + "text.mha", "text.mha", "not an image");
+  { std::ofstream(dir + "/garbage.xyz") << "garbage\n"; }
+  ExpectRefused(drr + "garbage.xyz", "garbage.xyz", "not an image");
+  std::system(("mkdir -p '" + dir + "/nodicom'").c_str());
+  ExpectRefused(drr + "nodicom", "nodicom", "no DICOM series");
+  WriteMHA("flat.mha", "ObjectType = Image\nNDims = 2\nDimSize = 4 4\nElementSpacing = 1 1\n", std::vector<float>(16));
+  ExpectRefused(drr + "flat.mha", "flat.mha", "3-D CT is needed");
+  std::vector<float> nan(64, 0.0f);
+  nan[10] = std::nanf("");
+  nan[20] = INFINITY;
+  WriteMHA("nan.mha", kHeader3D, nan);
+  ExpectRefused(drr + "nan.mha", "nan.mha", "2 voxels are NaN or infinite");
+  WriteMHA("zero.mha", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 0 1\n",
+           std::vector<float>(64));
+  ExpectRefused(drr + "zero.mha", "zero.mha", "spacing");
+  WriteMHA("skew.mha", std::string(kHeader3D) + "TransformMatrix = 1 0 0 0.5 1 0 0 0 1\n", std::vector<float>(64));
+  ExpectRefused(drr + "skew.mha", "skew.mha", "not orthonormal");
+  WriteMHA("truncated.mha", kHeader3D, std::vector<float>(20));
+  ExpectRefused(drr + "truncated.mha", "truncated.mha", "truncated");
+  WriteMHA("vector.mha", std::string(kHeader3D) + "ElementNumberOfChannels = 3\n", std::vector<float>(192));
+  ExpectRefused(drr + "vector.mha", "vector.mha", "unsupported pixel type");
+}
+
+TEST_F(CommandLine, BadGeometryIsRefused)
+{
+  MakePhantomAndGeometry();
+  const std::string drr = "drr --ct ct.mha -o out.mha --geometry ";
+  ExpectRefused(drr + "missing.json", "missing.json", "cannot open");
+  { std::ofstream(dir + "/syntax.json") << "{ \"source\": [0, 0, "; }
+  ExpectRefused(drr + "syntax.json", "syntax.json", "invalid JSON");
+  std::string json = ReadText(dir + "/g.json");
+  std::string noIso = json;
+  noIso.replace(noIso.find("\"isocenter\""), 11, "\"isocentre\"");
+  std::ofstream(dir + "/nokey.json") << noIso;
+  ExpectRefused(drr + "nokey.json", "nokey.json", "'isocenter' is missing");
+  // Source inside the CT: SAD 50 mm puts it within the phantom's 400 mm cube.
+  ASSERT_EQ(Run("geometry --sad 50 --sid 1500 --gantry 0 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o in.json").status,
+            0);
+  ExpectRefused(drr + "in.json", "source", "inside the CT");
+  // A pose can put the source inside the CT too.
+  ASSERT_EQ(Run("geometry --sad 230 --sid 1500 --gantry 0 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o near.json").status,
+            0);
+  ExpectRefused("drr --ct ct.mha -o out.mha --geometry near.json --pose 0,-40,0,0,0,0", "source", "inside the CT");
+}
+
+TEST_F(CommandLine, BadOptionsAreRefused)
+{
+  MakePhantomAndGeometry();
+  const std::string drr = "drr --ct ct.mha --geometry g.json ";
+  ExpectRefused(drr + "--pose 1,2,3 -o out.mha", "--pose", "expected 6");
+  ExpectRefused(drr + "--pose 1,2,3,a,5,6 -o out.mha", "--pose", "not a list of finite numbers");
+  ExpectRefused(drr + "--pose 1,2,3,nan,5,6 -o out.mha", "--pose", "finite");
+  ExpectRefused(drr + "--threads 0 -o out.mha", "--threads", "from 1 to 1024");
+  ExpectRefused(drr + "--threads -3 -o out.mha", "--threads", "from 1 to 1024");
+  ExpectRefused(drr + "--threads 100000 -o out.mha", "--threads", "from 1 to 1024");
+  ExpectRefused(drr + "-o out.bmp", "--output", "must end in one of");
+  ExpectRefused(drr + "-o nofolder/out.mha", "--output", "does not exist");
+  ExpectRefused(drr + "--repeat 0 -o out.mha", "--repeat", "");
+  ExpectRefused("drr --geometry g.json -o out.mha", "--ct", "required");
+  const std::string geom = "geometry --sad 1000 --sid 1500 --isocenter 0,0,0 ";
+  ExpectRefused(geom + "--detector 1000000x1000000 -o x.json", "--detector", "from 1 to");
+  ExpectRefused(geom + "--detector 0x10 -o x.json", "--detector", "from 1 to");
+  ExpectRefused(geom + "--detector 10 -o x.json", "--detector", "NUxNV");
+  ExpectRefused(geom + "--spacing 0 -o x.json", "--spacing", "positive");
+  ExpectRefused(geom + "--spacing -1,2 -o x.json", "--spacing", "positive");
+  ExpectRefused("geometry --sad 1000 --sid 900 --isocenter 0,0,0 -o x.json", "SID", "larger than SAD");
+  ExpectRefused("geometry --sad 1000 --sid 1500 -o x.json", "--isocenter", "required");
+  ExpectRefused("geometry --sad 1000 --sid 1500 --isocenter 0,0 -o x.json", "--isocenter", "expected 3");
+  ExpectRefused("phantom --size 4 -o p.mha", "--size", "");
+  ExpectRefused("phantom -o p.png", "--output", "must end in one of");
+}

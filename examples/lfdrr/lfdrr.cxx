@@ -25,6 +25,8 @@ main(int argc, char * argv[])
 {
   CLI::App app{ "lfdrr: fast digitally reconstructed radiographs (exact Siddon-Jacobs ray casting and light "
                 "fields) for 2D-3D registration" };
+  // Problems are reported as one line each, by lfdrr itself; ITK's multi-line warnings would bury them.
+  itk::Object::GlobalWarningDisplayOff();
   app.require_subcommand(1);
   app.set_version_flag("--version", "lfdrr 0.1.0");
   lfdrr::AddPhantomCommand(app);

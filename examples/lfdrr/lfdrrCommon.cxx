@@ -31,6 +31,8 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <regex>
 #include <iostream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -81,6 +83,54 @@ ParseNumber(const std::string & token, const std::string & option, const std::st
     throw Error(option + ": '" + text + "' is not a list of finite numbers");
   }
   return v;
+}
+// MetaImage's reader only prints a warning for a file cut short; refuse it before reading instead.
+void
+CheckMetaImageComplete(const std::string & path, const itk::ImageIOBase * io)
+{
+  const std::string ext = Extension(path);
+  if (ext != ".mha" && ext != ".mhd")
+  {
+    return;
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::string   header(65536, '\0');
+  in.read(&header[0], static_cast<std::streamsize>(header.size()));
+  header.resize(static_cast<std::size_t>(in.gcount()));
+  const auto key = header.find("ElementDataFile");
+  const auto eol = key == std::string::npos ? std::string::npos : header.find('\n', key);
+  if (eol == std::string::npos || std::regex_search(header.substr(0, key), std::regex("CompressedData *= *True")))
+  {
+    return;
+  }
+  const auto        eq = header.find('=', key);
+  const std::string file = Trim(header.substr(eq + 1, eol - eq - 1));
+  std::string       data = path;
+  std::uintmax_t    offset = 0;
+  if (file == "LOCAL")
+  {
+    offset = eol + 1;
+  }
+  else if (file.find_first_of(" %") == std::string::npos && file != "LIST")
+  {
+    const auto slash = path.find_last_of('/');
+    data = (slash == std::string::npos ? std::string() : path.substr(0, slash + 1)) + file;
+  }
+  else
+  {
+    return;
+  }
+  struct stat st;
+  const std::uintmax_t expected = io->GetImageSizeInBytes();
+  if (::stat(data.c_str(), &st) != 0)
+  {
+    throw Error(path + ": its data file '" + data + "' is missing");
+  }
+  if (static_cast<std::uintmax_t>(st.st_size) < offset + expected)
+  {
+    throw Error(path + ": the file is truncated (" + std::to_string(st.st_size - std::min<std::uintmax_t>(offset, st.st_size)) +
+                " of " + std::to_string(expected) + " bytes of voxel data)");
+  }
 }
 } // namespace
 
@@ -220,6 +270,7 @@ ReadCT(const std::string & path)
         throw Error(path + ": unsupported pixel type (" + std::to_string(io->GetNumberOfComponents()) +
                     " components per voxel); a scalar CT is needed");
       }
+      CheckMetaImageComplete(path, io);
       auto reader = itk::ImageFileReader<CTImageType>::New();
       reader->SetImageIO(io);
       reader->SetFileName(path);
