@@ -1,1 +1,7 @@
+find_package(benchmark REQUIRED)
 
+# Side-by-side DRR timings: ours (parallel and serial) and ITK's RayCastInterpolateImageFunction through
+# ResampleImageFilter, on the real CT volumes (LFDRR_DATA_DIR). plastimatch runs from run_benchmarks.sh.
+add_executable(lfdrrBenchmark lfdrrBenchmark.cxx)
+target_link_libraries(lfdrrBenchmark PRIVATE LightFieldDRR benchmark::benchmark)
+target_compile_definitions(lfdrrBenchmark PRIVATE LFDRR_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")

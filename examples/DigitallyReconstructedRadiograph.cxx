@@ -20,8 +20,8 @@
 //
 //   DigitallyReconstructedRadiograph output.png [input CT] [rx ry rz (degrees)]
 //
-// Without an input CT (or with "") it uses the built-in phantom. The DRR is a one-slice 3-D image in the CT's space: the
-// detector plane lies (SID - SAD) beyond the isocenter, the focal point SAD before it, looking along +y (AP).
+// Without an input CT (or with "") it uses the built-in phantom. The DRR is a one-slice 3-D image in the CT's space:
+// the detector plane lies (SID - SAD) beyond the isocenter, the focal point SAD before it, looking along +y (AP).
 #include "itkAnthropomorphicPhantomImageSource.h"
 #include "itkEuler3DTransform.h"
 #include "itkExtractImageFilter.h"
@@ -58,7 +58,7 @@ main(int argc, char * argv[])
       phantom->Update();
       ct = phantom->GetOutput();
     }
-    const double sad = 1000.0, sid = 1500.0, pixel = 1.0;
+    const double       sad = 1000.0, sid = 1500.0, pixel = 1.0;
     const unsigned int size = 384;
 
     // The isocenter at the centre of the CT; the CT turns about it.

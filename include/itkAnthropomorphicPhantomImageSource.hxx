@@ -23,10 +23,8 @@
 
 #include <cmath>
 
-namespace itk
-{
-namespace phantom_detail
-{
+namespace itk {
+namespace phantom_detail {
 inline double
 Sq(double v)
 {
@@ -114,10 +112,10 @@ template <typename TOutputImage>
 void
 AnthropomorphicPhantomImageSource<TOutputImage>::GenerateOutputInformation()
 {
-  OutputImageType *                    output = this->GetOutput();
-  typename OutputImageType::SizeType   size;
+  OutputImageType *                     output = this->GetOutput();
+  typename OutputImageType::SizeType    size;
   typename OutputImageType::SpacingType spacing;
-  typename OutputImageType::PointType  origin;
+  typename OutputImageType::PointType   origin;
   size.Fill(m_Size);
   spacing.Fill(m_FieldOfView / m_Size);
   origin.Fill(-0.5 * m_FieldOfView + 0.5 * spacing[0]);

@@ -22,8 +22,7 @@
 #include "itkProjectionGeometry.h"
 #include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
 
-namespace itk
-{
+namespace itk {
 /** \class RayCastDRRImageFilter
  * \brief Renders a DRR from a CT by casting one exact Siddon-Jacobs ray per detector pixel.
  *

@@ -23,8 +23,7 @@
 #include <atomic>
 #include <omp.h>
 
-namespace itk
-{
+namespace itk {
 template <typename TInputImage, typename TOutputImage>
 RayCastDRRImageFilter<TInputImage, TOutputImage>::RayCastDRRImageFilter()
 {
@@ -40,13 +39,13 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateOutputInformation()
     itkExceptionMacro("no projection geometry is set");
   }
   m_Geometry->Validate();
-  OutputImageType * output = this->GetOutput();
-  const auto &      size = m_Geometry->GetDetectorSize();
-  const auto &      spacing = m_Geometry->GetDetectorSpacing();
-  typename OutputImageType::RegionType    region;
-  typename OutputImageType::SizeType      outSize;
-  typename OutputImageType::SpacingType   outSpacing;
-  typename OutputImageType::PointType     outOrigin;
+  OutputImageType *                     output = this->GetOutput();
+  const auto &                          size = m_Geometry->GetDetectorSize();
+  const auto &                          spacing = m_Geometry->GetDetectorSpacing();
+  typename OutputImageType::RegionType  region;
+  typename OutputImageType::SizeType    outSize;
+  typename OutputImageType::SpacingType outSpacing;
+  typename OutputImageType::PointType   outOrigin;
   for (unsigned int d = 0; d < 2; ++d)
   {
     outSize[d] = size[d];
@@ -83,11 +82,10 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   output->Allocate();
 
   // The weights are rebuilt only when the CT or the conversion changed: a new pose reuses them.
-  const bool stale = !m_Interpolator || m_Interpolator->GetInputImage() != input ||
-                     input->GetMTime() > m_InterpolatorTime ||
-                     m_Interpolator->GetConvertHUToAttenuation() != m_ConvertHUToAttenuation ||
-                     m_Interpolator->GetWaterAttenuation() != m_WaterAttenuation ||
-                     m_Interpolator->GetThreshold() != m_Threshold;
+  const bool stale =
+    !m_Interpolator || m_Interpolator->GetInputImage() != input || input->GetMTime() > m_InterpolatorTime ||
+    m_Interpolator->GetConvertHUToAttenuation() != m_ConvertHUToAttenuation ||
+    m_Interpolator->GetWaterAttenuation() != m_WaterAttenuation || m_Interpolator->GetThreshold() != m_Threshold;
   if (stale)
   {
     m_Interpolator = InterpolatorType::New();
@@ -107,24 +105,22 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
       itkExceptionMacro("the pose transform is not invertible");
     }
   }
-  auto toCT = [&inverse](const ProjectionGeometry::PointType & p) {
-    return inverse ? inverse->TransformPoint(p) : p;
-  };
+  auto toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
   const auto source = toCT(m_Geometry->GetSourcePoint());
   if (m_Interpolator->IsInsideVolume(source))
   {
     itkExceptionMacro("the source lies inside the CT volume (at this pose); move it outside the CT");
   }
 
-  const auto &   size = m_Geometry->GetDetectorSize();
-  const int      nu = static_cast<int>(size[0]);
-  const int      nv = static_cast<int>(size[1]);
-  constexpr int  tile = 16;
-  const int      tilesU = (nu + tile - 1) / tile;
-  const int      tilesV = (nv + tile - 1) / tile;
-  const int      tiles = tilesU * tilesV;
-  OutputPixelType * buffer = output->GetBufferPointer();
-  const InterpolatorType & caster = *m_Interpolator;
+  const auto &               size = m_Geometry->GetDetectorSize();
+  const int                  nu = static_cast<int>(size[0]);
+  const int                  nv = static_cast<int>(size[1]);
+  constexpr int              tile = 16;
+  const int                  tilesU = (nu + tile - 1) / tile;
+  const int                  tilesV = (nv + tile - 1) / tile;
+  const int                  tiles = tilesU * tilesV;
+  OutputPixelType *          buffer = output->GetBufferPointer();
+  const InterpolatorType &   caster = *m_Interpolator;
   const ProjectionGeometry & geometry = *m_Geometry;
 
   auto renderTile = [&](int t) {

@@ -21,10 +21,11 @@
 #include "itkInterpolateImageFunction.h"
 #include "itkTransform.h"
 
+#include <cstdlib>
+#include <memory>
 #include <vector>
 
-namespace itk
-{
+namespace itk {
 /** \class SiddonJacobsRayCastInterpolateImageFunction
  * \brief The exact radiological path of a ray through a voxelised volume, as an ITK interpolator.
  *
@@ -39,8 +40,11 @@ namespace itk
  * crossing of each family of voxel planes are updated by constant steps, and voxel indices change by
  * \f$\pm 1\f$. Voxel boundaries come from the image's origin, spacing *and direction*: the walk runs in
  * continuous-index space, where the volume is a grid of unit cubes, which keeps it exact for any direction
- * matrix. A voxel is the half-open cell \f$[k - \frac12, k + \frac12)\f$ in index units, so a ray lying
- * exactly in a plane of voxel faces counts the voxels on the upper side of that plane.
+ * matrix. Air around the patient is skipped: a walk on a grid of 8^3-voxel blocks finds the span of the ray
+ * between the first and the last block holding a non-zero weight, and only that span is walked voxel by
+ * voxel (the sum is unchanged: the skipped voxels weigh 0). A voxel is the half-open cell \f$[k - \frac12, k +
+ * \frac12)\f$ in index units, so a ray lying exactly in a plane of voxel faces counts the voxels on the upper side of
+ * that plane.
  *
  * The interface is the one of RayCastInterpolateImageFunction (Transform, FocalPoint, Threshold), so that it
  * drops into ResampleImageFilter and ImageRegistrationMethod: Evaluate(p) integrates along the ray from
@@ -62,7 +66,7 @@ namespace itk
  */
 template <typename TInputImage, typename TCoordRep = double>
 class ITK_TEMPLATE_EXPORT SiddonJacobsRayCastInterpolateImageFunction
-  : public InterpolateImageFunction<TInputImage, TCoordRep>
+    : public InterpolateImageFunction<TInputImage, TCoordRep>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(SiddonJacobsRayCastInterpolateImageFunction);
@@ -166,6 +170,23 @@ protected:
   Initialize();
 
 private:
+  /** Side of the blocks whose emptiness lets a ray skip them. */
+  static constexpr int BlockSize = 8;
+
+  /** Jacobs' walk through the cells [lo, hi) of a grid crossed by g0 + a dg for a in [aIn, aOut), calling
+   * visit(linear index, a0, a1) for each cell in order. The same walk serves blocks and voxels. */
+  template <typename TVisitor>
+  static void
+  WalkCells(const double    g0[3],
+            const double    dg[3],
+            const double    inverse[3],
+            double          aIn,
+            double          aOut,
+            const int       lo[3],
+            const int       hi[3],
+            const long long stride[3],
+            TVisitor &&     visit);
+
   TransformPointer m_Transform;
   InputPointType   m_FocalPoint;
   double           m_Threshold{ 0.0 };
@@ -174,10 +195,23 @@ private:
 
   // Voxel weights in buffer order, and the affine map from world points to grid coordinates in which voxel
   // (i, j, k) is the unit cube [i, i+1) x [j, j+1) x [k, k+1).
-  std::vector<float> m_Weights;
-  double             m_WorldToGrid[3][3]{};
-  double             m_GridOffset[3]{};
-  int                m_GridSize[3]{ 0, 0, 0 };
+  struct FreeDeleter
+  {
+    void
+    operator()(float * p) const
+    {
+      std::free(p);
+    }
+  };
+  std::unique_ptr<float[], FreeDeleter> m_Weights;
+  std::size_t                           m_NumberOfWeights{ 0 };
+  double                                m_WorldToGrid[3][3]{};
+  double                                m_GridOffset[3]{};
+  int                                   m_GridSize[3]{ 0, 0, 0 };
+  long long                             m_VoxelStride[3]{ 0, 0, 0 };
+  int                                   m_BlockGridSize[3]{ 0, 0, 0 };
+  long long                             m_BlockStride[3]{ 0, 0, 0 };
+  std::vector<unsigned char>            m_BlockOccupied;
 };
 } // namespace itk
 

@@ -24,10 +24,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
+#include <sys/mman.h>
 
-namespace itk
-{
+namespace itk {
 template <typename TInputImage, typename TCoordRep>
 SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SiddonJacobsRayCastInterpolateImageFunction()
 {
@@ -85,7 +87,8 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize(
   const InputImageType * image = this->GetInputImage();
   if (image == nullptr)
   {
-    m_Weights.clear();
+    m_Weights.reset();
+    m_NumberOfWeights = 0;
     return;
   }
   const auto & region = image->GetBufferedRegion();
@@ -96,7 +99,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize(
   }
 
   // Grid coordinates g = (D S)^-1 (p - origin) + 1/2 of the buffered region's first voxel.
-  const auto  toIndex = image->GetInverseDirection();
+  const auto   toIndex = image->GetInverseDirection();
   const auto & spacing = image->GetSpacing();
   const auto & origin = image->GetOrigin();
   const auto & start = region.GetIndex();
@@ -111,13 +114,28 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize(
     m_GridOffset[r] = offset;
   }
 
-  m_Weights.resize(region.GetNumberOfPixels());
+  // Rays stride through memory (a step along y or z jumps a row or a slice), so the weights sit on 2 MiB pages
+  // where the system allows: far fewer TLB misses than with 4 KiB pages.
+  m_NumberOfWeights = region.GetNumberOfPixels();
+  {
+    constexpr std::size_t hugePage = std::size_t{ 1 } << 21;
+    const std::size_t     bytes = (m_NumberOfWeights * sizeof(float) + hugePage - 1) / hugePage * hugePage;
+    void *                memory = nullptr;
+    if (posix_memalign(&memory, hugePage, bytes) != 0)
+    {
+      throw std::bad_alloc();
+    }
+#if defined(MADV_HUGEPAGE)
+    madvise(memory, bytes, MADV_HUGEPAGE);
+#endif
+    m_Weights.reset(static_cast<float *>(memory));
+  }
   const double                             threshold = m_Threshold;
   const double                             muWater = m_WaterAttenuation;
   const bool                               convert = m_ConvertHUToAttenuation;
   const bool                               sumAsStored = threshold == -std::numeric_limits<double>::infinity();
   ImageRegionConstIterator<InputImageType> it(image, region);
-  for (auto & w : m_Weights)
+  for (float * w = m_Weights.get(); w != m_Weights.get() + m_NumberOfWeights; ++w)
   {
     double v = static_cast<double>(it.Get());
     if (convert)
@@ -126,13 +144,41 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize(
     }
     if (sumAsStored)
     {
-      w = static_cast<float>(v);
+      *w = static_cast<float>(v);
     }
     else
     {
-      w = v > threshold ? static_cast<float>(v - threshold) : 0.0f;
+      *w = v > threshold ? static_cast<float>(v - threshold) : 0.0f;
     }
     ++it;
+  }
+
+  // Which blocks of BlockSize^3 voxels hold any non-zero weight (air converts to 0 and is skipped).
+  long long unit = 1;
+  long long blockUnit = 1;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    m_BlockGridSize[d] = (m_GridSize[d] + static_cast<int>(BlockSize) - 1) / static_cast<int>(BlockSize);
+    m_VoxelStride[d] = unit;
+    m_BlockStride[d] = blockUnit;
+    unit *= m_GridSize[d];
+    blockUnit *= m_BlockGridSize[d];
+  }
+  m_BlockOccupied.assign(static_cast<std::size_t>(blockUnit), 0);
+  std::size_t k = 0;
+  for (int z = 0; z < m_GridSize[2]; ++z)
+  {
+    for (int y = 0; y < m_GridSize[1]; ++y)
+    {
+      const long long row = (z / BlockSize) * m_BlockStride[2] + (y / BlockSize) * m_BlockStride[1];
+      for (int x = 0; x < m_GridSize[0]; ++x, ++k)
+      {
+        if (m_Weights[k] != 0.0f)
+        {
+          m_BlockOccupied[row + x / BlockSize] = 1;
+        }
+      }
+    }
   }
 }
 
@@ -173,8 +219,8 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IsInsideVol
 {
   for (unsigned int r = 0; r < 3; ++r)
   {
-    const double g = m_WorldToGrid[r][0] * p[0] + m_WorldToGrid[r][1] * p[1] + m_WorldToGrid[r][2] * p[2] +
-                     m_GridOffset[r];
+    const double g =
+      m_WorldToGrid[r][0] * p[0] + m_WorldToGrid[r][1] * p[1] + m_WorldToGrid[r][2] * p[2] + m_GridOffset[r];
     if (!(g >= 0.0 && g <= static_cast<double>(m_GridSize[r])))
     {
       return false;
@@ -184,11 +230,117 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IsInsideVol
 }
 
 template <typename TInputImage, typename TCoordRep>
+template <typename TVisitor>
+inline void
+SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(const double    g0[3],
+                                                                               const double    dg[3],
+                                                                               const double    inverse[3],
+                                                                               double          aIn,
+                                                                               double          aOut,
+                                                                               const int       lo[3],
+                                                                               const int       hi[3],
+                                                                               const long long stride[3],
+                                                                               TVisitor &&     visit)
+{
+  constexpr double infinity = std::numeric_limits<double>::infinity();
+  // Per axis: the parameter of the next plane crossing, its increment, the offset step and how many more cells
+  // the ray may enter. Plain scalars, so that the loop below runs in registers.
+  double    aNext[3];
+  double    aStep[3];
+  long long offsetStep[3];
+  int       left[3];
+  long long offset = 0;
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    // The cell at the entry point; clamping settles entry points that rounding put on a neighbour's face.
+    const double g = g0[r] + aIn * dg[r];
+    const int    index = std::min(std::max(static_cast<int>(std::floor(g)), lo[r]), hi[r] - 1);
+    if (dg[r] > 0.0)
+    {
+      aStep[r] = inverse[r];
+      aNext[r] = (index + 1 - g0[r]) * inverse[r];
+      offsetStep[r] = stride[r];
+      left[r] = hi[r] - 1 - index;
+    }
+    else if (dg[r] < 0.0)
+    {
+      aStep[r] = -inverse[r];
+      aNext[r] = (index - g0[r]) * inverse[r];
+      offsetStep[r] = -stride[r];
+      left[r] = index - lo[r];
+    }
+    else
+    {
+      aStep[r] = infinity;
+      aNext[r] = infinity;
+      offsetStep[r] = 0;
+      left[r] = 0;
+    }
+    aNext[r] = std::max(aNext[r], aIn);
+    offset += stride[r] * index;
+  }
+  double          ax = aNext[0], ay = aNext[1], az = aNext[2];
+  const double    sx = aStep[0], sy = aStep[1], sz = aStep[2];
+  const long long ox = offsetStep[0], oy = offsetStep[1], oz = offsetStep[2];
+  int             nx = left[0], ny = left[1], nz = left[2];
+  double          a = aIn;
+  for (;;)
+  {
+    if (ax <= ay && ax <= az)
+    {
+      if (ax >= aOut)
+      {
+        break;
+      }
+      visit(offset, a, ax);
+      if (nx-- == 0)
+      {
+        return;
+      }
+      a = ax;
+      ax += sx;
+      offset += ox;
+    }
+    else if (ay <= az)
+    {
+      if (ay >= aOut)
+      {
+        break;
+      }
+      visit(offset, a, ay);
+      if (ny-- == 0)
+      {
+        return;
+      }
+      a = ay;
+      ay += sy;
+      offset += oy;
+    }
+    else
+    {
+      if (az >= aOut)
+      {
+        break;
+      }
+      visit(offset, a, az);
+      if (nz-- == 0)
+      {
+        return;
+      }
+      a = az;
+      az += sz;
+      offset += oz;
+    }
+  }
+  visit(offset, a, aOut);
+}
+
+template <typename TInputImage, typename TCoordRep>
 double
 SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRay(const InputPointType & source,
-                                                                                const InputPointType & target) const
+                                                                                  const InputPointType & target) const
 {
-  if (m_Weights.empty())
+  if (!m_Weights)
   {
     return 0.0;
   }
@@ -231,71 +383,44 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRa
     return 0.0;
   }
 
-  // Jacobs: the voxel at the entry point, then the parameter of the next plane crossing per axis.
-  int       index[3];
-  int       step[3];
-  long long stride[3];
-  double    aNext[3];
-  double    aStep[3];
-  long long offset = 0;
-  long long unit = 1;
+  double inverse[3];
   for (unsigned int r = 0; r < 3; ++r)
   {
-    const double g = g0[r] + aMin * dg[r];
-    index[r] = std::min(std::max(static_cast<int>(std::floor(g)), 0), m_GridSize[r] - 1);
-    if (dg[r] > 0.0)
-    {
-      step[r] = 1;
-      aStep[r] = 1.0 / dg[r];
-      aNext[r] = (index[r] + 1 - g0[r]) / dg[r];
-    }
-    else if (dg[r] < 0.0)
-    {
-      step[r] = -1;
-      aStep[r] = -1.0 / dg[r];
-      aNext[r] = (index[r] - g0[r]) / dg[r];
-    }
-    else
-    {
-      step[r] = 0;
-      aStep[r] = infinity;
-      aNext[r] = infinity;
-    }
-    aNext[r] = std::max(aNext[r], aMin);
-    stride[r] = unit * step[r];
-    offset += unit * index[r];
-    unit *= m_GridSize[r];
+    inverse[r] = dg[r] != 0.0 ? 1.0 / dg[r] : 0.0;
   }
-
-  const float * w = m_Weights.data();
-  double        a = aMin;
-  double        sum = 0.0;
-  for (;;)
+  // Air before the first and after the last occupied block of BlockSize^3 voxels is skipped: a walk on the
+  // block grid finds that span, and the voxel walk covers it exactly, so the sum is unchanged.
+  const double b = static_cast<double>(BlockSize);
+  const double h0[3] = { g0[0] / b, g0[1] / b, g0[2] / b };
+  const double dh[3] = { dg[0] / b, dg[1] / b, dg[2] / b };
+  const double hInverse[3] = { inverse[0] * b, inverse[1] * b, inverse[2] * b };
+  const int    zero[3] = { 0, 0, 0 };
+  double       aFirst = aMax;
+  double       aLast = aMin;
+  WalkCells(
+    h0, dh, hInverse, aMin, aMax, zero, m_BlockGridSize, m_BlockStride, [&](long long block, double a0, double a1) {
+      if (m_BlockOccupied[block])
+      {
+        aFirst = std::min(aFirst, a0);
+        aLast = a1;
+      }
+    });
+  if (!(aFirst < aLast))
   {
-    const unsigned int r = aNext[0] < aNext[1] ? (aNext[0] < aNext[2] ? 0 : 2) : (aNext[1] < aNext[2] ? 1 : 2);
-    const double       an = aNext[r];
-    if (an >= aMax)
-    {
-      sum += (aMax - a) * w[offset];
-      break;
-    }
-    sum += (an - a) * w[offset];
-    a = an;
-    index[r] += step[r];
-    if (static_cast<unsigned int>(index[r]) >= static_cast<unsigned int>(m_GridSize[r]))
-    {
-      break;
-    }
-    offset += stride[r];
-    aNext[r] += aStep[r];
+    return 0.0;
   }
+  const float * w = m_Weights.get();
+  double        sum = 0.0;
+  WalkCells(
+    g0, dg, inverse, aFirst, aLast, zero, m_GridSize, m_VoxelStride, [&](long long voxel, double a0, double a1) {
+      sum += (a1 - a0) * w[voxel];
+    });
   return sum * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
 template <typename TInputImage, typename TCoordRep>
 void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(std::ostream & os,
-                                                                             Indent         indent) const
+SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
   itkPrintSelfObjectMacro(Transform);
@@ -303,8 +428,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(s
   os << indent << "Threshold: " << m_Threshold << std::endl;
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
-  os << indent << "GridSize: [" << m_GridSize[0] << ", " << m_GridSize[1] << ", " << m_GridSize[2] << "]"
-     << std::endl;
+  os << indent << "GridSize: [" << m_GridSize[0] << ", " << m_GridSize[1] << ", " << m_GridSize[2] << "]" << std::endl;
 }
 } // namespace itk
 

@@ -28,10 +28,8 @@
 #include <sstream>
 #include <unistd.h>
 
-namespace itk
-{
-namespace
-{
+namespace itk {
+namespace {
 using json = nlohmann::json;
 
 [[noreturn]] void
@@ -114,7 +112,7 @@ ProjectionGeometry::GetDetectorCenter() const
 ProjectionGeometry::VectorType
 ProjectionGeometry::GetDetectorNormal() const
 {
-  VectorType n = CrossProduct(m_DetectorU, m_DetectorV);
+  VectorType   n = CrossProduct(m_DetectorU, m_DetectorV);
   const double norm = n.GetNorm();
   if (norm > 0.0)
   {
@@ -222,7 +220,7 @@ ProjectionGeometry::MakePoseTransform(const PoseType & pose) const
   auto transform = TransformType::New();
   transform->SetComputeZYX(true);
   transform->SetCenter(m_Isocenter);
-  constexpr double          degree = Math::pi / 180.0;
+  constexpr double              degree = Math::pi / 180.0;
   TransformType::ParametersType p(6);
   p[0] = pose[3] * degree;
   p[1] = pose[4] * degree;

@@ -21,8 +21,7 @@
 
 #include <fstream>
 
-namespace
-{
+namespace {
 using itk::ProjectionGeometry;
 
 ProjectionGeometry::Pointer
@@ -32,7 +31,7 @@ MakeAP()
   iso[0] = 10;
   iso[1] = -20;
   iso[2] = 30;
-  ProjectionGeometry::SizeType size = { { 5, 3 } };
+  ProjectionGeometry::SizeType    size = { { 5, 3 } };
   ProjectionGeometry::SpacingType spacing;
   spacing[0] = 2.0;
   spacing[1] = 1.5;
@@ -212,7 +211,7 @@ TEST(ProjectionGeometry, PoseTransformIsZYXAboutTheIsocenter)
   EXPECT_NEAR(c[1], -18.0, 1e-12);
   EXPECT_NEAR(c[2], 33.0, 1e-12);
   // R = Rz Ry Rx: check against matrices built by hand.
-  const double ax = 10 * itk::Math::pi / 180, ay = 20 * itk::Math::pi / 180, az = 30 * itk::Math::pi / 180;
+  const double              ax = 10 * itk::Math::pi / 180, ay = 20 * itk::Math::pi / 180, az = 30 * itk::Math::pi / 180;
   itk::Matrix<double, 3, 3> rx, ry, rz;
   rx.SetIdentity();
   ry.SetIdentity();

@@ -26,8 +26,7 @@
 
 using namespace lfdrr_test;
 
-namespace
-{
+namespace {
 using FilterType = itk::RayCastDRRImageFilter<VolumeType, DRRType>;
 using itk::ProjectionGeometry;
 
@@ -45,13 +44,16 @@ Geometry(double gantry, unsigned int n, double pixel)
 {
   ProjectionGeometry::PointType iso;
   iso.Fill(0.0);
-  return ProjectionGeometry::FromConventional(1000, 1500, gantry, iso, { { n, n } },
-                                              ProjectionGeometry::SpacingType(pixel));
+  return ProjectionGeometry::FromConventional(
+    1000, 1500, gantry, iso, { { n, n } }, ProjectionGeometry::SpacingType(pixel));
 }
 
 DRRType::Pointer
-Render(const VolumeType * ct, const ProjectionGeometry * g, const itk::Transform<double, 3, 3> * pose, int threads,
-       bool serial = false)
+Render(const VolumeType *                   ct,
+       const ProjectionGeometry *           g,
+       const itk::Transform<double, 3, 3> * pose,
+       int                                  threads,
+       bool                                 serial = false)
 {
   auto filter = FilterType::New();
   filter->SetInput(ct);
@@ -122,16 +124,16 @@ TEST(RayCastDRRImageFilter, PoseEqualsTheDRROfTheMovedCT)
   moved->SetDefaultPixelValue(-1000);
   moved->Update();
 
-  auto atPose = Render(ct, g, pose, 0);
-  auto ofMoved = Render(moved->GetOutput(), g, nullptr, 0);
-  auto atRest = Render(ct, g, nullptr, 0);
+  auto         atPose = Render(ct, g, pose, 0);
+  auto         ofMoved = Render(moved->GetOutput(), g, nullptr, 0);
+  auto         atRest = Render(ct, g, nullptr, 0);
   const double ncc = NCC(atPose.GetPointer(), ofMoved.GetPointer());
-  std::cout << "NCC(DRR at pose, DRR of moved CT) = " << ncc << ", NCC(DRR at pose, DRR at rest) = "
-            << NCC(atPose.GetPointer(), atRest.GetPointer()) << std::endl;
+  std::cout << "NCC(DRR at pose, DRR of moved CT) = " << ncc
+            << ", NCC(DRR at pose, DRR at rest) = " << NCC(atPose.GetPointer(), atRest.GetPointer()) << std::endl;
   EXPECT_GT(ncc, 0.999);
   EXPECT_GT(ncc, NCC(atPose.GetPointer(), atRest.GetPointer()) + 0.005) << "the pose visibly moves the DRR";
   // Per pixel, within the blur of one linear resampling.
-  double sumDiff = 0, sum = 0;
+  double       sumDiff = 0, sum = 0;
   const size_t n = atPose->GetBufferedRegion().GetNumberOfPixels();
   for (size_t k = 0; k < n; ++k)
   {
@@ -143,7 +145,7 @@ TEST(RayCastDRRImageFilter, PoseEqualsTheDRROfTheMovedCT)
 
 TEST(RayCastDRRImageFilter, SourceInsideTheCTIsRefused)
 {
-  auto ct = Phantom(32);
+  auto                          ct = Phantom(32);
   ProjectionGeometry::PointType iso;
   iso.Fill(0.0);
   auto g = ProjectionGeometry::FromConventional(100, 1500, 0, iso, { { 8, 8 } }, ProjectionGeometry::SpacingType(1.0));

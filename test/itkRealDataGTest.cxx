@@ -33,24 +33,23 @@
 
 using namespace lfdrr_test;
 
-namespace
-{
+namespace {
 using FilterType = itk::RayCastDRRImageFilter<VolumeType, DRRType>;
 using itk::ProjectionGeometry;
 
 // The path of a data file, or "" after recording a failure (CI) or a skip (elsewhere).
-#define LFDRR_REQUIRE_DATA(var, name)                                                                            \
-  const std::string var = DataDir() + "/" + (name);                                                              \
-  {                                                                                                              \
-    struct stat st_;                                                                                             \
-    if (::stat(var.c_str(), &st_) != 0)                                                                          \
-    {                                                                                                            \
-      if (UnderCI())                                                                                             \
-      {                                                                                                          \
-        FAIL() << "missing test data " << var << " (set LFDRR_DATA_DIR)";                                        \
-      }                                                                                                          \
-      GTEST_SKIP() << "missing test data " << var;                                                               \
-    }                                                                                                            \
+#define LFDRR_REQUIRE_DATA(var, name)                                                                                  \
+  const std::string var = DataDir() + "/" + (name);                                                                    \
+  {                                                                                                                    \
+    struct stat st_;                                                                                                   \
+    if (::stat(var.c_str(), &st_) != 0)                                                                                \
+    {                                                                                                                  \
+      if (UnderCI())                                                                                                   \
+      {                                                                                                                \
+        FAIL() << "missing test data " << var << " (set LFDRR_DATA_DIR)";                                              \
+      }                                                                                                                \
+      GTEST_SKIP() << "missing test data " << var;                                                                     \
+    }                                                                                                                  \
   }
 
 VolumeType::Pointer
@@ -73,8 +72,10 @@ Centre(const VolumeType * image)
 }
 
 DRRType::Pointer
-Render(const VolumeType * ct, const ProjectionGeometry * g, const itk::Transform<double, 3, 3> * pose = nullptr,
-       int threads = 0)
+Render(const VolumeType *                   ct,
+       const ProjectionGeometry *           g,
+       const itk::Transform<double, 3, 3> * pose = nullptr,
+       int                                  threads = 0)
 {
   auto filter = FilterType::New();
   filter->SetInput(ct);
@@ -109,13 +110,13 @@ TEST(RealData, DirectionCosinesAreHonoured)
   const auto flipped = Read(path);
   ASSERT_LT(flipped->GetDirection()[0][0], 0.0);
   ASSERT_LT(flipped->GetDirection()[1][1], 0.0);
-  const auto size = flipped->GetLargestPossibleRegion().GetSize();
+  const auto                size = flipped->GetLargestPossibleRegion().GetSize();
   VolumeType::DirectionType identity;
   identity.SetIdentity();
   VolumeType::IndexType far = { { static_cast<long>(size[0]) - 1, static_cast<long>(size[1]) - 1, 0 } };
   PointType             origin;
   flipped->TransformIndexToPhysicalPoint(far, origin);
-  auto plain = MakeVolume(size, flipped->GetSpacing(), origin, identity);
+  auto                                          plain = MakeVolume(size, flipped->GetSpacing(), origin, identity);
   itk::ImageRegionIteratorWithIndex<VolumeType> it(plain, plain->GetLargestPossibleRegion());
   for (; !it.IsAtEnd(); ++it)
   {
@@ -126,12 +127,12 @@ TEST(RealData, DirectionCosinesAreHonoured)
   }
   for (double gantry : { 0.0, 90.0, 30.0 })
   {
-    auto g = ProjectionGeometry::FromConventional(1000, 1500, gantry, Centre(flipped), { { 128, 96 } },
-                                                  ProjectionGeometry::SpacingType(3.0));
-    const auto pose = g->MakePoseTransform({ 3, -4, 2, 2, -3, 4 });
-    const auto a = Render(flipped, g, pose);
-    const auto b = Render(plain, g, pose);
-    double     peak;
+    auto g = ProjectionGeometry::FromConventional(
+      1000, 1500, gantry, Centre(flipped), { { 128, 96 } }, ProjectionGeometry::SpacingType(3.0));
+    const auto   pose = g->MakePoseTransform({ 3, -4, 2, 2, -3, 4 });
+    const auto   a = Render(flipped, g, pose);
+    const auto   b = Render(plain, g, pose);
+    double       peak;
     const double diff = MaxAbsDiff(a, b, peak);
     EXPECT_GT(peak, 1.0);
     EXPECT_LE(diff, 1e-5 * peak) << "gantry " << gantry;
@@ -142,12 +143,12 @@ TEST(RealData, SameImageWhateverTheThreadCountOnChest)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   const auto ct = Read(path);
-  auto g = ProjectionGeometry::FromConventional(1000, 1500, 20, Centre(ct), { { 256, 256 } },
-                                                ProjectionGeometry::SpacingType(1.0));
-  const auto pose = g->MakePoseTransform({ 1, 2, -3, 1.5, -2, 3 });
-  const auto one = Render(ct, g, pose, 1);
-  const auto two = Render(ct, g, pose, 2);
-  const auto five = Render(ct, g, pose, 5);
+  auto       g = ProjectionGeometry::FromConventional(
+    1000, 1500, 20, Centre(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+  const auto   pose = g->MakePoseTransform({ 1, 2, -3, 1.5, -2, 3 });
+  const auto   one = Render(ct, g, pose, 1);
+  const auto   two = Render(ct, g, pose, 2);
+  const auto   five = Render(ct, g, pose, 5);
   const size_t bytes = one->GetBufferedRegion().GetNumberOfPixels() * sizeof(float);
   EXPECT_EQ(std::memcmp(one->GetBufferPointer(), two->GetBufferPointer(), bytes), 0);
   EXPECT_EQ(std::memcmp(one->GetBufferPointer(), five->GetBufferPointer(), bytes), 0);
@@ -157,8 +158,8 @@ TEST(RealData, PoseEqualsTheDRROfTheMovedChest)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   const auto ct = Read(path);
-  auto g = ProjectionGeometry::FromConventional(1000, 1500, 0, Centre(ct), { { 128, 128 } },
-                                                ProjectionGeometry::SpacingType(2.0));
+  auto       g = ProjectionGeometry::FromConventional(
+    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
   const auto pose = g->MakePoseTransform({ 4, -3, 5, 3, -4, 5 });
   auto       moved = itk::ResampleImageFilter<VolumeType, VolumeType>::New();
   moved->SetInput(ct);

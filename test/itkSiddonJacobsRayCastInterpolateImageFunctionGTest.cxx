@@ -29,8 +29,7 @@
 
 using namespace lfdrr_test;
 
-namespace
-{
+namespace {
 using InterpolatorType = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>;
 constexpr double kRelTol = 1e-4;
 constexpr float  kMu = 0.02f;
@@ -62,8 +61,8 @@ struct BoxCase
 BoxCase
 MakeBoxCase(const VolumeType::SpacingType & spacing, const VolumeType::DirectionType & direction)
 {
-  BoxCase            c;
-  VolumeType::SizeType size = { { 20, 24, 16 } };
+  BoxCase               c;
+  VolumeType::SizeType  size = { { 20, 24, 16 } };
   VolumeType::PointType origin;
   origin[0] = -12.5;
   origin[1] = 7.0;
@@ -85,7 +84,7 @@ MakeInterpolator(const VolumeType * image)
 void
 Bounds(const VolumeType * image, PointType & centre, double & radius)
 {
-  const auto & size = image->GetLargestPossibleRegion().GetSize();
+  const auto &                    size = image->GetLargestPossibleRegion().GetSize();
   itk::ContinuousIndex<double, 3> mid;
   for (int d = 0; d < 3; ++d)
   {
@@ -110,9 +109,9 @@ ExpectRelNear(double actual, double expected, double scale, const std::string & 
 int
 CheckOctantRays(const BoxCase & c, unsigned int seed)
 {
-  auto                                   interp = MakeInterpolator(c.image);
-  PointType                              centre;
-  double                                 radius;
+  auto      interp = MakeInterpolator(c.image);
+  PointType centre;
+  double    radius;
   Bounds(c.image, centre, radius);
   std::mt19937                           rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -325,14 +324,15 @@ TEST(SiddonJacobsRayCast, VoxelisedEllipsoidWithDistinctVoxelValues)
   VolumeType::SizeType  size = { { 18, 22, 14 } };
   VolumeType::PointType origin;
   origin.Fill(3.0);
-  auto                  image = MakeVolume(size, spacing, origin, RotationDirection(0.3, 0.7, -0.4, true));
+  auto                            image = MakeVolume(size, spacing, origin, RotationDirection(0.3, 0.7, -0.4, true));
   std::vector<std::array<int, 3>> voxels;
   std::vector<float>              values;
   itk::ImageRegionIteratorWithIndex<VolumeType> it(image, image->GetLargestPossibleRegion());
   for (; !it.IsAtEnd(); ++it)
   {
     const auto & i = it.GetIndex();
-    const double e = std::pow((i[0] - 8.5) / 7.0, 2) + std::pow((i[1] - 10.0) / 9.0, 2) + std::pow((i[2] - 6.5) / 5.5, 2);
+    const double e =
+      std::pow((i[0] - 8.5) / 7.0, 2) + std::pow((i[1] - 10.0) / 9.0, 2) + std::pow((i[2] - 6.5) / 5.5, 2);
     if (e <= 1.0)
     {
       const float v = 0.01f + 0.0005f * static_cast<float>((i[0] * 7 + i[1] * 13 + i[2] * 29) % 31);
@@ -378,7 +378,7 @@ TEST(SiddonJacobsRayCast, HounsfieldConversionAndThreshold)
   BoxCase c = MakeBoxCase(spacing, identity);
   c.image->FillBuffer(-1000.0f);
   FillBox(c.image, c.lo, c.hi, 1000.0f); // bone-like: mu = 2 mu_water
-  PointType s, p;
+  PointType                       s, p;
   itk::ContinuousIndex<double, 3> ci;
   ci[0] = -40;
   ci[1] = 10;
@@ -401,14 +401,18 @@ TEST(SiddonJacobsRayCast, HounsfieldConversionAndThreshold)
   EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 0.01, 1e-6);
 }
 
-namespace
-{
+namespace {
 // The DRR set-up of ITK's DigitallyReconstructedRadiograph1 example: a one-slice output image in the CT's
 // space, a transform on the CT and a focal point, with any interpolator.
 template <typename TInterpolator>
 VolumeType::Pointer
-ResampleDRR(const VolumeType * ct, TInterpolator * interp, const itk::Euler3DTransform<double> * transform,
-            const PointType & focal, double planeZ, unsigned int n, double pixel)
+ResampleDRR(const VolumeType *                    ct,
+            TInterpolator *                       interp,
+            const itk::Euler3DTransform<double> * transform,
+            const PointType &                     focal,
+            double                                planeZ,
+            unsigned int                          n,
+            double                                pixel)
 {
   interp->SetTransform(const_cast<itk::Euler3DTransform<double> *>(transform));
   interp->SetFocalPoint(focal);
@@ -461,8 +465,8 @@ TEST(SiddonJacobsRayCast, DropInForResampleImageFilterAndExactWhereBuiltInIsNot)
   const auto drrITK = ResampleDRR(c.image, builtIn.GetPointer(), transform, focal, planeZ, 48, 1.0);
 
   // The analytic value of each pixel: the ray from T(focal) to T(pixel centre).
-  const PointType tf = transform->TransformPoint(focal);
-  double          maxErrOurs = 0.0, maxErrITK = 0.0, peak = 0.0;
+  const PointType                               tf = transform->TransformPoint(focal);
+  double                                        maxErrOurs = 0.0, maxErrITK = 0.0, peak = 0.0;
   itk::ImageRegionIteratorWithIndex<VolumeType> it(drrOurs, drrOurs->GetLargestPossibleRegion());
   for (; !it.IsAtEnd(); ++it)
   {

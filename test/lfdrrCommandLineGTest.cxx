@@ -30,8 +30,7 @@
 #include <sstream>
 #include <sys/wait.h>
 
-namespace
-{
+namespace {
 struct Result
 {
   int         status = -1;
@@ -42,7 +41,7 @@ struct Result
 std::string
 ReadText(const std::string & path)
 {
-  std::ifstream in(path);
+  std::ifstream     in(path);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
@@ -111,8 +110,8 @@ protected:
   MakePhantomAndGeometry() const
   {
     ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
-    ASSERT_EQ(Run("geometry --sad 1000 --sid 1500 --gantry 0 --detector 32x24 --spacing 8 --ct ct.mha -o g.json").status,
-              0);
+    ASSERT_EQ(
+      Run("geometry --sad 1000 --sid 1500 --gantry 0 --detector 32x24 --spacing 8 --ct ct.mha -o g.json").status, 0);
   }
 
   // The run fails with status 1 or 2, one line on stderr naming `subject` and saying `problem`, and leaves the
@@ -166,8 +165,8 @@ TEST_F(CommandLine, PhantomGeometryAndDRR)
 {
   MakePhantomAndGeometry();
   const auto json = ReadText(dir + "/g.json");
-  for (const char * key : { "\"source\"", "\"detector\"", "\"origin\"", "\"u\"", "\"v\"", "\"spacing\"", "\"size\"",
-                            "\"isocenter\"" })
+  for (const char * key :
+       { "\"source\"", "\"detector\"", "\"origin\"", "\"u\"", "\"v\"", "\"spacing\"", "\"size\"", "\"isocenter\"" })
   {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
@@ -182,12 +181,13 @@ TEST_F(CommandLine, PhantomGeometryAndDRR)
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(Run("drr --ct ct.mha --geometry g.json -o ap.tif").status, 0);
   EXPECT_EQ(Run("drr --ct ct.mha --geometry g.json -o ap.nii.gz").status, 0);
-  EXPECT_EQ(Run("geometry --sad 800 --sid 1200 --gantry 90 --detector 16x16 --spacing 2,3 --isocenter 1,2,3 -o l.json")
-              .status,
-            0);
+  EXPECT_EQ(
+    Run("geometry --sad 800 --sid 1200 --gantry 90 --detector 16x16 --spacing 2,3 --isocenter 1,2,3 -o l.json").status,
+    0);
   // Only the requested files: no temporaries.
-  EXPECT_EQ(Listing(dir), (std::set<std::string>{ "ct.mha", "g.json", "ap.mha", "ap.png", "raw.nrrd", "ap.tif",
-                                                   "ap.nii.gz", "l.json" }));
+  EXPECT_EQ(
+    Listing(dir),
+    (std::set<std::string>{ "ct.mha", "g.json", "ap.mha", "ap.png", "raw.nrrd", "ap.tif", "ap.nii.gz", "l.json" }));
 }
 
 TEST_F(CommandLine, BadCTFilesAreRefused)
@@ -195,11 +195,17 @@ TEST_F(CommandLine, BadCTFilesAreRefused)
   MakePhantomAndGeometry();
   const std::string drr = "drr --geometry g.json -o out.mha --ct ";
   ExpectRefused(drr + "missing.mha", "missing.mha", "no such file");
-  { std::ofstream(dir + "/empty.mha"); }
+  {
+    std::ofstream(dir + "/empty.mha");
+  }
   ExpectRefused(drr + "empty.mha", "empty.mha", "empty");
-  { std::ofstream(dir + "/text.mha") << "this is not an image\n"; }
+  {
+    std::ofstream(dir + "/text.mha") << "this is not an image\n";
+  }
   ExpectRefused(drr + "text.mha", "text.mha", "not an image");
-  { std::ofstream(dir + "/garbage.xyz") << "garbage\n"; }
+  {
+    std::ofstream(dir + "/garbage.xyz") << "garbage\n";
+  }
   ExpectRefused(drr + "garbage.xyz", "garbage.xyz", "not an image");
   std::system(("mkdir -p '" + dir + "/nodicom'").c_str());
   ExpectRefused(drr + "nodicom", "nodicom", "no DICOM series");
@@ -210,8 +216,8 @@ TEST_F(CommandLine, BadCTFilesAreRefused)
   nan[20] = INFINITY;
   WriteMHA("nan.mha", kHeader3D, nan);
   ExpectRefused(drr + "nan.mha", "nan.mha", "2 voxels are NaN or infinite");
-  WriteMHA("zero.mha", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 0 1\n",
-           std::vector<float>(64));
+  WriteMHA(
+    "zero.mha", "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 0 1\n", std::vector<float>(64));
   ExpectRefused(drr + "zero.mha", "zero.mha", "spacing");
   WriteMHA("skew.mha", std::string(kHeader3D) + "TransformMatrix = 1 0 0 0.5 1 0 0 0 1\n", std::vector<float>(64));
   ExpectRefused(drr + "skew.mha", "skew.mha", "not orthonormal");
@@ -226,7 +232,9 @@ TEST_F(CommandLine, BadGeometryIsRefused)
   MakePhantomAndGeometry();
   const std::string drr = "drr --ct ct.mha -o out.mha --geometry ";
   ExpectRefused(drr + "missing.json", "missing.json", "cannot open");
-  { std::ofstream(dir + "/syntax.json") << "{ \"source\": [0, 0, "; }
+  {
+    std::ofstream(dir + "/syntax.json") << "{ \"source\": [0, 0, ";
+  }
   ExpectRefused(drr + "syntax.json", "syntax.json", "invalid JSON");
   std::string json = ReadText(dir + "/g.json");
   std::string noIso = json;
@@ -234,12 +242,13 @@ TEST_F(CommandLine, BadGeometryIsRefused)
   std::ofstream(dir + "/nokey.json") << noIso;
   ExpectRefused(drr + "nokey.json", "nokey.json", "'isocenter' is missing");
   // Source inside the CT: SAD 50 mm puts it within the phantom's 400 mm cube.
-  ASSERT_EQ(Run("geometry --sad 50 --sid 1500 --gantry 0 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o in.json").status,
-            0);
+  ASSERT_EQ(
+    Run("geometry --sad 50 --sid 1500 --gantry 0 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o in.json").status, 0);
   ExpectRefused(drr + "in.json", "source", "inside the CT");
   // A pose can put the source inside the CT too.
-  ASSERT_EQ(Run("geometry --sad 230 --sid 1500 --gantry 0 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o near.json").status,
-            0);
+  ASSERT_EQ(
+    Run("geometry --sad 230 --sid 1500 --gantry 0 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o near.json").status,
+    0);
   ExpectRefused("drr --ct ct.mha -o out.mha --geometry near.json --pose 0,-40,0,0,0,0", "source", "inside the CT");
 }
 

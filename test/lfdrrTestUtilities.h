@@ -30,8 +30,7 @@
 #include <limits>
 #include <string>
 
-namespace lfdrr_test
-{
+namespace lfdrr_test {
 using VolumeType = itk::Image<float, 3>;
 using DRRType = itk::Image<float, 2>;
 using PointType = itk::Point<double, 3>;

@@ -37,10 +37,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-namespace lfdrr
-{
-namespace
-{
+namespace lfdrr {
+namespace {
 // The temporary file being written, removed by the signal handler if the run is interrupted.
 char g_TemporaryPath[4096] = { 0 };
 
@@ -120,7 +118,7 @@ CheckMetaImageComplete(const std::string & path, const itk::ImageIOBase * io)
   {
     return;
   }
-  struct stat st;
+  struct stat          st;
   const std::uintmax_t expected = io->GetImageSizeInBytes();
   if (::stat(data.c_str(), &st) != 0)
   {
@@ -128,8 +126,9 @@ CheckMetaImageComplete(const std::string & path, const itk::ImageIOBase * io)
   }
   if (static_cast<std::uintmax_t>(st.st_size) < offset + expected)
   {
-    throw Error(path + ": the file is truncated (" + std::to_string(st.st_size - std::min<std::uintmax_t>(offset, st.st_size)) +
-                " of " + std::to_string(expected) + " bytes of voxel data)");
+    throw Error(path + ": the file is truncated (" +
+                std::to_string(st.st_size - std::min<std::uintmax_t>(offset, st.st_size)) + " of " +
+                std::to_string(expected) + " bytes of voxel data)");
   }
 }
 } // namespace
@@ -262,8 +261,7 @@ ReadCT(const std::string & path)
       io->ReadImageInformation();
       if (io->GetNumberOfDimensions() != 3)
       {
-        throw Error(path + ": a 3-D CT is needed, this image is " + std::to_string(io->GetNumberOfDimensions()) +
-                    "-D");
+        throw Error(path + ": a 3-D CT is needed, this image is " + std::to_string(io->GetNumberOfDimensions()) + "-D");
       }
       if (io->GetNumberOfComponents() != 1)
       {
@@ -341,7 +339,7 @@ Extension(const std::string & path)
 {
   std::string lower = path;
   std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return std::tolower(c); });
-  const auto slash = lower.find_last_of('/');
+  const auto        slash = lower.find_last_of('/');
   const std::string name = slash == std::string::npos ? lower : lower.substr(slash + 1);
   if (name.size() > 7 && name.compare(name.size() - 7, 7, ".nii.gz") == 0)
   {

@@ -32,8 +32,7 @@
 #include <string>
 #include <vector>
 
-namespace lfdrr
-{
+namespace lfdrr {
 using CTImageType = itk::Image<float, 3>;
 using DRRImageType = itk::Image<float, 2>;
 using PoseType = itk::ProjectionGeometry::PoseType;

@@ -24,8 +24,7 @@
 #include <iostream>
 #include <omp.h>
 
-namespace lfdrr
-{
+namespace lfdrr {
 void
 AddDRRCommand(CLI::App & app)
 {
@@ -46,11 +45,11 @@ AddDRRCommand(CLI::App & app)
     "drr",
     "Render a DRR: for each detector pixel, the exact radiological path (Siddon-Jacobs) of the ray from the "
     "source to the pixel centre through the CT moved by the pose.");
-  cmd->add_option("--ct", options->ct, "CT volume (MHA, NRRD, NIfTI, ... or a DICOM series folder), in HU")
-    ->required();
+  cmd->add_option("--ct", options->ct, "CT volume (MHA, NRRD, NIfTI, ... or a DICOM series folder), in HU")->required();
   cmd->add_option("--geometry", options->geometry, "Projection geometry (JSON, see 'lfdrr geometry')")->required();
-  cmd->add_option("--pose", options->pose,
-                  "Pose of the CT tx,ty,tz,rx,ry,rz (mm, degrees; rotation Rz*Ry*Rx about the isocenter)")
+  cmd
+    ->add_option(
+      "--pose", options->pose, "Pose of the CT tx,ty,tz,rx,ry,rz (mm, degrees; rotation Rz*Ry*Rx about the isocenter)")
     ->capture_default_str();
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--serial", options->serial, "Render on one thread without OpenMP (the paper's RC)");
@@ -58,12 +57,15 @@ AddDRRCommand(CLI::App & app)
   cmd->add_option("--mu-water", options->muWater, "Attenuation of water, 1/mm, for mu = mu_water (1 + HU/1000)")
     ->capture_default_str()
     ->check(CLI::Range(1e-6, 10.0));
-  cmd->add_option("--repeat", options->repeat,
-                  "Render N times in-process and print 'median render time: <ms> ms' (benchmarking)")
+  cmd
+    ->add_option(
+      "--repeat", options->repeat, "Render N times in-process and print 'median render time: <ms> ms' (benchmarking)")
     ->capture_default_str()
     ->check(CLI::Range(1, 100000));
-  cmd->add_option("-o,--output", options->output,
-                  "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view")
+  cmd
+    ->add_option("-o,--output",
+                 options->output,
+                 "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view")
     ->required();
   cmd->callback([options, threads]() {
     const std::vector<std::string> formats = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
@@ -104,8 +106,8 @@ AddDRRCommand(CLI::App & app)
     WriteDRR(filter->GetOutput(), options->output);
     const auto & size = geometry->GetDetectorSize();
     std::cout << std::fixed << std::setprecision(2) << "rendered " << size[0] << "x" << size[1] << " DRR ("
-              << (options->serial ? std::string("serial") : std::to_string(nThreads) + " threads")
-              << ") in " << times.front() << " ms; written to " << options->output << std::endl;
+              << (options->serial ? std::string("serial") : std::to_string(nThreads) + " threads") << ") in "
+              << times.front() << " ms; written to " << options->output << std::endl;
     if (options->repeat > 1)
     {
       std::cout << "median render time: " << Median({ times.begin() + 1, times.end() }) << " ms" << std::endl;

@@ -20,8 +20,7 @@
 
 #include <iostream>
 
-namespace lfdrr
-{
+namespace lfdrr {
 void
 AddGeometryCommand(CLI::App & app)
 {
@@ -58,7 +57,7 @@ AddGeometryCommand(CLI::App & app)
       throw Error("--isocenter or --ct is required");
     }
     CheckOutputPath(options->output, { ".json" }, "--output");
-    const auto size = ParseSize(options->detector, "--detector", itk::ProjectionGeometry::MaximumDetectorSide);
+    const auto        size = ParseSize(options->detector, "--detector", itk::ProjectionGeometry::MaximumDetectorSide);
     const std::size_t nSpacing = options->spacing.find(',') == std::string::npos ? 1 : 2;
     const auto        sp = ParseNumbers(options->spacing, nSpacing, "--spacing");
     itk::ProjectionGeometry::SpacingType spacing;
@@ -76,7 +75,7 @@ AddGeometryCommand(CLI::App & app)
     }
     else
     {
-      const auto image = ReadCT(options->ct);
+      const auto                      image = ReadCT(options->ct);
       itk::ContinuousIndex<double, 3> middle;
       const auto &                    region = image->GetLargestPossibleRegion();
       for (unsigned int d = 0; d < 3; ++d)
@@ -96,8 +95,8 @@ AddGeometryCommand(CLI::App & app)
     {
       throw Error(OneLine(e.GetDescription()));
     }
-    std::cout << "geometry written to " << options->output << ": isocenter (" << centre[0] << ", " << centre[1]
-              << ", " << centre[2] << ") mm, " << size[0] << "x" << size[1] << " pixels" << std::endl;
+    std::cout << "geometry written to " << options->output << ": isocenter (" << centre[0] << ", " << centre[1] << ", "
+              << centre[2] << ") mm, " << size[0] << "x" << size[1] << " pixels" << std::endl;
   });
 }
 } // namespace lfdrr

@@ -22,8 +22,7 @@
 
 #include <iostream>
 
-namespace lfdrr
-{
+namespace lfdrr {
 void
 AddPhantomCommand(CLI::App & app)
 {

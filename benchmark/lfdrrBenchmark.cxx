@@ -1,0 +1,167 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// DRR rendering benchmarks on the real CT volumes, side by side in one run with the same geometry and thread
+// count: ours in parallel (PRC) and serial (RC), and ITK's built-in RayCastInterpolateImageFunction through
+// ResampleImageFilter (the DigitallyReconstructedRadiograph1 set-up). plastimatch is timed by
+// run_benchmarks.sh, which also records peak memory.
+//
+//   lfdrrBenchmark [--benchmark_filter=...]      (LFDRR_DATA_DIR overrides ../shared/data)
+#include "itkEuler3DTransform.h"
+#include "itkGDCMImageIO.h"
+#include "itkGDCMSeriesFileNames.h"
+#include "itkImageFileReader.h"
+#include "itkImageSeriesReader.h"
+#include "itkRayCastDRRImageFilter.h"
+#include "itkRayCastInterpolateImageFunction.h"
+#include "itkResampleImageFilter.h"
+
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <map>
+#include <omp.h>
+
+namespace {
+using CTType = itk::Image<float, 3>;
+using DRRType = itk::Image<float, 2>;
+using itk::ProjectionGeometry;
+
+std::string
+DataDir()
+{
+  const char * env = std::getenv("LFDRR_DATA_DIR");
+  return env ? env : LFDRR_DEFAULT_DATA_DIR;
+}
+
+// The two cases of the issue: 512^2 at 0.8 mm of the 512x512x141 DICOM chest, 256^2 at 1 mm of the 1.5 mm chest.
+struct Case
+{
+  CTType::Pointer             ct;
+  ProjectionGeometry::Pointer geometry;
+};
+
+const Case &
+GetCase(int which)
+{
+  static std::map<int, Case> cases;
+  auto                       found = cases.find(which);
+  if (found != cases.end())
+  {
+    return found->second;
+  }
+  Case c;
+  if (which == 512)
+  {
+    auto names = itk::GDCMSeriesFileNames::New();
+    names->SetDirectory(DataDir() + "/chest_ct_dicom");
+    auto reader = itk::ImageSeriesReader<CTType>::New();
+    reader->SetImageIO(itk::GDCMImageIO::New());
+    reader->SetFileNames(names->GetFileNames(names->GetSeriesUIDs().front()));
+    reader->Update();
+    c.ct = reader->GetOutput();
+  }
+  else
+  {
+    c.ct = itk::ReadImage<CTType>(DataDir() + "/chest_ct_1p5mm.nii.gz");
+  }
+  itk::ContinuousIndex<double, 3> mid;
+  for (int d = 0; d < 3; ++d)
+  {
+    mid[d] = 0.5 * (c.ct->GetLargestPossibleRegion().GetSize()[d] - 1.0);
+  }
+  ProjectionGeometry::PointType iso;
+  c.ct->TransformContinuousIndexToPhysicalPoint(mid, iso);
+  const unsigned int n = static_cast<unsigned int>(which);
+  c.geometry = ProjectionGeometry::FromConventional(
+    1000, 1500, 0, iso, { { n, n } }, ProjectionGeometry::SpacingType(which == 512 ? 0.8 : 1.0));
+  return cases.emplace(which, c).first->second;
+}
+
+void
+BM_SiddonJacobs(benchmark::State & state)
+{
+  const Case & c = GetCase(static_cast<int>(state.range(0)));
+  const bool   serial = state.range(1) == 0;
+  auto         filter = itk::RayCastDRRImageFilter<CTType, DRRType>::New();
+  filter->SetInput(c.ct);
+  filter->SetGeometry(c.geometry);
+  filter->ConvertHUToAttenuationOn();
+  filter->SetSerial(serial);
+  filter->SetNumberOfThreads(omp_get_num_procs());
+  filter->Update(); // weights are computed once per CT, as in registration
+  for (auto _ : state)
+  {
+    filter->Modified();
+    filter->Update();
+  }
+  state.SetLabel(serial ? "ours serial (RC)"
+                        : "ours parallel (PRC), " + std::to_string(omp_get_num_procs()) + " threads");
+}
+BENCHMARK(BM_SiddonJacobs)
+  ->Args({ 512, 1 })
+  ->Args({ 512, 0 })
+  ->Args({ 256, 1 })
+  ->Args({ 256, 0 })
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
+
+void
+BM_ITKRayCastResample(benchmark::State & state)
+{
+  const Case & c = GetCase(static_cast<int>(state.range(0)));
+  const auto & g = *c.geometry;
+  auto         interp = itk::RayCastInterpolateImageFunction<CTType, double>::New();
+  auto         transform = itk::Euler3DTransform<double>::New();
+  interp->SetTransform(transform);
+  interp->SetFocalPoint(g.GetSourcePoint());
+  interp->SetThreshold(-1000.0); // ITK's threshold semantics: HU above -1000 count (value + 1000)
+  auto resample = itk::ResampleImageFilter<CTType, CTType>::New();
+  resample->SetInput(c.ct);
+  resample->SetTransform(transform);
+  resample->SetInterpolator(interp);
+  resample->SetDefaultPixelValue(0);
+  const auto &        size = g.GetDetectorSize();
+  CTType::SizeType    outSize = { { size[0], size[1], 1 } };
+  CTType::SpacingType spacing;
+  spacing[0] = g.GetDetectorSpacing()[0];
+  spacing[1] = g.GetDetectorSpacing()[1];
+  spacing[2] = 1.0;
+  CTType::DirectionType direction; // columns u, rows v, normal u x v: the detector plane of the geometry
+  for (int r = 0; r < 3; ++r)
+  {
+    direction[r][0] = g.GetDetectorU()[r];
+    direction[r][1] = g.GetDetectorV()[r];
+    direction[r][2] = g.GetDetectorNormal()[r];
+  }
+  resample->SetSize(outSize);
+  resample->SetOutputSpacing(spacing);
+  resample->SetOutputDirection(direction);
+  resample->SetOutputOrigin(g.GetDetectorOrigin());
+  resample->SetNumberOfWorkUnits(omp_get_num_procs());
+  for (auto _ : state)
+  {
+    resample->Modified();
+    resample->Update();
+  }
+  state.SetLabel("ITK RayCastInterpolateImageFunction + ResampleImageFilter, " + std::to_string(omp_get_num_procs()) +
+                 " threads");
+}
+BENCHMARK(BM_ITKRayCastResample)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+} // namespace
+
+BENCHMARK_MAIN();
