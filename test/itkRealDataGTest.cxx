@@ -191,3 +191,128 @@ TEST(RealData, PoseEqualsTheDRROfTheMovedChest)
   EXPECT_LT(rest, ncc - 0.01);
   EXPECT_LT(inverse, ncc - 0.01);
 }
+
+namespace {
+// Runs a shell command quietly; returns its exit status.
+int
+Shell(const std::string & command)
+{
+  const int raw = std::system((command + " >/dev/null 2>&1").c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
+// plastimatch drr writes <prefix>0000.raw: columns x rows little-endian float32, row 0 first; its (row r,
+// column c) is our pixel (i = c, j = r).
+DRRType::Pointer
+ReadPlastimatchRaw(const std::string & file, unsigned int nu, unsigned int nv)
+{
+  auto image = DRRType::New();
+  image->SetRegions(DRRType::SizeType{ { nu, nv } });
+  image->Allocate();
+  std::ifstream in(file, std::ios::binary);
+  in.read(reinterpret_cast<char *>(image->GetBufferPointer()), std::streamsize(nu) * nv * sizeof(float));
+  EXPECT_TRUE(in.good()) << "cannot read " << file;
+  return image;
+}
+} // namespace
+
+TEST(RealData, AgreesWithPlastimatchExact)
+{
+  // plastimatch drr -i exact (an independent exact ray tracer) at the same geometry. Mapping:
+  //   --sad/--sid as ours; -o the isocenter; --nrm (sin g, -cos g, 0) points from the isocenter to our source
+  //   at gantry g; the default --vup (0,0,1) and image centre (N-1)/2 put its pixel centres on ours, with
+  //   its columns along our u and rows along our v; -r and -z take "columns rows".
+  //   Its HU conversion differs (0.022 (1 + HU/1000) above -800 HU, 0 below, then a factor 1/10), so the
+  //   exact comparison feeds it the attenuation map 10 max(0, 0.02 (1 + HU/1000)) made by plastimatch adjust
+  //   and turns its conversion off (-P none): then its output is our DRR.
+  //   plastimatch ignores the direction matrix; this volume's is the identity.
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  if (Shell("command -v plastimatch") != 0)
+  {
+    if (UnderCI())
+    {
+      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";
+    }
+    GTEST_SKIP() << "plastimatch is not installed";
+  }
+  const std::string dir = OutputDir();
+  const std::string mu = dir + "/chest_mu10.mha";
+  ASSERT_EQ(Shell("plastimatch adjust --input '" + path + "' --output '" + mu +
+                  "' --pw-linear '-inf,0,-1000,0,0,0.2,inf,0.0002'"),
+            0);
+  const auto ct = Read(path);
+  const auto iso = Centre(ct);
+  char       isoText[128];
+  std::snprintf(isoText, sizeof(isoText), "%.6f %.6f %.6f", iso[0], iso[1], iso[2]);
+  for (double gantry : { 0.0, 30.0 })
+  {
+    const unsigned int nu = 256, nv = 200;
+    auto               g = ProjectionGeometry::FromConventional(
+      1000, 1500, gantry, iso, { { nu, nv } }, ProjectionGeometry::SpacingType(1.0));
+    const double t = gantry * itk::Math::pi / 180.0;
+    char         nrm[128];
+    std::snprintf(nrm, sizeof(nrm), "%.12f %.12f 0", std::sin(t), -std::cos(t));
+    const std::string prefix = dir + "/plastimatch_g" + std::to_string(int(gantry)) + "_";
+    ASSERT_EQ(Shell("plastimatch drr -i exact -P none -t raw -r '" + std::to_string(nu) + " " + std::to_string(nv) +
+                    "' -z '" + std::to_string(nu) + " " + std::to_string(nv) + "' --sad 1000 --sid 1500 --nrm '" + nrm +
+                    "' -o '" + isoText + "' -O '" + prefix + "' '" + mu + "'"),
+              0);
+    const auto   theirs = ReadPlastimatchRaw(prefix + "0000.raw", nu, nv);
+    const auto   ours = Render(ct, g);
+    double       peak;
+    const double diff = MaxAbsDiff(ours, theirs, peak);
+    const double ncc = NCC(ours.GetPointer(), theirs.GetPointer());
+    std::cout << "gantry " << gantry << ": NCC(ours, plastimatch exact) = " << ncc
+              << ", max |diff| / peak = " << diff / peak << std::endl;
+    EXPECT_GE(ncc, 0.999);
+    // plastimatch's exact tracer loses about one voxel of path per ray (see the uniform-volume test below),
+    // about 1/126 of an AP ray here; everything else agrees.
+    double sumOurs = 0, sumTheirs = 0;
+    for (size_t k = 0; k < size_t(nu) * nv; ++k)
+    {
+      sumOurs += ours->GetBufferPointer()[k];
+      sumTheirs += theirs->GetBufferPointer()[k];
+    }
+    EXPECT_NEAR(sumOurs / sumTheirs, 1.0, 0.015);
+    EXPECT_LE(diff, 0.03 * peak);
+  }
+}
+
+TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
+{
+  // The chest's grid filled with a constant: the central AP ray crosses all 126 voxels of 1.5 mm in y, so
+  // its exact integral is 0.02 x 189 mm. plastimatch (-P none divides by 10) gives 187.5 mm: one voxel less.
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  if (Shell("command -v plastimatch") != 0)
+  {
+    if (UnderCI())
+    {
+      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";
+    }
+    GTEST_SKIP() << "plastimatch is not installed";
+  }
+  const auto ct = Read(path);
+  ct->FillBuffer(0.2f);
+  const std::string uniform = OutputDir() + "/uniform_0p2.mha";
+  itk::WriteImage(ct, uniform);
+  const auto iso = Centre(ct);
+  auto       g =
+    ProjectionGeometry::FromConventional(1000, 1500, 0, iso, { { 65, 65 } }, ProjectionGeometry::SpacingType(1.0));
+  auto filter = FilterType::New();
+  filter->SetInput(ct);
+  filter->SetGeometry(g);
+  filter->SetThreshold(-std::numeric_limits<double>::infinity());
+  filter->Update();
+  const double ours = filter->GetOutput()->GetPixel({ { 32, 32 } });
+  EXPECT_NEAR(ours, 0.2 * 126 * 1.5, 1e-5 * ours);
+  char isoText[128];
+  std::snprintf(isoText, sizeof(isoText), "%.6f %.6f %.6f", iso[0], iso[1], iso[2]);
+  const std::string prefix = OutputDir() + "/plastimatch_uniform_";
+  ASSERT_EQ(Shell("plastimatch drr -i exact -P none -t raw -r '65 65' -z '65 65' --sad 1000 --sid 1500 --nrm '0 -1 0' "
+                  "-o '" +
+                  std::string(isoText) + "' -O '" + prefix + "' '" + uniform + "'"),
+            0);
+  const double theirs = 10.0 * ReadPlastimatchRaw(prefix + "0000.raw", 65, 65)->GetPixel({ { 32, 32 } });
+  std::cout << "central ray: exact " << 0.2 * 189 << ", ours " << ours << ", plastimatch " << theirs << std::endl;
+  EXPECT_NEAR(theirs, 0.2 * 125 * 1.5, 1e-3);
+}
