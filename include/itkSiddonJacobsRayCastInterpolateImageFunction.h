@@ -40,9 +40,8 @@ namespace itk {
  * crossing of each family of voxel planes are updated by constant steps, and voxel indices change by
  * \f$\pm 1\f$. Voxel boundaries come from the image's origin, spacing *and direction*: the walk runs in
  * continuous-index space, where the volume is a grid of unit cubes, which keeps it exact for any direction
- * matrix. Air around the patient is skipped: a walk on a grid of 8^3-voxel blocks finds the span of the ray
- * between the first and the last block holding a non-zero weight, and only that span is walked voxel by
- * voxel (the sum is unchanged: the skipped voxels weigh 0). A voxel is the half-open cell \f$[k - \frac12, k +
+ * matrix. Air around the patient is skipped: rays are clipped to the bounding box of the voxels whose weight
+ * is not zero (the sum is unchanged). A voxel is the half-open cell \f$[k - \frac12, k +
  * \frac12)\f$ in index units, so a ray lying exactly in a plane of voxel faces counts the voxels on the upper side of
  * that plane.
  *
@@ -170,11 +169,8 @@ protected:
   Initialize();
 
 private:
-  /** Side of the blocks whose emptiness lets a ray skip them. */
-  static constexpr int BlockSize = 8;
-
   /** Jacobs' walk through the cells [lo, hi) of a grid crossed by g0 + a dg for a in [aIn, aOut), calling
-   * visit(linear index, a0, a1) for each cell in order. The same walk serves blocks and voxels. */
+   * visit(linear index, a0, a1) for each cell in order.  */
   template <typename TVisitor>
   static void
   WalkCells(const double    g0[3],
@@ -209,9 +205,8 @@ private:
   double                                m_GridOffset[3]{};
   int                                   m_GridSize[3]{ 0, 0, 0 };
   long long                             m_VoxelStride[3]{ 0, 0, 0 };
-  int                                   m_BlockGridSize[3]{ 0, 0, 0 };
-  long long                             m_BlockStride[3]{ 0, 0, 0 };
-  std::vector<unsigned char>            m_BlockOccupied;
+  int                                   m_OccupiedLow[3]{ 0, 0, 0 };
+  int                                   m_OccupiedHigh[3]{ 0, 0, 0 };
 };
 } // namespace itk
 

@@ -153,29 +153,31 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize(
     ++it;
   }
 
-  // Which blocks of BlockSize^3 voxels hold any non-zero weight (air converts to 0 and is skipped).
+  // The bounding box [low, high) of the voxels with a non-zero weight: rays are clipped to it, which skips
+  // the air around the patient (0 after the HU conversion) at no cost per voxel.
   long long unit = 1;
-  long long blockUnit = 1;
   for (unsigned int d = 0; d < 3; ++d)
   {
-    m_BlockGridSize[d] = (m_GridSize[d] + static_cast<int>(BlockSize) - 1) / static_cast<int>(BlockSize);
     m_VoxelStride[d] = unit;
-    m_BlockStride[d] = blockUnit;
     unit *= m_GridSize[d];
-    blockUnit *= m_BlockGridSize[d];
+    m_OccupiedLow[d] = m_GridSize[d];
+    m_OccupiedHigh[d] = 0;
   }
-  m_BlockOccupied.assign(static_cast<std::size_t>(blockUnit), 0);
-  std::size_t k = 0;
+  const float * weight = m_Weights.get();
   for (int z = 0; z < m_GridSize[2]; ++z)
   {
     for (int y = 0; y < m_GridSize[1]; ++y)
     {
-      const long long row = (z / BlockSize) * m_BlockStride[2] + (y / BlockSize) * m_BlockStride[1];
-      for (int x = 0; x < m_GridSize[0]; ++x, ++k)
+      for (int x = 0; x < m_GridSize[0]; ++x, ++weight)
       {
-        if (m_Weights[k] != 0.0f)
+        if (*weight != 0.0f)
         {
-          m_BlockOccupied[row + x / BlockSize] = 1;
+          const int index[3] = { x, y, z };
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            m_OccupiedLow[d] = std::min(m_OccupiedLow[d], index[d]);
+            m_OccupiedHigh[d] = std::max(m_OccupiedHigh[d], index[d] + 1);
+          }
         }
       }
     }
@@ -279,57 +281,55 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(c
     aNext[r] = std::max(aNext[r], aIn);
     offset += stride[r] * index;
   }
-  double          ax = aNext[0], ay = aNext[1], az = aNext[2];
-  const double    sx = aStep[0], sy = aStep[1], sz = aStep[2];
-  const long long ox = offsetStep[0], oy = offsetStep[1], oz = offsetStep[2];
-  int             nx = left[0], ny = left[1], nz = left[2];
-  double          a = aIn;
+  // The axis the ray runs most along (the smallest parameter step) crosses most planes: its crossings are
+  // walked in a tight inner loop until the next crossing of one of the two other axes.
+  const unsigned int d = aStep[0] <= aStep[1] ? (aStep[0] <= aStep[2] ? 0 : 2) : (aStep[1] <= aStep[2] ? 1 : 2);
+  const unsigned int m1 = d == 0 ? 1 : 0;
+  const unsigned int m2 = d == 2 ? 1 : 2;
+  double             ad = aNext[d], a1 = aNext[m1], a2 = aNext[m2];
+  const double       sd = aStep[d], s1 = aStep[m1], s2 = aStep[m2];
+  const long long    od = offsetStep[d], o1 = offsetStep[m1], o2 = offsetStep[m2];
+  int                nd = left[d], n1 = left[m1], n2 = left[m2];
+  double             a = aIn;
   for (;;)
   {
-    if (ax <= ay && ax <= az)
+    const double limit = std::min(std::min(a1, a2), aOut);
+    while (ad < limit)
     {
-      if (ax >= aOut)
-      {
-        break;
-      }
-      visit(offset, a, ax);
-      if (nx-- == 0)
+      visit(offset, a, ad);
+      if (nd-- == 0)
       {
         return;
       }
-      a = ax;
-      ax += sx;
-      offset += ox;
+      a = ad;
+      ad += sd;
+      offset += od;
     }
-    else if (ay <= az)
+    if (limit >= aOut)
     {
-      if (ay >= aOut)
-      {
-        break;
-      }
-      visit(offset, a, ay);
-      if (ny-- == 0)
+      break;
+    }
+    if (a1 <= a2)
+    {
+      visit(offset, a, a1);
+      if (n1-- == 0)
       {
         return;
       }
-      a = ay;
-      ay += sy;
-      offset += oy;
+      a = a1;
+      a1 += s1;
+      offset += o1;
     }
     else
     {
-      if (az >= aOut)
-      {
-        break;
-      }
-      visit(offset, a, az);
-      if (nz-- == 0)
+      visit(offset, a, a2);
+      if (n2-- == 0)
       {
         return;
       }
-      a = az;
-      az += sz;
-      offset += oz;
+      a = a2;
+      a2 += s2;
+      offset += o2;
     }
   }
   visit(offset, a, aOut);
@@ -355,22 +355,23 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRa
     dg[r] = m_WorldToGrid[r][0] * d[0] + m_WorldToGrid[r][1] * d[1] + m_WorldToGrid[r][2] * d[2];
   }
 
-  // Clip the half-line g0 + a dg, a >= 0, to the grid box [0, N).
+  // Clip the half-line g0 + a dg, a >= 0, to the box of the non-zero weights (outside it every weight is 0).
   double aMin = 0.0;
   double aMax = infinity;
   for (unsigned int r = 0; r < 3; ++r)
   {
-    const double n = static_cast<double>(m_GridSize[r]);
+    const double lo = static_cast<double>(m_OccupiedLow[r]);
+    const double hi = static_cast<double>(m_OccupiedHigh[r]);
     if (dg[r] == 0.0)
     {
-      if (!(g0[r] >= 0.0 && g0[r] < n))
+      if (!(g0[r] >= lo && g0[r] < hi))
       {
         return 0.0;
       }
       continue;
     }
-    double a0 = -g0[r] / dg[r];
-    double a1 = (n - g0[r]) / dg[r];
+    double a0 = (lo - g0[r]) / dg[r];
+    double a1 = (hi - g0[r]) / dg[r];
     if (a0 > a1)
     {
       std::swap(a0, a1);
@@ -388,34 +389,16 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRa
   {
     inverse[r] = dg[r] != 0.0 ? 1.0 / dg[r] : 0.0;
   }
-  // Air before the first and after the last occupied block of BlockSize^3 voxels is skipped: a walk on the
-  // block grid finds that span, and the voxel walk covers it exactly, so the sum is unchanged.
-  const double b = static_cast<double>(BlockSize);
-  const double h0[3] = { g0[0] / b, g0[1] / b, g0[2] / b };
-  const double dh[3] = { dg[0] / b, dg[1] / b, dg[2] / b };
-  const double hInverse[3] = { inverse[0] * b, inverse[1] * b, inverse[2] * b };
-  const int    zero[3] = { 0, 0, 0 };
-  double       aFirst = aMax;
-  double       aLast = aMin;
-  WalkCells(
-    h0, dh, hInverse, aMin, aMax, zero, m_BlockGridSize, m_BlockStride, [&](long long block, double a0, double a1) {
-      if (m_BlockOccupied[block])
-      {
-        aFirst = std::min(aFirst, a0);
-        aLast = a1;
-      }
-    });
-  if (!(aFirst < aLast))
-  {
-    return 0.0;
-  }
+  const int     zero[3] = { 0, 0, 0 };
   const float * w = m_Weights.get();
-  double        sum = 0.0;
-  WalkCells(
-    g0, dg, inverse, aFirst, aLast, zero, m_GridSize, m_VoxelStride, [&](long long voxel, double a0, double a1) {
-      sum += (a1 - a0) * w[voxel];
-    });
-  return sum * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  // Two sums taken in turn halve the chain of dependent additions; the order is fixed, so results are too.
+  double sum = 0.0;
+  double other = 0.0;
+  WalkCells(g0, dg, inverse, aMin, aMax, zero, m_GridSize, m_VoxelStride, [&](long long voxel, double a0, double a1) {
+    sum += (a1 - a0) * w[voxel];
+    std::swap(sum, other);
+  });
+  return (sum + other) * std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
 }
 
 template <typename TInputImage, typename TCoordRep>
