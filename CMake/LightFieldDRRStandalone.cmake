@@ -58,10 +58,11 @@ function(CreateGoogleTestDriver _kit _libs _srcs)
   include(GoogleTest)
   add_executable(${_kit}GTestDriver ${_srcs})
   target_link_libraries(${_kit}GTestDriver PRIVATE ${_libs} GTest::gtest GTest::gtest_main)
-  # ${_kit}_TEST_LABELS (optional) labels every case of the driver, e.g. DATA or RUNS_LONG.
+  # ${_kit}_TEST_LABEL (optional, one word: gtest_discover_tests flattens lists) labels every case of the
+  # driver, e.g. RUNS_LONG; the default is the driver's name.
   set(_labels ${_kit})
-  if(${_kit}_TEST_LABELS)
-    list(APPEND _labels ${${_kit}_TEST_LABELS})
+  if(${_kit}_TEST_LABEL)
+    set(_labels ${${_kit}_TEST_LABEL})
   endif()
   gtest_discover_tests(${_kit}GTestDriver DISCOVERY_MODE PRE_TEST WORKING_DIRECTORY ${ITK_TEST_OUTPUT_DIR}
                        PROPERTIES ENVIRONMENT "ITK_TEST_OUTPUT_DIR=${ITK_TEST_OUTPUT_DIR}" LABELS "${_labels}")

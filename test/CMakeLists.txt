@@ -11,13 +11,13 @@ set(LightFieldDRRGTests
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Tests on the real CT volumes and against plastimatch.
-set(LightFieldDRRData_TEST_LABELS DATA RUNS_LONG)
+set(LightFieldDRRData_TEST_LABEL RUNS_LONG)
 set(LightFieldDRRDataGTests itkRealDataGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRData "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRDataGTests}")
 target_compile_definitions(LightFieldDRRDataGTestDriver PRIVATE LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
 
 # The lfdrr command line: exit codes, messages, files.
-set(LightFieldDRRCommandLine_TEST_LABELS CLI)
+set(LightFieldDRRCommandLine_TEST_LABEL CLI)
 set(LightFieldDRRCommandLineGTests lfdrrCommandLineGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRCommandLine "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRCommandLineGTests}")
 target_compile_definitions(LightFieldDRRCommandLineGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
