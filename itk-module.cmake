@@ -11,6 +11,8 @@ itk_module(
   ITKImageGrid
   ITKRegistrationCommon
   ITKOptimizers
+  ITKIOImageBase
+  ITKIONRRD
   TEST_DEPENDS
   ITKTestKernel
   ITKGoogleTest

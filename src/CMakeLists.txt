@@ -1,2 +1,5 @@
-set(LightFieldDRR_SRCS itkProjectionGeometry.cxx)
+set(LightFieldDRR_SRCS
+    itkProjectionGeometry.cxx
+    itkLightSlabGeometry.cxx
+    itkLightSlab.cxx)
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})

@@ -7,7 +7,8 @@ set(LFDRR_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of th
 set(LightFieldDRRGTests
     itkProjectionGeometryGTest.cxx
     itkSiddonJacobsRayCastInterpolateImageFunctionGTest.cxx
-    itkRayCastDRRImageFilterGTest.cxx)
+    itkRayCastDRRImageFilterGTest.cxx
+    itkLightFieldGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Tests on the real CT volumes and against plastimatch.

@@ -27,6 +27,7 @@
 #include "lfdrrTestUtilities.h"
 
 #include <cstring>
+#include <random>
 #include <fstream>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -315,4 +316,64 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
   const double theirs = 10.0 * ReadPlastimatchRaw(prefix + "0000.raw", 65, 65)->GetPixel({ { 32, 32 } });
   std::cout << "central ray: exact " << 0.2 * 189 << ", ours " << ours << ", plastimatch " << theirs << std::endl;
   EXPECT_NEAR(theirs, 0.2 * 125 * 1.5, 1e-3);
+}
+
+#include "itkLightFieldImageFilter.h"
+#include "itkLightSlabImageFilter.h"
+
+TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
+{
+  // The light-field DRR against the ray-cast DRR for seeded random poses inside the +/-5 mm, 5 degree range:
+  // PSNR = 20 log10(max(ray cast) / RMSE) >= 40 dB (Russakoff et al. report a median above 43 dB).
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  const auto ct = Read(path);
+  auto       g = ProjectionGeometry::FromConventional(
+    1000, 1500, 0, Centre(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+  std::array<PointType, 8> corners;
+  const auto &             size = ct->GetLargestPossibleRegion().GetSize();
+  for (int k = 0; k < 8; ++k)
+  {
+    itk::ContinuousIndex<double, 3> c;
+    for (int d = 0; d < 3; ++d)
+    {
+      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
+    }
+    ct->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
+  }
+  auto               slabGeometry = itk::LightSlabGeometry::New();
+  const unsigned int f = itk::LightSlabGeometry::DefaultFocalSize, n = itk::LightSlabGeometry::DefaultImageSize;
+  slabGeometry->Fit(*g, corners, { { 5, 5, 5, 5, 5, 5 } }, f, f, n, n);
+  auto slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
+  slabFilter->SetInput(ct);
+  slabFilter->SetSlabGeometry(slabGeometry);
+  slabFilter->Update();
+  auto lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(slabFilter->GetSlab());
+  lf->SetGeometry(g);
+  std::mt19937                           rng(42);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k < 5; ++k)
+  {
+    ProjectionGeometry::PoseType pose;
+    for (auto & p : pose)
+    {
+      p = 5.0 * unit(rng);
+    }
+    const auto motion = g->MakePoseTransform(pose);
+    lf->SetTransform(motion);
+    lf->Update();
+    const auto rc = Render(ct, g, motion);
+    double     se = 0, peak = 0;
+    const auto n2 = rc->GetBufferedRegion().GetNumberOfPixels();
+    for (size_t p = 0; p < n2; ++p)
+    {
+      const double d = lf->GetOutput()->GetBufferPointer()[p] - rc->GetBufferPointer()[p];
+      se += d * d;
+      peak = std::max(peak, static_cast<double>(rc->GetBufferPointer()[p]));
+    }
+    const double psnr = 20.0 * std::log10(peak / std::sqrt(se / n2));
+    std::cout << "pose " << k << ": PSNR " << psnr << " dB, rays outside " << lf->GetNumberOfRaysOutside() << std::endl;
+    EXPECT_EQ(lf->GetNumberOfRaysOutside(), 0u);
+    EXPECT_GE(psnr, 40.0);
+  }
 }

@@ -1,0 +1,113 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkLightFieldImageFilter_h
+#define itkLightFieldImageFilter_h
+
+#include "itkImageSource.h"
+#include "itkLightSlab.h"
+#include "itkProjectionGeometry.h"
+#include "itkTransform.h"
+
+namespace itk {
+/** \class LightFieldImageFilter
+ * \brief Renders a DRR from a light slab by quadrilinear interpolation (the paper's LF and PLF).
+ *
+ * For each detector pixel of the ProjectionGeometry, the ray from the source to the pixel centre is moved by
+ * the inverse of the pose (SetTransform: the motion of the CT, as in RayCastDRRImageFilter), intersected
+ * with the slab's focal and virtual planes, and the path integral is interpolated from the 16 slab samples
+ * around the resulting (u, v, s, t) (LightSlab::Evaluate). The output has the same pixel grid and meaning as
+ * RayCastDRRImageFilter's.
+ *
+ * Rays that leave the sampled slab are never read out of bounds: they are counted
+ * (GetNumberOfRaysOutside()) and their pixels set to OutsideValue (default 0). It is an ordinary pipeline
+ * filter: it re-executes when the slab, the geometry or the transform (its parameters included) changes.
+ * Pixels are rendered in parallel with OpenMP (NumberOfThreads, 0 = all cores) or serially; bit-identical
+ * either way.
+ *
+ * \sa LightSlab, LightSlabImageFilter, LightFieldInterpolateImageFunction
+ * \ingroup LightFieldDRR
+ */
+template <typename TOutputImage = Image<float, 2>>
+class ITK_TEMPLATE_EXPORT LightFieldImageFilter : public ImageSource<TOutputImage>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(LightFieldImageFilter);
+
+  using Self = LightFieldImageFilter;
+  using Superclass = ImageSource<TOutputImage>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(LightFieldImageFilter, ImageSource);
+
+  using OutputImageType = TOutputImage;
+  using OutputPixelType = typename OutputImageType::PixelType;
+  using TransformType = Transform<double, 3, 3>;
+  static_assert(TOutputImage::ImageDimension == 2, "the DRR is 2-D");
+
+  /** The slab to render from (pipeline input 0). */
+  void
+  SetInput(const LightSlab * slab);
+  const LightSlab *
+  GetInput() const;
+
+  itkSetConstObjectMacro(Geometry, ProjectionGeometry);
+  itkGetConstObjectMacro(Geometry, ProjectionGeometry);
+  itkSetConstObjectMacro(Transform, TransformType);
+  itkGetConstObjectMacro(Transform, TransformType);
+  itkSetMacro(NumberOfThreads, int);
+  itkGetConstMacro(NumberOfThreads, int);
+  itkSetMacro(Serial, bool);
+  itkGetConstMacro(Serial, bool);
+  itkBooleanMacro(Serial);
+  itkSetMacro(OutsideValue, OutputPixelType);
+  itkGetConstMacro(OutsideValue, OutputPixelType);
+
+  /** Pixels of the last render whose rays left the sampled slab. */
+  itkGetConstMacro(NumberOfRaysOutside, SizeValueType);
+
+  /** Includes the geometry's and the transform's modification times. */
+  ModifiedTimeType
+  GetMTime() const override;
+
+protected:
+  LightFieldImageFilter();
+  ~LightFieldImageFilter() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  GenerateOutputInformation() override;
+  void
+  GenerateData() override;
+
+private:
+  ProjectionGeometry::ConstPointer     m_Geometry;
+  typename TransformType::ConstPointer m_Transform;
+  int                                  m_NumberOfThreads{ 0 };
+  bool                                 m_Serial{ false };
+  OutputPixelType                      m_OutsideValue{ 0 };
+  SizeValueType                        m_NumberOfRaysOutside{ 0 };
+};
+} // namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkLightFieldImageFilter.hxx"
+#endif
+
+#endif

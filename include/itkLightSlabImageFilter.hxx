@@ -1,0 +1,147 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkLightSlabImageFilter_hxx
+#define itkLightSlabImageFilter_hxx
+
+#include "itkLightSlabImageFilter.h"
+
+#include <atomic>
+#include <omp.h>
+
+namespace itk {
+template <typename TInputImage>
+LightSlabImageFilter<TInputImage>::LightSlabImageFilter()
+{
+  this->SetNumberOfRequiredInputs(1);
+}
+
+template <typename TInputImage>
+void
+LightSlabImageFilter<TInputImage>::GenerateOutputInformation()
+{
+  if (!m_SlabGeometry)
+  {
+    itkExceptionMacro("no light slab geometry is set");
+  }
+  m_SlabGeometry->Validate();
+  const auto &                         n = m_SlabGeometry->GetSize();
+  typename OutputImageType::SizeType   size = { { n[2], n[3], n[0], n[1] } };
+  typename OutputImageType::RegionType region(size);
+  this->GetOutput()->SetLargestPossibleRegion(region);
+}
+
+template <typename TInputImage>
+void
+LightSlabImageFilter<TInputImage>::GenerateInputRequestedRegion()
+{
+  Superclass::GenerateInputRequestedRegion();
+  if (auto * input = const_cast<InputImageType *>(this->GetInput()))
+  {
+    input->SetRequestedRegionToLargestPossibleRegion();
+  }
+}
+
+template <typename TInputImage>
+void
+LightSlabImageFilter<TInputImage>::GenerateData()
+{
+  // Refuse before allocating: the samples plus the caster's float copy of the CT.
+  const unsigned long long need =
+    m_SlabGeometry->GetNumberOfBytes() + this->GetInput()->GetBufferedRegion().GetNumberOfPixels() * sizeof(float);
+  const unsigned long long limit = m_MemoryLimit > 0 ? m_MemoryLimit : LightSlab::AvailableMemory();
+  if (limit > 0 && need > limit)
+  {
+    itkExceptionMacro("the light slab needs " << need / (1024 * 1024) << " MiB but only " << limit / (1024 * 1024)
+                                              << " MiB are available; lower --focal-size or --image-size");
+  }
+  OutputImageType * output = this->GetOutput();
+  output->SetBufferedRegion(output->GetRequestedRegion());
+  output->Allocate();
+
+  auto caster = InterpolatorType::New();
+  caster->SetConvertHUToAttenuation(m_SlabGeometry->GetConvertHUToAttenuation());
+  caster->SetWaterAttenuation(m_SlabGeometry->GetWaterAttenuation());
+  caster->SetInputImage(this->GetInput());
+
+  const auto &           n = m_SlabGeometry->GetSize();
+  const long long        rows = static_cast<long long>(n[0]) * n[1] * n[3]; // (u, v, t) rows of s samples
+  float *                buffer = output->GetBufferPointer();
+  const auto &           geometry = *m_SlabGeometry;
+  std::atomic<long long> done{ 0 };
+  std::atomic<bool>      abort{ false };
+  const int              threads = m_NumberOfThreads > 0 ? m_NumberOfThreads : omp_get_num_procs();
+  long long              lastReported = 0; // thread 0 only
+  this->UpdateProgress(0.0f);
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (long long row = 0; row < rows; ++row)
+  {
+    if (abort.load(std::memory_order_relaxed))
+    {
+      continue;
+    }
+    // row = t + nt (u + nu v)
+    const long long t = row % n[3];
+    const long long u = (row / n[3]) % n[0];
+    const long long v = row / (static_cast<long long>(n[3]) * n[0]);
+    const auto      focal = geometry.FocalPoint(static_cast<double>(u), static_cast<double>(v));
+    float *         out = buffer + row * n[2];
+    for (unsigned int s = 0; s < n[2]; ++s)
+    {
+      out[s] = static_cast<float>(caster->IntegrateRay(focal, geometry.VirtualPoint(s, static_cast<double>(t))));
+    }
+    const long long finished = ++done;
+    if (omp_get_thread_num() == 0 && finished - lastReported > rows / 200)
+    {
+      lastReported = finished;
+      this->UpdateProgress(static_cast<float>(finished) / rows);
+      if (this->GetAbortGenerateData())
+      {
+        abort = true;
+      }
+    }
+  }
+  if (abort || this->GetAbortGenerateData())
+  {
+    ProcessAborted e(__FILE__, __LINE__);
+    e.SetDescription("light slab computation aborted");
+    throw e;
+  }
+  this->UpdateProgress(1.0f);
+}
+
+template <typename TInputImage>
+LightSlab::Pointer
+LightSlabImageFilter<TInputImage>::GetSlab()
+{
+  auto slab = LightSlab::New();
+  slab->SetGeometryAndData(m_SlabGeometry, this->GetOutput());
+  return slab;
+}
+
+template <typename TInputImage>
+void
+LightSlabImageFilter<TInputImage>::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  itkPrintSelfObjectMacro(SlabGeometry);
+  os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
+  os << indent << "MemoryLimit: " << m_MemoryLimit << std::endl;
+}
+} // namespace itk
+
+#endif

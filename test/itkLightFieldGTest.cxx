@@ -1,0 +1,352 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// The light field: slab geometry fitted to a pose range, slab samples against direct ray casts,
+// quadrilinear interpolation against a linear field, the light-field interpolator inside ResampleImageFilter
+// against LightFieldImageFilter, poses outside the slab, and slab files.
+#include "itkAnthropomorphicPhantomImageSource.h"
+#include "itkLightFieldImageFilter.h"
+#include "itkLightFieldInterpolateImageFunction.h"
+#include "itkLightSlabImageFilter.h"
+#include "itkRayCastDRRImageFilter.h"
+#include "itkResampleImageFilter.h"
+#include "lfdrrTestUtilities.h"
+
+#include <cstring>
+#include <fstream>
+#include <random>
+
+using namespace lfdrr_test;
+
+namespace {
+using itk::LightSlab;
+using itk::LightSlabGeometry;
+using itk::ProjectionGeometry;
+
+struct Scene
+{
+  VolumeType::Pointer         ct;
+  ProjectionGeometry::Pointer geometry;
+  LightSlabGeometry::Pointer  slabGeometry;
+  LightSlab::Pointer          slab;
+};
+
+std::array<PointType, 8>
+Corners(const VolumeType * image)
+{
+  std::array<PointType, 8> corners;
+  const auto &             size = image->GetLargestPossibleRegion().GetSize();
+  for (int k = 0; k < 8; ++k)
+  {
+    itk::ContinuousIndex<double, 3> c;
+    for (int d = 0; d < 3; ++d)
+    {
+      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
+    }
+    image->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
+  }
+  return corners;
+}
+
+// A 48^3 phantom, a 40x32 detector and a small slab: quick, and every code path.
+const Scene &
+GetScene()
+{
+  static Scene scene;
+  if (scene.slab)
+  {
+    return scene;
+  }
+  auto phantom = itk::AnthropomorphicPhantomImageSource<VolumeType>::New();
+  phantom->SetSize(48);
+  phantom->Update();
+  scene.ct = phantom->GetOutput();
+  ProjectionGeometry::PointType iso;
+  iso.Fill(0.0);
+  scene.geometry =
+    ProjectionGeometry::FromConventional(1000, 1500, 20, iso, { { 40, 32 } }, ProjectionGeometry::SpacingType(10.0));
+  scene.slabGeometry = LightSlabGeometry::New();
+  scene.slabGeometry->Fit(*scene.geometry, Corners(scene.ct), { { 5, 5, 5, 5, 5, 5 } }, 6, 5, 48, 40);
+  auto filter = itk::LightSlabImageFilter<VolumeType>::New();
+  filter->SetInput(scene.ct);
+  filter->SetSlabGeometry(scene.slabGeometry);
+  filter->Update();
+  scene.slab = filter->GetSlab();
+  return scene;
+}
+
+itk::ProjectionGeometry::PoseType
+RandomPose(std::mt19937 & rng, double scale)
+{
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  itk::ProjectionGeometry::PoseType      pose;
+  for (auto & p : pose)
+  {
+    p = scale * unit(rng);
+  }
+  return pose;
+}
+} // namespace
+
+TEST(LightSlabGeometry, EveryRayOfEveryPoseInTheRangeFallsInsideTheSlab)
+{
+  const Scene & s = GetScene();
+  std::mt19937  rng(11);
+  const auto &  n = s.slabGeometry->GetSize();
+  for (int k = 0; k < 200; ++k)
+  {
+    const auto pose = RandomPose(rng, 5.0);
+    auto       inverse = s.geometry->MakePoseTransform(pose)->GetInverseTransform();
+    const auto src = inverse->TransformPoint(s.geometry->GetSourcePoint());
+    for (unsigned int j = 0; j < 32; j += 31)
+    {
+      for (unsigned int i = 0; i < 40; ++i)
+      {
+        LightSlabGeometry::ContinuousIndexType c;
+        ASSERT_TRUE(s.slabGeometry->RayToSlab(src, inverse->TransformPoint(s.geometry->GetPixelCenter(i, j)), c));
+        for (int a = 0; a < 4; ++a)
+        {
+          EXPECT_GE(c[a], 0.0);
+          EXPECT_LE(c[a], n[a] - 1.0);
+        }
+      }
+    }
+  }
+  EXPECT_THROW(LightSlabGeometry::New()->Fit(*s.geometry, Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 1, 5, 8, 8),
+               itk::ExceptionObject);
+}
+
+TEST(LightSlab, SamplesEqualDirectRayCasts)
+{
+  const Scene & s = GetScene();
+  auto          caster = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>::New();
+  caster->ConvertHUToAttenuationOn();
+  caster->SetInputImage(s.ct);
+  const auto &  n = s.slabGeometry->GetSize();
+  const float * data = s.slab->GetData()->GetBufferPointer();
+  int           nonZero = 0;
+  for (unsigned int v = 0; v < n[1]; ++v)
+    for (unsigned int u = 0; u < n[0]; ++u)
+      for (unsigned int t = 0; t < n[3]; t += 3)
+        for (unsigned int c = 0; c < n[2]; c += 2)
+        {
+          const auto   f = s.slabGeometry->FocalPoint(u, v);
+          const auto   p = s.slabGeometry->VirtualPoint(c, t);
+          const double expected = caster->IntegrateRay(f, p);
+          const float  stored = data[c + n[2] * (t + n[3] * (u + n[0] * v))];
+          ASSERT_EQ(stored, static_cast<float>(expected));
+          // A ray through sample points interpolates to the sample itself.
+          bool         inside = false;
+          const double looked = s.slab->EvaluateRay(f, p, inside);
+          ASSERT_TRUE(inside);
+          EXPECT_NEAR(looked, expected, 1e-5 * std::max(1.0, expected));
+          nonZero += expected > 0;
+        }
+  EXPECT_GT(nonZero, 100);
+}
+
+TEST(LightSlab, QuadrilinearInterpolationIsExactForALinearField)
+{
+  const Scene & s = GetScene();
+  const auto &  n = s.slabGeometry->GetSize();
+  auto          data = LightSlab::DataType::New();
+  data->SetRegions(LightSlab::DataType::SizeType{ { n[2], n[3], n[0], n[1] } });
+  data->Allocate();
+  auto field = [](double u, double v, double ss, double t) { return 1.5 + 0.25 * u - 0.5 * v + 0.125 * ss + 0.75 * t; };
+  float * p = data->GetBufferPointer();
+  for (unsigned int v = 0; v < n[1]; ++v)
+    for (unsigned int u = 0; u < n[0]; ++u)
+      for (unsigned int t = 0; t < n[3]; ++t)
+        for (unsigned int c = 0; c < n[2]; ++c)
+        {
+          *p++ = static_cast<float>(field(u, v, c, t));
+        }
+  auto slab = LightSlab::New();
+  slab->SetGeometryAndData(s.slabGeometry, data);
+  std::mt19937                           rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < 1000; ++k)
+  {
+    LightSlabGeometry::ContinuousIndexType c;
+    for (int a = 0; a < 4; ++a)
+    {
+      c[a] = unit(rng) * (n[a] - 1);
+    }
+    bool inside = false;
+    EXPECT_NEAR(slab->Evaluate(c, inside), field(c[0], c[1], c[2], c[3]), 1e-5);
+    EXPECT_TRUE(inside);
+  }
+  // Outside: reported, not read.
+  bool                                   inside = true;
+  LightSlabGeometry::ContinuousIndexType out{ { -0.5, 1, 1, 1 } };
+  EXPECT_EQ(slab->Evaluate(out, inside), 0.0);
+  EXPECT_FALSE(inside);
+  out = { { 1, 1, n[2] - 0.9, 1 } };
+  slab->Evaluate(out, inside);
+  EXPECT_FALSE(inside);
+}
+
+TEST(LightFieldImageFilter, CloseToTheRayCastAndEqualToTheInterpolatorInResample)
+{
+  const Scene & s = GetScene();
+  const auto    pose = s.geometry->MakePoseTransform({ 2, -3, 1, 3, -2, 4 });
+  auto          lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(s.slab);
+  lf->SetGeometry(s.geometry);
+  lf->SetTransform(pose);
+  lf->Update();
+  EXPECT_EQ(lf->GetNumberOfRaysOutside(), 0u);
+  auto rc = itk::RayCastDRRImageFilter<VolumeType, DRRType>::New();
+  rc->SetInput(s.ct);
+  rc->SetGeometry(s.geometry);
+  rc->SetTransform(pose);
+  rc->ConvertHUToAttenuationOn();
+  rc->Update();
+  EXPECT_GT(NCC(lf->GetOutput(), rc->GetOutput()), 0.95) << "a coarse slab still renders the same anatomy";
+
+  // The same rays through ResampleImageFilter: output grid = the detector, transform = inverse motion.
+  auto interp = itk::LightFieldInterpolateImageFunction<VolumeType, double>::New();
+  auto inverse = itk::Euler3DTransform<double>::New();
+  pose->GetInverse(inverse);
+  interp->SetSlab(s.slab);
+  interp->SetTransform(inverse);
+  interp->SetFocalPoint(s.geometry->GetSourcePoint());
+  auto resample = itk::ResampleImageFilter<VolumeType, VolumeType>::New();
+  resample->SetInput(s.ct);
+  resample->SetTransform(inverse);
+  resample->SetInterpolator(interp);
+  resample->SetSize({ { 40, 32, 1 } });
+  VolumeType::SpacingType spacing;
+  spacing.Fill(10.0);
+  resample->SetOutputSpacing(spacing);
+  VolumeType::DirectionType direction;
+  for (int r = 0; r < 3; ++r)
+  {
+    direction[r][0] = s.geometry->GetDetectorU()[r];
+    direction[r][1] = s.geometry->GetDetectorV()[r];
+    direction[r][2] = s.geometry->GetDetectorNormal()[r];
+  }
+  resample->SetOutputDirection(direction);
+  resample->SetOutputOrigin(s.geometry->GetDetectorOrigin());
+  resample->Update();
+  double maxDiff = 0, peak = 0;
+  for (unsigned int j = 0; j < 32; ++j)
+  {
+    for (unsigned int i = 0; i < 40; ++i)
+    {
+      const double a = lf->GetOutput()->GetPixel({ { i, j } });
+      const double b = resample->GetOutput()->GetPixel({ { i, j, 0 } });
+      maxDiff = std::max(maxDiff, std::abs(a - b));
+      peak = std::max(peak, a);
+    }
+  }
+  EXPECT_GT(peak, 1.0);
+  EXPECT_LE(maxDiff, 1e-5 * peak);
+  EXPECT_EQ(interp->GetNumberOfRaysOutside(), 0u);
+}
+
+TEST(LightFieldImageFilter, PosesOutsideTheSlabAreReportedNotCrashed)
+{
+  const Scene & s = GetScene();
+  auto          lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(s.slab);
+  lf->SetGeometry(s.geometry);
+  auto pose = s.geometry->MakePoseTransform({ 0, 0, 0, 0, 0, 30 });
+  lf->SetTransform(pose);
+  lf->SetOutsideValue(-1.0f);
+  lf->Update();
+  EXPECT_GT(lf->GetNumberOfRaysOutside(), 100u);
+  int marked = 0;
+  for (unsigned int k = 0; k < 40 * 32; ++k)
+  {
+    marked += lf->GetOutput()->GetBufferPointer()[k] == -1.0f;
+  }
+  EXPECT_EQ(static_cast<unsigned>(marked), lf->GetNumberOfRaysOutside());
+  // Changing the transform's parameters re-executes the filter.
+  pose->SetParameters(s.geometry->MakePoseTransform({ 0, 0, 0, 0, 0, 0 })->GetParameters());
+  lf->Update();
+  EXPECT_EQ(lf->GetNumberOfRaysOutside(), 0u);
+  // Serial and parallel agree to the bit.
+  auto serial = itk::LightFieldImageFilter<DRRType>::New();
+  serial->SetInput(s.slab);
+  serial->SetGeometry(s.geometry);
+  serial->SetTransform(pose);
+  serial->SerialOn();
+  serial->Update();
+  EXPECT_EQ(std::memcmp(serial->GetOutput()->GetBufferPointer(), lf->GetOutput()->GetBufferPointer(), 40 * 32 * 4), 0);
+}
+
+TEST(LightSlab, FilesRoundTripAndBadFilesAreRefused)
+{
+  const Scene &     s = GetScene();
+  const std::string file = OutputDir() + "/slab_roundtrip.nrrd";
+  s.slab->Write(file);
+  const auto back = LightSlab::Read(file);
+  EXPECT_EQ(back->GetGeometry()->ToJSONString(), s.slabGeometry->ToJSONString());
+  const size_t n = s.slabGeometry->GetNumberOfSamples();
+  EXPECT_EQ(std::memcmp(back->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), n * 4), 0);
+
+  auto expectRefused = [](const std::string & path, const std::string & needle) {
+    try
+    {
+      LightSlab::Read(path);
+      ADD_FAILURE() << "accepted " << path;
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      EXPECT_NE(std::string(e.GetDescription()).find(needle), std::string::npos) << e.GetDescription();
+    }
+  };
+  expectRefused(OutputDir() + "/no_such_slab.nrrd", "no such");
+  // Truncated: the header and half the samples.
+  std::ifstream in(file, std::ios::binary);
+  std::string   bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(OutputDir() + "/slab_truncated.nrrd", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expectRefused(OutputDir() + "/slab_truncated.nrrd", "truncated");
+  // Inconsistent geometry: sizes that disagree with the data.
+  std::string inconsistent = bytes;
+  const auto  at = inconsistent.find("\"size\":[6,5,48,40]");
+  ASSERT_NE(at, std::string::npos);
+  inconsistent.replace(at, 18, "\"size\":[5,6,48,40]");
+  std::ofstream(OutputDir() + "/slab_inconsistent.nrrd", std::ios::binary) << inconsistent;
+  expectRefused(OutputDir() + "/slab_inconsistent.nrrd", "geometry says");
+  // No geometry at all.
+  std::string anonymous = bytes;
+  anonymous.replace(anonymous.find("LightSlabGeometry:="), 17, "SomethingElseGeom");
+  std::ofstream(OutputDir() + "/slab_nogeometry.nrrd", std::ios::binary) << anonymous;
+  expectRefused(OutputDir() + "/slab_nogeometry.nrrd", "geometry is missing");
+}
+
+TEST(LightSlabImageFilter, RefusesASlabLargerThanMemoryBeforeAllocating)
+{
+  const Scene & s = GetScene();
+  auto          g = LightSlabGeometry::New();
+  g->Fit(*s.geometry, Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 4096, 4096, 4096, 4096);
+  auto filter = itk::LightSlabImageFilter<VolumeType>::New();
+  filter->SetInput(s.ct);
+  filter->SetSlabGeometry(g);
+  try
+  {
+    filter->Update();
+    FAIL() << "accepted a 2^48-sample slab";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("MiB are available"), std::string::npos) << e.GetDescription();
+  }
+  EXPECT_EQ(filter->GetOutput()->GetBufferPointer(), nullptr);
+}
