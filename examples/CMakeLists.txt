@@ -6,7 +6,8 @@ add_executable(lfdrr
   lfdrr/lfdrrCommon.cxx
   lfdrr/lfdrrPhantomCommand.cxx
   lfdrr/lfdrrGeometryCommand.cxx
-  lfdrr/lfdrrDRRCommand.cxx)
+  lfdrr/lfdrrDRRCommand.cxx
+  lfdrr/lfdrrSlabCommand.cxx)
 target_link_libraries(lfdrr PRIVATE LightFieldDRR CLI11::CLI11)
 
 # The ITK way, in a page: ResampleImageFilter with the Siddon-Jacobs interpolator.

@@ -20,6 +20,7 @@
 
 #include "itkLightFieldImageFilter.h"
 
+#include <cmath>
 #include <omp.h>
 
 namespace itk {
@@ -114,18 +115,54 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   const int             nv = static_cast<int>(g.GetDetectorSize()[1]);
   OutputPixelType *     buffer = output->GetBufferPointer();
   const OutputPixelType outside = m_OutsideValue;
-  long long             missed = 0;
-  auto                  renderRow = [&](int j) {
+  const bool            affine = !inverse || inverse->IsLinear();
+
+  // For a linear pose the ray direction d = P'(i, j) - S' is affine in (i, j), and so are its components
+  // along the slab's normal and axes: each pixel costs three additions, one division and the lookup.
+  const LightSlabGeometry & sg = *slab->GetGeometry();
+  const auto &              n = sg.GetNormal();
+  const auto &              e1 = sg.GetAxis1();
+  const auto &              e2 = sg.GetAxis2();
+  const auto                rel = source - sg.GetSource();
+  const double              depth0 = rel * n;
+  const double              q1 = rel * e1, q2 = rel * e2;
+  const auto &              start = sg.GetStart();
+  const auto &              spacing = sg.GetSpacing();
+  const double              planes[2] = { 0.0, sg.GetVirtualPlaneDistance() };
+  const double              inverseSpacing[4] = { 1.0 / spacing[0], 1.0 / spacing[1], 1.0 / spacing[2], 1.0 / spacing[3] };
+  const auto                d00 = toCT(g.GetPixelCenter(0, 0)) - source;
+  const auto                di = toCT(g.GetPixelCenter(1, 0)) - source - d00;
+  const auto                dj = toCT(g.GetPixelCenter(0, 1)) - source - d00;
+  auto                      renderRow = [&](int j) {
     long long rowMissed = 0;
     for (int i = 0; i < nu; ++i)
     {
-      bool         inside = false;
-      const double value = slab->EvaluateRay(source, toCT(g.GetPixelCenter(i, j)), inside);
+      bool   inside = false;
+      double value;
+      if (affine)
+      {
+        const auto   d = d00 + di * static_cast<double>(i) + dj * static_cast<double>(j);
+        const double r = 1.0 / (d * n);
+        const double a1 = d * e1, a2 = d * e2;
+        LightSlabGeometry::ContinuousIndexType c;
+        for (int k = 0; k < 2; ++k)
+        {
+          const double lambda = (planes[k] - depth0) * r;
+          c[2 * k] = (q1 + a1 * lambda - start[2 * k]) * inverseSpacing[2 * k];
+          c[2 * k + 1] = (q2 + a2 * lambda - start[2 * k + 1]) * inverseSpacing[2 * k + 1];
+        }
+        value = std::isfinite(r) ? slab->Evaluate(c, inside) : 0.0;
+      }
+      else
+      {
+        value = slab->EvaluateRay(source, toCT(g.GetPixelCenter(i, j)), inside);
+      }
       buffer[static_cast<size_t>(j) * nu + i] = inside ? static_cast<OutputPixelType>(value) : outside;
       rowMissed += !inside;
     }
     return rowMissed;
   };
+  long long missed = 0;
   if (m_Serial)
   {
     for (int j = 0; j < nv; ++j)

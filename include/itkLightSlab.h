@@ -23,6 +23,8 @@
 #include "itkImage.h"
 #include "itkLightSlabGeometry.h"
 
+#include <algorithm>
+
 namespace itk {
 /** \class LightSlab
  * \brief A light slab: the radiological paths of the rays through a grid of (u, v, s, t) samples, and its
@@ -64,16 +66,47 @@ public:
   itkGetConstObjectMacro(Geometry, GeometryType);
   itkGetConstObjectMacro(Data, DataType);
 
-  /** Quadrilinear interpolation at a continuous sample index (u, v, s, t); 0 and inside = false outside. */
+  /** Quadrilinear interpolation at a continuous sample index (u, v, s, t); 0 and inside = false outside.
+   * Inline: it is the inner step of every light-field DRR pixel. */
   double
-  Evaluate(const ContinuousIndexType & index, bool & inside) const;
+  Evaluate(const ContinuousIndexType & c, bool & inside) const
+  {
+    constexpr double tolerance = 1e-9;
+    int              base[4];
+    double           f[4];
+    for (int k = 0; k < 4; ++k)
+    {
+      const double upper = m_Size[k] - 1.0;
+      if (!(c[k] >= -tolerance && c[k] <= upper + tolerance))
+      {
+        inside = false;
+        return 0.0;
+      }
+      const double x = std::min(std::max(c[k], 0.0), upper);
+      base[k] = std::min(static_cast<int>(x), m_Size[k] - 2);
+      f[k] = x - base[k];
+    }
+    inside = true;
+    // Bilinear in (s, t) on the four (u, v) corners, then bilinear in (u, v).
+    const float *   p = m_Buffer + base[2] + m_Stride[3] * base[3] + m_Stride[0] * base[0] + m_Stride[1] * base[1];
+    const long long ns = m_Stride[3];
+    auto            st = [&](const float * q) {
+      return (1.0 - f[3]) * ((1.0 - f[2]) * q[0] + f[2] * q[1]) + f[3] * ((1.0 - f[2]) * q[ns] + f[2] * q[ns + 1]);
+    };
+    const double v00 = st(p);
+    const double v10 = st(p + m_Stride[0]);
+    const double v01 = st(p + m_Stride[1]);
+    const double v11 = st(p + m_Stride[0] + m_Stride[1]);
+    return (1.0 - f[1]) * ((1.0 - f[0]) * v00 + f[0] * v10) + f[1] * ((1.0 - f[0]) * v01 + f[0] * v11);
+  }
 
   /** The interpolated path integral of the line through p0 and p1 (world points). */
   double
   EvaluateRay(const PointType & p0, const PointType & p1, bool & inside) const;
 
+  /** Writes the slab; atomically (a temporary beside it, then a rename) unless told otherwise. */
   void
-  Write(const std::string & fileName) const;
+  Write(const std::string & fileName, bool atomically = true) const;
   static Pointer
   Read(const std::string & fileName);
 
@@ -93,6 +126,10 @@ protected:
 private:
   GeometryType::ConstPointer m_Geometry;
   DataType::Pointer          m_Data;
+  // Cached from the geometry and the data for Evaluate(): sizes (u, v, s, t) and strides of u, v, s, t.
+  int           m_Size[4]{ 0, 0, 0, 0 };
+  long long     m_Stride[4]{ 0, 0, 0, 0 };
+  const float * m_Buffer{ nullptr };
 };
 } // namespace itk
 

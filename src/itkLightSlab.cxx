@@ -59,49 +59,16 @@ LightSlab::SetGeometryAndData(const GeometryType * geometry, DataType * data)
   }
   m_Geometry = geometry;
   m_Data = data;
-  this->Modified();
-}
-
-double
-LightSlab::Evaluate(const ContinuousIndexType & c, bool & inside) const
-{
-  const auto &     n = m_Geometry->GetSize();
-  int              base[4];
-  double           frac[4];
-  constexpr double tolerance = 1e-9;
   for (int k = 0; k < 4; ++k)
   {
-    const double upper = n[k] - 1.0;
-    if (!(c[k] >= -tolerance && c[k] <= upper + tolerance))
-    {
-      inside = false;
-      return 0.0;
-    }
-    const double x = std::min(std::max(c[k], 0.0), upper);
-    base[k] = std::min(static_cast<int>(x), static_cast<int>(n[k]) - 2);
-    frac[k] = x - base[k];
+    m_Size[k] = static_cast<int>(n[k]);
   }
-  inside = true;
-  // Data index s + ns (t + nt (u + nu v)).
-  const long long ns = n[2];
-  const long long nst = ns * n[3];
-  const long long nstu = nst * n[0];
-  const float *   p = m_Data->GetBufferPointer() + base[2] + ns * base[3] + nst * base[0] + nstu * base[1];
-  const long long steps[4] = { nst, nstu, 1, ns }; // u, v, s, t
-  double          sum = 0.0;
-  for (int corner = 0; corner < 16; ++corner)
-  {
-    double    w = 1.0;
-    long long offset = 0;
-    for (int k = 0; k < 4; ++k)
-    {
-      const bool high = (corner >> k) & 1;
-      w *= high ? frac[k] : 1.0 - frac[k];
-      offset += high ? steps[k] : 0;
-    }
-    sum += w * p[offset];
-  }
-  return sum;
+  m_Stride[2] = 1;
+  m_Stride[3] = n[2];
+  m_Stride[0] = static_cast<long long>(n[2]) * n[3];
+  m_Stride[1] = m_Stride[0] * n[0];
+  m_Buffer = data->GetBufferPointer();
+  this->Modified();
 }
 
 double
@@ -117,7 +84,7 @@ LightSlab::EvaluateRay(const PointType & p0, const PointType & p1, bool & inside
 }
 
 void
-LightSlab::Write(const std::string & fileName) const
+LightSlab::Write(const std::string & fileName, bool atomically) const
 {
   if (!m_Geometry || !m_Data)
   {
@@ -130,8 +97,10 @@ LightSlab::Write(const std::string & fileName) const
   data->SetMetaDataDictionary(dictionary);
   const auto        slash = fileName.find_last_of('/');
   const std::string folder = slash == std::string::npos ? "" : fileName.substr(0, slash + 1);
-  const std::string temporary = folder + "." + fileName.substr(slash == std::string::npos ? 0 : slash + 1) + ".tmp" +
-                                std::to_string(::getpid()) + ".nrrd";
+  const std::string temporary =
+    atomically ? folder + "." + fileName.substr(slash == std::string::npos ? 0 : slash + 1) + ".tmp" +
+                   std::to_string(::getpid()) + ".nrrd"
+               : fileName;
   try
   {
     auto writer = ImageFileWriter<DataType>::New();
@@ -145,7 +114,7 @@ LightSlab::Write(const std::string & fileName) const
     std::remove(temporary.c_str());
     Fail(fileName + ": cannot write the light slab: " + e.GetDescription());
   }
-  if (std::rename(temporary.c_str(), fileName.c_str()) != 0)
+  if (atomically && std::rename(temporary.c_str(), fileName.c_str()) != 0)
   {
     const std::string reason = std::strerror(errno);
     std::remove(temporary.c_str());
@@ -249,6 +218,7 @@ LightSlab::Initialize()
   Superclass::Initialize();
   m_Geometry = nullptr;
   m_Data = nullptr;
+  m_Buffer = nullptr;
 }
 
 void

@@ -146,7 +146,10 @@ TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
   const std::map<std::string, std::vector<std::string>> options = {
     { "phantom", { "--size", "--fov", "--output" } },
     { "geometry", { "--sad", "--sid", "--gantry", "--detector", "--spacing", "--isocenter", "--ct", "--output" } },
-    { "drr", { "--ct", "--geometry", "--pose", "--threads", "--serial", "--raw", "--repeat", "--output" } },
+    { "drr", { "--ct", "--slab", "--geometry", "--pose", "--threads", "--serial", "--raw", "--repeat", "--output" } },
+    { "slab",
+      { "--ct", "--geometry", "--range", "--focal-size", "--image-size", "--virtual-plane", "--threads", "--dry-run",
+        "--output" } },
   };
   for (const auto & [name, opts] : options)
   {
@@ -277,4 +280,45 @@ TEST_F(CommandLine, BadOptionsAreRefused)
   ExpectRefused("geometry --sad 1000 --sid 1500 --isocenter 0,0 -o x.json", "--isocenter", "expected 3");
   ExpectRefused("phantom --size 4 -o p.mha", "--size", "");
   ExpectRefused("phantom -o p.png", "--output", "must end in one of");
+}
+
+TEST_F(CommandLine, SlabAndLightFieldDRR)
+{
+  MakePhantomAndGeometry();
+  auto r = Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 40x30 --dry-run -o s.nrrd");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("focal plane"), std::string::npos);
+  EXPECT_NE(r.out.find("virtual image plane"), std::string::npos);
+  EXPECT_NE(r.out.find("MiB"), std::string::npos);
+  EXPECT_FALSE(Exists(dir + "/s.nrrd")) << "--dry-run computes nothing";
+  r = Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 40x30 --range 4,4,4,4,4,4 -o s.nrrd");
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(Exists(dir + "/s.nrrd"));
+  r = Run("drr --slab s.nrrd --geometry g.json --pose 1,-2,3,2,-3,1 --repeat 3 -o lf.mha");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("median render time: "), std::string::npos);
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(Run("drr --slab s.nrrd --geometry g.json --serial -o lf.png").status, 0);
+  EXPECT_EQ(Listing(dir), (std::set<std::string>{ "ct.mha", "g.json", "s.nrrd", "lf.mha", "lf.png" }));
+}
+
+TEST_F(CommandLine, BadSlabUseIsRefused)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 20x20 --range 4,4,4,4,4,4 -o s.nrrd")
+              .status,
+            0);
+  ExpectRefused("drr --slab s.nrrd --geometry g.json --pose 0,0,0,0,0,4.5 -o x.mha", "--pose", "outside the light slab");
+  ASSERT_EQ(Run("geometry --sad 900 --sid 1500 --detector 32x24 --spacing 8 --ct ct.mha -o other.json").status, 0);
+  ExpectRefused("drr --slab s.nrrd --geometry other.json -o x.mha", "s.nrrd", "another geometry");
+  ExpectRefused("drr --slab missing.nrrd --geometry g.json -o x.mha", "missing.nrrd", "no such");
+  ExpectRefused("drr --slab ct.mha --geometry g.json -o x.mha", "ct.mha", "not a light slab");
+  ExpectRefused("drr --slab s.nrrd --ct ct.mha --geometry g.json -o x.mha", "--ct", "excludes");
+  ExpectRefused("slab --ct ct.mha --geometry g.json --focal-size 1x4 -o t.nrrd", "--focal-size", "at least 2");
+  ExpectRefused("slab --ct ct.mha --geometry g.json --range 1,2,3 -o t.nrrd", "--range", "expected 6");
+  ExpectRefused("slab --ct ct.mha --geometry g.json --range 1,2,3,4,5,-1 -o t.nrrd", "--range", "from 0 to 90");
+  ExpectRefused("slab --ct ct.mha --geometry g.json --focal-size 4096x4096 --image-size 4096x4096 -o t.nrrd",
+                "light slab needs", "MiB are available");
+  ExpectRefused("slab --ct ct.mha --geometry g.json -o t.mha", "--output", "must end in one of");
+  ExpectRefused("slab --ct ct.mha --geometry g.json --threads 0 -o t.nrrd", "--threads", "from 1 to 1024");
 }

@@ -32,6 +32,7 @@ main(int argc, char * argv[])
   lfdrr::AddPhantomCommand(app);
   lfdrr::AddGeometryCommand(app);
   lfdrr::AddDRRCommand(app);
+  lfdrr::AddSlabCommand(app);
 
   auto name = [&app]() {
     const auto subs = app.get_subcommands();

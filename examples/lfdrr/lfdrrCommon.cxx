@@ -319,6 +319,23 @@ ReadCT(const std::string & path)
   return image;
 }
 
+std::array<itk::Point<double, 3>, 8>
+Corners(const CTImageType * image)
+{
+  std::array<itk::Point<double, 3>, 8> corners;
+  const auto &                         region = image->GetLargestPossibleRegion();
+  for (int k = 0; k < 8; ++k)
+  {
+    itk::ContinuousIndex<double, 3> c;
+    for (int d = 0; d < 3; ++d)
+    {
+      c[d] = region.GetIndex()[d] + ((k >> d) & 1 ? region.GetSize()[d] - 0.5 : -0.5);
+    }
+    image->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
+  }
+  return corners;
+}
+
 itk::ProjectionGeometry::Pointer
 ReadGeometry(const std::string & path)
 {

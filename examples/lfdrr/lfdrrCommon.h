@@ -69,6 +69,10 @@ CheckThreads(int threads, const std::string & option);
 CTImageType::Pointer
 ReadCT(const std::string & path);
 
+/** The 8 corners of the CT's bounding box (voxel faces) in world coordinates. */
+std::array<itk::Point<double, 3>, 8>
+Corners(const CTImageType * image);
+
 /** Reads and validates a geometry JSON file. */
 itk::ProjectionGeometry::Pointer
 ReadGeometry(const std::string & path);
@@ -113,6 +117,8 @@ void
 AddGeometryCommand(CLI::App & app);
 void
 AddDRRCommand(CLI::App & app);
+void
+AddSlabCommand(CLI::App & app);
 } // namespace lfdrr
 
 #endif

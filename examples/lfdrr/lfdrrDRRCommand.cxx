@@ -18,19 +18,119 @@
 // lfdrr drr: renders a DRR from a CT by exact ray casting.
 #include "lfdrrCommon.h"
 
+#include "itkLightFieldImageFilter.h"
 #include "itkRayCastDRRImageFilter.h"
 
+#include <cmath>
 #include <iomanip>
+#include <sstream>
 #include <iostream>
 #include <omp.h>
 
-namespace lfdrr {
+namespace lfdrr
+{
+namespace
+{
+void
+PrintTimes(const std::vector<double> & times, const itk::ProjectionGeometry & geometry, bool serial, int threads,
+           const std::string & what, const std::string & output)
+{
+  const auto & size = geometry.GetDetectorSize();
+  std::cout << std::fixed << std::setprecision(2) << "rendered " << size[0] << "x" << size[1] << " DRR " << what
+            << " (" << (serial ? std::string("serial") : std::to_string(threads) + " threads") << ") in "
+            << times.front() << " ms; written to " << output << std::endl;
+  if (times.size() > 1)
+  {
+    const std::vector<double> steady(times.begin() + 1, times.end());
+    double                    mean = 0, sq = 0;
+    for (double t : steady)
+    {
+      mean += t / steady.size();
+    }
+    for (double t : steady)
+    {
+      sq += (t - mean) * (t - mean) / steady.size();
+    }
+    std::cout << "median render time: " << std::setprecision(3) << Median(steady) << " ms" << std::endl;
+    std::cout << "mean render time: " << mean << " ms (sd " << std::sqrt(sq) << " ms, " << steady.size()
+              << " renders)" << std::endl;
+  }
+}
+
+void
+RenderFromSlab(const std::string &                      path,
+               const itk::ProjectionGeometry::Pointer & geometry,
+               const PoseType &                         pose,
+               int                                      threads,
+               bool                                     serial,
+               int                                      repeat,
+               const std::string &                      output)
+{
+  itk::LightSlab::Pointer slab;
+  try
+  {
+    slab = itk::LightSlab::Read(path);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(OneLine(e.GetDescription()));
+  }
+  const auto & sg = *slab->GetGeometry();
+  auto         normal = geometry->GetDetectorCenter() - geometry->GetSourcePoint();
+  normal.Normalize();
+  if ((sg.GetSource() - geometry->GetSourcePoint()).GetNorm() > 1e-6 || (sg.GetNormal() - normal).GetNorm() > 1e-9)
+  {
+    throw Error(path + ": the light slab was computed for another geometry (its source or beam axis differ)");
+  }
+  static const char * names[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
+  for (int k = 0; k < 6; ++k)
+  {
+    if (std::abs(pose[k]) > sg.GetRange()[k] + 1e-9)
+    {
+      std::ostringstream os;
+      os << "--pose: " << names[k] << " = " << pose[k] << " lies outside the light slab's range +/-" << sg.GetRange()[k];
+      throw Error(os.str());
+    }
+  }
+  auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
+  filter->SetInput(slab);
+  filter->SetGeometry(geometry);
+  filter->SetTransform(geometry->MakePoseTransform(pose));
+  filter->SetNumberOfThreads(threads);
+  filter->SetSerial(serial);
+  std::vector<double> times;
+  try
+  {
+    for (int k = 0; k < repeat; ++k)
+    {
+      filter->Modified();
+      const auto start = std::chrono::steady_clock::now();
+      filter->Update();
+      times.push_back(MillisecondsSince(start));
+    }
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(OneLine(e.GetDescription()));
+  }
+  if (filter->GetNumberOfRaysOutside() > 0)
+  {
+    std::cerr << "lfdrr drr: warning: " << filter->GetNumberOfRaysOutside()
+              << " rays left the light slab; their pixels are 0 (was the slab computed for this detector?)"
+              << std::endl;
+  }
+  WriteDRR(filter->GetOutput(), output);
+  PrintTimes(times, *geometry, serial, threads, "from the light slab", output);
+}
+} // namespace
+
 void
 AddDRRCommand(CLI::App & app)
 {
   struct Options
   {
     std::string ct;
+    std::string slab;
     std::string geometry;
     std::string pose = "0,0,0,0,0,0";
     int         threads = 0;
@@ -43,9 +143,13 @@ AddDRRCommand(CLI::App & app)
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
     "drr",
-    "Render a DRR: for each detector pixel, the exact radiological path (Siddon-Jacobs) of the ray from the "
-    "source to the pixel centre through the CT moved by the pose.");
-  cmd->add_option("--ct", options->ct, "CT volume (MHA, NRRD, NIfTI, ... or a DICOM series folder), in HU")->required();
+    "Render a DRR: for each detector pixel, the radiological path of the ray from the source to the pixel "
+    "centre through the CT moved by the pose; exact (Siddon-Jacobs) from a CT, or interpolated from a light "
+    "slab (see 'lfdrr slab').");
+  auto * ctOption =
+    cmd->add_option("--ct", options->ct, "CT volume (MHA, NRRD, NIfTI, ... or a DICOM series folder), in HU");
+  auto * slabOption = cmd->add_option("--slab", options->slab, "Light slab (.nrrd) to render from instead of a CT");
+  ctOption->excludes(slabOption);
   cmd->add_option("--geometry", options->geometry, "Projection geometry (JSON, see 'lfdrr geometry')")->required();
   cmd
     ->add_option(
@@ -67,12 +171,21 @@ AddDRRCommand(CLI::App & app)
                  options->output,
                  "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view")
     ->required();
-  cmd->callback([options, threads]() {
+  cmd->callback([options, threads, ctOption, slabOption]() {
+    if (ctOption->count() + slabOption->count() != 1)
+    {
+      throw Error("--ct or --slab is required");
+    }
     const std::vector<std::string> formats = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
     CheckOutputPath(options->output, formats, "--output");
     const auto pose = ParsePose(options->pose, "--pose");
     const int  nThreads = threads->count() ? CheckThreads(options->threads, "--threads") : omp_get_num_procs();
     const auto geometry = ReadGeometry(options->geometry);
+    if (!options->slab.empty())
+    {
+      RenderFromSlab(options->slab, geometry, pose, nThreads, options->serial, options->repeat, options->output);
+      return;
+    }
     const auto ct = ReadCT(options->ct);
 
     auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
@@ -104,14 +217,7 @@ AddDRRCommand(CLI::App & app)
       throw Error(OneLine(e.GetDescription()));
     }
     WriteDRR(filter->GetOutput(), options->output);
-    const auto & size = geometry->GetDetectorSize();
-    std::cout << std::fixed << std::setprecision(2) << "rendered " << size[0] << "x" << size[1] << " DRR ("
-              << (options->serial ? std::string("serial") : std::to_string(nThreads) + " threads") << ") in "
-              << times.front() << " ms; written to " << options->output << std::endl;
-    if (options->repeat > 1)
-    {
-      std::cout << "median render time: " << Median({ times.begin() + 1, times.end() }) << " ms" << std::endl;
-    }
+    PrintTimes(times, *geometry, options->serial, nThreads, "by ray casting", options->output);
   });
 }
 } // namespace lfdrr
