@@ -5,7 +5,7 @@
 #  Table 2: slab computation time (min, max, mean over gantry 0, 45, 90) and memory for focal 16^2, 32^2, 64^2
 #           x image 128^2, 256^2 of chest_ct_1p5mm.nii.gz;
 #  PSNR against slab resolution (5 seeded poses in the +/-5 mm, 5 degree range).
-#   bash benchmark/run_lightfield_benchmarks.sh [build folder]
+#   bash benchmark/run_lightfield_benchmarks.sh [build folder]      (LFDRR_TABLES="1" or "2" runs one table)
 set -euo pipefail
 build=$(realpath "${1:-build}")
 data=$(realpath "${LFDRR_DATA_DIR:-$(dirname "$0")/../../shared/data}")
@@ -34,6 +34,8 @@ echo "machine: $(nproc) cores; threads: $threads; plastimatch $(plastimatch --ve
 echo
 plastimatch convert --input "$data/chest_ct_dicom" --output-img "$work/chest_dicom.mha" >/dev/null 2>&1
 
+tables=${LFDRR_TABLES:-1 2} # which tables to run
+if [[ " $tables " == *" 1 "* ]]; then
 echo "### Table 1: DRR generation time (ms, mean ± sd over the renders after the first)"
 echo
 echo "| DRR | RC (serial ray cast) | LF (serial light field) | PRC (parallel ray cast) | PLF (parallel light field) | plastimatch exact | PLF speed-up vs PRC / vs RC | LF PSNR (dB, min over 5 poses) | slab |"
@@ -66,6 +68,9 @@ for case in 256 512; do
     "$(echo "$rc / $plf" | bc -l)" "$worst" "$slabinfo"
 done
 
+fi
+
+if [[ " $tables " == *" 2 "* ]]; then
 echo
 echo "### Table 2: light-slab computation time, chest_ct_1p5mm.nii.gz, 256² detector at 1 mm, ±5 mm / 5°"
 echo
@@ -84,7 +89,7 @@ for f in 16 32 64; do
       ts+=("$(sed -E 's/.*computed in ([0-9.]+) s.*/\1/' "$work/s.log")")
       [ $g = 0 ] || rm -f "$work/s$g.nrrd"
     done
-    sum=0; lo=1e9; hi=0
+    sum=0; lo=1000000; hi=0
     for t in "${ts[@]}"; do sum=$(echo "$sum + $t" | bc -l); lo=$(echo "if ($t < $lo) $t else $lo" | bc -l); hi=$(echo "if ($t > $hi) $t else $hi" | bc -l); done
     ps=(); for p in "${poses[@]}"; do
       "$lfdrr" drr --slab "$work/s0.nrrd" --geometry "$work/g0.json" --pose "$p" -o "$work/lfp.mha" >/dev/null
@@ -96,3 +101,4 @@ for f in 16 32 64; do
     rm -f "$work/s0.nrrd"
   done
 done
+fi

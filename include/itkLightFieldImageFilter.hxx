@@ -129,11 +129,11 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   const auto &              start = sg.GetStart();
   const auto &              spacing = sg.GetSpacing();
   const double              planes[2] = { 0.0, sg.GetVirtualPlaneDistance() };
-  const double              inverseSpacing[4] = { 1.0 / spacing[0], 1.0 / spacing[1], 1.0 / spacing[2], 1.0 / spacing[3] };
-  const auto                d00 = toCT(g.GetPixelCenter(0, 0)) - source;
-  const auto                di = toCT(g.GetPixelCenter(1, 0)) - source - d00;
-  const auto                dj = toCT(g.GetPixelCenter(0, 1)) - source - d00;
-  auto                      renderRow = [&](int j) {
+  const double inverseSpacing[4] = { 1.0 / spacing[0], 1.0 / spacing[1], 1.0 / spacing[2], 1.0 / spacing[3] };
+  const auto   d00 = toCT(g.GetPixelCenter(0, 0)) - source;
+  const auto   di = toCT(g.GetPixelCenter(1, 0)) - source - d00;
+  const auto   dj = toCT(g.GetPixelCenter(0, 1)) - source - d00;
+  auto         renderRow = [&](int j) {
     long long rowMissed = 0;
     for (int i = 0; i < nu; ++i)
     {
@@ -141,9 +141,9 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
       double value;
       if (affine)
       {
-        const auto   d = d00 + di * static_cast<double>(i) + dj * static_cast<double>(j);
-        const double r = 1.0 / (d * n);
-        const double a1 = d * e1, a2 = d * e2;
+        const auto                             d = d00 + di * static_cast<double>(i) + dj * static_cast<double>(j);
+        const double                           r = 1.0 / (d * n);
+        const double                           a1 = d * e1, a2 = d * e2;
         LightSlabGeometry::ContinuousIndexType c;
         for (int k = 0; k < 2; ++k)
         {

@@ -97,10 +97,10 @@ LightSlab::Write(const std::string & fileName, bool atomically) const
   data->SetMetaDataDictionary(dictionary);
   const auto        slash = fileName.find_last_of('/');
   const std::string folder = slash == std::string::npos ? "" : fileName.substr(0, slash + 1);
-  const std::string temporary =
-    atomically ? folder + "." + fileName.substr(slash == std::string::npos ? 0 : slash + 1) + ".tmp" +
-                   std::to_string(::getpid()) + ".nrrd"
-               : fileName;
+  const std::string temporary = atomically
+                                  ? folder + "." + fileName.substr(slash == std::string::npos ? 0 : slash + 1) +
+                                      ".tmp" + std::to_string(::getpid()) + ".nrrd"
+                                  : fileName;
   try
   {
     auto writer = ImageFileWriter<DataType>::New();

@@ -350,3 +350,43 @@ TEST(LightSlabImageFilter, RefusesASlabLargerThanMemoryBeforeAllocating)
   }
   EXPECT_EQ(filter->GetOutput()->GetBufferPointer(), nullptr);
 }
+
+TEST(LightFieldImageFilter, PixelsWhoseRaysAreSlabSamplesEqualTheRayCast)
+{
+  // A slab laid out by hand so that, at the nominal pose, the source is focal sample (1, 1) and the ray of
+  // detector pixel (i, j) crosses the virtual plane (through the isocenter) exactly at sample (i, j): AP,
+  // 9 x 7 pixels of 15 mm at SID 1500 are 10 mm apart at SAD 1000.
+  const Scene &                 s = GetScene();
+  ProjectionGeometry::PointType iso;
+  iso.Fill(0.0);
+  auto g =
+    ProjectionGeometry::FromConventional(1000, 1500, 0, iso, { { 9, 7 } }, ProjectionGeometry::SpacingType(15.0));
+  auto sg = LightSlabGeometry::New();
+  sg->FromJSONString("{\"source\":[0,-1000,0],\"normal\":[0,1,0],\"axis1\":[1,0,0],\"axis2\":[0,0,-1],"
+                     "\"virtual_plane_distance\":1000,\"effective_plane_distance\":1300,\"size\":[3,3,9,7],"
+                     "\"start\":[-5,-5,-40,-30],\"spacing\":[5,5,10,10],\"range\":[1,1,1,1,1,1],"
+                     "\"hu_to_attenuation\":true,\"mu_water\":0.02}",
+                     "hand-made slab");
+  auto slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
+  slabFilter->SetInput(s.ct);
+  slabFilter->SetSlabGeometry(sg);
+  slabFilter->Update();
+  auto lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(slabFilter->GetSlab());
+  lf->SetGeometry(g);
+  lf->Update();
+  auto rc = itk::RayCastDRRImageFilter<VolumeType, DRRType>::New();
+  rc->SetInput(s.ct);
+  rc->SetGeometry(g);
+  rc->ConvertHUToAttenuationOn();
+  rc->Update();
+  for (unsigned int j = 0; j < 7; ++j)
+  {
+    for (unsigned int i = 0; i < 9; ++i)
+    {
+      const double expected = rc->GetOutput()->GetPixel({ { i, j } });
+      EXPECT_NEAR(lf->GetOutput()->GetPixel({ { i, j } }), expected, 1e-5 * std::max(expected, 1.0)) << i << "," << j;
+    }
+  }
+  EXPECT_GT(rc->GetOutput()->GetPixel({ { 4, 3 } }), 1.0);
+}

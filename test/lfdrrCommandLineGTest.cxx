@@ -148,7 +148,14 @@ TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
     { "geometry", { "--sad", "--sid", "--gantry", "--detector", "--spacing", "--isocenter", "--ct", "--output" } },
     { "drr", { "--ct", "--slab", "--geometry", "--pose", "--threads", "--serial", "--raw", "--repeat", "--output" } },
     { "slab",
-      { "--ct", "--geometry", "--range", "--focal-size", "--image-size", "--virtual-plane", "--threads", "--dry-run",
+      { "--ct",
+        "--geometry",
+        "--range",
+        "--focal-size",
+        "--image-size",
+        "--virtual-plane",
+        "--threads",
+        "--dry-run",
         "--output" } },
   };
   for (const auto & [name, opts] : options)
@@ -305,10 +312,11 @@ TEST_F(CommandLine, SlabAndLightFieldDRR)
 TEST_F(CommandLine, BadSlabUseIsRefused)
 {
   MakePhantomAndGeometry();
-  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 20x20 --range 4,4,4,4,4,4 -o s.nrrd")
-              .status,
-            0);
-  ExpectRefused("drr --slab s.nrrd --geometry g.json --pose 0,0,0,0,0,4.5 -o x.mha", "--pose", "outside the light slab");
+  ASSERT_EQ(
+    Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 20x20 --range 4,4,4,4,4,4 -o s.nrrd").status,
+    0);
+  ExpectRefused(
+    "drr --slab s.nrrd --geometry g.json --pose 0,0,0,0,0,4.5 -o x.mha", "--pose", "outside the light slab");
   ASSERT_EQ(Run("geometry --sad 900 --sid 1500 --detector 32x24 --spacing 8 --ct ct.mha -o other.json").status, 0);
   ExpectRefused("drr --slab s.nrrd --geometry other.json -o x.mha", "s.nrrd", "another geometry");
   ExpectRefused("drr --slab missing.nrrd --geometry g.json -o x.mha", "missing.nrrd", "no such");
@@ -318,7 +326,8 @@ TEST_F(CommandLine, BadSlabUseIsRefused)
   ExpectRefused("slab --ct ct.mha --geometry g.json --range 1,2,3 -o t.nrrd", "--range", "expected 6");
   ExpectRefused("slab --ct ct.mha --geometry g.json --range 1,2,3,4,5,-1 -o t.nrrd", "--range", "from 0 to 90");
   ExpectRefused("slab --ct ct.mha --geometry g.json --focal-size 4096x4096 --image-size 4096x4096 -o t.nrrd",
-                "light slab needs", "MiB are available");
+                "light slab needs",
+                "MiB are available");
   ExpectRefused("slab --ct ct.mha --geometry g.json -o t.mha", "--output", "must end in one of");
   ExpectRefused("slab --ct ct.mha --geometry g.json --threads 0 -o t.nrrd", "--threads", "from 1 to 1024");
 }

@@ -27,18 +27,20 @@
 #include <iostream>
 #include <omp.h>
 
-namespace lfdrr
-{
-namespace
-{
+namespace lfdrr {
+namespace {
 void
-PrintTimes(const std::vector<double> & times, const itk::ProjectionGeometry & geometry, bool serial, int threads,
-           const std::string & what, const std::string & output)
+PrintTimes(const std::vector<double> &     times,
+           const itk::ProjectionGeometry & geometry,
+           bool                            serial,
+           int                             threads,
+           const std::string &             what,
+           const std::string &             output)
 {
   const auto & size = geometry.GetDetectorSize();
-  std::cout << std::fixed << std::setprecision(2) << "rendered " << size[0] << "x" << size[1] << " DRR " << what
-            << " (" << (serial ? std::string("serial") : std::to_string(threads) + " threads") << ") in "
-            << times.front() << " ms; written to " << output << std::endl;
+  std::cout << std::fixed << std::setprecision(2) << "rendered " << size[0] << "x" << size[1] << " DRR " << what << " ("
+            << (serial ? std::string("serial") : std::to_string(threads) + " threads") << ") in " << times.front()
+            << " ms; written to " << output << std::endl;
   if (times.size() > 1)
   {
     const std::vector<double> steady(times.begin() + 1, times.end());
@@ -52,8 +54,8 @@ PrintTimes(const std::vector<double> & times, const itk::ProjectionGeometry & ge
       sq += (t - mean) * (t - mean) / steady.size();
     }
     std::cout << "median render time: " << std::setprecision(3) << Median(steady) << " ms" << std::endl;
-    std::cout << "mean render time: " << mean << " ms (sd " << std::sqrt(sq) << " ms, " << steady.size()
-              << " renders)" << std::endl;
+    std::cout << "mean render time: " << mean << " ms (sd " << std::sqrt(sq) << " ms, " << steady.size() << " renders)"
+              << std::endl;
   }
 }
 
@@ -88,7 +90,8 @@ RenderFromSlab(const std::string &                      path,
     if (std::abs(pose[k]) > sg.GetRange()[k] + 1e-9)
     {
       std::ostringstream os;
-      os << "--pose: " << names[k] << " = " << pose[k] << " lies outside the light slab's range +/-" << sg.GetRange()[k];
+      os << "--pose: " << names[k] << " = " << pose[k] << " lies outside the light slab's range +/-"
+         << sg.GetRange()[k];
       throw Error(os.str());
     }
   }

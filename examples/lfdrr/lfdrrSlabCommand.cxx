@@ -24,8 +24,7 @@
 #include <iostream>
 #include <omp.h>
 
-namespace lfdrr
-{
+namespace lfdrr {
 void
 AddSlabCommand(CLI::App & app)
 {
@@ -51,12 +50,12 @@ AddSlabCommand(CLI::App & app)
     "range falls inside it. Written as NRRD with the slab geometry in its header.");
   cmd->add_option("--ct", options->ct, "CT volume (file or DICOM series folder), in HU")->required();
   cmd->add_option("--geometry", options->geometry, "Projection geometry (JSON) of the DRRs to render")->required();
-  cmd->add_option("--range", options->range,
-                  "Pose range +/- tx,ty,tz,rx,ry,rz (mm, degrees) the slab must cover")
+  cmd->add_option("--range", options->range, "Pose range +/- tx,ty,tz,rx,ry,rz (mm, degrees) the slab must cover")
     ->capture_default_str();
   cmd->add_option("--focal-size", options->focalSize, "Focal-plane samples NUxNV")->capture_default_str();
   cmd->add_option("--image-size", options->imageSize, "Virtual-image-plane samples NSxNT")->capture_default_str();
-  cmd->add_option("--virtual-plane", options->virtualPlane,
+  cmd->add_option("--virtual-plane",
+                  options->virtualPlane,
                   "Distance of the virtual image plane from the source, mm (default: through the isocenter)");
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--raw", options->raw, "Sum the stored voxel values instead of converting HU to attenuation");
@@ -87,8 +86,7 @@ AddSlabCommand(CLI::App & app)
     auto       slabGeometry = itk::LightSlabGeometry::New();
     try
     {
-      slabGeometry->Fit(
-        *geometry, Corners(ct), range, focal[0], focal[1], image[0], image[1], options->virtualPlane);
+      slabGeometry->Fit(*geometry, Corners(ct), range, focal[0], focal[1], image[0], image[1], options->virtualPlane);
     }
     catch (const itk::ExceptionObject & e)
     {
@@ -118,7 +116,8 @@ AddSlabCommand(CLI::App & app)
       throw Error(OneLine(e.GetDescription()));
     }
     const double ms = MillisecondsSince(start);
-    WriteAtomically(options->output, [&](const std::string & temporary) { filter->GetSlab()->Write(temporary, false); });
+    WriteAtomically(options->output,
+                    [&](const std::string & temporary) { filter->GetSlab()->Write(temporary, false); });
     const auto & n = slabGeometry->GetSize();
     std::cout << std::fixed << std::setprecision(2) << "light slab " << n[0] << "x" << n[1] << " x " << n[2] << "x"
               << n[3] << " (" << slabGeometry->GetNumberOfBytes() / (1024.0 * 1024.0) << " MiB) computed in "
