@@ -69,21 +69,7 @@ LightFieldImageFilter<TOutputImage>::GenerateOutputInformation()
     itkExceptionMacro("no projection geometry is set");
   }
   m_Geometry->Validate();
-  OutputImageType *                     output = this->GetOutput();
-  const auto &                          size = m_Geometry->GetDetectorSize();
-  const auto &                          spacing = m_Geometry->GetDetectorSpacing();
-  typename OutputImageType::SizeType    outSize;
-  typename OutputImageType::SpacingType outSpacing;
-  typename OutputImageType::PointType   outOrigin;
-  for (unsigned int d = 0; d < 2; ++d)
-  {
-    outSize[d] = size[d];
-    outSpacing[d] = spacing[d];
-    outOrigin[d] = -0.5 * (static_cast<double>(size[d]) - 1.0) * spacing[d];
-  }
-  output->SetLargestPossibleRegion(typename OutputImageType::RegionType(outSize));
-  output->SetSpacing(outSpacing);
-  output->SetOrigin(outOrigin);
+  m_Geometry->SetDetectorGridOf(this->GetOutput());
 }
 
 template <typename TOutputImage>

@@ -103,6 +103,29 @@ public:
   PointType
   GetDetectorCenter() const;
 
+  /** Gives a 2-D image the detector's pixel grid: size (nu, nv), spacing (su, sv), identity direction and the
+   * origin that puts the detector centre at (0, 0). The DRR filters' output grid. */
+  template <typename TImage>
+  void
+  SetDetectorGridOf(TImage * image) const
+  {
+    typename TImage::SizeType    size;
+    typename TImage::SpacingType spacing;
+    typename TImage::PointType   origin;
+    for (unsigned int d = 0; d < 2; ++d)
+    {
+      size[d] = m_DetectorSize[d];
+      spacing[d] = m_DetectorSpacing[d];
+      origin[d] = -0.5 * (static_cast<double>(m_DetectorSize[d]) - 1.0) * m_DetectorSpacing[d];
+    }
+    image->SetLargestPossibleRegion(typename TImage::RegionType(size));
+    image->SetSpacing(spacing);
+    image->SetOrigin(origin);
+    typename TImage::DirectionType direction;
+    direction.SetIdentity();
+    image->SetDirection(direction);
+  }
+
   /** Unit vector u x v. */
   VectorType
   GetDetectorNormal() const;

@@ -39,26 +39,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateOutputInformation()
     itkExceptionMacro("no projection geometry is set");
   }
   m_Geometry->Validate();
-  OutputImageType *                     output = this->GetOutput();
-  const auto &                          size = m_Geometry->GetDetectorSize();
-  const auto &                          spacing = m_Geometry->GetDetectorSpacing();
-  typename OutputImageType::RegionType  region;
-  typename OutputImageType::SizeType    outSize;
-  typename OutputImageType::SpacingType outSpacing;
-  typename OutputImageType::PointType   outOrigin;
-  for (unsigned int d = 0; d < 2; ++d)
-  {
-    outSize[d] = size[d];
-    outSpacing[d] = spacing[d];
-    outOrigin[d] = -0.5 * (static_cast<double>(size[d]) - 1.0) * spacing[d];
-  }
-  region.SetSize(outSize);
-  output->SetLargestPossibleRegion(region);
-  output->SetSpacing(outSpacing);
-  output->SetOrigin(outOrigin);
-  typename OutputImageType::DirectionType direction;
-  direction.SetIdentity();
-  output->SetDirection(direction);
+  m_Geometry->SetDetectorGridOf(this->GetOutput());
 }
 
 template <typename TInputImage, typename TOutputImage>

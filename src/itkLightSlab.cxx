@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkLightSlab.h"
+#include "itkLightFieldDRRFail.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
 #include "itkMetaDataObject.h"
@@ -31,12 +32,7 @@
 
 namespace itk {
 namespace {
-[[noreturn]] void
-Fail(const std::string & message)
-{
-  ExceptionObject e(__FILE__, __LINE__, message, ITK_LOCATION);
-  throw e;
-}
+using lfdrr_detail::Fail;
 
 constexpr const char * GeometryKey = "LightSlabGeometry";
 } // namespace

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkLightSlabGeometry.h"
+#include "itkLightFieldDRRFail.h"
 #include "itkMath.h"
 
 #include <nlohmann/json.hpp>
@@ -27,12 +28,7 @@
 
 namespace itk {
 namespace {
-[[noreturn]] void
-Fail(const std::string & message)
-{
-  ExceptionObject e(__FILE__, __LINE__, message, ITK_LOCATION);
-  throw e;
-}
+using lfdrr_detail::Fail;
 } // namespace
 
 LightSlabGeometry::LightSlabGeometry()

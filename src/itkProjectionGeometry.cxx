@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkProjectionGeometry.h"
+#include "itkLightFieldDRRFail.h"
 #include "itkMath.h"
 
 #include <nlohmann/json.hpp>
@@ -32,12 +33,7 @@ namespace itk {
 namespace {
 using json = nlohmann::json;
 
-[[noreturn]] void
-Fail(const std::string & message)
-{
-  ExceptionObject e(__FILE__, __LINE__, message, ITK_LOCATION);
-  throw e;
-}
+using lfdrr_detail::Fail;
 
 bool
 AllFinite(const double * v, unsigned int n)

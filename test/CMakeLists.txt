@@ -8,7 +8,8 @@ set(LightFieldDRRGTests
     itkProjectionGeometryGTest.cxx
     itkSiddonJacobsRayCastInterpolateImageFunctionGTest.cxx
     itkRayCastDRRImageFilterGTest.cxx
-    itkLightFieldGTest.cxx)
+    itkLightFieldGTest.cxx
+    itkPenalisedImageToImageMetricGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Tests on the real CT volumes and against plastimatch.

@@ -488,6 +488,27 @@ ShowProgress(itk::ProcessObject * filter, const std::string & label)
   });
 }
 
+std::vector<double>
+TimedUpdates(itk::ProcessObject * filter, int repeat)
+{
+  std::vector<double> times;
+  try
+  {
+    for (int k = 0; k < repeat; ++k)
+    {
+      filter->Modified();
+      const auto start = std::chrono::steady_clock::now();
+      filter->Update();
+      times.push_back(MillisecondsSince(start));
+    }
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(OneLine(e.GetDescription()));
+  }
+  return times;
+}
+
 double
 MillisecondsSince(std::chrono::steady_clock::time_point start)
 {

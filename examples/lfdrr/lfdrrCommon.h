@@ -103,6 +103,11 @@ WriteAtomically(const std::string & path, const std::function<void(const std::st
 void
 ShowProgress(itk::ProcessObject * filter, const std::string & label);
 
+/** Updates `filter` `repeat` times (marking it modified each time) and returns each update's milliseconds;
+ * ITK errors become Error. */
+std::vector<double>
+TimedUpdates(itk::ProcessObject * filter, int repeat);
+
 /** Milliseconds since `start`. */
 double
 MillisecondsSince(std::chrono::steady_clock::time_point start);

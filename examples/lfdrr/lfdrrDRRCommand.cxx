@@ -101,21 +101,7 @@ RenderFromSlab(const std::string &                      path,
   filter->SetTransform(geometry->MakePoseTransform(pose));
   filter->SetNumberOfThreads(threads);
   filter->SetSerial(serial);
-  std::vector<double> times;
-  try
-  {
-    for (int k = 0; k < repeat; ++k)
-    {
-      filter->Modified();
-      const auto start = std::chrono::steady_clock::now();
-      filter->Update();
-      times.push_back(MillisecondsSince(start));
-    }
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw Error(OneLine(e.GetDescription()));
-  }
+  const auto times = TimedUpdates(filter, repeat);
   if (filter->GetNumberOfRaysOutside() > 0)
   {
     std::cerr << "lfdrr drr: warning: " << filter->GetNumberOfRaysOutside()
@@ -204,21 +190,7 @@ AddDRRCommand(CLI::App & app)
       filter->SetThreshold(-std::numeric_limits<double>::infinity());
     }
     ShowProgress(filter, "rendering");
-    std::vector<double> times;
-    try
-    {
-      for (int k = 0; k < options->repeat; ++k)
-      {
-        filter->Modified();
-        const auto start = std::chrono::steady_clock::now();
-        filter->Update();
-        times.push_back(MillisecondsSince(start));
-      }
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      throw Error(OneLine(e.GetDescription()));
-    }
+    const auto times = TimedUpdates(filter, options->repeat);
     WriteDRR(filter->GetOutput(), options->output);
     PrintTimes(times, *geometry, options->serial, nThreads, "by ray casting", options->output);
   });

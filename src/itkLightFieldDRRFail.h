@@ -1,0 +1,38 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkLightFieldDRRFail_h
+#define itkLightFieldDRRFail_h
+
+// Internal to src/: the module's compiled classes report invalid input as an ExceptionObject whose
+// description is the one-line message.
+#include "itkMacro.h"
+
+#include <string>
+
+namespace itk {
+namespace lfdrr_detail {
+[[noreturn]] inline void
+Fail(const std::string & message)
+{
+  ExceptionObject e(__FILE__, __LINE__, message, ITK_LOCATION);
+  throw e;
+}
+} // namespace lfdrr_detail
+} // namespace itk
+
+#endif
