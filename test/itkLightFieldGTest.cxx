@@ -390,3 +390,15 @@ TEST(LightFieldImageFilter, PixelsWhoseRaysAreSlabSamplesEqualTheRayCast)
   }
   EXPECT_GT(rc->GetOutput()->GetPixel({ { 4, 3 } }), 1.0);
 }
+
+TEST(LightSlabImageFilter, SameSlabWhateverTheThreadCount)
+{
+  const Scene & s = GetScene();
+  auto          one = itk::LightSlabImageFilter<VolumeType>::New();
+  one->SetInput(s.ct);
+  one->SetSlabGeometry(s.slabGeometry);
+  one->SetNumberOfThreads(1);
+  one->Update();
+  const size_t bytes = s.slabGeometry->GetNumberOfBytes();
+  EXPECT_EQ(std::memcmp(one->GetOutput()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), bytes), 0);
+}

@@ -251,6 +251,16 @@ TEST_F(CommandLine, BadGeometryIsRefused)
   noIso.replace(noIso.find("\"isocenter\""), 11, "\"isocentre\"");
   std::ofstream(dir + "/nokey.json") << noIso;
   ExpectRefused(drr + "nokey.json", "nokey.json", "'isocenter' is missing");
+  // The detector behind the source, and zero pixel spacing, written by hand.
+  const std::string bad = "{\"source\":[0,-1000,0],\"isocenter\":[0,0,0],\"detector\":{\"origin\":[-10,-1500,10],"
+                          "\"u\":[1,0,0],\"v\":[0,0,-1],\"spacing\":[1,1],\"size\":[21,21]}}";
+  std::ofstream(dir + "/behind.json") << bad;
+  ExpectRefused(drr + "behind.json", "behind.json", "behind the source");
+  std::string zero = bad;
+  zero.replace(zero.find("-1500"), 5, "500");
+  zero.replace(zero.find("\"spacing\":[1,1]"), 15, "\"spacing\":[0,1]");
+  std::ofstream(dir + "/zero.json") << zero;
+  ExpectRefused(drr + "zero.json", "zero.json", "spacing must be positive");
   // Source inside the CT: SAD 50 mm puts it within the phantom's 400 mm cube.
   ASSERT_EQ(
     Run("geometry --sad 50 --sid 1500 --gantry 0 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o in.json").status, 0);
