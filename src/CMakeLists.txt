@@ -1,5 +1,6 @@
 set(LightFieldDRR_SRCS
     itkProjectionGeometry.cxx
     itkLightSlabGeometry.cxx
-    itkLightSlab.cxx)
+    itkLightSlab.cxx
+    itkRadiographRegistration.cxx)
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})

@@ -377,3 +377,103 @@ TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
     EXPECT_GE(psnr, 40.0);
   }
 }
+
+#include "itkRadiographRegistration.h"
+
+namespace {
+// The paper's total error: each axis' error as a percentage of its range 2 epsilon, RMS over the six.
+double
+Xi(const ProjectionGeometry::PoseType & exact, const ProjectionGeometry::PoseType & found, double epsilon)
+{
+  double sum = 0;
+  for (int k = 0; k < 6; ++k)
+  {
+    const double percent = 100.0 * (exact[k] - found[k]) / (2 * epsilon);
+    sum += percent * percent;
+  }
+  return std::sqrt(sum / 6);
+}
+} // namespace
+
+TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
+{
+  // Radiographs rendered by the exact ray caster at seeded poses within +/-4 mm, 4 degrees, and one on the
+  // box's boundary; registered from the nominal pose with MI and a 16^2 x 256^2 light slab; 128^2 DRRs keep
+  // this quick (the large runs are benchmarks). Then CC with the light field and MI with the ray caster once
+  // each, and the refusals.
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  const auto ct = Read(path);
+  auto       g = ProjectionGeometry::FromConventional(
+    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+  std::array<PointType, 8> corners;
+  const auto &             size = ct->GetLargestPossibleRegion().GetSize();
+  for (int k = 0; k < 8; ++k)
+  {
+    itk::ContinuousIndex<double, 3> c;
+    for (int d = 0; d < 3; ++d)
+    {
+      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
+    }
+    ct->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
+  }
+  auto slabGeometry = itk::LightSlabGeometry::New();
+  slabGeometry->Fit(*g, corners, { { 5, 5, 5, 5, 5, 5 } }, 16, 16, 256, 256);
+  auto slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
+  slabFilter->SetInput(ct);
+  slabFilter->SetSlabGeometry(slabGeometry);
+  slabFilter->Update();
+  const auto                             slab = slabFilter->GetSlab();
+  std::mt19937                           rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k < 8; ++k)
+  {
+    ProjectionGeometry::PoseType exact;
+    for (auto & p : exact)
+    {
+      p = 4.0 * unit(rng);
+    }
+    if (k == 5)
+    {
+      exact[0] = 5.0; // a solution on the box's boundary
+      exact[5] = -5.0;
+    }
+    const auto radiograph = Render(ct, g, g->MakePoseTransform(exact));
+    auto       registration = itk::RadiographRegistration::New();
+    registration->SetGeometry(g);
+    registration->SetRadiograph(radiograph);
+    if (k == 6)
+    {
+      registration->SetSimilarity(itk::RadiographRegistration::SimilarityEnum::CorrelationCoefficient);
+    }
+    if (k == 7)
+    {
+      registration->SetCT(ct); // the exact ray caster
+    }
+    else
+    {
+      registration->SetSlab(slab);
+    }
+    registration->Update();
+    const auto & found = registration->GetPose();
+    const double xi = Xi(exact, found, 5.0);
+    std::cout << "pose " << k << ": xi " << xi << " %, " << registration->GetNumberOfEvaluations() << " DRRs, "
+              << registration->GetSeconds() << " s; errors";
+    for (int a = 0; a < 6; ++a)
+    {
+      std::cout << " " << exact[a] - found[a];
+    }
+    std::cout << std::endl;
+    EXPECT_LT(xi, k == 7 ? 1.0 : 2.0);
+  }
+  auto bad = itk::RadiographRegistration::New();
+  bad->SetGeometry(g);
+  bad->SetSlab(slab);
+  auto small = DRRType::New();
+  small->SetRegions(DRRType::SizeType{ { 64, 64 } });
+  small->Allocate();
+  bad->SetRadiograph(small);
+  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+  bad->SetRadiograph(Render(ct, g));
+  bad->SetInitialPose({ { 0, 0, 0, 0, 6, 0 } });
+  EXPECT_THROW(bad->Update(), itk::ExceptionObject);
+}

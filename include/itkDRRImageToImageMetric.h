@@ -1,0 +1,149 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkDRRImageToImageMetric_h
+#define itkDRRImageToImageMetric_h
+
+#include "itkImageToImageMetric.h"
+#include "itkLightFieldImageFilter.h"
+#include "itkLightFieldInterpolateImageFunction.h"
+#include "itkRayCastDRRImageFilter.h"
+
+namespace itk {
+/** \class DRRImageToImageMetric
+ * \brief Similarity of a radiograph and the DRR of the CT at the transform's pose: the DRR is rendered in
+ * parallel, then compared, behind ITK's ImageToImageMetric interface.
+ *
+ * ITK's metrics sample the moving image through the interpolator one pixel at a time on one thread, and
+ * Mattes MI bins the moving values over the *CT's* intensity range, which is not the range of path
+ * integrals. This metric instead renders the whole DRR with RayCastDRRImageFilter or LightFieldImageFilter
+ * (OpenMP), chosen by the interpolator given to ImageRegistrationMethod: a
+ * LightFieldInterpolateImageFunction renders from its slab, a SiddonJacobsRayCastInterpolateImageFunction
+ * casts rays through the moving image (the CT) with its HU settings. Then it returns, for minimisation,
+ * - CorrelationCoefficient: \f$-\sum ab / \sqrt{\sum a^2 \sum b^2}\f$, a and b the images less their means;
+ * - MutualInformation: \f$-(H(f) + H(g) - H(f, g))\f$ from a joint histogram of NumberOfHistogramBins per
+ *   axis, filled with linear (partial-volume) weights so that it varies smoothly with the pose; the bins span
+ *   the radiograph's range and the DRR's range at the first evaluation, widened by 10 %.
+ *
+ * The fixed image is the radiograph as a one-slice 3-D image on the detector plane (pixel (i, j) at index
+ * (i, j, 0)); the transform maps it into the CT (T = G^-1, G the pose motion), so the DRR is rendered for the
+ * motion T^-1. Its supremum is 1 for CC and 0 for MI (for PenalisedImageToImageMetric). GetValue renders
+ * into internal filters: one optimiser at a time.
+ *
+ * \ingroup LightFieldDRR
+ * \ingroup RegistrationMetrics
+ */
+template <typename TFixedImage, typename TMovingImage>
+class ITK_TEMPLATE_EXPORT DRRImageToImageMetric : public ImageToImageMetric<TFixedImage, TMovingImage>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(DRRImageToImageMetric);
+
+  using Self = DRRImageToImageMetric;
+  using Superclass = ImageToImageMetric<TFixedImage, TMovingImage>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(DRRImageToImageMetric, ImageToImageMetric);
+
+  using MeasureType = typename Superclass::MeasureType;
+  using DerivativeType = typename Superclass::DerivativeType;
+  using ParametersType = typename Superclass::ParametersType;
+  using DRRType = Image<float, 2>;
+
+  enum class SimilarityEnum
+  {
+    CorrelationCoefficient,
+    MutualInformation
+  };
+
+  /** The projection geometry of the radiograph. Required. */
+  itkSetConstObjectMacro(Geometry, ProjectionGeometry);
+  itkGetConstObjectMacro(Geometry, ProjectionGeometry);
+  itkSetEnumMacro(Similarity, SimilarityEnum);
+  itkGetEnumMacro(Similarity, SimilarityEnum);
+  itkSetClampMacro(NumberOfHistogramBins, unsigned int, 4, 1024);
+  itkGetConstMacro(NumberOfHistogramBins, unsigned int);
+  itkSetMacro(NumberOfThreads, int);
+  itkGetConstMacro(NumberOfThreads, int);
+
+  /** The largest value GetValue can return (1 for CC, 0 for MI). */
+  double
+  GetSupremum() const
+  {
+    return m_Similarity == SimilarityEnum::CorrelationCoefficient ? 1.0 : 0.0;
+  }
+
+  /** Number of DRRs rendered since Initialize(). */
+  SizeValueType
+  GetNumberOfEvaluations() const
+  {
+    return m_NumberOfEvaluations;
+  }
+
+  /** The DRR of the last evaluation. */
+  const DRRType *
+  GetLastDRR() const;
+
+  MeasureType
+  GetValue(const ParametersType & parameters) const override;
+  void
+  GetDerivative(const ParametersType & parameters, DerivativeType & derivative) const override;
+  void
+  GetValueAndDerivative(const ParametersType & parameters,
+                        MeasureType &          value,
+                        DerivativeType &       derivative) const override;
+  void
+  Initialize() override;
+
+  /** -CC or -MI of two equally sized pixel arrays; MI bins b over [bLow, bHigh]. */
+  MeasureType
+  Compare(const float * a, const float * b, std::size_t n, double bLow, double bHigh) const;
+
+protected:
+  DRRImageToImageMetric() = default;
+  ~DRRImageToImageMetric() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+
+private:
+  using RayCastType = RayCastDRRImageFilter<TMovingImage, DRRType>;
+  using LightFieldType = LightFieldImageFilter<DRRType>;
+
+  const DRRType *
+  Render(const ParametersType & parameters) const;
+
+  ProjectionGeometry::ConstPointer m_Geometry;
+  SimilarityEnum                   m_Similarity{ SimilarityEnum::MutualInformation };
+  unsigned int                     m_NumberOfHistogramBins{ 32 };
+  int                              m_NumberOfThreads{ 0 };
+  typename RayCastType::Pointer    m_RayCast;
+  typename LightFieldType::Pointer m_LightField;
+  std::vector<float>               m_Radiograph;
+  double                           m_MovingLow{ 0.0 };
+  double                           m_MovingHigh{ 1.0 };
+  mutable SizeValueType            m_NumberOfEvaluations{ 0 };
+  mutable const DRRType *          m_LastDRR{ nullptr };
+};
+} // namespace itk
+
+#ifndef ITK_MANUAL_INSTANTIATION
+#  include "itkDRRImageToImageMetric.hxx"
+#endif
+
+#endif

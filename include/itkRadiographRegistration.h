@@ -1,0 +1,145 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkRadiographRegistration_h
+#define itkRadiographRegistration_h
+
+#include "LightFieldDRRExport.h"
+#include "itkDRRImageToImageMetric.h"
+#include "itkEuler3DTransform.h"
+#include "itkLightSlab.h"
+#include "itkPowellOptimizer.h"
+#include "itkProjectionGeometry.h"
+
+namespace itk {
+/** \class RadiographRegistration
+ * \brief 2D-3D registration of one radiograph to a CT, wired as the paper designs it: ImageRegistrationMethod
+ * + PowellOptimizer + Euler3DTransform (ZYX, centred on the isocenter) + PenalisedImageToImageMetric around
+ * DRRImageToImageMetric (MI or CC), with the light field (SetSlab) or the exact ray caster (SetCT only).
+ *
+ * The radiograph is the fixed image, as a one-slice 3-D image on the detector plane; the CT is the moving
+ * image; the transform maps the detector into the CT, so it is the inverse \f$G^{-1}\f$ of the pose motion,
+ * and GetPose() reports the pose \f$v\f$ of SPEC section 2 (mm, degrees). The penalty box is \f$\pm\varepsilon\f$
+ * (SetRange) on the transform's parameters around the nominal pose (the identity), the light slab's range.
+ * Scales make a unit step 1 mm or 1 degree; Powell's line (step) tolerance is 0.1 (the paper's), its value
+ * tolerance 1e-6, at most 100 iterations; all settable.
+ *
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT RadiographRegistration : public Object
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(RadiographRegistration);
+
+  using Self = RadiographRegistration;
+  using Superclass = Object;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(RadiographRegistration, Object);
+
+  using CTImageType = Image<float, 3>;
+  using RadiographType = Image<float, 2>;
+  using PoseType = ProjectionGeometry::PoseType;
+  using RangeType = LightSlabGeometry::RangeType;
+  using MetricType = DRRImageToImageMetric<CTImageType, CTImageType>;
+  using SimilarityEnum = MetricType::SimilarityEnum;
+  using TransformType = Euler3DTransform<double>;
+
+  itkSetConstObjectMacro(CT, CTImageType);
+  itkSetConstObjectMacro(Slab, LightSlab);
+  itkSetConstObjectMacro(Radiograph, RadiographType);
+  itkSetConstObjectMacro(Geometry, ProjectionGeometry);
+  itkSetEnumMacro(Similarity, SimilarityEnum);
+  itkGetEnumMacro(Similarity, SimilarityEnum);
+  void
+  SetRange(const RangeType & range)
+  {
+    m_Range = range;
+    this->Modified();
+  }
+  void
+  SetInitialPose(const PoseType & pose)
+  {
+    m_InitialPose = pose;
+    this->Modified();
+  }
+  itkSetMacro(StepTolerance, double);
+  itkSetMacro(ValueTolerance, double);
+  itkSetMacro(StepLength, double);
+  itkSetMacro(MaximumIterations, unsigned int);
+  itkSetMacro(NumberOfThreads, int);
+  itkSetMacro(ConvertHUToAttenuation, bool);
+  itkSetMacro(WaterAttenuation, double);
+
+  /** Runs the registration; throws with a one-line reason on bad input. */
+  void
+  Update();
+
+  const PoseType &
+  GetPose() const
+  {
+    return m_Pose;
+  }
+  itkGetConstMacro(Cost, double);
+  itkGetConstMacro(NumberOfEvaluations, SizeValueType);
+  itkGetConstMacro(NumberOfIterations, SizeValueType);
+  itkGetConstMacro(Seconds, double);
+  /** The DRR at the found pose. */
+  itkGetConstObjectMacro(FinalDRR, RadiographType);
+  /** The optimiser, to observe its IterationEvent. */
+  itkGetModifiableObjectMacro(Optimizer, PowellOptimizer);
+
+  /** The pose v whose motion's inverse is `transform`, and back. */
+  static PoseType
+  PoseFromTransform(const TransformType * transform);
+  static TransformType::ParametersType
+  ParametersFromPose(const ProjectionGeometry & geometry, const PoseType & pose);
+
+protected:
+  RadiographRegistration();
+  ~RadiographRegistration() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+
+private:
+  CTImageType::ConstPointer        m_CT;
+  LightSlab::ConstPointer          m_Slab;
+  RadiographType::ConstPointer     m_Radiograph;
+  ProjectionGeometry::ConstPointer m_Geometry;
+  SimilarityEnum                   m_Similarity{ SimilarityEnum::MutualInformation };
+  RangeType                        m_Range{ { 5, 5, 5, 5, 5, 5 } };
+  PoseType                         m_InitialPose{ { 0, 0, 0, 0, 0, 0 } };
+  double                           m_StepTolerance{ 0.1 };
+  double                           m_ValueTolerance{ 1e-6 };
+  double                           m_StepLength{ 1.0 };
+  unsigned int                     m_MaximumIterations{ 100 };
+  int                              m_NumberOfThreads{ 0 };
+  bool                             m_ConvertHUToAttenuation{ true };
+  double                           m_WaterAttenuation{ 0.02 };
+  PowellOptimizer::Pointer         m_Optimizer;
+  PoseType                         m_Pose{ { 0, 0, 0, 0, 0, 0 } };
+  double                           m_Cost{ 0.0 };
+  SizeValueType                    m_NumberOfEvaluations{ 0 };
+  SizeValueType                    m_NumberOfIterations{ 0 };
+  double                           m_Seconds{ 0.0 };
+  RadiographType::Pointer          m_FinalDRR;
+};
+} // namespace itk
+
+#endif

@@ -1,0 +1,214 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkRadiographRegistration.h"
+#include "itkImageRegistrationMethod.h"
+#include "itkLightFieldDRRFail.h"
+#include "itkPenalisedImageToImageMetric.h"
+
+#include <chrono>
+#include <cmath>
+
+namespace itk {
+using lfdrr_detail::Fail;
+
+RadiographRegistration::RadiographRegistration() : m_Optimizer(PowellOptimizer::New()) {}
+
+RadiographRegistration::PoseType
+RadiographRegistration::PoseFromTransform(const TransformType * transform)
+{
+  auto motion = TransformType::New();
+  if (!transform->GetInverse(motion))
+  {
+    Fail("the transform is not invertible");
+  }
+  const auto   p = motion->GetParameters();
+  const double degree = 180.0 / Math::pi;
+  return { p[3], p[4], p[5], p[0] * degree, p[1] * degree, p[2] * degree };
+}
+
+RadiographRegistration::TransformType::ParametersType
+RadiographRegistration::ParametersFromPose(const ProjectionGeometry & geometry, const PoseType & pose)
+{
+  auto inverse = TransformType::New();
+  geometry.MakePoseTransform(pose)->GetInverse(inverse);
+  return inverse->GetParameters();
+}
+
+void
+RadiographRegistration::Update()
+{
+  if (!m_Geometry || !m_Radiograph || (!m_CT && !m_Slab))
+  {
+    Fail("registration needs a geometry, a radiograph and a CT or a light slab");
+  }
+  m_Geometry->Validate();
+  const auto & detector = m_Geometry->GetDetectorSize();
+  const auto & size = m_Radiograph->GetBufferedRegion().GetSize();
+  if (size[0] != detector[0] || size[1] != detector[1])
+  {
+    Fail("the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
+         " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" + std::to_string(detector[1]));
+  }
+  static const char * names[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
+  for (int k = 0; k < 6; ++k)
+  {
+    if (!(m_Range[k] > 0.0) || std::abs(m_InitialPose[k]) > m_Range[k])
+    {
+      Fail(std::string("the initial pose's ") + names[k] + " lies outside the range (each range value must be > 0)");
+    }
+  }
+  if (m_Slab)
+  {
+    for (int k = 0; k < 6; ++k)
+    {
+      if (m_Range[k] > m_Slab->GetGeometry()->GetRange()[k] + 1e-9)
+      {
+        Fail("the range exceeds the light slab's");
+      }
+    }
+  }
+
+  // The radiograph as a one-slice 3-D image on the detector plane.
+  auto fixed = CTImageType::New();
+  fixed->SetRegions(CTImageType::SizeType{ { detector[0], detector[1], 1 } });
+  CTImageType::SpacingType spacing;
+  spacing[0] = m_Geometry->GetDetectorSpacing()[0];
+  spacing[1] = m_Geometry->GetDetectorSpacing()[1];
+  spacing[2] = 1.0;
+  fixed->SetSpacing(spacing);
+  fixed->SetOrigin(m_Geometry->GetDetectorOrigin());
+  CTImageType::DirectionType direction;
+  for (int r = 0; r < 3; ++r)
+  {
+    direction[r][0] = m_Geometry->GetDetectorU()[r];
+    direction[r][1] = m_Geometry->GetDetectorV()[r];
+    direction[r][2] = m_Geometry->GetDetectorNormal()[r];
+  }
+  fixed->SetDirection(direction);
+  fixed->Allocate();
+  std::copy(m_Radiograph->GetBufferPointer(),
+            m_Radiograph->GetBufferPointer() + detector[0] * detector[1],
+            fixed->GetBufferPointer());
+
+  // The moving image: the CT, or (light field only) a one-voxel stand-in at the isocenter.
+  CTImageType::ConstPointer moving = m_CT;
+  if (!moving)
+  {
+    auto standIn = CTImageType::New();
+    standIn->SetRegions(CTImageType::SizeType{ { 1, 1, 1 } });
+    standIn->SetOrigin(m_Geometry->GetIsocenter());
+    standIn->Allocate();
+    standIn->FillBuffer(0.0f);
+    moving = standIn;
+  }
+
+  using RegistrationType = ImageRegistrationMethod<CTImageType, CTImageType>;
+  using InterpolatorBase = RegistrationType::InterpolatorType;
+  InterpolatorBase::Pointer interpolator;
+  if (m_Slab)
+  {
+    auto lf = LightFieldInterpolateImageFunction<CTImageType, double>::New();
+    lf->SetSlab(m_Slab);
+    lf->SetFocalPoint(m_Geometry->GetSourcePoint());
+    interpolator = lf;
+  }
+  else
+  {
+    auto rc = SiddonJacobsRayCastInterpolateImageFunction<CTImageType, double>::New();
+    rc->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
+    rc->SetWaterAttenuation(m_WaterAttenuation);
+    rc->SetFocalPoint(m_Geometry->GetSourcePoint());
+    interpolator = rc;
+  }
+
+  auto transform = TransformType::New();
+  transform->SetComputeZYX(true);
+  transform->SetCenter(m_Geometry->GetIsocenter());
+  const auto initial = ParametersFromPose(*m_Geometry, m_InitialPose);
+
+  auto similarity = MetricType::New();
+  similarity->SetGeometry(m_Geometry);
+  similarity->SetSimilarity(m_Similarity);
+  similarity->SetNumberOfThreads(m_NumberOfThreads);
+  auto metric = PenalisedImageToImageMetric<CTImageType, CTImageType>::New();
+  metric->SetMetric(similarity);
+  TransformType::ParametersType nominal(6), halfWidths(6);
+  nominal.Fill(0.0);
+  const double radian = Math::pi / 180.0;
+  for (int k = 0; k < 3; ++k)
+  {
+    halfWidths[k] = m_Range[3 + k] * radian; // Euler3D parameters: angles first, then translations
+    halfWidths[3 + k] = m_Range[k];
+  }
+  metric->SetBox(nominal, halfWidths);
+  metric->SetSupremumOfMetric(similarity->GetSupremum());
+
+  PowellOptimizer::ScalesType scales(6);
+  for (int k = 0; k < 3; ++k)
+  {
+    scales[k] = 1.0 / radian; // a unit step is 1 degree
+    scales[3 + k] = 1.0;      // and 1 mm
+  }
+  m_Optimizer->SetScales(scales);
+  m_Optimizer->SetStepLength(m_StepLength);
+  m_Optimizer->SetStepTolerance(m_StepTolerance);
+  m_Optimizer->SetValueTolerance(m_ValueTolerance);
+  m_Optimizer->SetMaximumIteration(m_MaximumIterations);
+  m_Optimizer->MaximizeOff();
+
+  auto registration = RegistrationType::New();
+  registration->SetMetric(metric);
+  registration->SetOptimizer(m_Optimizer);
+  registration->SetTransform(transform);
+  registration->SetInterpolator(interpolator);
+  registration->SetFixedImage(fixed);
+  registration->SetMovingImage(moving);
+  registration->SetFixedImageRegion(fixed->GetLargestPossibleRegion());
+  registration->SetInitialTransformParameters(initial);
+  const auto start = std::chrono::steady_clock::now();
+  try
+  {
+    registration->Update();
+  }
+  catch (const ExceptionObject & e)
+  {
+    Fail(std::string("registration failed: ") + e.GetDescription());
+  }
+  m_Seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  transform->SetParameters(registration->GetLastTransformParameters());
+  m_Pose = PoseFromTransform(transform);
+  m_Cost = m_Optimizer->GetCurrentCost();
+  m_NumberOfIterations = m_Optimizer->GetCurrentIteration();
+  // The DRR at the result (one more render, not counted).
+  similarity->GetValue(registration->GetLastTransformParameters());
+  m_NumberOfEvaluations = similarity->GetNumberOfEvaluations() - 1;
+  m_FinalDRR = RadiographType::New();
+  m_FinalDRR->Graft(const_cast<RadiographType *>(similarity->GetLastDRR()));
+}
+
+void
+RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "Similarity: " << (m_Similarity == SimilarityEnum::MutualInformation ? "MI" : "CC") << std::endl;
+  os << indent << "StepTolerance: " << m_StepTolerance << std::endl;
+  os << indent << "MaximumIterations: " << m_MaximumIterations << std::endl;
+  os << indent << "Pose: " << m_Pose[0] << " " << m_Pose[1] << " " << m_Pose[2] << " " << m_Pose[3] << " " << m_Pose[4]
+     << " " << m_Pose[5] << std::endl;
+}
+} // namespace itk
