@@ -7,8 +7,9 @@ add_executable(lfdrr
   lfdrr/lfdrrPhantomCommand.cxx
   lfdrr/lfdrrGeometryCommand.cxx
   lfdrr/lfdrrDRRCommand.cxx
-  lfdrr/lfdrrSlabCommand.cxx)
-target_link_libraries(lfdrr PRIVATE LightFieldDRR CLI11::CLI11)
+  lfdrr/lfdrrSlabCommand.cxx
+  lfdrr/lfdrrRegisterCommand.cxx)
+target_link_libraries(lfdrr PRIVATE LightFieldDRR CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # The ITK way, in a page: ResampleImageFilter with the Siddon-Jacobs interpolator.
 add_executable(DigitallyReconstructedRadiograph DigitallyReconstructedRadiograph.cxx)

@@ -12,4 +12,11 @@ cd "$out"
 "$lfdrr" drr --ct phantom.mha --geometry ap.json -o drr_ap.png --repeat 5
 "$lfdrr" drr --ct phantom.mha --geometry lateral.json -o drr_lateral.png --repeat 5
 "$lfdrr" drr --ct phantom.mha --geometry ap.json --serial -o drr_ap_serial.mha --repeat 3
-echo "demo images: $(pwd)/drr_ap.png $(pwd)/drr_lateral.png"
+# 2D-3D registration: a light slab, a radiograph at a known pose, and MI + light field from the nominal pose.
+"$lfdrr" geometry --sad 1000 --sid 1500 --gantry 0 --detector 192x192 --spacing 2 --ct phantom.mha -o xray.json
+"$lfdrr" slab --ct phantom.mha --geometry xray.json --focal-size 16x16 --image-size 256x256 -o slab.nrrd
+pose=2.5,-1.5,3,-2,1.5,3.5
+"$lfdrr" drr --ct phantom.mha --geometry xray.json --pose $pose -o xray.mha
+"$lfdrr" register --xray xray.mha --geometry xray.json --slab slab.nrrd --metric mi --true-pose $pose \
+  -o registration.json --drr-out registered_drr.png --overlay overlay.png
+echo "demo images: $(pwd)/drr_ap.png $(pwd)/drr_lateral.png $(pwd)/overlay.png"

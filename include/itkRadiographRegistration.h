@@ -105,6 +105,11 @@ public:
   /** The optimiser, to observe its IterationEvent. */
   itkGetModifiableObjectMacro(Optimizer, PowellOptimizer);
 
+  /** The paper's total error xi (SPEC section 9), in percent: each axis' error (exact - found) as a percentage
+   * of its range 2 epsilon, root mean square over the six axes. */
+  static double
+  TotalError(const PoseType & exact, const PoseType & found, const RangeType & range);
+
   /** The pose v whose motion's inverse is `transform`, and back. */
   static PoseType
   PoseFromTransform(const TransformType * transform);

@@ -28,6 +28,18 @@ using lfdrr_detail::Fail;
 
 RadiographRegistration::RadiographRegistration() : m_Optimizer(PowellOptimizer::New()) {}
 
+double
+RadiographRegistration::TotalError(const PoseType & exact, const PoseType & found, const RangeType & range)
+{
+  double sum = 0.0;
+  for (int k = 0; k < 6; ++k)
+  {
+    const double percent = 100.0 * (exact[k] - found[k]) / (2.0 * range[k]);
+    sum += percent * percent;
+  }
+  return std::sqrt(sum / 6.0);
+}
+
 RadiographRegistration::PoseType
 RadiographRegistration::PoseFromTransform(const TransformType * transform)
 {

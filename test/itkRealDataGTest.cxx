@@ -380,20 +380,6 @@ TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
 
 #include "itkRadiographRegistration.h"
 
-namespace {
-// The paper's total error: each axis' error as a percentage of its range 2 epsilon, RMS over the six.
-double
-Xi(const ProjectionGeometry::PoseType & exact, const ProjectionGeometry::PoseType & found, double epsilon)
-{
-  double sum = 0;
-  for (int k = 0; k < 6; ++k)
-  {
-    const double percent = 100.0 * (exact[k] - found[k]) / (2 * epsilon);
-    sum += percent * percent;
-  }
-  return std::sqrt(sum / 6);
-}
-} // namespace
 
 TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
 {
@@ -455,7 +441,7 @@ TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
     }
     registration->Update();
     const auto & found = registration->GetPose();
-    const double xi = Xi(exact, found, 5.0);
+    const double xi = itk::RadiographRegistration::TotalError(exact, found, { { 5, 5, 5, 5, 5, 5 } });
     std::cout << "pose " << k << ": xi " << xi << " %, " << registration->GetNumberOfEvaluations() << " DRRs, "
               << registration->GetSeconds() << " s; errors";
     for (int a = 0; a < 6; ++a)

@@ -147,6 +147,18 @@ TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
     { "phantom", { "--size", "--fov", "--output" } },
     { "geometry", { "--sad", "--sid", "--gantry", "--detector", "--spacing", "--isocenter", "--ct", "--output" } },
     { "drr", { "--ct", "--slab", "--geometry", "--pose", "--threads", "--serial", "--raw", "--repeat", "--output" } },
+    { "register",
+      { "--xray",
+        "--geometry",
+        "--ct",
+        "--slab",
+        "--metric",
+        "--init",
+        "--range",
+        "--threads",
+        "--output",
+        "--drr-out",
+        "--overlay" } },
     { "slab",
       { "--ct",
         "--geometry",
@@ -340,4 +352,50 @@ TEST_F(CommandLine, BadSlabUseIsRefused)
                 "MiB are available");
   ExpectRefused("slab --ct ct.mha --geometry g.json -o t.mha", "--output", "must end in one of");
   ExpectRefused("slab --ct ct.mha --geometry g.json --threads 0 -o t.nrrd", "--threads", "from 1 to 1024");
+}
+
+TEST_F(CommandLine, RegisterARadiograph)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 64x48 -o s.nrrd").status, 0);
+  ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json --pose 2,-1,1.5,1,-2,2 -o pr.mha").status, 0);
+  auto r = Run("register --xray pr.mha --geometry g.json --slab s.nrrd --true-pose 2,-1,1.5,1,-2,2 -o result.json "
+               "--drr-out final.png --overlay overlay.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("iteration 1: cost"), std::string::npos) << "a progress line per Powell iteration";
+  const auto json = ReadText(dir + "/result.json");
+  for (const char * key : { "\"pose\"",
+                            "\"metric\"",
+                            "\"method\"",
+                            "\"cost\"",
+                            "\"evaluations\"",
+                            "\"iterations\"",
+                            "\"seconds\"",
+                            "\"xi_percent\"" })
+  {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  EXPECT_TRUE(Exists(dir + "/final.png"));
+  EXPECT_TRUE(Exists(dir + "/overlay.png"));
+  r = Run("register --xray pr.mha --geometry g.json --ct ct.mha --metric cc -o rc.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(ReadText(dir + "/rc.json").find("ray cast"), std::string::npos);
+}
+
+TEST_F(CommandLine, BadRegistrationInputIsRefused)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 32x32 -o s.nrrd").status, 0);
+  ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o pr.mha").status, 0);
+  ASSERT_EQ(Run("geometry --sad 1000 --sid 1500 --detector 16x16 --spacing 8 --ct ct.mha -o small.json").status, 0);
+  ASSERT_EQ(Run("drr --ct ct.mha --geometry small.json -o small.mha").status, 0);
+  const std::string reg = "register --geometry g.json --slab s.nrrd -o out.json ";
+  ExpectRefused(reg + "--xray small.mha", "small.mha", "16x16 pixels but the geometry's detector is 32x24");
+  ExpectRefused(reg + "--xray ct.mha", "ct.mha", "must be 2-D");
+  ExpectRefused(reg + "--xray missing.png", "missing.png", "no such radiograph");
+  ExpectRefused(reg + "--xray pr.mha --init 0,0,0,0,0,7", "--init", "outside");
+  ExpectRefused(reg + "--xray pr.mha --range 6,5,5,5,5,5", "--range", "exceeds the light slab");
+  ExpectRefused(reg + "--xray pr.mha --metric ssd", "--metric", "");
+  ExpectRefused("register --xray pr.mha --geometry g.json -o out.json", "--ct or --slab", "required");
+  ExpectRefused("register --xray pr.mha --geometry g.json --ct missing.mha -o out.json", "missing.mha", "no such");
 }

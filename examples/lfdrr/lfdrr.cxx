@@ -33,6 +33,7 @@ main(int argc, char * argv[])
   lfdrr::AddGeometryCommand(app);
   lfdrr::AddDRRCommand(app);
   lfdrr::AddSlabCommand(app);
+  lfdrr::AddRegisterCommand(app);
 
   auto name = [&app]() {
     const auto subs = app.get_subcommands();

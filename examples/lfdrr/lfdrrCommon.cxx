@@ -34,6 +34,7 @@
 #include <fstream>
 #include <regex>
 #include <iostream>
+#include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -349,6 +350,91 @@ ReadGeometry(const std::string & path)
     throw Error(OneLine(e.GetDescription()));
   }
   return geometry;
+}
+
+itk::LightSlab::Pointer
+ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry)
+{
+  itk::LightSlab::Pointer slab;
+  try
+  {
+    slab = itk::LightSlab::Read(path);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(OneLine(e.GetDescription()));
+  }
+  const auto & sg = *slab->GetGeometry();
+  auto         normal = geometry.GetDetectorCenter() - geometry.GetSourcePoint();
+  normal.Normalize();
+  if ((sg.GetSource() - geometry.GetSourcePoint()).GetNorm() > 1e-6 || (sg.GetNormal() - normal).GetNorm() > 1e-9)
+  {
+    throw Error(path + ": the light slab was computed for another geometry (its source or beam axis differ)");
+  }
+  return slab;
+}
+
+void
+CheckPoseInRange(const PoseType & pose, const std::array<double, 6> & range, const std::string & option)
+{
+  static const char * names[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
+  for (int k = 0; k < 6; ++k)
+  {
+    if (std::abs(pose[k]) > range[k] + 1e-9)
+    {
+      std::ostringstream os;
+      os << option << ": " << names[k] << " = " << pose[k] << " lies outside the light slab's range +/-" << range[k];
+      throw Error(os.str());
+    }
+  }
+}
+
+DRRImageType::Pointer
+ReadRadiograph(const std::string & path)
+{
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0 || S_ISDIR(st.st_mode))
+  {
+    throw Error(path + ": no such radiograph file");
+  }
+  if (st.st_size == 0)
+  {
+    throw Error(path + ": the file is empty");
+  }
+  try
+  {
+    auto io = itk::ImageIOFactory::CreateImageIO(path.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
+    if (!io)
+    {
+      throw Error(path + ": not an image in a format ITK reads");
+    }
+    io->SetFileName(path);
+    io->ReadImageInformation();
+    const bool flat3D = io->GetNumberOfDimensions() == 3 && io->GetDimensions(2) == 1;
+    if (io->GetNumberOfDimensions() != 2 && !flat3D)
+    {
+      throw Error(path + ": a radiograph must be 2-D, this image is " + std::to_string(io->GetNumberOfDimensions()) +
+                  "-D");
+    }
+    if (io->GetNumberOfComponents() != 1)
+    {
+      throw Error(path + ": unsupported pixel type (" + std::to_string(io->GetNumberOfComponents()) +
+                  " components per pixel); a grey-level radiograph is needed");
+    }
+    CheckMetaImageComplete(path, io);
+    auto          image = itk::ReadImage<DRRImageType>(path);
+    const float * p = image->GetBufferPointer();
+    const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
+    if (std::any_of(p, p + n, [](float v) { return !std::isfinite(v); }))
+    {
+      throw Error(path + ": the radiograph holds NaN or infinite pixels");
+    }
+    return image;
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(path + ": cannot read the radiograph: " + OneLine(e.GetDescription()));
+  }
 }
 
 std::string

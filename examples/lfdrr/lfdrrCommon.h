@@ -22,6 +22,7 @@
 // atomic image writing, progress lines and timing. Parsing and printing only; the algorithms are in include/.
 #include "itkImage.h"
 #include "itkProjectionGeometry.h"
+#include "itkLightSlab.h"
 #include "itkProcessObject.h"
 
 #include <CLI/CLI.hpp>
@@ -77,6 +78,18 @@ Corners(const CTImageType * image);
 itk::ProjectionGeometry::Pointer
 ReadGeometry(const std::string & path);
 
+/** Reads a light slab and checks that it was computed for `geometry` (same source and beam axis). */
+itk::LightSlab::Pointer
+ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry);
+
+/** Fails unless |pose_i| <= range_i for every axis; `option` names the pose in the message. */
+void
+CheckPoseInRange(const PoseType & pose, const std::array<double, 6> & range, const std::string & option);
+
+/** Reads a radiograph: any 2-D scalar image ITK reads, as float; refuses 3-D images and other pixel types. */
+DRRImageType::Pointer
+ReadRadiograph(const std::string & path);
+
 /** Fails unless the output path has one of the given extensions and its folder exists. */
 void
 CheckOutputPath(const std::string & path, const std::vector<std::string> & extensions, const std::string & option);
@@ -124,6 +137,8 @@ void
 AddDRRCommand(CLI::App & app);
 void
 AddSlabCommand(CLI::App & app);
+void
+AddRegisterCommand(CLI::App & app);
 } // namespace lfdrr
 
 #endif

@@ -68,33 +68,8 @@ RenderFromSlab(const std::string &                      path,
                int                                      repeat,
                const std::string &                      output)
 {
-  itk::LightSlab::Pointer slab;
-  try
-  {
-    slab = itk::LightSlab::Read(path);
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw Error(OneLine(e.GetDescription()));
-  }
-  const auto & sg = *slab->GetGeometry();
-  auto         normal = geometry->GetDetectorCenter() - geometry->GetSourcePoint();
-  normal.Normalize();
-  if ((sg.GetSource() - geometry->GetSourcePoint()).GetNorm() > 1e-6 || (sg.GetNormal() - normal).GetNorm() > 1e-9)
-  {
-    throw Error(path + ": the light slab was computed for another geometry (its source or beam axis differ)");
-  }
-  static const char * names[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
-  for (int k = 0; k < 6; ++k)
-  {
-    if (std::abs(pose[k]) > sg.GetRange()[k] + 1e-9)
-    {
-      std::ostringstream os;
-      os << "--pose: " << names[k] << " = " << pose[k] << " lies outside the light slab's range +/-"
-         << sg.GetRange()[k];
-      throw Error(os.str());
-    }
-  }
+  const auto slab = ReadSlab(path, *geometry);
+  CheckPoseInRange(pose, slab->GetGeometry()->GetRange(), "--pose");
   auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
   filter->SetInput(slab);
   filter->SetGeometry(geometry);

@@ -1,0 +1,244 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// lfdrr register: finds the pose of the CT from one radiograph (2D-3D registration).
+#include "lfdrrCommon.h"
+
+#include "itkCommand.h"
+#include "itkRadiographRegistration.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <omp.h>
+
+namespace lfdrr {
+namespace {
+// PR and DRR side by side in a checkerboard of 16-pixel squares, each rescaled to 8 bits.
+DRRImageType::Pointer
+Checkerboard(const DRRImageType * a, const DRRImageType * b)
+{
+  auto out = DRRImageType::New();
+  out->CopyInformation(a);
+  out->SetRegions(a->GetLargestPossibleRegion());
+  out->Allocate();
+  const auto   size = a->GetLargestPossibleRegion().GetSize();
+  const auto   n = size[0] * size[1];
+  auto         range = [n](const float * p) { return std::minmax_element(p, p + n); };
+  const auto   ra = range(a->GetBufferPointer());
+  const auto   rb = range(b->GetBufferPointer());
+  const double wa = std::max(1e-12, double(*ra.second - *ra.first)),
+               wb = std::max(1e-12, double(*rb.second - *rb.first));
+  for (unsigned int j = 0; j < size[1]; ++j)
+  {
+    for (unsigned int i = 0; i < size[0]; ++i)
+    {
+      const std::size_t k = j * size[0] + i;
+      const bool        first = ((i / 16) + (j / 16)) % 2 == 0;
+      out->GetBufferPointer()[k] = static_cast<float>(first ? (a->GetBufferPointer()[k] - *ra.first) / wa
+                                                            : (b->GetBufferPointer()[k] - *rb.first) / wb);
+    }
+  }
+  return out;
+}
+} // namespace
+
+void
+AddRegisterCommand(CLI::App & app)
+{
+  struct Options
+  {
+    std::string xray;
+    std::string geometry;
+    std::string ct;
+    std::string slab;
+    std::string metric = "mi";
+    std::string init = "0,0,0,0,0,0";
+    std::string range = "5,5,5,5,5,5";
+    int         threads = 0;
+    double      stepTolerance = 0.1;
+    unsigned    maxIterations = 100;
+    std::string output;
+    std::string drrOut;
+    std::string overlay;
+    std::string truePose;
+  };
+  auto   options = std::make_shared<Options>();
+  auto * cmd = app.add_subcommand(
+    "register",
+    "Find the pose of the CT from one radiograph: Powell's method on MI or CC between the radiograph and DRRs "
+    "(from a light slab, or ray cast through the CT), within +/- the range of the nominal pose.");
+  cmd
+    ->add_option("--xray",
+                 options->xray,
+                 "The radiograph: a 2-D image ITK reads (PNG, TIFF, MHA, DICOM), on the "
+                 "geometry's detector grid")
+    ->required();
+  cmd->add_option("--geometry", options->geometry, "Projection geometry of the radiograph (JSON)")->required();
+  auto * ct = cmd->add_option("--ct", options->ct, "CT volume: register with exact ray-cast DRRs");
+  auto * slab = cmd->add_option("--slab", options->slab, "Light slab (.nrrd): register with light-field DRRs");
+  ct->excludes(slab);
+  cmd->add_option("--metric", options->metric, "Similarity: mi (mutual information) or cc (correlation coefficient)")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "mi", "cc" }));
+  cmd->add_option("--init", options->init, "Initial pose tx,ty,tz,rx,ry,rz (mm, degrees), inside the range")
+    ->capture_default_str();
+  cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slab's")
+    ->capture_default_str();
+  auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads for the DRRs (default: all cores)");
+  cmd->add_option("--step-tolerance", options->stepTolerance, "Powell's line tolerance, mm or degrees")
+    ->capture_default_str()
+    ->check(CLI::Range(1e-6, 10.0));
+  cmd->add_option("--max-iterations", options->maxIterations, "Powell iterations at most")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, 10000u));
+  cmd
+    ->add_option(
+      "-o,--output", options->output, "Result (.json): pose, metric, method, cost, evaluations, iterations, seconds")
+    ->required();
+  cmd->add_option("--drr-out", options->drrOut, "Write the DRR at the found pose (.png, .mha, ...)");
+  cmd->add_option("--overlay", options->overlay, "Write the radiograph and the final DRR as a checkerboard (.png)");
+  cmd->add_option("--true-pose",
+                  options->truePose,
+                  "The known pose of a test radiograph: prints and stores the total error xi (percent of the range)");
+  cmd->callback([options, threads, ct, slab]() {
+    if (ct->count() + slab->count() != 1)
+    {
+      throw Error("--ct or --slab is required");
+    }
+    CheckOutputPath(options->output, { ".json" }, "--output");
+    const std::vector<std::string> images = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
+    if (!options->drrOut.empty())
+    {
+      CheckOutputPath(options->drrOut, images, "--drr-out");
+    }
+    if (!options->overlay.empty())
+    {
+      CheckOutputPath(options->overlay, { ".png" }, "--overlay");
+    }
+    const auto init = ParsePose(options->init, "--init");
+    const auto range = ParsePose(options->range, "--range");
+    for (double e : range)
+    {
+      if (!(e > 0.0) || e > 90.0)
+      {
+        throw Error("--range: each value must be above 0 and at most 90 (mm, degrees)");
+      }
+    }
+    CheckPoseInRange(init, range, "--init");
+    const bool   known = !options->truePose.empty();
+    const auto   truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
+    const int    nThreads = threads->count() ? CheckThreads(options->threads, "--threads") : omp_get_num_procs();
+    const auto   geometry = ReadGeometry(options->geometry);
+    const auto   radiograph = ReadRadiograph(options->xray);
+    const auto & detector = geometry->GetDetectorSize();
+    const auto & size = radiograph->GetLargestPossibleRegion().GetSize();
+    if (size[0] != detector[0] || size[1] != detector[1])
+    {
+      throw Error(options->xray + ": the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
+                  " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" +
+                  std::to_string(detector[1]));
+    }
+    auto registration = itk::RadiographRegistration::New();
+    registration->SetGeometry(geometry);
+    registration->SetRadiograph(radiograph);
+    if (!options->slab.empty())
+    {
+      const auto s = ReadSlab(options->slab, *geometry);
+      for (int k = 0; k < 6; ++k)
+      {
+        if (range[k] > s->GetGeometry()->GetRange()[k] + 1e-9)
+        {
+          throw Error("--range: " + options->range + " exceeds the light slab's range");
+        }
+      }
+      registration->SetSlab(s);
+    }
+    else
+    {
+      registration->SetCT(ReadCT(options->ct));
+    }
+    registration->SetSimilarity(options->metric == "mi"
+                                  ? itk::RadiographRegistration::SimilarityEnum::MutualInformation
+                                  : itk::RadiographRegistration::SimilarityEnum::CorrelationCoefficient);
+    registration->SetInitialPose(init);
+    registration->SetRange(range);
+    registration->SetNumberOfThreads(nThreads);
+    registration->SetStepTolerance(options->stepTolerance);
+    registration->SetMaximumIterations(options->maxIterations);
+    auto * optimizer = registration->GetOptimizer();
+    optimizer->AddObserver(itk::IterationEvent(), [optimizer](const itk::EventObject &) {
+      std::cout << "iteration " << optimizer->GetCurrentIteration() << ": cost " << std::setprecision(6)
+                << optimizer->GetCurrentCost() << std::endl;
+    });
+    try
+    {
+      registration->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      throw Error(OneLine(e.GetDescription()));
+    }
+    const auto &   pose = registration->GetPose();
+    nlohmann::json result;
+    result["pose"] = pose;
+    result["metric"] = options->metric;
+    result["method"] = options->slab.empty() ? "ray cast" : "light field";
+    result["cost"] = registration->GetCost();
+    result["evaluations"] = registration->GetNumberOfEvaluations();
+    result["iterations"] = registration->GetNumberOfIterations();
+    result["seconds"] = registration->GetSeconds();
+    result["initial_pose"] = init;
+    result["range"] = range;
+    if (known)
+    {
+      result["true_pose"] = truth;
+      result["xi_percent"] = itk::RadiographRegistration::TotalError(truth, pose, range);
+    }
+    WriteAtomically(options->output, [&](const std::string & temporary) {
+      std::ofstream out(temporary);
+      out << result.dump(2) << "\n";
+      out.close();
+      if (out.fail())
+      {
+        throw Error(options->output + ": cannot write");
+      }
+    });
+    if (!options->drrOut.empty())
+    {
+      WriteDRR(registration->GetFinalDRR(), options->drrOut);
+    }
+    if (!options->overlay.empty())
+    {
+      WriteDRR(Checkerboard(radiograph, registration->GetFinalDRR()), options->overlay);
+    }
+    std::cout << std::fixed << std::setprecision(3) << "pose " << pose[0] << "," << pose[1] << "," << pose[2] << ","
+              << pose[3] << "," << pose[4] << "," << pose[5] << " (mm, degrees) found in " << registration->GetSeconds()
+              << " s, " << registration->GetNumberOfEvaluations() << " DRRs; written to " << options->output
+              << std::endl;
+    if (known)
+    {
+      std::cout << "true pose " << truth[0] << "," << truth[1] << "," << truth[2] << "," << truth[3] << "," << truth[4]
+                << "," << truth[5]
+                << "; total error xi = " << itk::RadiographRegistration::TotalError(truth, pose, range) << " %"
+                << std::endl;
+    }
+  });
+}
+} // namespace lfdrr
