@@ -463,3 +463,86 @@ TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
   bad->SetInitialPose({ { 0, 0, 0, 0, 6, 0 } });
   EXPECT_THROW(bad->Update(), itk::ExceptionObject);
 }
+
+TEST(RealData, RegistrationOfAPlastimatchRadiograph)
+{
+  // The radiograph comes from an independent renderer, plastimatch drr -i exact with its own HU conversion:
+  // a pose v of the CT is the inverse motion of its geometry (isocenter G^-1(c), normal and up vector R^T n,
+  // R^T up). Registered with MI and the light field, which do not need the two renderers to agree in scale.
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  if (Shell("command -v plastimatch") != 0)
+  {
+    if (UnderCI())
+    {
+      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";
+    }
+    GTEST_SKIP() << "plastimatch is not installed";
+  }
+  const auto ct = Read(path);
+  auto       g = ProjectionGeometry::FromConventional(
+    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+  std::array<PointType, 8> corners;
+  const auto &             size = ct->GetLargestPossibleRegion().GetSize();
+  for (int k = 0; k < 8; ++k)
+  {
+    itk::ContinuousIndex<double, 3> c;
+    for (int d = 0; d < 3; ++d)
+    {
+      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
+    }
+    ct->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
+  }
+  auto slabGeometry = itk::LightSlabGeometry::New();
+  slabGeometry->Fit(*g, corners, { { 5, 5, 5, 5, 5, 5 } }, 16, 16, 256, 256);
+  auto slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
+  slabFilter->SetInput(ct);
+  slabFilter->SetSlabGeometry(slabGeometry);
+  slabFilter->Update();
+
+  const ProjectionGeometry::PoseType exact{ { 2.5, -1.0, -3.0, 2.0, -3.0, 1.5 } };
+  const auto                         inverse = g->MakePoseTransform(exact)->GetInverseTransform();
+  const auto                         iso = inverse->TransformPoint(g->GetIsocenter());
+  const auto                         nrm = inverse->TransformVector(g->GetSourcePoint() - g->GetIsocenter()) / 1000.0;
+  const auto                         up = inverse->TransformVector(-g->GetDetectorV());
+  char                               args[512];
+  std::snprintf(args,
+                sizeof(args),
+                "-o '%.6f %.6f %.6f' --nrm '%.9f %.9f %.9f' --vup '%.9f %.9f %.9f'",
+                iso[0],
+                iso[1],
+                iso[2],
+                nrm[0],
+                nrm[1],
+                nrm[2],
+                up[0],
+                up[1],
+                up[2]);
+  const std::string prefix = OutputDir() + "/plastimatch_pose_";
+  ASSERT_EQ(Shell("plastimatch drr -i exact -t raw -r '128 128' -z '256 256' --sad 1000 --sid 1500 " +
+                  std::string(args) + " -O '" + prefix + "' '" + path + "'"),
+            0);
+  const auto radiograph = ReadPlastimatchRaw(prefix + "0000.raw", 128, 128);
+  // Sanity: plastimatch's image is ours at that pose.
+  EXPECT_GT(NCC(radiograph.GetPointer(), Render(ct, g, g->MakePoseTransform(exact)).GetPointer()), 0.99);
+  auto registration = itk::RadiographRegistration::New();
+  registration->SetSlab(slabFilter->GetSlab());
+  registration->SetGeometry(g);
+  registration->SetRadiograph(radiograph);
+  registration->Update();
+  const auto & found = registration->GetPose();
+  const double xi = itk::RadiographRegistration::TotalError(exact, found, { { 5, 5, 5, 5, 5, 5 } });
+  std::cout << "plastimatch radiograph: xi " << xi << " %, errors";
+  for (int a = 0; a < 6; ++a)
+  {
+    std::cout << " " << exact[a] - found[a];
+  }
+  std::cout << std::endl;
+  // plastimatch's HU conversion and its one-voxel shortfall per ray change the image's scale along the beam,
+  // which costs about half a millimetre of depth (ty, the magnification); every other axis stays within
+  // 0.2 mm or 0.2 degrees. Success in the paper's sense is xi < 10 %.
+  EXPECT_LT(xi, 5.0);
+  for (int a = 0; a < 6; ++a)
+  {
+    EXPECT_LT(std::abs(exact[a] - found[a]), a == 1 ? 1.0 : 0.2) << "axis " << a;
+  }
+}
