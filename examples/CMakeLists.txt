@@ -22,3 +22,11 @@ if(BUILD_TESTING)
   set_tests_properties(DigitallyReconstructedRadiographExample DigitallyReconstructedRadiographExampleRotated
                        PROPERTIES LABELS EXAMPLE)
 endif()
+
+# 2D-3D registration the ITK way, top to bottom; exits non-zero unless xi < 2 %.
+add_executable(RegisterRadiograph RegisterRadiograph.cxx)
+target_link_libraries(RegisterRadiograph PRIVATE LightFieldDRR)
+if(BUILD_TESTING)
+  add_test(NAME RegisterRadiographExample COMMAND RegisterRadiograph 2 -1 3 -2 1.5 3)
+  set_tests_properties(RegisterRadiographExample PROPERTIES LABELS EXAMPLE)
+endif()
