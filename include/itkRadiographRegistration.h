@@ -110,6 +110,14 @@ public:
   static double
   TotalError(const PoseType & exact, const PoseType & found, const RangeType & range);
 
+  /** The mean target registration error (mm, SPEC section 9): the mean distance between the points moved by
+   * the exact and by the found pose. */
+  static double
+  MeanTargetRegistrationError(const ProjectionGeometry &                         geometry,
+                              const PoseType &                                   exact,
+                              const PoseType &                                   found,
+                              const std::vector<ProjectionGeometry::PointType> & points);
+
   /** The pose v whose motion's inverse is `transform`, and back. */
   static PoseType
   PoseFromTransform(const TransformType * transform);

@@ -40,6 +40,26 @@ RadiographRegistration::TotalError(const PoseType & exact, const PoseType & foun
   return std::sqrt(sum / 6.0);
 }
 
+double
+RadiographRegistration::MeanTargetRegistrationError(const ProjectionGeometry &                         geometry,
+                                                    const PoseType &                                   exact,
+                                                    const PoseType &                                   found,
+                                                    const std::vector<ProjectionGeometry::PointType> & points)
+{
+  if (points.empty())
+  {
+    return 0.0;
+  }
+  const auto a = geometry.MakePoseTransform(exact);
+  const auto b = geometry.MakePoseTransform(found);
+  double     sum = 0.0;
+  for (const auto & p : points)
+  {
+    sum += (a->TransformPoint(p) - b->TransformPoint(p)).GetNorm();
+  }
+  return sum / points.size();
+}
+
 RadiographRegistration::PoseType
 RadiographRegistration::PoseFromTransform(const TransformType * transform)
 {

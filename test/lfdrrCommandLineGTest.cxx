@@ -159,6 +159,19 @@ TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
         "--output",
         "--drr-out",
         "--overlay" } },
+    { "evaluate",
+      { "--ct",
+        "--geometry",
+        "--slab",
+        "--poses",
+        "--seed",
+        "--range",
+        "--noise",
+        "--metrics",
+        "--methods",
+        "--plastimatch",
+        "--output",
+        "--csv" } },
     { "slab",
       { "--ct",
         "--geometry",
@@ -398,4 +411,20 @@ TEST_F(CommandLine, BadRegistrationInputIsRefused)
   ExpectRefused(reg + "--xray pr.mha --metric ssd", "--metric", "");
   ExpectRefused("register --xray pr.mha --geometry g.json -o out.json", "--ct or --slab", "required");
   ExpectRefused("register --xray pr.mha --geometry g.json --ct missing.mha -o out.json", "missing.mha", "no such");
+}
+
+TEST_F(CommandLine, EvaluateWritesTheTable)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 64x48 -o s.nrrd").status, 0);
+  const auto r = Run("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 2 --methods lf,rc --metrics mi "
+                     "--plastimatch off --noise 0.01 -o table.md --csv table.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto md = ReadText(dir + "/table.md");
+  EXPECT_NE(md.find("| lfdrr | MI | light field | 4 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| lfdrr | MI | ray cast | 4 |"), std::string::npos) << md;
+  const auto csv = ReadText(dir + "/table.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8) << csv;
+  ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --metrics mi,ssd -o t.md", "--metrics", "ssd");
+  ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 0 -o t.md", "--poses", "");
 }

@@ -34,6 +34,7 @@ main(int argc, char * argv[])
   lfdrr::AddDRRCommand(app);
   lfdrr::AddSlabCommand(app);
   lfdrr::AddRegisterCommand(app);
+  lfdrr::AddEvaluateCommand(app);
 
   auto name = [&app]() {
     const auto subs = app.get_subcommands();

@@ -139,6 +139,8 @@ void
 AddSlabCommand(CLI::App & app);
 void
 AddRegisterCommand(CLI::App & app);
+void
+AddEvaluateCommand(CLI::App & app);
 } // namespace lfdrr
 
 #endif
