@@ -9,7 +9,8 @@ add_executable(lfdrr
   lfdrr/lfdrrDRRCommand.cxx
   lfdrr/lfdrrSlabCommand.cxx
   lfdrr/lfdrrRegisterCommand.cxx
-  lfdrr/lfdrrEvaluateCommand.cxx)
+  lfdrr/lfdrrEvaluateCommand.cxx
+  lfdrr/lfdrrSimilarityCommand.cxx)
 target_link_libraries(lfdrr PRIVATE LightFieldDRR CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # The ITK way, in a page: ResampleImageFilter with the Siddon-Jacobs interpolator.

@@ -172,6 +172,7 @@ TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
         "--plastimatch",
         "--output",
         "--csv" } },
+    { "similarity", { "--ct", "--geometry", "--range", "--slabs", "--steps", "--threads", "--output" } },
     { "slab",
       { "--ct",
         "--geometry",
@@ -427,4 +428,16 @@ TEST_F(CommandLine, EvaluateWritesTheTable)
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8) << csv;
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --metrics mi,ssd -o t.md", "--metrics", "ssd");
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 0 -o t.md", "--poses", "");
+}
+
+TEST_F(CommandLine, SimilarityCurvesPeakAtTheExactPose)
+{
+  MakePhantomAndGeometry();
+  const auto r = Run("similarity --ct ct.mha --geometry g.json --slabs 6x6x64x48 --steps 9 -o curves.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  // 10 curves x 2 methods x 2 metrics x 9 samples, and the header.
+  const auto csv = ReadText(dir + "/curves.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 10 * 2 * 2 * 9);
+  EXPECT_NE(r.out.find("rz, ray cast, MI: peak at t = 0.000, 0 other local extrema"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("tx, light field 6x6x64x48, CC: peak at t = 0.000"), std::string::npos) << r.out;
 }

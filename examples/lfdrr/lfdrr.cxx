@@ -35,6 +35,7 @@ main(int argc, char * argv[])
   lfdrr::AddSlabCommand(app);
   lfdrr::AddRegisterCommand(app);
   lfdrr::AddEvaluateCommand(app);
+  lfdrr::AddSimilarityCommand(app);
 
   auto name = [&app]() {
     const auto subs = app.get_subcommands();

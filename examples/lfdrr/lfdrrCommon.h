@@ -141,6 +141,8 @@ void
 AddRegisterCommand(CLI::App & app);
 void
 AddEvaluateCommand(CLI::App & app);
+void
+AddSimilarityCommand(CLI::App & app);
 } // namespace lfdrr
 
 #endif
