@@ -321,14 +321,11 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
 #include "itkLightFieldImageFilter.h"
 #include "itkLightSlabImageFilter.h"
 
-TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
+namespace {
+// The 8 corners of the CT's box (voxel faces), for LightSlabGeometry::Fit.
+std::array<PointType, 8>
+Corners(const VolumeType * ct)
 {
-  // The light-field DRR against the ray-cast DRR for seeded random poses inside the +/-5 mm, 5 degree range:
-  // PSNR = 20 log10(max(ray cast) / RMSE) >= 40 dB (Russakoff et al. report a median above 43 dB).
-  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  const auto ct = Read(path);
-  auto       g = ProjectionGeometry::FromConventional(
-    1000, 1500, 0, Centre(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
   std::array<PointType, 8> corners;
   const auto &             size = ct->GetLargestPossibleRegion().GetSize();
   for (int k = 0; k < 8; ++k)
@@ -340,15 +337,38 @@ TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
     }
     ct->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
   }
-  auto               slabGeometry = itk::LightSlabGeometry::New();
-  const unsigned int f = itk::LightSlabGeometry::DefaultFocalSize, n = itk::LightSlabGeometry::DefaultImageSize;
-  slabGeometry->Fit(*g, corners, { { 5, 5, 5, 5, 5, 5 } }, f, f, n, n);
+  return corners;
+}
+
+// A light slab over +/-5 mm, 5 degrees with focal x focal and image x image samples.
+itk::LightSlab::Pointer
+MakeSlab(const VolumeType *               ct,
+         const ProjectionGeometry &       g,
+         const std::array<PointType, 8> & corners,
+         unsigned int                     focal,
+         unsigned int                     image)
+{
+  auto slabGeometry = itk::LightSlabGeometry::New();
+  slabGeometry->Fit(g, corners, { { 5, 5, 5, 5, 5, 5 } }, focal, focal, image, image);
   auto slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
   slabFilter->SetInput(ct);
   slabFilter->SetSlabGeometry(slabGeometry);
   slabFilter->Update();
+  return slabFilter->GetSlab();
+}
+} // namespace
+
+TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
+{
+  // The light-field DRR against the ray-cast DRR for seeded random poses inside the +/-5 mm, 5 degree range:
+  // PSNR = 20 log10(max(ray cast) / RMSE) >= 40 dB (Russakoff et al. report a median above 43 dB).
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  const auto ct = Read(path);
+  auto       g = ProjectionGeometry::FromConventional(
+    1000, 1500, 0, Centre(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
   auto lf = itk::LightFieldImageFilter<DRRType>::New();
-  lf->SetInput(slabFilter->GetSlab());
+  lf->SetInput(
+    MakeSlab(ct, *g, Corners(ct), itk::LightSlabGeometry::DefaultFocalSize, itk::LightSlabGeometry::DefaultImageSize));
   lf->SetGeometry(g);
   std::mt19937                           rng(42);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -391,24 +411,7 @@ TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
   const auto ct = Read(path);
   auto       g = ProjectionGeometry::FromConventional(
     1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
-  std::array<PointType, 8> corners;
-  const auto &             size = ct->GetLargestPossibleRegion().GetSize();
-  for (int k = 0; k < 8; ++k)
-  {
-    itk::ContinuousIndex<double, 3> c;
-    for (int d = 0; d < 3; ++d)
-    {
-      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
-    }
-    ct->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
-  }
-  auto slabGeometry = itk::LightSlabGeometry::New();
-  slabGeometry->Fit(*g, corners, { { 5, 5, 5, 5, 5, 5 } }, 16, 16, 256, 256);
-  auto slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
-  slabFilter->SetInput(ct);
-  slabFilter->SetSlabGeometry(slabGeometry);
-  slabFilter->Update();
-  const auto                             slab = slabFilter->GetSlab();
+  const auto                             slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
   std::mt19937                           rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   for (int k = 0; k < 8; ++k)
@@ -481,23 +484,7 @@ TEST(RealData, RegistrationOfAPlastimatchRadiograph)
   const auto ct = Read(path);
   auto       g = ProjectionGeometry::FromConventional(
     1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
-  std::array<PointType, 8> corners;
-  const auto &             size = ct->GetLargestPossibleRegion().GetSize();
-  for (int k = 0; k < 8; ++k)
-  {
-    itk::ContinuousIndex<double, 3> c;
-    for (int d = 0; d < 3; ++d)
-    {
-      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
-    }
-    ct->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
-  }
-  auto slabGeometry = itk::LightSlabGeometry::New();
-  slabGeometry->Fit(*g, corners, { { 5, 5, 5, 5, 5, 5 } }, 16, 16, 256, 256);
-  auto slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
-  slabFilter->SetInput(ct);
-  slabFilter->SetSlabGeometry(slabGeometry);
-  slabFilter->Update();
+  const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
 
   const ProjectionGeometry::PoseType exact{ { 2.5, -1.0, -3.0, 2.0, -3.0, 1.5 } };
   const auto                         inverse = g->MakePoseTransform(exact)->GetInverseTransform();
@@ -525,7 +512,7 @@ TEST(RealData, RegistrationOfAPlastimatchRadiograph)
   // Sanity: plastimatch's image is ours at that pose.
   EXPECT_GT(NCC(radiograph.GetPointer(), Render(ct, g, g->MakePoseTransform(exact)).GetPointer()), 0.99);
   auto registration = itk::RadiographRegistration::New();
-  registration->SetSlab(slabFilter->GetSlab());
+  registration->SetSlab(slab);
   registration->SetGeometry(g);
   registration->SetRadiograph(radiograph);
   registration->Update();

@@ -183,6 +183,20 @@ ParsePose(const std::string & text, const std::string & option)
   return { v[0], v[1], v[2], v[3], v[4], v[5] };
 }
 
+PoseType
+ParseRange(const std::string & text, const std::string & option)
+{
+  const auto range = ParsePose(text, option);
+  for (double e : range)
+  {
+    if (!(e > 0.0) || e > 90.0)
+    {
+      throw Error(option + ": each value must be above 0 and at most 90 (mm, degrees)");
+    }
+  }
+  return range;
+}
+
 std::array<unsigned int, 2>
 ParseSize(const std::string & text, const std::string & option, unsigned int maximum)
 {

@@ -53,6 +53,10 @@ OneLine(const std::string & text);
 PoseType
 ParsePose(const std::string & text, const std::string & option);
 
+/** A pose range "tx,ty,tz,rx,ry,rz": each value above 0 and at most 90 (mm, degrees). */
+PoseType
+ParseRange(const std::string & text, const std::string & option);
+
 /** `count` comma-separated finite numbers. */
 std::vector<double>
 ParseNumbers(const std::string & text, std::size_t count, const std::string & option);

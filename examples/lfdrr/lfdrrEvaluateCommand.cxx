@@ -165,14 +165,7 @@ AddEvaluateCommand(CLI::App & app)
     };
     const auto metrics = split(o->metrics, { "mi", "cc" }, "--metrics");
     const auto methods = split(o->methods, { "lf", "rc" }, "--methods");
-    const auto range = ParsePose(o->range, "--range");
-    for (double e : range)
-    {
-      if (!(e > 0.0) || e > 90.0)
-      {
-        throw Error("--range: each value must be above 0 and at most 90 (mm, degrees)");
-      }
-    }
+    const auto range = ParseRange(o->range, "--range");
     const int  nThreads = threads->count() ? CheckThreads(o->threads, "--threads") : omp_get_num_procs();
     const auto geometry = ReadGeometry(o->geometry);
     const auto ct = ReadCT(o->ct);

@@ -133,14 +133,7 @@ AddRegisterCommand(CLI::App & app)
       CheckOutputPath(options->overlay, { ".png" }, "--overlay");
     }
     const auto init = ParsePose(options->init, "--init");
-    const auto range = ParsePose(options->range, "--range");
-    for (double e : range)
-    {
-      if (!(e > 0.0) || e > 90.0)
-      {
-        throw Error("--range: each value must be above 0 and at most 90 (mm, degrees)");
-      }
-    }
+    const auto range = ParseRange(options->range, "--range");
     CheckPoseInRange(init, range, "--init");
     const bool   known = !options->truePose.empty();
     const auto   truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};

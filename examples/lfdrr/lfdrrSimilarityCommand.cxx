@@ -59,14 +59,7 @@ AddSimilarityCommand(CLI::App & app)
   cmd->add_option("-o,--output", o->output, "Output CSV (.csv)")->required();
   cmd->callback([o, threads]() {
     CheckOutputPath(o->output, { ".csv" }, "--output");
-    const auto range = ParsePose(o->range, "--range");
-    for (double e : range)
-    {
-      if (!(e > 0.0) || e > 90.0)
-      {
-        throw Error("--range: each value must be above 0 and at most 90 (mm, degrees)");
-      }
-    }
+    const auto                               range = ParseRange(o->range, "--range");
     std::vector<std::array<unsigned int, 4>> slabSizes;
     std::stringstream                        list(o->slabs);
     std::string                              item;
