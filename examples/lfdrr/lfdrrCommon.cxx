@@ -23,6 +23,7 @@
 #include "itkImageFileWriter.h"
 #include "itkImageIOFactory.h"
 #include "itkImageSeriesReader.h"
+#include "itkLightSlabImageFilter.h"
 #include "itkRescaleIntensityImageFilter.h"
 
 #include <algorithm>
@@ -386,6 +387,31 @@ ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry)
     throw Error(path + ": the light slab was computed for another geometry (its source or beam axis differ)");
   }
   return slab;
+}
+
+itk::LightSlab::Pointer
+ComputeSlab(const CTImageType *                 ct,
+            const itk::ProjectionGeometry &     geometry,
+            const PoseType &                    range,
+            const std::array<unsigned int, 4> & size,
+            int                                 threads)
+{
+  auto slabGeometry = itk::LightSlabGeometry::New();
+  try
+  {
+    slabGeometry->Fit(geometry, Corners(ct), range, size[0], size[1], size[2], size[3]);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(OneLine(e.GetDescription()));
+  }
+  auto filter = itk::LightSlabImageFilter<CTImageType>::New();
+  filter->SetInput(ct);
+  filter->SetSlabGeometry(slabGeometry);
+  filter->SetNumberOfThreads(threads);
+  ShowProgress(filter, "computing the light slab");
+  TimedUpdates(filter, 1);
+  return filter->GetSlab();
 }
 
 void

@@ -86,6 +86,14 @@ ReadGeometry(const std::string & path);
 itk::LightSlab::Pointer
 ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry);
 
+/** Fits a light slab to the geometry, the CT and the range, and computes it (a progress line on a terminal). */
+itk::LightSlab::Pointer
+ComputeSlab(const CTImageType *                 ct,
+            const itk::ProjectionGeometry &     geometry,
+            const PoseType &                    range,
+            const std::array<unsigned int, 4> & size,
+            int                                 threads);
+
 /** Fails unless |pose_i| <= range_i for every axis; `option` names the pose in the message. */
 void
 CheckPoseInRange(const PoseType & pose, const std::array<double, 6> & range, const std::string & option);

@@ -18,7 +18,6 @@
 // lfdrr evaluate: the paper's Table 3, automated: registrations from radiographs rendered at known poses.
 #include "lfdrrCommon.h"
 
-#include "itkLightSlabImageFilter.h"
 #include "itkRadiographRegistration.h"
 #include "itkRayCastDRRImageFilter.h"
 
@@ -179,22 +178,7 @@ AddEvaluateCommand(CLI::App & app)
       }
       else
       {
-        auto sg = itk::LightSlabGeometry::New();
-        try
-        {
-          sg->Fit(*geometry, Corners(ct), range, 16, 16, 256, 256);
-        }
-        catch (const itk::ExceptionObject & e)
-        {
-          throw Error(OneLine(e.GetDescription()));
-        }
-        auto filter = itk::LightSlabImageFilter<CTImageType>::New();
-        filter->SetInput(ct);
-        filter->SetSlabGeometry(sg);
-        filter->SetNumberOfThreads(nThreads);
-        ShowProgress(filter, "computing the light slab");
-        TimedUpdates(filter, 1);
-        slab = filter->GetSlab();
+        slab = ComputeSlab(ct, *geometry, range, { { 16, 16, 256, 256 } }, nThreads);
       }
     }
     // The radiographs' poses: seeded random ones, and two on the box's boundary.

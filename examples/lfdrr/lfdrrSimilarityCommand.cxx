@@ -20,7 +20,6 @@
 
 #include "itkDRRImageToImageMetric.h"
 #include "itkLightFieldImageFilter.h"
-#include "itkLightSlabImageFilter.h"
 #include "itkRayCastDRRImageFilter.h"
 
 #include <fstream>
@@ -99,23 +98,8 @@ AddSimilarityCommand(CLI::App & app)
     std::vector<Method> renderers{ { "ray cast", nullptr } };
     for (const auto & s : slabSizes)
     {
-      auto sg = itk::LightSlabGeometry::New();
-      try
-      {
-        sg->Fit(*geometry, Corners(ct), range, s[0], s[1], s[2], s[3]);
-      }
-      catch (const itk::ExceptionObject & e)
-      {
-        throw Error(OneLine(e.GetDescription()));
-      }
-      auto filter = itk::LightSlabImageFilter<CTImageType>::New();
-      filter->SetInput(ct);
-      filter->SetSlabGeometry(sg);
-      filter->SetNumberOfThreads(nThreads);
-      ShowProgress(filter, "computing a light slab");
-      TimedUpdates(filter, 1);
       auto lf = itk::LightFieldImageFilter<DRRImageType>::New();
-      lf->SetInput(filter->GetSlab());
+      lf->SetInput(ComputeSlab(ct, *geometry, range, s, nThreads));
       lf->SetGeometry(geometry);
       lf->SetNumberOfThreads(nThreads);
       std::ostringstream name;
