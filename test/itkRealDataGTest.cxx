@@ -217,6 +217,17 @@ ReadPlastimatchRaw(const std::string & file, unsigned int nu, unsigned int nv)
 }
 } // namespace
 
+// Fails under CI, skips elsewhere, when plastimatch is not installed.
+#define LFDRR_REQUIRE_PLASTIMATCH()                                                                                    \
+  if (Shell("command -v plastimatch") != 0)                                                                            \
+  {                                                                                                                    \
+    if (UnderCI())                                                                                                     \
+    {                                                                                                                  \
+      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";                                          \
+    }                                                                                                                  \
+    GTEST_SKIP() << "plastimatch is not installed";                                                                    \
+  }
+
 TEST(RealData, AgreesWithPlastimatchExact)
 {
   // plastimatch drr -i exact (an independent exact ray tracer) at the same geometry. Mapping:
@@ -228,14 +239,7 @@ TEST(RealData, AgreesWithPlastimatchExact)
   //   and turns its conversion off (-P none): then its output is our DRR.
   //   plastimatch ignores the direction matrix; this volume's is the identity.
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  if (Shell("command -v plastimatch") != 0)
-  {
-    if (UnderCI())
-    {
-      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";
-    }
-    GTEST_SKIP() << "plastimatch is not installed";
-  }
+  LFDRR_REQUIRE_PLASTIMATCH();
   const std::string dir = OutputDir();
   const std::string mu = dir + "/chest_mu10.mha";
   ASSERT_EQ(Shell("plastimatch adjust --input '" + path + "' --output '" + mu +
@@ -284,14 +288,7 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
   // The chest's grid filled with a constant: the central AP ray crosses all 126 voxels of 1.5 mm in y, so
   // its exact integral is 0.02 x 189 mm. plastimatch (-P none divides by 10) gives 187.5 mm: one voxel less.
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  if (Shell("command -v plastimatch") != 0)
-  {
-    if (UnderCI())
-    {
-      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";
-    }
-    GTEST_SKIP() << "plastimatch is not installed";
-  }
+  LFDRR_REQUIRE_PLASTIMATCH();
   const auto ct = Read(path);
   ct->FillBuffer(0.2f);
   const std::string uniform = OutputDir() + "/uniform_0p2.mha";
@@ -473,14 +470,7 @@ TEST(RealData, RegistrationOfAPlastimatchRadiograph)
   // a pose v of the CT is the inverse motion of its geometry (isocenter G^-1(c), normal and up vector R^T n,
   // R^T up). Registered with MI and the light field, which do not need the two renderers to agree in scale.
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  if (Shell("command -v plastimatch") != 0)
-  {
-    if (UnderCI())
-    {
-      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";
-    }
-    GTEST_SKIP() << "plastimatch is not installed";
-  }
+  LFDRR_REQUIRE_PLASTIMATCH();
   const auto ct = Read(path);
   auto       g = ProjectionGeometry::FromConventional(
     1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
