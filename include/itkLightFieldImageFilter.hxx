@@ -21,6 +21,8 @@
 #include "itkLightFieldImageFilter.h"
 
 #include <cmath>
+#include <type_traits>
+#include <vector>
 #include <omp.h>
 
 namespace itk {
@@ -104,46 +106,56 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   const bool            affine = !inverse || inverse->IsLinear();
 
   // For a linear pose the ray direction d = P'(i, j) - S' is affine in (i, j), and so are its components
-  // along the slab's normal and axes: each pixel costs three additions, one division and the lookup.
+  // along the slab's normal and axes: a detector row is a LightSlab::RayLine, rendered by the vectorised kernel.
   const LightSlabGeometry & sg = *slab->GetGeometry();
   const auto &              n = sg.GetNormal();
   const auto &              e1 = sg.GetAxis1();
   const auto &              e2 = sg.GetAxis2();
   const auto                rel = source - sg.GetSource();
   const double              depth0 = rel * n;
-  const double              q1 = rel * e1, q2 = rel * e2;
+  const double              q[2] = { rel * e1, rel * e2 };
   const auto &              start = sg.GetStart();
   const auto &              spacing = sg.GetSpacing();
   const double              planes[2] = { 0.0, sg.GetVirtualPlaneDistance() };
-  const double inverseSpacing[4] = { 1.0 / spacing[0], 1.0 / spacing[1], 1.0 / spacing[2], 1.0 / spacing[3] };
-  const auto   d00 = toCT(g.GetPixelCenter(0, 0)) - source;
-  const auto   di = toCT(g.GetPixelCenter(1, 0)) - source - d00;
-  const auto   dj = toCT(g.GetPixelCenter(0, 1)) - source - d00;
-  auto         renderRow = [&](int j) {
-    long long rowMissed = 0;
-    for (int i = 0; i < nu; ++i)
+  LightSlab::RayLine        line{};
+  for (int k = 0; k < 4; ++k)
+  {
+    line.offset[k] = (q[k % 2] - start[k]) / spacing[k];
+    line.scale[k] = (planes[k / 2] - depth0) / spacing[k];
+  }
+  const auto d00 = toCT(g.GetPixelCenter(0, 0)) - source;
+  const auto di = toCT(g.GetPixelCenter(1, 0)) - source - d00;
+  const auto dj = toCT(g.GetPixelCenter(0, 1)) - source - d00;
+  auto       renderRow = [&](int j, std::vector<float> & scratch) {
+    OutputPixelType * row = buffer + static_cast<size_t>(j) * nu;
+    if (affine)
     {
-      bool   inside = false;
-      double value;
-      if (affine)
+      const auto         d = d00 + dj * static_cast<double>(j);
+      LightSlab::RayLine r = line;
+      r.x0 = d * e1;
+      r.dx = di * e1;
+      r.y0 = d * e2;
+      r.dy = di * e2;
+      r.z0 = d * n;
+      r.dz = di * n;
+      if constexpr (std::is_same<OutputPixelType, float>::value)
       {
-        const auto                             d = d00 + di * static_cast<double>(i) + dj * static_cast<double>(j);
-        const double                           r = 1.0 / (d * n);
-        const double                           a1 = d * e1, a2 = d * e2;
-        LightSlabGeometry::ContinuousIndexType c;
-        for (int k = 0; k < 2; ++k)
-        {
-          const double lambda = (planes[k] - depth0) * r;
-          c[2 * k] = (q1 + a1 * lambda - start[2 * k]) * inverseSpacing[2 * k];
-          c[2 * k + 1] = (q2 + a2 * lambda - start[2 * k + 1]) * inverseSpacing[2 * k + 1];
-        }
-        value = std::isfinite(r) ? slab->Evaluate(c, inside) : 0.0;
+        return static_cast<long long>(slab->EvaluateLine(r, nu, row, static_cast<float>(outside)));
       }
       else
       {
-        value = slab->EvaluateRay(source, toCT(g.GetPixelCenter(i, j)), inside);
+        scratch.resize(nu);
+        const auto rowMissed = slab->EvaluateLine(r, nu, scratch.data(), static_cast<float>(outside));
+        std::copy(scratch.begin(), scratch.end(), row);
+        return static_cast<long long>(rowMissed);
       }
-      buffer[static_cast<size_t>(j) * nu + i] = inside ? static_cast<OutputPixelType>(value) : outside;
+    }
+    long long rowMissed = 0;
+    for (int i = 0; i < nu; ++i)
+    {
+      bool         inside = false;
+      const double value = slab->EvaluateRay(source, toCT(g.GetPixelCenter(i, j)), inside);
+      row[i] = inside ? static_cast<OutputPixelType>(value) : outside;
       rowMissed += !inside;
     }
     return rowMissed;
@@ -151,18 +163,23 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   long long missed = 0;
   if (m_Serial)
   {
+    std::vector<float> scratch;
     for (int j = 0; j < nv; ++j)
     {
-      missed += renderRow(j);
+      missed += renderRow(j, scratch);
     }
   }
   else
   {
     const int threads = m_NumberOfThreads > 0 ? m_NumberOfThreads : omp_get_num_procs();
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads) reduction(+ : missed)
-    for (int j = 0; j < nv; ++j)
+#pragma omp parallel num_threads(threads) reduction(+ : missed)
     {
-      missed += renderRow(j);
+      std::vector<float> scratch;
+#pragma omp for schedule(static)
+      for (int j = 0; j < nv; ++j)
+      {
+        missed += renderRow(j, scratch);
+      }
     }
   }
   m_NumberOfRaysOutside = static_cast<SizeValueType>(missed);

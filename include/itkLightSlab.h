@@ -100,6 +100,36 @@ public:
     return (1.0 - f[1]) * ((1.0 - f[0]) * v00 + f[0] * v10) + f[1] * ((1.0 - f[0]) * v01 + f[0] * v11);
   }
 
+  /** A line of rays whose sample indices are projective in the pixel number i: with
+   * x(i) = (x0 + i dx) / (z0 + i dz) and y(i) = (y0 + i dy) / (z0 + i dz), ray i has the continuous index
+   * (offset[0] + scale[0] x, offset[1] + scale[1] y, offset[2] + scale[2] x, offset[3] + scale[3] y).
+   * A detector row seen from one source under a linear pose is such a line. */
+  struct RayLine
+  {
+    double x0, dx, y0, dy, z0, dz;
+    double offset[4], scale[4];
+  };
+
+  /** Evaluate() for the count rays of a line, written to out (outside for rays outside the slab); returns
+   * how many were outside. The fast path of LightFieldImageFilter: sample indices in double, the blend in
+   * float, vectorised by AVX-512 or AVX2 where the processor has them (chosen at run time; a portable
+   * kernel otherwise). Rays that the line's geometry places inside the slab skip the per-ray test. The
+   * result does not depend on how the rows are shared among threads. */
+  enum class LineKernel
+  {
+    Automatic, //!< the fastest this processor runs
+    Portable,
+    AVX2,
+    AVX512
+  };
+  SizeValueType
+  EvaluateLine(const RayLine & line, int count, float * out, float outside, LineKernel kernel = LineKernel::Automatic)
+    const;
+
+  /** Whether this build and processor can run a kernel of EvaluateLine(). */
+  static bool
+  IsLineKernelAvailable(LineKernel kernel);
+
   /** The interpolated path integral of the line through p0 and p1 (world points). */
   double
   EvaluateRay(const PointType & p0, const PointType & p1, bool & inside) const;

@@ -200,6 +200,97 @@ TEST(LightSlab, QuadrilinearInterpolationIsExactForALinearField)
   EXPECT_FALSE(inside);
 }
 
+TEST(LightSlab, LineKernelsAgreeBitForBitAndWithEvaluate)
+{
+  // Random samples, and lines of rays that enter, cross and leave the slab, lie on its faces, or have a pole.
+  const Scene & s = GetScene();
+  const auto &  n = s.slabGeometry->GetSize();
+  auto          data = LightSlab::DataType::New();
+  data->SetRegions(LightSlab::DataType::SizeType{ { n[2], n[3], n[0], n[1] } });
+  data->Allocate();
+  std::mt19937                           rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (float *p = data->GetBufferPointer(), *e = p + data->GetBufferedRegion().GetNumberOfPixels(); p != e; ++p)
+  {
+    *p = static_cast<float>(100.0 * unit(rng));
+  }
+  auto slab = LightSlab::New();
+  slab->SetGeometryAndData(s.slabGeometry, data);
+  using Kernel = LightSlab::LineKernel;
+  std::vector<Kernel> kernels{ Kernel::Portable };
+  for (Kernel k : { Kernel::AVX2, Kernel::AVX512 })
+  {
+    if (LightSlab::IsLineKernelAvailable(k))
+    {
+      kernels.push_back(k);
+    }
+  }
+  std::cout << "line kernels compared: " << kernels.size() << std::endl;
+  long long inside = 0, outside = 0;
+  for (int trial = 0; trial < 400; ++trial)
+  {
+    const int          count = 1 + static_cast<int>(unit(rng) * 300);
+    LightSlab::RayLine line{};
+    line.x0 = unit(rng) * 2 - 1;
+    line.dx = (unit(rng) * 4 - 2) / count;
+    line.y0 = unit(rng) * 2 - 1;
+    line.dy = (unit(rng) * 4 - 2) / count;
+    line.z0 = 1.0;
+    line.dz = trial % 10 == 0 ? -2.0 / count : (unit(rng) - 0.5) / count; // a pole in every tenth
+    for (int k = 0; k < 4; ++k)
+    {
+      line.offset[k] = unit(rng) * (n[k] - 1);
+      line.scale[k] = trial % 7 == 0 ? 0.0 : (unit(rng) - 0.5) * n[k]; // constant rays in every seventh
+    }
+    if (trial % 14 == 0)
+    {
+      line.offset[trial % 4] = trial % 28 == 0 ? 0.0 : n[trial % 4] - 1.0; // on a face of the slab
+    }
+    std::vector<float> reference(count);
+    const auto         missed = slab->EvaluateLine(line, count, reference.data(), -7.0f, Kernel::Portable);
+    for (Kernel k : kernels)
+    {
+      std::vector<float> values(count);
+      EXPECT_EQ(slab->EvaluateLine(line, count, values.data(), -7.0f, k), missed);
+      EXPECT_EQ(0, std::memcmp(values.data(), reference.data(), count * sizeof(float)))
+        << "kernel " << static_cast<int>(k);
+    }
+    itk::SizeValueType expectedMissed = 0;
+    for (int i = 0; i < count; ++i)
+    {
+      const double                           z = line.z0 + line.dz * i;
+      const double                           x = (line.x0 + line.dx * i) / z, y = (line.y0 + line.dy * i) / z;
+      LightSlabGeometry::ContinuousIndexType c;
+      for (int k = 0; k < 4; ++k)
+      {
+        c[k] = line.offset[k] + line.scale[k] * (k % 2 ? y : x);
+      }
+      bool         in = false;
+      const double expected = slab->Evaluate(c, in);
+      expectedMissed += !in;
+      if (std::abs(z) < 1e-9) // at the pole, rounding decides (a fused multiply-add or not)
+      {
+        expectedMissed += (reference[i] == -7.0f) - !in;
+        continue;
+      }
+      if (in)
+      {
+        ++inside;
+        EXPECT_NEAR(reference[i], expected, 2e-5 * std::max(1.0, std::abs(expected))) << trial << ", " << i;
+      }
+      else
+      {
+        ++outside;
+        EXPECT_EQ(reference[i], -7.0f) << trial << ", " << i;
+      }
+    }
+    EXPECT_EQ(missed, expectedMissed) << trial;
+  }
+  std::cout << "rays inside " << inside << ", outside " << outside << std::endl;
+  EXPECT_GT(inside, 1000);
+  EXPECT_GT(outside, 1000);
+}
+
 TEST(LightFieldImageFilter, CloseToTheRayCastAndEqualToTheInterpolatorInResample)
 {
   const Scene & s = GetScene();
