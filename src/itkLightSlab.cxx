@@ -107,8 +107,11 @@ LineSamples(const LineTask & task,
   const int *                size = task.size;
   const double               upper[4] = { size[0] - 1.0, size[1] - 1.0, size[2] - 1.0, size[3] - 1.0 };
   const double               top[4] = { size[0] - 2.0, size[1] - 2.0, size[2] - 2.0, size[3] - 2.0 };
-  const double               step[4] = {
-                  static_cast<double>(task.stride[0]), static_cast<double>(task.stride[1]), 1.0, static_cast<double>(task.stride[3])
+  // The last offset whose 16 samples lie in the slab.
+  const double lastOffset =
+    static_cast<double>(task.stride[1] * size[1] - 2 - task.stride[0] - task.stride[1] - task.stride[3]);
+  const double step[4] = {
+    static_cast<double>(task.stride[0]), static_cast<double>(task.stride[1]), 1.0, static_cast<double>(task.stride[3])
   };
 #pragma omp simd
   for (int l = 0; l < m; ++l)
@@ -137,8 +140,11 @@ LineSamples(const LineTask & task,
     {
       const double xk = Checked && !in ? 0.0 : c[k];
       double       b = (xk - 0.5 + Magic) - Magic;
-      b = b < 0.0 ? 0.0 : b;
-      b = b > top[k] ? top[k] : b; // keeps every read in bounds, whatever the ray
+      if (Checked) // keeps every read in bounds, whatever the ray
+      {
+        b = b < 0.0 ? 0.0 : b;
+        b = b > top[k] ? top[k] : b;
+      }
       f[k][l] = static_cast<float>(xk - b);
       cell[k] = b;
     }
@@ -150,7 +156,13 @@ LineSamples(const LineTask & task,
       std::memcpy(&bits, &rowBits, sizeof(bits));
       rows[l] = static_cast<int>(bits - MagicBits);
     }
-    const double offset = cell[2] + row + Magic;
+    double offset = cell[2] + row;
+    if (!Checked) // rays well inside: one clamp of the offset keeps the reads in bounds, whatever rounding did
+    {
+      offset = offset < 0.0 ? 0.0 : offset;
+      offset = offset > lastOffset ? lastOffset : offset;
+    }
+    offset += Magic;
     std::int64_t bits;
     std::memcpy(&bits, &offset, sizeof(bits));
     index[l] = static_cast<TOffset>(bits - MagicBits);
@@ -220,11 +232,19 @@ lerp(__m256 w, __m256 a, __m256 b)
   return _mm256_fmadd_ps(w, _mm256_sub_ps(b, a), a);
 }
 
-// Padding of a block to a multiple of eight rays: outside rays reading sample 0.
+// A block's m rays rounded up to whole registers of LineSamples, which then has no scalar remainder loop
+// (the extra rays are computed, then overwritten by PadBlock and never stored).
+constexpr int
+Padded(int m)
+{
+  return (m + 15) / 16 * 16;
+}
+
+// Padding of a block to whole registers: outside rays reading sample 0.
 inline void
 PadBlock(int m, int * index, float (*f)[LineBlock], int * inside)
 {
-  for (int l = m; l < (m + 7) / 8 * 8; ++l)
+  for (int l = m; l < Padded(m); ++l)
   {
     index[l] = 0;
     inside[l] = 0;
@@ -295,7 +315,7 @@ EvaluateLineAVX2(const LineTask & task)
   for (int first = task.begin; first < task.end; first += LineBlock)
   {
     const int m = std::min(LineBlock, task.end - first);
-    LineSamples<Checked>(task, first, m, index, f, inside);
+    LineSamples<Checked>(task, first, Padded(m), index, f, inside);
     PadBlock(m, index, f, inside);
     for (int l = 0; l < m; l += 8)
     {
@@ -329,9 +349,9 @@ EvaluateLineAVX512(const LineTask & task)
   for (int first = task.begin; first < task.end; first += LineBlock)
   {
     const int m = std::min(LineBlock, task.end - first);
-    LineSamples<Checked, true>(task, first, m, index, f, inside, rows);
+    LineSamples<Checked, true>(task, first, Padded(m), index, f, inside, rows);
     PadBlock(m, index, f, inside);
-    for (int l = m; l < (m + 7) / 8 * 8; ++l)
+    for (int l = m; l < Padded(m); ++l)
     {
       rows[l] = -1;
     }
@@ -403,7 +423,7 @@ InsideRange(const LightSlab::RayLine & line, int count, const int * size)
     {
               hi = std::min(hi, -a / b);
     }
-    else if (a < 0.0)
+    else if (!(a > 0.0)) // constant, on a face or outside: left to the checked kernel
     {
               hi = -1.0;
     }
