@@ -1,0 +1,89 @@
+"""DRRs from Python, ray cast and from a light slab, bit for bit against the lfdrr tool's."""
+import gc
+import unittest
+import warnings
+
+import numpy as np
+
+import lightfielddrr as lf
+import lfdrr_fixtures as fx
+
+
+class DRRTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.ct = lf.read_ct(fx.path("ct.mha"))
+        cls.geometry = lf.Geometry.read(fx.path("geometry.json"))
+
+    def assertSameBits(self, python, cli):
+        self.assertEqual(python.dtype, np.float32)
+        self.assertEqual(python.shape, (fx.DETECTOR[1], fx.DETECTOR[0]))
+        self.assertEqual(python.shape, cli.shape)
+        # A DRR of the phantom, not an empty image that would match trivially.
+        self.assertGreater(float(np.abs(python).max()), 1.0)
+        self.assertGreater(len(np.unique(python)), 100)
+        self.assertEqual(python.tobytes(), cli.tobytes())
+
+    def test_ray_cast_equals_the_tool(self):
+        drr = lf.drr(self.ct, self.geometry, fx.POSE, threads=fx.THREADS)
+        self.assertSameBits(drr, fx.read_mha(fx.path("drr_rc.mha")))
+
+    def test_ray_cast_is_the_same_on_any_thread_count(self):
+        cli = fx.read_mha(fx.path("drr_rc.mha"))
+        self.assertSameBits(lf.drr(self.ct, self.geometry, fx.POSE, serial=True), cli)
+        self.assertSameBits(lf.drr(self.ct, self.geometry, fx.POSE, threads=1), cli)
+        self.assertSameBits(lf.drr(self.ct, self.geometry, list(fx.POSE)), cli)
+
+    def test_raw_values_equal_the_tool(self):
+        drr = lf.drr(self.ct, self.geometry, np.array(fx.POSE), raw=True, serial=True)
+        self.assertSameBits(drr, fx.read_mha(fx.path("drr_raw.mha")))
+        self.assertFalse(np.array_equal(drr, lf.drr(self.ct, self.geometry, fx.POSE)))
+
+    def test_ct_from_numpy_equals_the_tool(self):
+        voxels = self.ct.array.copy()
+        ct = lf.CT(voxels, spacing=self.ct.spacing, origin=self.ct.origin, direction=self.ct.direction.tolist())
+        self.assertSameBits(lf.drr(ct, self.geometry, fx.POSE, threads=fx.THREADS),
+                            fx.read_mha(fx.path("drr_rc.mha")))
+
+    def test_light_field_equals_the_tool(self):
+        slab = lf.Slab.read(fx.path("slab.nrrd"), self.geometry)
+        drr = lf.drr(slab, self.geometry, fx.POSE, threads=fx.THREADS)
+        cli = fx.read_mha(fx.path("drr_lf.mha"))
+        self.assertSameBits(drr, cli)
+        self.assertSameBits(lf.drr(slab, self.geometry, fx.POSE, serial=True), cli)
+        # It approximates the exact DRR, and differs from it.
+        exact = fx.read_mha(fx.path("drr_rc.mha"))
+        self.assertFalse(np.array_equal(drr, exact))
+        self.assertLess(float(np.abs(drr - exact).mean()), 0.05 * float(exact.mean()))
+
+    def test_light_field_from_a_computed_slab_equals_the_tool(self):
+        slab = lf.compute_slab(self.ct, self.geometry, focal_size=fx.FOCAL_SIZE, image_size=fx.IMAGE_SIZE,
+                               threads=fx.THREADS)
+        self.assertSameBits(lf.drr(slab, self.geometry, fx.POSE), fx.read_mha(fx.path("drr_lf.mha")))
+
+    def test_the_array_owns_its_image(self):
+        drr = lf.drr(self.ct, self.geometry, fx.POSE, threads=fx.THREADS)
+        self.assertTrue(drr.flags.writeable)
+        self.assertTrue(drr.flags.c_contiguous)
+        self.assertIsNotNone(drr.base)
+        expected = drr.copy()
+        row = drr[10]
+        del drr
+        gc.collect()
+        self.assertTrue(np.array_equal(row, expected[10]))
+
+    def test_rays_outside_the_slab_warn(self):
+        slab = lf.Slab.read(fx.path("slab.nrrd"))
+        wide = lf.Geometry.from_conventional(isocenter=self.geometry.isocenter, detector=(96, 96),
+                                             spacing=fx.DETECTOR_SPACING)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            drr = lf.drr(slab, wide, fx.POSE)
+        self.assertEqual(len(caught), 1)
+        self.assertIs(caught[0].category, RuntimeWarning)
+        self.assertIn("rays left the light slab", str(caught[0].message))
+        self.assertEqual(float(drr[0, 0]), 0.0)
+
+
+if __name__ == "__main__":
+    unittest.main()
