@@ -30,3 +30,10 @@ option(LightFieldDRR_BUILD_BENCHMARKS "Build the Google Benchmark executables" O
 if(LightFieldDRR_BUILD_BENCHMARKS AND NOT ITK_SOURCE_DIR)
   add_subdirectory(benchmark)
 endif()
+
+# The lightfielddrr Python module (pybind11 + NumPy) and its tests; ITK builds with wrapping on read wrapping/
+# themselves (itk_module_impl).
+option(LightFieldDRR_BUILD_PYTHON "Build the lightfielddrr Python module when pybind11 and NumPy are found" ON)
+if(LightFieldDRR_BUILD_PYTHON AND NOT ITK_SOURCE_DIR AND NOT ITK_WRAPPING)
+  add_subdirectory(wrapping)
+endif()

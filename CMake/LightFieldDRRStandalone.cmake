@@ -76,8 +76,8 @@ macro(itk_module_examples)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/examples)
 endmacro()
 
-# The part of itk_module_impl() this module needs: its library and its tests. wrapping/ is only read by
-# ITK builds with ITK_WRAPPING on, which Debian's ITK is not.
+# The part of itk_module_impl() this module needs: its library and its tests. wrapping/ (the pybind11
+# module) is added by the top-level CMakeLists.txt, after the examples whose lfdrr tool its tests use.
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/src)
 if(BUILD_TESTING)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/test ${CMAKE_CURRENT_BINARY_DIR}/test)
