@@ -319,6 +319,20 @@ Centre(const CTImageType * image)
   return centre;
 }
 
+// A sequence of numbers, or an Error naming the argument (pybind11's own cast error names no argument).
+std::vector<double>
+Numbers(const py::object & object, const std::string & name)
+{
+  try
+  {
+    return object.cast<std::vector<double>>();
+  }
+  catch (const py::cast_error &)
+  {
+    throw Error(name + ": expected a sequence of numbers, not " + std::string(py::str(py::type::of(object))));
+  }
+}
+
 Geometry
 FromConventional(double                         sad,
                  double                         sid,
@@ -335,7 +349,7 @@ FromConventional(double                         sad,
   }
   else
   {
-    sp = spacing.cast<std::vector<double>>();
+    sp = Numbers(spacing, "spacing");
   }
   if (sp.size() != 2 || !(sp[0] > 0.0 && sp[1] > 0.0) || !std::isfinite(sp[0]) || !std::isfinite(sp[1]))
   {
@@ -348,7 +362,7 @@ FromConventional(double                         sad,
   }
   else
   {
-    const auto c = isocenter.cast<std::vector<double>>();
+    const auto c = Numbers(isocenter, "isocenter");
     if (c.size() != 3)
     {
       throw Error("isocenter: expected 3 numbers (x, y, z; mm) or a CT");

@@ -76,6 +76,9 @@ class ErrorTest(unittest.TestCase):
         self.assertError("detector", lf.Geometry.from_conventional, isocenter=(0, 0, 0), detector=(0, 4))
         self.assertError("spacing", lf.Geometry.from_conventional, isocenter=(0, 0, 0), spacing=-1)
         self.assertError("isocenter", lf.Geometry.from_conventional, isocenter=(0, 0))
+        self.assertError("isocenter: expected a sequence of numbers", lf.Geometry.from_conventional, isocenter="c")
+        self.assertError("spacing: expected a sequence of numbers", lf.Geometry.from_conventional,
+                         isocenter=(0, 0, 0), spacing="0.8")
         self.assertError("SID", lf.Geometry.from_conventional, sad=1000, sid=500, isocenter=(0, 0, 0))
         self.assertError("size", lf.phantom, size=4)
         with self.assertRaises(TypeError):

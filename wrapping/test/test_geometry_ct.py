@@ -66,7 +66,7 @@ class GeometryAndCTTest(unittest.TestCase):
     def test_ct_from_numpy_shares_memory(self):
         cli = lf.read_ct(fx.path("ct.mha"))
         voxels = np.ascontiguousarray(cli.array.copy())
-        ct = lf.CT(voxels, spacing=cli.spacing, origin=cli.origin, direction=cli.direction.tolist())
+        ct = lf.CT(voxels, spacing=cli.spacing, origin=cli.origin, direction=cli.direction)
         self.assertTrue(np.shares_memory(ct.array, voxels))
         self.assertEqual(ct.size, (voxels.shape[2], voxels.shape[1], voxels.shape[0]))
         self.assertEqual(ct.spacing, cli.spacing)
