@@ -1,5 +1,7 @@
 """DRRs from Python, ray cast and from a light slab, bit for bit against the lfdrr tool's."""
 import gc
+import os
+import tempfile
 import unittest
 import warnings
 
@@ -60,6 +62,27 @@ class DRRTest(unittest.TestCase):
         slab = lf.compute_slab(self.ct, self.geometry, focal_size=fx.FOCAL_SIZE, image_size=fx.IMAGE_SIZE,
                                threads=fx.THREADS)
         self.assertSameBits(lf.drr(slab, self.geometry, fx.POSE), fx.read_mha(fx.path("drr_lf.mha")))
+
+    def test_files_written_by_python_drive_the_tool(self):
+        # A lateral view on a non-square detector with non-square pixels: rows and columns cannot be confused.
+        g = lf.Geometry.from_conventional(gantry=90, isocenter=self.ct, detector=(48, 40), spacing=(4, 5))
+        with tempfile.TemporaryDirectory() as folder:
+            name = lambda n: os.path.join(folder, n)
+            g.write(name("lateral.json"))
+            pose = fx.pose_text(fx.POSE)
+            fx.lfdrr("drr", "--ct", fx.path("ct.mha"), "--geometry", name("lateral.json"), "--pose", pose, "-o",
+                     name("rc.mha"))
+            drr = lf.drr(self.ct, g, fx.POSE)
+            self.assertEqual(drr.shape, (40, 48))
+            self.assertEqual(drr.tobytes(), fx.read_mha(name("rc.mha")).tobytes())
+            slab = lf.compute_slab(self.ct, g, focal_size=(6, 5), image_size=(40, 32))
+            slab.write(name("slab.nrrd"))
+            fx.lfdrr("drr", "--slab", name("slab.nrrd"), "--geometry", name("lateral.json"), "--pose", pose, "-o",
+                     name("lf.mha"))
+            drr = lf.drr(slab, g, fx.POSE)
+            self.assertEqual(drr.shape, (40, 48))
+            self.assertGreater(float(drr.max()), 1.0)
+            self.assertEqual(drr.tobytes(), fx.read_mha(name("lf.mha")).tobytes())
 
     def test_the_array_owns_its_image(self):
         drr = lf.drr(self.ct, self.geometry, fx.POSE, threads=fx.THREADS)
