@@ -17,6 +17,7 @@
  *=========================================================================*/
 // lfdrr evaluate: the paper's Table 3, automated: registrations from radiographs rendered at known poses.
 #include "lfdrrCommon.h"
+#include "lfdrrPictures.h"
 
 #include "itkRadiographRegistration.h"
 #include "itkRayCastDRRImageFilter.h"
@@ -108,7 +109,7 @@ AddEvaluateCommand(CLI::App & app)
 {
   struct Options
   {
-    std::string ct, geometry, slab, output, csv;
+    std::string ct, geometry, slab, output, csv, plot;
     int         poses = 20;
     unsigned    seed = 1;
     std::string range = "5,5,5,5,5,5";
@@ -142,8 +143,13 @@ AddEvaluateCommand(CLI::App & app)
   auto * threads = cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
   cmd->add_option("-o,--output", o->output, "Markdown summary (.md)")->required();
   cmd->add_option("--csv", o->csv, "CSV of every registration (.csv)");
+  cmd->add_option("--plot", o->plot, "Also draw xi per case and the median times with VTK (.png; needs an X display)");
   cmd->callback([o, threads]() {
     CheckOutputPath(o->output, { ".md" }, "--output");
+    if (!o->plot.empty())
+    {
+      CheckPictureOutput(o->plot, "--plot");
+    }
     if (!o->csv.empty())
     {
       CheckOutputPath(o->csv, { ".csv" }, "--csv");
@@ -379,6 +385,19 @@ AddEvaluateCommand(CLI::App & app)
           throw Error(o->csv + ": cannot write");
         }
       });
+    }
+    if (!o->plot.empty())
+    {
+      std::vector<EvaluationCase> cases;
+      for (const auto & r : rows)
+      {
+        cases.push_back(
+          { r.renderer + " " + (r.metric == "mi" ? "MI" : "CC") + " " + (r.method == "lf" ? "light field" : "ray cast"),
+            r.pose,
+            r.xi,
+            r.seconds });
+      }
+      PlotEvaluation(cases, o->plot);
     }
     std::cout << md.str();
   });

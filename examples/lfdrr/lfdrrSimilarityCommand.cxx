@@ -17,6 +17,7 @@
  *=========================================================================*/
 // lfdrr similarity: the paper's Figures 7-8: CC and MI along each axis and four combined movements.
 #include "lfdrrCommon.h"
+#include "lfdrrPictures.h"
 
 #include "itkDRRImageToImageMetric.h"
 #include "itkLightFieldImageFilter.h"
@@ -34,7 +35,7 @@ AddSimilarityCommand(CLI::App & app)
 {
   struct Options
   {
-    std::string ct, geometry, output;
+    std::string ct, geometry, output, plot;
     std::string range = "5,5,5,5,5,5";
     std::string slabs = "16x16x128x128,32x32x256x256";
     int         steps = 41;
@@ -56,8 +57,13 @@ AddSimilarityCommand(CLI::App & app)
   cmd->add_option("--steps", o->steps, "Samples per curve")->capture_default_str()->check(CLI::Range(3, 1001));
   auto * threads = cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
   cmd->add_option("-o,--output", o->output, "Output CSV (.csv)")->required();
+  cmd->add_option("--plot", o->plot, "Also draw the curves with VTK (.png; needs an X display, e.g. xvfb-run -a)");
   cmd->callback([o, threads]() {
     CheckOutputPath(o->output, { ".csv" }, "--output");
+    if (!o->plot.empty())
+    {
+      CheckPictureOutput(o->plot, "--plot");
+    }
     const auto                               range = ParseRange(o->range, "--range");
     std::vector<std::array<unsigned int, 4>> slabSizes;
     std::stringstream                        list(o->slabs);
@@ -176,6 +182,10 @@ AddSimilarityCommand(CLI::App & app)
         throw Error(o->output + ": cannot write");
       }
     });
+    if (!o->plot.empty())
+    {
+      PlotSimilarity(csv.str(), o->plot);
+    }
   });
 }
 } // namespace lfdrr

@@ -1,0 +1,332 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// The VTK pictures of lfdrr (show-geometry, similarity --plot, evaluate --plot), made on the built-in phantom
+// under xvfb-run (software GL) and read back with ITK: each must show what it says, in the expected regions and
+// colours, and bad input must be refused with one line.
+#include "lfdrrTestUtilities.h"
+
+#include "itkImageFileReader.h"
+#include "itkRGBPixel.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <dirent.h>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <sys/wait.h>
+
+namespace {
+using RGBImageType = itk::Image<itk::RGBPixel<unsigned char>, 2>;
+
+struct Result
+{
+  int         status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string
+ReadText(const std::string & path)
+{
+  std::ifstream     in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::set<std::string>
+Listing(const std::string & dir)
+{
+  std::set<std::string> names;
+  if (DIR * d = opendir(dir.c_str()))
+  {
+    while (dirent * e = readdir(d))
+    {
+      const std::string n = e->d_name;
+      if (n != "." && n != "..")
+      {
+        names.insert(n);
+      }
+    }
+    closedir(d);
+  }
+  return names;
+}
+
+RGBImageType::Pointer
+ReadPNG(const std::string & path)
+{
+  return itk::ReadImage<RGBImageType>(path);
+}
+
+// The picture's colours, as lfdrrShowGeometryCommand.cxx and lfdrrVTK.cxx (PlotColor) define them.
+struct Color
+{
+  double r, g, b;
+};
+constexpr Color Focal{ 0.9 * 255, 0.1 * 255, 0.1 * 255 };
+constexpr Color Virtual{ 0.1 * 255, 0.8 * 255, 0.2 * 255 };
+constexpr Color Effective{ 0.2 * 255, 0.4 * 255, 255 };
+constexpr Color Detector{ 255, 0.85 * 255, 0 };
+constexpr Color Ray{ 0, 0.9 * 255, 0.9 * 255 };
+constexpr Color Series0{ 31, 119, 180 };
+constexpr Color Series1{ 255, 127, 14 };
+
+// Pixels in [x0, x1) x [y0, y1) (fractions of the width and height, y from the top) for which `test` holds.
+template <typename TTest>
+std::size_t
+Count(const RGBImageType * image, double x0, double x1, double y0, double y1, TTest test)
+{
+  const auto  size = image->GetLargestPossibleRegion().GetSize();
+  std::size_t n = 0;
+  for (auto y = static_cast<itk::IndexValueType>(y0 * size[1]); y < static_cast<itk::IndexValueType>(y1 * size[1]); ++y)
+  {
+    for (auto x = static_cast<itk::IndexValueType>(x0 * size[0]); x < static_cast<itk::IndexValueType>(x1 * size[0]);
+         ++x)
+    {
+      n += test(image->GetPixel({ { x, y } }));
+    }
+  }
+  return n;
+}
+
+auto
+Near(const Color & c, double tolerance = 30.0)
+{
+  return [c, tolerance](const itk::RGBPixel<unsigned char> & p) {
+    return std::abs(p[0] - c.r) <= tolerance && std::abs(p[1] - c.g) <= tolerance && std::abs(p[2] - c.b) <= tolerance;
+  };
+}
+
+// The lit ivory bone surface: bright and warm (blue well below red), unlike the grey DRR and CT box, the cyan
+// rays, the plane colours and the dark background.
+bool
+IsBone(const itk::RGBPixel<unsigned char> & p)
+{
+  return p[0] > 90 && p[1] > 80 && p[2] > 40 && p[2] < 0.9 * p[0] && p[0] + 40 >= p[1];
+}
+
+// The DRR's grey levels on the detector.
+bool
+IsGrey(const itk::RGBPixel<unsigned char> & p)
+{
+  return p[0] > 60 && std::abs(p[0] - p[1]) <= 2 && std::abs(p[0] - p[2]) <= 2;
+}
+
+// Mean x (fraction of the width) of the bone pixels above the legend.
+double
+BoneCentroidX(const RGBImageType * image)
+{
+  const auto size = image->GetLargestPossibleRegion().GetSize();
+  double     sum = 0.0, n = 0.0;
+  for (itk::IndexValueType y = 0; y < static_cast<itk::IndexValueType>(0.85 * size[1]); ++y)
+  {
+    for (itk::IndexValueType x = 0; x < static_cast<itk::IndexValueType>(size[0]); ++x)
+    {
+      if (IsBone(image->GetPixel({ { x, y } })))
+      {
+        sum += x;
+        n += 1.0;
+      }
+    }
+  }
+  return n > 0 ? sum / n / size[0] : -1.0;
+}
+
+class Pictures : public ::testing::Test
+{
+protected:
+  std::string dir;
+
+  void
+  SetUp() override
+  {
+    const auto * info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = lfdrr_test::OutputDir() + "/pictures_" + info->name();
+    std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+    char absolute[4096];
+    ASSERT_NE(realpath(dir.c_str(), absolute), nullptr);
+    dir = absolute;
+  }
+
+  // Runs lfdrr in the test's folder; under a virtual X server unless a display is given (`display` set: that
+  // DISPLAY, without xvfb-run).
+  Result
+  Run(const std::string & args, const char * display = nullptr) const
+  {
+    Result            r;
+    const std::string out = dir + "/.stdout", err = dir + "/.stderr";
+    const char *      current = std::getenv("DISPLAY");
+    std::string       prefix;
+    if (display != nullptr)
+    {
+      prefix = std::string("DISPLAY='") + display + "' ";
+    }
+    else if (current == nullptr || *current == '\0')
+    {
+      prefix = std::string(LFDRR_XVFB_RUN) + " -a -s '-screen 0 1280x1024x24' ";
+    }
+    const std::string cmd =
+      "cd '" + dir + "' && " + prefix + LFDRR_EXECUTABLE + " " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
+    const int raw = std::system(cmd.c_str());
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+    r.out = ReadText(out);
+    r.err = ReadText(err);
+    std::remove(out.c_str());
+    std::remove(err.c_str());
+    return r;
+  }
+
+  void
+  MakePhantomAndGeometry() const
+  {
+    ASSERT_EQ(Run("phantom --size 64 -o ct.mha").status, 0);
+    ASSERT_EQ(
+      Run("geometry --sad 1000 --sid 1500 --gantry 0 --detector 48x48 --spacing 6 --ct ct.mha -o g.json").status, 0);
+  }
+
+  void
+  ExpectRefused(const std::string & args,
+                const std::string & subject,
+                const std::string & problem,
+                const char *        display = nullptr) const
+  {
+    const auto before = Listing(dir);
+    const auto r = Run(args, display);
+    EXPECT_TRUE(r.status == 1 || r.status == 2) << args << " exited " << r.status;
+    EXPECT_NE(r.err.find(subject), std::string::npos) << args << " -> " << r.err;
+    EXPECT_NE(r.err.find(problem), std::string::npos) << args << " -> " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_EQ(Listing(dir), before) << args << " left a file behind";
+  }
+};
+} // namespace
+
+TEST_F(Pictures, SceneShowsBonePlanesDetectorAndRays)
+{
+  MakePhantomAndGeometry();
+  const auto r = Run("show-geometry --ct ct.mha --geometry g.json --size 600x400 -o scene.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto image = ReadPNG(dir + "/scene.png");
+  EXPECT_EQ(image->GetLargestPossibleRegion().GetSize()[0], 600u);
+  EXPECT_EQ(image->GetLargestPossibleRegion().GetSize()[1], 400u);
+  // The isocenter is in the middle of the picture: the phantom's bones fill much of the central box.
+  const std::size_t centre = Count(image, 0.45, 0.55, 0.4, 0.6, IsBone);
+  EXPECT_GT(centre, 0.2 * 60 * 80) << "bone pixels in the centre";
+  // Each outline's colour, above the legend (white text at the bottom left).
+  for (const auto & [name, color] : { std::make_pair("focal", Focal),
+                                      std::make_pair("virtual", Virtual),
+                                      std::make_pair("effective", Effective),
+                                      std::make_pair("detector", Detector),
+                                      std::make_pair("ray", Ray) })
+  {
+    EXPECT_GT(Count(image, 0.0, 1.0, 0.0, 0.85, Near(color)), 40u) << name;
+  }
+  // The DRR's grey levels on the detector, right of the centre (the detector is beyond the CT, seen from its side;
+  // without the DRR it would show the dark background through the blue effective plane).
+  EXPECT_GT(Count(image, 0.55, 1.0, 0.0, 0.85, IsGrey), 300u);
+  // The background dominates the corners: nothing drawn beyond the scene.
+  EXPECT_LT(Count(image, 0.0, 0.05, 0.0, 0.05, IsBone), 10u);
+}
+
+TEST_F(Pictures, SceneFollowsThePoseAndTheThreshold)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("show-geometry --ct ct.mha --geometry g.json --size 600x400 -o nominal.png").status, 0);
+  // ty moves the CT along the beam, towards the detector: to the right in the picture.
+  ASSERT_EQ(Run("show-geometry --ct ct.mha --geometry g.json --size 600x400 --pose 0,150,0,0,0,0 -o moved.png").status,
+            0);
+  const double nominal = BoneCentroidX(ReadPNG(dir + "/nominal.png"));
+  const double moved = BoneCentroidX(ReadPNG(dir + "/moved.png"));
+  ASSERT_GT(nominal, 0.0);
+  ASSERT_GT(moved, 0.0);
+  EXPECT_GT(moved - nominal, 0.04) << nominal << " -> " << moved;
+  // Above every voxel: no surface, a warning, and the centre left without bone.
+  const auto r = Run("show-geometry --ct ct.mha --geometry g.json --size 600x400 --threshold 5000 -o none.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("no voxel reaches 5000 HU"), std::string::npos) << r.err;
+  EXPECT_LT(Count(ReadPNG(dir + "/none.png"), 0.45, 0.55, 0.4, 0.6, IsBone), 0.02 * 60 * 80);
+}
+
+TEST_F(Pictures, SceneDrawsAComputedSlab)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 16x16 -o s.nrrd").status, 0);
+  const auto r = Run("show-geometry --ct ct.mha --geometry g.json --slab s.nrrd --size 500x400 -o scene.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto image = ReadPNG(dir + "/scene.png");
+  for (const auto & color : { Focal, Virtual, Effective })
+  {
+    EXPECT_GT(Count(image, 0.0, 1.0, 0.0, 0.85, Near(color)), 40u);
+  }
+}
+
+TEST_F(Pictures, SimilarityPlotHasACurvePerMethod)
+{
+  MakePhantomAndGeometry();
+  const auto r = Run("similarity --ct ct.mha --geometry g.json --slabs 6x6x32x32 --steps 7 -o c.csv --plot c.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto image = ReadPNG(dir + "/c.png");
+  // 10 curves x 2 metrics in 5 columns of 300 and 4 rows of 260 pixels.
+  EXPECT_EQ(image->GetLargestPossibleRegion().GetSize()[0], 1500u);
+  EXPECT_EQ(image->GetLargestPossibleRegion().GetSize()[1], 1040u);
+  const auto white = [](const itk::RGBPixel<unsigned char> & p) { return p[0] > 245 && p[1] > 245 && p[2] > 245; };
+  EXPECT_GT(Count(image, 0, 1, 0, 1, white), 0.6 * 1500 * 1040);
+  // The ray-cast and the light-field lines, in each quarter of the grid (both metrics, left and right).
+  for (const auto & [x0, y0] :
+       { std::make_pair(0.0, 0.0), std::make_pair(0.5, 0.0), std::make_pair(0.0, 0.5), std::make_pair(0.5, 0.5) })
+  {
+    EXPECT_GT(Count(image, x0, x0 + 0.5, y0, y0 + 0.5, Near(Series0, 40)), 100u) << x0 << "," << y0;
+    EXPECT_GT(Count(image, x0, x0 + 0.5, y0, y0 + 0.5, Near(Series1, 40)), 100u) << x0 << "," << y0;
+  }
+}
+
+TEST_F(Pictures, EvaluatePlotHasPointsAndBars)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 48x48 -o s.nrrd").status, 0);
+  const auto r = Run("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 2 --methods lf --metrics mi,cc "
+                     "--plastimatch off -o t.md --plot e.png");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto image = ReadPNG(dir + "/e.png");
+  // Left: xi per case, a point series per group; right: the median times as bars of the same colours.
+  for (const auto & color : { Series0, Series1 })
+  {
+    EXPECT_GT(Count(image, 0.0, 0.5, 0.0, 1.0, Near(color, 40)), 30u);
+    EXPECT_GT(Count(image, 0.5, 1.0, 0.0, 1.0, Near(color, 40)), 200u);
+  }
+}
+
+TEST_F(Pictures, BadInputIsRefusedWithOneLine)
+{
+  MakePhantomAndGeometry();
+  ExpectRefused("show-geometry --ct missing.mha --geometry g.json -o s.png", "missing.mha", "");
+  {
+    std::ofstream(dir + "/syntax.json") << "{ \"source\": [0, 0, ";
+  }
+  ExpectRefused("show-geometry --ct ct.mha --geometry syntax.json -o s.png", "syntax.json", "invalid JSON");
+  ExpectRefused("show-geometry --ct ct.mha --geometry g.json -o s.jpg", "--output", ".png");
+  ExpectRefused("show-geometry --ct ct.mha --geometry g.json --pose 1,2 -o s.png", "--pose", "expected 6");
+  ExpectRefused("similarity --ct ct.mha --geometry g.json -o c.csv --plot c.tif", "--plot", ".png");
+  // Without an X display: one line saying so, rather than VTK aborting.
+  ExpectRefused("show-geometry --ct ct.mha --geometry g.json -o s.png", "display", "xvfb-run", "");
+  ExpectRefused(
+    "show-geometry --ct ct.mha --geometry g.json -o s.png", ":12345", "cannot open the X display", ":12345");
+  ExpectRefused("similarity --ct ct.mha --geometry g.json -o c.csv --plot c.png", "display", "xvfb-run", "");
+}
