@@ -25,3 +25,16 @@ CreateGoogleTestDriver(LightFieldDRRCommandLine "${LightFieldDRR-Test_LIBRARIES}
 target_compile_definitions(LightFieldDRRCommandLineGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
                                                                        LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
 add_dependencies(LightFieldDRRCommandLineGTestDriver lfdrr)
+
+# The VTK pictures of lfdrr, under xvfb-run (software GL), when lfdrr is built with them (examples/CMakeLists.txt).
+find_package(VTK 9 QUIET COMPONENTS RenderingOpenGL2 ChartsCore)
+find_package(X11 QUIET)
+find_program(LFDRR_XVFB_RUN xvfb-run)
+if(VTK_FOUND AND X11_FOUND AND LFDRR_XVFB_RUN)
+  set(LightFieldDRRPictures_TEST_LABEL CLI)
+  set(LightFieldDRRPicturesGTests lfdrrPicturesGTest.cxx)
+  CreateGoogleTestDriver(LightFieldDRRPictures "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRPicturesGTests}")
+  target_compile_definitions(LightFieldDRRPicturesGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
+                                                                      LFDRR_XVFB_RUN="${LFDRR_XVFB_RUN}")
+  add_dependencies(LightFieldDRRPicturesGTestDriver lfdrr)
+endif()

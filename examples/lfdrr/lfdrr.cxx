@@ -17,6 +17,7 @@
  *=========================================================================*/
 // lfdrr: the LightFieldDRR command-line tool. Each subcommand lives in its own lfdrr<Name>Command.cxx.
 #include "lfdrrCommon.h"
+#include "lfdrrPictures.h"
 
 #include <iostream>
 
@@ -36,6 +37,7 @@ main(int argc, char * argv[])
   lfdrr::AddRegisterCommand(app);
   lfdrr::AddEvaluateCommand(app);
   lfdrr::AddSimilarityCommand(app);
+  lfdrr::AddShowGeometryCommand(app);
 
   auto name = [&app]() {
     const auto subs = app.get_subcommands();
