@@ -19,4 +19,13 @@ pose=2.5,-1.5,3,-2,1.5,3.5
 "$lfdrr" drr --ct phantom.mha --geometry xray.json --pose $pose -o xray.mha
 "$lfdrr" register --xray xray.mha --geometry xray.json --slab slab.nrrd --metric mi --true-pose $pose \
   -o registration.json --drr-out registered_drr.png --overlay overlay.png
-echo "demo images: $(pwd)/drr_ap.png $(pwd)/drr_lateral.png $(pwd)/overlay.png"
+# Pictures with VTK, off-screen (under a virtual X server when there is no display): the scene of the registration
+# (CT at the true pose, source, slab planes, detector, rays) and the similarity curves (the paper's Figures 5-8).
+vtk=()
+if [ -z "${DISPLAY:-}" ]; then
+  vtk=(xvfb-run -a -s "-screen 0 1280x1024x24")
+fi
+"${vtk[@]}" "$lfdrr" show-geometry --ct phantom.mha --geometry xray.json --slab slab.nrrd --pose $pose -o scene.png
+"${vtk[@]}" "$lfdrr" similarity --ct phantom.mha --geometry xray.json --slabs 8x8x128x128 --steps 17 \
+  -o curves.csv --plot curves.png >/dev/null
+echo "demo images: $(pwd)/drr_ap.png $(pwd)/drr_lateral.png $(pwd)/overlay.png $(pwd)/scene.png $(pwd)/curves.png"
