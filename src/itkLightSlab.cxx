@@ -170,9 +170,17 @@ LineSamples(const LineTask & task,
   }
 }
 
+// GCC clones the portable kernel per x86-64 level; clang 14 (the fuzz build) clones no templates and knows no
+// "x86-64-v4" CPU test, so it gets the portable kernel alone.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#  define LFDRR_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#  define LFDRR_TARGET_CLONES
+#endif
+
 // The portable kernel: LineSamples, then the 16 samples and the blend.
 template <bool Checked, typename TOffset>
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) SizeValueType
+LFDRR_TARGET_CLONES SizeValueType
 EvaluateLinePortable(const LineTask & task)
 {
   const TOffset su = static_cast<TOffset>(task.stride[0]), sv = static_cast<TOffset>(task.stride[1]);
@@ -211,7 +219,7 @@ EvaluateLinePortable(const LineTask & task)
   return missed;
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #  define LFDRR_HAVE_AVX2_KERNEL 1
 #  pragma GCC push_options
 #  pragma GCC target("avx2,fma")
