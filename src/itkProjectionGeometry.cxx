@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cerrno>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -125,6 +126,15 @@ ProjectionGeometry::Validate() const
       !AllFinite(m_DetectorSpacing.GetDataPointer(), 2) || !AllFinite(m_Isocenter.GetDataPointer(), 3))
   {
     Fail("geometry holds a value that is not finite");
+  }
+  // Coordinates beyond a kilometre are no radiograph geometry, and distances between them could overflow.
+  auto within = [](const double * v, unsigned int n) {
+    return std::all_of(v, v + n, [](double x) { return std::abs(x) <= 1e6; });
+  };
+  if (!within(m_SourcePoint.GetDataPointer(), 3) || !within(m_DetectorOrigin.GetDataPointer(), 3) ||
+      !within(m_Isocenter.GetDataPointer(), 3) || !within(m_DetectorSpacing.GetDataPointer(), 2))
+  {
+    Fail("geometry holds a coordinate or spacing beyond 1e6 mm");
   }
   constexpr double tol = 1e-6;
   if (std::abs(m_DetectorU.GetNorm() - 1.0) > tol || std::abs(m_DetectorV.GetNorm() - 1.0) > tol ||

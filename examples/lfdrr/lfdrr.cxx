@@ -28,6 +28,7 @@ main(int argc, char * argv[])
                 "fields) for 2D-3D registration" };
   // Problems are reported as one line each, by lfdrr itself; ITK's multi-line warnings would bury them.
   itk::Object::GlobalWarningDisplayOff();
+  lfdrr::InstallSignalHandlers();
   app.require_subcommand(1);
   app.set_version_flag("--version", "lfdrr 0.1.0");
   lfdrr::AddPhantomCommand(app);

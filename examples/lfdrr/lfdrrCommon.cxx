@@ -36,6 +36,7 @@
 #include <regex>
 #include <iostream>
 #include <sstream>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -43,6 +44,8 @@ namespace lfdrr {
 namespace {
 // The temporary file being written, removed by the signal handler if the run is interrupted.
 char g_TemporaryPath[4096] = { 0 };
+// Where the handler writes: stderr, or its saved copy while WriteAtomically silences the writers' own prints.
+volatile std::sig_atomic_t g_MessageFd = 2;
 
 extern "C" void
 RemoveTemporaryAndExit(int signal)
@@ -51,8 +54,8 @@ RemoveTemporaryAndExit(int signal)
   {
     ::unlink(g_TemporaryPath);
   }
-  const char message[] = "lfdrr: interrupted; no output written\n";
-  ssize_t    ignored = ::write(2, message, sizeof(message) - 1);
+  const char message[] = "lfdrr: interrupted; no partial file left\n";
+  ssize_t    ignored = ::write(g_MessageFd, message, sizeof(message) - 1);
   (void)ignored;
   ::_exit(128 + signal);
 }
@@ -284,6 +287,15 @@ ReadCT(const std::string & path)
         throw Error(path + ": unsupported pixel type (" + std::to_string(io->GetNumberOfComponents()) +
                     " components per voxel); a scalar CT is needed");
       }
+      // ITK's reader would turn a negative spacing into a flipped axis and stop at a zero one with a long
+      // message: refuse both from the header.
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        if (!(io->GetSpacing(d) > 0.0) || !std::isfinite(io->GetSpacing(d)))
+        {
+          throw Error(path + ": the voxel spacing must be positive and finite");
+        }
+      }
       CheckMetaImageComplete(path, io);
       auto reader = itk::ImageFileReader<CTImageType>::New();
       reader->SetImageIO(io);
@@ -352,6 +364,24 @@ Corners(const CTImageType * image)
   return corners;
 }
 
+void
+CheckSourceOutsideCT(const CTImageType * ct, const itk::ProjectionGeometry & geometry)
+{
+  itk::ContinuousIndex<double, 3> index;
+  ct->TransformPhysicalPointToContinuousIndex(geometry.GetSourcePoint(), index);
+  const auto & region = ct->GetLargestPossibleRegion();
+  bool         inside = true;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    inside = inside && index[d] >= region.GetIndex()[d] - 0.5 &&
+             index[d] <= region.GetIndex()[d] + static_cast<double>(region.GetSize()[d]) - 0.5;
+  }
+  if (inside)
+  {
+    throw Error("the source lies inside the CT volume; move it outside the CT");
+  }
+}
+
 itk::ProjectionGeometry::Pointer
 ReadGeometry(const std::string & path)
 {
@@ -396,6 +426,7 @@ ComputeSlab(const CTImageType *                 ct,
             const std::array<unsigned int, 4> & size,
             int                                 threads)
 {
+  CheckSourceOutsideCT(ct, geometry);
   auto slabGeometry = itk::LightSlabGeometry::New();
   try
   {
@@ -436,6 +467,10 @@ ReadRadiograph(const std::string & path)
   if (::stat(path.c_str(), &st) != 0 || S_ISDIR(st.st_mode))
   {
     throw Error(path + ": no such radiograph file");
+  }
+  if (::access(path.c_str(), R_OK) != 0)
+  {
+    throw Error(path + ": cannot read (" + std::strerror(errno) + ")");
   }
   if (st.st_size == 0)
   {
@@ -519,6 +554,14 @@ CheckOutputPath(const std::string & path, const std::vector<std::string> & exten
 }
 
 void
+InstallSignalHandlers()
+{
+  std::signal(SIGINT, RemoveTemporaryAndExit);
+  std::signal(SIGTERM, RemoveTemporaryAndExit);
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
+void
 WriteAtomically(const std::string & path, const std::function<void(const std::string &)> & write)
 {
   const auto        slash = path.find_last_of('/');
@@ -535,7 +578,29 @@ WriteAtomically(const std::string & path, const std::function<void(const std::st
   std::strcpy(g_TemporaryPath, temporary.c_str());
   auto previousInt = std::signal(SIGINT, RemoveTemporaryAndExit);
   auto previousTerm = std::signal(SIGTERM, RemoveTemporaryAndExit);
+  // ITK's writers (MetaIO, NIfTI, libtiff) print their own lines on a failed write; lfdrr reports one line.
+  std::cerr.flush();
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  const int null = ::open("/dev/null", O_WRONLY);
+  if (saved >= 0 && null >= 0)
+  {
+    g_MessageFd = saved;
+    ::dup2(null, 2);
+  }
+  if (null >= 0)
+  {
+    ::close(null);
+  }
   auto restore = [&]() {
+    std::cerr.flush();
+    std::fflush(stderr);
+    if (saved >= 0)
+    {
+      ::dup2(saved, 2);
+      g_MessageFd = 2;
+      ::close(saved);
+    }
     std::signal(SIGINT, previousInt);
     std::signal(SIGTERM, previousTerm);
     g_TemporaryPath[0] = '\0';
@@ -563,6 +628,44 @@ WriteAtomically(const std::string & path, const std::function<void(const std::st
   restore();
 }
 
+namespace {
+// ITK's MetaImage, NIfTI and PNG writers print a failed write (a full disk, a file-size limit) and return as
+// if all went well: the temporary is read back and compared before it may replace the target.
+template <typename TImage>
+void
+CheckWritten(const TImage * image, const std::string & temporary, const std::string & path)
+{
+  const std::string        incomplete = path + ": cannot write (the file came out incomplete: disk full or too large?)";
+  typename TImage::Pointer back;
+  try
+  {
+    auto io = itk::ImageIOFactory::CreateImageIO(temporary.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
+    if (!io)
+    {
+      throw Error(incomplete);
+    }
+    io->SetFileName(temporary);
+    io->ReadImageInformation();
+    CheckMetaImageComplete(temporary, io);
+    back = itk::ReadImage<TImage>(temporary);
+  }
+  catch (const itk::ExceptionObject &)
+  {
+    throw Error(incomplete);
+  }
+  catch (const Error &)
+  {
+    throw Error(incomplete);
+  }
+  const auto n = image->GetBufferedRegion().GetNumberOfPixels();
+  if (back->GetLargestPossibleRegion().GetSize() != image->GetLargestPossibleRegion().GetSize() ||
+      !std::equal(image->GetBufferPointer(), image->GetBufferPointer() + n, back->GetBufferPointer()))
+  {
+    throw Error(incomplete);
+  }
+}
+} // namespace
+
 void
 WriteDRR(const DRRImageType * image, const std::string & path)
 {
@@ -577,7 +680,9 @@ WriteDRR(const DRRImageType * image, const std::string & path)
         filter->SetInput(image);
         filter->SetOutputMinimum(0);
         filter->SetOutputMaximum(std::numeric_limits<PixelType>::max());
+        filter->Update();
         itk::WriteImage(filter->GetOutput(), temporary);
+        CheckWritten(filter->GetOutput(), temporary, path);
       };
       if (ext == ".png")
       {
@@ -591,6 +696,7 @@ WriteDRR(const DRRImageType * image, const std::string & path)
     else
     {
       itk::WriteImage(image, temporary, ext == ".nii.gz");
+      CheckWritten(image, temporary, path);
     }
   });
 }
@@ -598,7 +704,10 @@ WriteDRR(const DRRImageType * image, const std::string & path)
 void
 WriteVolume(const itk::Image<short, 3> * image, const std::string & path)
 {
-  WriteAtomically(path, [&](const std::string & temporary) { itk::WriteImage(image, temporary, true); });
+  WriteAtomically(path, [&](const std::string & temporary) {
+    itk::WriteImage(image, temporary, true);
+    CheckWritten(image, temporary, path);
+  });
 }
 
 void

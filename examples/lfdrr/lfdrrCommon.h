@@ -29,6 +29,7 @@
 
 #include <array>
 #include <chrono>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -65,6 +66,25 @@ ParseNumbers(const std::string & text, std::size_t count, const std::string & op
 std::array<unsigned int, 2>
 ParseSize(const std::string & text, const std::string & option, unsigned int maximum);
 
+/** CLI::Range for a real option that refuses NaN too (every comparison with NaN is false, so CLI::Range lets it
+ * through). */
+inline CLI::Validator
+FiniteRange(double minimum, double maximum)
+{
+  const std::string range = "[" + std::to_string(minimum) + " - " + std::to_string(maximum) + "]";
+  return CLI::Validator(
+    [minimum, maximum, range](std::string & text) {
+      char *       end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (end == text.c_str() || *end != '\0' || !(v >= minimum && v <= maximum))
+      {
+        return "Value " + text + " not in range " + range;
+      }
+      return std::string();
+    },
+    "FLOAT in " + range);
+}
+
 /** A thread count: 1 to 1024. */
 int
 CheckThreads(int threads, const std::string & option);
@@ -77,6 +97,10 @@ ReadCT(const std::string & path);
 /** The 8 corners of the CT's bounding box (voxel faces) in world coordinates. */
 std::array<itk::Point<double, 3>, 8>
 Corners(const CTImageType * image);
+
+/** Fails unless the geometry's source lies outside the CT's voxels (no ray could start outside the CT). */
+void
+CheckSourceOutsideCT(const CTImageType * ct, const itk::ProjectionGeometry & geometry);
 
 /** Reads and validates a geometry JSON file. */
 itk::ProjectionGeometry::Pointer
@@ -118,6 +142,12 @@ WriteDRR(const DRRImageType * image, const std::string & path);
 /** Writes a volume as 16-bit integers, atomically. */
 void
 WriteVolume(const itk::Image<short, 3> * image, const std::string & path);
+
+/** Makes SIGINT and SIGTERM, at any time of a run (computing or writing), remove the temporary file being
+ * written, print one line and exit with 128 + the signal; ignores SIGXFSZ so that a write beyond the file-size
+ * limit fails with EFBIG and is reported instead of killing the process with a partial file. */
+void
+InstallSignalHandlers();
 
 /** Runs `write(temporaryPath)` and renames the result onto `path`; removes the temporary file on any
  * failure or on SIGINT/SIGTERM. */

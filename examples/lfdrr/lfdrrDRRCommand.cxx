@@ -124,7 +124,7 @@ AddDRRCommand(CLI::App & app)
   cmd->add_flag("--raw", options->raw, "Sum the stored voxel values instead of converting HU to attenuation");
   cmd->add_option("--mu-water", options->muWater, "Attenuation of water, 1/mm, for mu = mu_water (1 + HU/1000)")
     ->capture_default_str()
-    ->check(CLI::Range(1e-6, 10.0));
+    ->check(FiniteRange(1e-6, 10.0));
   cmd
     ->add_option(
       "--repeat", options->repeat, "Render N times in-process and print 'median render time: <ms> ms' (benchmarking)")

@@ -39,7 +39,7 @@ AddPhantomCommand(CLI::App & app)
     ->check(CLI::Range(8u, 1024u));
   cmd->add_option("--fov", options->fov, "Side of the cube in mm, centred on the origin")
     ->capture_default_str()
-    ->check(CLI::Range(10.0, 2000.0));
+    ->check(FiniteRange(10.0, 2000.0));
   cmd->add_option("-o,--output", options->output, "Output volume (.mha, .nrrd, .nii, .nii.gz)")->required();
   cmd->callback([options]() {
     CheckOutputPath(options->output, { ".mha", ".nrrd", ".nii", ".nii.gz" }, "--output");

@@ -104,7 +104,7 @@ AddRegisterCommand(CLI::App & app)
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads for the DRRs (default: all cores)");
   cmd->add_option("--step-tolerance", options->stepTolerance, "Powell's line tolerance, mm or degrees")
     ->capture_default_str()
-    ->check(CLI::Range(1e-6, 10.0));
+    ->check(FiniteRange(1e-6, 10.0));
   cmd->add_option("--max-iterations", options->maxIterations, "Powell iterations at most")
     ->capture_default_str()
     ->check(CLI::Range(1u, 10000u));
@@ -165,7 +165,9 @@ AddRegisterCommand(CLI::App & app)
     }
     else
     {
-      registration->SetCT(ReadCT(options->ct));
+      const auto ct = ReadCT(options->ct);
+      CheckSourceOutsideCT(ct, *geometry);
+      registration->SetCT(ct);
     }
     registration->SetSimilarity(options->metric == "mi"
                                   ? itk::RadiographRegistration::SimilarityEnum::MutualInformation

@@ -61,7 +61,7 @@ AddSlabCommand(CLI::App & app)
   cmd->add_flag("--raw", options->raw, "Sum the stored voxel values instead of converting HU to attenuation");
   cmd->add_option("--mu-water", options->muWater, "Attenuation of water, 1/mm")
     ->capture_default_str()
-    ->check(CLI::Range(1e-6, 10.0));
+    ->check(FiniteRange(1e-6, 10.0));
   cmd->add_flag("--dry-run", options->dryRun, "Print the planes, sample spacings and memory; compute nothing");
   cmd->add_option("-o,--output", options->output, "Output slab (.nrrd)")->required();
   cmd->callback([options, threads]() {
@@ -83,7 +83,8 @@ AddSlabCommand(CLI::App & app)
     const int  nThreads = threads->count() ? CheckThreads(options->threads, "--threads") : omp_get_num_procs();
     const auto geometry = ReadGeometry(options->geometry);
     const auto ct = ReadCT(options->ct);
-    auto       slabGeometry = itk::LightSlabGeometry::New();
+    CheckSourceOutsideCT(ct, *geometry);
+    auto slabGeometry = itk::LightSlabGeometry::New();
     try
     {
       slabGeometry->Fit(*geometry, Corners(ct), range, focal[0], focal[1], image[0], image[1], options->virtualPlane);
