@@ -12,6 +12,11 @@ set(LightFieldDRRGTests
     itkPenalisedImageToImageMetricGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
+# Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build
+# can compile just this one; docs/RELIABILITY.md).
+set(LightFieldDRRSharedSlabGTests itkSharedSlabGTest.cxx)
+CreateGoogleTestDriver(LightFieldDRRSharedSlab "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRSharedSlabGTests}")
+
 # Tests on the real CT volumes and against plastimatch.
 set(LightFieldDRRData_TEST_LABEL RUNS_LONG)
 set(LightFieldDRRDataGTests itkRealDataGTest.cxx)
@@ -20,11 +25,18 @@ target_compile_definitions(LightFieldDRRDataGTestDriver PRIVATE LFDRR_DEFAULT_DA
 
 # The lfdrr command line: exit codes, messages, files.
 set(LightFieldDRRCommandLine_TEST_LABEL CLI)
-set(LightFieldDRRCommandLineGTests lfdrrCommandLineGTest.cxx)
+set(LightFieldDRRCommandLineGTests lfdrrCommandLineGTest.cxx lfdrrBadInputGTest.cxx lfdrrInterruptionGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRCommandLine "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRCommandLineGTests}")
 target_compile_definitions(LightFieldDRRCommandLineGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
                                                                        LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
 add_dependencies(LightFieldDRRCommandLineGTestDriver lfdrr)
+
+# libFuzzer targets (clang): configure with -DLightFieldDRR_BUILD_FUZZERS=ON and
+# CMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined so that the library is instrumented too (.ci/run).
+option(LightFieldDRR_BUILD_FUZZERS "Build the libFuzzer targets in test/fuzz (clang only)" OFF)
+if(LightFieldDRR_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 # The VTK pictures of lfdrr, under xvfb-run (software GL), when lfdrr is built with them (examples/CMakeLists.txt).
 find_package(VTK 9 QUIET COMPONENTS RenderingOpenGL2 ChartsCore)

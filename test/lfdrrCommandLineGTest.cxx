@@ -18,125 +18,17 @@
 // The lfdrr command line as a user meets it: every subcommand's help, the normal runs, and bad input, each
 // checked for a non-zero exit, a one-line message naming the file or option and the problem, and no output
 // file (nor a temporary one) left behind.
-#include "lfdrrTestUtilities.h"
+#include "lfdrrCommandLineTest.h"
 
 #include <climits>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
-#include <dirent.h>
-#include <fstream>
-#include <set>
-#include <sstream>
-#include <sys/wait.h>
+#include <map>
 
 namespace {
-struct Result
-{
-  int         status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string
-ReadText(const std::string & path)
-{
-  std::ifstream     in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-bool
-Exists(const std::string & path)
-{
-  std::ifstream in(path);
-  return in.good();
-}
-
-std::set<std::string>
-Listing(const std::string & dir)
-{
-  std::set<std::string> names;
-  if (DIR * d = opendir(dir.c_str()))
-  {
-    while (dirent * e = readdir(d))
-    {
-      const std::string n = e->d_name;
-      if (n != "." && n != "..")
-      {
-        names.insert(n);
-      }
-    }
-    closedir(d);
-  }
-  return names;
-}
-
-// A fresh folder per test, with the phantom and a geometry that fit each other.
-class CommandLine : public ::testing::Test
-{
-protected:
-  std::string dir;
-
-  void
-  SetUp() override
-  {
-    const auto * info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = lfdrr_test::OutputDir() + "/cli_" + info->name();
-    std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
-    char absolute[4096];
-    ASSERT_NE(realpath(dir.c_str(), absolute), nullptr);
-    dir = absolute;
-  }
-
-  Result
-  Run(const std::string & args) const
-  {
-    Result            r;
-    const std::string out = dir + "/.stdout", err = dir + "/.stderr";
-    const std::string cmd = std::string("cd '") + dir + "' && " + LFDRR_EXECUTABLE + " " + args + " >'" + out +
-                            "' 2>'" + err + "' </dev/null";
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    r.out = ReadText(out);
-    r.err = ReadText(err);
-    std::remove(out.c_str());
-    std::remove(err.c_str());
-    return r;
-  }
-
-  void
-  MakePhantomAndGeometry() const
-  {
-    ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
-    ASSERT_EQ(
-      Run("geometry --sad 1000 --sid 1500 --gantry 0 --detector 32x24 --spacing 8 --ct ct.mha -o g.json").status, 0);
-  }
-
-  // The run fails with status 1 or 2, one line on stderr naming `subject` and saying `problem`, and leaves the
-  // folder as it was.
-  void
-  ExpectRefused(const std::string & args, const std::string & subject, const std::string & problem) const
-  {
-    const auto before = Listing(dir);
-    const auto r = Run(args);
-    EXPECT_TRUE(r.status == 1 || r.status == 2) << args << " exited " << r.status;
-    EXPECT_NE(r.err.find(subject), std::string::npos) << args << " -> " << r.err;
-    EXPECT_NE(r.err.find(problem), std::string::npos) << args << " -> " << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
-    EXPECT_EQ(Listing(dir), before) << args << " left a file behind";
-  }
-
-  // A hand-written MetaImage, so that its header can say anything.
-  void
-  WriteMHA(const std::string & name, const std::string & header, const std::vector<float> & data) const
-  {
-    std::ofstream f(dir + "/" + name, std::ios::binary);
-    f << header << "ElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
-    f.write(reinterpret_cast<const char *>(data.data()), data.size() * sizeof(float));
-  }
-};
+using lfdrr_test::CommandLine;
+using lfdrr_test::Exists;
+using lfdrr_test::Listing;
+using lfdrr_test::ReadText;
 
 const char * kHeader3D = "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 1 1\n";
 } // namespace

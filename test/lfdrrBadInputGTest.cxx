@@ -1,0 +1,438 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// The bad-input matrix of docs/RELIABILITY.md: every lfdrr subcommand against bad files (CT, radiograph,
+// geometry, slab), bad poses, absurd sizes and thread counts. Each row is its own ctest case and checks a
+// non-zero exit, one line naming the file or option and the problem, and no file left behind.
+#include "lfdrrCommandLineTest.h"
+
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <map>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace {
+struct Row
+{
+  std::string name;    // the ctest case name: <subcommand>_<input>_<problem>
+  std::string args;    // run in a folder holding ct.mha, g.json and the bad files the arguments name
+  std::string subject; // the file or option the message must name
+  std::string problem; // and what it must say
+};
+
+void
+PrintTo(const Row & row, std::ostream * os)
+{
+  *os << row.args;
+}
+
+const char * kHeader3D = "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 1 1\n";
+const char * kHeader2D = "ObjectType = Image\nNDims = 2\nDimSize = 32 24\nElementSpacing = 8 8\n";
+// A good geometry for the phantom (a 400 mm cube about the origin) to make the bad ones from.
+const char * kGeometry = "{\"source\":[0,-1000,0],\"isocenter\":[0,0,0],\"detector\":{\"origin\":[-124,500,92],"
+                         "\"u\":[1,0,0],\"v\":[0,0,-1],\"spacing\":[8,8],\"size\":[32,24]}}";
+
+std::string
+Replaced(std::string text, const std::string & what, const std::string & with)
+{
+  const auto at = text.find(what);
+  return at == std::string::npos ? text : text.replace(at, what.size(), with);
+}
+
+// The bad CT files: name in the folder -> the problem the message must state.
+const std::vector<std::pair<std::string, std::string>> kBadVolumes = {
+  { "missing.mha", "no such file" },
+  { "unreadable.mha", "cannot read" },
+  { "empty.mha", "empty" },
+  { "truncated.mha", "truncated" },
+  { "text.mha", "not an image" },
+  { "flat.mha", "3-D CT is needed" },
+  { "vector.mha", "unsupported pixel type" },
+  { "nan.mha", "NaN or infinite" },
+  { "zero.mha", "spacing must be positive" },
+  { "negative.mha", "spacing must be positive" },
+  { "skew.mha", "not orthonormal" },
+};
+
+// The bad geometry files.
+const std::vector<std::pair<std::string, std::string>> kBadGeometries = {
+  { "missing.json", "cannot open" },          { "unreadable.json", "cannot open" },
+  { "empty.json", "invalid JSON" },           { "syntax.json", "invalid JSON" },
+  { "nokey.json", "'isocenter' is missing" }, { "wrongtype.json", "'source' must be an array of 3 numbers" },
+  { "overflow.json", "out of range" },        { "huge.json", "beyond 1e6 mm" },
+  { "inside.json", "inside the CT" },         { "through.json", "passes through the source" },
+  { "zerosize.json", "from 1 to" },           { "bigdetector.json", "from 1 to" },
+  { "skewuv.json", "orthonormal" },
+};
+
+std::vector<Row>
+Matrix()
+{
+  std::vector<Row> rows;
+  auto             stem = [](const std::string & file) { return file.substr(0, file.find('.')); };
+  // Each subcommand that reads a CT, with the rest of its command line.
+  const std::vector<std::pair<std::string, std::string>> ctCommands = {
+    { "geometry", "geometry --sad 1000 --sid 1500 --detector 8x8 --spacing 1 -o out.json --ct " },
+    { "drr", "drr --geometry g.json -o out.mha --ct " },
+    { "slab", "slab --geometry g.json --focal-size 4x4 --image-size 8x8 -o out.nrrd --ct " },
+    { "register", "register --xray pr.mha --geometry g.json -o out.json --ct " },
+    { "evaluate", "evaluate --geometry g.json --poses 1 --plastimatch off -o out.md --ct " },
+    { "similarity", "similarity --geometry g.json --slabs 4x4x8x8 --steps 3 -o out.csv --ct " },
+  };
+  for (const auto & [command, line] : ctCommands)
+  {
+    for (const auto & [file, problem] : kBadVolumes)
+    {
+      rows.push_back({ command + "_ct_" + stem(file), line + file, file, problem });
+    }
+  }
+  // Each subcommand that reads a geometry file.
+  const std::vector<std::pair<std::string, std::string>> geometryCommands = {
+    { "drr", "drr --ct ct.mha -o out.mha --geometry " },
+    { "slab", "slab --ct ct.mha --focal-size 4x4 --image-size 8x8 -o out.nrrd --geometry " },
+    { "register", "register --xray pr.mha --ct ct.mha -o out.json --geometry " },
+    { "evaluate", "evaluate --ct ct.mha --poses 1 --plastimatch off -o out.md --geometry " },
+    { "similarity", "similarity --ct ct.mha --slabs 4x4x8x8 --steps 3 -o out.csv --geometry " },
+  };
+  for (const auto & [command, line] : geometryCommands)
+  {
+    for (const auto & [file, problem] : kBadGeometries)
+    {
+      // The source inside the CT is found where the CT meets the geometry, and is reported with the source.
+      const std::string subject = file == "inside.json" ? "source" : file;
+      rows.push_back({ command + "_geometry_" + stem(file), line + file, subject, problem });
+    }
+  }
+  // Radiographs.
+  const std::string reg = "register --geometry g.json --ct ct.mha -o out.json --xray ";
+  for (const auto & [file, problem] :
+       std::vector<std::pair<std::string, std::string>>{ { "missing.mha", "no such radiograph" },
+                                                         { "unreadable.mha", "cannot read" },
+                                                         { "empty.mha", "empty" },
+                                                         { "text.mha", "not an image" },
+                                                         { "xtruncated.mha", "truncated" },
+                                                         { "ct.mha", "must be 2-D" },
+                                                         { "xvector.mha", "unsupported pixel type" },
+                                                         { "xnan.mha", "NaN or infinite" },
+                                                         { "xsmall.mha", "but the geometry's detector is 32x24" } })
+  {
+    rows.push_back({ "register_xray_" + stem(file), reg + file, file, problem });
+  }
+  // Light slabs: bad files, and good ones used with another geometry.
+  const std::vector<std::pair<std::string, std::string>> slabCommands = {
+    { "drr", "drr --geometry g.json -o out.mha --slab " },
+    { "register", "register --xray pr.mha --geometry g.json -o out.json --slab " },
+    { "evaluate", "evaluate --ct ct.mha --geometry g.json --poses 1 --plastimatch off -o out.md --slab " },
+  };
+  for (const auto & [command, line] : slabCommands)
+  {
+    for (const auto & [file, problem] :
+         std::vector<std::pair<std::string, std::string>>{ { "missing.nrrd", "no such light slab" },
+                                                           { "sempty.nrrd", "not a light slab" },
+                                                           { "ct.mha", "not a light slab" },
+                                                           { "s3d.nrrd", "4-D float image" },
+                                                           { "struncated.nrrd", "truncated" },
+                                                           { "snan.nrrd", "not finite" },
+                                                           { "sbadheader.nrrd", "but its geometry says" } })
+    {
+      rows.push_back({ command + "_slab_" + stem(file), line + file, file, problem });
+    }
+    rows.push_back({ command + "_slab_othergeometry",
+                     Replaced(line, "g.json", "other.json") + "s.nrrd",
+                     "s.nrrd",
+                     "another geometry" });
+  }
+  // Poses and ranges.
+  const std::string drr = "drr --ct ct.mha --geometry g.json -o out.mha ";
+  const std::string lf = "drr --slab s.nrrd --geometry g.json -o out.mha ";
+  const std::string regSlab = "register --xray pr.mha --geometry g.json --slab s.nrrd -o out.json ";
+  rows.push_back({ "drr_pose_count", drr + "--pose 1,2,3", "--pose", "expected 6" });
+  rows.push_back({ "drr_pose_word", drr + "--pose 1,2,3,a,5,6", "--pose", "not a list of finite numbers" });
+  rows.push_back({ "drr_pose_nan", drr + "--pose 1,2,3,nan,5,6", "--pose", "finite" });
+  rows.push_back({ "drr_pose_inf", drr + "--pose 1,2,inf,0,5,6", "--pose", "finite" });
+  rows.push_back({ "drr_pose_overflow", drr + "--pose 1,2,1e999,0,5,6", "--pose", "finite" });
+  rows.push_back({ "drr_pose_empty", drr + "--pose ''", "--pose", "not a list of finite numbers" });
+  rows.push_back({ "drr_pose_sourceinside", drr + "--pose 0,-900,0,0,0,0", "source", "inside the CT" });
+  rows.push_back({ "drr_pose_outsideslab", lf + "--pose 0,0,0,0,0,4.5", "--pose", "outside the light slab" });
+  rows.push_back({ "register_init_count", regSlab + "--init 1,2", "--init", "expected 6" });
+  rows.push_back({ "register_init_word", regSlab + "--init 0,0,0,x,0,0", "--init", "not a list of finite numbers" });
+  rows.push_back({ "register_init_outsiderange", regSlab + "--init 0,0,0,0,0,7", "--init", "outside" });
+  rows.push_back(
+    { "register_range_exceedsslab", regSlab + "--range 6,5,5,5,5,5", "--range", "exceeds the light slab" });
+  rows.push_back({ "register_range_zero", regSlab + "--range 0,5,5,5,5,5", "--range", "above 0" });
+  rows.push_back({ "register_truepose_word", regSlab + "--true-pose 1,2,3,4,5,z", "--true-pose", "finite numbers" });
+  rows.push_back(
+    { "slab_range_count", "slab --ct ct.mha --geometry g.json --range 1,2,3 -o out.nrrd", "--range", "expected 6" });
+  rows.push_back({ "slab_range_negative",
+                   "slab --ct ct.mha --geometry g.json --range 1,2,3,4,5,-1 -o out.nrrd",
+                   "--range",
+                   "from 0 to 90" });
+  rows.push_back({ "slab_range_huge",
+                   "slab --ct ct.mha --geometry g.json --range 1,2,3,4,5,1e9 -o out.nrrd",
+                   "--range",
+                   "from 0 to 90" });
+  rows.push_back({ "evaluate_range_word",
+                   "evaluate --ct ct.mha --geometry g.json --range 5,5,5,5,5,five -o out.md",
+                   "--range",
+                   "finite numbers" });
+  rows.push_back({ "similarity_range_nan",
+                   "similarity --ct ct.mha --geometry g.json --range 5,5,5,5,5,nan -o out.csv",
+                   "--range",
+                   "finite numbers" });
+  // Absurd sizes: refused before allocating.
+  const std::string geom = "geometry --sad 1000 --sid 1500 --isocenter 0,0,0 ";
+  rows.push_back(
+    { "geometry_detector_million", geom + "--detector 1000000x1000000 -o out.json", "--detector", "from 1 to" });
+  rows.push_back({ "geometry_detector_zero", geom + "--detector 0x10 -o out.json", "--detector", "from 1 to" });
+  rows.push_back({ "geometry_detector_word", geom + "--detector 10 -o out.json", "--detector", "NUxNV" });
+  rows.push_back({ "geometry_spacing_zero", geom + "--spacing 0 -o out.json", "--spacing", "positive" });
+  rows.push_back({ "geometry_spacing_negative", geom + "--spacing -1,2 -o out.json", "--spacing", "positive" });
+  rows.push_back(
+    { "geometry_sad_nan", "geometry --sad nan --sid 1500 --isocenter 0,0,0 -o out.json", "SAD", "positive" });
+  rows.push_back({ "geometry_sid_huge",
+                   "geometry --sad 1000 --sid 1e308 --isocenter 0,0,0 -o out.json",
+                   "geometry",
+                   "beyond 1e6 mm" });
+  rows.push_back({ "slab_size_largerthanmemory",
+                   "slab --ct ct.mha --geometry g.json --focal-size 4096x4096 --image-size 4096x4096 -o out.nrrd",
+                   "light slab needs",
+                   "MiB are available" });
+  rows.push_back({ "slab_size_overflow",
+                   "slab --ct ct.mha --geometry g.json --focal-size 4097x4 --image-size 8x8 -o out.nrrd",
+                   "--focal-size",
+                   "from 1 to 4096" });
+  rows.push_back({ "slab_size_one",
+                   "slab --ct ct.mha --geometry g.json --focal-size 1x4 --image-size 8x8 -o out.nrrd",
+                   "--focal-size",
+                   "at least 2" });
+  rows.push_back({ "slab_size_word",
+                   "slab --ct ct.mha --geometry g.json --image-size 8xeight -o out.nrrd",
+                   "--image-size",
+                   "whole numbers" });
+  rows.push_back({ "similarity_slabs_largerthanmemory",
+                   "similarity --ct ct.mha --geometry g.json --slabs 4096x4096x4096x4096 --steps 3 -o out.csv",
+                   "light slab needs",
+                   "MiB are available" });
+  rows.push_back({ "similarity_slabs_word",
+                   "similarity --ct ct.mha --geometry g.json --slabs 4x4x8 --steps 3 -o out.csv",
+                   "--slabs",
+                   "NUxNV" });
+  rows.push_back({ "phantom_size_zero", "phantom --size 0 -o out.mha", "--size", "" });
+  rows.push_back({ "phantom_size_negative", "phantom --size -8 -o out.mha", "--size", "" });
+  rows.push_back({ "phantom_size_million", "phantom --size 1000000 -o out.mha", "--size", "" });
+  rows.push_back({ "phantom_fov_zero", "phantom --fov 0 -o out.mha", "--fov", "" });
+  rows.push_back({ "phantom_fov_nan", "phantom --fov nan -o out.mha", "--fov", "not in range" });
+  rows.push_back({ "drr_muwater_nan", drr + "--mu-water nan", "--mu-water", "not in range" });
+  rows.push_back({ "slab_muwater_nan",
+                   "slab --ct ct.mha --geometry g.json --mu-water nan -o out.nrrd",
+                   "--mu-water",
+                   "not in range" });
+  rows.push_back(
+    { "register_steptolerance_nan", regSlab + "--step-tolerance nan", "--step-tolerance", "not in range" });
+  rows.push_back({ "phantom_output_nofolder", "phantom -o nofolder/out.mha", "--output", "does not exist" });
+  rows.push_back({ "phantom_output_extension", "phantom -o out.png", "--output", "must end in one of" });
+  // Thread counts.
+  const std::vector<std::pair<std::string, std::string>> threadCommands = {
+    { "drr", drr },
+    { "slab", "slab --ct ct.mha --geometry g.json -o out.nrrd " },
+    { "register", regSlab },
+    { "evaluate", "evaluate --ct ct.mha --geometry g.json --slab s.nrrd -o out.md " },
+    { "similarity", "similarity --ct ct.mha --geometry g.json -o out.csv " },
+  };
+  for (const auto & [command, line] : threadCommands)
+  {
+    for (const auto & [label, count] : std::vector<std::pair<std::string, std::string>>{
+           { "zero", "0" }, { "negative", "-3" }, { "huge", "100000" }, { "overflow", "99999999999" } })
+    {
+      const std::string problem = label == "overflow" ? "" : "from 1 to 1024";
+      rows.push_back({ command + "_threads_" + label, line + "--threads " + count, "--threads", problem });
+    }
+  }
+  return rows;
+}
+
+class BadInput
+    : public lfdrr_test::CommandLine
+    , public ::testing::WithParamInterface<Row>
+{
+protected:
+  // Makes the good inputs (phantom, geometry) and, lazily, the files the row's arguments name.
+  void
+  MakeInputs(const std::string & args)
+  {
+    MakePhantomAndGeometry();
+    const std::map<std::string, std::function<void()>> makers = {
+      { "unreadable.mha",
+        [&] {
+          WriteMHA("unreadable.mha", kHeader3D, std::vector<float>(64));
+          ::chmod((dir + "/unreadable.mha").c_str(), 0);
+        } },
+      { "empty.mha", [&] { std::ofstream(dir + "/empty.mha"); } },
+      { "truncated.mha", [&] { WriteMHA("truncated.mha", kHeader3D, std::vector<float>(20)); } },
+      { "text.mha", [&] { std::ofstream(dir + "/text.mha") << "this is not an image\n"; } },
+      { "flat.mha",
+        [&] {
+          WriteMHA(
+            "flat.mha", "ObjectType = Image\nNDims = 2\nDimSize = 4 4\nElementSpacing = 1 1\n", std::vector<float>(16));
+        } },
+      { "vector.mha",
+        [&] {
+          WriteMHA("vector.mha", std::string(kHeader3D) + "ElementNumberOfChannels = 3\n", std::vector<float>(192));
+        } },
+      { "nan.mha",
+        [&] {
+          std::vector<float> v(64, 0.0f);
+          v[10] = std::nanf("");
+          v[20] = INFINITY;
+          WriteMHA("nan.mha", kHeader3D, v);
+        } },
+      { "zero.mha",
+        [&] {
+          WriteMHA("zero.mha",
+                   "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 0 1\n",
+                   std::vector<float>(64));
+        } },
+      { "negative.mha",
+        [&] {
+          WriteMHA("negative.mha",
+                   "ObjectType = Image\nNDims = 3\nDimSize = 4 4 4\nElementSpacing = 1 1 -2\n",
+                   std::vector<float>(64));
+        } },
+      { "skew.mha",
+        [&] {
+          WriteMHA(
+            "skew.mha", std::string(kHeader3D) + "TransformMatrix = 1 0 0 0.5 1 0 0 0 1\n", std::vector<float>(64));
+        } },
+      { "xtruncated.mha", [&] { WriteMHA("xtruncated.mha", kHeader2D, std::vector<float>(100)); } },
+      { "xvector.mha",
+        [&] {
+          WriteMHA(
+            "xvector.mha", std::string(kHeader2D) + "ElementNumberOfChannels = 2\n", std::vector<float>(2 * 32 * 24));
+        } },
+      { "xnan.mha",
+        [&] {
+          std::vector<float> v(32 * 24, 1.0f);
+          v[7] = -INFINITY;
+          WriteMHA("xnan.mha", kHeader2D, v);
+        } },
+      { "xsmall.mha",
+        [&] {
+          WriteMHA("xsmall.mha",
+                   "ObjectType = Image\nNDims = 2\nDimSize = 16 16\nElementSpacing = 8 8\n",
+                   std::vector<float>(256, 1.0f));
+        } },
+      { "pr.mha", [&] { ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o pr.mha").status, 0); } },
+      { "unreadable.json",
+        [&] {
+          std::ofstream(dir + "/unreadable.json") << kGeometry;
+          ::chmod((dir + "/unreadable.json").c_str(), 0);
+        } },
+      { "empty.json", [&] { std::ofstream(dir + "/empty.json"); } },
+      { "syntax.json", [&] { std::ofstream(dir + "/syntax.json") << "{ \"source\": [0, 0, "; } },
+      { "nokey.json",
+        [&] { std::ofstream(dir + "/nokey.json") << Replaced(kGeometry, "\"isocenter\"", "\"isocentre\""); } },
+      { "wrongtype.json",
+        [&] { std::ofstream(dir + "/wrongtype.json") << Replaced(kGeometry, "[0,-1000,0]", "\"0,-1000,0\""); } },
+      { "overflow.json",
+        [&] { std::ofstream(dir + "/overflow.json") << Replaced(kGeometry, "[0,-1000,0]", "[0,-1e999,0]"); } },
+      { "huge.json",
+        [&] { std::ofstream(dir + "/huge.json") << Replaced(kGeometry, "[0,-1000,0]", "[1e308,-1e308,1e308]"); } },
+      { "inside.json",
+        [&] { std::ofstream(dir + "/inside.json") << Replaced(kGeometry, "[0,-1000,0]", "[0,-100,0]"); } },
+      { "through.json",
+        [&] { std::ofstream(dir + "/through.json") << Replaced(kGeometry, "[-124,500,92]", "[-124,-1000,92]"); } },
+      { "zerosize.json", [&] { std::ofstream(dir + "/zerosize.json") << Replaced(kGeometry, "[32,24]", "[0,24]"); } },
+      { "bigdetector.json",
+        [&] { std::ofstream(dir + "/bigdetector.json") << Replaced(kGeometry, "[32,24]", "[1000000,1000000]"); } },
+      { "skewuv.json",
+        [&] { std::ofstream(dir + "/skewuv.json") << Replaced(kGeometry, "\"v\":[0,0,-1]", "\"v\":[0.6,0,-0.8]"); } },
+      { "other.json",
+        [&] {
+          ASSERT_EQ(Run("geometry --sad 900 --sid 1500 --detector 32x24 --spacing 8 --ct ct.mha -o other.json").status,
+                    0);
+        } },
+      { "s.nrrd", [&] { MakeSlab("s.nrrd"); } },
+      { "sempty.nrrd", [&] { std::ofstream(dir + "/sempty.nrrd"); } },
+      { "s3d.nrrd", [&] { ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o s3d.nrrd").status, 0); } },
+      { "struncated.nrrd",
+        [&] {
+          MakeSlab(".good.nrrd");
+          const std::string text = lfdrr_test::ReadText(dir + "/.good.nrrd");
+          std::ofstream(dir + "/struncated.nrrd", std::ios::binary) << text.substr(0, text.size() - 100);
+          std::remove((dir + "/.good.nrrd").c_str());
+        } },
+      { "snan.nrrd",
+        [&] {
+          MakeSlab(".good.nrrd");
+          std::string  text = lfdrr_test::ReadText(dir + "/.good.nrrd");
+          const float  nan = std::nanf("");
+          const size_t at = text.find("\n\n") + 2 + 4 * 17;
+          std::memcpy(&text[at], &nan, sizeof(nan));
+          std::ofstream(dir + "/snan.nrrd", std::ios::binary) << text;
+          std::remove((dir + "/.good.nrrd").c_str());
+        } },
+      { "sbadheader.nrrd",
+        [&] {
+          // The header's slab geometry says 5 focal samples per side where the data hold 4.
+          MakeSlab(".good.nrrd");
+          const std::string text = lfdrr_test::ReadText(dir + "/.good.nrrd");
+          std::ofstream(dir + "/sbadheader.nrrd", std::ios::binary)
+            << Replaced(text, "\"size\":[4,4,", "\"size\":[5,4,");
+          std::remove((dir + "/.good.nrrd").c_str());
+        } },
+    };
+    for (const auto & [file, make] : makers)
+    {
+      if (args.find(file) != std::string::npos)
+      {
+        make();
+      }
+    }
+    ASSERT_TRUE(lfdrr_test::Exists(dir + "/ct.mha"));
+  }
+
+  void
+  MakeSlab(const std::string & name)
+  {
+    ASSERT_EQ(
+      Run("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 20x20 --range 4,4,4,4,4,4 -o " + name)
+        .status,
+      0);
+  }
+};
+
+TEST_P(BadInput, IsRefused)
+{
+  const Row & row = GetParam();
+  MakeInputs(row.args);
+  // Permissions do not stop root: run the unreadable rows as nobody, in a folder nobody may write.
+  std::string prefix;
+  if (row.args.find("unreadable") != std::string::npos && ::geteuid() == 0)
+  {
+    ::chmod(dir.c_str(), 0777);
+    prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
+  }
+  ExpectRefused(row.args, row.subject, row.problem, prefix);
+}
+
+INSTANTIATE_TEST_SUITE_P(Matrix,
+                         BadInput,
+                         ::testing::ValuesIn(Matrix()),
+                         [](const ::testing::TestParamInfo<Row> & info) { return info.param.name; });
+} // namespace
