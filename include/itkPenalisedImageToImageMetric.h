@@ -20,6 +20,8 @@
 
 #include "itkImageToImageMetric.h"
 
+#include <functional>
+
 namespace itk {
 /** \class PenalisedImageToImageMetric
  * \brief Wraps an image-to-image metric g and a box of half-widths \f$\varepsilon_i\f$ around nominal
@@ -79,6 +81,13 @@ public:
   itkSetClampMacro(TransitionWidth, double, 1e-9, 1.0);
   itkGetConstMacro(TransitionWidth, double);
 
+  /** Where the box lies: in the transform parameters themselves (the default), or in coordinates y = toBox(x)
+   * with x = fromBox(y) back, e.g. the pose of the CT when the transform is the inverse of that motion (a
+   * box on the pose is not a box on the inverse's parameters). d and \f$\hat{x}\f$ are then taken in y. */
+  using CoordinateMapType = std::function<ParametersType(const ParametersType &)>;
+  void
+  SetBoxCoordinates(CoordinateMapType toBox, CoordinateMapType fromBox);
+
   /** d(x): the distance of x from the box, each axis in half-widths; 0 inside. */
   double
   DistanceFromBox(const ParametersType & x) const;
@@ -108,6 +117,8 @@ private:
   ParametersType               m_HalfWidths;
   double                       m_SupremumOfMetric{ 0.0 };
   double                       m_TransitionWidth{ 0.01 };
+  CoordinateMapType            m_ToBox;
+  CoordinateMapType            m_FromBox;
 };
 } // namespace itk
 

@@ -54,12 +54,27 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::DistanceFromBox(const Pa
   {
     itkExceptionMacro("expected " << m_HalfWidths.Size() << " parameters, got " << x.Size());
   }
-  double d = 0.0;
-  for (unsigned int i = 0; i < x.Size(); ++i)
+  const ParametersType y = m_ToBox ? m_ToBox(x) : x;
+  double               d = 0.0;
+  for (unsigned int i = 0; i < y.Size(); ++i)
   {
-    d += std::max(0.0, std::abs(x[i] - m_NominalParameters[i]) - m_HalfWidths[i]) / m_HalfWidths[i];
+    d += std::max(0.0, std::abs(y[i] - m_NominalParameters[i]) - m_HalfWidths[i]) / m_HalfWidths[i];
   }
   return d;
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
+PenalisedImageToImageMetric<TFixedImage, TMovingImage>::SetBoxCoordinates(CoordinateMapType toBox,
+                                                                          CoordinateMapType fromBox)
+{
+  if (!toBox != !fromBox)
+  {
+    itkExceptionMacro("the box coordinates need both maps, or neither");
+  }
+  m_ToBox = std::move(toBox);
+  m_FromBox = std::move(fromBox);
+  this->Modified();
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -75,13 +90,13 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::GetValue(const Parameter
   {
     return m_Metric->GetValue(x);
   }
-  ParametersType nearest(x);
-  for (unsigned int i = 0; i < x.Size(); ++i)
+  ParametersType nearest = m_ToBox ? m_ToBox(x) : x;
+  for (unsigned int i = 0; i < nearest.Size(); ++i)
   {
-    nearest[i] =
-      std::min(std::max(x[i], m_NominalParameters[i] - m_HalfWidths[i]), m_NominalParameters[i] + m_HalfWidths[i]);
+    nearest[i] = std::min(std::max(nearest[i], m_NominalParameters[i] - m_HalfWidths[i]),
+                          m_NominalParameters[i] + m_HalfWidths[i]);
   }
-  const double boundary = m_Metric->GetValue(nearest);
+  const double boundary = m_Metric->GetValue(m_FromBox ? m_FromBox(nearest) : nearest);
   return boundary + (m_SupremumOfMetric - boundary) * std::min(1.0, d / m_TransitionWidth) + d;
 }
 

@@ -34,9 +34,19 @@ namespace itk {
  * The radiograph is the fixed image, as a one-slice 3-D image on the detector plane; the CT is the moving
  * image; the transform maps the detector into the CT, so it is the inverse \f$G^{-1}\f$ of the pose motion,
  * and GetPose() reports the pose \f$v\f$ of SPEC section 2 (mm, degrees). The penalty box is \f$\pm\varepsilon\f$
- * (SetRange) on the transform's parameters around the nominal pose (the identity), the light slab's range.
+ * (SetRange) on the pose (mapped to and from the transform's parameters, PenalisedImageToImageMetric::
+ * SetBoxCoordinates), around the nominal pose, within the light slab's range, widened by 5 % (SetBoxMargin):
+ * a true pose on the range's boundary then lies inside the box, not in the penalty's wall, where Powell's
+ * combined directions stall (xi up to 13 % on such cases without the margin). The light slab covers the
+ * widened box: LightSlabGeometry::Fit pads its planes by 5 % of their extent, which is more.
  * Scales make a unit step 1 mm or 1 degree; Powell's line (step) tolerance is 0.1 (the paper's), its value
  * tolerance 1e-6, at most 100 iterations; all settable.
+ *
+ * A second Powell run, from the first one's result with fresh (axis) directions, a step of 0.25 and a line
+ * tolerance of 0.01 (SetRefinementStepTolerance; 0 turns it off), refines the pose. A single projection sees
+ * the depth (along the beam) only through magnification, so the cost is flat along it and coupled to the
+ * other axes: with 0.1 alone, depth errors of 1 mm (xi 4.6 %) remain where the path meets the box's wall.
+ * GetNumberOfIterations() and GetNumberOfEvaluations() count both runs.
  *
  * \ingroup LightFieldDRR
  */
@@ -83,6 +93,10 @@ public:
   itkSetMacro(ValueTolerance, double);
   itkSetMacro(StepLength, double);
   itkSetMacro(MaximumIterations, unsigned int);
+  itkSetMacro(RefinementStepTolerance, double);
+  itkGetConstMacro(RefinementStepTolerance, double);
+  itkSetMacro(RefinementStepLength, double);
+  itkSetClampMacro(BoxMargin, double, 0.0, 0.05);
   itkSetMacro(NumberOfThreads, int);
   itkSetMacro(ConvertHUToAttenuation, bool);
   itkSetMacro(WaterAttenuation, double);
@@ -142,6 +156,9 @@ private:
   double                           m_ValueTolerance{ 1e-6 };
   double                           m_StepLength{ 1.0 };
   unsigned int                     m_MaximumIterations{ 100 };
+  double                           m_RefinementStepTolerance{ 0.01 };
+  double                           m_RefinementStepLength{ 0.25 };
+  double                           m_BoxMargin{ 0.05 };
   int                              m_NumberOfThreads{ 0 };
   bool                             m_ConvertHUToAttenuation{ true };
   double                           m_WaterAttenuation{ 0.02 };

@@ -179,15 +179,33 @@ RadiographRegistration::Update()
   similarity->SetNumberOfThreads(m_NumberOfThreads);
   auto metric = PenalisedImageToImageMetric<CTImageType, CTImageType>::New();
   metric->SetMetric(similarity);
+  // The box is on the pose (tx, ty, tz mm, rx, ry, rz degrees), not on the inverse motion's parameters:
+  // with rotations these differ, and a true pose on the box's boundary would lie in the penalty's wall.
   TransformType::ParametersType nominal(6), halfWidths(6);
   nominal.Fill(0.0);
-  const double radian = Math::pi / 180.0;
-  for (int k = 0; k < 3; ++k)
+  for (int k = 0; k < 6; ++k)
   {
-    halfWidths[k] = m_Range[3 + k] * radian; // Euler3D parameters: angles first, then translations
-    halfWidths[3 + k] = m_Range[k];
+    halfWidths[k] = m_Range[k] * (1.0 + m_BoxMargin);
   }
   metric->SetBox(nominal, halfWidths);
+  const ProjectionGeometry::ConstPointer geometry = m_Geometry;
+  metric->SetBoxCoordinates(
+    [geometry](const TransformType::ParametersType & x) {
+      auto t = TransformType::New();
+      t->SetComputeZYX(true);
+      t->SetCenter(geometry->GetIsocenter());
+      t->SetParameters(x);
+      const PoseType                pose = PoseFromTransform(t);
+      TransformType::ParametersType y(6);
+      std::copy(pose.begin(), pose.end(), y.begin());
+      return y;
+    },
+    [geometry](const TransformType::ParametersType & y) {
+      PoseType pose;
+      std::copy(y.begin(), y.end(), pose.begin());
+      return ParametersFromPose(*geometry, pose);
+    });
+  const double radian = Math::pi / 180.0;
   metric->SetSupremumOfMetric(similarity->GetSupremum());
 
   PowellOptimizer::ScalesType scales(6);
@@ -216,6 +234,17 @@ RadiographRegistration::Update()
   try
   {
     registration->Update();
+    m_NumberOfIterations = m_Optimizer->GetCurrentIteration();
+    m_NumberOfEvaluations = 0;
+    if (m_RefinementStepTolerance > 0.0)
+    {
+      m_NumberOfEvaluations = similarity->GetNumberOfEvaluations(); // Update() starts the count again
+      m_Optimizer->SetStepLength(m_RefinementStepLength);
+      m_Optimizer->SetStepTolerance(m_RefinementStepTolerance);
+      registration->SetInitialTransformParameters(registration->GetLastTransformParameters());
+      registration->Update();
+      m_NumberOfIterations += m_Optimizer->GetCurrentIteration();
+    }
   }
   catch (const ExceptionObject & e)
   {
@@ -225,10 +254,9 @@ RadiographRegistration::Update()
   transform->SetParameters(registration->GetLastTransformParameters());
   m_Pose = PoseFromTransform(transform);
   m_Cost = m_Optimizer->GetCurrentCost();
-  m_NumberOfIterations = m_Optimizer->GetCurrentIteration();
   // The DRR at the result (one more render, not counted).
   similarity->GetValue(registration->GetLastTransformParameters());
-  m_NumberOfEvaluations = similarity->GetNumberOfEvaluations() - 1;
+  m_NumberOfEvaluations += similarity->GetNumberOfEvaluations() - 1;
   m_FinalDRR = RadiographType::New();
   m_FinalDRR->Graft(const_cast<RadiographType *>(similarity->GetLastDRR()));
 }
@@ -240,6 +268,9 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "Similarity: " << (m_Similarity == SimilarityEnum::MutualInformation ? "MI" : "CC") << std::endl;
   os << indent << "StepTolerance: " << m_StepTolerance << std::endl;
   os << indent << "MaximumIterations: " << m_MaximumIterations << std::endl;
+  os << indent << "RefinementStepTolerance: " << m_RefinementStepTolerance << std::endl;
+  os << indent << "RefinementStepLength: " << m_RefinementStepLength << std::endl;
+  os << indent << "BoxMargin: " << m_BoxMargin << std::endl;
   os << indent << "Pose: " << m_Pose[0] << " " << m_Pose[1] << " " << m_Pose[2] << " " << m_Pose[3] << " " << m_Pose[4]
      << " " << m_Pose[5] << std::endl;
 }
