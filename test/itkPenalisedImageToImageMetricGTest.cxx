@@ -131,6 +131,25 @@ TEST(PenalisedImageToImageMetric, InsideContinuousGrowingAndAboveOutside)
   EXPECT_THROW(s.metric->SetBox(P(0, 0), P(1, 0)), itk::ExceptionObject);
 }
 
+TEST(PenalisedImageToImageMetric, BoxInOtherCoordinates)
+{
+  // A box on y = (a + b, a - b): inside and outside decided in y, and g taken at the box's point nearest in
+  // y, mapped back; without the maps the same parameters are inside.
+  Set  s = Make(2, -1);
+  auto toBox = [](const ParametersType & x) { return P(x[0] + x[1], x[0] - x[1]); };
+  auto fromBox = [](const ParametersType & y) { return P(0.5 * (y[0] + y[1]), 0.5 * (y[0] - y[1])); };
+  EXPECT_DOUBLE_EQ(s.metric->DistanceFromBox(P(4, 3)), 0.0);
+  s.metric->SetBoxCoordinates(toBox, fromBox);
+  EXPECT_DOUBLE_EQ(s.metric->DistanceFromBox(P(4, 3)), 2.0 / 5.0); // y = (7, 1): 2 beyond the face at 5
+  EXPECT_DOUBLE_EQ(s.metric->DistanceFromBox(P(2, 2)), 0.0);
+  EXPECT_DOUBLE_EQ(s.metric->GetValue(P(2, 2)), s.cc->GetValue(P(2, 2)));
+  // Continuous at the face y0 = 5, and above the inside beyond the shell.
+  const double onFace = s.cc->GetValue(P(2.5, 2.5));
+  EXPECT_NEAR(s.metric->GetValue(P(2.5 * (1 + 1e-9), 2.5)), onFace, 1e-3);
+  EXPECT_GT(s.metric->GetValue(P(3.0, 2.5)), 1.0);
+  EXPECT_THROW(s.metric->SetBoxCoordinates(toBox, nullptr), itk::ExceptionObject);
+}
+
 namespace {
 ParametersType
 Register(double sx, double sy)
