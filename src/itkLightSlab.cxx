@@ -171,8 +171,9 @@ LineSamples(const LineTask & task,
 }
 
 // GCC clones the portable kernel per x86-64 level; clang 14 (the fuzz build) clones no templates and knows no
-// "x86-64-v4" CPU test, so it gets the portable kernel alone.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+// "x86-64-v4" CPU test, so it gets the portable kernel alone, as do ThreadSanitizer builds (the clones' resolver
+// runs, instrumented, while the library is loaded, before TSan is up, and crashes).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #  define LFDRR_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #  define LFDRR_TARGET_CLONES
