@@ -427,6 +427,11 @@ TEST_P(BadInput, IsRefused)
   {
     ::chmod(dir.c_str(), 0777);
     prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
+    const std::string reach = prefix + "test -x '" + LFDRR_EXECUTABLE + "' -a -r '" + dir + "/ct.mha'";
+    if (std::system(reach.c_str()) != 0)
+    {
+      GTEST_SKIP() << "running as root, and nobody cannot reach lfdrr or this folder to be refused a file";
+    }
   }
   ExpectRefused(row.args, row.subject, row.problem, prefix);
 }
