@@ -13,10 +13,10 @@ trap 'rm -rf "$work"' EXIT
 echo "machine: $(nproc) cores; threads: $(nproc)"
 for v in "${volumes[@]}"; do
   echo
-  echo "#### $v: 256² radiographs at 1 mm, SAD 1000, SID 1500, AP, ±5 mm / ±5°, slab 32² × 256²"
+  echo "#### $v: 256² radiographs at 1 mm, SAD 1000, SID 1500, AP, ±5 mm / ±5°, slab 32² × 512²"
   echo
   "$lfdrr" geometry --sad 1000 --sid 1500 --detector 256x256 --spacing 1 --ct "$data/$v" -o "$work/g.json" >/dev/null
-  "$lfdrr" slab --ct "$data/$v" --geometry "$work/g.json" -o "$work/slab.nrrd" | sed 's/^/    /'
+  "$lfdrr" slab --ct "$data/$v" --geometry "$work/g.json" --image-size 512x512 -o "$work/slab.nrrd" | sed 's/^/    /'
   "$lfdrr" evaluate --ct "$data/$v" --geometry "$work/g.json" --slab "$work/slab.nrrd" --poses 20 --seed 1 \
     -o "$work/table.md" --csv "$work/table.csv" >/dev/null
   cat "$work/table.md"
