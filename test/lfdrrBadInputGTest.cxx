@@ -245,6 +245,10 @@ Matrix()
                    "not in range" });
   rows.push_back(
     { "register_steptolerance_nan", regSlab + "--step-tolerance nan", "--step-tolerance", "not in range" });
+  rows.push_back({ "evaluate_noise_nan",
+                   "evaluate --ct ct.mha --geometry g.json --poses 1 --plastimatch off --noise nan -o out.md",
+                   "--noise",
+                   "not in range" });
   rows.push_back({ "phantom_output_nofolder", "phantom -o nofolder/out.mha", "--output", "does not exist" });
   rows.push_back({ "phantom_output_extension", "phantom -o out.png", "--output", "must end in one of" });
   // Thread counts.

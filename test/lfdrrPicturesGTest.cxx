@@ -18,7 +18,7 @@
 // The VTK pictures of lfdrr (show-geometry, similarity --plot, evaluate --plot), made on the built-in phantom
 // under xvfb-run (software GL) and read back with ITK: each must show what it says, in the expected regions and
 // colours, and bad input must be refused with one line.
-#include "lfdrrTestUtilities.h"
+#include "lfdrrCommandLineTest.h"
 
 #include "itkImageFileReader.h"
 #include "itkRGBPixel.h"
@@ -33,41 +33,6 @@
 
 namespace {
 using RGBImageType = itk::Image<itk::RGBPixel<unsigned char>, 2>;
-
-struct Result
-{
-  int         status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string
-ReadText(const std::string & path)
-{
-  std::ifstream     in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::set<std::string>
-Listing(const std::string & dir)
-{
-  std::set<std::string> names;
-  if (DIR * d = opendir(dir.c_str()))
-  {
-    while (dirent * e = readdir(d))
-    {
-      const std::string n = e->d_name;
-      if (n != "." && n != "..")
-      {
-        names.insert(n);
-      }
-    }
-    closedir(d);
-  }
-  return names;
-}
 
 RGBImageType::Pointer
 ReadPNG(const std::string & path)
@@ -149,48 +114,27 @@ BoneCentroidX(const RGBImageType * image)
   return n > 0 ? sum / n / size[0] : -1.0;
 }
 
-class Pictures : public ::testing::Test
+// The command-line fixture, running lfdrr under a virtual X server unless a display is given (`display`
+// set: that DISPLAY, without xvfb-run).
+class Pictures : public lfdrr_test::CommandLine
 {
 protected:
-  std::string dir;
-
-  void
-  SetUp() override
+  static std::string
+  DisplayPrefix(const char * display)
   {
-    const auto * info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = lfdrr_test::OutputDir() + "/pictures_" + info->name();
-    std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
-    char absolute[4096];
-    ASSERT_NE(realpath(dir.c_str(), absolute), nullptr);
-    dir = absolute;
-  }
-
-  // Runs lfdrr in the test's folder; under a virtual X server unless a display is given (`display` set: that
-  // DISPLAY, without xvfb-run).
-  Result
-  Run(const std::string & args, const char * display = nullptr) const
-  {
-    Result            r;
-    const std::string out = dir + "/.stdout", err = dir + "/.stderr";
-    const char *      current = std::getenv("DISPLAY");
-    std::string       prefix;
     if (display != nullptr)
     {
-      prefix = std::string("DISPLAY='") + display + "' ";
+      return std::string("DISPLAY='") + display + "' ";
     }
-    else if (current == nullptr || *current == '\0')
-    {
-      prefix = std::string(LFDRR_XVFB_RUN) + " -a -s '-screen 0 1280x1024x24' ";
-    }
-    const std::string cmd =
-      "cd '" + dir + "' && " + prefix + LFDRR_EXECUTABLE + " " + args + " >'" + out + "' 2>'" + err + "' </dev/null";
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    r.out = ReadText(out);
-    r.err = ReadText(err);
-    std::remove(out.c_str());
-    std::remove(err.c_str());
-    return r;
+    const char * current = std::getenv("DISPLAY");
+    return current == nullptr || *current == '\0' ? std::string(LFDRR_XVFB_RUN) + " -a -s '-screen 0 1280x1024x24' "
+                                                  : std::string();
+  }
+
+  lfdrr_test::Result
+  Run(const std::string & args, const char * display = nullptr) const
+  {
+    return CommandLine::Run(args, DisplayPrefix(display));
   }
 
   void
@@ -207,13 +151,7 @@ protected:
                 const std::string & problem,
                 const char *        display = nullptr) const
   {
-    const auto before = Listing(dir);
-    const auto r = Run(args, display);
-    EXPECT_TRUE(r.status == 1 || r.status == 2) << args << " exited " << r.status;
-    EXPECT_NE(r.err.find(subject), std::string::npos) << args << " -> " << r.err;
-    EXPECT_NE(r.err.find(problem), std::string::npos) << args << " -> " << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
-    EXPECT_EQ(Listing(dir), before) << args << " left a file behind";
+    CommandLine::ExpectRefused(args, subject, problem, DisplayPrefix(display));
   }
 };
 } // namespace

@@ -41,6 +41,8 @@ namespace py = pybind11;
 using namespace pybind11::literals;
 
 namespace {
+using lfdrr::CheckCT;
+using lfdrr::CheckDirection;
 using lfdrr::CTImageType;
 using lfdrr::DRRImageType;
 using lfdrr::Error;
@@ -168,57 +170,6 @@ Tuple3(const T & v)
 {
   const double values[3] = { v[0], v[1], v[2] };
   return ToTuple(values, 3);
-}
-
-// ITK's own check (on SetDirection) refuses only singular matrices, with a message about ITK internals.
-void
-CheckDirection(const CTImageType::DirectionType & dir, const std::string & name)
-{
-  for (unsigned int a = 0; a < 3; ++a)
-  {
-    for (unsigned int b = 0; b < 3; ++b)
-    {
-      double dot = 0.0;
-      for (unsigned int r = 0; r < 3; ++r)
-      {
-        dot += dir[r][a] * dir[r][b];
-      }
-      if (!(std::abs(dot - (a == b ? 1.0 : 0.0)) < 1e-4))
-      {
-        throw Error(name + ": the direction matrix is not orthonormal");
-      }
-    }
-  }
-}
-
-// Checks a CT as lfdrr::ReadCT does (after reading): voxels, spacing, direction, finite values.
-void
-CheckCT(const CTImageType * image, const std::string & name)
-{
-  const auto & size = image->GetLargestPossibleRegion().GetSize();
-  if (size[0] == 0 || size[1] == 0 || size[2] == 0)
-  {
-    throw Error(name + ": the CT holds no voxels");
-  }
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    if (!(image->GetSpacing()[d] > 0.0) || !std::isfinite(image->GetSpacing()[d]))
-    {
-      throw Error(name + ": the voxel spacing must be positive and finite");
-    }
-    if (!std::isfinite(image->GetOrigin()[d]))
-    {
-      throw Error(name + ": the origin must be finite");
-    }
-  }
-  CheckDirection(image->GetDirection(), name);
-  const float * p = image->GetBufferPointer();
-  const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
-  const auto    bad = std::count_if(p, p + n, [](float v) { return !std::isfinite(v); });
-  if (bad > 0)
-  {
-    throw Error(name + ": " + std::to_string(bad) + " voxels are NaN or infinite");
-  }
 }
 
 // A CT on the memory of a (z, y, x) float32 C-contiguous array; other arrays are converted once.

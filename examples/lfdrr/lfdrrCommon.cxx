@@ -309,19 +309,42 @@ ReadCT(const std::string & path)
     throw Error(path + ": cannot read the CT: " + OneLine(e.GetDescription()));
   }
 
+  CheckCT(image, path);
+  return image;
+}
+
+void
+CheckCT(const CTImageType * image, const std::string & name)
+{
   const auto & size = image->GetLargestPossibleRegion().GetSize();
   if (size[0] == 0 || size[1] == 0 || size[2] == 0)
   {
-    throw Error(path + ": the CT holds no voxels");
+    throw Error(name + ": the CT holds no voxels");
   }
   for (unsigned int d = 0; d < 3; ++d)
   {
     if (!(image->GetSpacing()[d] > 0.0) || !std::isfinite(image->GetSpacing()[d]))
     {
-      throw Error(path + ": the voxel spacing must be positive and finite");
+      throw Error(name + ": the voxel spacing must be positive and finite");
+    }
+    if (!std::isfinite(image->GetOrigin()[d]))
+    {
+      throw Error(name + ": the origin must be finite");
     }
   }
-  const auto & dir = image->GetDirection();
+  CheckDirection(image->GetDirection(), name);
+  const float * p = image->GetBufferPointer();
+  const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
+  const auto    bad = std::count_if(p, p + n, [](float v) { return !std::isfinite(v); });
+  if (bad > 0)
+  {
+    throw Error(name + ": " + std::to_string(bad) + " voxels are NaN or infinite");
+  }
+}
+
+void
+CheckDirection(const CTImageType::DirectionType & dir, const std::string & name)
+{
   for (unsigned int a = 0; a < 3; ++a)
   {
     for (unsigned int b = 0; b < 3; ++b)
@@ -333,18 +356,10 @@ ReadCT(const std::string & path)
       }
       if (!(std::abs(dot - (a == b ? 1.0 : 0.0)) < 1e-4))
       {
-        throw Error(path + ": the direction matrix is not orthonormal");
+        throw Error(name + ": the direction matrix is not orthonormal");
       }
     }
   }
-  const float * p = image->GetBufferPointer();
-  const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
-  const auto    bad = std::count_if(p, p + n, [](float v) { return !std::isfinite(v); });
-  if (bad > 0)
-  {
-    throw Error(path + ": " + std::to_string(bad) + " voxels are NaN or infinite");
-  }
-  return image;
 }
 
 std::array<itk::Point<double, 3>, 8>

@@ -94,6 +94,15 @@ CheckThreads(int threads, const std::string & option);
 CTImageType::Pointer
 ReadCT(const std::string & path);
 
+// What ReadCT checks of a CT once read (voxels, spacing, origin, direction, finite values); `name` names it
+// in the error.
+void
+CheckCT(const CTImageType * image, const std::string & name);
+
+// ITK's own check (on SetDirection) refuses only singular matrices, with a message about ITK internals.
+void
+CheckDirection(const CTImageType::DirectionType & direction, const std::string & name);
+
 /** The 8 corners of the CT's bounding box (voxel faces) in world coordinates. */
 std::array<itk::Point<double, 3>, 8>
 Corners(const CTImageType * image);

@@ -134,7 +134,7 @@ AddEvaluateCommand(CLI::App & app)
   cmd->add_option("--range", o->range, "Pose range +/- (mm, degrees)")->capture_default_str();
   cmd->add_option("--noise", o->noise, "Gaussian noise added to each radiograph, sd as a fraction of its range")
     ->capture_default_str()
-    ->check(CLI::Range(0.0, 1.0));
+    ->check(FiniteRange(0.0, 1.0));
   cmd->add_option("--metrics", o->metrics, "Comma-separated: mi, cc")->capture_default_str();
   cmd->add_option("--methods", o->methods, "Comma-separated: lf (light field), rc (ray cast)")->capture_default_str();
   cmd->add_option("--plastimatch", o->plastimatch, "Also render radiographs with plastimatch: auto, on or off")
