@@ -22,6 +22,7 @@
 #include "itkCommand.h"
 #include "lfdrrTestUtilities.h"
 
+#include <algorithm>
 #include <cstring>
 
 using namespace lfdrr_test;
@@ -181,8 +182,19 @@ TEST(RayCastDRRImageFilter, ReExecutesOnNewPoseAndReportsProgress)
     static_cast<std::vector<float> *>(data)->push_back(static_cast<itk::ProcessObject *>(caller)->GetProgress());
   });
   filter->AddObserver(itk::ProgressEvent(), observer);
+  // Serial: an event per 16x16 tile (9 here) between 0 and 1. In parallel only thread 0 reports, and it may
+  // get no tile at all on a loaded machine, so there only 0 and 1 are certain.
+  filter->SerialOn();
   filter->Update();
-  ASSERT_GE(progress.size(), 3u);
+  ASSERT_GE(progress.size(), 11u);
+  EXPECT_FLOAT_EQ(progress.front(), 0.0f);
+  EXPECT_FLOAT_EQ(progress.back(), 1.0f);
+  EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
+  filter->SerialOff();
+  progress.clear();
+  filter->Modified();
+  filter->Update();
+  ASSERT_GE(progress.size(), 2u);
   EXPECT_FLOAT_EQ(progress.back(), 1.0f);
   const float first = filter->GetOutput()->GetPixel({ { 24, 24 } });
   auto        pose = g->MakePoseTransform({ 0, 0, 0, 0, 0, 20 });
