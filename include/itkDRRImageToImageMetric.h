@@ -96,9 +96,22 @@ public:
     return m_NumberOfEvaluations;
   }
 
-  /** The DRR of the last evaluation. */
+  /** The DRR of the last evaluation (with the correction added, if one is set). */
   const DRRType *
   GetLastDRR() const;
+
+  /** An image added to every rendered DRR before the comparison (nullptr: none), the same size as the
+   * detector. RadiographRegistration sets it to the difference between the exact ray-cast DRR and the
+   * light-field DRR at a pose (defect correction): the light field's interpolation error changes little over
+   * the small moves of a refinement, so the corrected DRRs are the exact ones near that pose. Kept across
+   * Initialize(). */
+  void
+  SetCorrection(const DRRType * correction);
+  const DRRType *
+  GetCorrection() const
+  {
+    return m_Correction;
+  }
 
   MeasureType
   GetValue(const ParametersType & parameters) const override;
@@ -139,6 +152,8 @@ private:
   double                           m_MovingHigh{ 1.0 };
   mutable SizeValueType            m_NumberOfEvaluations{ 0 };
   mutable const DRRType *          m_LastDRR{ nullptr };
+  typename DRRType::ConstPointer   m_Correction;
+  typename DRRType::Pointer        m_CorrectedDRR;
 };
 } // namespace itk
 

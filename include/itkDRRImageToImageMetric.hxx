@@ -106,7 +106,44 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Render(const ParametersType & 
   source->Update();
   ++m_NumberOfEvaluations;
   m_LastDRR = source->GetOutput();
+  if (m_Correction)
+  {
+    const float * drr = m_LastDRR->GetBufferPointer();
+    const float * correction = m_Correction->GetBufferPointer();
+    float *       corrected = m_CorrectedDRR->GetBufferPointer();
+    for (std::size_t k = 0; k < m_Radiograph.size(); ++k)
+    {
+      corrected[k] = drr[k] + correction[k];
+    }
+    m_LastDRR = m_CorrectedDRR;
+  }
   return m_LastDRR;
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
+DRRImageToImageMetric<TFixedImage, TMovingImage>::SetCorrection(const DRRType * correction)
+{
+  if (correction)
+  {
+    if (!m_Geometry)
+    {
+      itkExceptionMacro("set the geometry before the correction");
+    }
+    const auto & size = m_Geometry->GetDetectorSize();
+    const auto & given = correction->GetBufferedRegion().GetSize();
+    if (given[0] != size[0] || given[1] != size[1])
+    {
+      itkExceptionMacro("the correction is " << given[0] << "x" << given[1] << " pixels but the detector is " << size[0]
+                                             << "x" << size[1]);
+    }
+    m_CorrectedDRR = DRRType::New();
+    m_CorrectedDRR->CopyInformation(correction);
+    m_CorrectedDRR->SetRegions(correction->GetBufferedRegion());
+    m_CorrectedDRR->Allocate();
+  }
+  m_Correction = correction;
+  this->Modified();
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -229,6 +266,7 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::PrintSelf(std::ostream & os, I
   os << indent << "NumberOfHistogramBins: " << m_NumberOfHistogramBins << std::endl;
   os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
   os << indent << "NumberOfEvaluations: " << m_NumberOfEvaluations << std::endl;
+  os << indent << "Correction: " << (m_Correction ? "set" : "none") << std::endl;
 }
 } // namespace itk
 

@@ -46,7 +46,18 @@ namespace itk {
  * tolerance of 0.01 (SetRefinementStepTolerance; 0 turns it off), refines the pose. A single projection sees
  * the depth (along the beam) only through magnification, so the cost is flat along it and coupled to the
  * other axes: with 0.1 alone, depth errors of 1 mm (xi 4.6 %) remain where the path meets the box's wall.
- * GetNumberOfIterations() and GetNumberOfEvaluations() count both runs.
+ * GetNumberOfIterations() and GetNumberOfEvaluations() count every run.
+ *
+ * With both a slab and the CT (SetSlab and SetCT), the light field registers and the exact ray caster
+ * corrects it (at most NumberOfCorrections rounds, default 4; 0 turns it off): at the found pose, the
+ * difference between the ray-cast and the light-field DRR is added to every later light-field DRR
+ * (DRRImageToImageMetric::SetCorrection), and a refinement run starts from there; the rounds stop when one
+ * moves every axis by less than the step tolerance. This is defect correction:
+ * the light field's interpolation error changes little over the refinement's small moves, so the corrected
+ * cost is the exact cost near the pose, for two DRRs per round. Along the depth, where the cost is flattest,
+ * the interpolation error still varies with the pose, so the rounds converge geometrically (by about 0.6 per
+ * round on the head volume's worst case). They remove the depth bias that the interpolation leaves on coarse
+ * CTs (the head volume: xi up to 5 % without, 1.1 % with; see docs/BENCHMARKS.md).
  *
  * \ingroup LightFieldDRR
  */
@@ -96,6 +107,10 @@ public:
   itkSetMacro(RefinementStepTolerance, double);
   itkGetConstMacro(RefinementStepTolerance, double);
   itkSetMacro(RefinementStepLength, double);
+  itkSetMacro(NumberOfCorrections, unsigned int);
+  itkGetConstMacro(NumberOfCorrections, unsigned int);
+  /** The correction rounds the last Update() made. */
+  itkGetConstMacro(NumberOfCorrectionRounds, unsigned int);
   itkSetClampMacro(BoxMargin, double, 0.0, 0.05);
   itkSetMacro(NumberOfThreads, int);
   itkSetMacro(ConvertHUToAttenuation, bool);
@@ -158,6 +173,8 @@ private:
   unsigned int                     m_MaximumIterations{ 100 };
   double                           m_RefinementStepTolerance{ 0.01 };
   double                           m_RefinementStepLength{ 0.25 };
+  unsigned int                     m_NumberOfCorrections{ 4 };
+  unsigned int                     m_NumberOfCorrectionRounds{ 0 };
   double                           m_BoxMargin{ 0.05 };
   int                              m_NumberOfThreads{ 0 };
   bool                             m_ConvertHUToAttenuation{ true };

@@ -231,19 +231,71 @@ RadiographRegistration::Update()
   registration->SetFixedImageRegion(fixed->GetLargestPossibleRegion());
   registration->SetInitialTransformParameters(initial);
   const auto start = std::chrono::steady_clock::now();
+  m_NumberOfIterations = 0;
+  m_NumberOfEvaluations = 0;
+  m_NumberOfCorrectionRounds = 0;
+  auto run = [&](double stepLength, double stepTolerance) {
+    m_Optimizer->SetStepLength(stepLength);
+    m_Optimizer->SetStepTolerance(stepTolerance);
+    registration->Update(); // Initialize() starts the metric's count again
+    registration->SetInitialTransformParameters(registration->GetLastTransformParameters());
+    m_NumberOfIterations += m_Optimizer->GetCurrentIteration();
+    m_NumberOfEvaluations += similarity->GetNumberOfEvaluations();
+  };
   try
   {
-    registration->Update();
-    m_NumberOfIterations = m_Optimizer->GetCurrentIteration();
-    m_NumberOfEvaluations = 0;
+    run(m_StepLength, m_StepTolerance);
     if (m_RefinementStepTolerance > 0.0)
     {
-      m_NumberOfEvaluations = similarity->GetNumberOfEvaluations(); // Update() starts the count again
-      m_Optimizer->SetStepLength(m_RefinementStepLength);
-      m_Optimizer->SetStepTolerance(m_RefinementStepTolerance);
-      registration->SetInitialTransformParameters(registration->GetLastTransformParameters());
-      registration->Update();
-      m_NumberOfIterations += m_Optimizer->GetCurrentIteration();
+      run(m_RefinementStepLength, m_RefinementStepTolerance);
+    }
+    if (m_Slab && m_CT && m_NumberOfCorrections > 0)
+    {
+      auto rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
+      rayCast->SetInput(m_CT);
+      rayCast->SetGeometry(m_Geometry);
+      rayCast->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
+      rayCast->SetWaterAttenuation(m_WaterAttenuation);
+      rayCast->SetNumberOfThreads(m_NumberOfThreads);
+      const double tolerance = m_RefinementStepTolerance > 0.0 ? m_RefinementStepTolerance : m_StepTolerance;
+      for (unsigned int c = 0; c < m_NumberOfCorrections; ++c)
+      {
+        const auto parameters = registration->GetLastTransformParameters();
+        transform->SetParameters(parameters);
+        rayCast->SetTransform(transform->GetInverseTransform());
+        rayCast->Update();
+        similarity->SetCorrection(nullptr);
+        similarity->GetValue(parameters);
+        auto correction = RadiographType::New();
+        correction->CopyInformation(rayCast->GetOutput());
+        correction->SetRegions(rayCast->GetOutput()->GetBufferedRegion());
+        correction->Allocate();
+        const float * exact = rayCast->GetOutput()->GetBufferPointer();
+        const float * field = similarity->GetLastDRR()->GetBufferPointer();
+        float *       d = correction->GetBufferPointer();
+        for (std::size_t k = 0; k < detector[0] * detector[1]; ++k)
+        {
+          d[k] = exact[k] - field[k];
+        }
+        similarity->SetCorrection(correction);
+        m_NumberOfEvaluations += 2;
+        run(m_RefinementStepLength, tolerance);
+        // Stop when the round moved the pose by less than the paper's tolerance on every axis.
+        transform->SetParameters(registration->GetLastTransformParameters());
+        const PoseType after = PoseFromTransform(transform);
+        transform->SetParameters(parameters);
+        const PoseType before = PoseFromTransform(transform);
+        ++m_NumberOfCorrectionRounds;
+        bool moved = false;
+        for (int k = 0; k < 6; ++k)
+        {
+          moved = moved || std::abs(after[k] - before[k]) >= m_StepTolerance;
+        }
+        if (!moved)
+        {
+          break;
+        }
+      }
     }
   }
   catch (const ExceptionObject & e)
@@ -256,7 +308,6 @@ RadiographRegistration::Update()
   m_Cost = m_Optimizer->GetCurrentCost();
   // The DRR at the result (one more render, not counted).
   similarity->GetValue(registration->GetLastTransformParameters());
-  m_NumberOfEvaluations += similarity->GetNumberOfEvaluations() - 1;
   m_FinalDRR = RadiographType::New();
   m_FinalDRR->Graft(const_cast<RadiographType *>(similarity->GetLastDRR()));
 }
@@ -270,6 +321,7 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "MaximumIterations: " << m_MaximumIterations << std::endl;
   os << indent << "RefinementStepTolerance: " << m_RefinementStepTolerance << std::endl;
   os << indent << "RefinementStepLength: " << m_RefinementStepLength << std::endl;
+  os << indent << "NumberOfCorrections: " << m_NumberOfCorrections << std::endl;
   os << indent << "BoxMargin: " << m_BoxMargin << std::endl;
   os << indent << "Pose: " << m_Pose[0] << " " << m_Pose[1] << " " << m_Pose[2] << " " << m_Pose[3] << " " << m_Pose[4]
      << " " << m_Pose[5] << std::endl;

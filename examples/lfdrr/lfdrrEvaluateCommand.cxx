@@ -45,6 +45,12 @@ struct Row
   std::size_t evaluations;
 };
 
+const char *
+MethodName(const std::string & method)
+{
+  return method == "lf" ? "light field" : method == "lfc" ? "light field + RC correction" : "ray cast";
+}
+
 double
 MedianOf(std::vector<double> v)
 {
@@ -118,6 +124,7 @@ AddEvaluateCommand(CLI::App & app)
     std::string methods = "lf,rc";
     std::string plastimatch = "auto";
     int         threads = 0;
+    unsigned    corrections = 4;
   };
   auto   o = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -136,7 +143,14 @@ AddEvaluateCommand(CLI::App & app)
     ->capture_default_str()
     ->check(FiniteRange(0.0, 1.0));
   cmd->add_option("--metrics", o->metrics, "Comma-separated: mi, cc")->capture_default_str();
-  cmd->add_option("--methods", o->methods, "Comma-separated: lf (light field), rc (ray cast)")->capture_default_str();
+  cmd
+    ->add_option("--methods",
+                 o->methods,
+                 "Comma-separated: lf (light field), lfc (light field corrected by exact ray casts), rc (ray cast)")
+    ->capture_default_str();
+  cmd->add_option("--corrections", o->corrections, "Ray-cast correction rounds of the lfc method, at most")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, 20u));
   cmd->add_option("--plastimatch", o->plastimatch, "Also render radiographs with plastimatch: auto, on or off")
     ->capture_default_str()
     ->check(CLI::IsMember({ "auto", "on", "off" }));
@@ -169,14 +183,14 @@ AddEvaluateCommand(CLI::App & app)
       return out;
     };
     const auto metrics = split(o->metrics, { "mi", "cc" }, "--metrics");
-    const auto methods = split(o->methods, { "lf", "rc" }, "--methods");
+    const auto methods = split(o->methods, { "lf", "lfc", "rc" }, "--methods");
     const auto range = ParseRange(o->range, "--range");
     const int  nThreads = threads->count() ? CheckThreads(o->threads, "--threads") : omp_get_num_procs();
     const auto geometry = ReadGeometry(o->geometry);
     const auto ct = ReadCT(o->ct);
 
     itk::LightSlab::Pointer slab;
-    if (std::find(methods.begin(), methods.end(), "lf") != methods.end())
+    if (std::find_if(methods.begin(), methods.end(), [](const std::string & m) { return m != "rc"; }) != methods.end())
     {
       if (!o->slab.empty())
       {
@@ -280,14 +294,15 @@ AddEvaluateCommand(CLI::App & app)
             r->SetNumberOfThreads(nThreads);
             r->SetSimilarity(metric == "mi" ? itk::RadiographRegistration::SimilarityEnum::MutualInformation
                                             : itk::RadiographRegistration::SimilarityEnum::CorrelationCoefficient);
-            if (method == "lf")
+            if (method != "rc")
             {
               r->SetSlab(slab);
             }
-            else
+            if (method != "lf")
             {
-              r->SetCT(ct);
+              r->SetCT(ct); // the ray caster, or the light field's correction
             }
+            r->SetNumberOfCorrections(o->corrections);
             try
             {
               r->Update();
@@ -342,8 +357,8 @@ AddEvaluateCommand(CLI::App & app)
       }
       const Row * r = group.front();
       md << std::fixed << std::setprecision(2) << "| " << r->renderer << " | " << (r->metric == "mi" ? "MI" : "CC")
-         << " | " << (r->method == "lf" ? "light field" : "ray cast") << " | " << group.size() << " | " << MedianOf(xi)
-         << " | " << *std::max_element(xi.begin(), xi.end()) << " | " << success << "/" << group.size() << " | "
+         << " | " << MethodName(r->method) << " | " << group.size() << " | " << MedianOf(xi) << " | "
+         << *std::max_element(xi.begin(), xi.end()) << " | " << success << "/" << group.size() << " | "
          << std::setprecision(3) << axis[0] << ", " << axis[1] << ", " << axis[2] << " | " << axis[3] << ", " << axis[4]
          << ", " << axis[5] << " | " << MedianOf(mtre) << " | " << MedianOf(seconds) << " | " << std::setprecision(0)
          << MedianOf(evaluations) << " |\n";
@@ -391,11 +406,10 @@ AddEvaluateCommand(CLI::App & app)
       std::vector<EvaluationCase> cases;
       for (const auto & r : rows)
       {
-        cases.push_back(
-          { r.renderer + " " + (r.metric == "mi" ? "MI" : "CC") + " " + (r.method == "lf" ? "light field" : "ray cast"),
-            r.pose,
-            r.xi,
-            r.seconds });
+        cases.push_back({ r.renderer + " " + (r.metric == "mi" ? "MI" : "CC") + " " + MethodName(r.method),
+                          r.pose,
+                          r.xi,
+                          r.seconds });
       }
       PlotEvaluation(cases, o->plot);
     }
