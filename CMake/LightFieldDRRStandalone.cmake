@@ -13,6 +13,12 @@ file(MAKE_DIRECTORY "${ITK_TEST_OUTPUT_DIR}")
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-Wall -Wextra)
 endif()
+# Debian's ITK 5.2 generated its compiler-detection header for GCC alone; clang builds (the fuzzers, the
+# ThreadSanitizer run of the OpenMP kernels) pre-include a shim that reads it once as GCC 12.
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_options("SHELL:-include ${CMAKE_CURRENT_LIST_DIR}/itkCompilerDetectionForClang.h"
+                      -Wno-builtin-macro-redefined)
+endif()
 
 find_program(LightFieldDRR_CCACHE ccache)
 if(LightFieldDRR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)

@@ -126,6 +126,10 @@ public:
   itkGetConstMacro(ConvertHUToAttenuation, bool);
   itkSetMacro(WaterAttenuation, double);
   itkGetConstMacro(WaterAttenuation, double);
+  /** What identifies the CT the samples were computed from (LightSlabImageFilter::CTFingerprint; empty:
+   * unknown, as in slabs written before it was recorded), so that a slab is not used with another CT. */
+  itkSetStringMacro(CTFingerprint);
+  itkGetStringMacro(CTFingerprint);
 
   /** Throws if a value is non-finite, a size below 2, a spacing not positive or the axes not orthonormal. */
   void
@@ -160,6 +164,7 @@ private:
   RangeType           m_Range{ { 0, 0, 0, 0, 0, 0 } };
   bool                m_ConvertHUToAttenuation{ true };
   double              m_WaterAttenuation{ 0.02 };
+  std::string         m_CTFingerprint;
 };
 } // namespace itk
 

@@ -71,9 +71,16 @@ public:
   itkSetMacro(MemoryLimit, unsigned long long);
   itkGetConstMacro(MemoryLimit, unsigned long long);
 
-  /** The slab (geometry and the output samples) after Update(). */
+  /** The slab (geometry and the output samples) after Update(); its geometry is a copy of SlabGeometry that
+   * records the input's CTFingerprint. */
   LightSlab::Pointer
   GetSlab();
+
+  /** "<nx>x<ny>x<nz> fnv1a64:<16 hex digits>": the size, and a 64-bit FNV-1a hash of the voxel values and of
+   * the spacing, origin and direction (rounded to 1e-6, so that readers of different formats agree). Equal
+   * CTs give equal fingerprints; another CT, even of the same size, a different one. */
+  static std::string
+  CTFingerprint(const InputImageType * ct);
 
 protected:
   LightSlabImageFilter();

@@ -20,6 +20,11 @@
 
 #include "itkLightSlabImageFilter.h"
 
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
 #include <atomic>
 #include <omp.h>
 
@@ -128,9 +133,46 @@ template <typename TInputImage>
 LightSlab::Pointer
 LightSlabImageFilter<TInputImage>::GetSlab()
 {
+  auto geometry = GeometryType::New();
+  geometry->FromJSONString(m_SlabGeometry->ToJSONString(), "the slab geometry");
+  geometry->SetCTFingerprint(CTFingerprint(this->GetInput()));
   auto slab = LightSlab::New();
-  slab->SetGeometryAndData(m_SlabGeometry, this->GetOutput());
+  slab->SetGeometryAndData(geometry, this->GetOutput());
   return slab;
+}
+
+template <typename TInputImage>
+std::string
+LightSlabImageFilter<TInputImage>::CTFingerprint(const InputImageType * ct)
+{
+  std::uint64_t hash = 14695981039346656037ull;
+  auto          mix = [&hash](const void * data, std::size_t bytes) {
+    const auto * p = static_cast<const unsigned char *>(data);
+    for (std::size_t k = 0; k < bytes; ++k)
+    {
+      hash = (hash ^ p[k]) * 1099511628211ull;
+    }
+  };
+  auto rounded = [&mix](double x) {
+    const long long r = std::llround(x * 1e6);
+    mix(&r, sizeof(r));
+  };
+  const auto & size = ct->GetBufferedRegion().GetSize();
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    const unsigned long long n = size[d];
+    mix(&n, sizeof(n));
+    rounded(ct->GetSpacing()[d]);
+    rounded(ct->GetOrigin()[d]);
+    for (unsigned int e = 0; e < 3; ++e)
+    {
+      rounded(ct->GetDirection()[d][e]);
+    }
+  }
+  mix(ct->GetBufferPointer(), ct->GetBufferedRegion().GetNumberOfPixels() * sizeof(typename InputImageType::PixelType));
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(hash));
+  return std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]) + " fnv1a64:" + hex;
 }
 
 template <typename TInputImage>

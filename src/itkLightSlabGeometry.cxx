@@ -276,6 +276,10 @@ LightSlabGeometry::ToJSONString() const
   doc["range"] = m_Range;
   doc["hu_to_attenuation"] = m_ConvertHUToAttenuation;
   doc["mu_water"] = m_WaterAttenuation;
+  if (!m_CTFingerprint.empty())
+  {
+    doc["ct_fingerprint"] = m_CTFingerprint;
+  }
   return doc.dump();
 }
 
@@ -305,6 +309,7 @@ LightSlabGeometry::FromJSONString(const std::string & text, const std::string & 
     m_Range = doc.at("range").get<RangeType>();
     m_ConvertHUToAttenuation = doc.at("hu_to_attenuation").get<bool>();
     m_WaterAttenuation = doc.at("mu_water").get<double>();
+    m_CTFingerprint = doc.contains("ct_fingerprint") ? doc.at("ct_fingerprint").get<std::string>() : "";
   }
   catch (const json::exception & e)
   {

@@ -387,7 +387,34 @@ TEST(LightSlab, FilesRoundTripAndBadFilesAreRefused)
   const std::string file = OutputDir() + "/slab_roundtrip.nrrd";
   s.slab->Write(file);
   const auto back = LightSlab::Read(file);
-  EXPECT_EQ(back->GetGeometry()->ToJSONString(), s.slabGeometry->ToJSONString());
+  EXPECT_EQ(back->GetGeometry()->ToJSONString(), s.slab->GetGeometry()->ToJSONString());
+  // The slab records the CT it was computed from: equal for an equal copy, different for one other voxel or
+  // another spacing.
+  using SlabFilterType = itk::LightSlabImageFilter<VolumeType>;
+  const std::string fingerprint = back->GetGeometry()->GetCTFingerprint();
+  EXPECT_EQ(fingerprint, SlabFilterType::CTFingerprint(s.ct));
+  const auto & ctSize = s.ct->GetBufferedRegion().GetSize();
+  EXPECT_EQ(fingerprint.rfind(std::to_string(ctSize[0]) + "x" + std::to_string(ctSize[1]) + "x" +
+                                std::to_string(ctSize[2]) + " fnv1a64:",
+                              0),
+            0u)
+    << fingerprint;
+  EXPECT_STREQ(s.slabGeometry->GetCTFingerprint(), ""); // the filter's input geometry is left as it was
+  auto copy = VolumeType::New();
+  copy->CopyInformation(s.ct);
+  copy->SetRegions(s.ct->GetBufferedRegion());
+  copy->Allocate();
+  std::copy(s.ct->GetBufferPointer(),
+            s.ct->GetBufferPointer() + s.ct->GetBufferedRegion().GetNumberOfPixels(),
+            copy->GetBufferPointer());
+  EXPECT_EQ(SlabFilterType::CTFingerprint(copy), fingerprint);
+  copy->GetBufferPointer()[1234] += 1.0f;
+  EXPECT_NE(SlabFilterType::CTFingerprint(copy), fingerprint);
+  copy->GetBufferPointer()[1234] -= 1.0f;
+  auto spacing = copy->GetSpacing();
+  spacing[2] *= 1.01;
+  copy->SetSpacing(spacing);
+  EXPECT_NE(SlabFilterType::CTFingerprint(copy), fingerprint);
   const size_t n = s.slabGeometry->GetNumberOfSamples();
   EXPECT_EQ(std::memcmp(back->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), n * 4), 0);
 

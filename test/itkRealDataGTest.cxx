@@ -523,3 +523,108 @@ TEST(RealData, RegistrationOfAPlastimatchRadiograph)
     EXPECT_LT(std::abs(exact[a] - found[a]), a == 1 ? 1.0 : 0.2) << "axis " << a;
   }
 }
+
+TEST(RealData, RayCastCorrectionOfTheLightField)
+{
+  // The coarse head CT (3.2 mm voxels), where the light field's interpolation biases the depth. First the
+  // metric: with the correction RC(x) - LF(x) made at x, the light-field cost at x is the exact ray-cast cost
+  // (to float rounding). Then registrations from seeded poses within +/-4 mm, 4 degrees with the slab and the
+  // CT: every xi stays below 1.5 %, and the worst one drops (2026-12-14: 1.29 % without the correction,
+  // 0.82 % with it; the others are at the exact ray caster's own level for MI on this CT, 0.4-0.8 %).
+  LFDRR_REQUIRE_DATA(path, "head_ct_headsq.mha");
+  const auto ct = Read(path);
+  auto       g = ProjectionGeometry::FromConventional(
+    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+  const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
+
+  using MetricType = itk::DRRImageToImageMetric<VolumeType, VolumeType>;
+  using TransformType = itk::RadiographRegistration::TransformType;
+  const ProjectionGeometry::PoseType pose{ { 1.0, -2.0, 0.5, -1.5, 2.0, 1.0 } };
+  const auto                         parameters = itk::RadiographRegistration::ParametersFromPose(*g, pose);
+  const auto                         radiograph = Render(ct, g, g->MakePoseTransform({ { 0, 1, 0, 0, 0, 0 } }));
+  auto                               fixed = VolumeType::New();
+  fixed->SetRegions(VolumeType::SizeType{ { 128, 128, 1 } });
+  fixed->Allocate();
+  std::copy(radiograph->GetBufferPointer(), radiograph->GetBufferPointer() + 128 * 128, fixed->GetBufferPointer());
+  auto value = [&](auto interpolator, const DRRType * correction) {
+    auto transform = TransformType::New();
+    transform->SetComputeZYX(true);
+    transform->SetCenter(g->GetIsocenter());
+    transform->SetParameters(parameters);
+    auto metric = MetricType::New();
+    metric->SetGeometry(g);
+    metric->SetFixedImage(fixed);
+    metric->SetMovingImage(ct);
+    metric->SetTransform(transform);
+    interpolator->SetFocalPoint(g->GetSourcePoint());
+    metric->SetInterpolator(interpolator);
+    metric->SetCorrection(correction);
+    metric->Initialize();
+    const double v = metric->GetValue(parameters);
+    auto         drr = DRRType::New();
+    drr->Graft(const_cast<DRRType *>(metric->GetLastDRR()));
+    return std::make_pair(v, drr);
+  };
+  auto lfInterpolator = [&] {
+    auto lf = itk::LightFieldInterpolateImageFunction<VolumeType, double>::New();
+    lf->SetSlab(slab);
+    return lf;
+  };
+  auto rayCaster = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>::New();
+  rayCaster->SetConvertHUToAttenuation(true); // as the slab's samples
+  const auto exact = value(rayCaster, nullptr);
+  const auto field = value(lfInterpolator(), nullptr);
+  auto       correction = DRRType::New();
+  correction->CopyInformation(exact.second);
+  correction->SetRegions(exact.second->GetBufferedRegion());
+  correction->Allocate();
+  for (std::size_t k = 0; k < 128 * 128; ++k)
+  {
+    correction->GetBufferPointer()[k] = exact.second->GetBufferPointer()[k] - field.second->GetBufferPointer()[k];
+  }
+  const auto corrected = value(lfInterpolator(), correction);
+  std::cout << "MI at the pose: ray cast " << exact.first << ", light field " << field.first << ", corrected "
+            << corrected.first << std::endl;
+  EXPECT_GT(std::abs(field.first - exact.first), 1e-4);
+  EXPECT_NEAR(corrected.first, exact.first, 1e-6);
+  auto wrong = DRRType::New();
+  wrong->SetRegions(DRRType::SizeType{ { 64, 128 } });
+  wrong->Allocate();
+  EXPECT_THROW(MetricType::New()->SetCorrection(wrong), itk::ExceptionObject); // no geometry yet
+  auto sized = MetricType::New();
+  sized->SetGeometry(g);
+  EXPECT_THROW(sized->SetCorrection(wrong), itk::ExceptionObject);
+
+  double                                 worst[2] = { 0.0, 0.0 };
+  std::mt19937                           rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int k = 0; k < 4; ++k)
+  {
+    ProjectionGeometry::PoseType truth;
+    for (auto & p : truth)
+    {
+      p = 4.0 * unit(rng);
+    }
+    const auto image = Render(ct, g, g->MakePoseTransform(truth));
+    double     xi[2];
+    for (int corrected = 0; corrected < 2; ++corrected)
+    {
+      auto registration = itk::RadiographRegistration::New();
+      registration->SetGeometry(g);
+      registration->SetRadiograph(image);
+      registration->SetSlab(slab);
+      registration->SetCT(ct);
+      registration->SetNumberOfCorrections(corrected ? 4 : 0);
+      registration->Update();
+      xi[corrected] = itk::RadiographRegistration::TotalError(truth, registration->GetPose(), { { 5, 5, 5, 5, 5, 5 } });
+      EXPECT_EQ(registration->GetNumberOfCorrectionRounds() > 0, corrected == 1);
+      EXPECT_LE(registration->GetNumberOfCorrectionRounds(), 4u);
+    }
+    std::cout << "pose " << k << ": xi " << xi[0] << " % with the light field alone, " << xi[1]
+              << " % with the ray-cast correction" << std::endl;
+    EXPECT_LT(xi[1], 1.5);
+    worst[0] = std::max(worst[0], xi[0]);
+    worst[1] = std::max(worst[1], xi[1]);
+  }
+  EXPECT_LT(worst[1], worst[0]);
+}

@@ -158,6 +158,17 @@ Matrix()
                      "s.nrrd",
                      "another geometry" });
   }
+  // Light slabs used with another CT of the same geometry (the slab records its CT's fingerprint).
+  rows.push_back({ "evaluate_slab_otherct",
+                   "evaluate --ct ct2.mha --geometry g.json --poses 1 --plastimatch off -o out.md --slab s.nrrd",
+                   "s.nrrd",
+                   "computed from another CT (of the same size, other voxels), not from ct2.mha" });
+  rows.push_back(
+    { "register_slab_otherct",
+      "register --xray pr.mha --geometry g.json --ct ct3.mha --slab s.nrrd --range 4,4,4,4,4,4 -o out.json",
+      "s.nrrd",
+      "computed from another CT (48x48x48 voxels), not from ct3.mha (40x40x40)" });
+
   // Poses and ranges.
   const std::string drr = "drr --ct ct.mha --geometry g.json -o out.mha ";
   const std::string lf = "drr --slab s.nrrd --geometry g.json -o out.mha ";
@@ -342,6 +353,8 @@ protected:
                    std::vector<float>(256, 1.0f));
         } },
       { "pr.mha", [&] { ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o pr.mha").status, 0); } },
+      { "ct2.mha", [&] { ASSERT_EQ(Run("phantom --size 48 --fov 380 -o ct2.mha").status, 0); } },
+      { "ct3.mha", [&] { ASSERT_EQ(Run("phantom --size 40 -o ct3.mha").status, 0); } },
       { "unreadable.json",
         [&] {
           std::ofstream(dir + "/unreadable.json") << kGeometry;

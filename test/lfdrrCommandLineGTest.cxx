@@ -44,6 +44,7 @@ TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
         "--geometry",
         "--ct",
         "--slab",
+        "--corrections",
         "--metric",
         "--init",
         "--range",
@@ -61,6 +62,7 @@ TEST_F(CommandLine, EverySubcommandDescribesItsOptions)
         "--noise",
         "--metrics",
         "--methods",
+        "--corrections",
         "--plastimatch",
         "--output",
         "--csv" } },
@@ -286,6 +288,14 @@ TEST_F(CommandLine, RegisterARadiograph)
   r = Run("register --xray pr.mha --geometry g.json --ct ct.mha --metric cc -o rc.json");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(ReadText(dir + "/rc.json").find("ray cast"), std::string::npos);
+  // With the slab and the CT: the light field, corrected by the ray caster.
+  r = Run("register --xray pr.mha --geometry g.json --slab s.nrrd --ct ct.mha --true-pose 2,-1,1.5,1,-2,2 "
+          "-o corrected.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto corrected = ReadText(dir + "/corrected.json");
+  EXPECT_NE(corrected.find("\"method\": \"light field + RC correction\""), std::string::npos) << corrected;
+  EXPECT_NE(corrected.find("\"correction_rounds\": "), std::string::npos) << corrected;
+  EXPECT_EQ(corrected.find("\"correction_rounds\": 0"), std::string::npos) << corrected;
 }
 
 TEST_F(CommandLine, BadRegistrationInputIsRefused)
@@ -310,14 +320,15 @@ TEST_F(CommandLine, EvaluateWritesTheTable)
 {
   MakePhantomAndGeometry();
   ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 64x48 -o s.nrrd").status, 0);
-  const auto r = Run("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 2 --methods lf,rc --metrics mi "
+  const auto r = Run("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 2 --methods lf,lfc,rc --metrics mi "
                      "--plastimatch off --noise 0.01 -o table.md --csv table.csv");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto md = ReadText(dir + "/table.md");
   EXPECT_NE(md.find("| lfdrr | MI | light field | 4 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| lfdrr | MI | ray cast | 4 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| lfdrr | MI | light field + RC correction | 4 |"), std::string::npos) << md;
   const auto csv = ReadText(dir + "/table.csv");
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 8) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 12) << csv;
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --metrics mi,ssd -o t.md", "--metrics", "ssd");
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 0 -o t.md", "--poses", "");
 }

@@ -434,6 +434,28 @@ ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry)
   return slab;
 }
 
+void
+CheckSlabFromCT(const itk::LightSlab & slab,
+                const std::string &    slabPath,
+                const CTImageType *    ct,
+                const std::string &    ctPath)
+{
+  const std::string recorded = slab.GetGeometry()->GetCTFingerprint();
+  if (recorded.empty())
+  {
+    return;
+  }
+  const std::string actual = itk::LightSlabImageFilter<CTImageType>::CTFingerprint(ct);
+  if (recorded != actual)
+  {
+    const std::string recordedSize = recorded.substr(0, recorded.find(' '));
+    const std::string actualSize = actual.substr(0, actual.find(' '));
+    throw Error(slabPath + ": the light slab was computed from another CT (" +
+                (recordedSize == actualSize ? "of the same size, other voxels" : recordedSize + " voxels") +
+                "), not from " + ctPath + " (" + actualSize + ")");
+  }
+}
+
 itk::LightSlab::Pointer
 ComputeSlab(const CTImageType *                 ct,
             const itk::ProjectionGeometry &     geometry,

@@ -119,6 +119,14 @@ ReadGeometry(const std::string & path);
 itk::LightSlab::Pointer
 ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry);
 
+// Throws unless the slab was computed from this CT (LightSlabGeometry::GetCTFingerprint; slabs that record
+// none pass).
+void
+CheckSlabFromCT(const itk::LightSlab & slab,
+                const std::string &    slabPath,
+                const CTImageType *    ct,
+                const std::string &    ctPath);
+
 /** Fits a light slab to the geometry, the CT and the range, and computes it (a progress line on a terminal). */
 itk::LightSlab::Pointer
 ComputeSlab(const CTImageType *                 ct,

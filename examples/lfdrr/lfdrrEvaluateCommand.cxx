@@ -195,6 +195,7 @@ AddEvaluateCommand(CLI::App & app)
       if (!o->slab.empty())
       {
         slab = ReadSlab(o->slab, *geometry);
+        CheckSlabFromCT(*slab, o->slab, ct, o->ct);
       }
       else
       {

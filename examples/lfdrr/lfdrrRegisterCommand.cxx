@@ -78,6 +78,7 @@ AddRegisterCommand(CLI::App & app)
     std::string drrOut;
     std::string overlay;
     std::string truePose;
+    unsigned    corrections = 4;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -91,9 +92,12 @@ AddRegisterCommand(CLI::App & app)
                  "geometry's detector grid")
     ->required();
   cmd->add_option("--geometry", options->geometry, "Projection geometry of the radiograph (JSON)")->required();
-  auto * ct = cmd->add_option("--ct", options->ct, "CT volume: register with exact ray-cast DRRs");
+  auto * ct = cmd->add_option(
+    "--ct", options->ct, "CT volume: register with exact ray-cast DRRs; with --slab, correct the light field by them");
   auto * slab = cmd->add_option("--slab", options->slab, "Light slab (.nrrd): register with light-field DRRs");
-  ct->excludes(slab);
+  cmd->add_option("--corrections", options->corrections, "With --ct and --slab: ray-cast correction rounds, at most")
+    ->capture_default_str()
+    ->check(CLI::Range(0u, 20u));
   cmd->add_option("--metric", options->metric, "Similarity: mi (mutual information) or cc (correlation coefficient)")
     ->capture_default_str()
     ->check(CLI::IsMember({ "mi", "cc" }));
@@ -118,7 +122,7 @@ AddRegisterCommand(CLI::App & app)
                   options->truePose,
                   "The known pose of a test radiograph: prints and stores the total error xi (percent of the range)");
   cmd->callback([options, threads, ct, slab]() {
-    if (ct->count() + slab->count() != 1)
+    if (ct->count() + slab->count() == 0)
     {
       throw Error("--ct or --slab is required");
     }
@@ -151,9 +155,10 @@ AddRegisterCommand(CLI::App & app)
     auto registration = itk::RadiographRegistration::New();
     registration->SetGeometry(geometry);
     registration->SetRadiograph(radiograph);
+    itk::LightSlab::Pointer s;
     if (!options->slab.empty())
     {
-      const auto s = ReadSlab(options->slab, *geometry);
+      s = ReadSlab(options->slab, *geometry);
       for (int k = 0; k < 6; ++k)
       {
         if (range[k] > s->GetGeometry()->GetRange()[k] + 1e-9)
@@ -163,11 +168,16 @@ AddRegisterCommand(CLI::App & app)
       }
       registration->SetSlab(s);
     }
-    else
+    if (!options->ct.empty())
     {
       const auto ct = ReadCT(options->ct);
       CheckSourceOutsideCT(ct, *geometry);
+      if (s)
+      {
+        CheckSlabFromCT(*s, options->slab, ct, options->ct);
+      }
       registration->SetCT(ct);
+      registration->SetNumberOfCorrections(options->corrections);
     }
     registration->SetSimilarity(options->metric == "mi"
                                   ? itk::RadiographRegistration::SimilarityEnum::MutualInformation
@@ -194,7 +204,13 @@ AddRegisterCommand(CLI::App & app)
     nlohmann::json result;
     result["pose"] = pose;
     result["metric"] = options->metric;
-    result["method"] = options->slab.empty() ? "ray cast" : "light field";
+    result["method"] = options->slab.empty()                              ? "ray cast"
+                       : options->ct.empty() || options->corrections == 0 ? "light field"
+                                                                          : "light field + RC correction";
+    if (!options->slab.empty() && !options->ct.empty())
+    {
+      result["correction_rounds"] = registration->GetNumberOfCorrectionRounds();
+    }
     result["cost"] = registration->GetCost();
     result["evaluations"] = registration->GetNumberOfEvaluations();
     result["iterations"] = registration->GetNumberOfIterations();

@@ -313,7 +313,9 @@ AddShowGeometryCommand(CLI::App & app)
     itk::LightSlabGeometry::ConstPointer slab;
     if (!o->slab.empty())
     {
-      slab = ReadSlab(o->slab, *geometry)->GetGeometry();
+      const auto read = ReadSlab(o->slab, *geometry);
+      CheckSlabFromCT(*read, o->slab, ct, o->ct);
+      slab = read->GetGeometry();
     }
     else
     {

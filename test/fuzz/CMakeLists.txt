@@ -5,8 +5,6 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "LightFieldDRR_BUILD_FUZZERS needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
 endif()
 find_package(CLI11 REQUIRED)
-set(_clang_shim -include ${CMAKE_CURRENT_SOURCE_DIR}/itkCompilerDetectionForClang.h -Wno-builtin-macro-redefined)
-target_compile_options(LightFieldDRR PRIVATE ${_clang_shim})
 
 add_executable(lfdrrFuzzGeometryJSON lfdrrFuzzGeometryJSON.cxx)
 target_link_libraries(lfdrrFuzzGeometryJSON PRIVATE LightFieldDRR)
@@ -19,6 +17,6 @@ target_include_directories(lfdrrFuzzOptions PRIVATE ${PROJECT_SOURCE_DIR}/exampl
 target_link_libraries(lfdrrFuzzOptions PRIVATE LightFieldDRR CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 foreach(_target lfdrrFuzzGeometryJSON lfdrrFuzzSlabReader lfdrrFuzzOptions)
-  target_compile_options(${_target} PRIVATE ${_clang_shim} -fsanitize=fuzzer,address,undefined)
+  target_compile_options(${_target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${_target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
