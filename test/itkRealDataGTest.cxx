@@ -72,6 +72,14 @@ Centre(const VolumeType * image)
   return c;
 }
 
+// The registration tests' geometry: SAD 1000, SID 1500, AP, 128^2 pixels of 2 mm, centred on the CT.
+ProjectionGeometry::Pointer
+SmallGeometry(const VolumeType * ct)
+{
+  return ProjectionGeometry::FromConventional(
+    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+}
+
 DRRType::Pointer
 Render(const VolumeType *                   ct,
        const ProjectionGeometry *           g,
@@ -159,8 +167,7 @@ TEST(RealData, PoseEqualsTheDRROfTheMovedChest)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   const auto ct = Read(path);
-  auto       g = ProjectionGeometry::FromConventional(
-    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+  auto       g = SmallGeometry(ct);
   const auto pose = g->MakePoseTransform({ 4, -3, 5, 3, -4, 5 });
   auto       moved = itk::ResampleImageFilter<VolumeType, VolumeType>::New();
   moved->SetInput(ct);
@@ -405,9 +412,8 @@ TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
   // this quick (the large runs are benchmarks). Then CC with the light field and MI with the ray caster once
   // each, and the refusals.
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  const auto ct = Read(path);
-  auto       g = ProjectionGeometry::FromConventional(
-    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+  const auto                             ct = Read(path);
+  auto                                   g = SmallGeometry(ct);
   const auto                             slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
   std::mt19937                           rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -472,8 +478,7 @@ TEST(RealData, RegistrationOfAPlastimatchRadiograph)
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   LFDRR_REQUIRE_PLASTIMATCH();
   const auto ct = Read(path);
-  auto       g = ProjectionGeometry::FromConventional(
-    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+  auto       g = SmallGeometry(ct);
   const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
 
   const ProjectionGeometry::PoseType exact{ { 2.5, -1.0, -3.0, 2.0, -3.0, 1.5 } };
@@ -533,8 +538,7 @@ TEST(RealData, RayCastCorrectionOfTheLightField)
   // 0.82 % with it; the others are at the exact ray caster's own level for MI on this CT, 0.4-0.8 %).
   LFDRR_REQUIRE_DATA(path, "head_ct_headsq.mha");
   const auto ct = Read(path);
-  auto       g = ProjectionGeometry::FromConventional(
-    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+  auto       g = SmallGeometry(ct);
   const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
 
   using MetricType = itk::DRRImageToImageMetric<VolumeType, VolumeType>;
