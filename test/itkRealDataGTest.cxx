@@ -72,6 +72,23 @@ Centre(const VolumeType * image)
   return c;
 }
 
+// `count` poses with components drawn uniformly from +/-`range` (mm, degrees), seeded.
+std::vector<ProjectionGeometry::PoseType>
+RandomPoses(unsigned int seed, int count, double range)
+{
+  std::mt19937                              rng(seed);
+  std::uniform_real_distribution<double>    unit(-1.0, 1.0);
+  std::vector<ProjectionGeometry::PoseType> poses(count);
+  for (auto & pose : poses)
+  {
+    for (auto & p : pose)
+    {
+      p = range * unit(rng);
+    }
+  }
+  return poses;
+}
+
 // The registration tests' geometry: SAD 1000, SID 1500, AP, 128^2 pixels of 2 mm, centred on the CT.
 ProjectionGeometry::Pointer
 SmallGeometry(const VolumeType * ct)
@@ -374,16 +391,11 @@ TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
   lf->SetInput(
     MakeSlab(ct, *g, Corners(ct), itk::LightSlabGeometry::DefaultFocalSize, itk::LightSlabGeometry::DefaultImageSize));
   lf->SetGeometry(g);
-  std::mt19937                           rng(42);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto poses = RandomPoses(42, 5, 5.0);
   for (int k = 0; k < 5; ++k)
   {
-    ProjectionGeometry::PoseType pose;
-    for (auto & p : pose)
-    {
-      p = 5.0 * unit(rng);
-    }
-    const auto motion = g->MakePoseTransform(pose);
+    ProjectionGeometry::PoseType pose = poses[k];
+    const auto                   motion = g->MakePoseTransform(pose);
     lf->SetTransform(motion);
     lf->Update();
     const auto rc = Render(ct, g, motion);
@@ -412,18 +424,13 @@ TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
   // this quick (the large runs are benchmarks). Then CC with the light field and MI with the ray caster once
   // each, and the refusals.
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  const auto                             ct = Read(path);
-  auto                                   g = SmallGeometry(ct);
-  const auto                             slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
-  std::mt19937                           rng(7);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const auto ct = Read(path);
+  auto       g = SmallGeometry(ct);
+  const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
+  const auto poses = RandomPoses(7, 8, 4.0);
   for (int k = 0; k < 8; ++k)
   {
-    ProjectionGeometry::PoseType exact;
-    for (auto & p : exact)
-    {
-      p = 4.0 * unit(rng);
-    }
+    ProjectionGeometry::PoseType exact = poses[k];
     if (k == 5)
     {
       exact[0] = 5.0; // a solution on the box's boundary
@@ -599,18 +606,13 @@ TEST(RealData, RayCastCorrectionOfTheLightField)
   sized->SetGeometry(g);
   EXPECT_THROW(sized->SetCorrection(wrong), itk::ExceptionObject);
 
-  double                                 worst[2] = { 0.0, 0.0 };
-  std::mt19937                           rng(11);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  double     worst[2] = { 0.0, 0.0 };
+  const auto poses = RandomPoses(11, 4, 4.0);
   for (int k = 0; k < 4; ++k)
   {
-    ProjectionGeometry::PoseType truth;
-    for (auto & p : truth)
-    {
-      p = 4.0 * unit(rng);
-    }
-    const auto image = Render(ct, g, g->MakePoseTransform(truth));
-    double     xi[2];
+    ProjectionGeometry::PoseType truth = poses[k];
+    const auto                   image = Render(ct, g, g->MakePoseTransform(truth));
+    double                       xi[2];
     for (int corrected = 0; corrected < 2; ++corrected)
     {
       auto registration = itk::RadiographRegistration::New();
