@@ -447,11 +447,13 @@ Register(const py::array &           radiograph,
          const std::vector<double> & range,
          const std::optional<int> &  threads,
          double                      stepTolerance,
-         unsigned int                maximumIterations)
+         unsigned int                maximumIterations,
+         unsigned int                corrections)
 {
-  if (ct.has_value() == slab.has_value())
+  if (!ct && !slab)
   {
-    throw Error("register: give ct= (ray-cast DRRs) or slab= (light-field DRRs), one of the two");
+    throw Error("register: give ct= (ray-cast DRRs), slab= (light-field DRRs), or both (the light field "
+                "corrected by ray casts)");
   }
   if (metric != "mi" && metric != "cc")
   {
@@ -469,6 +471,7 @@ Register(const py::array &           radiograph,
   lfdrr::CheckPoseInRange(init, r, "init");
   CheckRange(stepTolerance, 1e-6, 10.0, "step_tolerance");
   CheckRange(maximumIterations, 1, 10000, "max_iterations");
+  CheckRange(corrections, 0, 20, "corrections");
   const int  n = Threads(threads);
   FloatArray array = FloatArray::ensure(radiograph);
   if (!array)
@@ -514,9 +517,14 @@ Register(const py::array &           radiograph,
     }
     registration->SetSlab(slab->slab);
   }
-  else
+  if (ct)
   {
+    if (slab)
+    {
+      lfdrr::CheckSlabFromCT(*slab->slab, "slab", ct->image, "ct");
+    }
     registration->SetCT(ct->image);
+    registration->SetNumberOfCorrections(corrections);
   }
   registration->SetSimilarity(metric == "mi" ? itk::RadiographRegistration::SimilarityEnum::MutualInformation
                                              : itk::RadiographRegistration::SimilarityEnum::CorrelationCoefficient);
@@ -532,7 +540,11 @@ Register(const py::array &           radiograph,
   py::dict result;
   result["pose"] = ToTuple(registration->GetPose().data(), 6);
   result["metric"] = metric;
-  result["method"] = slab ? "light field" : "ray cast";
+  result["method"] = !slab ? "ray cast" : !ct || corrections == 0 ? "light field" : "light field + RC correction";
+  if (slab && ct)
+  {
+    result["correction_rounds"] = registration->GetNumberOfCorrectionRounds();
+  }
   result["cost"] = registration->GetCost();
   result["evaluations"] = registration->GetNumberOfEvaluations();
   result["iterations"] = registration->GetNumberOfIterations();
@@ -796,9 +808,11 @@ PYBIND11_MODULE(lightfielddrr, m)
         "threads"_a = py::none(),
         "step_tolerance"_a = 0.1,
         "max_iterations"_a = 100,
-        "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs) "
-        "or its light slab (slab=), as `lfdrr register`; returns a dict with the RESULT.json keys (pose, "
-        "metric, method, cost, evaluations, iterations, seconds, initial_pose, range) and drr, the final DRR.");
+        "corrections"_a = 4,
+        "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
+        "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
+        "as `lfdrr register`; returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, "
+        "iterations, seconds, initial_pose, range, and correction_rounds with both) and drr, the final DRR.");
   m.def(
     "read_radiograph",
     [](const std::string & path) { return ToArray(lfdrr::ReadRadiograph(path).GetPointer(), true); },

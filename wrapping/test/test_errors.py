@@ -86,8 +86,12 @@ class ErrorTest(unittest.TestCase):
 
     def test_bad_registrations(self):
         xray = lf.drr(self.slab, self.geometry)
-        self.assertError("one of the two", lf.register, xray, self.geometry)
-        self.assertError("one of the two", lf.register, xray, self.geometry, ct=self.ct, slab=self.slab)
+        self.assertError("or both", lf.register, xray, self.geometry)
+        other = lf.phantom(size=40)
+        self.assertError("slab: the light slab was computed from another CT", lf.register, xray, self.geometry,
+                         ct=other, slab=self.slab)
+        self.assertError("corrections", lf.register, xray, self.geometry, ct=self.ct, slab=self.slab,
+                         corrections=21)
         self.assertError("shape is 64x63", lf.register, xray[:, :63], self.geometry, slab=self.slab)
         self.assertError("shape is 4096", lf.register, xray.ravel(), self.geometry, slab=self.slab)
         self.assertError("metric", lf.register, xray, self.geometry, slab=self.slab, metric="ncc")

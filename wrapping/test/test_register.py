@@ -54,6 +54,14 @@ class RegisterTest(unittest.TestCase):
         self.assertSameResult(python, cli, cli_drr)
         self.assertEqual(python["method"], "ray cast")
 
+    def test_light_field_corrected_by_ray_casts_equals_the_tool(self):
+        cli, cli_drr = self.cli("register_lfc_mi", "--slab", fx.path("slab.nrrd"), "--ct", fx.path("ct.mha"))
+        python = lf.register(self.xray, self.geometry, ct=self.ct, slab=self.slab, threads=fx.THREADS)
+        self.assertSameResult(python, cli, cli_drr)
+        self.assertEqual(python["method"], "light field + RC correction")
+        self.assertEqual(python["correction_rounds"], cli["correction_rounds"])
+        self.assertGreaterEqual(python["correction_rounds"], 1)
+
     def test_radiograph_read_from_the_file(self):
         xray = lf.read_radiograph(fx.path("drr_rc.mha"))
         self.assertEqual(xray.tobytes(), self.xray.tobytes())
