@@ -121,19 +121,6 @@ CheckRange(double value, double low, double high, const std::string & name)
   }
 }
 
-// The check lfdrr::ReadSlab makes after reading: the slab must have been computed for this geometry.
-void
-CheckSlabFor(const itk::LightSlab & slab, const itk::ProjectionGeometry & geometry)
-{
-  const auto & sg = *slab.GetGeometry();
-  auto         normal = geometry.GetDetectorCenter() - geometry.GetSourcePoint();
-  normal.Normalize();
-  if ((sg.GetSource() - geometry.GetSourcePoint()).GetNorm() > 1e-6 || (sg.GetNormal() - normal).GetNorm() > 1e-9)
-  {
-    throw Error("slab: the light slab was computed for another geometry (its source or beam axis differ)");
-  }
-}
-
 // The DRR as a (rows, columns) = (v, u) float32 array that owns the image: no copy.
 py::array
 ToArray(DRRImageType::ConstPointer image, bool writeable)
@@ -369,7 +356,7 @@ DRRFromSlab(const Slab &                slab,
 {
   const auto v = ToSix(pose, "pose");
   const int  n = Threads(threads);
-  CheckSlabFor(*slab.slab, *geometry.geometry);
+  lfdrr::CheckSlabForGeometry(*slab.slab, "slab", *geometry.geometry);
   lfdrr::CheckPoseInRange(v, slab.slab->GetGeometry()->GetRange(), "pose");
   auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
   filter->SetInput(slab.slab);
@@ -507,7 +494,7 @@ Register(const py::array &           radiograph,
   registration->SetRadiograph(image);
   if (slab)
   {
-    CheckSlabFor(*slab->slab, *geometry.geometry);
+    lfdrr::CheckSlabForGeometry(*slab->slab, "slab", *geometry.geometry);
     for (int k = 0; k < 6; ++k)
     {
       if (r[k] > slab->slab->GetGeometry()->GetRange()[k] + 1e-9)

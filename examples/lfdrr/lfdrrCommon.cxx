@@ -424,14 +424,22 @@ ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry)
   {
     throw Error(OneLine(e.GetDescription()));
   }
-  const auto & sg = *slab->GetGeometry();
+  CheckSlabForGeometry(*slab, path, geometry);
+  return slab;
+}
+
+void
+CheckSlabForGeometry(const itk::LightSlab &          slab,
+                     const std::string &             slabName,
+                     const itk::ProjectionGeometry & geometry)
+{
+  const auto & sg = *slab.GetGeometry();
   auto         normal = geometry.GetDetectorCenter() - geometry.GetSourcePoint();
   normal.Normalize();
   if ((sg.GetSource() - geometry.GetSourcePoint()).GetNorm() > 1e-6 || (sg.GetNormal() - normal).GetNorm() > 1e-9)
   {
-    throw Error(path + ": the light slab was computed for another geometry (its source or beam axis differ)");
+    throw Error(slabName + ": the light slab was computed for another geometry (its source or beam axis differ)");
   }
-  return slab;
 }
 
 void

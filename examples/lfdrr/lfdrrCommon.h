@@ -119,6 +119,12 @@ ReadGeometry(const std::string & path);
 itk::LightSlab::Pointer
 ReadSlab(const std::string & path, const itk::ProjectionGeometry & geometry);
 
+// Throws unless the slab was computed for this geometry's source and beam axis (ReadSlab checks it).
+void
+CheckSlabForGeometry(const itk::LightSlab &          slab,
+                     const std::string &             slabName,
+                     const itk::ProjectionGeometry & geometry);
+
 // Throws unless the slab was computed from this CT (LightSlabGeometry::GetCTFingerprint; slabs that record
 // none pass).
 void
