@@ -18,9 +18,19 @@ else()
   find_package(ITK 5.2 REQUIRED)
   list(APPEND CMAKE_MODULE_PATH ${ITK_CMAKE_DIR})
   if(EXISTS "${ITK_CMAKE_DIR}/ITKModuleMacros.cmake")
+    include(${CMAKE_CURRENT_SOURCE_DIR}/itk-module-init.cmake) # OpenMP and nlohmann_json, as ITK would
     include(ITKModuleExternal) # an ITK build tree (upstream CI)
   else()
     include(${CMAKE_CURRENT_SOURCE_DIR}/CMake/LightFieldDRRStandalone.cmake) # installed ITK (Debian)
+  endif()
+endif()
+
+# lfdrr, the command-line tool (apps/, as RTK's applications/), and its tests.
+option(LightFieldDRR_BUILD_APPLICATIONS "Build the lfdrr command-line tool" ON)
+if(LightFieldDRR_BUILD_APPLICATIONS)
+  add_subdirectory(apps/lfdrr)
+  if(BUILD_TESTING)
+    add_subdirectory(apps/lfdrr/test)
   endif()
 endif()
 

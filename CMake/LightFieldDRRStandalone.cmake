@@ -78,8 +78,12 @@ function(itk_add_test)
   add_test(${ARGN})
 endfunction()
 
+# As ITK's: the examples are built with BUILD_EXAMPLES (on by default here).
+option(BUILD_EXAMPLES "Build the examples" ON)
 macro(itk_module_examples)
-  add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/examples)
+  if(BUILD_EXAMPLES)
+    add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/examples ${CMAKE_CURRENT_BINARY_DIR}/examples)
+  endif()
 endmacro()
 
 # The part of itk_module_impl() this module needs: its library and its tests. wrapping/ (the pybind11

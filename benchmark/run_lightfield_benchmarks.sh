@@ -9,7 +9,8 @@
 set -euo pipefail
 build=$(realpath "${1:-build}")
 data=$(realpath "${LFDRR_DATA_DIR:-$(dirname "$0")/../../shared/data}")
-lfdrr="$build/examples/lfdrr"
+lfdrr="${LFDRR:-$build/bin/lfdrr}"
+[ -x "$lfdrr" ] || lfdrr="$build/examples/lfdrr" # a build from before the tool moved to apps/
 threads=$(nproc)
 export OMP_NUM_THREADS=$threads
 work=$(mktemp -d)

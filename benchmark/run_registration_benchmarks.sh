@@ -7,7 +7,8 @@ set -euo pipefail
 build=$(realpath "${1:-build}")
 shift || true
 data=$(realpath "${LFDRR_DATA_DIR:-$(dirname "$0")/../../shared/data}")
-lfdrr="$build/examples/lfdrr"
+lfdrr="${LFDRR:-$build/bin/lfdrr}"
+[ -x "$lfdrr" ] || lfdrr="$build/examples/lfdrr" # a build from before the tool moved to apps/
 volumes=("${@:-chest_ct_1p5mm.nii.gz}")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -15,7 +15,7 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-// A DRR the ITK way, in a page: ResampleImageFilter + SiddonJacobsRayCastInterpolateImageFunction, set up as
+// A DRR the ITK way, in a page: ResampleImageFilter + ExactRayCastInterpolateImageFunction, set up as
 // ITK's DigitallyReconstructedRadiograph1 example sets up the built-in RayCastInterpolateImageFunction.
 //
 //   DigitallyReconstructedRadiograph output.png [input CT] [rx ry rz (degrees)]
@@ -29,7 +29,7 @@
 #include "itkImageFileWriter.h"
 #include "itkRescaleIntensityImageFilter.h"
 #include "itkResampleImageFilter.h"
-#include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
+#include "itkExactRayCastInterpolateImageFunction.h"
 
 #include <cstdlib>
 #include <iostream>
@@ -79,7 +79,7 @@ main(int argc, char * argv[])
       transform->SetRotation(std::atof(argv[3]) * degree, std::atof(argv[4]) * degree, std::atof(argv[5]) * degree);
     }
 
-    auto interpolator = itk::SiddonJacobsRayCastInterpolateImageFunction<CTType, double>::New();
+    auto interpolator = itk::ExactRayCastInterpolateImageFunction<CTType, double>::New();
     interpolator->ConvertHUToAttenuationOn(); // mu = 0.02 (1 + HU/1000) per mm
     interpolator->SetTransform(transform);
     CTType::PointType focal = isocenter;

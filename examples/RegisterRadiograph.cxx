@@ -138,7 +138,7 @@ main(int argc, char * argv[])
     registration->SetInitialTransformParameters(nominal);
     registration->Update();
 
-    // 5. The pose: the inverse of the found transform, in SPEC's (mm, degrees).
+    // 5. The pose: the inverse of the found transform, as docs/CONVENTIONS.md §2 defines it (mm, degrees).
     transform->SetParameters(registration->GetLastTransformParameters());
     const auto   found = itk::RadiographRegistration::PoseFromTransform(transform);
     const double xi = itk::RadiographRegistration::TotalError(truth, found, { { 5, 5, 5, 5, 5, 5 } });

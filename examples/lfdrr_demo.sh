@@ -2,7 +2,7 @@
 # The demo: the built-in phantom, an AP and a lateral geometry, and their DRRs as PNG, with the times.
 #   bash examples/lfdrr_demo.sh [path/to/lfdrr] [output folder]
 set -euo pipefail
-lfdrr=$(realpath "${1:-build/examples/lfdrr}")
+lfdrr=$(realpath "${1:-build/bin/lfdrr}")
 out=${2:-demo}
 mkdir -p "$out"
 cd "$out"

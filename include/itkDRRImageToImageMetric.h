@@ -22,8 +22,33 @@
 #include "itkLightFieldImageFilter.h"
 #include "itkLightFieldInterpolateImageFunction.h"
 #include "itkRayCastDRRImageFilter.h"
+#include "LightFieldDRRExport.h"
+
+#include <string>
 
 namespace itk {
+/** \class DRRImageToImageMetricEnums
+ * \brief The similarity measures of DRRImageToImageMetric (ITK 5 style enums, printable).
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT DRRImageToImageMetricEnums
+{
+public:
+  enum class Similarity : uint8_t
+  {
+    CorrelationCoefficient,
+    MutualInformation
+  };
+
+  /** The short names users type: "cc", "mi"; and back (throws for another name). */
+  static std::string
+  ToShortName(Similarity similarity);
+  static Similarity
+  FromShortName(const std::string & name);
+};
+extern LightFieldDRR_EXPORT std::ostream &
+operator<<(std::ostream & out, const DRRImageToImageMetricEnums::Similarity value);
+
 /** \class DRRImageToImageMetric
  * \brief Similarity of a radiograph and the DRR of the CT at the transform's pose: the DRR is rendered in
  * parallel, then compared, behind ITK's ImageToImageMetric interface.
@@ -32,7 +57,7 @@ namespace itk {
  * Mattes MI bins the moving values over the *CT's* intensity range, which is not the range of path
  * integrals. This metric instead renders the whole DRR with RayCastDRRImageFilter or LightFieldImageFilter
  * (OpenMP), chosen by the interpolator given to ImageRegistrationMethod: a
- * LightFieldInterpolateImageFunction renders from its slab, a SiddonJacobsRayCastInterpolateImageFunction
+ * LightFieldInterpolateImageFunction renders from its slab, a ExactRayCastInterpolateImageFunction
  * casts rays through the moving image (the CT) with its HU settings. Then it returns, for minimisation,
  * - CorrelationCoefficient: \f$-\sum ab / \sqrt{\sum a^2 \sum b^2}\f$, a and b the images less their means;
  * - MutualInformation: \f$-(H(f) + H(g) - H(f, g))\f$ from a joint histogram of NumberOfHistogramBins per
@@ -66,11 +91,7 @@ public:
   using ParametersType = typename Superclass::ParametersType;
   using DRRType = Image<float, 2>;
 
-  enum class SimilarityEnum
-  {
-    CorrelationCoefficient,
-    MutualInformation
-  };
+  using SimilarityEnum = DRRImageToImageMetricEnums::Similarity;
 
   /** The projection geometry of the radiograph. Required. */
   itkSetConstObjectMacro(Geometry, ProjectionGeometry);

@@ -19,6 +19,7 @@
 #define itkDRRImageToImageMetric_hxx
 
 #include "itkDRRImageToImageMetric.h"
+#include "itkLightFieldDRRCommon.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,20 +31,20 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
 {
   if (!m_Geometry || !this->m_FixedImage || !this->m_Transform || !this->m_Interpolator)
   {
-    itkExceptionMacro("the geometry, the radiograph (fixed image), the transform and the interpolator are required");
+    lfdrrExceptionMacro("the geometry, the radiograph (fixed image), the transform and the interpolator are required");
   }
   const auto & size = m_Geometry->GetDetectorSize();
   const auto & fixedSize = this->m_FixedImage->GetBufferedRegion().GetSize();
   if (fixedSize[0] != size[0] || fixedSize[1] != size[1] || fixedSize[2] != 1)
   {
-    itkExceptionMacro("the radiograph is " << fixedSize[0] << "x" << fixedSize[1] << "x" << fixedSize[2]
+    lfdrrExceptionMacro("the radiograph is " << fixedSize[0] << "x" << fixedSize[1] << "x" << fixedSize[2]
                                            << " pixels but the detector is " << size[0] << "x" << size[1]);
   }
   const auto * fixed = this->m_FixedImage->GetBufferPointer();
   m_Radiograph.assign(fixed, fixed + size[0] * size[1]);
 
   using LightFieldInterpolatorType = LightFieldInterpolateImageFunction<TMovingImage, double>;
-  using RayCastInterpolatorType = SiddonJacobsRayCastInterpolateImageFunction<TMovingImage, double>;
+  using RayCastInterpolatorType = ExactRayCastInterpolateImageFunction<TMovingImage, double>;
   m_RayCast = nullptr;
   m_LightField = nullptr;
   if (const auto * lf = dynamic_cast<const LightFieldInterpolatorType *>(this->m_Interpolator.GetPointer()))
@@ -57,7 +58,7 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
   {
     if (!this->m_MovingImage)
     {
-      itkExceptionMacro("ray casting needs the CT as the moving image");
+      lfdrrExceptionMacro("ray casting needs the CT as the moving image");
     }
     m_RayCast = RayCastType::New();
     m_RayCast->SetInput(this->m_MovingImage);
@@ -65,12 +66,13 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
     m_RayCast->SetConvertHUToAttenuation(rc->GetConvertHUToAttenuation());
     m_RayCast->SetWaterAttenuation(rc->GetWaterAttenuation());
     m_RayCast->SetThreshold(rc->GetThreshold());
+    m_RayCast->SetSumStoredValues(rc->GetSumStoredValues());
     m_RayCast->SetNumberOfThreads(m_NumberOfThreads);
   }
   else
   {
-    itkExceptionMacro("the interpolator must be a LightFieldInterpolateImageFunction or a "
-                      "SiddonJacobsRayCastInterpolateImageFunction");
+    lfdrrExceptionMacro("the interpolator must be a LightFieldInterpolateImageFunction or a "
+                      "ExactRayCastInterpolateImageFunction");
   }
   // The DRR's bins: its range at the starting pose, widened by 10 %.
   const DRRType * first = this->Render(this->m_Transform->GetParameters());
@@ -91,7 +93,7 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Render(const ParametersType & 
   const auto motion = this->m_Transform->GetInverseTransform();
   if (!motion)
   {
-    itkExceptionMacro("the transform is not invertible");
+    lfdrrExceptionMacro("the transform is not invertible");
   }
   ImageSource<DRRType> * source = m_LightField ? static_cast<ImageSource<DRRType> *>(m_LightField.GetPointer())
                                                : static_cast<ImageSource<DRRType> *>(m_RayCast.GetPointer());
@@ -128,13 +130,13 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::SetCorrection(const DRRType * 
   {
     if (!m_Geometry)
     {
-      itkExceptionMacro("set the geometry before the correction");
+      lfdrrExceptionMacro("set the geometry before the correction");
     }
     const auto & size = m_Geometry->GetDetectorSize();
     const auto & given = correction->GetBufferedRegion().GetSize();
     if (given[0] != size[0] || given[1] != size[1])
     {
-      itkExceptionMacro("the correction is " << given[0] << "x" << given[1] << " pixels but the detector is " << size[0]
+      lfdrrExceptionMacro("the correction is " << given[0] << "x" << given[1] << " pixels but the detector is " << size[0]
                                              << "x" << size[1]);
     }
     m_CorrectedDRR = DRRType::New();
@@ -234,7 +236,7 @@ template <typename TFixedImage, typename TMovingImage>
 void
 DRRImageToImageMetric<TFixedImage, TMovingImage>::GetDerivative(const ParametersType &, DerivativeType &) const
 {
-  itkExceptionMacro("DRRImageToImageMetric provides values only (for PowellOptimizer)");
+  lfdrrExceptionMacro("DRRImageToImageMetric provides values only (for PowellOptimizer)");
 }
 
 template <typename TFixedImage, typename TMovingImage>

@@ -23,7 +23,10 @@
 #include <cmath>
 #include <type_traits>
 #include <vector>
-#include <omp.h>
+#include "itkLightFieldDRRCommon.h"
+#ifdef _OPENMP
+#  include <omp.h>
+#endif
 
 namespace itk {
 template <typename TOutputImage>
@@ -68,7 +71,7 @@ LightFieldImageFilter<TOutputImage>::GenerateOutputInformation()
 {
   if (!m_Geometry)
   {
-    itkExceptionMacro("no projection geometry is set");
+    lfdrrExceptionMacro("no projection geometry is set");
   }
   m_Geometry->Validate();
   m_Geometry->SetDetectorGridOf(this->GetOutput());
@@ -81,7 +84,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   const LightSlab * slab = this->GetInput();
   if (!slab || !slab->GetGeometry() || !slab->GetData())
   {
-    itkExceptionMacro("the light slab is empty");
+    lfdrrExceptionMacro("the light slab is empty");
   }
   OutputImageType * output = this->GetOutput();
   output->SetBufferedRegion(output->GetRequestedRegion());
@@ -93,7 +96,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
     inverse = m_Transform->GetInverseTransform().GetPointer();
     if (!inverse)
     {
-      itkExceptionMacro("the pose transform is not invertible");
+      lfdrrExceptionMacro("the pose transform is not invertible");
     }
   }
   const ProjectionGeometry & g = *m_Geometry;
@@ -171,7 +174,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   }
   else
   {
-    const int threads = m_NumberOfThreads > 0 ? m_NumberOfThreads : omp_get_num_procs();
+    const int threads = LightFieldDRRNumberOfThreads(m_NumberOfThreads);
 #pragma omp parallel num_threads(threads) reduction(+ : missed)
     {
       std::vector<float> scratch;

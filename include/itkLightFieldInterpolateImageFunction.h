@@ -29,14 +29,14 @@ namespace itk {
  * \brief A light slab standing in for the ray-cast interpolator inside ResampleImageFilter and
  * ImageRegistrationMethod.
  *
- * The interface is SiddonJacobsRayCastInterpolateImageFunction's (Transform, FocalPoint): Evaluate(p)
+ * The interface is ExactRayCastInterpolateImageFunction's (Transform, FocalPoint): Evaluate(p)
  * returns the path integral of the ray from Transform(FocalPoint) through p, interpolated quadrilinearly from
  * the slab (LightSlab::EvaluateRay) instead of cast through the CT. The input image (the CT, set by
  * ResampleImageFilter) only fixes the index space of EvaluateAtContinuousIndex; its voxels are not read.
  * Rays outside the slab give OutsideValue (default 0) and are counted (GetNumberOfRaysOutside(), an atomic
  * counter: Evaluate stays const and thread-safe).
  *
- * \sa LightFieldImageFilter, SiddonJacobsRayCastInterpolateImageFunction
+ * \sa LightFieldImageFilter, ExactRayCastInterpolateImageFunction
  * \ingroup LightFieldDRR
  * \ingroup ImageFunctions
  */

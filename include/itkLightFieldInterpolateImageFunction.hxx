@@ -19,6 +19,7 @@
 #define itkLightFieldInterpolateImageFunction_hxx
 
 #include "itkLightFieldInterpolateImageFunction.h"
+#include "itkLightFieldDRRCommon.h"
 
 namespace itk {
 template <typename TInputImage, typename TCoordRep>
@@ -33,7 +34,7 @@ LightFieldInterpolateImageFunction<TInputImage, TCoordRep>::Evaluate(const Point
 {
   if (!m_Slab)
   {
-    itkExceptionMacro("no light slab is set");
+    lfdrrExceptionMacro("no light slab is set");
   }
   const InputPointType source = m_Transform ? m_Transform->TransformPoint(m_FocalPoint) : m_FocalPoint;
   bool                 inside = false;
@@ -63,7 +64,7 @@ LightFieldInterpolateImageFunction<TInputImage, TCoordRep>::GetRadius() const ->
   const InputImageType * input = this->GetInputImage();
   if (!input)
   {
-    itkExceptionMacro("Input image required!");
+    lfdrrExceptionMacro("Input image required!");
   }
   return input->GetLargestPossibleRegion().GetSize();
 }

@@ -134,11 +134,28 @@ public:
   double
   EvaluateRay(const PointType & p0, const PointType & p1, bool & inside) const;
 
-  /** Writes the slab; atomically (a temporary beside it, then a rename) unless told otherwise. */
+  /** Writes the slab atomically (AtomicFileWriter: a temporary beside it, then a rename). */
   void
-  Write(const std::string & fileName, bool atomically = true) const;
+  Write(const std::string & fileName) const;
   static Pointer
   Read(const std::string & fileName);
+  /** Read(), then VerifyGeometry() with the file's name. */
+  static Pointer
+  Read(const std::string & fileName, const ProjectionGeometry & geometry);
+
+  /** Throws unless the slab was computed for this geometry's source and beam axis. */
+  void
+  VerifyGeometry(const ProjectionGeometry & geometry, const std::string & slabName) const;
+
+  /** Throws unless the slab was computed from this CT (slabs that record no CT fingerprint pass). */
+  template <typename TImage>
+  void
+  VerifyCT(const TImage * ct, const std::string & slabName, const std::string & ctName) const
+  {
+    this->VerifyCTFingerprint(GeometryType::ComputeCTFingerprint(ct), slabName, ctName);
+  }
+  void
+  VerifyCTFingerprint(const std::string & fingerprint, const std::string & slabName, const std::string & ctName) const;
 
   /** Bytes of memory the system can give now (MemAvailable), or 0 if unknown. */
   static unsigned long long

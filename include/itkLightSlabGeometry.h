@@ -19,9 +19,13 @@
 #define itkLightSlabGeometry_h
 
 #include "LightFieldDRRExport.h"
+#include "itkImageBase.h"
 #include "itkProjectionGeometry.h"
 
 #include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <string>
 
 namespace itk {
@@ -73,6 +77,7 @@ public:
   using RangeType = std::array<double, 6>;
   using ContinuousIndexType = std::array<double, 4>;
   using SizeType = std::array<unsigned int, 4>; // nu, nv, ns, nt
+  using PoseType = ProjectionGeometry::PoseType;
 
   /** The default resolution: 32 x 32 focal samples, 256 x 256 virtual-plane samples (256 MiB). */
   static constexpr unsigned int DefaultFocalSize = 32;
@@ -89,6 +94,48 @@ public:
       unsigned int                     imageSizeS,
       unsigned int                     imageSizeT,
       double                           virtualPlaneDistance = 0.0);
+
+  /** Fit() to a CT image (the corners of its voxels' bounding box), after checking that the geometry's source
+   * lies outside it (ProjectionGeometry::VerifySourceOutside). */
+  void
+  Fit(const ProjectionGeometry & geometry,
+      const ImageBase<3> *       ct,
+      const RangeType &          range,
+      unsigned int               focalSizeU,
+      unsigned int               focalSizeV,
+      unsigned int               imageSizeS,
+      unsigned int               imageSizeT,
+      double                     virtualPlaneDistance = 0.0);
+
+  /** Throws unless |pose_k| <= range_k on every axis (to 1e-9): the light field is exact to its interpolation
+   * only for the poses the slab was fitted to. */
+  void
+  VerifyPose(const PoseType & pose) const;
+  /** Throws unless |pose_k| <= range_k on every axis; `rangeName` names the range in the message. */
+  static void
+  VerifyPoseInRange(const PoseType & pose, const RangeType & range, const std::string & rangeName = "the range");
+
+  /** Throws unless a pose range (of a registration) lies within the slab's. */
+  void
+  VerifyRange(const RangeType & range) const;
+
+  /** Throws unless the slab was fitted to this geometry's source and beam axis (to SourceTolerance mm and
+   * NormalTolerance); `slabName` names the slab in the message. */
+  void
+  VerifyProjectionGeometry(const ProjectionGeometry & geometry, const std::string & slabName) const;
+  static constexpr double SourceTolerance = 1e-6;
+  static constexpr double NormalTolerance = 1e-9;
+
+  /** What identifies a CT: its size and a 64-bit FNV-1a hash of its voxels, spacing, origin and direction (the
+   * latter three rounded to 1e-6), e.g. "128x128x64 fnv1a64:0123456789abcdef". */
+  template <typename TImage>
+  static std::string
+  ComputeCTFingerprint(const TImage * ct);
+
+  /** Throws when the slab records a CT fingerprint other than `fingerprint` (slabs that record none pass);
+   * the names name the slab and the CT in the message. */
+  void
+  VerifyCTFingerprint(const std::string & fingerprint, const std::string & slabName, const std::string & ctName) const;
 
   /** The continuous sample index (u, v, s, t) of the line through p0 and p1; false if the line is parallel
    * to the planes. */
@@ -166,6 +213,40 @@ private:
   double              m_WaterAttenuation{ 0.02 };
   std::string         m_CTFingerprint;
 };
+
+template <typename TImage>
+std::string
+LightSlabGeometry::ComputeCTFingerprint(const TImage * ct)
+{
+  std::uint64_t hash = 14695981039346656037ull;
+  auto          mix = [&hash](const void * data, std::size_t bytes) {
+    const auto * p = static_cast<const unsigned char *>(data);
+    for (std::size_t k = 0; k < bytes; ++k)
+    {
+      hash = (hash ^ p[k]) * 1099511628211ull;
+    }
+  };
+  auto rounded = [&mix](double x) {
+    const long long r = std::llround(x * 1e6);
+    mix(&r, sizeof(r));
+  };
+  const auto & size = ct->GetBufferedRegion().GetSize();
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    const unsigned long long n = size[d];
+    mix(&n, sizeof(n));
+    rounded(ct->GetSpacing()[d]);
+    rounded(ct->GetOrigin()[d]);
+    for (unsigned int e = 0; e < 3; ++e)
+    {
+      rounded(ct->GetDirection()[d][e]);
+    }
+  }
+  mix(ct->GetBufferPointer(), ct->GetBufferedRegion().GetNumberOfPixels() * sizeof(typename TImage::PixelType));
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(hash));
+  return std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]) + " fnv1a64:" + hex;
+}
 } // namespace itk
 
 #endif

@@ -20,7 +20,7 @@
 
 #include "itkImageToImageFilter.h"
 #include "itkLightSlab.h"
-#include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
+#include "itkExactRayCastInterpolateImageFunction.h"
 
 namespace itk {
 /** \class LightSlabImageFilter
@@ -28,7 +28,7 @@ namespace itk {
  *
  * The output is the slab's 4-D sample image (size ns x nt x nu x nv, s fastest): sample (a, b, c, d) holds
  * the radiological path of the half-line from focal sample (a, b) through virtual-plane sample (c, d), cast
- * by SiddonJacobsRayCastInterpolateImageFunction (the CT lies beyond the focal plane, so this is the path
+ * by ExactRayCastInterpolateImageFunction (the CT lies beyond the focal plane, so this is the path
  * to where the ray leaves the CT). GetSlab() pairs it with the geometry.
  *
  * The memory is estimated from the geometry and checked against the memory available before anything is
@@ -58,7 +58,7 @@ public:
   using InputImageType = TInputImage;
   using OutputImageType = Image<float, 4>;
   using GeometryType = LightSlabGeometry;
-  using InterpolatorType = SiddonJacobsRayCastInterpolateImageFunction<InputImageType, double>;
+  using InterpolatorType = ExactRayCastInterpolateImageFunction<InputImageType, double>;
 
   /** Where the samples go. Required. Its HU settings are used for the ray casts. */
   itkSetConstObjectMacro(SlabGeometry, GeometryType);

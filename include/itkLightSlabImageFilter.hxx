@@ -26,7 +26,10 @@
 #include <string>
 
 #include <atomic>
-#include <omp.h>
+#include "itkLightFieldDRRCommon.h"
+#ifdef _OPENMP
+#  include <omp.h>
+#endif
 
 namespace itk {
 template <typename TInputImage>
@@ -41,7 +44,7 @@ LightSlabImageFilter<TInputImage>::GenerateOutputInformation()
 {
   if (!m_SlabGeometry)
   {
-    itkExceptionMacro("no light slab geometry is set");
+    lfdrrExceptionMacro("no light slab geometry is set");
   }
   m_SlabGeometry->Validate();
   const auto &                         n = m_SlabGeometry->GetSize();
@@ -71,7 +74,7 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   const unsigned long long limit = m_MemoryLimit > 0 ? m_MemoryLimit : LightSlab::AvailableMemory();
   if (limit > 0 && need > limit)
   {
-    itkExceptionMacro("the light slab needs " << need / (1024 * 1024) << " MiB but only " << limit / (1024 * 1024)
+    lfdrrExceptionMacro("the light slab needs " << need / (1024 * 1024) << " MiB but only " << limit / (1024 * 1024)
                                               << " MiB are available; lower --focal-size or --image-size");
   }
   OutputImageType * output = this->GetOutput();
@@ -89,7 +92,7 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   const auto &           geometry = *m_SlabGeometry;
   std::atomic<long long> done{ 0 };
   std::atomic<bool>      abort{ false };
-  const int              threads = m_NumberOfThreads > 0 ? m_NumberOfThreads : omp_get_num_procs();
+  const int              threads = LightFieldDRRNumberOfThreads(m_NumberOfThreads);
   long long              lastReported = 0; // thread 0 only
   this->UpdateProgress(0.0f);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
@@ -145,34 +148,7 @@ template <typename TInputImage>
 std::string
 LightSlabImageFilter<TInputImage>::CTFingerprint(const InputImageType * ct)
 {
-  std::uint64_t hash = 14695981039346656037ull;
-  auto          mix = [&hash](const void * data, std::size_t bytes) {
-    const auto * p = static_cast<const unsigned char *>(data);
-    for (std::size_t k = 0; k < bytes; ++k)
-    {
-      hash = (hash ^ p[k]) * 1099511628211ull;
-    }
-  };
-  auto rounded = [&mix](double x) {
-    const long long r = std::llround(x * 1e6);
-    mix(&r, sizeof(r));
-  };
-  const auto & size = ct->GetBufferedRegion().GetSize();
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    const unsigned long long n = size[d];
-    mix(&n, sizeof(n));
-    rounded(ct->GetSpacing()[d]);
-    rounded(ct->GetOrigin()[d]);
-    for (unsigned int e = 0; e < 3; ++e)
-    {
-      rounded(ct->GetDirection()[d][e]);
-    }
-  }
-  mix(ct->GetBufferPointer(), ct->GetBufferedRegion().GetNumberOfPixels() * sizeof(typename InputImageType::PixelType));
-  char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(hash));
-  return std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" + std::to_string(size[2]) + " fnv1a64:" + hex;
+  return LightSlabGeometry::ComputeCTFingerprint(ct);
 }
 
 template <typename TInputImage>

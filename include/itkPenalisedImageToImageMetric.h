@@ -37,7 +37,7 @@ namespace itk {
  * c is defined on all of \f$R^6\f$, continuous (at the box \f$d = 0\f$ and \f$c = g\f$), increasing with the
  * distance from the box along any outward path, and from \f$d \ge \delta\f$ on larger than any value of g
  * inside (\f$c \ge G + \delta\f$); no function can be continuous and larger than g everywhere outside, so
- * the shell is where the two meet. g is only ever evaluated inside the box. SPEC section 7; the paper
+ * the shell is where the two meet. g is only ever evaluated inside the box. docs/CONVENTIONS.md §7; the paper
  * (Carstens and Muller) uses a value growing with \f$|x_i|\f$ beyond \f$\varepsilon_i\f$.
  *
  * The fixed and moving images, transform, interpolator and fixed region set on this metric (as

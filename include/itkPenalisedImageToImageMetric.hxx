@@ -19,6 +19,7 @@
 #define itkPenalisedImageToImageMetric_hxx
 
 #include "itkPenalisedImageToImageMetric.h"
+#include "itkLightFieldDRRCommon.h"
 
 #include <algorithm>
 #include <cmath>
@@ -31,14 +32,14 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::SetBox(const ParametersT
 {
   if (nominal.Size() != halfWidths.Size())
   {
-    itkExceptionMacro("the box centre has " << nominal.Size() << " parameters but its half-widths "
+    lfdrrExceptionMacro("the box centre has " << nominal.Size() << " parameters but its half-widths "
                                             << halfWidths.Size());
   }
   for (unsigned int i = 0; i < halfWidths.Size(); ++i)
   {
     if (!(halfWidths[i] > 0.0) || !std::isfinite(halfWidths[i]) || !std::isfinite(nominal[i]))
     {
-      itkExceptionMacro("the box half-widths must be positive and finite");
+      lfdrrExceptionMacro("the box half-widths must be positive and finite");
     }
   }
   m_NominalParameters = nominal;
@@ -52,7 +53,7 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::DistanceFromBox(const Pa
 {
   if (x.Size() != m_HalfWidths.Size())
   {
-    itkExceptionMacro("expected " << m_HalfWidths.Size() << " parameters, got " << x.Size());
+    lfdrrExceptionMacro("expected " << m_HalfWidths.Size() << " parameters, got " << x.Size());
   }
   const ParametersType y = m_ToBox ? m_ToBox(x) : x;
   double               d = 0.0;
@@ -70,7 +71,7 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::SetBoxCoordinates(Coordi
 {
   if (!toBox != !fromBox)
   {
-    itkExceptionMacro("the box coordinates need both maps, or neither");
+    lfdrrExceptionMacro("the box coordinates need both maps, or neither");
   }
   m_ToBox = std::move(toBox);
   m_FromBox = std::move(fromBox);
@@ -83,7 +84,7 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::GetValue(const Parameter
 {
   if (!m_Metric)
   {
-    itkExceptionMacro("no metric to penalise is set");
+    lfdrrExceptionMacro("no metric to penalise is set");
   }
   const double d = this->DistanceFromBox(x);
   if (d == 0.0)
@@ -104,7 +105,7 @@ template <typename TFixedImage, typename TMovingImage>
 void
 PenalisedImageToImageMetric<TFixedImage, TMovingImage>::GetDerivative(const ParametersType &, DerivativeType &) const
 {
-  itkExceptionMacro("PenalisedImageToImageMetric provides values only (for PowellOptimizer)");
+  lfdrrExceptionMacro("PenalisedImageToImageMetric provides values only (for PowellOptimizer)");
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -130,7 +131,7 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
 {
   if (!m_Metric)
   {
-    itkExceptionMacro("no metric to penalise is set");
+    lfdrrExceptionMacro("no metric to penalise is set");
   }
   m_Metric->SetFixedImage(this->GetFixedImage());
   m_Metric->SetMovingImage(this->GetMovingImage());
@@ -140,7 +141,7 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
   m_Metric->Initialize();
   if (m_HalfWidths.Size() != m_Metric->GetNumberOfParameters())
   {
-    itkExceptionMacro("the box has " << m_HalfWidths.Size() << " parameters but the transform "
+    lfdrrExceptionMacro("the box has " << m_HalfWidths.Size() << " parameters but the transform "
                                      << m_Metric->GetNumberOfParameters());
   }
 }

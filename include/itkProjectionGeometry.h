@@ -19,6 +19,7 @@
 #define itkProjectionGeometry_h
 
 #include "LightFieldDRRExport.h"
+#include "itkImageBase.h"
 
 #include "itkObject.h"
 #include "itkObjectFactory.h"
@@ -136,6 +137,10 @@ public:
   void
   Validate() const;
 
+  /** Throws unless the source lies outside the volume's voxels (a ray must start outside the CT). */
+  void
+  VerifySourceOutside(const ImageBase<3> * ct) const;
+
   /** Builds the geometry of a gantry-mounted source and detector; see the class description. */
   static Pointer
   FromConventional(double              sad,
@@ -152,6 +157,9 @@ public:
   /** Reads and validates a JSON geometry file; errors name the file and the key. */
   void
   ReadJSON(const std::string & fileName);
+  /** A new geometry read from a JSON file (ReadJSON()). */
+  static Pointer
+  Read(const std::string & fileName);
 
   /** Parses JSON text; `sourceName` names the origin of the text in error messages. */
   void

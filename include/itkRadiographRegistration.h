@@ -26,6 +26,32 @@
 #include "itkProjectionGeometry.h"
 
 namespace itk {
+/** \class RadiographRegistrationEnums
+ * \brief How RadiographRegistration renders its DRRs (ITK 5 style enum, printable).
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT RadiographRegistrationEnums
+{
+public:
+  enum class Method : uint8_t
+  {
+    RayCast,            //!< exact ray-cast DRRs through the CT
+    LightField,         //!< light-field DRRs from the slab
+    CorrectedLightField //!< light-field DRRs corrected by exact ray casts at the found pose
+  };
+
+  /** What users read: "ray cast", "light field", "light field + RC correction". */
+  static std::string
+  ToName(Method method);
+  /** What users type: "rc", "lf", "lfc"; and back (throws for another name). */
+  static std::string
+  ToShortName(Method method);
+  static Method
+  FromShortName(const std::string & name);
+};
+extern LightFieldDRR_EXPORT std::ostream &
+operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value);
+
 /** \class RadiographRegistration
  * \brief 2D-3D registration of one radiograph to a CT, wired as the paper designs it: ImageRegistrationMethod
  * + PowellOptimizer + Euler3DTransform (ZYX, centred on the isocenter) + PenalisedImageToImageMetric around
@@ -33,11 +59,11 @@ namespace itk {
  *
  * The radiograph is the fixed image, as a one-slice 3-D image on the detector plane; the CT is the moving
  * image; the transform maps the detector into the CT, so it is the inverse \f$G^{-1}\f$ of the pose motion,
- * and GetPose() reports the pose \f$v\f$ of SPEC section 2 (mm, degrees). The penalty box is \f$\pm\varepsilon\f$
+ * and GetPose() reports the pose \f$v\f$ of docs/CONVENTIONS.md §2 (mm, degrees). The penalty box is \f$\pm\varepsilon\f$
  * (SetRange) on the pose (mapped to and from the transform's parameters, PenalisedImageToImageMetric::
  * SetBoxCoordinates), around the nominal pose, within the light slab's range, widened by 5 % (SetBoxMargin):
  * a true pose on the range's boundary then lies inside the box, not in the penalty's wall, where Powell's
- * combined directions stall (xi up to 13 % on such cases without the margin). The light slab covers the
+ * combined directions stall. The light slab covers the
  * widened box: LightSlabGeometry::Fit pads its planes by 5 % of their extent, which is more.
  * Scales make a unit step 1 mm or 1 degree; Powell's line (step) tolerance is 0.1 (the paper's), its value
  * tolerance 1e-6, at most 100 iterations; all settable.
@@ -57,7 +83,7 @@ namespace itk {
  * cost is the exact cost near the pose, for two DRRs per round. Along the depth, where the cost is flattest,
  * the interpolation error still varies with the pose, so the rounds converge geometrically (by about 0.6 per
  * round on the head volume's worst case). They remove the depth bias that the interpolation leaves on coarse
- * CTs (the head volume: xi up to 5 % without, 1.1 % with; see docs/BENCHMARKS.md).
+ * CTs (measured in docs/BENCHMARKS.md).
  *
  * \ingroup LightFieldDRR
  */
@@ -80,12 +106,17 @@ public:
   using RangeType = LightSlabGeometry::RangeType;
   using MetricType = DRRImageToImageMetric<CTImageType, CTImageType>;
   using SimilarityEnum = MetricType::SimilarityEnum;
+  using MethodEnum = RadiographRegistrationEnums::Method;
   using TransformType = Euler3DTransform<double>;
 
   itkSetConstObjectMacro(CT, CTImageType);
+  itkGetConstObjectMacro(CT, CTImageType);
   itkSetConstObjectMacro(Slab, LightSlab);
+  itkGetConstObjectMacro(Slab, LightSlab);
   itkSetConstObjectMacro(Radiograph, RadiographType);
+  itkGetConstObjectMacro(Radiograph, RadiographType);
   itkSetConstObjectMacro(Geometry, ProjectionGeometry);
+  itkGetConstObjectMacro(Geometry, ProjectionGeometry);
   itkSetEnumMacro(Similarity, SimilarityEnum);
   itkGetEnumMacro(Similarity, SimilarityEnum);
   void
@@ -94,29 +125,56 @@ public:
     m_Range = range;
     this->Modified();
   }
+  const RangeType &
+  GetRange() const
+  {
+    return m_Range;
+  }
   void
   SetInitialPose(const PoseType & pose)
   {
     m_InitialPose = pose;
     this->Modified();
   }
+  const PoseType &
+  GetInitialPose() const
+  {
+    return m_InitialPose;
+  }
   itkSetMacro(StepTolerance, double);
+  itkGetConstMacro(StepTolerance, double);
   itkSetMacro(ValueTolerance, double);
+  itkGetConstMacro(ValueTolerance, double);
   itkSetMacro(StepLength, double);
+  itkGetConstMacro(StepLength, double);
   itkSetMacro(MaximumIterations, unsigned int);
+  itkGetConstMacro(MaximumIterations, unsigned int);
   itkSetMacro(RefinementStepTolerance, double);
   itkGetConstMacro(RefinementStepTolerance, double);
   itkSetMacro(RefinementStepLength, double);
+  itkGetConstMacro(RefinementStepLength, double);
   itkSetMacro(NumberOfCorrections, unsigned int);
   itkGetConstMacro(NumberOfCorrections, unsigned int);
   /** The correction rounds the last Update() made. */
   itkGetConstMacro(NumberOfCorrectionRounds, unsigned int);
   itkSetClampMacro(BoxMargin, double, 0.0, 0.05);
+  itkGetConstMacro(BoxMargin, double);
+  /** Threads of the DRR kernels; 0 (the default): all processors. */
   itkSetMacro(NumberOfThreads, int);
+  itkGetConstMacro(NumberOfThreads, int);
   itkSetMacro(ConvertHUToAttenuation, bool);
+  itkGetConstMacro(ConvertHUToAttenuation, bool);
   itkSetMacro(WaterAttenuation, double);
+  itkGetConstMacro(WaterAttenuation, double);
 
-  /** Runs the registration; throws with a one-line reason on bad input. */
+  /** The method the inputs make: a slab alone the light field, the CT alone the ray cast, both the light field
+   * corrected by ray casts (unless NumberOfCorrections is 0). */
+  MethodEnum
+  GetMethod() const;
+
+  /** Runs the registration; throws with a one-line reason on bad input: a radiograph off the geometry's
+   * detector grid, an initial pose outside the range, a range not in (0, 90] or beyond the slab's, a slab
+   * computed for another geometry or from another CT, a source inside the CT. */
   void
   Update();
 
@@ -134,12 +192,18 @@ public:
   /** The optimiser, to observe its IterationEvent. */
   itkGetModifiableObjectMacro(Optimizer, PowellOptimizer);
 
-  /** The paper's total error xi (SPEC section 9), in percent: each axis' error (exact - found) as a percentage
+  /** The result of the last Update() as one JSON object: pose, metric, method, (correction_rounds with a slab
+   * and the CT), cost, evaluations, iterations, seconds, initial_pose, range; with a true pose also true_pose and
+   * xi_percent. What the front ends write and return. */
+  std::string
+  GetResultAsJSON(const PoseType * truePose = nullptr) const;
+
+  /** The paper's total error xi (docs/CONVENTIONS.md §9), in percent: each axis' error (exact - found) as a percentage
    * of its range 2 epsilon, root mean square over the six axes. */
   static double
   TotalError(const PoseType & exact, const PoseType & found, const RangeType & range);
 
-  /** The mean target registration error (mm, SPEC section 9): the mean distance between the points moved by
+  /** The mean target registration error (mm, docs/CONVENTIONS.md §9): the mean distance between the points moved by
    * the exact and by the found pose. */
   static double
   MeanTargetRegistrationError(const ProjectionGeometry &                         geometry,

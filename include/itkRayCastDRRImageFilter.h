@@ -20,7 +20,7 @@
 
 #include "itkImageToImageFilter.h"
 #include "itkProjectionGeometry.h"
-#include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
+#include "itkExactRayCastInterpolateImageFunction.h"
 
 namespace itk {
 /** \class RayCastDRRImageFilter
@@ -29,16 +29,16 @@ namespace itk {
  * Input 0 is the 3-D CT; the output is a 2-D image with the detector's pixel grid (pixel (i, j) at index
  * [i, j], spacing \f$(s_u, s_v)\f$, origin chosen so that the detector centre is at (0, 0)). Each pixel holds
  * the radiological path of the ray from the source to the pixel centre, computed by
- * SiddonJacobsRayCastInterpolateImageFunction::IntegrateRay().
+ * ExactRayCastInterpolateImageFunction::IntegrateRay().
  *
- * The pose (SetTransform) is the motion \f$G\f$ of the CT (SPEC section 2: ProjectionGeometry::MakePoseTransform());
+ * The pose (SetTransform) is the motion \f$G\f$ of the CT (docs/CONVENTIONS.md §2: ProjectionGeometry::MakePoseTransform());
  * the rays are moved by \f$G^{-1}\f$ instead of the volume, so the CT is never resampled.
  *
  * Pixels are rendered in parallel with OpenMP, tile by tile (16 x 16 rays share cache lines), with
  * NumberOfThreads threads (0: all cores), or serially when Serial is on; the paper calls the two PRC and RC.
  * Every pixel is computed on its own, so the image is bit-identical whatever the thread count.
  *
- * \sa SiddonJacobsRayCastInterpolateImageFunction, ProjectionGeometry
+ * \sa ExactRayCastInterpolateImageFunction, ProjectionGeometry
  * \ingroup LightFieldDRR
  */
 template <typename TInputImage, typename TOutputImage = Image<float, 2>>
@@ -60,7 +60,7 @@ public:
   using OutputPixelType = typename OutputImageType::PixelType;
   using GeometryType = ProjectionGeometry;
   using TransformType = Transform<double, 3, 3>;
-  using InterpolatorType = SiddonJacobsRayCastInterpolateImageFunction<InputImageType, double>;
+  using InterpolatorType = ExactRayCastInterpolateImageFunction<InputImageType, double>;
 
   static_assert(TInputImage::ImageDimension == 3, "the CT must be 3-D");
   static_assert(TOutputImage::ImageDimension == 2, "the DRR is 2-D");
@@ -73,7 +73,7 @@ public:
   itkSetConstObjectMacro(Transform, TransformType);
   itkGetConstObjectMacro(Transform, TransformType);
 
-  /** OpenMP threads for the parallel mode; 0 means all cores. */
+  /** Threads for the parallel mode; 0 means all processors (LightFieldDRRNumberOfThreads). */
   itkSetMacro(NumberOfThreads, int);
   itkGetConstMacro(NumberOfThreads, int);
 
@@ -82,7 +82,7 @@ public:
   itkGetConstMacro(Serial, bool);
   itkBooleanMacro(Serial);
 
-  /** HU to attenuation, see SiddonJacobsRayCastInterpolateImageFunction. Off by default. */
+  /** HU to attenuation, see ExactRayCastInterpolateImageFunction. Off by default. */
   itkSetMacro(ConvertHUToAttenuation, bool);
   itkGetConstMacro(ConvertHUToAttenuation, bool);
   itkBooleanMacro(ConvertHUToAttenuation);
@@ -90,6 +90,10 @@ public:
   itkGetConstMacro(WaterAttenuation, double);
   itkSetMacro(Threshold, double);
   itkGetConstMacro(Threshold, double);
+  /** Sum the stored values, no threshold: see ExactRayCastInterpolateImageFunction::SetSumStoredValues. */
+  itkSetMacro(SumStoredValues, bool);
+  itkGetConstMacro(SumStoredValues, bool);
+  itkBooleanMacro(SumStoredValues);
 
   /** The ray caster, once the filter has run. */
   itkGetConstObjectMacro(Interpolator, InterpolatorType);
@@ -121,6 +125,7 @@ private:
   bool                                 m_ConvertHUToAttenuation{ false };
   double                               m_WaterAttenuation{ 0.02 };
   double                               m_Threshold{ 0.0 };
+  bool                                 m_SumStoredValues{ false };
   ModifiedTimeType                     m_InterpolatorTime{ 0 };
 };
 } // namespace itk

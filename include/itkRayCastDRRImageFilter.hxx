@@ -21,7 +21,10 @@
 #include "itkRayCastDRRImageFilter.h"
 
 #include <atomic>
-#include <omp.h>
+#include "itkLightFieldDRRCommon.h"
+#ifdef _OPENMP
+#  include <omp.h>
+#endif
 
 namespace itk {
 template <typename TInputImage, typename TOutputImage>
@@ -36,7 +39,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateOutputInformation()
 {
   if (!m_Geometry)
   {
-    itkExceptionMacro("no projection geometry is set");
+    lfdrrExceptionMacro("no projection geometry is set");
   }
   m_Geometry->Validate();
   m_Geometry->SetDetectorGridOf(this->GetOutput());
@@ -66,13 +69,15 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   const bool stale =
     !m_Interpolator || m_Interpolator->GetInputImage() != input || input->GetMTime() > m_InterpolatorTime ||
     m_Interpolator->GetConvertHUToAttenuation() != m_ConvertHUToAttenuation ||
-    m_Interpolator->GetWaterAttenuation() != m_WaterAttenuation || m_Interpolator->GetThreshold() != m_Threshold;
+    m_Interpolator->GetWaterAttenuation() != m_WaterAttenuation || m_Interpolator->GetThreshold() != m_Threshold ||
+    m_Interpolator->GetSumStoredValues() != m_SumStoredValues;
   if (stale)
   {
     m_Interpolator = InterpolatorType::New();
     m_Interpolator->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
     m_Interpolator->SetWaterAttenuation(m_WaterAttenuation);
     m_Interpolator->SetThreshold(m_Threshold);
+    m_Interpolator->SetSumStoredValues(m_SumStoredValues);
     m_Interpolator->SetInputImage(input);
     m_InterpolatorTime = input->GetMTime();
   }
@@ -83,14 +88,14 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
     inverse = m_Transform->GetInverseTransform().GetPointer();
     if (!inverse)
     {
-      itkExceptionMacro("the pose transform is not invertible");
+      lfdrrExceptionMacro("the pose transform is not invertible");
     }
   }
   auto toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
   const auto source = toCT(m_Geometry->GetSourcePoint());
   if (m_Interpolator->IsInsideVolume(source))
   {
-    itkExceptionMacro("the source lies inside the CT volume (at this pose); move it outside the CT");
+    lfdrrExceptionMacro("the source lies inside the CT volume (at this pose); move it outside the CT");
   }
 
   const auto &               size = m_Geometry->GetDetectorSize();
@@ -132,7 +137,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
   else
   {
-    const int threads = m_NumberOfThreads > 0 ? m_NumberOfThreads : omp_get_num_procs();
+    const int threads = LightFieldDRRNumberOfThreads(m_NumberOfThreads);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int t = 0; t < tiles; ++t)
     {
@@ -175,6 +180,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, I
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
   os << indent << "Threshold: " << m_Threshold << std::endl;
+  os << indent << "SumStoredValues: " << (m_SumStoredValues ? "On" : "Off") << std::endl;
 }
 } // namespace itk
 

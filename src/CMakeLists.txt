@@ -1,6 +1,15 @@
 set(LightFieldDRR_SRCS
+    itkLightFieldDRRCommon.cxx
+    itkImageFileChecks.cxx
+    itkAtomicFileWriter.cxx
+    itkCTVolumeReader.cxx
+    itkRadiographReader.cxx
     itkProjectionGeometry.cxx
+    itkPlastimatchProjector.cxx
     itkLightSlabGeometry.cxx
     itkLightSlab.cxx
+    itkDRRImageToImageMetric.cxx
     itkRadiographRegistration.cxx)
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})
+# ITK's own itk_module_add_library links ITK modules only.
+target_link_libraries(LightFieldDRR PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)

@@ -16,7 +16,8 @@
  *
  *=========================================================================*/
 #include "itkLightSlab.h"
-#include "itkLightFieldDRRFail.h"
+#include "itkAtomicFileWriter.h"
+#include "itkLightFieldDRRCommon.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
 #include "itkMetaDataObject.h"
@@ -37,7 +38,6 @@
 
 namespace itk {
 namespace {
-using lfdrr_detail::Fail;
 
 constexpr const char * GeometryKey = "LightSlabGeometry";
 } // namespace
@@ -47,14 +47,14 @@ LightSlab::SetGeometryAndData(const GeometryType * geometry, DataType * data)
 {
   if (!geometry || !data)
   {
-    Fail("a light slab needs a geometry and data");
+    lfdrrExceptionMacro("a light slab needs a geometry and data");
   }
   geometry->Validate();
   const auto & n = geometry->GetSize();
   const auto & size = data->GetBufferedRegion().GetSize();
   if (size[0] != n[2] || size[1] != n[3] || size[2] != n[0] || size[3] != n[1])
   {
-    Fail("the light slab data are " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
+    lfdrrExceptionMacro("the light slab data are " + std::to_string(size[0]) + "x" + std::to_string(size[1]) + "x" +
          std::to_string(size[2]) + "x" + std::to_string(size[3]) + " samples but its geometry says " +
          std::to_string(n[2]) + "x" + std::to_string(n[3]) + "x" + std::to_string(n[0]) + "x" + std::to_string(n[1]));
   }
@@ -510,7 +510,7 @@ LightSlab::EvaluateLine(const RayLine & line, int count, float * out, float outs
   }
   else if (!IsLineKernelAvailable(kernel))
   {
-    Fail("this processor cannot run the requested light-field kernel");
+    lfdrrExceptionMacro("this processor cannot run the requested light-field kernel");
   }
   // 32-bit sample offsets where the slab allows (twice as many per register).
   const bool smallSlab = m_Stride[1] * m_Size[1] < (1LL << 31);
@@ -536,42 +536,61 @@ LightSlab::EvaluateRay(const PointType & p0, const PointType & p1, bool & inside
 }
 
 void
-LightSlab::Write(const std::string & fileName, bool atomically) const
+LightSlab::Write(const std::string & fileName) const
 {
   if (!m_Geometry || !m_Data)
   {
-    Fail("the light slab is empty");
+    lfdrrExceptionMacro("the light slab is empty");
   }
   auto data = DataType::New();
   data->Graft(m_Data);
   MetaDataDictionary dictionary;
   EncapsulateMetaData<std::string>(dictionary, GeometryKey, m_Geometry->ToJSONString());
   data->SetMetaDataDictionary(dictionary);
-  const auto        slash = fileName.find_last_of('/');
-  const std::string folder = slash == std::string::npos ? "" : fileName.substr(0, slash + 1);
-  const std::string temporary = atomically
-                                  ? folder + "." + fileName.substr(slash == std::string::npos ? 0 : slash + 1) +
-                                      ".tmp" + std::to_string(::getpid()) + ".nrrd"
-                                  : fileName;
-  try
+  AtomicFileWriter::Write(fileName, [&](const std::string & temporary) {
+    try
+    {
+      auto writer = ImageFileWriter<DataType>::New();
+      writer->SetImageIO(NrrdImageIO::New());
+      writer->SetFileName(temporary);
+      writer->SetInput(data);
+      writer->Update();
+    }
+    catch (const ExceptionObject & e)
+    {
+      lfdrrExceptionMacro(fileName << ": cannot write the light slab: " << OneLineDescription(e.GetDescription()));
+    }
+  });
+}
+
+LightSlab::Pointer
+LightSlab::Read(const std::string & fileName, const ProjectionGeometry & geometry)
+{
+  auto slab = Read(fileName);
+  slab->VerifyGeometry(geometry, fileName);
+  return slab;
+}
+
+void
+LightSlab::VerifyGeometry(const ProjectionGeometry & geometry, const std::string & slabName) const
+{
+  if (!m_Geometry)
   {
-    auto writer = ImageFileWriter<DataType>::New();
-    writer->SetImageIO(NrrdImageIO::New());
-    writer->SetFileName(temporary);
-    writer->SetInput(data);
-    writer->Update();
+    lfdrrExceptionMacro(slabName << ": the light slab is empty");
   }
-  catch (const ExceptionObject & e)
+  m_Geometry->VerifyProjectionGeometry(geometry, slabName);
+}
+
+void
+LightSlab::VerifyCTFingerprint(const std::string & fingerprint,
+                               const std::string & slabName,
+                               const std::string & ctName) const
+{
+  if (!m_Geometry)
   {
-    std::remove(temporary.c_str());
-    Fail(fileName + ": cannot write the light slab: " + e.GetDescription());
+    lfdrrExceptionMacro(slabName << ": the light slab is empty");
   }
-  if (atomically && std::rename(temporary.c_str(), fileName.c_str()) != 0)
-  {
-    const std::string reason = std::strerror(errno);
-    std::remove(temporary.c_str());
-    Fail(fileName + ": cannot write the light slab (" + reason + ")");
-  }
+  m_Geometry->VerifyCTFingerprint(fingerprint, slabName, ctName);
 }
 
 LightSlab::Pointer
@@ -580,12 +599,12 @@ LightSlab::Read(const std::string & fileName)
   struct stat st;
   if (::stat(fileName.c_str(), &st) != 0)
   {
-    Fail(fileName + ": no such light slab file");
+    lfdrrExceptionMacro(fileName + ": no such light slab file");
   }
   auto io = NrrdImageIO::New();
   if (!io->CanReadFile(fileName.c_str()))
   {
-    Fail(fileName + ": not a light slab (a NRRD file written by lfdrr slab)");
+    lfdrrExceptionMacro(fileName + ": not a light slab (a NRRD file written by lfdrr slab)");
   }
   DataType::Pointer data;
   std::string       json;
@@ -596,11 +615,11 @@ LightSlab::Read(const std::string & fileName)
     if (io->GetNumberOfDimensions() != 4 || io->GetNumberOfComponents() != 1 ||
         io->GetComponentType() != IOComponentEnum::FLOAT)
     {
-      Fail(fileName + ": not a light slab (a light slab is a 4-D float image)");
+      lfdrrExceptionMacro(fileName + ": not a light slab (a light slab is a 4-D float image)");
     }
     if (!ExposeMetaData<std::string>(io->GetMetaDataDictionary(), GeometryKey, json))
     {
-      Fail(fileName + ": the light slab geometry is missing from the header");
+      lfdrrExceptionMacro(fileName + ": the light slab geometry is missing from the header");
     }
     // The raw data follow the header (ended by a blank line); a shorter file was cut.
     std::ifstream in(fileName, std::ios::binary);
@@ -611,7 +630,7 @@ LightSlab::Read(const std::string & fileName)
     if (end != std::string::npos && head.find("encoding: raw") != std::string::npos &&
         static_cast<unsigned long long>(st.st_size) < end + 2 + io->GetImageSizeInBytes())
     {
-      Fail(fileName + ": the light slab file is truncated");
+      lfdrrExceptionMacro(fileName + ": the light slab file is truncated");
     }
     auto reader = ImageFileReader<DataType>::New();
     reader->SetImageIO(io);
@@ -622,7 +641,7 @@ LightSlab::Read(const std::string & fileName)
   catch (const ExceptionObject & e)
   {
     const std::string d = e.GetDescription();
-    Fail(d.rfind(fileName, 0) == 0 ? d : fileName + ": cannot read the light slab: " + d);
+    lfdrrExceptionMacro((d.rfind(fileName, 0) == 0 ? d : fileName + ": cannot read the light slab: " + d));
   }
   auto geometry = GeometryType::New();
   geometry->FromJSONString(json, fileName);
@@ -632,7 +651,7 @@ LightSlab::Read(const std::string & fileName)
   {
     if (!std::isfinite(p[k]))
     {
-      Fail(fileName + ": the light slab holds samples that are not finite");
+      lfdrrExceptionMacro(fileName + ": the light slab holds samples that are not finite");
     }
   }
   auto slab = Self::New();
@@ -642,7 +661,7 @@ LightSlab::Read(const std::string & fileName)
   }
   catch (const ExceptionObject & e)
   {
-    Fail(fileName + ": " + e.GetDescription());
+    lfdrrExceptionMacro(fileName + ": " + e.GetDescription());
   }
   return slab;
 }

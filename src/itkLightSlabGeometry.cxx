@@ -16,7 +16,8 @@
  *
  *=========================================================================*/
 #include "itkLightSlabGeometry.h"
-#include "itkLightFieldDRRFail.h"
+#include "itkCTVolumeReader.h"
+#include "itkLightFieldDRRCommon.h"
 #include "itkMath.h"
 
 #include <nlohmann/json.hpp>
@@ -28,7 +29,6 @@
 
 namespace itk {
 namespace {
-using lfdrr_detail::Fail;
 } // namespace
 
 LightSlabGeometry::LightSlabGeometry()
@@ -57,14 +57,14 @@ LightSlabGeometry::Fit(const ProjectionGeometry &       geometry,
   {
     if (n < 2 || n > 4096)
     {
-      Fail("light slab sizes must be from 2 to 4096 samples per axis");
+      lfdrrExceptionMacro("light slab sizes must be from 2 to 4096 samples per axis");
     }
   }
   for (double e : range)
   {
     if (!(e >= 0.0) || !std::isfinite(e) || e > 90.0)
     {
-      Fail("the pose range must hold six finite values from 0 to 90 (mm, degrees)");
+      lfdrrExceptionMacro("the pose range must hold six finite values from 0 to 90 (mm, degrees)");
     }
   }
   m_Source = geometry.GetSourcePoint();
@@ -92,7 +92,7 @@ LightSlabGeometry::Fit(const ProjectionGeometry &       geometry,
                              2.0 * isoDepth * std::sin(0.5 * std::min(maxAngle * std::sqrt(3.0), Math::pi));
   if (!(nearest > sourceShift + 1.0))
   {
-    Fail("the CT reaches the focal plane (it must lie beyond the source by more than the largest pose shift)");
+    lfdrrExceptionMacro("the CT reaches the focal plane (it must lie beyond the source by more than the largest pose shift)");
   }
   m_VirtualPlaneDistance = virtualPlaneDistance > 0.0 ? virtualPlaneDistance : isoDepth;
   m_EffectivePlaneDistance = farthest + sourceShift;
@@ -173,6 +173,81 @@ LightSlabGeometry::Fit(const ProjectionGeometry &       geometry,
   this->Modified();
 }
 
+void
+LightSlabGeometry::Fit(const ProjectionGeometry & geometry,
+                       const ImageBase<3> *       ct,
+                       const RangeType &          range,
+                       unsigned int               nu,
+                       unsigned int               nv,
+                       unsigned int               ns,
+                       unsigned int               nt,
+                       double                     virtualPlaneDistance)
+{
+  geometry.VerifySourceOutside(ct);
+  this->Fit(geometry, CTVolumeReader::Corners(ct), range, nu, nv, ns, nt, virtualPlaneDistance);
+}
+
+void
+LightSlabGeometry::VerifyPose(const PoseType & pose) const
+{
+  VerifyPoseInRange(pose, m_Range, "the light slab's range");
+}
+
+void
+LightSlabGeometry::VerifyPoseInRange(const PoseType & pose, const RangeType & range, const std::string & rangeName)
+{
+  static const char * names[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
+  for (int k = 0; k < 6; ++k)
+  {
+    if (!(std::abs(pose[k]) <= range[k] + 1e-9))
+    {
+      lfdrrExceptionMacro(names[k] << " = " << pose[k] << " lies outside " << rangeName << " +/-" << range[k]);
+    }
+  }
+}
+
+void
+LightSlabGeometry::VerifyRange(const RangeType & range) const
+{
+  for (int k = 0; k < 6; ++k)
+  {
+    if (range[k] > m_Range[k] + 1e-9)
+    {
+      lfdrrExceptionMacro(range[0] << "," << range[1] << "," << range[2] << "," << range[3] << "," << range[4] << ","
+                                   << range[5] << " exceeds the light slab's range");
+    }
+  }
+}
+
+void
+LightSlabGeometry::VerifyProjectionGeometry(const ProjectionGeometry & geometry, const std::string & slabName) const
+{
+  auto normal = geometry.GetDetectorCenter() - geometry.GetSourcePoint();
+  normal.Normalize();
+  if ((m_Source - geometry.GetSourcePoint()).GetNorm() > SourceTolerance ||
+      (m_Normal - normal).GetNorm() > NormalTolerance)
+  {
+    lfdrrExceptionMacro(slabName << ": the light slab was computed for another geometry (its source or beam axis differ)");
+  }
+}
+
+void
+LightSlabGeometry::VerifyCTFingerprint(const std::string & actual,
+                                       const std::string & slabName,
+                                       const std::string & ctName) const
+{
+  if (m_CTFingerprint.empty() || m_CTFingerprint == actual)
+  {
+    return;
+  }
+  const std::string recordedSize = m_CTFingerprint.substr(0, m_CTFingerprint.find(' '));
+  const std::string actualSize = actual.substr(0, actual.find(' '));
+  lfdrrExceptionMacro(slabName << ": the light slab was computed from another CT ("
+                               << (recordedSize == actualSize ? "of the same size, other voxels"
+                                                              : recordedSize + " voxels")
+                               << "), not from " << ctName << " (" << actualSize << ")");
+}
+
 bool
 LightSlabGeometry::RayToSlab(const PointType & p0, const PointType & p1, ContinuousIndexType & index) const
 {
@@ -229,20 +304,20 @@ LightSlabGeometry::Validate() const
       !finite(m_Axis1.GetDataPointer(), 3) || !finite(m_Axis2.GetDataPointer(), 3) || !finite(m_Start.data(), 4) ||
       !finite(m_Spacing.data(), 4) || !finite(m_Range.data(), 6) || !std::isfinite(m_VirtualPlaneDistance))
   {
-    Fail("the light slab geometry holds a value that is not finite");
+    lfdrrExceptionMacro("the light slab geometry holds a value that is not finite");
   }
   for (unsigned int n : m_Size)
   {
     if (n < 2 || n > 4096)
     {
-      Fail("light slab sizes must be from 2 to 4096 samples per axis");
+      lfdrrExceptionMacro("light slab sizes must be from 2 to 4096 samples per axis");
     }
   }
   for (double s : m_Spacing)
   {
     if (!(s > 0.0))
     {
-      Fail("light slab sample spacings must be positive");
+      lfdrrExceptionMacro("light slab sample spacings must be positive");
     }
   }
   const double tol = 1e-6;
@@ -250,11 +325,11 @@ LightSlabGeometry::Validate() const
       std::abs(m_Axis2.GetNorm() - 1) > tol || std::abs(m_Normal * m_Axis1) > tol ||
       std::abs(m_Normal * m_Axis2) > tol || std::abs(m_Axis1 * m_Axis2) > tol)
   {
-    Fail("the light slab axes are not orthonormal");
+    lfdrrExceptionMacro("the light slab axes are not orthonormal");
   }
   if (!(m_VirtualPlaneDistance > 0.0))
   {
-    Fail("the virtual image plane must lie beyond the focal plane");
+    lfdrrExceptionMacro("the virtual image plane must lie beyond the focal plane");
   }
 }
 
@@ -313,7 +388,7 @@ LightSlabGeometry::FromJSONString(const std::string & text, const std::string & 
   }
   catch (const json::exception & e)
   {
-    Fail(src + ": the light slab geometry is missing or invalid (" + std::string(e.what()) + ")");
+    lfdrrExceptionMacro(src + ": the light slab geometry is missing or invalid (" + std::string(e.what()) + ")");
   }
   try
   {
@@ -321,7 +396,7 @@ LightSlabGeometry::FromJSONString(const std::string & text, const std::string & 
   }
   catch (const ExceptionObject & e)
   {
-    Fail(src + ": " + e.GetDescription());
+    lfdrrExceptionMacro(src + ": " + e.GetDescription());
   }
   this->Modified();
 }

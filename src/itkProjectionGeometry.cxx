@@ -16,7 +16,8 @@
  *
  *=========================================================================*/
 #include "itkProjectionGeometry.h"
-#include "itkLightFieldDRRFail.h"
+#include "itkAtomicFileWriter.h"
+#include "itkLightFieldDRRCommon.h"
 #include "itkMath.h"
 
 #include <nlohmann/json.hpp>
@@ -34,7 +35,6 @@ namespace itk {
 namespace {
 using json = nlohmann::json;
 
-using lfdrr_detail::Fail;
 
 bool
 AllFinite(const double * v, unsigned int n)
@@ -56,24 +56,24 @@ ReadNumbers(const json & parent, const char * key, unsigned int n, const std::st
   const std::string where = src + ": '" + path + key + "'";
   if (!parent.contains(key))
   {
-    Fail(where + " is missing");
+    lfdrrExceptionMacro(where + " is missing");
   }
   const json & a = parent.at(key);
   if (!a.is_array() || a.size() != n)
   {
-    Fail(where + " must be an array of " + std::to_string(n) + " numbers");
+    lfdrrExceptionMacro(where + " must be an array of " + std::to_string(n) + " numbers");
   }
   std::array<double, 3> out{ 0, 0, 0 };
   for (unsigned int k = 0; k < n; ++k)
   {
     if (!a[k].is_number())
     {
-      Fail(where + " must be an array of " + std::to_string(n) + " numbers");
+      lfdrrExceptionMacro(where + " must be an array of " + std::to_string(n) + " numbers");
     }
     out[k] = a[k].get<double>();
     if (!std::isfinite(out[k]))
     {
-      Fail(where + " holds a value that is not finite");
+      lfdrrExceptionMacro(where + " holds a value that is not finite");
     }
   }
   return out;
@@ -125,7 +125,7 @@ ProjectionGeometry::Validate() const
       !AllFinite(m_DetectorU.GetDataPointer(), 3) || !AllFinite(m_DetectorV.GetDataPointer(), 3) ||
       !AllFinite(m_DetectorSpacing.GetDataPointer(), 2) || !AllFinite(m_Isocenter.GetDataPointer(), 3))
   {
-    Fail("geometry holds a value that is not finite");
+    lfdrrExceptionMacro("geometry holds a value that is not finite");
   }
   // Coordinates beyond a kilometre are no radiograph geometry, and distances between them could overflow.
   auto within = [](const double * v, unsigned int n) {
@@ -134,50 +134,50 @@ ProjectionGeometry::Validate() const
   if (!within(m_SourcePoint.GetDataPointer(), 3) || !within(m_DetectorOrigin.GetDataPointer(), 3) ||
       !within(m_Isocenter.GetDataPointer(), 3) || !within(m_DetectorSpacing.GetDataPointer(), 2))
   {
-    Fail("geometry holds a coordinate or spacing beyond 1e6 mm");
+    lfdrrExceptionMacro("geometry holds a coordinate or spacing beyond 1e6 mm");
   }
   constexpr double tol = 1e-6;
   if (std::abs(m_DetectorU.GetNorm() - 1.0) > tol || std::abs(m_DetectorV.GetNorm() - 1.0) > tol ||
       std::abs(m_DetectorU * m_DetectorV) > tol)
   {
-    Fail("detector directions u and v must be orthonormal (unit length, perpendicular)");
+    lfdrrExceptionMacro("detector directions u and v must be orthonormal (unit length, perpendicular)");
   }
   if (!(m_DetectorSpacing[0] > 0.0) || !(m_DetectorSpacing[1] > 0.0))
   {
-    Fail("detector spacing must be positive");
+    lfdrrExceptionMacro("detector spacing must be positive");
   }
   if (m_DetectorSize[0] == 0 || m_DetectorSize[1] == 0)
   {
-    Fail("detector size must be at least 1x1");
+    lfdrrExceptionMacro("detector size must be at least 1x1");
   }
   if (m_DetectorSize[0] > MaximumDetectorSide || m_DetectorSize[1] > MaximumDetectorSide)
   {
-    Fail("detector size " + std::to_string(m_DetectorSize[0]) + "x" + std::to_string(m_DetectorSize[1]) +
+    lfdrrExceptionMacro("detector size " + std::to_string(m_DetectorSize[0]) + "x" + std::to_string(m_DetectorSize[1]) +
          " exceeds the limit of " + std::to_string(MaximumDetectorSide) + " pixels per side");
   }
   const VectorType n = this->GetDetectorNormal();
   const double     distance = (m_DetectorOrigin - m_SourcePoint) * n;
   if (std::abs(distance) < 1e-3)
   {
-    Fail("the detector plane passes through the source");
+    lfdrrExceptionMacro("the detector plane passes through the source");
   }
   const VectorType beam = this->GetDetectorCenter() - m_SourcePoint;
   const VectorType toIso = m_Isocenter - m_SourcePoint;
   if (toIso.GetNorm() < 1e-3)
   {
-    Fail("the source lies on the isocenter");
+    lfdrrExceptionMacro("the source lies on the isocenter");
   }
   if (std::abs(n * beam) < 0.1 * beam.GetNorm()) // more than 84 degrees off the beam
   {
-    Fail("the detector plane is (nearly) parallel to the beam: the source does not face the detector");
+    lfdrrExceptionMacro("the detector plane is (nearly) parallel to the beam: the source does not face the detector");
   }
   if (toIso * beam <= 0.0)
   {
-    Fail("the detector lies behind the source (the isocenter and the detector are on opposite sides of it)");
+    lfdrrExceptionMacro("the detector lies behind the source (the isocenter and the detector are on opposite sides of it)");
   }
   if ((this->GetDetectorCenter() - m_Isocenter) * beam <= 0.0)
   {
-    Fail("the detector lies between the source and the isocenter; it must be beyond the isocenter");
+    lfdrrExceptionMacro("the detector lies between the source and the isocenter; it must be beyond the isocenter");
   }
 }
 
@@ -191,11 +191,11 @@ ProjectionGeometry::FromConventional(double              sad,
 {
   if (!std::isfinite(sad) || !std::isfinite(sid) || !std::isfinite(gantryDegrees) || !(sad > 0.0))
   {
-    Fail("SAD must be a positive number and SID and the gantry angle finite");
+    lfdrrExceptionMacro("SAD must be a positive number and SID and the gantry angle finite");
   }
   if (!(sid > sad))
   {
-    Fail("SID must be larger than SAD (the detector lies beyond the isocenter)");
+    lfdrrExceptionMacro("SID must be larger than SAD (the detector lies beyond the isocenter)");
   }
   const double theta = gantryDegrees * Math::pi / 180.0;
   VectorType   towardSource;
@@ -238,13 +238,21 @@ ProjectionGeometry::MakePoseTransform(const PoseType & pose) const
   return transform;
 }
 
+ProjectionGeometry::Pointer
+ProjectionGeometry::Read(const std::string & fileName)
+{
+  auto geometry = New();
+  geometry->ReadJSON(fileName);
+  return geometry;
+}
+
 void
 ProjectionGeometry::ReadJSON(const std::string & fileName)
 {
   std::ifstream in(fileName, std::ios::binary);
   if (!in)
   {
-    Fail(fileName + ": cannot open geometry file (" + std::strerror(errno) + ")");
+    lfdrrExceptionMacro(fileName + ": cannot open geometry file (" + std::strerror(errno) + ")");
   }
   std::stringstream buffer;
   buffer << in.rdbuf();
@@ -261,19 +269,19 @@ ProjectionGeometry::FromJSONString(const std::string & text, const std::string &
   }
   catch (const json::parse_error & e)
   {
-    Fail(src + ": invalid JSON at byte " + std::to_string(e.byte));
+    lfdrrExceptionMacro(src + ": invalid JSON at byte " + std::to_string(e.byte));
   }
   catch (const json::exception &)
   {
-    Fail(src + ": invalid JSON (a number out of range)");
+    lfdrrExceptionMacro(src + ": invalid JSON (a number out of range)");
   }
   if (!doc.is_object())
   {
-    Fail(src + ": a geometry must be a JSON object");
+    lfdrrExceptionMacro(src + ": a geometry must be a JSON object");
   }
   if (!doc.contains("detector") || !doc.at("detector").is_object())
   {
-    Fail(src + ": 'detector' is missing or is not an object");
+    lfdrrExceptionMacro(src + ": 'detector' is missing or is not an object");
   }
   const json & det = doc.at("detector");
   const auto   s = ReadNumbers(doc, "source", 3, "", src);
@@ -287,7 +295,7 @@ ProjectionGeometry::FromJSONString(const std::string & text, const std::string &
   {
     if (sz[k] < 1.0 || sz[k] != std::floor(sz[k]) || sz[k] > static_cast<double>(MaximumDetectorSide))
     {
-      Fail(src + ": 'detector.size' must hold two whole numbers from 1 to " + std::to_string(MaximumDetectorSide));
+      lfdrrExceptionMacro(src + ": 'detector.size' must hold two whole numbers from 1 to " + std::to_string(MaximumDetectorSide));
     }
   }
   for (unsigned int k = 0; k < 3; ++k)
@@ -309,7 +317,7 @@ ProjectionGeometry::FromJSONString(const std::string & text, const std::string &
   }
   catch (const ExceptionObject & e)
   {
-    Fail(src + ": " + e.GetDescription());
+    lfdrrExceptionMacro(src + ": " + e.GetDescription());
   }
 }
 
@@ -336,25 +344,27 @@ ProjectionGeometry::ToJSONString() const
 }
 
 void
+ProjectionGeometry::VerifySourceOutside(const ImageBase<3> * ct) const
+{
+  ContinuousIndex<double, 3> index;
+  ct->TransformPhysicalPointToContinuousIndex(m_SourcePoint, index);
+  const auto & region = ct->GetLargestPossibleRegion();
+  bool         inside = true;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    inside = inside && index[d] >= region.GetIndex()[d] - 0.5 &&
+             index[d] <= region.GetIndex()[d] + static_cast<double>(region.GetSize()[d]) - 0.5;
+  }
+  if (inside)
+  {
+    lfdrrExceptionMacro("the source lies inside the CT volume; move it outside the CT");
+  }
+}
+
+void
 ProjectionGeometry::WriteJSON(const std::string & fileName) const
 {
-  const std::string tmp = fileName + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << this->ToJSONString();
-    out.close();
-    if (out.fail())
-    {
-      std::remove(tmp.c_str());
-      Fail(fileName + ": cannot write geometry file");
-    }
-  }
-  if (std::rename(tmp.c_str(), fileName.c_str()) != 0)
-  {
-    const std::string reason = std::strerror(errno);
-    std::remove(tmp.c_str());
-    Fail(fileName + ": cannot write geometry file (" + reason + ")");
-  }
+  AtomicFileWriter::WriteText(fileName, this->ToJSONString());
 }
 
 void

@@ -17,14 +17,63 @@
  *=========================================================================*/
 #include "itkRadiographRegistration.h"
 #include "itkImageRegistrationMethod.h"
-#include "itkLightFieldDRRFail.h"
+#include "itkLightFieldDRRCommon.h"
 #include "itkPenalisedImageToImageMetric.h"
+
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
 
 namespace itk {
-using lfdrr_detail::Fail;
+std::string
+RadiographRegistrationEnums::ToName(Method method)
+{
+  switch (method)
+  {
+    case Method::RayCast:
+      return "ray cast";
+    case Method::LightField:
+      return "light field";
+    case Method::CorrectedLightField:
+      return "light field + RC correction";
+  }
+  return "unknown";
+}
+
+std::string
+RadiographRegistrationEnums::ToShortName(Method method)
+{
+  return method == Method::RayCast ? "rc" : method == Method::LightField ? "lf" : "lfc";
+}
+
+RadiographRegistrationEnums::Method
+RadiographRegistrationEnums::FromShortName(const std::string & name)
+{
+  for (Method m : { Method::LightField, Method::CorrectedLightField, Method::RayCast })
+  {
+    if (name == ToShortName(m))
+    {
+      return m;
+    }
+  }
+  lfdrrExceptionMacro("the method must be 'lf', 'lfc' or 'rc', not '" << name << "'");
+}
+
+std::ostream &
+operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value)
+{
+  switch (value)
+  {
+    case RadiographRegistrationEnums::Method::RayCast:
+      return out << "itk::RadiographRegistrationEnums::Method::RayCast";
+    case RadiographRegistrationEnums::Method::LightField:
+      return out << "itk::RadiographRegistrationEnums::Method::LightField";
+    case RadiographRegistrationEnums::Method::CorrectedLightField:
+      return out << "itk::RadiographRegistrationEnums::Method::CorrectedLightField";
+  }
+  return out << "INVALID VALUE FOR itk::RadiographRegistrationEnums::Method";
+}
 
 RadiographRegistration::RadiographRegistration() : m_Optimizer(PowellOptimizer::New()) {}
 
@@ -66,7 +115,7 @@ RadiographRegistration::PoseFromTransform(const TransformType * transform)
   auto motion = TransformType::New();
   if (!transform->GetInverse(motion))
   {
-    Fail("the transform is not invertible");
+    lfdrrExceptionMacro("the transform is not invertible");
   }
   const auto   p = motion->GetParameters();
   const double degree = 180.0 / Math::pi;
@@ -81,19 +130,54 @@ RadiographRegistration::ParametersFromPose(const ProjectionGeometry & geometry, 
   return inverse->GetParameters();
 }
 
+RadiographRegistration::MethodEnum
+RadiographRegistration::GetMethod() const
+{
+  if (!m_Slab)
+  {
+    return MethodEnum::RayCast;
+  }
+  return m_CT && m_NumberOfCorrections > 0 ? MethodEnum::CorrectedLightField : MethodEnum::LightField;
+}
+
+std::string
+RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
+{
+  nlohmann::json result;
+  result["pose"] = m_Pose;
+  result["metric"] = DRRImageToImageMetricEnums::ToShortName(m_Similarity);
+  result["method"] = RadiographRegistrationEnums::ToName(this->GetMethod());
+  if (m_Slab && m_CT)
+  {
+    result["correction_rounds"] = m_NumberOfCorrectionRounds;
+  }
+  result["cost"] = m_Cost;
+  result["evaluations"] = m_NumberOfEvaluations;
+  result["iterations"] = m_NumberOfIterations;
+  result["seconds"] = m_Seconds;
+  result["initial_pose"] = m_InitialPose;
+  result["range"] = m_Range;
+  if (truePose)
+  {
+    result["true_pose"] = *truePose;
+    result["xi_percent"] = TotalError(*truePose, m_Pose, m_Range);
+  }
+  return result.dump(2) + "\n";
+}
+
 void
 RadiographRegistration::Update()
 {
   if (!m_Geometry || !m_Radiograph || (!m_CT && !m_Slab))
   {
-    Fail("registration needs a geometry, a radiograph and a CT or a light slab");
+    lfdrrExceptionMacro("registration needs a geometry, a radiograph and a CT or a light slab");
   }
   m_Geometry->Validate();
   const auto & detector = m_Geometry->GetDetectorSize();
   const auto & size = m_Radiograph->GetBufferedRegion().GetSize();
   if (size[0] != detector[0] || size[1] != detector[1])
   {
-    Fail("the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
+    lfdrrExceptionMacro("the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
          " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" + std::to_string(detector[1]));
   }
   static const char * names[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
@@ -101,17 +185,27 @@ RadiographRegistration::Update()
   {
     if (!(m_Range[k] > 0.0) || std::abs(m_InitialPose[k]) > m_Range[k])
     {
-      Fail(std::string("the initial pose's ") + names[k] + " lies outside the range (each range value must be > 0)");
+      lfdrrExceptionMacro(std::string("the initial pose's ") + names[k] + " lies outside the range (each range value must be > 0)");
+    }
+  }
+  for (int k = 0; k < 6; ++k)
+  {
+    if (!(m_Range[k] <= 90.0))
+    {
+      lfdrrExceptionMacro("each range value must be above 0 and at most 90 (mm, degrees)");
     }
   }
   if (m_Slab)
   {
-    for (int k = 0; k < 6; ++k)
+    m_Slab->VerifyGeometry(*m_Geometry, "the light slab");
+    m_Slab->GetGeometry()->VerifyRange(m_Range);
+  }
+  if (m_CT)
+  {
+    m_Geometry->VerifySourceOutside(m_CT);
+    if (m_Slab)
     {
-      if (m_Range[k] > m_Slab->GetGeometry()->GetRange()[k] + 1e-9)
-      {
-        Fail("the range exceeds the light slab's");
-      }
+      m_Slab->VerifyCT(m_CT.GetPointer(), "the light slab", "the CT");
     }
   }
 
@@ -161,7 +255,7 @@ RadiographRegistration::Update()
   }
   else
   {
-    auto rc = SiddonJacobsRayCastInterpolateImageFunction<CTImageType, double>::New();
+    auto rc = ExactRayCastInterpolateImageFunction<CTImageType, double>::New();
     rc->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
     rc->SetWaterAttenuation(m_WaterAttenuation);
     rc->SetFocalPoint(m_Geometry->GetSourcePoint());
@@ -300,7 +394,7 @@ RadiographRegistration::Update()
   }
   catch (const ExceptionObject & e)
   {
-    Fail(std::string("registration failed: ") + e.GetDescription());
+    lfdrrExceptionMacro(std::string("registration failed: ") + e.GetDescription());
   }
   m_Seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   transform->SetParameters(registration->GetLastTransformParameters());

@@ -6,7 +6,8 @@ set(LFDRR_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of th
 # Unit tests against analytic oracles and ITK's own classes: fast, no data needed.
 set(LightFieldDRRGTests
     itkProjectionGeometryGTest.cxx
-    itkSiddonJacobsRayCastInterpolateImageFunctionGTest.cxx
+    itkPlastimatchProjectorGTest.cxx
+    itkExactRayCastInterpolateImageFunctionGTest.cxx
     itkRayCastDRRImageFilterGTest.cxx
     itkLightFieldGTest.cxx
     itkPenalisedImageToImageMetricGTest.cxx)
@@ -23,14 +24,6 @@ set(LightFieldDRRDataGTests itkRealDataGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRData "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRDataGTests}")
 target_compile_definitions(LightFieldDRRDataGTestDriver PRIVATE LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
 
-# The lfdrr command line: exit codes, messages, files.
-set(LightFieldDRRCommandLine_TEST_LABEL CLI)
-set(LightFieldDRRCommandLineGTests lfdrrCommandLineGTest.cxx lfdrrBadInputGTest.cxx lfdrrInterruptionGTest.cxx)
-CreateGoogleTestDriver(LightFieldDRRCommandLine "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRCommandLineGTests}")
-target_compile_definitions(LightFieldDRRCommandLineGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
-                                                                       LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
-add_dependencies(LightFieldDRRCommandLineGTestDriver lfdrr)
-
 # libFuzzer targets (clang): configure with -DLightFieldDRR_BUILD_FUZZERS=ON and
 # CMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined so that the library is instrumented too (.ci/run).
 option(LightFieldDRR_BUILD_FUZZERS "Build the libFuzzer targets in test/fuzz (clang only)" OFF)
@@ -38,15 +31,3 @@ if(LightFieldDRR_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
 
-# The VTK pictures of lfdrr, under xvfb-run (software GL), when lfdrr is built with them (examples/CMakeLists.txt).
-find_package(VTK 9 QUIET COMPONENTS RenderingOpenGL2 ChartsCore)
-find_package(X11 QUIET)
-find_program(LFDRR_XVFB_RUN xvfb-run)
-if(VTK_FOUND AND X11_FOUND AND LFDRR_XVFB_RUN)
-  set(LightFieldDRRPictures_TEST_LABEL CLI)
-  set(LightFieldDRRPicturesGTests lfdrrPicturesGTest.cxx)
-  CreateGoogleTestDriver(LightFieldDRRPictures "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRPicturesGTests}")
-  target_compile_definitions(LightFieldDRRPicturesGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
-                                                                      LFDRR_XVFB_RUN="${LFDRR_XVFB_RUN}")
-  add_dependencies(LightFieldDRRPicturesGTestDriver lfdrr)
-endif()

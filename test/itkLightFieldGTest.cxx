@@ -133,7 +133,7 @@ TEST(LightSlabGeometry, EveryRayOfEveryPoseInTheRangeFallsInsideTheSlab)
 TEST(LightSlab, SamplesEqualDirectRayCasts)
 {
   const Scene & s = GetScene();
-  auto          caster = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>::New();
+  auto          caster = itk::ExactRayCastInterpolateImageFunction<VolumeType, double>::New();
   caster->ConvertHUToAttenuationOn();
   caster->SetInputImage(s.ct);
   const auto &  n = s.slabGeometry->GetSize();

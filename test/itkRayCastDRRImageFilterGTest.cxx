@@ -81,7 +81,7 @@ TEST(RayCastDRRImageFilter, PixelsEqualSingleRayCasts)
   auto ct = Phantom(64);
   auto g = Geometry(30, 40, 8.0);
   auto drr = Render(ct, g, nullptr, 0);
-  auto caster = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>::New();
+  auto caster = itk::ExactRayCastInterpolateImageFunction<VolumeType, double>::New();
   caster->ConvertHUToAttenuationOn();
   caster->SetInputImage(ct);
   for (unsigned int j = 0; j < 40; j += 3)

@@ -323,7 +323,7 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
   auto filter = FilterType::New();
   filter->SetInput(ct);
   filter->SetGeometry(g);
-  filter->SetThreshold(-std::numeric_limits<double>::infinity());
+  filter->SetSumStoredValues(true);
   filter->Update();
   const double ours = filter->GetOutput()->GetPixel({ { 32, 32 } });
   EXPECT_NEAR(ours, 0.2 * 126 * 1.5, 1e-5 * ours);
@@ -581,7 +581,7 @@ TEST(RealData, RayCastCorrectionOfTheLightField)
     lf->SetSlab(slab);
     return lf;
   };
-  auto rayCaster = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>::New();
+  auto rayCaster = itk::ExactRayCastInterpolateImageFunction<VolumeType, double>::New();
   rayCaster->SetConvertHUToAttenuation(true); // as the slab's samples
   const auto exact = value(rayCaster, nullptr);
   const auto field = value(lfInterpolator(), nullptr);

@@ -119,7 +119,7 @@ BoxChord(const VolumeType * image, const int lo[3], const int hi[3], const Point
   return (tMax - tMin) * (p - s).GetNorm();
 }
 
-/** Normalised cross-correlation (the CC of SPEC section 6) of two images of the same size. */
+/** Normalised cross-correlation (the CC of docs/CONVENTIONS.md §6) of two images of the same size. */
 template <typename TImage>
 double
 NCC(const TImage * a, const TImage * b)

@@ -15,15 +15,9 @@ if(NOT pybind11_FOUND)
   return()
 endif()
 
-# lfdrrCommon.cxx is compiled in so that Python reads and checks files exactly as the lfdrr tool does.
-find_package(CLI11)
-if(NOT CLI11_FOUND)
-  message(STATUS "lightfielddrr Python module: not built (needs CLI11 for the lfdrr code it shares)")
-  return()
-endif()
-pybind11_add_module(lightfielddrr MODULE lightfielddrrPython.cxx ${PROJECT_SOURCE_DIR}/examples/lfdrr/lfdrrCommon.cxx)
-target_include_directories(lightfielddrr PRIVATE ${PROJECT_SOURCE_DIR}/examples/lfdrr)
-target_link_libraries(lightfielddrr PRIVATE LightFieldDRR CLI11::CLI11)
+# The module links the library only: every check and file rule it applies is the library's, as for lfdrr.
+pybind11_add_module(lightfielddrr MODULE lightfielddrrPython.cxx)
+target_link_libraries(lightfielddrr PRIVATE LightFieldDRR)
 
 # Each test file is one ctest case; they compare with files written by the lfdrr tool.
 if(BUILD_TESTING AND TARGET lfdrr)

@@ -19,11 +19,12 @@
 // same name does, with the same defaults and checks (it calls the same lfdrrCommon code to read files), so
 // that Python and the command line give the same bits. Arrays are views of ITK buffers wherever they can be:
 // a DRR's array owns its ITK image, a slab's samples and a CT's voxels are views kept alive by their object.
-#include "lfdrrCommon.h"
-
 #include "itkAnthropomorphicPhantomImageSource.h"
+#include "itkCTVolumeReader.h"
+#include "itkLightFieldDRRCommon.h"
 #include "itkLightFieldImageFilter.h"
 #include "itkLightSlabImageFilter.h"
+#include "itkRadiographReader.h"
 #include "itkRadiographRegistration.h"
 #include "itkRayCastDRRImageFilter.h"
 
@@ -31,22 +32,25 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <omp.h>
-
 #include <cmath>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 
 namespace {
-using lfdrr::CheckCT;
-using lfdrr::CheckDirection;
-using lfdrr::CTImageType;
-using lfdrr::DRRImageType;
-using lfdrr::Error;
-using lfdrr::PoseType;
+using CTImageType = itk::Image<float, 3>;
+using DRRImageType = itk::Image<float, 2>;
+using PoseType = itk::ProjectionGeometry::PoseType;
+
+/** Bad arguments, raised as lightfielddrr.Error (a ValueError); the library's own checks raise it too. */
+class Error : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
 /** A CT volume: the ITK image and, when it was made from a NumPy array without a copy, that array. */
@@ -103,11 +107,15 @@ ToSize(const std::vector<long long> & values, const std::string & name, long lon
   return { static_cast<unsigned int>(values[0]), static_cast<unsigned int>(values[1]) };
 }
 
-// None means all cores, as the command line's default.
+// None means all processors, as the command line's default.
 int
 Threads(const std::optional<int> & threads)
 {
-  return threads ? lfdrr::CheckThreads(*threads, "threads") : omp_get_num_procs();
+  if (threads)
+  {
+    itk::LightFieldDRRVerifyThreadCount(*threads);
+  }
+  return itk::LightFieldDRRNumberOfThreads(threads ? *threads : 0);
 }
 
 void
@@ -209,12 +217,12 @@ CTFromArray(const py::array &                                       input,
       }
     }
   }
-  CheckDirection(m, "CT");
+  itk::CTVolumeReader::CheckDirection(m, "CT");
   image->SetDirection(m);
   // The filters only read the CT, so a read-only array is shared as well.
   image->GetPixelContainer()->SetImportPointer(
     const_cast<float *>(array.data()), static_cast<itk::SizeValueType>(array.size()), false);
-  CheckCT(image, "CT");
+  itk::CTVolumeReader::Check(image, "CT");
   return CT{ image, array };
 }
 
@@ -240,21 +248,6 @@ Phantom(unsigned int size, double fov)
   const auto n = phantom->GetBufferedRegion().GetNumberOfPixels();
   std::copy(phantom->GetBufferPointer(), phantom->GetBufferPointer() + n, image->GetBufferPointer());
   return CT{ image, py::none() };
-}
-
-// The middle voxel's centre, where `lfdrr geometry --ct` puts the isocenter.
-itk::ProjectionGeometry::PointType
-Centre(const CTImageType * image)
-{
-  itk::ContinuousIndex<double, 3> middle;
-  const auto &                    region = image->GetLargestPossibleRegion();
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    middle[d] = region.GetIndex()[d] + 0.5 * (static_cast<double>(region.GetSize()[d]) - 1.0);
-  }
-  itk::ProjectionGeometry::PointType centre;
-  image->TransformContinuousIndexToPhysicalPoint(middle, centre);
-  return centre;
 }
 
 // A sequence of numbers, or an Error naming the argument (pybind11's own cast error names no argument).
@@ -296,7 +289,7 @@ FromConventional(double                         sad,
   itk::ProjectionGeometry::PointType centre;
   if (py::isinstance<CT>(isocenter))
   {
-    centre = Centre(isocenter.cast<const CT &>().image);
+    centre = itk::CTVolumeReader::Center(isocenter.cast<const CT &>().image);
   }
   else
   {
@@ -334,10 +327,7 @@ DRRFromCT(const CT &                  ct,
   filter->SetSerial(serial);
   filter->SetConvertHUToAttenuation(!raw);
   filter->SetWaterAttenuation(muWater);
-  if (raw)
-  {
-    filter->SetThreshold(-std::numeric_limits<double>::infinity());
-  }
+  filter->SetSumStoredValues(raw);
   {
     py::gil_scoped_release release;
     filter->Update();
@@ -356,8 +346,8 @@ DRRFromSlab(const Slab &                slab,
 {
   const auto v = ToSix(pose, "pose");
   const int  n = Threads(threads);
-  lfdrr::CheckSlabForGeometry(*slab.slab, "slab", *geometry.geometry);
-  lfdrr::CheckPoseInRange(v, slab.slab->GetGeometry()->GetRange(), "pose");
+  slab.slab->VerifyGeometry(*geometry.geometry, "slab");
+  slab.slab->GetGeometry()->VerifyPose(v);
   auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
   filter->SetInput(slab.slab);
   filter->SetGeometry(geometry.geometry);
@@ -408,8 +398,7 @@ ComputeSlab(const CT &                     ct,
   const int  n = Threads(threads);
   CheckRange(muWater, 1e-6, 10.0, "mu_water");
   auto slabGeometry = itk::LightSlabGeometry::New();
-  slabGeometry->Fit(
-    *geometry.geometry, lfdrr::Corners(ct.image), r, focal[0], focal[1], image[0], image[1], virtualPlane);
+  slabGeometry->Fit(*geometry.geometry, ct.image, r, focal[0], focal[1], image[0], image[1], virtualPlane);
   slabGeometry->SetConvertHUToAttenuation(!raw);
   slabGeometry->SetWaterAttenuation(muWater);
   auto filter = itk::LightSlabImageFilter<CTImageType>::New();
@@ -442,10 +431,7 @@ Register(const py::array &           radiograph,
     throw Error("register: give ct= (ray-cast DRRs), slab= (light-field DRRs), or both (the light field "
                 "corrected by ray casts)");
   }
-  if (metric != "mi" && metric != "cc")
-  {
-    throw Error("metric: must be 'mi' or 'cc', not '" + metric + "'");
-  }
+  const auto similarity = itk::DRRImageToImageMetricEnums::FromShortName(metric);
   const auto init = ToSix(initialPose, "init");
   const auto r = ToSix(range, "range");
   for (double e : r)
@@ -455,7 +441,7 @@ Register(const py::array &           radiograph,
       throw Error("range: each value must be above 0 and at most 90 (mm, degrees)");
     }
   }
-  lfdrr::CheckPoseInRange(init, r, "init");
+  itk::LightSlabGeometry::VerifyPoseInRange(init, r);
   CheckRange(stepTolerance, 1e-6, 10.0, "step_tolerance");
   CheckRange(maximumIterations, 1, 10000, "max_iterations");
   CheckRange(corrections, 0, 20, "corrections");
@@ -494,27 +480,20 @@ Register(const py::array &           radiograph,
   registration->SetRadiograph(image);
   if (slab)
   {
-    lfdrr::CheckSlabForGeometry(*slab->slab, "slab", *geometry.geometry);
-    for (int k = 0; k < 6; ++k)
-    {
-      if (r[k] > slab->slab->GetGeometry()->GetRange()[k] + 1e-9)
-      {
-        throw Error("range: exceeds the light slab's range");
-      }
-    }
+    slab->slab->VerifyGeometry(*geometry.geometry, "slab");
+    slab->slab->GetGeometry()->VerifyRange(r);
     registration->SetSlab(slab->slab);
   }
   if (ct)
   {
     if (slab)
     {
-      lfdrr::CheckSlabFromCT(*slab->slab, "slab", ct->image, "ct");
+      slab->slab->VerifyCT(ct->image.GetPointer(), "slab", "ct");
     }
     registration->SetCT(ct->image);
     registration->SetNumberOfCorrections(corrections);
   }
-  registration->SetSimilarity(metric == "mi" ? itk::RadiographRegistration::SimilarityEnum::MutualInformation
-                                             : itk::RadiographRegistration::SimilarityEnum::CorrelationCoefficient);
+  registration->SetSimilarity(similarity);
   registration->SetInitialPose(init);
   registration->SetRange(r);
   registration->SetNumberOfThreads(n);
@@ -524,20 +503,11 @@ Register(const py::array &           radiograph,
     py::gil_scoped_release release;
     registration->Update();
   }
-  py::dict result;
-  result["pose"] = ToTuple(registration->GetPose().data(), 6);
-  result["metric"] = metric;
-  result["method"] = !slab ? "ray cast" : !ct || corrections == 0 ? "light field" : "light field + RC correction";
-  if (slab && ct)
+  py::dict result = py::module_::import("json").attr("loads")(registration->GetResultAsJSON());
+  for (const char * key : { "pose", "initial_pose", "range" })
   {
-    result["correction_rounds"] = registration->GetNumberOfCorrectionRounds();
+    result[key] = py::tuple(result[key]);
   }
-  result["cost"] = registration->GetCost();
-  result["evaluations"] = registration->GetNumberOfEvaluations();
-  result["iterations"] = registration->GetNumberOfIterations();
-  result["seconds"] = registration->GetSeconds();
-  result["initial_pose"] = ToTuple(init.data(), 6);
-  result["range"] = ToTuple(r.data(), 6);
   result["drr"] = ToArray(registration->GetFinalDRR(), false);
   return result;
 }
@@ -565,7 +535,7 @@ PYBIND11_MODULE(lightfielddrr, m)
     }
     catch (const itk::ExceptionObject & e)
     {
-      error(lfdrr::OneLine(e.GetDescription()).c_str());
+      error(itk::OneLineDescription(e.GetDescription()).c_str());
     }
   });
 
@@ -616,7 +586,7 @@ PYBIND11_MODULE(lightfielddrr, m)
                              return d;
                            })
     .def_property_readonly(
-      "center", [](const CT & c) { return Tuple3(Centre(c.image)); }, "The middle voxel's centre (mm).")
+      "center", [](const CT & c) { return Tuple3(itk::CTVolumeReader::Center(c.image)); }, "The middle voxel's centre (mm).")
     .def("__repr__", [](const CT & c) {
       const auto s = c.image->GetLargestPossibleRegion().GetSize();
       return "<lightfielddrr.CT " + std::to_string(s[0]) + "x" + std::to_string(s[1]) + "x" + std::to_string(s[2]) +
@@ -626,7 +596,7 @@ PYBIND11_MODULE(lightfielddrr, m)
   m.def(
     "read_ct",
     [](const std::string & path) {
-      return CT{ lfdrr::ReadCT(path), py::none() };
+      return CT{ itk::CTVolumeReader::Read(path), py::none() };
     },
     "path"_a,
     "Reads a CT (any volume ITK reads, or a DICOM series folder) as float and checks it, as lfdrr does.");
@@ -638,7 +608,7 @@ PYBIND11_MODULE(lightfielddrr, m)
 
   py::class_<Geometry>(m, "Geometry", "A point source, a flat detector and the isocenter (itk::ProjectionGeometry).")
     .def_static(
-      "read", [](const std::string & path) { return Geometry{ lfdrr::ReadGeometry(path) }; }, "path"_a)
+      "read", [](const std::string & path) { return Geometry{ itk::ProjectionGeometry::Read(path) }; }, "path"_a)
     .def_static(
       "from_json",
       [](const std::string & text) {
@@ -709,7 +679,7 @@ PYBIND11_MODULE(lightfielddrr, m)
     .def_static(
       "read",
       [](const std::string & path, const std::optional<Geometry> & geometry) {
-        return Slab{ geometry ? lfdrr::ReadSlab(path, *geometry->geometry) : itk::LightSlab::Read(path) };
+        return Slab{ geometry ? itk::LightSlab::Read(path, *geometry->geometry) : itk::LightSlab::Read(path) };
       },
       "path"_a,
       "geometry"_a = py::none(),
@@ -802,7 +772,7 @@ PYBIND11_MODULE(lightfielddrr, m)
         "iterations, seconds, initial_pose, range, and correction_rounds with both) and drr, the final DRR.");
   m.def(
     "read_radiograph",
-    [](const std::string & path) { return ToArray(lfdrr::ReadRadiograph(path).GetPointer(), true); },
+    [](const std::string & path) { return ToArray(itk::RadiographReader::Read(path).GetPointer(), true); },
     "path"_a,
     "Reads a 2-D image as float32 (rows, columns), as `lfdrr register --xray` does.");
   m.def(

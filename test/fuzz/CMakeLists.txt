@@ -12,8 +12,8 @@ target_link_libraries(lfdrrFuzzGeometryJSON PRIVATE LightFieldDRR)
 add_executable(lfdrrFuzzSlabReader lfdrrFuzzSlabReader.cxx)
 target_link_libraries(lfdrrFuzzSlabReader PRIVATE LightFieldDRR)
 
-add_executable(lfdrrFuzzOptions lfdrrFuzzOptions.cxx ${PROJECT_SOURCE_DIR}/examples/lfdrr/lfdrrCommon.cxx)
-target_include_directories(lfdrrFuzzOptions PRIVATE ${PROJECT_SOURCE_DIR}/examples/lfdrr)
+add_executable(lfdrrFuzzOptions lfdrrFuzzOptions.cxx ${PROJECT_SOURCE_DIR}/apps/lfdrr/lfdrrCommon.cxx)
+target_include_directories(lfdrrFuzzOptions PRIVATE ${PROJECT_SOURCE_DIR}/apps/lfdrr)
 target_link_libraries(lfdrrFuzzOptions PRIVATE LightFieldDRR CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 foreach(_target lfdrrFuzzGeometryJSON lfdrrFuzzSlabReader lfdrrFuzzOptions)

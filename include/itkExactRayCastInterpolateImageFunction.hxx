@@ -15,10 +15,11 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-#ifndef itkSiddonJacobsRayCastInterpolateImageFunction_hxx
-#define itkSiddonJacobsRayCastInterpolateImageFunction_hxx
+#ifndef itkExactRayCastInterpolateImageFunction_hxx
+#define itkExactRayCastInterpolateImageFunction_hxx
 
-#include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
+#include "itkExactRayCastInterpolateImageFunction.h"
+#include "itkLightFieldDRRCommon.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkMath.h"
 
@@ -31,14 +32,26 @@
 
 namespace itk {
 template <typename TInputImage, typename TCoordRep>
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SiddonJacobsRayCastInterpolateImageFunction()
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::ExactRayCastInterpolateImageFunction()
 {
   m_FocalPoint.Fill(0.0);
 }
 
 template <typename TInputImage, typename TCoordRep>
 void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetThreshold(double threshold)
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetSumStoredValues(bool sum)
+{
+  if (sum != m_SumStoredValues)
+  {
+    m_SumStoredValues = sum;
+    this->Initialize();
+    this->Modified();
+  }
+}
+
+template <typename TInputImage, typename TCoordRep>
+void
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetThreshold(double threshold)
 {
   if (threshold != m_Threshold)
   {
@@ -50,7 +63,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetThreshol
 
 template <typename TInputImage, typename TCoordRep>
 void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetConvertHUToAttenuation(bool convert)
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetConvertHUToAttenuation(bool convert)
 {
   if (convert != m_ConvertHUToAttenuation)
   {
@@ -62,7 +75,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetConvertH
 
 template <typename TInputImage, typename TCoordRep>
 void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetWaterAttenuation(double mu)
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetWaterAttenuation(double mu)
 {
   if (mu != m_WaterAttenuation)
   {
@@ -74,7 +87,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetWaterAtt
 
 template <typename TInputImage, typename TCoordRep>
 void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetInputImage(const InputImageType * image)
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetInputImage(const InputImageType * image)
 {
   Superclass::SetInputImage(image);
   this->Initialize();
@@ -82,7 +95,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetInputIma
 
 template <typename TInputImage, typename TCoordRep>
 void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
 {
   const InputImageType * image = this->GetInputImage();
   if (image == nullptr)
@@ -133,7 +146,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize(
   const double                             threshold = m_Threshold;
   const double                             muWater = m_WaterAttenuation;
   const bool                               convert = m_ConvertHUToAttenuation;
-  const bool                               sumAsStored = threshold == -std::numeric_limits<double>::infinity();
+  const bool sumAsStored = m_SumStoredValues || threshold == -std::numeric_limits<double>::infinity();
   ImageRegionConstIterator<InputImageType> it(image, region);
   for (float * w = m_Weights.get(); w != m_Weights.get() + m_NumberOfWeights; ++w)
   {
@@ -186,19 +199,19 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize(
 
 template <typename TInputImage, typename TCoordRep>
 auto
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::GetRadius() const -> SizeType
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::GetRadius() const -> SizeType
 {
   const InputImageType * input = this->GetInputImage();
   if (!input)
   {
-    itkExceptionMacro("Input image required!");
+    lfdrrExceptionMacro("Input image required!");
   }
   return input->GetLargestPossibleRegion().GetSize();
 }
 
 template <typename TInputImage, typename TCoordRep>
 auto
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Evaluate(const PointType & point) const
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Evaluate(const PointType & point) const
   -> OutputType
 {
   const InputPointType source = m_Transform ? m_Transform->TransformPoint(m_FocalPoint) : m_FocalPoint;
@@ -207,7 +220,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Evaluate(co
 
 template <typename TInputImage, typename TCoordRep>
 auto
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::EvaluateAtContinuousIndex(
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::EvaluateAtContinuousIndex(
   const ContinuousIndexType & index) const -> OutputType
 {
   PointType point;
@@ -217,7 +230,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::EvaluateAtC
 
 template <typename TInputImage, typename TCoordRep>
 bool
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IsInsideVolume(const InputPointType & p) const
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IsInsideVolume(const InputPointType & p) const
 {
   for (unsigned int r = 0; r < 3; ++r)
   {
@@ -234,7 +247,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IsInsideVol
 template <typename TInputImage, typename TCoordRep>
 template <typename TVisitor>
 inline void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(const double    g0[3],
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(const double    g0[3],
                                                                                const double    dg[3],
                                                                                const double    inverse[3],
                                                                                double          aIn,
@@ -337,7 +350,7 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(c
 
 template <typename TInputImage, typename TCoordRep>
 double
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRay(const InputPointType & source,
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRay(const InputPointType & source,
                                                                                   const InputPointType & target) const
 {
   if (!m_Weights)
@@ -403,12 +416,13 @@ SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRa
 
 template <typename TInputImage, typename TCoordRep>
 void
-SiddonJacobsRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(std::ostream & os, Indent indent) const
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
   itkPrintSelfObjectMacro(Transform);
   os << indent << "FocalPoint: " << m_FocalPoint << std::endl;
   os << indent << "Threshold: " << m_Threshold << std::endl;
+  os << indent << "SumStoredValues: " << (m_SumStoredValues ? "On" : "Off") << std::endl;
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
   os << indent << "GridSize: [" << m_GridSize[0] << ", " << m_GridSize[1] << ", " << m_GridSize[2] << "]" << std::endl;

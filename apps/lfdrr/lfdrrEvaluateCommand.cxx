@@ -19,6 +19,7 @@
 #include "lfdrrCommon.h"
 #include "lfdrrPictures.h"
 
+#include "itkPlastimatchProjector.h"
 #include "itkRadiographRegistration.h"
 #include "itkRayCastDRRImageFilter.h"
 
@@ -28,10 +29,8 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
-#include <omp.h>
 #include <random>
 #include <sstream>
-#include <sys/wait.h>
 #include <unistd.h>
 
 namespace lfdrr {
@@ -45,10 +44,10 @@ struct Row
   std::size_t evaluations;
 };
 
-const char *
+std::string
 MethodName(const std::string & method)
 {
-  return method == "lf" ? "light field" : method == "lfc" ? "light field + RC correction" : "ray cast";
+  return itk::RadiographRegistrationEnums::ToName(itk::RadiographRegistrationEnums::FromShortName(method));
 }
 
 double
@@ -57,57 +56,6 @@ MedianOf(std::vector<double> v)
   return Median(std::move(v));
 }
 
-// plastimatch drr -i exact at the pose: its geometry (isocenter, normal, up vector) moved by the inverse
-// motion. Returns null when plastimatch is missing or cannot render this case.
-DRRImageType::Pointer
-RenderWithPlastimatch(const std::string &             ct,
-                      const itk::ProjectionGeometry & g,
-                      const PoseType &                pose,
-                      const std::string &             folder)
-{
-  const auto   inverse = g.MakePoseTransform(pose)->GetInverseTransform();
-  const auto   toSource = g.GetSourcePoint() - g.GetIsocenter();
-  const double sad = toSource.GetNorm();
-  const double sid = (g.GetDetectorCenter() - g.GetSourcePoint()).GetNorm();
-  const auto   iso = inverse->TransformPoint(g.GetIsocenter());
-  const auto   nrm = inverse->TransformVector(toSource / sad);
-  const auto   up = inverse->TransformVector(-g.GetDetectorV());
-  const auto & n = g.GetDetectorSize();
-  const auto & sp = g.GetDetectorSpacing();
-  char         command[2048];
-  std::snprintf(command,
-                sizeof(command),
-                "plastimatch drr -i exact -t raw -r '%u %u' -z '%.6f %.6f' --sad %.6f --sid %.6f -o '%.6f %.6f %.6f' "
-                "--nrm '%.9f %.9f %.9f' --vup '%.9f %.9f %.9f' -O '%s/pm_' '%s' >/dev/null 2>&1",
-                static_cast<unsigned>(n[0]),
-                static_cast<unsigned>(n[1]),
-                n[0] * sp[0],
-                n[1] * sp[1],
-                sad,
-                sid,
-                iso[0],
-                iso[1],
-                iso[2],
-                nrm[0],
-                nrm[1],
-                nrm[2],
-                up[0],
-                up[1],
-                up[2],
-                folder.c_str(),
-                ct.c_str());
-  const int status = std::system(command);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-  {
-    return nullptr;
-  }
-  auto image = DRRImageType::New();
-  image->SetRegions(DRRImageType::SizeType{ { n[0], n[1] } });
-  image->Allocate();
-  std::ifstream in(folder + "/pm_0000.raw", std::ios::binary);
-  in.read(reinterpret_cast<char *>(image->GetBufferPointer()), std::streamsize(n[0] * n[1] * sizeof(float)));
-  return in ? image : nullptr;
-}
 } // namespace
 
 void
@@ -185,17 +133,17 @@ AddEvaluateCommand(CLI::App & app)
     const auto metrics = split(o->metrics, { "mi", "cc" }, "--metrics");
     const auto methods = split(o->methods, { "lf", "lfc", "rc" }, "--methods");
     const auto range = ParseRange(o->range, "--range");
-    const int  nThreads = threads->count() ? CheckThreads(o->threads, "--threads") : omp_get_num_procs();
-    const auto geometry = ReadGeometry(o->geometry);
-    const auto ct = ReadCT(o->ct);
+    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
+    const auto geometry = itk::ProjectionGeometry::Read(o->geometry);
+    const auto ct = itk::CTVolumeReader::Read(o->ct);
 
     itk::LightSlab::Pointer slab;
     if (std::find_if(methods.begin(), methods.end(), [](const std::string & m) { return m != "rc"; }) != methods.end())
     {
       if (!o->slab.empty())
       {
-        slab = ReadSlab(o->slab, *geometry);
-        CheckSlabFromCT(*slab, o->slab, ct, o->ct);
+        slab = itk::LightSlab::Read(o->slab, *geometry);
+        slab->VerifyCT(ct.GetPointer(), o->slab, o->ct);
       }
       else
       {
@@ -235,7 +183,7 @@ AddEvaluateCommand(CLI::App & app)
           points.push_back(p);
         }
 
-    bool        plastimatch = o->plastimatch != "off" && std::system("command -v plastimatch >/dev/null 2>&1") == 0;
+    bool        plastimatch = o->plastimatch != "off" && itk::PlastimatchProjector::IsAvailable();
     std::string skipped;
     if (plastimatch && !ct->GetDirection().GetVnlMatrix().is_identity(1e-9))
     {
@@ -246,8 +194,7 @@ AddEvaluateCommand(CLI::App & app)
     {
       throw Error("--plastimatch on: plastimatch is not installed or cannot render this CT");
     }
-    char              folderTemplate[] = "/tmp/lfdrr-evaluate-XXXXXX";
-    const std::string folder = plastimatch ? std::string(::mkdtemp(folderTemplate)) : std::string();
+    const std::string folder = plastimatch ? itk::PlastimatchProjector::MakeWorkFolder() : std::string();
 
     auto rayCast = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
     rayCast->SetInput(ct);
@@ -266,7 +213,7 @@ AddEvaluateCommand(CLI::App & app)
       radiographs.emplace_back("lfdrr", ours);
       if (plastimatch)
       {
-        if (auto pm = RenderWithPlastimatch(o->ct, *geometry, poses[k], folder))
+        if (auto pm = itk::PlastimatchProjector::Render(o->ct, *geometry, poses[k], folder))
         {
           radiographs.emplace_back("plastimatch", pm);
         }
@@ -293,8 +240,7 @@ AddEvaluateCommand(CLI::App & app)
             r->SetRadiograph(image);
             r->SetRange(range);
             r->SetNumberOfThreads(nThreads);
-            r->SetSimilarity(metric == "mi" ? itk::RadiographRegistration::SimilarityEnum::MutualInformation
-                                            : itk::RadiographRegistration::SimilarityEnum::CorrelationCoefficient);
+            r->SetSimilarity(itk::DRRImageToImageMetricEnums::FromShortName(metric));
             if (method != "rc")
             {
               r->SetSlab(slab);
@@ -310,7 +256,7 @@ AddEvaluateCommand(CLI::App & app)
             }
             catch (const itk::ExceptionObject & e)
             {
-              throw Error(OneLine(e.GetDescription()));
+              throw Error(itk::OneLineDescription(e.GetDescription()));
             }
             Row row{ static_cast<int>(k), renderer, metric, method,          poses[k],
                      r->GetPose(),        0,        0,      r->GetSeconds(), r->GetNumberOfEvaluations() };
@@ -325,10 +271,7 @@ AddEvaluateCommand(CLI::App & app)
         }
       }
     }
-    if (!folder.empty())
-    {
-      std::system(("rm -rf '" + folder + "'").c_str());
-    }
+    itk::PlastimatchProjector::RemoveWorkFolder(folder);
 
     std::ostringstream md;
     md << "| radiograph | metric | DRRs | cases | median xi (%) | max xi (%) | success (xi < 10 %) | mean abs error "
@@ -368,7 +311,7 @@ AddEvaluateCommand(CLI::App & app)
     {
       md << "\n" << skipped << "\n";
     }
-    WriteAtomically(o->output, [&](const std::string & temporary) {
+    itk::AtomicFileWriter::Write(o->output, [&](const std::string & temporary) {
       std::ofstream out(temporary);
       out << md.str();
       if (!out.flush())
@@ -378,7 +321,7 @@ AddEvaluateCommand(CLI::App & app)
     });
     if (!o->csv.empty())
     {
-      WriteAtomically(o->csv, [&](const std::string & temporary) {
+      itk::AtomicFileWriter::Write(o->csv, [&](const std::string & temporary) {
         std::ofstream out(temporary);
         out << "pose,renderer,metric,method,exact_tx,exact_ty,exact_tz,exact_rx,exact_ry,exact_rz,found_tx,found_ty,"
                "found_tz,found_rx,found_ry,found_rz,xi_percent,mtre_mm,seconds,evaluations\n";

@@ -25,7 +25,6 @@
 #include <iomanip>
 #include <sstream>
 #include <iostream>
-#include <omp.h>
 
 namespace lfdrr {
 namespace {
@@ -68,8 +67,8 @@ RenderFromSlab(const std::string &                      path,
                int                                      repeat,
                const std::string &                      output)
 {
-  const auto slab = ReadSlab(path, *geometry);
-  CheckPoseInRange(pose, slab->GetGeometry()->GetRange(), "--pose");
+  const auto slab = itk::LightSlab::Read(path, *geometry);
+  ForOption("--pose", [&]() { slab->GetGeometry()->VerifyPose(pose); });
   auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
   filter->SetInput(slab);
   filter->SetGeometry(geometry);
@@ -83,7 +82,7 @@ RenderFromSlab(const std::string &                      path,
               << " rays left the light slab; their pixels are 0 (was the slab computed for this detector?)"
               << std::endl;
   }
-  WriteDRR(filter->GetOutput(), output);
+  itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), output);
   PrintTimes(times, *geometry, serial, threads, "from the light slab", output);
 }
 } // namespace
@@ -143,14 +142,14 @@ AddDRRCommand(CLI::App & app)
     const std::vector<std::string> formats = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
     CheckOutputPath(options->output, formats, "--output");
     const auto pose = ParsePose(options->pose, "--pose");
-    const int  nThreads = threads->count() ? CheckThreads(options->threads, "--threads") : omp_get_num_procs();
-    const auto geometry = ReadGeometry(options->geometry);
+    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
+    const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
     if (!options->slab.empty())
     {
       RenderFromSlab(options->slab, geometry, pose, nThreads, options->serial, options->repeat, options->output);
       return;
     }
-    const auto ct = ReadCT(options->ct);
+    const auto ct = itk::CTVolumeReader::Read(options->ct);
 
     auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
     filter->SetInput(ct);
@@ -160,13 +159,10 @@ AddDRRCommand(CLI::App & app)
     filter->SetSerial(options->serial);
     filter->SetConvertHUToAttenuation(!options->raw);
     filter->SetWaterAttenuation(options->muWater);
-    if (options->raw)
-    {
-      filter->SetThreshold(-std::numeric_limits<double>::infinity());
-    }
+    filter->SetSumStoredValues(options->raw);
     ShowProgress(filter, "rendering");
     const auto times = TimedUpdates(filter, options->repeat);
-    WriteDRR(filter->GetOutput(), options->output);
+    itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), options->output);
     PrintTimes(times, *geometry, options->serial, nThreads, "by ray casting", options->output);
   });
 }

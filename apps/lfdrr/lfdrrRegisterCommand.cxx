@@ -21,12 +21,10 @@
 #include "itkCommand.h"
 #include "itkRadiographRegistration.h"
 
-#include <nlohmann/json.hpp>
 
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <omp.h>
 
 namespace lfdrr {
 namespace {
@@ -138,50 +136,35 @@ AddRegisterCommand(CLI::App & app)
     }
     const auto init = ParsePose(options->init, "--init");
     const auto range = ParseRange(options->range, "--range");
-    CheckPoseInRange(init, range, "--init");
+    ForOption("--init", [&]() { itk::LightSlabGeometry::VerifyPoseInRange(init, range); });
     const bool   known = !options->truePose.empty();
     const auto   truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
-    const int    nThreads = threads->count() ? CheckThreads(options->threads, "--threads") : omp_get_num_procs();
-    const auto   geometry = ReadGeometry(options->geometry);
-    const auto   radiograph = ReadRadiograph(options->xray);
-    const auto & detector = geometry->GetDetectorSize();
-    const auto & size = radiograph->GetLargestPossibleRegion().GetSize();
-    if (size[0] != detector[0] || size[1] != detector[1])
-    {
-      throw Error(options->xray + ": the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
-                  " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" +
-                  std::to_string(detector[1]));
-    }
+    const int    nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
+    const auto   geometry = itk::ProjectionGeometry::Read(options->geometry);
+    const auto   radiograph = itk::RadiographReader::Read(options->xray);
+    itk::RadiographReader::CheckForGeometry(radiograph, *geometry, options->xray);
     auto registration = itk::RadiographRegistration::New();
     registration->SetGeometry(geometry);
     registration->SetRadiograph(radiograph);
     itk::LightSlab::Pointer s;
     if (!options->slab.empty())
     {
-      s = ReadSlab(options->slab, *geometry);
-      for (int k = 0; k < 6; ++k)
-      {
-        if (range[k] > s->GetGeometry()->GetRange()[k] + 1e-9)
-        {
-          throw Error("--range: " + options->range + " exceeds the light slab's range");
-        }
-      }
+      s = itk::LightSlab::Read(options->slab, *geometry);
+      ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
       registration->SetSlab(s);
     }
     if (!options->ct.empty())
     {
-      const auto ct = ReadCT(options->ct);
-      CheckSourceOutsideCT(ct, *geometry);
+      const auto ct = itk::CTVolumeReader::Read(options->ct);
+      geometry->VerifySourceOutside(ct);
       if (s)
       {
-        CheckSlabFromCT(*s, options->slab, ct, options->ct);
+        s->VerifyCT(ct.GetPointer(), options->slab, options->ct);
       }
       registration->SetCT(ct);
       registration->SetNumberOfCorrections(options->corrections);
     }
-    registration->SetSimilarity(options->metric == "mi"
-                                  ? itk::RadiographRegistration::SimilarityEnum::MutualInformation
-                                  : itk::RadiographRegistration::SimilarityEnum::CorrelationCoefficient);
+    registration->SetSimilarity(itk::DRRImageToImageMetricEnums::FromShortName(options->metric));
     registration->SetInitialPose(init);
     registration->SetRange(range);
     registration->SetNumberOfThreads(nThreads);
@@ -192,52 +175,16 @@ AddRegisterCommand(CLI::App & app)
       std::cout << "iteration " << optimizer->GetCurrentIteration() << ": cost " << std::setprecision(6)
                 << optimizer->GetCurrentCost() << std::endl;
     });
-    try
-    {
-      registration->Update();
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      throw Error(OneLine(e.GetDescription()));
-    }
-    const auto &   pose = registration->GetPose();
-    nlohmann::json result;
-    result["pose"] = pose;
-    result["metric"] = options->metric;
-    result["method"] = options->slab.empty()                              ? "ray cast"
-                       : options->ct.empty() || options->corrections == 0 ? "light field"
-                                                                          : "light field + RC correction";
-    if (!options->slab.empty() && !options->ct.empty())
-    {
-      result["correction_rounds"] = registration->GetNumberOfCorrectionRounds();
-    }
-    result["cost"] = registration->GetCost();
-    result["evaluations"] = registration->GetNumberOfEvaluations();
-    result["iterations"] = registration->GetNumberOfIterations();
-    result["seconds"] = registration->GetSeconds();
-    result["initial_pose"] = init;
-    result["range"] = range;
-    if (known)
-    {
-      result["true_pose"] = truth;
-      result["xi_percent"] = itk::RadiographRegistration::TotalError(truth, pose, range);
-    }
-    WriteAtomically(options->output, [&](const std::string & temporary) {
-      std::ofstream out(temporary);
-      out << result.dump(2) << "\n";
-      out.close();
-      if (out.fail())
-      {
-        throw Error(options->output + ": cannot write");
-      }
-    });
+    registration->Update();
+    const auto & pose = registration->GetPose();
+    itk::AtomicFileWriter::WriteText(options->output, registration->GetResultAsJSON(known ? &truth : nullptr));
     if (!options->drrOut.empty())
     {
-      WriteDRR(registration->GetFinalDRR(), options->drrOut);
+      itk::AtomicFileWriter::WriteDRR(registration->GetFinalDRR(), options->drrOut);
     }
     if (!options->overlay.empty())
     {
-      WriteDRR(Checkerboard(radiograph, registration->GetFinalDRR()), options->overlay);
+      itk::AtomicFileWriter::WriteDRR(Checkerboard(radiograph, registration->GetFinalDRR()), options->overlay);
     }
     std::cout << std::fixed << std::setprecision(3) << "pose " << pose[0] << "," << pose[1] << "," << pose[2] << ","
               << pose[3] << "," << pose[4] << "," << pose[5] << " (mm, degrees) found in " << registration->GetSeconds()

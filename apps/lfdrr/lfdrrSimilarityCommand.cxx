@@ -26,7 +26,6 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
-#include <omp.h>
 #include <sstream>
 
 namespace lfdrr {
@@ -74,9 +73,9 @@ AddSimilarityCommand(CLI::App & app)
       const auto b = ParseSize(item.substr(item.find('x', item.find('x') + 1) + 1), "--slabs", 4096);
       slabSizes.push_back({ { a[0], a[1], b[0], b[1] } });
     }
-    const int  nThreads = threads->count() ? CheckThreads(o->threads, "--threads") : omp_get_num_procs();
-    const auto geometry = ReadGeometry(o->geometry);
-    const auto ct = ReadCT(o->ct);
+    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
+    const auto geometry = itk::ProjectionGeometry::Read(o->geometry);
+    const auto ct = itk::CTVolumeReader::Read(o->ct);
 
     using MetricType = itk::DRRImageToImageMetric<CTImageType, CTImageType>;
     auto rayCast = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
@@ -174,7 +173,7 @@ AddSimilarityCommand(CLI::App & app)
         }
       }
     }
-    WriteAtomically(o->output, [&](const std::string & temporary) {
+    itk::AtomicFileWriter::Write(o->output, [&](const std::string & temporary) {
       std::ofstream out(temporary);
       out << csv.str();
       if (!out.flush())

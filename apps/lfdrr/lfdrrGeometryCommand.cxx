@@ -75,7 +75,7 @@ AddGeometryCommand(CLI::App & app)
     }
     else
     {
-      const auto                      image = ReadCT(options->ct);
+      const auto                      image = itk::CTVolumeReader::Read(options->ct);
       itk::ContinuousIndex<double, 3> middle;
       const auto &                    region = image->GetLargestPossibleRegion();
       for (unsigned int d = 0; d < 3; ++d)
@@ -93,7 +93,7 @@ AddGeometryCommand(CLI::App & app)
     }
     catch (const itk::ExceptionObject & e)
     {
-      throw Error(OneLine(e.GetDescription()));
+      throw Error(itk::OneLineDescription(e.GetDescription()));
     }
     std::cout << "geometry written to " << options->output << ": isocenter (" << centre[0] << ", " << centre[1] << ", "
               << centre[2] << ") mm, " << size[0] << "x" << size[1] << " pixels" << std::endl;

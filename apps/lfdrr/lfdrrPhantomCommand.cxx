@@ -48,7 +48,7 @@ AddPhantomCommand(CLI::App & app)
     source->SetFieldOfView(options->fov);
     const auto start = std::chrono::steady_clock::now();
     source->Update();
-    WriteVolume(source->GetOutput(), options->output);
+    itk::AtomicFileWriter::WriteVolume(source->GetOutput(), options->output);
     std::cout << "phantom " << options->size << "^3 voxels of " << options->fov / options->size << " mm written to "
               << options->output << " in " << MillisecondsSince(start) << " ms" << std::endl;
   });

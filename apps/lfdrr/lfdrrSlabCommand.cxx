@@ -22,7 +22,6 @@
 
 #include <iomanip>
 #include <iostream>
-#include <omp.h>
 
 namespace lfdrr {
 void
@@ -80,19 +79,11 @@ AddSlabCommand(CLI::App & app)
     {
       throw Error("--focal-size and --image-size need at least 2 samples per side");
     }
-    const int  nThreads = threads->count() ? CheckThreads(options->threads, "--threads") : omp_get_num_procs();
-    const auto geometry = ReadGeometry(options->geometry);
-    const auto ct = ReadCT(options->ct);
-    CheckSourceOutsideCT(ct, *geometry);
-    auto slabGeometry = itk::LightSlabGeometry::New();
-    try
-    {
-      slabGeometry->Fit(*geometry, Corners(ct), range, focal[0], focal[1], image[0], image[1], options->virtualPlane);
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      throw Error(OneLine(e.GetDescription()));
-    }
+    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
+    const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
+    const auto ct = itk::CTVolumeReader::Read(options->ct);
+    auto       slabGeometry = itk::LightSlabGeometry::New();
+    slabGeometry->Fit(*geometry, ct, range, focal[0], focal[1], image[0], image[1], options->virtualPlane);
     slabGeometry->SetConvertHUToAttenuation(!options->raw);
     slabGeometry->SetWaterAttenuation(options->muWater);
     const auto available = itk::LightSlab::AvailableMemory();
@@ -108,17 +99,9 @@ AddSlabCommand(CLI::App & app)
     filter->SetNumberOfThreads(nThreads);
     ShowProgress(filter, "computing the light slab");
     const auto start = std::chrono::steady_clock::now();
-    try
-    {
-      filter->Update();
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      throw Error(OneLine(e.GetDescription()));
-    }
+    filter->Update();
     const double ms = MillisecondsSince(start);
-    WriteAtomically(options->output,
-                    [&](const std::string & temporary) { filter->GetSlab()->Write(temporary, false); });
+    filter->GetSlab()->Write(options->output);
     const auto & n = slabGeometry->GetSize();
     std::cout << std::fixed << std::setprecision(2) << "light slab " << n[0] << "x" << n[1] << " x " << n[2] << "x"
               << n[3] << " (" << slabGeometry->GetNumberOfBytes() / (1024.0 * 1024.0) << " MiB) computed in "

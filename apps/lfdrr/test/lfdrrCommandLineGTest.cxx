@@ -19,8 +19,10 @@
 // checked for a non-zero exit, a one-line message naming the file or option and the problem, and no output
 // file (nor a temporary one) left behind.
 #include "lfdrrCommandLineTest.h"
+#include "itkPlastimatchProjector.h"
 
 #include <climits>
+#include <filesystem>
 #include <cmath>
 #include <map>
 
@@ -343,4 +345,38 @@ TEST_F(CommandLine, SimilarityCurvesPeakAtTheExactPose)
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 10 * 2 * 2 * 9);
   EXPECT_NE(r.out.find("rz, ray cast, MI: peak at t = 0.000, 0 other local extrema"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("tx, light field 6x6x64x48, CC: peak at t = 0.000"), std::string::npos) << r.out;
+}
+
+// File names are data: plastimatch runs with an argument vector, so quotes, $(), backticks, spaces, a newline or
+// a leading '-' in the CT's name run nothing and still reach plastimatch as the file.
+TEST_F(CommandLine, EvaluateRunsPlastimatchWithoutAShell)
+{
+  if (!itk::PlastimatchProjector::IsAvailable())
+  {
+    GTEST_SKIP() << "plastimatch is not installed";
+  }
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 64x48 -o s.nrrd").status, 0);
+  const std::vector<std::string> names = { "q'$(touch PWNED1)'q.mha", "b`touch PWNED2`.mha",
+                                           "s p $(touch PWNED3) ; touch PWNED4.mha", "new\nline.mha", "-lead.mha" };
+  for (const auto & name : names)
+  {
+    std::filesystem::copy_file(dir + "/ct.mha", dir + "/" + name);
+    // Single-quoted for the test harness's own shell ('\'' closes, escapes and reopens the quote).
+    std::string quoted = "'";
+    for (char c : name)
+    {
+      quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    }
+    quoted += "'";
+    const auto r = Run("evaluate --ct=" + quoted + " --geometry g.json --slab s.nrrd --poses 1 --methods lf "
+                       "--metrics mi --plastimatch on -o table.md");
+    ASSERT_EQ(r.status, 0) << name << ": " << r.err;
+    const auto md = ReadText(dir + "/table.md");
+    EXPECT_NE(md.find("| plastimatch | MI | light field |"), std::string::npos) << name << ": " << md;
+    for (const char * made : { "PWNED1", "PWNED2", "PWNED3", "PWNED4" })
+    {
+      EXPECT_FALSE(Exists(dir + "/" + made)) << name << " ran a command: " << made;
+    }
+  }
 }

@@ -47,7 +47,6 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <omp.h>
 
 namespace lfdrr {
 namespace {
@@ -198,12 +197,12 @@ MakeBox(const CTImageType * ct, const itk::ProjectionGeometry & geometry, const 
 {
   const auto motion = geometry.MakePoseTransform(pose);
   auto       points = vtkSmartPointer<vtkPoints>::New();
-  for (const auto & corner : Corners(ct))
+  for (const auto & corner : itk::CTVolumeReader::Corners(ct))
   {
     const auto p = motion->TransformPoint(corner);
     points->InsertNextPoint(p[0], p[1], p[2]);
   }
-  // Corners() numbers the corners by the bits of k (x fastest): an edge joins corners one bit apart.
+  // itk::CTVolumeReader::Corners() numbers the corners by the bits of k (x fastest): an edge joins corners one bit apart.
   auto lines = vtkSmartPointer<vtkCellArray>::New();
   for (vtkIdType a = 0; a < 8; ++a)
   {
@@ -234,7 +233,7 @@ MakeDetectorImage(const CTImageType *              ct,
   drr->SetGeometry(&geometry);
   drr->SetTransform(geometry.MakePoseTransform(pose));
   drr->ConvertHUToAttenuationOn();
-  drr->SetNumberOfThreads(omp_get_num_procs());
+  drr->SetNumberOfThreads(0);
   TimedUpdates(drr, 1);
   auto   image = ToVTK(drr->GetOutput());
   double range[2];
@@ -308,13 +307,13 @@ AddShowGeometryCommand(CLI::App & app)
     {
       throw Error("--threshold: not a finite number");
     }
-    const auto                           geometry = ReadGeometry(o->geometry);
-    const auto                           ct = ReadCT(o->ct);
+    const auto                           geometry = itk::ProjectionGeometry::Read(o->geometry);
+    const auto                           ct = itk::CTVolumeReader::Read(o->ct);
     itk::LightSlabGeometry::ConstPointer slab;
     if (!o->slab.empty())
     {
-      const auto read = ReadSlab(o->slab, *geometry);
-      CheckSlabFromCT(*read, o->slab, ct, o->ct);
+      const auto read = itk::LightSlab::Read(o->slab, *geometry);
+      read->VerifyCT(ct.GetPointer(), o->slab, o->ct);
       slab = read->GetGeometry();
     }
     else
@@ -323,7 +322,7 @@ AddShowGeometryCommand(CLI::App & app)
       try
       {
         fitted->Fit(*geometry,
-                    Corners(ct),
+                    itk::CTVolumeReader::Corners(ct),
                     ParseRange(o->range, "--range"),
                     itk::LightSlabGeometry::DefaultFocalSize,
                     itk::LightSlabGeometry::DefaultFocalSize,
@@ -332,7 +331,7 @@ AddShowGeometryCommand(CLI::App & app)
       }
       catch (const itk::ExceptionObject & e)
       {
-        throw Error(OneLine(e.GetDescription()));
+        throw Error(itk::OneLineDescription(e.GetDescription()));
       }
       slab = fitted.GetPointer();
     }

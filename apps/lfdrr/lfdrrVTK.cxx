@@ -103,7 +103,7 @@ WriteWindowPNG(vtkRenderWindow * window, const std::string & path)
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
   grab->Update();
-  WriteAtomically(path, [&](const std::string & temporary) {
+  itk::AtomicFileWriter::Write(path, [&](const std::string & temporary) {
     auto writer = vtkSmartPointer<vtkPNGWriter>::New();
     writer->SetFileName(temporary.c_str());
     writer->SetInputConnection(grab->GetOutputPort());

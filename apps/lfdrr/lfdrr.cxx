@@ -28,7 +28,7 @@ main(int argc, char * argv[])
                 "fields) for 2D-3D registration" };
   // Problems are reported as one line each, by lfdrr itself; ITK's multi-line warnings would bury them.
   itk::Object::GlobalWarningDisplayOff();
-  lfdrr::InstallSignalHandlers();
+  itk::AtomicFileWriter::InstallSignalHandlers("lfdrr");
   app.require_subcommand(1);
   app.set_version_flag("--version", "lfdrr 0.1.0");
   lfdrr::AddPhantomCommand(app);
@@ -72,7 +72,7 @@ main(int argc, char * argv[])
   }
   catch (const itk::ExceptionObject & e)
   {
-    std::cerr << name() << ": error: " << lfdrr::OneLine(e.GetDescription()) << std::endl;
+    std::cerr << name() << ": error: " << itk::OneLineDescription(e.GetDescription()) << std::endl;
     return 1;
   }
   catch (const std::bad_alloc &)

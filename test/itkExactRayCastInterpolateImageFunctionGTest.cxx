@@ -18,7 +18,7 @@
 // Analytic oracles for the Siddon-Jacobs ray caster: voxelised boxes and ellipsoids of known attenuation,
 // whose exact chord lengths come from the slab method in the box's own frame (an independent computation).
 // Tolerance: 1e-4 relative (values are ~1e-2 to 1; float weights and double sums give ~1e-7).
-#include "itkSiddonJacobsRayCastInterpolateImageFunction.h"
+#include "itkExactRayCastInterpolateImageFunction.h"
 #include "itkRayCastInterpolateImageFunction.h"
 #include "itkResampleImageFilter.h"
 #include "itkEuler3DTransform.h"
@@ -30,7 +30,7 @@
 using namespace lfdrr_test;
 
 namespace {
-using InterpolatorType = itk::SiddonJacobsRayCastInterpolateImageFunction<VolumeType, double>;
+using InterpolatorType = itk::ExactRayCastInterpolateImageFunction<VolumeType, double>;
 constexpr double kRelTol = 1e-4;
 constexpr float  kMu = 0.02f;
 
@@ -138,7 +138,7 @@ CheckOctantRays(const BoxCase & c, unsigned int seed)
 }
 } // namespace
 
-TEST(SiddonJacobsRayCast, AxisAlignedRaysThroughCentresAndFaces)
+TEST(ExactRayCast, AxisAlignedRaysThroughCentresAndFaces)
 {
   VolumeType::SpacingType spacing;
   spacing[0] = 1.0;
@@ -187,7 +187,7 @@ TEST(SiddonJacobsRayCast, AxisAlignedRaysThroughCentresAndFaces)
   EXPECT_NEAR(interp->IntegrateRay(s, p), kMu * 11.0 * 1.0, 1e-7);
 }
 
-TEST(SiddonJacobsRayCast, ObliqueRaysFromEveryOctantIsotropic)
+TEST(ExactRayCast, ObliqueRaysFromEveryOctantIsotropic)
 {
   VolumeType::SpacingType spacing;
   spacing.Fill(1.0);
@@ -196,7 +196,7 @@ TEST(SiddonJacobsRayCast, ObliqueRaysFromEveryOctantIsotropic)
   EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, identity), 1), 250);
 }
 
-TEST(SiddonJacobsRayCast, ObliqueRaysAnisotropicSpacing)
+TEST(ExactRayCast, ObliqueRaysAnisotropicSpacing)
 {
   VolumeType::SpacingType spacing;
   spacing[0] = 0.7;
@@ -207,7 +207,7 @@ TEST(SiddonJacobsRayCast, ObliqueRaysAnisotropicSpacing)
   EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, identity), 2), 250);
 }
 
-TEST(SiddonJacobsRayCast, ObliqueRaysRotatedAndFlippedDirection)
+TEST(ExactRayCast, ObliqueRaysRotatedAndFlippedDirection)
 {
   VolumeType::SpacingType spacing;
   spacing[0] = 0.9;
@@ -218,7 +218,7 @@ TEST(SiddonJacobsRayCast, ObliqueRaysRotatedAndFlippedDirection)
   EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, RotationDirection(-1.1, 0.4, 2.5, true)), 5), 250);
 }
 
-TEST(SiddonJacobsRayCast, RaysThatMissGiveZero)
+TEST(ExactRayCast, RaysThatMissGiveZero)
 {
   VolumeType::SpacingType spacing;
   spacing.Fill(1.0);
@@ -251,7 +251,7 @@ TEST(SiddonJacobsRayCast, RaysThatMissGiveZero)
   EXPECT_NEAR(interp->IntegrateRay(s, p), kMu * 20.0, 1e-6);
 }
 
-TEST(SiddonJacobsRayCast, GrazingFacesEdgesAndCorners)
+TEST(ExactRayCast, GrazingFacesEdgesAndCorners)
 {
   VolumeType::SpacingType spacing;
   spacing.Fill(1.0);
@@ -313,7 +313,7 @@ TEST(SiddonJacobsRayCast, GrazingFacesEdgesAndCorners)
   }
 }
 
-TEST(SiddonJacobsRayCast, VoxelisedEllipsoidWithDistinctVoxelValues)
+TEST(ExactRayCast, VoxelisedEllipsoidWithDistinctVoxelValues)
 {
   // Each voxel inside the ellipsoid has its own value, so a walk that visits a wrong voxel fails. The
   // oracle sums value x chord over every voxel box (brute force, independent of the walk).
@@ -369,7 +369,7 @@ TEST(SiddonJacobsRayCast, VoxelisedEllipsoidWithDistinctVoxelValues)
   EXPECT_GT(hits, 120);
 }
 
-TEST(SiddonJacobsRayCast, HounsfieldConversionAndThreshold)
+TEST(ExactRayCast, HounsfieldConversionAndThreshold)
 {
   VolumeType::SpacingType spacing;
   spacing.Fill(1.0);
@@ -388,10 +388,11 @@ TEST(SiddonJacobsRayCast, HounsfieldConversionAndThreshold)
   c.image->TransformContinuousIndexToPhysicalPoint(ci, p);
   auto interp = InterpolatorType::New();
   interp->SetInputImage(c.image);
-  interp->SetThreshold(-std::numeric_limits<double>::infinity());
+  interp->SetSumStoredValues(true);
   // Raw: the stored values are summed, air included (20 voxels along x, 11 of them in the box).
   EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 1000.0 - 9 * 1000.0, 1e-3);
   interp->ConvertHUToAttenuationOn();
+  interp->SetSumStoredValues(false);
   interp->SetThreshold(0.0);
   EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 0.04, 1e-6);
   interp->SetWaterAttenuation(0.03);
@@ -439,7 +440,7 @@ ResampleDRR(const VolumeType *                    ct,
 }
 } // namespace
 
-TEST(SiddonJacobsRayCast, DropInForResampleImageFilterAndExactWhereBuiltInIsNot)
+TEST(ExactRayCast, DropInForResampleImageFilterAndExactWhereBuiltInIsNot)
 {
   // A box phantom, identity direction (ITK's built-in ray caster ignores the direction matrix).
   VolumeType::SpacingType spacing;
@@ -485,7 +486,7 @@ TEST(SiddonJacobsRayCast, DropInForResampleImageFilterAndExactWhereBuiltInIsNot)
   std::cout << "max |error| / peak: ours " << maxErrOurs / peak << ", ITK built-in " << maxErrITK / peak << std::endl;
 }
 
-TEST(SiddonJacobsRayCast, EvaluateIsConstAndThreadSafe)
+TEST(ExactRayCast, EvaluateIsConstAndThreadSafe)
 {
   VolumeType::SpacingType spacing;
   spacing.Fill(1.0);

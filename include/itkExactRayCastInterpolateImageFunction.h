@@ -15,8 +15,8 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-#ifndef itkSiddonJacobsRayCastInterpolateImageFunction_h
-#define itkSiddonJacobsRayCastInterpolateImageFunction_h
+#ifndef itkExactRayCastInterpolateImageFunction_h
+#define itkExactRayCastInterpolateImageFunction_h
 
 #include "itkInterpolateImageFunction.h"
 #include "itkTransform.h"
@@ -26,7 +26,7 @@
 #include <vector>
 
 namespace itk {
-/** \class SiddonJacobsRayCastInterpolateImageFunction
+/** \class ExactRayCastInterpolateImageFunction
  * \brief The exact radiological path of a ray through a voxelised volume, as an ITK interpolator.
  *
  * For the ray from the (transformed) focal point \f$S\f$ through a point \f$P\f$ it returns
@@ -64,22 +64,22 @@ namespace itk {
  * \ingroup ImageFunctions
  */
 template <typename TInputImage, typename TCoordRep = double>
-class ITK_TEMPLATE_EXPORT SiddonJacobsRayCastInterpolateImageFunction
+class ITK_TEMPLATE_EXPORT ExactRayCastInterpolateImageFunction
     : public InterpolateImageFunction<TInputImage, TCoordRep>
 {
 public:
-  ITK_DISALLOW_COPY_AND_MOVE(SiddonJacobsRayCastInterpolateImageFunction);
+  ITK_DISALLOW_COPY_AND_MOVE(ExactRayCastInterpolateImageFunction);
 
-  using Self = SiddonJacobsRayCastInterpolateImageFunction;
+  using Self = ExactRayCastInterpolateImageFunction;
   using Superclass = InterpolateImageFunction<TInputImage, TCoordRep>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
 
-  itkTypeMacro(SiddonJacobsRayCastInterpolateImageFunction, InterpolateImageFunction);
+  itkTypeMacro(ExactRayCastInterpolateImageFunction, InterpolateImageFunction);
   itkNewMacro(Self);
 
   static constexpr unsigned int InputImageDimension = TInputImage::ImageDimension;
-  static_assert(InputImageDimension == 3, "SiddonJacobsRayCastInterpolateImageFunction needs 3-D images");
+  static_assert(InputImageDimension == 3, "ExactRayCastInterpolateImageFunction needs 3-D images");
 
   using TransformType = Transform<TCoordRep, 3, 3>;
   using TransformPointer = typename TransformType::Pointer;
@@ -100,10 +100,18 @@ public:
   itkGetConstMacro(FocalPoint, InputPointType);
 
   /** Voxel weights at or below this value are ignored, and the threshold is subtracted from the others (as in
-   * RayCastInterpolateImageFunction; default 0). Minus infinity sums every value as it is stored. */
+   * RayCastInterpolateImageFunction; default 0). Ignored when SumStoredValues is on. */
   void
   SetThreshold(double threshold);
   itkGetConstMacro(Threshold, double);
+
+  /** Integrates every voxel value without a threshold (the HU conversion still applies when it is on): for
+   * volumes that hold attenuation already, or to compare with other ray casters on raw values. Off by default;
+   * a threshold of minus infinity means the same. */
+  void
+  SetSumStoredValues(bool sum);
+  itkGetConstMacro(SumStoredValues, bool);
+  itkBooleanMacro(SumStoredValues);
 
   /** Converts Hounsfield units to linear attenuation (1/mm) before integrating; off by default, as ITK's. */
   void
@@ -158,8 +166,8 @@ public:
   GetRadius() const override;
 
 protected:
-  SiddonJacobsRayCastInterpolateImageFunction();
-  ~SiddonJacobsRayCastInterpolateImageFunction() override = default;
+  ExactRayCastInterpolateImageFunction();
+  ~ExactRayCastInterpolateImageFunction() override = default;
 
   void
   PrintSelf(std::ostream & os, Indent indent) const override;
@@ -186,6 +194,7 @@ private:
   TransformPointer m_Transform;
   InputPointType   m_FocalPoint;
   double           m_Threshold{ 0.0 };
+  bool             m_SumStoredValues{ false };
   bool             m_ConvertHUToAttenuation{ false };
   double           m_WaterAttenuation{ 0.02 };
 
@@ -211,7 +220,7 @@ private:
 } // namespace itk
 
 #ifndef ITK_MANUAL_INSTANTIATION
-#  include "itkSiddonJacobsRayCastInterpolateImageFunction.hxx"
+#  include "itkExactRayCastInterpolateImageFunction.hxx"
 #endif
 
 #endif

@@ -1,0 +1,209 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "lfdrrCommon.h"
+
+#include "itkImageFileChecks.h"
+#include "itkLightSlabImageFilter.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <unistd.h>
+
+namespace lfdrr {
+namespace {
+std::string
+Trim(const std::string & s)
+{
+  const auto b = s.find_first_not_of(" \t\r\n");
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+}
+
+double
+ParseNumber(const std::string & token, const std::string & option, const std::string & text)
+{
+  std::size_t used = 0;
+  double      v = 0.0;
+  try
+  {
+    v = std::stod(token, &used);
+  }
+  catch (const std::exception &)
+  {
+    used = 0;
+  }
+  if (used == 0 || used != token.size() || !std::isfinite(v))
+  {
+    throw Error(option + ": '" + text + "' is not a list of finite numbers");
+  }
+  return v;
+}
+} // namespace
+
+std::vector<double>
+ParseNumbers(const std::string & text, std::size_t count, const std::string & option)
+{
+  std::vector<double> values;
+  std::size_t         start = 0;
+  for (;;)
+  {
+    const std::size_t comma = text.find(',', start);
+    values.push_back(ParseNumber(Trim(text.substr(start, comma - start)), option, text));
+    if (comma == std::string::npos)
+    {
+      break;
+    }
+    start = comma + 1;
+  }
+  if (values.size() != count)
+  {
+    throw Error(option + ": expected " + std::to_string(count) + " comma-separated numbers, got " +
+                std::to_string(values.size()) + " in '" + text + "'");
+  }
+  return values;
+}
+
+PoseType
+ParsePose(const std::string & text, const std::string & option)
+{
+  const auto v = ParseNumbers(text, 6, option);
+  return { v[0], v[1], v[2], v[3], v[4], v[5] };
+}
+
+PoseType
+ParseRange(const std::string & text, const std::string & option)
+{
+  const auto range = ParsePose(text, option);
+  for (double e : range)
+  {
+    if (!(e > 0.0) || e > 90.0)
+    {
+      throw Error(option + ": each value must be above 0 and at most 90 (mm, degrees)");
+    }
+  }
+  return range;
+}
+
+std::array<unsigned int, 2>
+ParseSize(const std::string & text, const std::string & option, unsigned int maximum)
+{
+  const auto x = text.find_first_of("xX");
+  auto       whole = [&](const std::string & token) {
+    const std::string t = Trim(token);
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+    {
+      throw Error(option + ": '" + text + "' is not a size NUxNV of whole numbers");
+    }
+    const unsigned long v = std::stoul(t);
+    if (v < 1 || v > maximum)
+    {
+      throw Error(option + ": each side of '" + text + "' must be from 1 to " + std::to_string(maximum));
+    }
+    return static_cast<unsigned int>(v);
+  };
+  if (x == std::string::npos)
+  {
+    throw Error(option + ": '" + text + "' is not a size NUxNV of whole numbers");
+  }
+  return { whole(text.substr(0, x)), whole(text.substr(x + 1)) };
+}
+
+int
+CheckThreads(int threads, const std::string & option)
+{
+  ForOption(option, [threads]() { itk::LightFieldDRRVerifyThreadCount(threads); });
+  return threads;
+}
+
+void
+CheckOutputPath(const std::string & path, const std::vector<std::string> & extensions, const std::string & option)
+{
+  ForOption(option, [&]() { itk::ImageFileChecks::CheckOutputPath(path, extensions); });
+}
+
+itk::LightSlab::Pointer
+ComputeSlab(const CTImageType *                 ct,
+            const itk::ProjectionGeometry &     geometry,
+            const PoseType &                    range,
+            const std::array<unsigned int, 4> & size,
+            int                                 threads)
+{
+  auto slabGeometry = itk::LightSlabGeometry::New();
+  slabGeometry->Fit(geometry, ct, range, size[0], size[1], size[2], size[3]);
+  auto filter = itk::LightSlabImageFilter<CTImageType>::New();
+  filter->SetInput(ct);
+  filter->SetSlabGeometry(slabGeometry);
+  filter->SetNumberOfThreads(threads);
+  ShowProgress(filter, "computing the light slab");
+  filter->Update();
+  return filter->GetSlab();
+}
+
+void
+ShowProgress(itk::ProcessObject * filter, const std::string & label)
+{
+  if (!::isatty(2))
+  {
+    return;
+  }
+  filter->AddObserver(itk::ProgressEvent(), [filter, label](const itk::EventObject &) {
+    const int percent = static_cast<int>(100.0f * filter->GetProgress());
+    std::fprintf(stderr, "\r%s: %3d%%%s", label.c_str(), percent, percent >= 100 ? "\n" : "");
+  });
+}
+
+std::vector<double>
+TimedUpdates(itk::ProcessObject * filter, int repeat)
+{
+  std::vector<double> times;
+  try
+  {
+    for (int k = 0; k < repeat; ++k)
+    {
+      filter->Modified();
+      const auto start = std::chrono::steady_clock::now();
+      filter->Update();
+      times.push_back(MillisecondsSince(start));
+    }
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(itk::OneLineDescription(e.GetDescription()));
+  }
+  return times;
+}
+
+double
+MillisecondsSince(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+double
+Median(std::vector<double> values)
+{
+  if (values.empty())
+  {
+    return 0.0;
+  }
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+} // namespace lfdrr

@@ -1,0 +1,58 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkLightFieldDRRCommon_h
+#define itkLightFieldDRRCommon_h
+
+#include "LightFieldDRRExport.h"
+#include "itkMacro.h"
+
+#include <sstream>
+#include <string>
+
+/** Throws an itk::ExceptionObject carrying the caller's file and line whose description is the message
+ * alone: one line, no class name and object address (itkExceptionMacro's "ITK ERROR: Class(0x...)"), so that a
+ * front end can show it to a user as it is. Usable in member and free functions. */
+#define lfdrrExceptionMacro(x)                                                                                       \
+  {                                                                                                                  \
+    std::ostringstream lfdrrMessage;                                                                                 \
+    lfdrrMessage << x;                                                                                               \
+    throw ::itk::ExceptionObject(__FILE__, __LINE__, lfdrrMessage.str(), ITK_LOCATION);                             \
+  }
+
+namespace itk {
+/** The most threads any of the module's filters accepts. */
+constexpr int LightFieldDRRMaximumNumberOfThreads = 1024;
+
+/** The thread count the module's parallel kernels use for a requested one: 0 means every processor of the
+ * machine; 1 to LightFieldDRRMaximumNumberOfThreads as given; anything else throws. The one place that
+ * default is decided. */
+LightFieldDRR_EXPORT int
+LightFieldDRRNumberOfThreads(int requested);
+
+/** Throws unless a thread count given by a user is from 1 to LightFieldDRRMaximumNumberOfThreads (0, "all",
+ * is the default a user gets by giving none). */
+LightFieldDRR_EXPORT void
+LightFieldDRRVerifyThreadCount(int threads);
+
+/** The first non-empty line of an exception's description, trimmed: ITK's own descriptions span several lines,
+ * a user is shown one. */
+LightFieldDRR_EXPORT std::string
+OneLineDescription(const std::string & description);
+} // namespace itk
+
+#endif

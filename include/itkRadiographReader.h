@@ -1,0 +1,50 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkRadiographReader_h
+#define itkRadiographReader_h
+
+#include "LightFieldDRRExport.h"
+#include "itkImage.h"
+#include "itkProjectionGeometry.h"
+
+#include <string>
+
+namespace itk {
+/** \class RadiographReader
+ * \brief Reads a radiograph, any 2-D scalar image ITK reads (a 3-D one of a single slice too), as float, and
+ * checks it: one component, finite pixels, and (CheckForGeometry) the geometry's detector grid.
+ *
+ * Errors are one line that names the file.
+ *
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT RadiographReader
+{
+public:
+  using ImageType = Image<float, 2>;
+
+  static ImageType::Pointer
+  Read(const std::string & path);
+
+  /** Throws unless the radiograph has as many columns and rows as the geometry's detector; `name` names it. */
+  static void
+  CheckForGeometry(const ImageType * radiograph, const ProjectionGeometry & geometry, const std::string & name);
+};
+} // namespace itk
+
+#endif

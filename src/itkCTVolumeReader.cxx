@@ -1,0 +1,177 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkCTVolumeReader.h"
+#include "itkGDCMImageIO.h"
+#include "itkGDCMSeriesFileNames.h"
+#include "itkImageFileChecks.h"
+#include "itkImageFileReader.h"
+#include "itkImageSeriesReader.h"
+#include "itkLightFieldDRRCommon.h"
+
+#include <itksys/SystemTools.hxx>
+
+#include <algorithm>
+#include <cmath>
+
+namespace itk {
+CTVolumeReader::ImageType::Pointer
+CTVolumeReader::Read(const std::string & path)
+{
+  if (!itksys::SystemTools::PathExists(path))
+  {
+    lfdrrExceptionMacro(path << ": no such file or folder");
+  }
+  ImageType::Pointer image;
+  try
+  {
+    if (itksys::SystemTools::FileIsDirectory(path))
+    {
+      auto names = GDCMSeriesFileNames::New();
+      names->SetDirectory(path);
+      const auto & uids = names->GetSeriesUIDs();
+      if (uids.empty())
+      {
+        lfdrrExceptionMacro(path << ": no DICOM series in this folder");
+      }
+      auto reader = ImageSeriesReader<ImageType>::New();
+      reader->SetImageIO(GDCMImageIO::New());
+      reader->SetFileNames(names->GetFileNames(uids.front()));
+      reader->Update();
+      image = reader->GetOutput();
+    }
+    else
+    {
+      ImageFileChecks::CheckReadableFile(path, "file or folder");
+      const auto io = ImageFileChecks::CreateReadImageIO(path);
+      if (io->GetNumberOfDimensions() != 3)
+      {
+        lfdrrExceptionMacro(path << ": a 3-D CT is needed, this image is " << io->GetNumberOfDimensions() << "-D");
+      }
+      if (io->GetNumberOfComponents() != 1)
+      {
+        lfdrrExceptionMacro(path << ": unsupported pixel type (" << io->GetNumberOfComponents()
+                                 << " components per voxel); a scalar CT is needed");
+      }
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        if (!(io->GetSpacing(d) > 0.0) || !std::isfinite(io->GetSpacing(d)))
+        {
+          lfdrrExceptionMacro(path << ": the voxel spacing must be positive and finite");
+        }
+      }
+      ImageFileChecks::CheckMetaImageComplete(path, io);
+      auto reader = ImageFileReader<ImageType>::New();
+      reader->SetImageIO(io);
+      reader->SetFileName(path);
+      reader->Update();
+      image = reader->GetOutput();
+    }
+  }
+  catch (const ExceptionObject & e)
+  {
+    const std::string d = OneLineDescription(e.GetDescription());
+    if (d.rfind(path + ":", 0) == 0)
+    {
+      throw;
+    }
+    lfdrrExceptionMacro(path << ": cannot read the CT: " << d);
+  }
+  Check(image, path);
+  return image;
+}
+
+void
+CTVolumeReader::Check(const ImageType * image, const std::string & name)
+{
+  const auto & size = image->GetLargestPossibleRegion().GetSize();
+  if (size[0] == 0 || size[1] == 0 || size[2] == 0)
+  {
+    lfdrrExceptionMacro(name << ": the CT holds no voxels");
+  }
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    if (!(image->GetSpacing()[d] > 0.0) || !std::isfinite(image->GetSpacing()[d]))
+    {
+      lfdrrExceptionMacro(name << ": the voxel spacing must be positive and finite");
+    }
+    if (!std::isfinite(image->GetOrigin()[d]))
+    {
+      lfdrrExceptionMacro(name << ": the origin must be finite");
+    }
+  }
+  CheckDirection(image->GetDirection(), name);
+  const float * p = image->GetBufferPointer();
+  const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
+  const auto    bad = std::count_if(p, p + n, [](float v) { return !std::isfinite(v); });
+  if (bad > 0)
+  {
+    lfdrrExceptionMacro(name << ": " << bad << " voxels are NaN or infinite");
+  }
+}
+
+void
+CTVolumeReader::CheckDirection(const ImageType::DirectionType & dir, const std::string & name)
+{
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    for (unsigned int b = 0; b < 3; ++b)
+    {
+      double dot = 0.0;
+      for (unsigned int r = 0; r < 3; ++r)
+      {
+        dot += dir[r][a] * dir[r][b];
+      }
+      if (!(std::abs(dot - (a == b ? 1.0 : 0.0)) < 1e-4))
+      {
+        lfdrrExceptionMacro(name << ": the direction matrix is not orthonormal");
+      }
+    }
+  }
+}
+
+CTVolumeReader::PointType
+CTVolumeReader::Center(const ImageBase<3> * image)
+{
+  ContinuousIndex<double, 3> middle;
+  const auto &               region = image->GetLargestPossibleRegion();
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    middle[d] = region.GetIndex()[d] + 0.5 * (static_cast<double>(region.GetSize()[d]) - 1.0);
+  }
+  PointType centre;
+  image->TransformContinuousIndexToPhysicalPoint(middle, centre);
+  return centre;
+}
+
+std::array<CTVolumeReader::PointType, 8>
+CTVolumeReader::Corners(const ImageBase<3> * image)
+{
+  std::array<PointType, 8> corners;
+  const auto &             region = image->GetLargestPossibleRegion();
+  for (int k = 0; k < 8; ++k)
+  {
+    ContinuousIndex<double, 3> c;
+    for (int d = 0; d < 3; ++d)
+    {
+      c[d] = region.GetIndex()[d] + ((k >> d) & 1 ? region.GetSize()[d] - 0.5 : -0.5);
+    }
+    image->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
+  }
+  return corners;
+}
+} // namespace itk

@@ -1,0 +1,73 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkLightFieldDRRCommon.h"
+
+#include <algorithm>
+#include <thread>
+#ifdef _OPENMP
+#  include <omp.h>
+#endif
+
+namespace itk {
+int
+LightFieldDRRNumberOfThreads(int requested)
+{
+  if (requested < 0 || requested > LightFieldDRRMaximumNumberOfThreads)
+  {
+    lfdrrExceptionMacro("the thread count must be from 1 to " << LightFieldDRRMaximumNumberOfThreads
+                                                              << " (0: all processors), not " << requested);
+  }
+  if (requested > 0)
+  {
+    return requested;
+  }
+#ifdef _OPENMP
+  return omp_get_num_procs();
+#else
+  return std::max(1u, std::thread::hardware_concurrency());
+#endif
+}
+
+void
+LightFieldDRRVerifyThreadCount(int threads)
+{
+  if (threads < 1 || threads > LightFieldDRRMaximumNumberOfThreads)
+  {
+    lfdrrExceptionMacro("the thread count must be from 1 to " << LightFieldDRRMaximumNumberOfThreads << ", not "
+                                                              << threads);
+  }
+}
+
+std::string
+OneLineDescription(const std::string & text)
+{
+  std::size_t start = 0;
+  while (start < text.size())
+  {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    const std::size_t b = text.find_first_not_of(" \t\r", start);
+    if (b != std::string::npos && b < end)
+    {
+      const std::size_t e = text.find_last_not_of(" \t\r", end - 1);
+      return text.substr(b, e - b + 1);
+    }
+    start = end + 1;
+  }
+  return "unknown error";
+}
+} // namespace itk

@@ -1,0 +1,85 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkRadiographReader.h"
+#include "itkImageFileChecks.h"
+#include "itkImageFileReader.h"
+#include "itkLightFieldDRRCommon.h"
+
+#include <itksys/SystemTools.hxx>
+
+#include <algorithm>
+#include <cmath>
+
+namespace itk {
+RadiographReader::ImageType::Pointer
+RadiographReader::Read(const std::string & path)
+{
+  if (itksys::SystemTools::FileIsDirectory(path))
+  {
+    lfdrrExceptionMacro(path << ": no such radiograph file");
+  }
+  ImageFileChecks::CheckReadableFile(path, "radiograph file");
+  try
+  {
+    const auto io = ImageFileChecks::CreateReadImageIO(path);
+    const bool flat3D = io->GetNumberOfDimensions() == 3 && io->GetDimensions(2) == 1;
+    if (io->GetNumberOfDimensions() != 2 && !flat3D)
+    {
+      lfdrrExceptionMacro(path << ": a radiograph must be 2-D, this image is " << io->GetNumberOfDimensions()
+                               << "-D");
+    }
+    if (io->GetNumberOfComponents() != 1)
+    {
+      lfdrrExceptionMacro(path << ": unsupported pixel type (" << io->GetNumberOfComponents()
+                               << " components per pixel); a grey-level radiograph is needed");
+    }
+    ImageFileChecks::CheckMetaImageComplete(path, io);
+    auto          image = ReadImage<ImageType>(path);
+    const float * p = image->GetBufferPointer();
+    const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
+    if (std::any_of(p, p + n, [](float v) { return !std::isfinite(v); }))
+    {
+      lfdrrExceptionMacro(path << ": the radiograph holds NaN or infinite pixels");
+    }
+    return image;
+  }
+  catch (const ExceptionObject & e)
+  {
+    const std::string d = OneLineDescription(e.GetDescription());
+    if (d.rfind(path + ":", 0) == 0)
+    {
+      throw;
+    }
+    lfdrrExceptionMacro(path << ": cannot read the radiograph: " << d);
+  }
+}
+
+void
+RadiographReader::CheckForGeometry(const ImageType *          radiograph,
+                                   const ProjectionGeometry & geometry,
+                                   const std::string &        name)
+{
+  const auto & detector = geometry.GetDetectorSize();
+  const auto & size = radiograph->GetLargestPossibleRegion().GetSize();
+  if (size[0] != detector[0] || size[1] != detector[1])
+  {
+    lfdrrExceptionMacro(name << ": the radiograph is " << size[0] << "x" << size[1]
+                             << " pixels but the geometry's detector is " << detector[0] << "x" << detector[1]);
+  }
+}
+} // namespace itk
