@@ -49,6 +49,10 @@ LightFieldDRRNumberOfThreads(int requested);
 LightFieldDRR_EXPORT void
 LightFieldDRRVerifyThreadCount(int threads);
 
+/** `text` without leading and trailing white space. */
+LightFieldDRR_EXPORT std::string
+TrimWhitespace(const std::string & text);
+
 /** The first non-empty line of an exception's description, trimmed: ITK's own descriptions span several lines,
  * a user is shown one. */
 LightFieldDRR_EXPORT std::string

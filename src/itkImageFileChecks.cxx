@@ -29,13 +29,7 @@
 
 namespace itk {
 namespace {
-std::string
-Trim(const std::string & s)
-{
-  const auto b = s.find_first_not_of(" \t\r\n");
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-}
+using itk::TrimWhitespace;
 
 bool
 IsReadable(const std::string & path)
@@ -108,7 +102,7 @@ ImageFileChecks::CheckMetaImageComplete(const std::string & path, const ImageIOB
     return;
   }
   const auto        eq = header.find('=', key);
-  const std::string file = Trim(header.substr(eq + 1, eol - eq - 1));
+  const std::string file = TrimWhitespace(header.substr(eq + 1, eol - eq - 1));
   std::string       data = path;
   std::uintmax_t    offset = 0;
   if (file == "LOCAL")

@@ -54,6 +54,14 @@ LightFieldDRRVerifyThreadCount(int threads)
 }
 
 std::string
+TrimWhitespace(const std::string & s)
+{
+  const auto b = s.find_first_not_of(" \t\r\n");
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
+}
+
+std::string
 OneLineDescription(const std::string & text)
 {
   std::size_t start = 0;

@@ -180,21 +180,14 @@ RadiographRegistration::Update()
     lfdrrExceptionMacro("the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
          " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" + std::to_string(detector[1]));
   }
-  static const char * names[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
   for (int k = 0; k < 6; ++k)
   {
-    if (!(m_Range[k] > 0.0) || std::abs(m_InitialPose[k]) > m_Range[k])
-    {
-      lfdrrExceptionMacro(std::string("the initial pose's ") + names[k] + " lies outside the range (each range value must be > 0)");
-    }
-  }
-  for (int k = 0; k < 6; ++k)
-  {
-    if (!(m_Range[k] <= 90.0))
+    if (!(m_Range[k] > 0.0 && m_Range[k] <= 90.0))
     {
       lfdrrExceptionMacro("each range value must be above 0 and at most 90 (mm, degrees)");
     }
   }
+  LightSlabGeometry::VerifyPoseInRange(m_InitialPose, m_Range, "the range");
   if (m_Slab)
   {
     m_Slab->VerifyGeometry(*m_Geometry, "the light slab");

@@ -44,13 +44,9 @@ namespace {
 using CTImageType = itk::Image<float, 3>;
 using DRRImageType = itk::Image<float, 2>;
 using PoseType = itk::ProjectionGeometry::PoseType;
-
-/** Bad arguments, raised as lightfielddrr.Error (a ValueError); the library's own checks raise it too. */
-class Error : public std::runtime_error
-{
-public:
-  using std::runtime_error::runtime_error;
-};
+// Bad arguments are thrown as std::invalid_argument and raised, as the library's own refusals, as
+// lightfielddrr.Error (a ValueError).
+using Error = std::invalid_argument;
 using FloatArray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
 /** A CT volume: the ITK image and, when it was made from a NumPy array without a copy, that array. */
@@ -441,7 +437,7 @@ Register(const py::array &           radiograph,
       throw Error("range: each value must be above 0 and at most 90 (mm, degrees)");
     }
   }
-  itk::LightSlabGeometry::VerifyPoseInRange(init, r);
+  itk::LightSlabGeometry::VerifyPoseInRange(init, r, "the range given for init");
   CheckRange(stepTolerance, 1e-6, 10.0, "step_tolerance");
   CheckRange(maximumIterations, 1, 10000, "max_iterations");
   CheckRange(corrections, 0, 20, "corrections");
@@ -519,7 +515,7 @@ PYBIND11_MODULE(lightfielddrr, m)
             "radiograph. Arrays are float32; a DRR or radiograph has shape (rows, columns) = (v, u).";
   m.attr("__version__") = "0.1.0";
 
-  static py::exception<Error> error(m, "Error", PyExc_ValueError);
+  static py::exception<itk::ExceptionObject> error(m, "Error", PyExc_ValueError);
   error.doc() = "Bad input: the message names the file or argument and what is wrong with it.";
   py::register_exception_translator([](std::exception_ptr p) {
     try

@@ -27,13 +27,7 @@
 
 namespace lfdrr {
 namespace {
-std::string
-Trim(const std::string & s)
-{
-  const auto b = s.find_first_not_of(" \t\r\n");
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-}
+using itk::TrimWhitespace;
 
 double
 ParseNumber(const std::string & token, const std::string & option, const std::string & text)
@@ -64,7 +58,7 @@ ParseNumbers(const std::string & text, std::size_t count, const std::string & op
   for (;;)
   {
     const std::size_t comma = text.find(',', start);
-    values.push_back(ParseNumber(Trim(text.substr(start, comma - start)), option, text));
+    values.push_back(ParseNumber(TrimWhitespace(text.substr(start, comma - start)), option, text));
     if (comma == std::string::npos)
     {
       break;
@@ -105,7 +99,7 @@ ParseSize(const std::string & text, const std::string & option, unsigned int max
 {
   const auto x = text.find_first_of("xX");
   auto       whole = [&](const std::string & token) {
-    const std::string t = Trim(token);
+    const std::string t = TrimWhitespace(token);
     if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
     {
       throw Error(option + ": '" + text + "' is not a size NUxNV of whole numbers");

@@ -75,14 +75,7 @@ AddGeometryCommand(CLI::App & app)
     }
     else
     {
-      const auto                      image = itk::CTVolumeReader::Read(options->ct);
-      itk::ContinuousIndex<double, 3> middle;
-      const auto &                    region = image->GetLargestPossibleRegion();
-      for (unsigned int d = 0; d < 3; ++d)
-      {
-        middle[d] = region.GetIndex()[d] + 0.5 * (static_cast<double>(region.GetSize()[d]) - 1.0);
-      }
-      image->TransformContinuousIndexToPhysicalPoint(middle, centre);
+      centre = itk::CTVolumeReader::Center(itk::CTVolumeReader::Read(options->ct));
     }
     itk::ProjectionGeometry::Pointer geometry;
     try
