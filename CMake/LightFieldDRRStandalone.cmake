@@ -21,9 +21,12 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 find_program(LightFieldDRR_CCACHE ccache)
+# Paths below the source tree are hashed relative to it (CCACHE_BASEDIR), so that clones in other folders (CI's)
+# reuse the cache.
 if(LightFieldDRR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${LightFieldDRR_CCACHE}")
-  set(CMAKE_C_COMPILER_LAUNCHER "${LightFieldDRR_CCACHE}")
+  set(_lfdrr_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} ${LightFieldDRR_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_lfdrr_launcher})
+  set(CMAKE_C_COMPILER_LAUNCHER ${_lfdrr_launcher})
 endif()
 
 macro(itk_module _name)
