@@ -75,12 +75,12 @@ LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
         }
         break;
       case 4: {
-        const std::string ext = lfdrr::Extension(text);
+        const std::string ext = itk::ImageFileChecks::Extension(text);
         Require(ext.empty() || ext[0] == '.');
         break;
       }
       case 5:
-        Require(!lfdrr::OneLine(text).empty());
+        Require(!itk::OneLineDescription(text).empty());
         break;
       default: {
         // A thread count as CLI11 would hand it over: any int.
