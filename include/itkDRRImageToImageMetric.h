@@ -156,8 +156,7 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
-  using RayCastType = RayCastDRRImageFilter<TMovingImage, DRRType>;
-  using LightFieldType = LightFieldImageFilter<DRRType>;
+  using ProjectorType = DRRProjectorFactory::ProjectorType;
 
   const DRRType *
   Render(const ParametersType & parameters) const;
@@ -166,8 +165,7 @@ private:
   SimilarityEnum                   m_Similarity{ SimilarityEnum::MutualInformation };
   unsigned int                     m_NumberOfHistogramBins{ 32 };
   int                              m_NumberOfThreads{ 0 };
-  typename RayCastType::Pointer    m_RayCast;
-  typename LightFieldType::Pointer m_LightField;
+  typename ProjectorType::Pointer  m_Projector;
   std::vector<float>               m_Radiograph;
   double                           m_MovingLow{ 0.0 };
   double                           m_MovingHigh{ 1.0 };

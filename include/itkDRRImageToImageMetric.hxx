@@ -43,37 +43,16 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
   const auto * fixed = this->m_FixedImage->GetBufferPointer();
   m_Radiograph.assign(fixed, fixed + size[0] * size[1]);
 
-  using LightFieldInterpolatorType = LightFieldInterpolateImageFunction<TMovingImage, double>;
-  using RayCastInterpolatorType = ExactRayCastInterpolateImageFunction<TMovingImage, double>;
-  m_RayCast = nullptr;
-  m_LightField = nullptr;
-  if (const auto * lf = dynamic_cast<const LightFieldInterpolatorType *>(this->m_Interpolator.GetPointer()))
+  // The interpolator chooses the renderer: it makes the projector the metric holds.
+  const auto * factory = dynamic_cast<const DRRProjectorFactory *>(this->m_Interpolator.GetPointer());
+  if (!factory)
   {
-    m_LightField = LightFieldType::New();
-    m_LightField->SetInput(lf->GetSlab());
-    m_LightField->SetGeometry(m_Geometry);
-    m_LightField->SetNumberOfThreads(m_NumberOfThreads);
+    lfdrrExceptionMacro("the interpolator must render DRRs (a LightFieldInterpolateImageFunction or an "
+                        "ExactRayCastInterpolateImageFunction)");
   }
-  else if (const auto * rc = dynamic_cast<const RayCastInterpolatorType *>(this->m_Interpolator.GetPointer()))
-  {
-    if (!this->m_MovingImage)
-    {
-      lfdrrExceptionMacro("ray casting needs the CT as the moving image");
-    }
-    m_RayCast = RayCastType::New();
-    m_RayCast->SetInput(this->m_MovingImage);
-    m_RayCast->SetGeometry(m_Geometry);
-    m_RayCast->SetConvertHUToAttenuation(rc->GetConvertHUToAttenuation());
-    m_RayCast->SetWaterAttenuation(rc->GetWaterAttenuation());
-    m_RayCast->SetThreshold(rc->GetThreshold());
-    m_RayCast->SetSumStoredValues(rc->GetSumStoredValues());
-    m_RayCast->SetNumberOfThreads(m_NumberOfThreads);
-  }
-  else
-  {
-    lfdrrExceptionMacro("the interpolator must be a LightFieldInterpolateImageFunction or a "
-                      "ExactRayCastInterpolateImageFunction");
-  }
+  m_Projector = factory->CreateDRRProjector();
+  m_Projector->SetGeometry(m_Geometry);
+  m_Projector->SetNumberOfThreads(m_NumberOfThreads);
   // The DRR's bins: its range at the starting pose, widened by 10 %.
   const DRRType * first = this->Render(this->m_Transform->GetParameters());
   const float *   p = first->GetBufferPointer();
@@ -95,19 +74,10 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Render(const ParametersType & 
   {
     lfdrrExceptionMacro("the transform is not invertible");
   }
-  ImageSource<DRRType> * source = m_LightField ? static_cast<ImageSource<DRRType> *>(m_LightField.GetPointer())
-                                               : static_cast<ImageSource<DRRType> *>(m_RayCast.GetPointer());
-  if (m_LightField)
-  {
-    m_LightField->SetTransform(motion);
-  }
-  else
-  {
-    m_RayCast->SetTransform(motion);
-  }
-  source->Update();
+  m_Projector->SetTransform(motion);
+  m_Projector->Update();
   ++m_NumberOfEvaluations;
-  m_LastDRR = source->GetOutput();
+  m_LastDRR = m_Projector->GetOutput();
   if (m_Correction)
   {
     const float * drr = m_LastDRR->GetBufferPointer();

@@ -18,7 +18,9 @@
 #ifndef itkExactRayCastInterpolateImageFunction_h
 #define itkExactRayCastInterpolateImageFunction_h
 
+#include "itkDRRImageSource.h"
 #include "itkInterpolateImageFunction.h"
+#include "itkLightFieldDRRMemory.h"
 #include "itkTransform.h"
 
 #include <cstdlib>
@@ -65,7 +67,8 @@ namespace itk {
  */
 template <typename TInputImage, typename TCoordRep = double>
 class ITK_TEMPLATE_EXPORT ExactRayCastInterpolateImageFunction
-    : public InterpolateImageFunction<TInputImage, TCoordRep>
+  : public InterpolateImageFunction<TInputImage, TCoordRep>
+  , public DRRProjectorFactory
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(ExactRayCastInterpolateImageFunction);
@@ -140,6 +143,11 @@ public:
   double
   IntegrateRay(const InputPointType & source, const InputPointType & target) const;
 
+  /** A RayCastDRRImageFilter of this interpolator's image, with its HU conversion, threshold and raw setting
+   * (DRRProjectorFactory); throws without an input image. */
+  ProjectorType::Pointer
+  CreateDRRProjector() const override;
+
   /** Whether the point lies inside the volume's bounding box (voxel faces included). */
   bool
   IsInsideVolume(const InputPointType & point) const;
@@ -200,15 +208,7 @@ private:
 
   // Voxel weights in buffer order, and the affine map from world points to grid coordinates in which voxel
   // (i, j, k) is the unit cube [i, i+1) x [j, j+1) x [k, k+1).
-  struct FreeDeleter
-  {
-    void
-    operator()(float * p) const
-    {
-      std::free(p);
-    }
-  };
-  std::unique_ptr<float[], FreeDeleter> m_Weights;
+  std::unique_ptr<float[], LargeFloatBufferDeleter> m_Weights;
   std::size_t                           m_NumberOfWeights{ 0 };
   double                                m_WorldToGrid[3][3]{};
   double                                m_GridOffset[3]{};
@@ -222,5 +222,31 @@ private:
 #ifndef ITK_MANUAL_INSTANTIATION
 #  include "itkExactRayCastInterpolateImageFunction.hxx"
 #endif
+
+// The projector it makes: after the class, as the filter holds this interpolator (the declaration serves when
+// the filter's header came first and is still being read).
+#include "itkRayCastDRRImageFilter.h"
+
+namespace itk {
+template <typename TInputImage, typename TOutputImage>
+class RayCastDRRImageFilter;
+
+template <typename TInputImage, typename TCoordRep>
+auto
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::CreateDRRProjector() const -> ProjectorType::Pointer
+{
+  if (!this->GetInputImage())
+  {
+    lfdrrExceptionMacro("ray casting needs the CT as the interpolator's image (the moving image)");
+  }
+  auto projector = RayCastDRRImageFilter<TInputImage, Image<float, 2>>::New();
+  projector->SetInput(this->GetInputImage());
+  projector->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
+  projector->SetWaterAttenuation(m_WaterAttenuation);
+  projector->SetThreshold(m_Threshold);
+  projector->SetSumStoredValues(m_SumStoredValues);
+  return projector.GetPointer();
+}
+} // namespace itk
 
 #endif

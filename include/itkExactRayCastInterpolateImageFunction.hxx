@@ -20,6 +20,7 @@
 
 #include "itkExactRayCastInterpolateImageFunction.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itkLightFieldDRRMemory.h"
 #include "itkImageRegionConstIterator.h"
 #include "itkMath.h"
 
@@ -27,8 +28,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
-#include <new>
-#include <sys/mman.h>
 
 namespace itk {
 template <typename TInputImage, typename TCoordRep>
@@ -128,21 +127,9 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
   }
 
   // Rays stride through memory (a step along y or z jumps a row or a slice), so the weights sit on 2 MiB pages
-  // where the system allows: far fewer TLB misses than with 4 KiB pages.
+  // where the system allows: far fewer TLB misses than with 4 KiB pages (AllocateLargeFloatBuffer).
   m_NumberOfWeights = region.GetNumberOfPixels();
-  {
-    constexpr std::size_t hugePage = std::size_t{ 1 } << 21;
-    const std::size_t     bytes = (m_NumberOfWeights * sizeof(float) + hugePage - 1) / hugePage * hugePage;
-    void *                memory = nullptr;
-    if (posix_memalign(&memory, hugePage, bytes) != 0)
-    {
-      throw std::bad_alloc();
-    }
-#if defined(MADV_HUGEPAGE)
-    madvise(memory, bytes, MADV_HUGEPAGE);
-#endif
-    m_Weights.reset(static_cast<float *>(memory));
-  }
+  m_Weights.reset(AllocateLargeFloatBuffer(m_NumberOfWeights));
   const double                             threshold = m_Threshold;
   const double                             muWater = m_WaterAttenuation;
   const bool                               convert = m_ConvertHUToAttenuation;

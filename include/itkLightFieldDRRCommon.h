@@ -49,6 +49,11 @@ LightFieldDRRNumberOfThreads(int requested);
 LightFieldDRR_EXPORT void
 LightFieldDRRVerifyThreadCount(int threads);
 
+/** Rethrows an exception about a file as one line that names it: as it is when its description already begins
+ * with "<path>:" (the module's own checks), else as "<path>: <what>: <its first line>" (ITK's IO). */
+[[noreturn]] LightFieldDRR_EXPORT void
+RethrowNamingFile(const ExceptionObject & e, const std::string & path, const std::string & what);
+
 /** `text` without leading and trailing white space. */
 LightFieldDRR_EXPORT std::string
 TrimWhitespace(const std::string & text);

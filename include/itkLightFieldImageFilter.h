@@ -18,10 +18,8 @@
 #ifndef itkLightFieldImageFilter_h
 #define itkLightFieldImageFilter_h
 
-#include "itkImageSource.h"
+#include "itkDRRImageSource.h"
 #include "itkLightSlab.h"
-#include "itkProjectionGeometry.h"
-#include "itkTransform.h"
 
 namespace itk {
 /** \class LightFieldImageFilter
@@ -34,32 +32,32 @@ namespace itk {
  * RayCastDRRImageFilter's.
  *
  * Rays that leave the sampled slab are never read out of bounds: they are counted
- * (GetNumberOfRaysOutside()) and their pixels set to OutsideValue (default 0). It is an ordinary pipeline
- * filter: it re-executes when the slab, the geometry or the transform (its parameters included) changes.
- * Pixels are rendered in parallel with OpenMP (NumberOfThreads, 0 = all cores) or serially; bit-identical
- * either way.
+ * (GetNumberOfRaysOutside()) and their pixels set to OutsideValue (default 0). A pose given as a vector
+ * (SetPose) must lie within the slab's range (LightSlabGeometry::VerifyPose): the slab holds the rays of those
+ * poses only. It is an ordinary pipeline filter: it re-executes when the slab, the geometry or the transform (its
+ * parameters included) changes. Pixels are rendered in parallel with OpenMP (NumberOfThreads, 0 = all
+ * processors) or serially; bit-identical either way.
  *
  * \sa LightSlab, LightSlabImageFilter, LightFieldInterpolateImageFunction
  * \ingroup LightFieldDRR
  */
 template <typename TOutputImage = Image<float, 2>>
-class ITK_TEMPLATE_EXPORT LightFieldImageFilter : public ImageSource<TOutputImage>
+class ITK_TEMPLATE_EXPORT LightFieldImageFilter : public DRRImageSource<TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(LightFieldImageFilter);
 
   using Self = LightFieldImageFilter;
-  using Superclass = ImageSource<TOutputImage>;
+  using Superclass = DRRImageSource<TOutputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(LightFieldImageFilter, ImageSource);
+  itkTypeMacro(LightFieldImageFilter, DRRImageSource);
 
   using OutputImageType = TOutputImage;
   using OutputPixelType = typename OutputImageType::PixelType;
-  using TransformType = Transform<double, 3, 3>;
-  static_assert(TOutputImage::ImageDimension == 2, "the DRR is 2-D");
+  using TransformType = typename Superclass::TransformType;
 
   /** The slab to render from (pipeline input 0). */
   void
@@ -67,42 +65,23 @@ public:
   const LightSlab *
   GetInput() const;
 
-  itkSetConstObjectMacro(Geometry, ProjectionGeometry);
-  itkGetConstObjectMacro(Geometry, ProjectionGeometry);
-  itkSetConstObjectMacro(Transform, TransformType);
-  itkGetConstObjectMacro(Transform, TransformType);
-  itkSetMacro(NumberOfThreads, int);
-  itkGetConstMacro(NumberOfThreads, int);
-  itkSetMacro(Serial, bool);
-  itkGetConstMacro(Serial, bool);
-  itkBooleanMacro(Serial);
   itkSetMacro(OutsideValue, OutputPixelType);
   itkGetConstMacro(OutsideValue, OutputPixelType);
 
   /** Pixels of the last render whose rays left the sampled slab. */
   itkGetConstMacro(NumberOfRaysOutside, SizeValueType);
 
-  /** Includes the geometry's and the transform's modification times. */
-  ModifiedTimeType
-  GetMTime() const override;
-
 protected:
-  LightFieldImageFilter();
+  LightFieldImageFilter() = default;
   ~LightFieldImageFilter() override = default;
   void
   PrintSelf(std::ostream & os, Indent indent) const override;
   void
-  GenerateOutputInformation() override;
-  void
   GenerateData() override;
 
 private:
-  ProjectionGeometry::ConstPointer     m_Geometry;
-  typename TransformType::ConstPointer m_Transform;
-  int                                  m_NumberOfThreads{ 0 };
-  bool                                 m_Serial{ false };
-  OutputPixelType                      m_OutsideValue{ 0 };
-  SizeValueType                        m_NumberOfRaysOutside{ 0 };
+  OutputPixelType m_OutsideValue{ 0 };
+  SizeValueType   m_NumberOfRaysOutside{ 0 };
 };
 } // namespace itk
 

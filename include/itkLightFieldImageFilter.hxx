@@ -30,12 +30,6 @@
 
 namespace itk {
 template <typename TOutputImage>
-LightFieldImageFilter<TOutputImage>::LightFieldImageFilter()
-{
-  this->SetNumberOfRequiredInputs(1);
-}
-
-template <typename TOutputImage>
 void
 LightFieldImageFilter<TOutputImage>::SetInput(const LightSlab * slab)
 {
@@ -50,34 +44,6 @@ LightFieldImageFilter<TOutputImage>::GetInput() const
 }
 
 template <typename TOutputImage>
-ModifiedTimeType
-LightFieldImageFilter<TOutputImage>::GetMTime() const
-{
-  ModifiedTimeType t = Superclass::GetMTime();
-  if (m_Geometry)
-  {
-    t = std::max(t, m_Geometry->GetMTime());
-  }
-  if (m_Transform)
-  {
-    t = std::max(t, m_Transform->GetMTime());
-  }
-  return t;
-}
-
-template <typename TOutputImage>
-void
-LightFieldImageFilter<TOutputImage>::GenerateOutputInformation()
-{
-  if (!m_Geometry)
-  {
-    lfdrrExceptionMacro("no projection geometry is set");
-  }
-  m_Geometry->Validate();
-  m_Geometry->SetDetectorGridOf(this->GetOutput());
-}
-
-template <typename TOutputImage>
 void
 LightFieldImageFilter<TOutputImage>::GenerateData()
 {
@@ -86,20 +52,17 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   {
     lfdrrExceptionMacro("the light slab is empty");
   }
+  typename Superclass::PoseType pose;
+  if (this->GetPose(pose))
+  {
+    slab->GetGeometry()->VerifyPose(pose);
+  }
   OutputImageType * output = this->GetOutput();
   output->SetBufferedRegion(output->GetRequestedRegion());
   output->Allocate();
 
-  typename TransformType::ConstPointer inverse;
-  if (m_Transform)
-  {
-    inverse = m_Transform->GetInverseTransform().GetPointer();
-    if (!inverse)
-    {
-      lfdrrExceptionMacro("the pose transform is not invertible");
-    }
-  }
-  const ProjectionGeometry & g = *m_Geometry;
+  const auto                 inverse = this->GetInverseMotion();
+  const ProjectionGeometry & g = *this->GetGeometry();
   auto toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
   const auto            source = toCT(g.GetSourcePoint());
   const int             nu = static_cast<int>(g.GetDetectorSize()[0]);
@@ -164,7 +127,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
     return rowMissed;
   };
   long long missed = 0;
-  if (m_Serial)
+  if (this->GetSerial())
   {
     std::vector<float> scratch;
     for (int j = 0; j < nv; ++j)
@@ -174,7 +137,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   }
   else
   {
-    const int threads = LightFieldDRRNumberOfThreads(m_NumberOfThreads);
+    const int threads = this->GetThreadsToUse();
 #pragma omp parallel num_threads(threads) reduction(+ : missed)
     {
       std::vector<float> scratch;
@@ -194,10 +157,6 @@ void
 LightFieldImageFilter<TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
-  itkPrintSelfObjectMacro(Geometry);
-  itkPrintSelfObjectMacro(Transform);
-  os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
-  os << indent << "Serial: " << (m_Serial ? "On" : "Off") << std::endl;
   os << indent << "OutsideValue: " << m_OutsideValue << std::endl;
   os << indent << "NumberOfRaysOutside: " << m_NumberOfRaysOutside << std::endl;
 }

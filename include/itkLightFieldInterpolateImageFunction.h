@@ -19,6 +19,7 @@
 #define itkLightFieldInterpolateImageFunction_h
 
 #include "itkInterpolateImageFunction.h"
+#include "itkLightFieldImageFilter.h"
 #include "itkLightSlab.h"
 #include "itkTransform.h"
 
@@ -41,7 +42,9 @@ namespace itk {
  * \ingroup ImageFunctions
  */
 template <typename TInputImage, typename TCoordRep = double>
-class ITK_TEMPLATE_EXPORT LightFieldInterpolateImageFunction : public InterpolateImageFunction<TInputImage, TCoordRep>
+class ITK_TEMPLATE_EXPORT LightFieldInterpolateImageFunction
+  : public InterpolateImageFunction<TInputImage, TCoordRep>
+  , public DRRProjectorFactory
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(LightFieldInterpolateImageFunction);
@@ -95,6 +98,19 @@ public:
   }
   SizeType
   GetRadius() const override;
+
+  /** A LightFieldImageFilter of this interpolator's slab (DRRProjectorFactory); throws without a slab. */
+  ProjectorType::Pointer
+  CreateDRRProjector() const override
+  {
+    if (!m_Slab)
+    {
+      lfdrrExceptionMacro("no light slab is set");
+    }
+    auto projector = LightFieldImageFilter<Image<float, 2>>::New();
+    projector->SetInput(m_Slab);
+    return projector.GetPointer();
+  }
 
   SizeValueType
   GetNumberOfRaysOutside() const

@@ -24,8 +24,10 @@
 #include "itkLightSlabGeometry.h"
 
 #include <algorithm>
+#include <mutex>
 
-namespace itk {
+namespace itk
+{
 /** \class LightSlab
  * \brief A light slab: the radiological paths of the rays through a grid of (u, v, s, t) samples, and its
  * LightSlabGeometry.
@@ -34,11 +36,12 @@ namespace itk {
  * DRR rendering step), shared by LightFieldImageFilter and LightFieldInterpolateImageFunction. A ray whose
  * index falls outside the sampled slab is reported (inside = false) and never read out of bounds.
  *
- * File format (Write(), Read()): a NRRD file (ITK's NrrdImageIO) holding the float samples as a 4-D image of
- * size ns x nt x nu x nv (s fastest) and, in the header field `LightSlabGeometry`, the geometry as one line of
- * JSON (LightSlabGeometry::ToJSONString()). Writing is atomic (a temporary file, then a rename). Reading
- * refuses a file without the field, a geometry that does not validate, sizes that disagree with the image, a
- * file shorter than its data, and non-finite samples.
+ * File format (Write(), Read(), which forward to LightSlabFileIO, where the format and its checks live): a NRRD
+ * file (ITK's NrrdImageIO) holding the float samples as a 4-D image of size ns x nt x nu x nv (s fastest) and,
+ * in the header field `LightSlabGeometry`, the geometry as one line of JSON (LightSlabGeometry::ToJSONString()).
+ * Writing is atomic (a temporary file, then a rename). Reading refuses a file without the field, a geometry
+ * that does not validate, sizes that disagree with the image, a file shorter than its data, and non-finite
+ * samples.
  *
  * \ingroup LightFieldDRR
  */
@@ -114,7 +117,8 @@ public:
    * how many were outside. The fast path of LightFieldImageFilter: sample indices in double, the blend in
    * float, vectorised by AVX-512 or AVX2 where the processor has them (chosen at run time; a portable
    * kernel otherwise). Rays that the line's geometry places inside the slab skip the per-ray test. The
-   * result does not depend on how the rows are shared among threads. */
+   * result does not depend on how the rows are shared among threads. The kernels are compiled apart
+   * (src/itkLightSlabLineKernels.cxx); this chooses one and calls it. */
   enum class LineKernel
   {
     Automatic, //!< the fastest this processor runs
@@ -123,8 +127,8 @@ public:
     AVX512
   };
   SizeValueType
-  EvaluateLine(const RayLine & line, int count, float * out, float outside, LineKernel kernel = LineKernel::Automatic)
-    const;
+  EvaluateLine(const RayLine & line, int count, float * out, float outside,
+               LineKernel kernel = LineKernel::Automatic) const;
 
   /** Whether this build and processor can run a kernel of EvaluateLine(). */
   static bool
@@ -134,9 +138,11 @@ public:
   double
   EvaluateRay(const PointType & p0, const PointType & p1, bool & inside) const;
 
-  /** Writes the slab atomically (AtomicFileWriter: a temporary beside it, then a rename). */
+  /** Writes the slab atomically (AtomicFileWriter: a temporary beside it, then a rename). A one-line
+   * forwarder to LightSlabFileIO::Write(). */
   void
   Write(const std::string & fileName) const;
+  /** Reads and checks a slab file. A one-line forwarder to LightSlabFileIO::Read(). */
   static Pointer
   Read(const std::string & fileName);
   /** Read(), then VerifyGeometry() with the file's name. */
@@ -147,17 +153,25 @@ public:
   void
   VerifyGeometry(const ProjectionGeometry & geometry, const std::string & slabName) const;
 
-  /** Throws unless the slab was computed from this CT (slabs that record no CT fingerprint pass). */
+  /** Throws unless the slab was computed from this CT (slabs that record no CT fingerprint pass). The CT last
+   * found to match is remembered (its address and modification time), so that the many registrations of one
+   * slab and one CT hash the voxels once. Thread-safe. */
   template <typename TImage>
   void
   VerifyCT(const TImage * ct, const std::string & slabName, const std::string & ctName) const
   {
+    if (this->IsVerifiedCT(ct, ct->GetMTime()))
+    {
+      return;
+    }
     this->VerifyCTFingerprint(GeometryType::ComputeCTFingerprint(ct), slabName, ctName);
+    this->SetVerifiedCT(ct, ct->GetMTime());
   }
   void
   VerifyCTFingerprint(const std::string & fingerprint, const std::string & slabName, const std::string & ctName) const;
 
-  /** Bytes of memory the system can give now (MemAvailable), or 0 if unknown. */
+  /** Bytes of memory the system can give now (MemAvailable), or 0 if unknown. A one-line forwarder to
+   * AvailableSystemMemory() (itkLightFieldDRRMemory.h). */
   static unsigned long long
   AvailableMemory();
 
@@ -171,7 +185,15 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
+  bool
+  IsVerifiedCT(const void * ct, ModifiedTimeType time) const;
+  void
+  SetVerifiedCT(const void * ct, ModifiedTimeType time) const;
+
   GeometryType::ConstPointer m_Geometry;
+  mutable std::mutex         m_VerifiedMutex;
+  mutable const void *       m_VerifiedCT{ nullptr };
+  mutable ModifiedTimeType   m_VerifiedCTTime{ 0 };
   DataType::Pointer          m_Data;
   // Cached from the geometry and the data for Evaluate(): sizes (u, v, s, t) and strides of u, v, s, t.
   int           m_Size[4]{ 0, 0, 0, 0 };

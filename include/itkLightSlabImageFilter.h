@@ -18,7 +18,7 @@
 #ifndef itkLightSlabImageFilter_h
 #define itkLightSlabImageFilter_h
 
-#include "itkImageToImageFilter.h"
+#include "itkProcessObject.h"
 #include "itkLightSlab.h"
 #include "itkExactRayCastInterpolateImageFunction.h"
 
@@ -26,14 +26,14 @@ namespace itk {
 /** \class LightSlabImageFilter
  * \brief Computes a light slab from a CT: one exact ray per (u, v, s, t) sample of a LightSlabGeometry.
  *
- * The output is the slab's 4-D sample image (size ns x nt x nu x nv, s fastest): sample (a, b, c, d) holds
- * the radiological path of the half-line from focal sample (a, b) through virtual-plane sample (c, d), cast
- * by ExactRayCastInterpolateImageFunction (the CT lies beyond the focal plane, so this is the path
- * to where the ray leaves the CT). GetSlab() pairs it with the geometry.
+ * The output is a LightSlab data object: its 4-D sample image (size ns x nt x nu x nv, s fastest), where
+ * sample (a, b, c, d) holds the radiological path of the half-line from focal sample (a, b) through
+ * virtual-plane sample (c, d), cast by ExactRayCastInterpolateImageFunction (the CT lies beyond the focal plane,
+ * so this is the path to where the ray leaves the CT), and its geometry.
  *
  * The memory is estimated from the geometry and checked against the memory available before anything is
  * allocated: a slab that does not fit is refused with the figures. Rays are cast in parallel with OpenMP
- * (NumberOfThreads, 0 = all cores), one (u, v, t) row of s samples per task; progress events are sent and
+ * (NumberOfThreads, 0 = all processors), one (u, v, t) row of s samples per task; progress events are sent and
  * AbortGenerateData is honoured. The result does not depend on the thread count.
  *
  * Reference: M. Levoy, P. Hanrahan, "Light field rendering", SIGGRAPH 1996; C. Carstens, N. Muller, "Fast
@@ -42,28 +42,48 @@ namespace itk {
  * \ingroup LightFieldDRR
  */
 template <typename TInputImage>
-class ITK_TEMPLATE_EXPORT LightSlabImageFilter : public ImageToImageFilter<TInputImage, Image<float, 4>>
+class ITK_TEMPLATE_EXPORT LightSlabImageFilter : public ProcessObject
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(LightSlabImageFilter);
 
   using Self = LightSlabImageFilter;
-  using Superclass = ImageToImageFilter<TInputImage, Image<float, 4>>;
+  using Superclass = ProcessObject;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(LightSlabImageFilter, ImageToImageFilter);
+  itkTypeMacro(LightSlabImageFilter, ProcessObject);
 
   using InputImageType = TInputImage;
-  using OutputImageType = Image<float, 4>;
+  using DataType = LightSlab::DataType;
   using GeometryType = LightSlabGeometry;
   using InterpolatorType = ExactRayCastInterpolateImageFunction<InputImageType, double>;
+
+  /** The CT (pipeline input 0). */
+  void
+  SetInput(const InputImageType * ct);
+  const InputImageType *
+  GetInput() const;
+
+  /** The slab (pipeline output 0): the samples and a copy of SlabGeometry that records the input's
+   * CTFingerprint. Connect it to LightFieldImageFilter::SetInput() for a pipeline CT -> slab -> DRR. */
+  LightSlab *
+  GetOutput();
+  const LightSlab *
+  GetOutput() const;
+  /** GetOutput(), after Update(). */
+  LightSlab::Pointer
+  GetSlab()
+  {
+    return this->GetOutput();
+  }
 
   /** Where the samples go. Required. Its HU settings are used for the ray casts. */
   itkSetConstObjectMacro(SlabGeometry, GeometryType);
   itkGetConstObjectMacro(SlabGeometry, GeometryType);
 
+  /** Threads; 0 means all processors. */
   itkSetMacro(NumberOfThreads, int);
   itkGetConstMacro(NumberOfThreads, int);
 
@@ -71,29 +91,27 @@ public:
   itkSetMacro(MemoryLimit, unsigned long long);
   itkGetConstMacro(MemoryLimit, unsigned long long);
 
-  /** The slab (geometry and the output samples) after Update(); its geometry is a copy of SlabGeometry that
-   * records the input's CTFingerprint. */
-  LightSlab::Pointer
-  GetSlab();
-
-  /** "<nx>x<ny>x<nz> fnv1a64:<16 hex digits>": the size, and a 64-bit FNV-1a hash of the voxel values and of
-   * the spacing, origin and direction (rounded to 1e-6, so that readers of different formats agree). Equal
-   * CTs give equal fingerprints; another CT, even of the same size, a different one. */
+  /** "<nx>x<ny>x<nz> fnv1a64:<16 hex digits>" (LightSlabGeometry::ComputeCTFingerprint): equal CTs give equal
+   * fingerprints; another CT, even of the same size, a different one. */
   static std::string
   CTFingerprint(const InputImageType * ct);
+
+  /** Includes the slab geometry's modification time. */
+  ModifiedTimeType
+  GetMTime() const override;
 
 protected:
   LightSlabImageFilter();
   ~LightSlabImageFilter() override = default;
   void
   PrintSelf(std::ostream & os, Indent indent) const override;
+  using Superclass::MakeOutput;
+  DataObjectPointer
+  MakeOutput(DataObjectPointerArraySizeType index) override;
   void
   GenerateOutputInformation() override;
   void
   GenerateInputRequestedRegion() override;
-  void
-  VerifyInputInformation() ITKv5_CONST override
-  {}
   void
   GenerateData() override;
 

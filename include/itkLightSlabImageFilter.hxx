@@ -36,6 +36,51 @@ template <typename TInputImage>
 LightSlabImageFilter<TInputImage>::LightSlabImageFilter()
 {
   this->SetNumberOfRequiredInputs(1);
+  this->SetNumberOfRequiredOutputs(1);
+  this->SetNthOutput(0, this->MakeOutput(0));
+}
+
+template <typename TInputImage>
+void
+LightSlabImageFilter<TInputImage>::SetInput(const InputImageType * ct)
+{
+  this->SetNthInput(0, const_cast<InputImageType *>(ct));
+}
+
+template <typename TInputImage>
+auto
+LightSlabImageFilter<TInputImage>::GetInput() const -> const InputImageType *
+{
+  return itkDynamicCastInDebugMode<const InputImageType *>(this->ProcessObject::GetInput(0));
+}
+
+template <typename TInputImage>
+LightSlab *
+LightSlabImageFilter<TInputImage>::GetOutput()
+{
+  return itkDynamicCastInDebugMode<LightSlab *>(this->ProcessObject::GetOutput(0));
+}
+
+template <typename TInputImage>
+const LightSlab *
+LightSlabImageFilter<TInputImage>::GetOutput() const
+{
+  return itkDynamicCastInDebugMode<const LightSlab *>(this->ProcessObject::GetOutput(0));
+}
+
+template <typename TInputImage>
+ProcessObject::DataObjectPointer
+LightSlabImageFilter<TInputImage>::MakeOutput(DataObjectPointerArraySizeType)
+{
+  return LightSlab::New().GetPointer();
+}
+
+template <typename TInputImage>
+ModifiedTimeType
+LightSlabImageFilter<TInputImage>::GetMTime() const
+{
+  const ModifiedTimeType t = Superclass::GetMTime();
+  return m_SlabGeometry ? std::max(t, m_SlabGeometry->GetMTime()) : t;
 }
 
 template <typename TInputImage>
@@ -47,17 +92,12 @@ LightSlabImageFilter<TInputImage>::GenerateOutputInformation()
     lfdrrExceptionMacro("no light slab geometry is set");
   }
   m_SlabGeometry->Validate();
-  const auto &                         n = m_SlabGeometry->GetSize();
-  typename OutputImageType::SizeType   size = { { n[2], n[3], n[0], n[1] } };
-  typename OutputImageType::RegionType region(size);
-  this->GetOutput()->SetLargestPossibleRegion(region);
 }
 
 template <typename TInputImage>
 void
 LightSlabImageFilter<TInputImage>::GenerateInputRequestedRegion()
 {
-  Superclass::GenerateInputRequestedRegion();
   if (auto * input = const_cast<InputImageType *>(this->GetInput()))
   {
     input->SetRequestedRegionToLargestPossibleRegion();
@@ -75,11 +115,12 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   if (limit > 0 && need > limit)
   {
     lfdrrExceptionMacro("the light slab needs " << need / (1024 * 1024) << " MiB but only " << limit / (1024 * 1024)
-                                              << " MiB are available; lower --focal-size or --image-size");
+                                              << " MiB are available; use fewer focal or image-plane samples");
   }
-  OutputImageType * output = this->GetOutput();
-  output->SetBufferedRegion(output->GetRequestedRegion());
-  output->Allocate();
+  const auto & size = m_SlabGeometry->GetSize();
+  auto         data = DataType::New();
+  data->SetRegions(typename DataType::SizeType{ { size[2], size[3], size[0], size[1] } });
+  data->Allocate();
 
   auto caster = InterpolatorType::New();
   caster->SetConvertHUToAttenuation(m_SlabGeometry->GetConvertHUToAttenuation());
@@ -88,7 +129,7 @@ LightSlabImageFilter<TInputImage>::GenerateData()
 
   const auto &           n = m_SlabGeometry->GetSize();
   const long long        rows = static_cast<long long>(n[0]) * n[1] * n[3]; // (u, v, t) rows of s samples
-  float *                buffer = output->GetBufferPointer();
+  float *                buffer = data->GetBufferPointer();
   const auto &           geometry = *m_SlabGeometry;
   std::atomic<long long> done{ 0 };
   std::atomic<bool>      abort{ false };
@@ -129,19 +170,11 @@ LightSlabImageFilter<TInputImage>::GenerateData()
     e.SetDescription("light slab computation aborted");
     throw e;
   }
+  auto recorded = GeometryType::New();
+  recorded->FromJSONString(m_SlabGeometry->ToJSONString(), "the slab geometry");
+  recorded->SetCTFingerprint(CTFingerprint(this->GetInput()));
+  this->GetOutput()->SetGeometryAndData(recorded, data);
   this->UpdateProgress(1.0f);
-}
-
-template <typename TInputImage>
-LightSlab::Pointer
-LightSlabImageFilter<TInputImage>::GetSlab()
-{
-  auto geometry = GeometryType::New();
-  geometry->FromJSONString(m_SlabGeometry->ToJSONString(), "the slab geometry");
-  geometry->SetCTFingerprint(CTFingerprint(this->GetInput()));
-  auto slab = LightSlab::New();
-  slab->SetGeometryAndData(geometry, this->GetOutput());
-  return slab;
 }
 
 template <typename TInputImage>

@@ -20,10 +20,14 @@
 
 #include "LightFieldDRRExport.h"
 #include "itkDRRImageToImageMetric.h"
+#include "itkImageRegistrationMethod.h"
+#include "itkPenalisedImageToImageMetric.h"
 #include "itkEuler3DTransform.h"
 #include "itkLightSlab.h"
 #include "itkPowellOptimizer.h"
 #include "itkProjectionGeometry.h"
+
+#include <functional>
 
 namespace itk {
 /** \class RadiographRegistrationEnums
@@ -108,6 +112,33 @@ public:
   using SimilarityEnum = MetricType::SimilarityEnum;
   using MethodEnum = RadiographRegistrationEnums::Method;
   using TransformType = Euler3DTransform<double>;
+  using RegistrationMethodType = ImageRegistrationMethod<CTImageType, CTImageType>;
+  using InterpolatorType = RegistrationMethodType::InterpolatorType;
+  using PenalisedMetricType = PenalisedImageToImageMetric<CTImageType, CTImageType>;
+
+  /** What a user chooses of a registration, in one value: the tool's options and Python's arguments fill it,
+   * SetSettings() applies it. */
+  struct Settings
+  {
+    SimilarityEnum similarity{ SimilarityEnum::MutualInformation };
+    PoseType       initialPose{ { 0, 0, 0, 0, 0, 0 } };
+    RangeType      range{ { 5, 5, 5, 5, 5, 5 } };
+    int            numberOfThreads{ 0 };
+    double         stepTolerance{ 0.1 };
+    unsigned int   maximumIterations{ 100 };
+    unsigned int   numberOfCorrections{ 4 };
+  };
+  void
+  SetSettings(const Settings & settings);
+  Settings
+  GetSettings() const;
+
+  /** What the CT and the slab are called in Update()'s refusals (their file names, say); default "the CT" and
+   * "the light slab". */
+  itkSetStringMacro(CTName);
+  itkGetStringMacro(CTName);
+  itkSetStringMacro(SlabName);
+  itkGetStringMacro(SlabName);
 
   itkSetConstObjectMacro(CT, CTImageType);
   itkGetConstObjectMacro(CT, CTImageType);
@@ -224,7 +255,33 @@ protected:
   PrintSelf(std::ostream & os, Indent indent) const override;
 
 private:
+  // The steps of Update(), in order.
+  void
+  VerifyInputs() const;
+  /** The radiograph as a one-slice 3-D image on the detector plane (the fixed image). */
+  CTImageType::Pointer
+  MakeFixedImage() const;
+  /** The CT, or (light field only) a one-voxel stand-in at the isocenter (the moving image). */
+  CTImageType::ConstPointer
+  MakeMovingImage() const;
+  /** The light-field interpolator with a slab, the exact ray caster without: it chooses the DRR renderer. */
+  InterpolatorType::Pointer
+  MakeInterpolator() const;
+  /** The similarity inside the box +/- range (widened by BoxMargin) on the pose. */
+  PenalisedMetricType::Pointer
+  MakePenalisedMetric(MetricType * similarity) const;
+  void
+  ConfigureOptimizer();
+  /** The defect correction of the light field by exact ray casts, at most NumberOfCorrections rounds. */
+  void
+  CorrectByRayCasts(RegistrationMethodType *                    registration,
+                    MetricType *                                similarity,
+                    TransformType *                             transform,
+                    const std::function<void(double, double)> & run);
+
   CTImageType::ConstPointer        m_CT;
+  std::string                      m_CTName{ "the CT" };
+  std::string                      m_SlabName{ "the light slab" };
   LightSlab::ConstPointer          m_Slab;
   RadiographType::ConstPointer     m_Radiograph;
   ProjectionGeometry::ConstPointer m_Geometry;

@@ -18,7 +18,7 @@
 #ifndef itkRayCastDRRImageFilter_h
 #define itkRayCastDRRImageFilter_h
 
-#include "itkImageToImageFilter.h"
+#include "itkDRRImageSource.h"
 #include "itkProjectionGeometry.h"
 #include "itkExactRayCastInterpolateImageFunction.h"
 
@@ -42,45 +42,33 @@ namespace itk {
  * \ingroup LightFieldDRR
  */
 template <typename TInputImage, typename TOutputImage = Image<float, 2>>
-class ITK_TEMPLATE_EXPORT RayCastDRRImageFilter : public ImageToImageFilter<TInputImage, TOutputImage>
+class ITK_TEMPLATE_EXPORT RayCastDRRImageFilter : public DRRImageSource<TOutputImage>
 {
 public:
   ITK_DISALLOW_COPY_AND_MOVE(RayCastDRRImageFilter);
 
   using Self = RayCastDRRImageFilter;
-  using Superclass = ImageToImageFilter<TInputImage, TOutputImage>;
+  using Superclass = DRRImageSource<TOutputImage>;
   using Pointer = SmartPointer<Self>;
   using ConstPointer = SmartPointer<const Self>;
 
   itkNewMacro(Self);
-  itkTypeMacro(RayCastDRRImageFilter, ImageToImageFilter);
+  itkTypeMacro(RayCastDRRImageFilter, DRRImageSource);
 
   using InputImageType = TInputImage;
   using OutputImageType = TOutputImage;
   using OutputPixelType = typename OutputImageType::PixelType;
   using GeometryType = ProjectionGeometry;
-  using TransformType = Transform<double, 3, 3>;
+  using TransformType = typename Superclass::TransformType;
   using InterpolatorType = ExactRayCastInterpolateImageFunction<InputImageType, double>;
 
   static_assert(TInputImage::ImageDimension == 3, "the CT must be 3-D");
-  static_assert(TOutputImage::ImageDimension == 2, "the DRR is 2-D");
 
-  /** The source and detector. Required. */
-  itkSetConstObjectMacro(Geometry, GeometryType);
-  itkGetConstObjectMacro(Geometry, GeometryType);
-
-  /** The motion of the CT (the pose); the identity if none is set. Must be invertible. */
-  itkSetConstObjectMacro(Transform, TransformType);
-  itkGetConstObjectMacro(Transform, TransformType);
-
-  /** Threads for the parallel mode; 0 means all processors (LightFieldDRRNumberOfThreads). */
-  itkSetMacro(NumberOfThreads, int);
-  itkGetConstMacro(NumberOfThreads, int);
-
-  /** Render on the calling thread only, without OpenMP (the paper's RC). */
-  itkSetMacro(Serial, bool);
-  itkGetConstMacro(Serial, bool);
-  itkBooleanMacro(Serial);
+  /** The CT (pipeline input 0). */
+  void
+  SetInput(const InputImageType * ct);
+  const InputImageType *
+  GetInput() const;
 
   /** HU to attenuation, see ExactRayCastInterpolateImageFunction. Off by default. */
   itkSetMacro(ConvertHUToAttenuation, bool);
@@ -99,34 +87,24 @@ public:
   itkGetConstObjectMacro(Interpolator, InterpolatorType);
 
 protected:
-  RayCastDRRImageFilter();
+  RayCastDRRImageFilter() = default;
   ~RayCastDRRImageFilter() override = default;
 
   void
   PrintSelf(std::ostream & os, Indent indent) const override;
 
   void
-  GenerateOutputInformation() override;
-  void
   GenerateInputRequestedRegion() override;
-  /** The CT and the DRR live in different spaces. */
-  void
-  VerifyInputInformation() ITKv5_CONST override
-  {}
   void
   GenerateData() override;
 
 private:
-  typename GeometryType::ConstPointer  m_Geometry;
-  typename TransformType::ConstPointer m_Transform;
-  typename InterpolatorType::Pointer   m_Interpolator;
-  int                                  m_NumberOfThreads{ 0 };
-  bool                                 m_Serial{ false };
-  bool                                 m_ConvertHUToAttenuation{ false };
-  double                               m_WaterAttenuation{ 0.02 };
-  double                               m_Threshold{ 0.0 };
-  bool                                 m_SumStoredValues{ false };
-  ModifiedTimeType                     m_InterpolatorTime{ 0 };
+  typename InterpolatorType::Pointer m_Interpolator;
+  bool                               m_ConvertHUToAttenuation{ false };
+  double                             m_WaterAttenuation{ 0.02 };
+  double                             m_Threshold{ 0.0 };
+  bool                               m_SumStoredValues{ false };
+  ModifiedTimeType                   m_InterpolatorTime{ 0 };
 };
 } // namespace itk
 

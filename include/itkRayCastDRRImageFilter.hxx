@@ -28,21 +28,17 @@
 
 namespace itk {
 template <typename TInputImage, typename TOutputImage>
-RayCastDRRImageFilter<TInputImage, TOutputImage>::RayCastDRRImageFilter()
+void
+RayCastDRRImageFilter<TInputImage, TOutputImage>::SetInput(const InputImageType * ct)
 {
-  this->SetNumberOfRequiredInputs(1);
+  this->SetNthInput(0, const_cast<InputImageType *>(ct));
 }
 
 template <typename TInputImage, typename TOutputImage>
-void
-RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateOutputInformation()
+auto
+RayCastDRRImageFilter<TInputImage, TOutputImage>::GetInput() const -> const InputImageType *
 {
-  if (!m_Geometry)
-  {
-    lfdrrExceptionMacro("no projection geometry is set");
-  }
-  m_Geometry->Validate();
-  m_Geometry->SetDetectorGridOf(this->GetOutput());
+  return itkDynamicCastInDebugMode<const InputImageType *>(this->ProcessObject::GetInput(0));
 }
 
 template <typename TInputImage, typename TOutputImage>
@@ -82,23 +78,15 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
     m_InterpolatorTime = input->GetMTime();
   }
 
-  typename TransformType::ConstPointer inverse;
-  if (m_Transform)
-  {
-    inverse = m_Transform->GetInverseTransform().GetPointer();
-    if (!inverse)
-    {
-      lfdrrExceptionMacro("the pose transform is not invertible");
-    }
-  }
-  auto toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
-  const auto source = toCT(m_Geometry->GetSourcePoint());
+  const auto inverse = this->GetInverseMotion();
+  auto       toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
+  const auto source = toCT(this->GetGeometry()->GetSourcePoint());
   if (m_Interpolator->IsInsideVolume(source))
   {
     lfdrrExceptionMacro("the source lies inside the CT volume (at this pose); move it outside the CT");
   }
 
-  const auto &               size = m_Geometry->GetDetectorSize();
+  const auto &               size = this->GetGeometry()->GetDetectorSize();
   const int                  nu = static_cast<int>(size[0]);
   const int                  nv = static_cast<int>(size[1]);
   constexpr int              tile = 16;
@@ -107,7 +95,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   const int                  tiles = tilesU * tilesV;
   OutputPixelType *          buffer = output->GetBufferPointer();
   const InterpolatorType &   caster = *m_Interpolator;
-  const ProjectionGeometry & geometry = *m_Geometry;
+  const ProjectionGeometry & geometry = *this->GetGeometry();
 
   auto renderTile = [&](int t) {
     const int u0 = (t % tilesU) * tile;
@@ -127,7 +115,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   std::atomic<int>  done{ 0 };
   std::atomic<bool> abort{ false };
   this->UpdateProgress(0.0f);
-  if (m_Serial)
+  if (this->GetSerial())
   {
     for (int t = 0; t < tiles && !this->GetAbortGenerateData(); ++t)
     {
@@ -137,7 +125,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
   else
   {
-    const int threads = LightFieldDRRNumberOfThreads(m_NumberOfThreads);
+    const int threads = this->GetThreadsToUse();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int t = 0; t < tiles; ++t)
     {
@@ -172,11 +160,7 @@ void
 RayCastDRRImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
-  itkPrintSelfObjectMacro(Geometry);
-  itkPrintSelfObjectMacro(Transform);
   itkPrintSelfObjectMacro(Interpolator);
-  os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
-  os << indent << "Serial: " << (m_Serial ? "On" : "Off") << std::endl;
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
   os << indent << "Threshold: " << m_Threshold << std::endl;

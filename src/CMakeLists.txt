@@ -8,6 +8,9 @@ set(LightFieldDRR_SRCS
     itkPlastimatchProjector.cxx
     itkLightSlabGeometry.cxx
     itkLightSlab.cxx
+    itkLightSlabLineKernels.cxx
+    itkLightSlabFileIO.cxx
+    itkLightFieldDRRMemory.cxx
     itkDRRImageToImageMetric.cxx
     itkRadiographRegistration.cxx)
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})

@@ -186,12 +186,7 @@ AtomicFileWriter::Write(const std::string & path, const WriteFunction & write)
   {
     std::remove(temporary.c_str());
     restore();
-    const std::string d = OneLineDescription(e.GetDescription());
-    if (d.rfind(path + ":", 0) == 0)
-    {
-      throw;
-    }
-    lfdrrExceptionMacro(path << ": cannot write: " << d);
+    RethrowNamingFile(e, path, "cannot write");
   }
   catch (...)
   {

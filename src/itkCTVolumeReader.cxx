@@ -84,12 +84,7 @@ CTVolumeReader::Read(const std::string & path)
   }
   catch (const ExceptionObject & e)
   {
-    const std::string d = OneLineDescription(e.GetDescription());
-    if (d.rfind(path + ":", 0) == 0)
-    {
-      throw;
-    }
-    lfdrrExceptionMacro(path << ": cannot read the CT: " << d);
+    RethrowNamingFile(e, path, "cannot read the CT");
   }
   Check(image, path);
   return image;

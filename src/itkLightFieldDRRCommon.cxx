@@ -53,6 +53,17 @@ LightFieldDRRVerifyThreadCount(int threads)
   }
 }
 
+void
+RethrowNamingFile(const ExceptionObject & e, const std::string & path, const std::string & what)
+{
+  const std::string d = OneLineDescription(e.GetDescription());
+  if (d.rfind(path + ":", 0) == 0)
+  {
+    throw e;
+  }
+  lfdrrExceptionMacro(path << ": " << what << ": " << d);
+}
+
 std::string
 TrimWhitespace(const std::string & s)
 {

@@ -60,12 +60,7 @@ RadiographReader::Read(const std::string & path)
   }
   catch (const ExceptionObject & e)
   {
-    const std::string d = OneLineDescription(e.GetDescription());
-    if (d.rfind(path + ":", 0) == 0)
-    {
-      throw;
-    }
-    lfdrrExceptionMacro(path << ": cannot read the radiograph: " << d);
+    RethrowNamingFile(e, path, "cannot read the radiograph");
   }
 }
 

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <functional>
 #include <cmath>
 
 namespace itk {
@@ -130,6 +131,26 @@ RadiographRegistration::ParametersFromPose(const ProjectionGeometry & geometry, 
   return inverse->GetParameters();
 }
 
+void
+RadiographRegistration::SetSettings(const Settings & settings)
+{
+  m_Similarity = settings.similarity;
+  m_InitialPose = settings.initialPose;
+  m_Range = settings.range;
+  m_NumberOfThreads = settings.numberOfThreads;
+  m_StepTolerance = settings.stepTolerance;
+  m_MaximumIterations = settings.maximumIterations;
+  m_NumberOfCorrections = settings.numberOfCorrections;
+  this->Modified();
+}
+
+RadiographRegistration::Settings
+RadiographRegistration::GetSettings() const
+{
+  return { m_Similarity, m_InitialPose,       m_Range,
+           m_NumberOfThreads, m_StepTolerance, m_MaximumIterations, m_NumberOfCorrections };
+}
+
 RadiographRegistration::MethodEnum
 RadiographRegistration::GetMethod() const
 {
@@ -166,7 +187,7 @@ RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
 }
 
 void
-RadiographRegistration::Update()
+RadiographRegistration::VerifyInputs() const
 {
   if (!m_Geometry || !m_Radiograph || (!m_CT && !m_Slab))
   {
@@ -190,7 +211,7 @@ RadiographRegistration::Update()
   LightSlabGeometry::VerifyPoseInRange(m_InitialPose, m_Range, "the range");
   if (m_Slab)
   {
-    m_Slab->VerifyGeometry(*m_Geometry, "the light slab");
+    m_Slab->VerifyGeometry(*m_Geometry, m_SlabName);
     m_Slab->GetGeometry()->VerifyRange(m_Range);
   }
   if (m_CT)
@@ -198,10 +219,16 @@ RadiographRegistration::Update()
     m_Geometry->VerifySourceOutside(m_CT);
     if (m_Slab)
     {
-      m_Slab->VerifyCT(m_CT.GetPointer(), "the light slab", "the CT");
+      m_Slab->VerifyCT(m_CT.GetPointer(), m_SlabName, m_CTName);
     }
   }
 
+}
+
+RadiographRegistration::CTImageType::Pointer
+RadiographRegistration::MakeFixedImage() const
+{
+  const auto & detector = m_Geometry->GetDetectorSize();
   // The radiograph as a one-slice 3-D image on the detector plane.
   auto fixed = CTImageType::New();
   fixed->SetRegions(CTImageType::SizeType{ { detector[0], detector[1], 1 } });
@@ -224,6 +251,12 @@ RadiographRegistration::Update()
             m_Radiograph->GetBufferPointer() + detector[0] * detector[1],
             fixed->GetBufferPointer());
 
+  return fixed;
+}
+
+RadiographRegistration::CTImageType::ConstPointer
+RadiographRegistration::MakeMovingImage() const
+{
   // The moving image: the CT, or (light field only) a one-voxel stand-in at the isocenter.
   CTImageType::ConstPointer moving = m_CT;
   if (!moving)
@@ -236,9 +269,13 @@ RadiographRegistration::Update()
     moving = standIn;
   }
 
-  using RegistrationType = ImageRegistrationMethod<CTImageType, CTImageType>;
-  using InterpolatorBase = RegistrationType::InterpolatorType;
-  InterpolatorBase::Pointer interpolator;
+  return moving;
+}
+
+RadiographRegistration::InterpolatorType::Pointer
+RadiographRegistration::MakeInterpolator() const
+{
+  InterpolatorType::Pointer interpolator;
   if (m_Slab)
   {
     auto lf = LightFieldInterpolateImageFunction<CTImageType, double>::New();
@@ -255,16 +292,13 @@ RadiographRegistration::Update()
     interpolator = rc;
   }
 
-  auto transform = TransformType::New();
-  transform->SetComputeZYX(true);
-  transform->SetCenter(m_Geometry->GetIsocenter());
-  const auto initial = ParametersFromPose(*m_Geometry, m_InitialPose);
+  return interpolator;
+}
 
-  auto similarity = MetricType::New();
-  similarity->SetGeometry(m_Geometry);
-  similarity->SetSimilarity(m_Similarity);
-  similarity->SetNumberOfThreads(m_NumberOfThreads);
-  auto metric = PenalisedImageToImageMetric<CTImageType, CTImageType>::New();
+RadiographRegistration::PenalisedMetricType::Pointer
+RadiographRegistration::MakePenalisedMetric(MetricType * similarity) const
+{
+  auto metric = PenalisedMetricType::New();
   metric->SetMetric(similarity);
   // The box is on the pose (tx, ty, tz mm, rx, ry, rz degrees), not on the inverse motion's parameters:
   // with rotations these differ, and a true pose on the box's boundary would lie in the penalty's wall.
@@ -292,9 +326,15 @@ RadiographRegistration::Update()
       std::copy(y.begin(), y.end(), pose.begin());
       return ParametersFromPose(*geometry, pose);
     });
-  const double radian = Math::pi / 180.0;
   metric->SetSupremumOfMetric(similarity->GetSupremum());
 
+  return metric;
+}
+
+void
+RadiographRegistration::ConfigureOptimizer()
+{
+  const double radian = Math::pi / 180.0;
   PowellOptimizer::ScalesType scales(6);
   for (int k = 0; k < 3; ++k)
   {
@@ -308,37 +348,16 @@ RadiographRegistration::Update()
   m_Optimizer->SetMaximumIteration(m_MaximumIterations);
   m_Optimizer->MaximizeOff();
 
-  auto registration = RegistrationType::New();
-  registration->SetMetric(metric);
-  registration->SetOptimizer(m_Optimizer);
-  registration->SetTransform(transform);
-  registration->SetInterpolator(interpolator);
-  registration->SetFixedImage(fixed);
-  registration->SetMovingImage(moving);
-  registration->SetFixedImageRegion(fixed->GetLargestPossibleRegion());
-  registration->SetInitialTransformParameters(initial);
-  const auto start = std::chrono::steady_clock::now();
-  m_NumberOfIterations = 0;
-  m_NumberOfEvaluations = 0;
-  m_NumberOfCorrectionRounds = 0;
-  auto run = [&](double stepLength, double stepTolerance) {
-    m_Optimizer->SetStepLength(stepLength);
-    m_Optimizer->SetStepTolerance(stepTolerance);
-    registration->Update(); // Initialize() starts the metric's count again
-    registration->SetInitialTransformParameters(registration->GetLastTransformParameters());
-    m_NumberOfIterations += m_Optimizer->GetCurrentIteration();
-    m_NumberOfEvaluations += similarity->GetNumberOfEvaluations();
-  };
-  try
-  {
-    run(m_StepLength, m_StepTolerance);
-    if (m_RefinementStepTolerance > 0.0)
-    {
-      run(m_RefinementStepLength, m_RefinementStepTolerance);
-    }
-    if (m_Slab && m_CT && m_NumberOfCorrections > 0)
-    {
-      auto rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
+}
+
+void
+RadiographRegistration::CorrectByRayCasts(RegistrationMethodType * registration,
+                                          MetricType *             similarity,
+                                          TransformType *          transform,
+                                          const std::function<void(double, double)> & run)
+{
+  const auto & detector = m_Geometry->GetDetectorSize();
+  auto rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
       rayCast->SetInput(m_CT);
       rayCast->SetGeometry(m_Geometry);
       rayCast->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
@@ -383,6 +402,54 @@ RadiographRegistration::Update()
           break;
         }
       }
+}
+
+void
+RadiographRegistration::Update()
+{
+  this->VerifyInputs();
+  const auto fixed = this->MakeFixedImage();
+
+  auto transform = TransformType::New();
+  transform->SetComputeZYX(true);
+  transform->SetCenter(m_Geometry->GetIsocenter());
+  auto similarity = MetricType::New();
+  similarity->SetGeometry(m_Geometry);
+  similarity->SetSimilarity(m_Similarity);
+  similarity->SetNumberOfThreads(m_NumberOfThreads);
+  this->ConfigureOptimizer();
+
+  auto registration = RegistrationMethodType::New();
+  registration->SetMetric(this->MakePenalisedMetric(similarity));
+  registration->SetOptimizer(m_Optimizer);
+  registration->SetTransform(transform);
+  registration->SetInterpolator(this->MakeInterpolator());
+  registration->SetFixedImage(fixed);
+  registration->SetMovingImage(this->MakeMovingImage());
+  registration->SetFixedImageRegion(fixed->GetLargestPossibleRegion());
+  registration->SetInitialTransformParameters(ParametersFromPose(*m_Geometry, m_InitialPose));
+  const auto start = std::chrono::steady_clock::now();
+  m_NumberOfIterations = 0;
+  m_NumberOfEvaluations = 0;
+  m_NumberOfCorrectionRounds = 0;
+  auto run = [&](double stepLength, double stepTolerance) {
+    m_Optimizer->SetStepLength(stepLength);
+    m_Optimizer->SetStepTolerance(stepTolerance);
+    registration->Update(); // Initialize() starts the metric's count again
+    registration->SetInitialTransformParameters(registration->GetLastTransformParameters());
+    m_NumberOfIterations += m_Optimizer->GetCurrentIteration();
+    m_NumberOfEvaluations += similarity->GetNumberOfEvaluations();
+  };
+  try
+  {
+    run(m_StepLength, m_StepTolerance);
+    if (m_RefinementStepTolerance > 0.0)
+    {
+      run(m_RefinementStepLength, m_RefinementStepTolerance);
+    }
+    if (m_Slab && m_CT && m_NumberOfCorrections > 0)
+    {
+      this->CorrectByRayCasts(registration, similarity, transform, run);
     }
   }
   catch (const ExceptionObject & e)
@@ -403,14 +470,40 @@ void
 RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
-  os << indent << "Similarity: " << (m_Similarity == SimilarityEnum::MutualInformation ? "MI" : "CC") << std::endl;
+  auto six = [&os](const char * name, const std::array<double, 6> & v) {
+    os << name << v[0] << " " << v[1] << " " << v[2] << " " << v[3] << " " << v[4] << " " << v[5] << std::endl;
+  };
+  itkPrintSelfObjectMacro(CT);
+  itkPrintSelfObjectMacro(Slab);
+  itkPrintSelfObjectMacro(Radiograph);
+  itkPrintSelfObjectMacro(Geometry);
+  os << indent << "CTName: " << m_CTName << std::endl;
+  os << indent << "SlabName: " << m_SlabName << std::endl;
+  os << indent << "Similarity: " << m_Similarity << std::endl;
+  os << indent << "Method: " << this->GetMethod() << std::endl;
+  os << indent;
+  six("Range: ", m_Range);
+  os << indent;
+  six("InitialPose: ", m_InitialPose);
   os << indent << "StepTolerance: " << m_StepTolerance << std::endl;
+  os << indent << "ValueTolerance: " << m_ValueTolerance << std::endl;
+  os << indent << "StepLength: " << m_StepLength << std::endl;
   os << indent << "MaximumIterations: " << m_MaximumIterations << std::endl;
   os << indent << "RefinementStepTolerance: " << m_RefinementStepTolerance << std::endl;
   os << indent << "RefinementStepLength: " << m_RefinementStepLength << std::endl;
   os << indent << "NumberOfCorrections: " << m_NumberOfCorrections << std::endl;
+  os << indent << "NumberOfCorrectionRounds: " << m_NumberOfCorrectionRounds << std::endl;
   os << indent << "BoxMargin: " << m_BoxMargin << std::endl;
-  os << indent << "Pose: " << m_Pose[0] << " " << m_Pose[1] << " " << m_Pose[2] << " " << m_Pose[3] << " " << m_Pose[4]
-     << " " << m_Pose[5] << std::endl;
+  os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
+  os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
+  os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
+  itkPrintSelfObjectMacro(Optimizer);
+  os << indent;
+  six("Pose: ", m_Pose);
+  os << indent << "Cost: " << m_Cost << std::endl;
+  os << indent << "NumberOfEvaluations: " << m_NumberOfEvaluations << std::endl;
+  os << indent << "NumberOfIterations: " << m_NumberOfIterations << std::endl;
+  os << indent << "Seconds: " << m_Seconds << std::endl;
+  itkPrintSelfObjectMacro(FinalDRR);
 }
 } // namespace itk

@@ -18,6 +18,7 @@
 // The light field: slab geometry fitted to a pose range, slab samples against direct ray casts,
 // quadrilinear interpolation against a linear field, the light-field interpolator inside ResampleImageFilter
 // against LightFieldImageFilter, poses outside the slab, and slab files.
+#include "itkCTVolumeReader.h"
 #include "itkAnthropomorphicPhantomImageSource.h"
 #include "itkLightFieldImageFilter.h"
 #include "itkLightFieldInterpolateImageFunction.h"
@@ -45,23 +46,6 @@ struct Scene
   LightSlab::Pointer          slab;
 };
 
-std::array<PointType, 8>
-Corners(const VolumeType * image)
-{
-  std::array<PointType, 8> corners;
-  const auto &             size = image->GetLargestPossibleRegion().GetSize();
-  for (int k = 0; k < 8; ++k)
-  {
-    itk::ContinuousIndex<double, 3> c;
-    for (int d = 0; d < 3; ++d)
-    {
-      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
-    }
-    image->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
-  }
-  return corners;
-}
-
 // A 48^3 phantom, a 40x32 detector and a small slab: quick, and every code path.
 const Scene &
 GetScene()
@@ -80,7 +64,7 @@ GetScene()
   scene.geometry =
     ProjectionGeometry::FromConventional(1000, 1500, 20, iso, { { 40, 32 } }, ProjectionGeometry::SpacingType(10.0));
   scene.slabGeometry = LightSlabGeometry::New();
-  scene.slabGeometry->Fit(*scene.geometry, Corners(scene.ct), { { 5, 5, 5, 5, 5, 5 } }, 6, 5, 48, 40);
+  scene.slabGeometry->Fit(*scene.geometry, itk::CTVolumeReader::Corners(scene.ct), { { 5, 5, 5, 5, 5, 5 } }, 6, 5, 48, 40);
   auto filter = itk::LightSlabImageFilter<VolumeType>::New();
   filter->SetInput(scene.ct);
   filter->SetSlabGeometry(scene.slabGeometry);
@@ -126,7 +110,7 @@ TEST(LightSlabGeometry, EveryRayOfEveryPoseInTheRangeFallsInsideTheSlab)
       }
     }
   }
-  EXPECT_THROW(LightSlabGeometry::New()->Fit(*s.geometry, Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 1, 5, 8, 8),
+  EXPECT_THROW(LightSlabGeometry::New()->Fit(*s.geometry, itk::CTVolumeReader::Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 1, 5, 8, 8),
                itk::ExceptionObject);
 }
 
@@ -453,7 +437,7 @@ TEST(LightSlabImageFilter, RefusesASlabLargerThanMemoryBeforeAllocating)
 {
   const Scene & s = GetScene();
   auto          g = LightSlabGeometry::New();
-  g->Fit(*s.geometry, Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 4096, 4096, 4096, 4096);
+  g->Fit(*s.geometry, itk::CTVolumeReader::Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 4096, 4096, 4096, 4096);
   auto filter = itk::LightSlabImageFilter<VolumeType>::New();
   filter->SetInput(s.ct);
   filter->SetSlabGeometry(g);
@@ -466,7 +450,7 @@ TEST(LightSlabImageFilter, RefusesASlabLargerThanMemoryBeforeAllocating)
   {
     EXPECT_NE(std::string(e.GetDescription()).find("MiB are available"), std::string::npos) << e.GetDescription();
   }
-  EXPECT_EQ(filter->GetOutput()->GetBufferPointer(), nullptr);
+  EXPECT_EQ(filter->GetOutput()->GetData(), nullptr); // nothing allocated
 }
 
 TEST(LightFieldImageFilter, PixelsWhoseRaysAreSlabSamplesEqualTheRayCast)
@@ -518,5 +502,52 @@ TEST(LightSlabImageFilter, SameSlabWhateverTheThreadCount)
   one->SetNumberOfThreads(1);
   one->Update();
   const size_t bytes = s.slabGeometry->GetNumberOfBytes();
-  EXPECT_EQ(std::memcmp(one->GetOutput()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), bytes), 0);
+  EXPECT_EQ(std::memcmp(one->GetOutput()->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), bytes), 0);
+}
+
+// The slab filter's output is a LightSlab in the pipeline: updating the DRR computes the slab, and a new slab
+// geometry re-executes both. A pose vector (SetPose) renders what its transform renders, and one outside the
+// slab's range is refused.
+TEST(LightFieldImageFilter, PipelineFromTheCTAndPoseVectors)
+{
+  const Scene & s = GetScene();
+  auto          slabFilter = itk::LightSlabImageFilter<VolumeType>::New();
+  slabFilter->SetInput(s.ct);
+  slabFilter->SetSlabGeometry(s.slabGeometry);
+  auto lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(slabFilter->GetOutput());
+  lf->SetGeometry(s.geometry);
+  const ProjectionGeometry::PoseType pose{ { 1.0, -2.0, 0.5, 2.0, -1.0, 3.0 } };
+  lf->SetPose(pose);
+  lf->Update();
+  ASSERT_NE(slabFilter->GetOutput()->GetData(), nullptr);
+  const auto bytes = s.slab->GetGeometry()->GetNumberOfBytes();
+  EXPECT_EQ(std::memcmp(slabFilter->GetOutput()->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(),
+                        bytes),
+            0);
+
+  auto byTransform = itk::LightFieldImageFilter<DRRType>::New();
+  byTransform->SetInput(s.slab);
+  byTransform->SetGeometry(s.geometry);
+  byTransform->SetTransform(s.geometry->MakePoseTransform(pose));
+  byTransform->Update();
+  const auto n = lf->GetOutput()->GetBufferedRegion().GetNumberOfPixels();
+  EXPECT_EQ(std::memcmp(lf->GetOutput()->GetBufferPointer(), byTransform->GetOutput()->GetBufferPointer(),
+                        n * sizeof(float)),
+            0);
+  ProjectionGeometry::PoseType given;
+  EXPECT_TRUE(lf->GetPose(given));
+  EXPECT_FALSE(byTransform->GetPose(given));
+
+  lf->SetPose({ { 0.0, 0.0, 0.0, 0.0, 0.0, 6.0 } });
+  try
+  {
+    lf->Update();
+    ADD_FAILURE() << "a pose outside the slab's range was rendered";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("rz = 6 lies outside the light slab's range"), std::string::npos)
+      << e.GetDescription();
+  }
 }

@@ -18,6 +18,7 @@
 // Tests on the real CT volumes (../shared/data, or LFDRR_DATA_DIR): direction cosines honoured, pose and
 // determinism on anatomy, and agreement with an independent renderer (plastimatch drr -i exact).
 // Under CI (CI=true) a missing volume fails the test; elsewhere it skips.
+#include "itkCTVolumeReader.h"
 #include "itkRayCastDRRImageFilter.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
@@ -59,19 +60,6 @@ Read(const std::string & path)
   return itk::ReadImage<VolumeType>(path);
 }
 
-PointType
-Centre(const VolumeType * image)
-{
-  itk::ContinuousIndex<double, 3> mid;
-  for (int d = 0; d < 3; ++d)
-  {
-    mid[d] = 0.5 * (image->GetLargestPossibleRegion().GetSize()[d] - 1.0);
-  }
-  PointType c;
-  image->TransformContinuousIndexToPhysicalPoint(mid, c);
-  return c;
-}
-
 // `count` poses with components drawn uniformly from +/-`range` (mm, degrees), seeded.
 std::vector<ProjectionGeometry::PoseType>
 RandomPoses(unsigned int seed, int count, double range)
@@ -94,7 +82,7 @@ ProjectionGeometry::Pointer
 SmallGeometry(const VolumeType * ct)
 {
   return ProjectionGeometry::FromConventional(
-    1000, 1500, 0, Centre(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
+    1000, 1500, 0, itk::CTVolumeReader::Center(ct), { { 128, 128 } }, ProjectionGeometry::SpacingType(2.0));
 }
 
 DRRType::Pointer
@@ -154,7 +142,7 @@ TEST(RealData, DirectionCosinesAreHonoured)
   for (double gantry : { 0.0, 90.0, 30.0 })
   {
     auto g = ProjectionGeometry::FromConventional(
-      1000, 1500, gantry, Centre(flipped), { { 128, 96 } }, ProjectionGeometry::SpacingType(3.0));
+      1000, 1500, gantry, itk::CTVolumeReader::Center(flipped), { { 128, 96 } }, ProjectionGeometry::SpacingType(3.0));
     const auto   pose = g->MakePoseTransform({ 3, -4, 2, 2, -3, 4 });
     const auto   a = Render(flipped, g, pose);
     const auto   b = Render(plain, g, pose);
@@ -170,7 +158,7 @@ TEST(RealData, SameImageWhateverTheThreadCountOnChest)
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   const auto ct = Read(path);
   auto       g = ProjectionGeometry::FromConventional(
-    1000, 1500, 20, Centre(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+    1000, 1500, 20, itk::CTVolumeReader::Center(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
   const auto   pose = g->MakePoseTransform({ 1, 2, -3, 1.5, -2, 3 });
   const auto   one = Render(ct, g, pose, 1);
   const auto   two = Render(ct, g, pose, 2);
@@ -270,7 +258,7 @@ TEST(RealData, AgreesWithPlastimatchExact)
                   "' --pw-linear '-inf,0,-1000,0,0,0.2,inf,0.0002'"),
             0);
   const auto ct = Read(path);
-  const auto iso = Centre(ct);
+  const auto iso = itk::CTVolumeReader::Center(ct);
   char       isoText[128];
   std::snprintf(isoText, sizeof(isoText), "%.6f %.6f %.6f", iso[0], iso[1], iso[2]);
   for (double gantry : { 0.0, 30.0 })
@@ -317,7 +305,7 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
   ct->FillBuffer(0.2f);
   const std::string uniform = OutputDir() + "/uniform_0p2.mha";
   itk::WriteImage(ct, uniform);
-  const auto iso = Centre(ct);
+  const auto iso = itk::CTVolumeReader::Center(ct);
   auto       g =
     ProjectionGeometry::FromConventional(1000, 1500, 0, iso, { { 65, 65 } }, ProjectionGeometry::SpacingType(1.0));
   auto filter = FilterType::New();
@@ -343,24 +331,6 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
 #include "itkLightSlabImageFilter.h"
 
 namespace {
-// The 8 corners of the CT's box (voxel faces), for LightSlabGeometry::Fit.
-std::array<PointType, 8>
-Corners(const VolumeType * ct)
-{
-  std::array<PointType, 8> corners;
-  const auto &             size = ct->GetLargestPossibleRegion().GetSize();
-  for (int k = 0; k < 8; ++k)
-  {
-    itk::ContinuousIndex<double, 3> c;
-    for (int d = 0; d < 3; ++d)
-    {
-      c[d] = (k >> d) & 1 ? size[d] - 0.5 : -0.5;
-    }
-    ct->TransformContinuousIndexToPhysicalPoint(c, corners[k]);
-  }
-  return corners;
-}
-
 // A light slab over +/-5 mm, 5 degrees with focal x focal and image x image samples.
 itk::LightSlab::Pointer
 MakeSlab(const VolumeType *               ct,
@@ -386,10 +356,10 @@ TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   const auto ct = Read(path);
   auto       g = ProjectionGeometry::FromConventional(
-    1000, 1500, 0, Centre(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+    1000, 1500, 0, itk::CTVolumeReader::Center(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
   auto lf = itk::LightFieldImageFilter<DRRType>::New();
   lf->SetInput(
-    MakeSlab(ct, *g, Corners(ct), itk::LightSlabGeometry::DefaultFocalSize, itk::LightSlabGeometry::DefaultImageSize));
+    MakeSlab(ct, *g, itk::CTVolumeReader::Corners(ct), itk::LightSlabGeometry::DefaultFocalSize, itk::LightSlabGeometry::DefaultImageSize));
   lf->SetGeometry(g);
   const auto poses = RandomPoses(42, 5, 5.0);
   for (int k = 0; k < 5; ++k)
@@ -426,7 +396,7 @@ TEST(RealData, RegistrationWithMutualInformationAndTheLightField)
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   const auto ct = Read(path);
   auto       g = SmallGeometry(ct);
-  const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
+  const auto slab = MakeSlab(ct, *g, itk::CTVolumeReader::Corners(ct), 16, 256);
   const auto poses = RandomPoses(7, 8, 4.0);
   for (int k = 0; k < 8; ++k)
   {
@@ -486,7 +456,7 @@ TEST(RealData, RegistrationOfAPlastimatchRadiograph)
   LFDRR_REQUIRE_PLASTIMATCH();
   const auto ct = Read(path);
   auto       g = SmallGeometry(ct);
-  const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
+  const auto slab = MakeSlab(ct, *g, itk::CTVolumeReader::Corners(ct), 16, 256);
 
   const ProjectionGeometry::PoseType exact{ { 2.5, -1.0, -3.0, 2.0, -3.0, 1.5 } };
   const auto                         inverse = g->MakePoseTransform(exact)->GetInverseTransform();
@@ -546,7 +516,7 @@ TEST(RealData, RayCastCorrectionOfTheLightField)
   LFDRR_REQUIRE_DATA(path, "head_ct_headsq.mha");
   const auto ct = Read(path);
   auto       g = SmallGeometry(ct);
-  const auto slab = MakeSlab(ct, *g, Corners(ct), 16, 256);
+  const auto slab = MakeSlab(ct, *g, itk::CTVolumeReader::Corners(ct), 16, 256);
 
   using MetricType = itk::DRRImageToImageMetric<VolumeType, VolumeType>;
   using TransformType = itk::RadiographRegistration::TransformType;

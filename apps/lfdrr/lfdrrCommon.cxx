@@ -166,19 +166,12 @@ std::vector<double>
 TimedUpdates(itk::ProcessObject * filter, int repeat)
 {
   std::vector<double> times;
-  try
+  for (int k = 0; k < repeat; ++k)
   {
-    for (int k = 0; k < repeat; ++k)
-    {
-      filter->Modified();
-      const auto start = std::chrono::steady_clock::now();
-      filter->Update();
-      times.push_back(MillisecondsSince(start));
-    }
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw Error(itk::OneLineDescription(e.GetDescription()));
+    filter->Modified();
+    const auto start = std::chrono::steady_clock::now();
+    filter->Update();
+    times.push_back(MillisecondsSince(start));
   }
   return times;
 }

@@ -122,8 +122,7 @@ ComputeSlab(const CTImageType *                 ct,
 void
 ShowProgress(itk::ProcessObject * filter, const std::string & label);
 
-/** Updates `filter` `repeat` times (marking it modified each time) and returns each update's milliseconds;
- * ITK errors become Error. */
+/** Updates `filter` `repeat` times (marking it modified each time) and returns each update's milliseconds. */
 std::vector<double>
 TimedUpdates(itk::ProcessObject * filter, int repeat);
 

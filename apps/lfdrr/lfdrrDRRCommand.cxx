@@ -72,7 +72,7 @@ RenderFromSlab(const std::string &                      path,
   auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
   filter->SetInput(slab);
   filter->SetGeometry(geometry);
-  filter->SetTransform(geometry->MakePoseTransform(pose));
+  filter->SetPose(pose);
   filter->SetNumberOfThreads(threads);
   filter->SetSerial(serial);
   const auto times = TimedUpdates(filter, repeat);
@@ -154,7 +154,7 @@ AddDRRCommand(CLI::App & app)
     auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
     filter->SetInput(ct);
     filter->SetGeometry(geometry);
-    filter->SetTransform(geometry->MakePoseTransform(pose));
+    filter->SetPose(pose);
     filter->SetNumberOfThreads(nThreads);
     filter->SetSerial(options->serial);
     filter->SetConvertHUToAttenuation(!options->raw);

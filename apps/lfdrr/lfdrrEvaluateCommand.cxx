@@ -250,14 +250,7 @@ AddEvaluateCommand(CLI::App & app)
               r->SetCT(ct); // the ray caster, or the light field's correction
             }
             r->SetNumberOfCorrections(o->corrections);
-            try
-            {
-              r->Update();
-            }
-            catch (const itk::ExceptionObject & e)
-            {
-              throw Error(itk::OneLineDescription(e.GetDescription()));
-            }
+            r->Update();
             Row row{ static_cast<int>(k), renderer, metric, method,          poses[k],
                      r->GetPose(),        0,        0,      r->GetSeconds(), r->GetNumberOfEvaluations() };
             row.xi = itk::RadiographRegistration::TotalError(row.exact, row.found, range);

@@ -77,17 +77,9 @@ AddGeometryCommand(CLI::App & app)
     {
       centre = itk::CTVolumeReader::Center(itk::CTVolumeReader::Read(options->ct));
     }
-    itk::ProjectionGeometry::Pointer geometry;
-    try
-    {
-      geometry = itk::ProjectionGeometry::FromConventional(
-        options->sad, options->sid, options->gantry, centre, { { size[0], size[1] } }, spacing);
-      geometry->WriteJSON(options->output);
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      throw Error(itk::OneLineDescription(e.GetDescription()));
-    }
+    const auto geometry = itk::ProjectionGeometry::FromConventional(
+      options->sad, options->sid, options->gantry, centre, { { size[0], size[1] } }, spacing);
+    geometry->WriteJSON(options->output);
     std::cout << "geometry written to " << options->output << ": isocenter (" << centre[0] << ", " << centre[1] << ", "
               << centre[2] << ") mm, " << size[0] << "x" << size[1] << " pixels" << std::endl;
   });

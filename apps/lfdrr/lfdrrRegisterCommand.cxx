@@ -70,13 +70,12 @@ AddRegisterCommand(CLI::App & app)
     std::string init = "0,0,0,0,0,0";
     std::string range = "5,5,5,5,5,5";
     int         threads = 0;
-    double      stepTolerance = 0.1;
-    unsigned    maxIterations = 100;
+    // The Powell settings and correction rounds, bound to their options; metric, poses and threads are parsed in.
+    itk::RadiographRegistration::Settings settings;
     std::string output;
     std::string drrOut;
     std::string overlay;
     std::string truePose;
-    unsigned    corrections = 4;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -93,7 +92,7 @@ AddRegisterCommand(CLI::App & app)
   auto * ct = cmd->add_option(
     "--ct", options->ct, "CT volume: register with exact ray-cast DRRs; with --slab, correct the light field by them");
   auto * slab = cmd->add_option("--slab", options->slab, "Light slab (.nrrd): register with light-field DRRs");
-  cmd->add_option("--corrections", options->corrections, "With --ct and --slab: ray-cast correction rounds, at most")
+  cmd->add_option("--corrections", options->settings.numberOfCorrections, "With --ct and --slab: ray-cast correction rounds, at most")
     ->capture_default_str()
     ->check(CLI::Range(0u, 20u));
   cmd->add_option("--metric", options->metric, "Similarity: mi (mutual information) or cc (correlation coefficient)")
@@ -104,10 +103,10 @@ AddRegisterCommand(CLI::App & app)
   cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slab's")
     ->capture_default_str();
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads for the DRRs (default: all cores)");
-  cmd->add_option("--step-tolerance", options->stepTolerance, "Powell's line tolerance, mm or degrees")
+  cmd->add_option("--step-tolerance", options->settings.stepTolerance, "Powell's line tolerance, mm or degrees")
     ->capture_default_str()
     ->check(FiniteRange(1e-6, 10.0));
-  cmd->add_option("--max-iterations", options->maxIterations, "Powell iterations at most")
+  cmd->add_option("--max-iterations", options->settings.maximumIterations, "Powell iterations at most")
     ->capture_default_str()
     ->check(CLI::Range(1u, 10000u));
   cmd
@@ -146,30 +145,24 @@ AddRegisterCommand(CLI::App & app)
     auto registration = itk::RadiographRegistration::New();
     registration->SetGeometry(geometry);
     registration->SetRadiograph(radiograph);
-    itk::LightSlab::Pointer s;
     if (!options->slab.empty())
     {
-      s = itk::LightSlab::Read(options->slab, *geometry);
+      const auto s = itk::LightSlab::Read(options->slab, *geometry);
       ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
       registration->SetSlab(s);
+      registration->SetSlabName(options->slab);
     }
     if (!options->ct.empty())
     {
-      const auto ct = itk::CTVolumeReader::Read(options->ct);
-      geometry->VerifySourceOutside(ct);
-      if (s)
-      {
-        s->VerifyCT(ct.GetPointer(), options->slab, options->ct);
-      }
-      registration->SetCT(ct);
-      registration->SetNumberOfCorrections(options->corrections);
+      registration->SetCT(itk::CTVolumeReader::Read(options->ct));
+      registration->SetCTName(options->ct);
     }
-    registration->SetSimilarity(itk::DRRImageToImageMetricEnums::FromShortName(options->metric));
-    registration->SetInitialPose(init);
-    registration->SetRange(range);
-    registration->SetNumberOfThreads(nThreads);
-    registration->SetStepTolerance(options->stepTolerance);
-    registration->SetMaximumIterations(options->maxIterations);
+    auto settings = options->settings;
+    settings.similarity = itk::DRRImageToImageMetricEnums::FromShortName(options->metric);
+    settings.initialPose = init;
+    settings.range = range;
+    settings.numberOfThreads = nThreads;
+    registration->SetSettings(settings);
     auto * optimizer = registration->GetOptimizer();
     optimizer->AddObserver(itk::IterationEvent(), [optimizer](const itk::EventObject &) {
       std::cout << "iteration " << optimizer->GetCurrentIteration() << ": cost " << std::setprecision(6)

@@ -319,20 +319,13 @@ AddShowGeometryCommand(CLI::App & app)
     else
     {
       auto fitted = itk::LightSlabGeometry::New();
-      try
-      {
-        fitted->Fit(*geometry,
-                    itk::CTVolumeReader::Corners(ct),
-                    ParseRange(o->range, "--range"),
-                    itk::LightSlabGeometry::DefaultFocalSize,
-                    itk::LightSlabGeometry::DefaultFocalSize,
-                    itk::LightSlabGeometry::DefaultImageSize,
-                    itk::LightSlabGeometry::DefaultImageSize);
-      }
-      catch (const itk::ExceptionObject & e)
-      {
-        throw Error(itk::OneLineDescription(e.GetDescription()));
-      }
+      fitted->Fit(*geometry,
+                  ct,
+                  ParseRange(o->range, "--range"),
+                  itk::LightSlabGeometry::DefaultFocalSize,
+                  itk::LightSlabGeometry::DefaultFocalSize,
+                  itk::LightSlabGeometry::DefaultImageSize,
+                  itk::LightSlabGeometry::DefaultImageSize);
       slab = fitted.GetPointer();
     }
     CheckDisplay();

@@ -1,0 +1,58 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkLightSlabFileIO_h
+#define itkLightSlabFileIO_h
+
+#include "LightFieldDRRExport.h"
+#include "itkLightSlab.h"
+
+#include <string>
+
+namespace itk
+{
+/** \class LightSlabFileIO
+ * \brief Light slab files, apart from the slab's data and interpolation (as RTK keeps its geometry readers
+ * apart from its geometry): every check of a slab file is here.
+ *
+ * The file is a NRRD file (ITK's NrrdImageIO) holding the float samples as a 4-D image of size
+ * ns x nt x nu x nv (s fastest) and, in the header field `LightSlabGeometry`, the geometry as one line of JSON
+ * (LightSlabGeometry::ToJSONString()).
+ *
+ * Write() is atomic (AtomicFileWriter: a temporary file beside the target, then a rename). Read() refuses a
+ * missing file, a file that is not a 4-D float NRRD image, a header without the geometry field, a geometry
+ * that does not validate, sizes that disagree with the image, a raw file shorter than its header says, and
+ * non-finite samples. Errors are one line that begins with the file's name (lfdrrExceptionMacro).
+ *
+ * LightSlab::Read() and LightSlab::Write() forward here.
+ *
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT LightSlabFileIO
+{
+public:
+  /** Reads and checks a light slab file. */
+  static LightSlab::Pointer
+  Read(const std::string & fileName);
+
+  /** Writes the slab atomically; throws if the slab is empty (no geometry or no data). */
+  static void
+  Write(const LightSlab & slab, const std::string & fileName);
+};
+} // namespace itk
+
+#endif

@@ -1,0 +1,469 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// The kernels of LightSlab::EvaluateLine(), apart from the slab's data and interpolation: the only unit of the
+// library compiled with target attributes, target clones and <immintrin.h>.
+#include "itkLightSlabLineKernels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <utility>
+#if defined(__x86_64__)
+#  include <immintrin.h>
+#endif
+
+namespace itk
+{
+namespace
+{
+constexpr int          LineBlock = 64;
+constexpr double       Magic = 6755399441055744.0;
+constexpr std::int64_t MagicBits = 0x4338000000000000LL;
+
+// The rays begin <= i < end of a line, rendered into out[i], and what the kernels need of the slab.
+struct LineTask
+{
+  const LightSlab::RayLine & line;
+  int                        begin, end;
+  float *                    out;
+  float                      outside;
+  const float *              buffer;
+  const int *                size;
+  const long long *          stride;
+};
+
+// Sample offsets and weights of the rays first, ..., first + m - 1 (m <= LineBlock). Checked: rays outside
+// the slab get offset 0 and inside = 0; unchecked (rays known to be inside): only the clamping, which keeps
+// every read in bounds whatever the rays. Inlined into each kernel, where it vectorises for its ISA.
+template <bool Checked, bool Rows = false, typename TOffset>
+inline __attribute__((always_inline)) void
+LineSamples(const LineTask & task, int first, int m, TOffset * index, float (*f)[LineBlock], int * inside,
+            int * rows = nullptr)
+{
+  constexpr double           tolerance = 1e-9;
+  const LightSlab::RayLine & line = task.line;
+  const int *                size = task.size;
+  const double               upper[4] = { size[0] - 1.0, size[1] - 1.0, size[2] - 1.0, size[3] - 1.0 };
+  const double               top[4] = { size[0] - 2.0, size[1] - 2.0, size[2] - 2.0, size[3] - 2.0 };
+  // The last offset whose 16 samples lie in the slab.
+  const double lastOffset =
+    static_cast<double>(task.stride[1] * size[1] - 2 - task.stride[0] - task.stride[1] - task.stride[3]);
+  const double step[4] = {
+    static_cast<double>(task.stride[0]), static_cast<double>(task.stride[1]), 1.0, static_cast<double>(task.stride[3])
+  };
+#pragma omp simd
+  for (int l = 0; l < m; ++l)
+  {
+    const double i = first + l;
+    const double r = 1.0 / (line.z0 + line.dz * i);
+    const double x = (line.x0 + line.dx * i) * r;
+    const double y = (line.y0 + line.dy * i) * r;
+    const double c[4] = { line.offset[0] + line.scale[0] * x,
+                          line.offset[1] + line.scale[1] * y,
+                          line.offset[2] + line.scale[2] * x,
+                          line.offset[3] + line.scale[3] * y };
+    int          in = 1;
+    if (Checked)
+    {
+      for (int k = 0; k < 4; ++k)
+      {
+        in &= (c[k] >= -tolerance) & (c[k] <= upper[k] + tolerance);
+      }
+    }
+    // floor() and the conversion to an integer by the magic number 1.5 * 2^52, whose sum with x holds the
+    // rounded x in its low mantissa bits: no conversion instructions, the slow part of this loop otherwise.
+    // Rounding x - 1/2 gives floor(x), or x - 1 for an integer x (then the weight is 1): both interpolate.
+    double cell[4];
+    for (int k = 0; k < 4; ++k)
+    {
+      const double xk = Checked && !in ? 0.0 : c[k];
+      double       b = (xk - 0.5 + Magic) - Magic;
+      if (Checked) // keeps every read in bounds, whatever the ray
+      {
+        b = b < 0.0 ? 0.0 : b;
+        b = b > top[k] ? top[k] : b;
+      }
+      f[k][l] = static_cast<float>(xk - b);
+      cell[k] = b;
+    }
+    const double row = cell[3] * step[3] + cell[1] * step[1] + cell[0] * step[0];
+    if (Rows) // the offset of the ray's row of samples along s, for the AVX-512 kernel
+    {
+      const double rowBits = row + Magic;
+      std::int64_t bits;
+      std::memcpy(&bits, &rowBits, sizeof(bits));
+      rows[l] = static_cast<int>(bits - MagicBits);
+    }
+    double offset = cell[2] + row;
+    if (!Checked) // rays well inside: one clamp of the offset keeps the reads in bounds, whatever rounding did
+    {
+      offset = offset < 0.0 ? 0.0 : offset;
+      offset = offset > lastOffset ? lastOffset : offset;
+    }
+    offset += Magic;
+    std::int64_t bits;
+    std::memcpy(&bits, &offset, sizeof(bits));
+    index[l] = static_cast<TOffset>(bits - MagicBits);
+    inside[l] = in;
+  }
+}
+
+// GCC clones the portable kernel per x86-64 level; clang 14 (the fuzz build) clones no templates and knows no
+// "x86-64-v4" CPU test, so it gets the portable kernel alone, as do ThreadSanitizer builds (the clones' resolver
+// runs, instrumented, while the library is loaded, before TSan is up, and crashes).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
+#  define LFDRR_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#  define LFDRR_TARGET_CLONES
+#endif
+
+// The portable kernel: LineSamples, then the 16 samples and the blend.
+template <bool Checked, typename TOffset>
+LFDRR_TARGET_CLONES SizeValueType
+EvaluateLinePortable(const LineTask & task)
+{
+  const TOffset su = static_cast<TOffset>(task.stride[0]), sv = static_cast<TOffset>(task.stride[1]);
+  const TOffset ns = static_cast<TOffset>(task.stride[3]);
+  TOffset       index[LineBlock];
+  float         f[4][LineBlock];
+  int           inside[LineBlock];
+  SizeValueType missed = 0;
+  for (int first = task.begin; first < task.end; first += LineBlock)
+  {
+    const int m = std::min(LineBlock, task.end - first);
+    LineSamples<Checked>(task, first, m, index, f, inside);
+    float * out = task.out + first;
+#pragma omp simd reduction(+ : missed)
+    for (int l = 0; l < m; ++l)
+    {
+      // Along t, u and v for the samples at s and at s + 1, then along s (the order of the AVX2 kernel).
+      const float * p = task.buffer + index[l];
+      float         along[2];
+      for (int e = 0; e < 2; ++e)
+      {
+        float corner[4];
+        for (int k = 0; k < 4; ++k)
+        {
+          const float * q = p + (k & 1 ? su : 0) + (k & 2 ? sv : 0) + e;
+          corner[k] = q[0] + f[3][l] * (q[ns] - q[0]);
+        }
+        const float a = corner[0] + f[0][l] * (corner[1] - corner[0]);
+        const float b = corner[2] + f[0][l] * (corner[3] - corner[2]);
+        along[e] = a + f[1][l] * (b - a);
+      }
+      out[l] = inside[l] ? along[0] + f[2][l] * (along[1] - along[0]) : task.outside;
+      missed += 1 - inside[l];
+    }
+  }
+  return missed;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#  define LFDRR_HAVE_AVX2_KERNEL 1
+#  pragma GCC push_options
+#  pragma GCC target("avx2,fma")
+// The samples (s, s + 1) at four offsets, as one register of pairs: broadcasts and blends, which load
+// without the shuffle unit (the bottleneck of this kernel).
+inline __attribute__((always_inline)) __m256
+Pairs(const float * p, const int * at, int i0, int i1, int i2, int i3)
+{
+  auto          pair = [p, at](int i) { return _mm256_broadcast_sd(reinterpret_cast<const double *>(p + at[i])); };
+  const __m256d lo = _mm256_blend_pd(pair(i0), pair(i1), 0b0010);
+  const __m256d hi = _mm256_blend_pd(pair(i2), pair(i3), 0b1000);
+  return _mm256_castpd_ps(_mm256_blend_pd(lo, hi, 0b1100));
+}
+
+inline __attribute__((always_inline)) __m256
+lerp(__m256 w, __m256 a, __m256 b)
+{
+  return _mm256_fmadd_ps(w, _mm256_sub_ps(b, a), a);
+}
+
+// A block's m rays rounded up to whole registers of LineSamples, which then has no scalar remainder loop
+// (the extra rays are computed, then overwritten by PadBlock and never stored).
+constexpr int
+Padded(int m)
+{
+  return (m + 15) / 16 * 16;
+}
+
+// Padding of a block to whole registers: outside rays reading sample 0.
+inline void
+PadBlock(int m, int * index, float (*f)[LineBlock], int * inside)
+{
+  for (int l = m; l < Padded(m); ++l)
+  {
+    index[l] = 0;
+    inside[l] = 0;
+    f[0][l] = f[1][l] = f[2][l] = f[3][l] = 0.0f;
+  }
+}
+
+// Eight rays l, ..., l + 7 of a block, by AVX2. (s, s + 1) are adjacent, so one 64-bit load fetches both:
+// separate loads beat gathers here. Rays {0, 1, 4, 5} and {2, 3, 6, 7} go to two registers of pairs, so
+// that the even/odd split at the end returns them in order. Along t, u and v on the pairs, then along s:
+// the arithmetic of the portable kernel, so that both give the same bits.
+inline __attribute__((always_inline)) __m256
+BlendPairs(const float * const * base, int ns, const int * at, const float (*f)[LineBlock], int l)
+{
+  const __m256i pairsA = _mm256_setr_epi32(0, 0, 1, 1, 4, 4, 5, 5), pairsB = _mm256_setr_epi32(2, 2, 3, 3, 6, 6, 7, 7);
+  __m256        wA[4], wB[4]; // the weights of u, v and t, each twice, in the order of the pairs
+  for (int k : { 0, 1, 3 })
+  {
+    const __m256 w = _mm256_load_ps(f[k] + l);
+    wA[k] = _mm256_permutevar8x32_ps(w, pairsA);
+    wB[k] = _mm256_permutevar8x32_ps(w, pairsB);
+  }
+  __m256 tA[4], tB[4];
+  for (int k = 0; k < 4; ++k)
+  {
+    tA[k] = lerp(wA[3], Pairs(base[k], at, 0, 1, 4, 5), Pairs(base[k] + ns, at, 0, 1, 4, 5));
+    tB[k] = lerp(wB[3], Pairs(base[k], at, 2, 3, 6, 7), Pairs(base[k] + ns, at, 2, 3, 6, 7));
+  }
+  const __m256 vA = lerp(wA[1], lerp(wA[0], tA[0], tA[1]), lerp(wA[0], tA[2], tA[3]));
+  const __m256 vB = lerp(wB[1], lerp(wB[0], tB[0], tB[1]), lerp(wB[0], tB[2], tB[3]));
+  const __m256 atS = _mm256_shuffle_ps(vA, vB, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 atS1 = _mm256_shuffle_ps(vA, vB, _MM_SHUFFLE(3, 1, 3, 1));
+  return lerp(_mm256_load_ps(f[2] + l), atS, atS1);
+}
+
+// Stores the n <= 8 values of rays l, ..., l + n - 1 (outside where the ray is); returns how many were.
+inline __attribute__((always_inline)) SizeValueType
+StoreRays(__m256 value, const int * inside, float outside, int n, float * out)
+{
+  const __m256 in = _mm256_castsi256_ps(
+    _mm256_cmpgt_epi32(_mm256_load_si256(reinterpret_cast<const __m256i *>(inside)), _mm256_setzero_si256()));
+  value = _mm256_blendv_ps(_mm256_set1_ps(outside), value, in);
+  if (n == 8)
+  {
+    _mm256_storeu_ps(out, value);
+  }
+  else
+  {
+    alignas(32) float rest[8];
+    _mm256_store_ps(rest, value);
+    std::copy(rest, rest + n, out);
+  }
+  return n - __builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(in)));
+}
+
+// The AVX2 kernel: LineSamples, then BlendPairs eight rays at a time (GCC does not vectorise this itself).
+template <bool Checked>
+SizeValueType
+EvaluateLineAVX2(const LineTask & task)
+{
+  const int         su = static_cast<int>(task.stride[0]), sv = static_cast<int>(task.stride[1]);
+  const int         ns = static_cast<int>(task.stride[3]);
+  const float *     base[4] = { task.buffer, task.buffer + su, task.buffer + sv, task.buffer + su + sv };
+  alignas(32) int   index[LineBlock];
+  alignas(32) float f[4][LineBlock];
+  alignas(32) int   inside[LineBlock];
+  SizeValueType     missed = 0;
+  for (int first = task.begin; first < task.end; first += LineBlock)
+  {
+    const int m = std::min(LineBlock, task.end - first);
+    LineSamples<Checked>(task, first, Padded(m), index, f, inside);
+    PadBlock(m, index, f, inside);
+    for (int l = 0; l < m; l += 8)
+    {
+      missed += StoreRays(
+        BlendPairs(base, ns, index + l, f, l), inside + l, task.outside, std::min(8, m - l), task.out + first + l);
+    }
+  }
+  return missed;
+}
+#  pragma GCC pop_options
+
+#  pragma GCC push_options
+#  pragma GCC target("arch=x86-64-v4")
+// The AVX-512 kernel: LineSamples over eight doubles, and where eight rays share their rows of samples
+// (the same u, v and t cells: most of a detector row) and their s cells span at most 15, two loads of 16
+// samples and two-table permutes fetch each row's samples for all eight, in place of the 16 loads of
+// BlendPairs, which does the rest. Same arithmetic, so the same bits.
+template <bool Checked>
+SizeValueType
+EvaluateLineAVX512(const LineTask & task)
+{
+  const int         su = static_cast<int>(task.stride[0]), sv = static_cast<int>(task.stride[1]);
+  const int         ns = static_cast<int>(task.stride[3]);
+  const float *     base[4] = { task.buffer, task.buffer + su, task.buffer + sv, task.buffer + su + sv };
+  const long long   samples = task.stride[1] * task.size[1];
+  alignas(32) int   index[LineBlock];
+  alignas(32) int   rows[LineBlock];
+  alignas(32) float f[4][LineBlock];
+  alignas(32) int   inside[LineBlock];
+  SizeValueType     missed = 0;
+  for (int first = task.begin; first < task.end; first += LineBlock)
+  {
+    const int m = std::min(LineBlock, task.end - first);
+    LineSamples<Checked, true>(task, first, Padded(m), index, f, inside, rows);
+    PadBlock(m, index, f, inside);
+    for (int l = m; l < Padded(m); ++l)
+    {
+      rows[l] = -1;
+    }
+    for (int l = 0; l < m; l += 8)
+    {
+      const __m256i at = _mm256_load_si256(reinterpret_cast<const __m256i *>(index + l));
+      const __m256i row = _mm256_load_si256(reinterpret_cast<const __m256i *>(rows + l));
+      const int     i0 = index[l] - 7; // the 16 samples i0, ..., i0 + 15 around the first ray's
+      const __m256i rel = _mm256_sub_epi32(at, _mm256_set1_epi32(i0));
+      const bool    shared = _mm256_cmpeq_epi32_mask(row, _mm256_set1_epi32(rows[l])) == 0xFF &&
+                          _mm256_cmple_epu32_mask(rel, _mm256_set1_epi32(14)) == 0xFF && i0 >= 0 &&
+                          i0 + su + sv + ns + 16 <= samples;
+      __m256 value;
+      if (shared)
+      {
+        const __m256i rel1 = _mm256_add_epi32(rel, _mm256_set1_epi32(1));
+        __m256        w[4];
+        for (int k = 0; k < 4; ++k)
+        {
+          w[k] = _mm256_load_ps(f[k] + l);
+        }
+        __m256 t0[4], t1[4]; // along t, at s and at s + 1
+        for (int k = 0; k < 4; ++k)
+        {
+          const float * p = base[k] + i0;
+          const __m256  lo = _mm256_loadu_ps(p), hi = _mm256_loadu_ps(p + 8);
+          const __m256  loT = _mm256_loadu_ps(p + ns), hiT = _mm256_loadu_ps(p + ns + 8);
+          t0[k] = lerp(w[3], _mm256_permutex2var_ps(lo, rel, hi), _mm256_permutex2var_ps(loT, rel, hiT));
+          t1[k] = lerp(w[3], _mm256_permutex2var_ps(lo, rel1, hi), _mm256_permutex2var_ps(loT, rel1, hiT));
+        }
+        const __m256 v0 = lerp(w[1], lerp(w[0], t0[0], t0[1]), lerp(w[0], t0[2], t0[3]));
+        const __m256 v1 = lerp(w[1], lerp(w[0], t1[0], t1[1]), lerp(w[0], t1[2], t1[3]));
+        value = lerp(w[2], v0, v1);
+      }
+      else
+      {
+        value = BlendPairs(base, ns, index + l, f, l);
+      }
+      missed += StoreRays(value, inside + l, task.outside, std::min(8, m - l), task.out + first + l);
+    }
+  }
+  return missed;
+}
+#  pragma GCC pop_options
+#endif
+
+// The rays i of the line strictly inside [lo, hi), lo <= hi, for which every sample index lies inside the
+// slab, by solving the linear inequalities c_k(i) >= 0 and c_k(i) <= size_k - 1 (c_k is a ratio of linear
+// functions of i with a denominator of one sign along the row); narrowed by a ray at each end, so that
+// rounding never admits a ray outside. These rays skip the per-ray test. Empty if the line has a pole.
+std::pair<int, int>
+InsideRange(const LightSlab::RayLine & line, int count, const int * size)
+{
+  const double zFirst = line.z0, zLast = line.z0 + line.dz * (count - 1);
+  if (!(zFirst * zLast > 0.0))
+  {
+    return { 0, 0 };
+  }
+  const double sign = zFirst > 0.0 ? 1.0 : -1.0;
+  double       lo = 0.0, hi = count - 1.0;
+  auto         keep = [&](double a, double b) { // keeps the i with sign * (a + b i) >= 0
+    a *= sign;
+    b *= sign;
+    if (b > 0.0)
+    {
+              lo = std::max(lo, -a / b);
+    }
+    else if (b < 0.0)
+    {
+              hi = std::min(hi, -a / b);
+    }
+    else if (!(a > 0.0)) // constant, on a face or outside: left to the checked kernel
+    {
+              hi = -1.0;
+    }
+  };
+  for (int k = 0; k < 4; ++k)
+  {
+    const double p0 = k % 2 ? line.y0 : line.x0, dp = k % 2 ? line.dy : line.dx;
+    // c_k z = offset z + scale p;  c_k >= 0  and  size - 1 - c_k >= 0, each times z.
+    keep(line.offset[k] * line.z0 + line.scale[k] * p0, line.offset[k] * line.dz + line.scale[k] * dp);
+    const double top = size[k] - 1.0 - line.offset[k];
+    keep(top * line.z0 - line.scale[k] * p0, top * line.dz - line.scale[k] * dp);
+  }
+  const double first = std::ceil(lo) + 1.0, last = std::floor(hi) - 1.0;
+  if (!(first <= last))
+  {
+    return { 0, 0 };
+  }
+  return { static_cast<int>(first), static_cast<int>(last) + 1 };
+}
+
+template <bool Checked>
+SizeValueType
+EvaluateLinePart(const LineTask & task, LightSlab::LineKernel kernel, bool smallSlab)
+{
+  if (task.begin >= task.end)
+  {
+    return 0;
+  }
+  if (!smallSlab) // 64-bit sample offsets
+  {
+    return EvaluateLinePortable<Checked, long long>(task);
+  }
+  switch (kernel)
+  {
+#ifdef LFDRR_HAVE_AVX2_KERNEL
+    case LightSlab::LineKernel::AVX512:
+      return EvaluateLineAVX512<Checked>(task);
+    case LightSlab::LineKernel::AVX2:
+      return EvaluateLineAVX2<Checked>(task);
+#endif
+    default:
+      return EvaluateLinePortable<Checked, int>(task);
+  }
+}
+} // namespace
+
+bool
+LightSlabLineKernels::IsAvailable(LineKernel kernel)
+{
+  switch (kernel)
+  {
+#ifdef LFDRR_HAVE_AVX2_KERNEL
+    case LineKernel::AVX512:
+      return __builtin_cpu_supports("x86-64-v4");
+    case LineKernel::AVX2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
+    case LineKernel::Automatic:
+    case LineKernel::Portable:
+      return true;
+    default:
+      return false;
+  }
+}
+
+SizeValueType
+LightSlabLineKernels::Evaluate(const Samples & slab, const RayLine & line, int count, float * out, float outside,
+                               LineKernel kernel)
+{
+  // 32-bit sample offsets where the slab allows (twice as many per register).
+  const bool smallSlab = slab.stride[1] * slab.size[1] < (1LL << 31);
+  const auto inner = InsideRange(line, count, slab.size);
+  auto       task = [&](int begin, int end) {
+    return LineTask{ line, begin, end, out, outside, slab.buffer, slab.size, slab.stride };
+  };
+  return EvaluateLinePart<true>(task(0, inner.first), kernel, smallSlab) +
+         EvaluateLinePart<false>(task(inner.first, inner.second), kernel, smallSlab) +
+         EvaluateLinePart<true>(task(inner.second, count), kernel, smallSlab);
+}
+} // namespace itk
