@@ -27,6 +27,8 @@
 #include "itkImageFileReader.h"
 #include "itkImageSeriesReader.h"
 #include "itkRayCastDRRImageFilter.h"
+#include "itkLightSlabImageFilter.h"
+#include "itkLightFieldImageFilter.h"
 #include "itkRayCastInterpolateImageFunction.h"
 #include "itkResampleImageFilter.h"
 
@@ -163,5 +165,39 @@ BM_ITKRayCastResample(benchmark::State & state)
 }
 BENCHMARK(BM_ITKRayCastResample)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 } // namespace
+
+// The light-field render (0.1 ms) with its rows shared out by OpenMP or by ITK's thread pool (MultiThreaderBase):
+// at this size the pool's overhead decides which the filter uses (LightFieldImageFilter::UseITKThreadPool).
+void
+BM_LightFieldBackend(benchmark::State & state)
+{
+  const Case & c = GetCase(256);
+  static itk::LightSlab::Pointer slab;
+  if (!slab)
+  {
+    auto geometry = itk::LightSlabGeometry::New();
+    geometry->Fit(*c.geometry, c.ct.GetPointer(), { { 5, 5, 5, 5, 5, 5 } }, 32, 32, 256, 256);
+    auto filter = itk::LightSlabImageFilter<CTType>::New();
+    filter->SetInput(c.ct);
+    filter->SetSlabGeometry(geometry);
+    filter->Update();
+    slab = filter->GetOutput();
+  }
+  const bool pool = state.range(0) == 1;
+  auto       lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(slab);
+  lf->SetGeometry(c.geometry);
+  lf->SetPose({ { 1, 2, 3, 4, -3, 2 } });
+  lf->SetUseITKThreadPool(pool);
+  lf->Update();
+  for (auto _ : state)
+  {
+    lf->Modified();
+    lf->Update();
+  }
+  state.SetLabel(std::string(pool ? "ITK thread pool" : "OpenMP") + ", " +
+                 std::to_string(itk::LightFieldDRRNumberOfThreads(0)) + " threads");
+}
+BENCHMARK(BM_LightFieldBackend)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_MAIN();

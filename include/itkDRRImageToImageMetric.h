@@ -56,9 +56,9 @@ operator<<(std::ostream & out, const DRRImageToImageMetricEnums::Similarity valu
  * ITK's metrics sample the moving image through the interpolator one pixel at a time on one thread, and
  * Mattes MI bins the moving values over the *CT's* intensity range, which is not the range of path
  * integrals. This metric instead renders the whole DRR with RayCastDRRImageFilter or LightFieldImageFilter
- * (OpenMP), chosen by the interpolator given to ImageRegistrationMethod: a
- * LightFieldInterpolateImageFunction renders from its slab, a ExactRayCastInterpolateImageFunction
- * casts rays through the moving image (the CT) with its HU settings. Then it returns, for minimisation,
+ * (OpenMP), the projector (a DRRImageSource) that the interpolator given to ImageRegistrationMethod makes
+ * (DRRProjectorFactory): a LightFieldInterpolateImageFunction renders from its slab, an
+ * ExactRayCastInterpolateImageFunction casts rays through the moving image (the CT) with its HU settings. Then it returns, for minimisation,
  * - CorrelationCoefficient: \f$-\sum ab / \sqrt{\sum a^2 \sum b^2}\f$, a and b the images less their means;
  * - MutualInformation: \f$-(H(f) + H(g) - H(f, g))\f$ from a joint histogram of NumberOfHistogramBins per
  *   axis, filled with linear (partial-volume) weights so that it varies smoothly with the pose; the bins span

@@ -65,6 +65,12 @@ public:
   const LightSlab *
   GetInput() const;
 
+  /** Share the rows out with ITK's MultiThreaderBase (its pool) instead of OpenMP; off by default, OpenMP being
+   * faster for this sub-millisecond render (docs/BENCHMARKS.md). The image is the same either way. */
+  itkSetMacro(UseITKThreadPool, bool);
+  itkGetConstMacro(UseITKThreadPool, bool);
+  itkBooleanMacro(UseITKThreadPool);
+
   itkSetMacro(OutsideValue, OutputPixelType);
   itkGetConstMacro(OutsideValue, OutputPixelType);
 
@@ -80,6 +86,7 @@ protected:
   GenerateData() override;
 
 private:
+  bool            m_UseITKThreadPool{ false };
   OutputPixelType m_OutsideValue{ 0 };
   SizeValueType   m_NumberOfRaysOutside{ 0 };
 };

@@ -24,9 +24,8 @@
 #include <type_traits>
 #include <vector>
 #include "itkLightFieldDRRCommon.h"
-#ifdef _OPENMP
-#  include <omp.h>
-#endif
+#include <atomic>
+#include <thread>
 
 namespace itk {
 template <typename TOutputImage>
@@ -135,6 +134,22 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
       missed += renderRow(j, scratch);
     }
   }
+  else if (m_UseITKThreadPool)
+  {
+    std::atomic<long long> rowsMissed{ 0 };
+    auto *                 threader = this->GetMultiThreader();
+    threader->SetMaximumNumberOfThreads(this->GetThreadsToUse());
+    threader->SetNumberOfWorkUnits(this->GetThreadsToUse());
+    threader->ParallelizeArray(
+      0,
+      nv,
+      [&](SizeValueType j) {
+        std::vector<float> scratch;
+        rowsMissed += renderRow(static_cast<int>(j), scratch);
+      },
+      nullptr);
+    missed = rowsMissed;
+  }
   else
   {
     const int threads = this->GetThreadsToUse();
@@ -157,6 +172,7 @@ void
 LightFieldImageFilter<TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
 {
   Superclass::PrintSelf(os, indent);
+  os << indent << "UseITKThreadPool: " << (m_UseITKThreadPool ? "On" : "Off") << std::endl;
   os << indent << "OutsideValue: " << m_OutsideValue << std::endl;
   os << indent << "NumberOfRaysOutside: " << m_NumberOfRaysOutside << std::endl;
 }

@@ -27,9 +27,7 @@
 
 #include <atomic>
 #include "itkLightFieldDRRCommon.h"
-#ifdef _OPENMP
-#  include <omp.h>
-#endif
+#include <thread>
 
 namespace itk {
 template <typename TInputImage>
@@ -134,7 +132,8 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   std::atomic<long long> done{ 0 };
   std::atomic<bool>      abort{ false };
   const int              threads = LightFieldDRRNumberOfThreads(m_NumberOfThreads);
-  long long              lastReported = 0; // thread 0 only
+  long long              lastReported = 0; // the calling thread's only
+  const auto             caller = std::this_thread::get_id();
   this->UpdateProgress(0.0f);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (long long row = 0; row < rows; ++row)
@@ -154,7 +153,7 @@ LightSlabImageFilter<TInputImage>::GenerateData()
       out[s] = static_cast<float>(caster->IntegrateRay(focal, geometry.VirtualPoint(s, static_cast<double>(t))));
     }
     const long long finished = ++done;
-    if (omp_get_thread_num() == 0 && finished - lastReported > rows / 200)
+    if (std::this_thread::get_id() == caller && finished - lastReported > rows / 200)
     {
       lastReported = finished;
       this->UpdateProgress(static_cast<float>(finished) / rows);

@@ -22,9 +22,7 @@
 
 #include <atomic>
 #include "itkLightFieldDRRCommon.h"
-#ifdef _OPENMP
-#  include <omp.h>
-#endif
+#include <thread>
 
 namespace itk {
 template <typename TInputImage, typename TOutputImage>
@@ -125,7 +123,8 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
   else
   {
-    const int threads = this->GetThreadsToUse();
+    const int  threads = this->GetThreadsToUse();
+    const auto caller = std::this_thread::get_id();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (int t = 0; t < tiles; ++t)
     {
@@ -135,8 +134,8 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
       }
       renderTile(t);
       const int finished = ++done;
-      // Observers run on the calling thread only (thread 0 of the team).
-      if (omp_get_thread_num() == 0)
+      // Observers run on the calling thread only (OpenMP's master thread).
+      if (std::this_thread::get_id() == caller)
       {
         this->UpdateProgress(static_cast<float>(finished) / tiles);
         if (this->GetAbortGenerateData())

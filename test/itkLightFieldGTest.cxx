@@ -535,6 +535,13 @@ TEST(LightFieldImageFilter, PipelineFromTheCTAndPoseVectors)
   EXPECT_EQ(std::memcmp(lf->GetOutput()->GetBufferPointer(), byTransform->GetOutput()->GetBufferPointer(),
                         n * sizeof(float)),
             0);
+  // ITK's thread pool instead of OpenMP: the same bits.
+  byTransform->UseITKThreadPoolOn();
+  byTransform->SetNumberOfThreads(3);
+  byTransform->Update();
+  EXPECT_EQ(std::memcmp(lf->GetOutput()->GetBufferPointer(), byTransform->GetOutput()->GetBufferPointer(),
+                        n * sizeof(float)),
+            0);
   ProjectionGeometry::PoseType given;
   EXPECT_TRUE(lf->GetPose(given));
   EXPECT_FALSE(byTransform->GetPose(given));
