@@ -16,7 +16,17 @@ if(NOT pybind11_FOUND)
 endif()
 
 # The module links the library only: every check and file rule it applies is the library's, as for lfdrr.
-pybind11_add_module(lightfielddrr MODULE lightfielddrrPython.cxx)
+# One file a Python class, as ITK and RTK keep their bindings; lightfielddrrModule.cxx makes the module.
+pybind11_add_module(
+  lightfielddrr
+  MODULE
+  lightfielddrrModule.cxx
+  lightfielddrrCT.cxx
+  lightfielddrrGeometry.cxx
+  lightfielddrrSlab.cxx
+  lightfielddrrDRR.cxx
+  lightfielddrrRegistration.cxx
+  lightfielddrrPython.h)
 target_link_libraries(lightfielddrr PRIVATE LightFieldDRR)
 
 # Each test file is one ctest case; they compare with files written by the lfdrr tool.

@@ -1,0 +1,122 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// lightfielddrr.drr() (from a CT or from a light slab) and read_radiograph().
+#include "lightfielddrrPython.h"
+
+#include "itkLightFieldImageFilter.h"
+#include "itkRadiographReader.h"
+#include "itkRayCastDRRImageFilter.h"
+
+namespace lightfielddrr
+{
+namespace
+{
+py::array
+DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & pose,
+          const std::optional<int> & threads, bool serial, bool raw, double muWater)
+{
+  const auto v = ToSix(pose, "pose");
+  const int  n = Threads(threads);
+  CheckRange(muWater, 1e-6, 10.0, "mu_water");
+  auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
+  filter->SetInput(ct.image);
+  filter->SetGeometry(geometry.geometry);
+  filter->SetPose(v);
+  filter->SetNumberOfThreads(n);
+  filter->SetSerial(serial);
+  filter->SetConvertHUToAttenuation(!raw);
+  filter->SetWaterAttenuation(muWater);
+  filter->SetSumStoredValues(raw);
+  {
+    py::gil_scoped_release release;
+    filter->Update();
+  }
+  DRRImageType::Pointer image = filter->GetOutput();
+  image->DisconnectPipeline();
+  return ToArray(image.GetPointer(), true);
+}
+
+py::array
+DRRFromSlab(const Slab & slab, const Geometry & geometry, const std::vector<double> & pose,
+            const std::optional<int> & threads, bool serial)
+{
+  const auto v = ToSix(pose, "pose");
+  const int  n = Threads(threads);
+  slab.slab->VerifyGeometry(*geometry.geometry, "slab");
+  auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
+  filter->SetInput(slab.slab);
+  filter->SetGeometry(geometry.geometry);
+  filter->SetPose(v);
+  filter->SetNumberOfThreads(n);
+  filter->SetSerial(serial);
+  {
+    py::gil_scoped_release release;
+    filter->Update();
+  }
+  if (filter->GetNumberOfRaysOutside() > 0)
+  {
+    const std::string message = std::to_string(filter->GetNumberOfRaysOutside()) +
+                                " rays left the light slab; their pixels are 0 (was the slab computed for this "
+                                "detector?)";
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) != 0)
+    {
+      throw py::error_already_set();
+    }
+  }
+  DRRImageType::Pointer image = filter->GetOutput();
+  image->DisconnectPipeline();
+  return ToArray(image.GetPointer(), true);
+}
+
+// One overload of drr(): its input (ct or slab), then the arguments both take, then its own and its docstring.
+template <typename Function, typename... Extra>
+void
+DefineDRR(py::module_ & m, Function function, const char * input, const Extra &... extra)
+{
+  m.def("drr",
+        function,
+        py::arg(input),
+        "geometry"_a,
+        "pose"_a = std::vector<double>(6, 0.0),
+        "threads"_a = py::none(),
+        "serial"_a = false,
+        extra...);
+}
+} // namespace
+
+void
+AddDRR(py::module_ & m)
+{
+  DefineDRR(m,
+            &DRRFromCT,
+            "ct",
+            "raw"_a = false,
+            "mu_water"_a = 0.02,
+            "Exact ray-cast DRR (Siddon-Jacobs) of the CT at a pose, as `lfdrr drr --ct`: float32, shape (rows, "
+            "columns). raw sums the stored values instead of converting HU to attenuation.");
+  DefineDRR(m,
+            &DRRFromSlab,
+            "slab",
+            "DRR from a light slab, as `lfdrr drr --slab`; a pose outside the slab's range is refused.");
+  m.def(
+    "read_radiograph",
+    [](const std::string & path) { return ToArray(itk::RadiographReader::Read(path).GetPointer(), true); },
+    "path"_a,
+    "Reads a 2-D image as float32 (rows, columns), as `lfdrr register --xray` does.");
+}
+} // namespace lightfielddrr
