@@ -38,7 +38,8 @@
 #include <map>
 #include <omp.h>
 
-namespace {
+namespace
+{
 using CTType = itk::Image<float, 3>;
 using DRRType = itk::Image<float, 2>;
 using itk::ProjectionGeometry;
@@ -171,7 +172,7 @@ BENCHMARK(BM_ITKRayCastResample)->Arg(256)->Arg(512)->Unit(benchmark::kMilliseco
 void
 BM_LightFieldBackend(benchmark::State & state)
 {
-  const Case & c = GetCase(256);
+  const Case &                   c = GetCase(256);
   static itk::LightSlab::Pointer slab;
   if (!slab)
   {
@@ -181,7 +182,7 @@ BM_LightFieldBackend(benchmark::State & state)
     filter->SetInput(c.ct);
     filter->SetSlabGeometry(geometry);
     filter->Update();
-    slab = filter->GetOutput();
+    slab = filter->GetSlab();
   }
   const bool pool = state.range(0) == 1;
   auto       lf = itk::LightFieldImageFilter<DRRType>::New();

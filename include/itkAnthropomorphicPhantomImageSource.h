@@ -20,7 +20,8 @@
 
 #include "itkImageSource.h"
 
-namespace itk {
+namespace itk
+{
 /** \class AnthropomorphicPhantomImageSource
  * \brief A voxelised chest phantom in Hounsfield units, for demos and tests that need no patient data.
  *

@@ -23,8 +23,10 @@
 
 #include <cmath>
 
-namespace itk {
-namespace phantom_detail {
+namespace itk
+{
+namespace phantom_detail
+{
 inline double
 Sq(double v)
 {

@@ -24,7 +24,8 @@
 #include <functional>
 #include <string>
 
-namespace itk {
+namespace itk
+{
 /** \class AtomicFileWriter
  * \brief Every file the module writes is written through here: into a temporary file beside the target (same
  * extension, so that ITK picks the same writer), checked, then renamed onto the target, so that an interrupted or

@@ -24,7 +24,8 @@
 #include <array>
 #include <string>
 
-namespace itk {
+namespace itk
+{
 /** \class CTVolumeReader
  * \brief Reads a CT volume, any 3-D scalar image ITK reads or a DICOM series folder, as float Hounsfield units,
  * and checks it as the module's filters need it: 3-D, one component, voxels present, finite values, positive

@@ -23,7 +23,8 @@
 #include "itkProjectionGeometry.h"
 #include "itkTransform.h"
 
-namespace itk {
+namespace itk
+{
 /** \class DRRImageSource
  * \brief The base of the DRR projectors (RayCastDRRImageFilter, LightFieldImageFilter): what every DRR of a
  * ProjectionGeometry shares, as rtk::ForwardProjectionImageFilter is the base of RTK's projectors.
@@ -129,9 +130,11 @@ class DRRProjectorFactory
 public:
   using ProjectorType = DRRImageSource<Image<float, 2>>;
   virtual ~DRRProjectorFactory() = default;
-  /** A new projector of this interpolator's data (geometry, pose and threads left to the caller). */
+  /** A new projector of this interpolator's data (geometry, pose and threads left to the caller). `moving` is
+   * the registration's moving image (the CT), which ImageRegistrationMethod has not yet given the interpolator
+   * when the metric initialises; nullptr: the interpolator's own image. */
   virtual ProjectorType::Pointer
-  CreateDRRProjector() const = 0;
+  CreateDRRProjector(const DataObject * moving) const = 0;
 };
 } // namespace itk
 

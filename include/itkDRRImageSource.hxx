@@ -20,7 +20,8 @@
 
 #include "itkDRRImageSource.h"
 
-namespace itk {
+namespace itk
+{
 template <typename TOutputImage>
 DRRImageSource<TOutputImage>::DRRImageSource()
 {
@@ -122,8 +123,8 @@ DRRImageSource<TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "Pose: ";
   if (m_PoseIsSet)
   {
-    os << m_Pose[0] << " " << m_Pose[1] << " " << m_Pose[2] << " " << m_Pose[3] << " " << m_Pose[4] << " "
-       << m_Pose[5] << std::endl;
+    os << m_Pose[0] << " " << m_Pose[1] << " " << m_Pose[2] << " " << m_Pose[3] << " " << m_Pose[4] << " " << m_Pose[5]
+       << std::endl;
   }
   else
   {

@@ -26,7 +26,8 @@
 
 #include <string>
 
-namespace itk {
+namespace itk
+{
 /** \class DRRImageToImageMetricEnums
  * \brief The similarity measures of DRRImageToImageMetric (ITK 5 style enums, printable).
  * \ingroup LightFieldDRR
@@ -47,7 +48,7 @@ public:
   FromShortName(const std::string & name);
 };
 extern LightFieldDRR_EXPORT std::ostream &
-operator<<(std::ostream & out, const DRRImageToImageMetricEnums::Similarity value);
+                            operator<<(std::ostream & out, const DRRImageToImageMetricEnums::Similarity value);
 
 /** \class DRRImageToImageMetric
  * \brief Similarity of a radiograph and the DRR of the CT at the transform's pose: the DRR is rendered in
@@ -58,7 +59,8 @@ operator<<(std::ostream & out, const DRRImageToImageMetricEnums::Similarity valu
  * integrals. This metric instead renders the whole DRR with RayCastDRRImageFilter or LightFieldImageFilter
  * (OpenMP), the projector (a DRRImageSource) that the interpolator given to ImageRegistrationMethod makes
  * (DRRProjectorFactory): a LightFieldInterpolateImageFunction renders from its slab, an
- * ExactRayCastInterpolateImageFunction casts rays through the moving image (the CT) with its HU settings. Then it returns, for minimisation,
+ * ExactRayCastInterpolateImageFunction casts rays through the moving image (the CT) with its HU settings. Then it
+ * returns, for minimisation,
  * - CorrelationCoefficient: \f$-\sum ab / \sqrt{\sum a^2 \sum b^2}\f$, a and b the images less their means;
  * - MutualInformation: \f$-(H(f) + H(g) - H(f, g))\f$ from a joint histogram of NumberOfHistogramBins per
  *   axis, filled with linear (partial-volume) weights so that it varies smoothly with the pose; the bins span
@@ -139,9 +141,8 @@ public:
   void
   GetDerivative(const ParametersType & parameters, DerivativeType & derivative) const override;
   void
-  GetValueAndDerivative(const ParametersType & parameters,
-                        MeasureType &          value,
-                        DerivativeType &       derivative) const override;
+  GetValueAndDerivative(const ParametersType & parameters, MeasureType & value,
+                        DerivativeType & derivative) const override;
   void
   Initialize() override;
 

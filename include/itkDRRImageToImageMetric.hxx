@@ -24,7 +24,8 @@
 #include <algorithm>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 template <typename TFixedImage, typename TMovingImage>
 void
 DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
@@ -38,7 +39,7 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
   if (fixedSize[0] != size[0] || fixedSize[1] != size[1] || fixedSize[2] != 1)
   {
     lfdrrExceptionMacro("the radiograph is " << fixedSize[0] << "x" << fixedSize[1] << "x" << fixedSize[2]
-                                           << " pixels but the detector is " << size[0] << "x" << size[1]);
+                                             << " pixels but the detector is " << size[0] << "x" << size[1]);
   }
   const auto * fixed = this->m_FixedImage->GetBufferPointer();
   m_Radiograph.assign(fixed, fixed + size[0] * size[1]);
@@ -50,7 +51,7 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
     lfdrrExceptionMacro("the interpolator must render DRRs (a LightFieldInterpolateImageFunction or an "
                         "ExactRayCastInterpolateImageFunction)");
   }
-  m_Projector = factory->CreateDRRProjector();
+  m_Projector = factory->CreateDRRProjector(this->m_MovingImage);
   m_Projector->SetGeometry(m_Geometry);
   m_Projector->SetNumberOfThreads(m_NumberOfThreads);
   // The DRR's bins: its range at the starting pose, widened by 10 %.
@@ -106,8 +107,8 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::SetCorrection(const DRRType * 
     const auto & given = correction->GetBufferedRegion().GetSize();
     if (given[0] != size[0] || given[1] != size[1])
     {
-      lfdrrExceptionMacro("the correction is " << given[0] << "x" << given[1] << " pixels but the detector is " << size[0]
-                                             << "x" << size[1]);
+      lfdrrExceptionMacro("the correction is " << given[0] << "x" << given[1] << " pixels but the detector is "
+                                               << size[0] << "x" << size[1]);
     }
     m_CorrectedDRR = DRRType::New();
     m_CorrectedDRR->CopyInformation(correction);
@@ -128,11 +129,8 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::GetValue(const ParametersType 
 
 template <typename TFixedImage, typename TMovingImage>
 auto
-DRRImageToImageMetric<TFixedImage, TMovingImage>::Compare(const float * a,
-                                                          const float * b,
-                                                          std::size_t   n,
-                                                          double        bLow,
-                                                          double        bHigh) const -> MeasureType
+DRRImageToImageMetric<TFixedImage, TMovingImage>::Compare(const float * a, const float * b, std::size_t n, double bLow,
+                                                          double bHigh) const -> MeasureType
 {
   if (m_Similarity == SimilarityEnum::CorrelationCoefficient)
   {

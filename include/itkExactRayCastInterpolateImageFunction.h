@@ -27,7 +27,8 @@
 #include <memory>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 /** \class ExactRayCastInterpolateImageFunction
  * \brief The exact radiological path of a ray through a voxelised volume, as an ITK interpolator.
  *
@@ -146,7 +147,7 @@ public:
   /** A RayCastDRRImageFilter of this interpolator's image, with its HU conversion, threshold and raw setting
    * (DRRProjectorFactory); throws without an input image. */
   ProjectorType::Pointer
-  CreateDRRProjector() const override;
+  CreateDRRProjector(const DataObject * moving) const override;
 
   /** Whether the point lies inside the volume's bounding box (voxel faces included). */
   bool
@@ -189,15 +190,8 @@ private:
    * visit(linear index, a0, a1) for each cell in order.  */
   template <typename TVisitor>
   static void
-  WalkCells(const double    g0[3],
-            const double    dg[3],
-            const double    inverse[3],
-            double          aIn,
-            double          aOut,
-            const int       lo[3],
-            const int       hi[3],
-            const long long stride[3],
-            TVisitor &&     visit);
+  WalkCells(const double g0[3], const double dg[3], const double inverse[3], double aIn, double aOut, const int lo[3],
+            const int hi[3], const long long stride[3], TVisitor && visit);
 
   TransformPointer m_Transform;
   InputPointType   m_FocalPoint;
@@ -209,13 +203,13 @@ private:
   // Voxel weights in buffer order, and the affine map from world points to grid coordinates in which voxel
   // (i, j, k) is the unit cube [i, i+1) x [j, j+1) x [k, k+1).
   std::unique_ptr<float[], LargeFloatBufferDeleter> m_Weights;
-  std::size_t                           m_NumberOfWeights{ 0 };
-  double                                m_WorldToGrid[3][3]{};
-  double                                m_GridOffset[3]{};
-  int                                   m_GridSize[3]{ 0, 0, 0 };
-  long long                             m_VoxelStride[3]{ 0, 0, 0 };
-  int                                   m_OccupiedLow[3]{ 0, 0, 0 };
-  int                                   m_OccupiedHigh[3]{ 0, 0, 0 };
+  std::size_t                                       m_NumberOfWeights{ 0 };
+  double                                            m_WorldToGrid[3][3]{};
+  double                                            m_GridOffset[3]{};
+  int                                               m_GridSize[3]{ 0, 0, 0 };
+  long long                                         m_VoxelStride[3]{ 0, 0, 0 };
+  int                                               m_OccupiedLow[3]{ 0, 0, 0 };
+  int                                               m_OccupiedHigh[3]{ 0, 0, 0 };
 };
 } // namespace itk
 
@@ -227,20 +221,23 @@ private:
 // the filter's header came first and is still being read).
 #include "itkRayCastDRRImageFilter.h"
 
-namespace itk {
+namespace itk
+{
 template <typename TInputImage, typename TOutputImage>
 class RayCastDRRImageFilter;
 
 template <typename TInputImage, typename TCoordRep>
 auto
-ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::CreateDRRProjector() const -> ProjectorType::Pointer
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::CreateDRRProjector(const DataObject * moving) const
+  -> ProjectorType::Pointer
 {
-  if (!this->GetInputImage())
+  const auto * ct = moving ? dynamic_cast<const TInputImage *>(moving) : this->GetInputImage();
+  if (!ct)
   {
-    lfdrrExceptionMacro("ray casting needs the CT as the interpolator's image (the moving image)");
+    lfdrrExceptionMacro("ray casting needs the CT as the moving image");
   }
   auto projector = RayCastDRRImageFilter<TInputImage, Image<float, 2>>::New();
-  projector->SetInput(this->GetInputImage());
+  projector->SetInput(ct);
   projector->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
   projector->SetWaterAttenuation(m_WaterAttenuation);
   projector->SetThreshold(m_Threshold);

@@ -29,7 +29,8 @@
 #include <cstdlib>
 #include <limits>
 
-namespace itk {
+namespace itk
+{
 template <typename TInputImage, typename TCoordRep>
 ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::ExactRayCastInterpolateImageFunction()
 {
@@ -130,10 +131,10 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
   // where the system allows: far fewer TLB misses than with 4 KiB pages (AllocateLargeFloatBuffer).
   m_NumberOfWeights = region.GetNumberOfPixels();
   m_Weights.reset(AllocateLargeFloatBuffer(m_NumberOfWeights));
-  const double                             threshold = m_Threshold;
-  const double                             muWater = m_WaterAttenuation;
-  const bool                               convert = m_ConvertHUToAttenuation;
-  const bool sumAsStored = m_SumStoredValues || threshold == -std::numeric_limits<double>::infinity();
+  const double threshold = m_Threshold;
+  const double muWater = m_WaterAttenuation;
+  const bool   convert = m_ConvertHUToAttenuation;
+  const bool   sumAsStored = m_SumStoredValues || threshold == -std::numeric_limits<double>::infinity();
   ImageRegionConstIterator<InputImageType> it(image, region);
   for (float * w = m_Weights.get(); w != m_Weights.get() + m_NumberOfWeights; ++w)
   {
@@ -198,8 +199,7 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::GetRadius() const 
 
 template <typename TInputImage, typename TCoordRep>
 auto
-ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Evaluate(const PointType & point) const
-  -> OutputType
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Evaluate(const PointType & point) const -> OutputType
 {
   const InputPointType source = m_Transform ? m_Transform->TransformPoint(m_FocalPoint) : m_FocalPoint;
   return static_cast<OutputType>(this->IntegrateRay(source, point));
@@ -234,15 +234,10 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IsInsideVolume(con
 template <typename TInputImage, typename TCoordRep>
 template <typename TVisitor>
 inline void
-ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(const double    g0[3],
-                                                                               const double    dg[3],
-                                                                               const double    inverse[3],
-                                                                               double          aIn,
-                                                                               double          aOut,
-                                                                               const int       lo[3],
-                                                                               const int       hi[3],
-                                                                               const long long stride[3],
-                                                                               TVisitor &&     visit)
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(const double g0[3], const double dg[3],
+                                                                        const double inverse[3], double aIn,
+                                                                        double aOut, const int lo[3], const int hi[3],
+                                                                        const long long stride[3], TVisitor && visit)
 {
   constexpr double infinity = std::numeric_limits<double>::infinity();
   // Per axis: the parameter of the next plane crossing, its increment, the offset step and how many more cells
@@ -338,7 +333,7 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::WalkCells(const do
 template <typename TInputImage, typename TCoordRep>
 double
 ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::IntegrateRay(const InputPointType & source,
-                                                                                  const InputPointType & target) const
+                                                                           const InputPointType & target) const
 {
   if (!m_Weights)
   {

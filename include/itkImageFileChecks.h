@@ -24,7 +24,8 @@
 #include <string>
 #include <vector>
 
-namespace itk {
+namespace itk
+{
 /** \class ImageFileChecks
  * \brief The checks every reader and writer of the module makes of a file before ITK's IO touches it, so that
  * a bad file is refused with one line that names it instead of a crash, a long ITK message or a silently

@@ -27,14 +27,15 @@
 /** Throws an itk::ExceptionObject carrying the caller's file and line whose description is the message
  * alone: one line, no class name and object address (itkExceptionMacro's "ITK ERROR: Class(0x...)"), so that a
  * front end can show it to a user as it is. Usable in member and free functions. */
-#define lfdrrExceptionMacro(x)                                                                                       \
-  {                                                                                                                  \
-    std::ostringstream lfdrrMessage;                                                                                 \
-    lfdrrMessage << x;                                                                                               \
-    throw ::itk::ExceptionObject(__FILE__, __LINE__, lfdrrMessage.str(), ITK_LOCATION);                             \
+#define lfdrrExceptionMacro(x)                                                                                         \
+  {                                                                                                                    \
+    std::ostringstream lfdrrMessage;                                                                                   \
+    lfdrrMessage << x;                                                                                                 \
+    throw ::itk::ExceptionObject(__FILE__, __LINE__, lfdrrMessage.str(), ITK_LOCATION);                                \
   }
 
-namespace itk {
+namespace itk
+{
 /** The most threads any of the module's filters accepts. */
 constexpr int LightFieldDRRMaximumNumberOfThreads = 1024;
 
@@ -56,12 +57,12 @@ RethrowNamingFile(const ExceptionObject & e, const std::string & path, const std
 
 /** `text` without leading and trailing white space. */
 LightFieldDRR_EXPORT std::string
-TrimWhitespace(const std::string & text);
+                     TrimWhitespace(const std::string & text);
 
 /** The first non-empty line of an exception's description, trimmed: ITK's own descriptions span several lines,
  * a user is shown one. */
 LightFieldDRR_EXPORT std::string
-OneLineDescription(const std::string & description);
+                     OneLineDescription(const std::string & description);
 } // namespace itk
 
 #endif

@@ -21,7 +21,8 @@
 #include "itkDRRImageSource.h"
 #include "itkLightSlab.h"
 
-namespace itk {
+namespace itk
+{
 /** \class LightFieldImageFilter
  * \brief Renders a DRR from a light slab by quadrilinear interpolation (the paper's LF and PLF).
  *

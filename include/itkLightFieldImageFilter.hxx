@@ -27,7 +27,8 @@
 #include <atomic>
 #include <thread>
 
-namespace itk {
+namespace itk
+{
 template <typename TOutputImage>
 void
 LightFieldImageFilter<TOutputImage>::SetInput(const LightSlab * slab)

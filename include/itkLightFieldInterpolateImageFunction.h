@@ -25,7 +25,8 @@
 
 #include <atomic>
 
-namespace itk {
+namespace itk
+{
 /** \class LightFieldInterpolateImageFunction
  * \brief A light slab standing in for the ray-cast interpolator inside ResampleImageFilter and
  * ImageRegistrationMethod.
@@ -101,7 +102,7 @@ public:
 
   /** A LightFieldImageFilter of this interpolator's slab (DRRProjectorFactory); throws without a slab. */
   ProjectorType::Pointer
-  CreateDRRProjector() const override
+  CreateDRRProjector(const DataObject *) const override
   {
     if (!m_Slab)
     {

@@ -21,7 +21,8 @@
 #include "itkLightFieldInterpolateImageFunction.h"
 #include "itkLightFieldDRRCommon.h"
 
-namespace itk {
+namespace itk
+{
 template <typename TInputImage, typename TCoordRep>
 LightFieldInterpolateImageFunction<TInputImage, TCoordRep>::LightFieldInterpolateImageFunction()
 {

@@ -28,7 +28,8 @@
 #include <cstdio>
 #include <string>
 
-namespace itk {
+namespace itk
+{
 /** \class LightSlabGeometry
  * \brief The two planes of a light slab (Levoy and Hanrahan's two-plane parameterisation) in CT coordinates.
  *
@@ -86,26 +87,15 @@ public:
   /** Fits the planes to a projection geometry, the 8 corners of the CT's bounding box (world, mm) and a pose
    * range (+/- per axis: mm, mm, mm, degrees, degrees, degrees). Throws if the CT reaches the focal plane. */
   void
-  Fit(const ProjectionGeometry &       geometry,
-      const std::array<PointType, 8> & ctCorners,
-      const RangeType &                range,
-      unsigned int                     focalSizeU,
-      unsigned int                     focalSizeV,
-      unsigned int                     imageSizeS,
-      unsigned int                     imageSizeT,
-      double                           virtualPlaneDistance = 0.0);
+  Fit(const ProjectionGeometry & geometry, const std::array<PointType, 8> & ctCorners, const RangeType & range,
+      unsigned int focalSizeU, unsigned int focalSizeV, unsigned int imageSizeS, unsigned int imageSizeT,
+      double virtualPlaneDistance = 0.0);
 
   /** Fit() to a CT image (the corners of its voxels' bounding box), after checking that the geometry's source
    * lies outside it (ProjectionGeometry::VerifySourceOutside). */
   void
-  Fit(const ProjectionGeometry & geometry,
-      const ImageBase<3> *       ct,
-      const RangeType &          range,
-      unsigned int               focalSizeU,
-      unsigned int               focalSizeV,
-      unsigned int               imageSizeS,
-      unsigned int               imageSizeT,
-      double                     virtualPlaneDistance = 0.0);
+  Fit(const ProjectionGeometry & geometry, const ImageBase<3> * ct, const RangeType & range, unsigned int focalSizeU,
+      unsigned int focalSizeV, unsigned int imageSizeS, unsigned int imageSizeT, double virtualPlaneDistance = 0.0);
 
   /** Throws unless |pose_k| <= range_k on every axis (to 1e-9): the light field is exact to its interpolation
    * only for the poses the slab was fitted to. */

@@ -22,7 +22,8 @@
 #include "itkLightSlab.h"
 #include "itkExactRayCastInterpolateImageFunction.h"
 
-namespace itk {
+namespace itk
+{
 /** \class LightSlabImageFilter
  * \brief Computes a light slab from a CT: one exact ray per (u, v, s, t) sample of a LightSlabGeometry.
  *
@@ -72,12 +73,10 @@ public:
   GetOutput();
   const LightSlab *
   GetOutput() const;
-  /** GetOutput(), after Update(). */
+  /** The slab of the last Update(), detached from the pipeline (sharing the output's samples): what several
+   * registrations on several threads may share, as ITK's pipeline updates are not thread-safe. */
   LightSlab::Pointer
-  GetSlab()
-  {
-    return this->GetOutput();
-  }
+  GetSlab() const;
 
   /** Where the samples go. Required. Its HU settings are used for the ray casts. */
   itkSetConstObjectMacro(SlabGeometry, GeometryType);

@@ -29,7 +29,8 @@
 #include "itkLightFieldDRRCommon.h"
 #include <thread>
 
-namespace itk {
+namespace itk
+{
 template <typename TInputImage>
 LightSlabImageFilter<TInputImage>::LightSlabImageFilter()
 {
@@ -64,6 +65,20 @@ const LightSlab *
 LightSlabImageFilter<TInputImage>::GetOutput() const
 {
   return itkDynamicCastInDebugMode<const LightSlab *>(this->ProcessObject::GetOutput(0));
+}
+
+template <typename TInputImage>
+LightSlab::Pointer
+LightSlabImageFilter<TInputImage>::GetSlab() const
+{
+  const LightSlab * output = this->GetOutput();
+  if (!output->GetGeometry() || !output->GetData())
+  {
+    lfdrrExceptionMacro("the light slab has not been computed (Update() first)");
+  }
+  auto slab = LightSlab::New();
+  slab->SetGeometryAndData(output->GetGeometry(), const_cast<DataType *>(output->GetData()));
+  return slab;
 }
 
 template <typename TInputImage>
@@ -113,7 +128,7 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   if (limit > 0 && need > limit)
   {
     lfdrrExceptionMacro("the light slab needs " << need / (1024 * 1024) << " MiB but only " << limit / (1024 * 1024)
-                                              << " MiB are available; use fewer focal or image-plane samples");
+                                                << " MiB are available; use fewer focal or image-plane samples");
   }
   const auto & size = m_SlabGeometry->GetSize();
   auto         data = DataType::New();

@@ -22,7 +22,8 @@
 
 #include <functional>
 
-namespace itk {
+namespace itk
+{
 /** \class PenalisedImageToImageMetric
  * \brief Wraps an image-to-image metric g and a box of half-widths \f$\varepsilon_i\f$ around nominal
  * parameters \f$x^0\f$, so that an unconstrained optimiser (Powell) stays where the light slab is defined.

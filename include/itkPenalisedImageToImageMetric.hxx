@@ -24,7 +24,8 @@
 #include <algorithm>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 template <typename TFixedImage, typename TMovingImage>
 void
 PenalisedImageToImageMetric<TFixedImage, TMovingImage>::SetBox(const ParametersType & nominal,
@@ -33,7 +34,7 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::SetBox(const ParametersT
   if (nominal.Size() != halfWidths.Size())
   {
     lfdrrExceptionMacro("the box centre has " << nominal.Size() << " parameters but its half-widths "
-                                            << halfWidths.Size());
+                                              << halfWidths.Size());
   }
   for (unsigned int i = 0; i < halfWidths.Size(); ++i)
   {
@@ -142,7 +143,7 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
   if (m_HalfWidths.Size() != m_Metric->GetNumberOfParameters())
   {
     lfdrrExceptionMacro("the box has " << m_HalfWidths.Size() << " parameters but the transform "
-                                     << m_Metric->GetNumberOfParameters());
+                                       << m_Metric->GetNumberOfParameters());
   }
 }
 

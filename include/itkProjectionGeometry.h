@@ -31,7 +31,8 @@
 #include <array>
 #include <string>
 
-namespace itk {
+namespace itk
+{
 /** \class ProjectionGeometry
  * \brief A point source and a flat detector in CT world coordinates (mm), plus the isocenter.
  *
@@ -143,11 +144,7 @@ public:
 
   /** Builds the geometry of a gantry-mounted source and detector; see the class description. */
   static Pointer
-  FromConventional(double              sad,
-                   double              sid,
-                   double              gantryDegrees,
-                   const PointType &   isocenter,
-                   const SizeType &    size,
+  FromConventional(double sad, double sid, double gantryDegrees, const PointType & isocenter, const SizeType & size,
                    const SpacingType & spacing);
 
   /** The motion of the CT for pose v: Euler3DTransform, ZYX order, centred on the isocenter, degrees in. */

@@ -24,7 +24,8 @@
 
 #include <string>
 
-namespace itk {
+namespace itk
+{
 /** \class RadiographReader
  * \brief Reads a radiograph, any 2-D scalar image ITK reads (a 3-D one of a single slice too), as float, and
  * checks it: one component, finite pixels, and (CheckForGeometry) the geometry's detector grid.

@@ -29,7 +29,8 @@
 
 #include <functional>
 
-namespace itk {
+namespace itk
+{
 /** \class RadiographRegistrationEnums
  * \brief How RadiographRegistration renders its DRRs (ITK 5 style enum, printable).
  * \ingroup LightFieldDRR
@@ -54,7 +55,7 @@ public:
   FromShortName(const std::string & name);
 };
 extern LightFieldDRR_EXPORT std::ostream &
-operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value);
+                            operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value);
 
 /** \class RadiographRegistration
  * \brief 2D-3D registration of one radiograph to a CT, wired as the paper designs it: ImageRegistrationMethod
@@ -63,14 +64,13 @@ operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value);
  *
  * The radiograph is the fixed image, as a one-slice 3-D image on the detector plane; the CT is the moving
  * image; the transform maps the detector into the CT, so it is the inverse \f$G^{-1}\f$ of the pose motion,
- * and GetPose() reports the pose \f$v\f$ of docs/CONVENTIONS.md §2 (mm, degrees). The penalty box is \f$\pm\varepsilon\f$
- * (SetRange) on the pose (mapped to and from the transform's parameters, PenalisedImageToImageMetric::
- * SetBoxCoordinates), around the nominal pose, within the light slab's range, widened by 5 % (SetBoxMargin):
- * a true pose on the range's boundary then lies inside the box, not in the penalty's wall, where Powell's
- * combined directions stall. The light slab covers the
- * widened box: LightSlabGeometry::Fit pads its planes by 5 % of their extent, which is more.
- * Scales make a unit step 1 mm or 1 degree; Powell's line (step) tolerance is 0.1 (the paper's), its value
- * tolerance 1e-6, at most 100 iterations; all settable.
+ * and GetPose() reports the pose \f$v\f$ of docs/CONVENTIONS.md §2 (mm, degrees). The penalty box is
+ * \f$\pm\varepsilon\f$ (SetRange) on the pose (mapped to and from the transform's parameters,
+ * PenalisedImageToImageMetric:: SetBoxCoordinates), around the nominal pose, within the light slab's range, widened by
+ * 5 % (SetBoxMargin): a true pose on the range's boundary then lies inside the box, not in the penalty's wall, where
+ * Powell's combined directions stall. The light slab covers the widened box: LightSlabGeometry::Fit pads its planes by
+ * 5 % of their extent, which is more. Scales make a unit step 1 mm or 1 degree; Powell's line (step) tolerance is 0.1
+ * (the paper's), its value tolerance 1e-6, at most 100 iterations; all settable.
  *
  * A second Powell run, from the first one's result with fresh (axis) directions, a step of 0.25 and a line
  * tolerance of 0.01 (SetRefinementStepTolerance; 0 turns it off), refines the pose. A single projection sees
@@ -237,9 +237,7 @@ public:
   /** The mean target registration error (mm, docs/CONVENTIONS.md §9): the mean distance between the points moved by
    * the exact and by the found pose. */
   static double
-  MeanTargetRegistrationError(const ProjectionGeometry &                         geometry,
-                              const PoseType &                                   exact,
-                              const PoseType &                                   found,
+  MeanTargetRegistrationError(const ProjectionGeometry & geometry, const PoseType & exact, const PoseType & found,
                               const std::vector<ProjectionGeometry::PointType> & points);
 
   /** The pose v whose motion's inverse is `transform`, and back. */
@@ -274,9 +272,7 @@ private:
   ConfigureOptimizer();
   /** The defect correction of the light field by exact ray casts, at most NumberOfCorrections rounds. */
   void
-  CorrectByRayCasts(RegistrationMethodType *                    registration,
-                    MetricType *                                similarity,
-                    TransformType *                             transform,
+  CorrectByRayCasts(RegistrationMethodType * registration, MetricType * similarity, TransformType * transform,
                     const std::function<void(double, double)> & run);
 
   CTImageType::ConstPointer        m_CT;

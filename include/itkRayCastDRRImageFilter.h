@@ -22,7 +22,8 @@
 #include "itkProjectionGeometry.h"
 #include "itkExactRayCastInterpolateImageFunction.h"
 
-namespace itk {
+namespace itk
+{
 /** \class RayCastDRRImageFilter
  * \brief Renders a DRR from a CT by casting one exact Siddon-Jacobs ray per detector pixel.
  *
@@ -31,8 +32,9 @@ namespace itk {
  * the radiological path of the ray from the source to the pixel centre, computed by
  * ExactRayCastInterpolateImageFunction::IntegrateRay().
  *
- * The pose (SetTransform) is the motion \f$G\f$ of the CT (docs/CONVENTIONS.md §2: ProjectionGeometry::MakePoseTransform());
- * the rays are moved by \f$G^{-1}\f$ instead of the volume, so the CT is never resampled.
+ * The pose (SetTransform) is the motion \f$G\f$ of the CT (docs/CONVENTIONS.md §2:
+ * ProjectionGeometry::MakePoseTransform()); the rays are moved by \f$G^{-1}\f$ instead of the volume, so the CT is
+ * never resampled.
  *
  * Pixels are rendered in parallel with OpenMP, tile by tile (16 x 16 rays share cache lines), with
  * NumberOfThreads threads (0: all cores), or serially when Serial is on; the paper calls the two PRC and RC.

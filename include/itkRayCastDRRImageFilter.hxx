@@ -24,7 +24,8 @@
 #include "itkLightFieldDRRCommon.h"
 #include <thread>
 
-namespace itk {
+namespace itk
+{
 template <typename TInputImage, typename TOutputImage>
 void
 RayCastDRRImageFilter<TInputImage, TOutputImage>::SetInput(const InputImageType * ct)
@@ -77,7 +78,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   }
 
   const auto inverse = this->GetInverseMotion();
-  auto       toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
+  auto toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
   const auto source = toCT(this->GetGeometry()->GetSourcePoint());
   if (m_Interpolator->IsInsideVolume(source))
   {

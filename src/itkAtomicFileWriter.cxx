@@ -37,8 +37,10 @@
 #  include <unistd.h>
 #endif
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 // The temporary being written, removed by the signal handler; fixed storage, as a handler may not allocate.
 char g_TemporaryPath[4096] = { 0 };
 char g_Message[256] = "interrupted; no partial file left\n";

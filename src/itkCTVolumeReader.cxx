@@ -28,7 +28,8 @@
 #include <algorithm>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 CTVolumeReader::ImageType::Pointer
 CTVolumeReader::Read(const std::string & path)
 {

@@ -18,7 +18,8 @@
 #include "itkDRRImageToImageMetric.h"
 #include "itkLightFieldDRRCommon.h"
 
-namespace itk {
+namespace itk
+{
 std::string
 DRRImageToImageMetricEnums::ToShortName(Similarity similarity)
 {

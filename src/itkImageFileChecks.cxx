@@ -27,8 +27,10 @@
 #include <fstream>
 #include <regex>
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 using itk::TrimWhitespace;
 
 bool

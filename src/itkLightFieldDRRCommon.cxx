@@ -23,7 +23,8 @@
 #  include <omp.h>
 #endif
 
-namespace itk {
+namespace itk
+{
 int
 LightFieldDRRNumberOfThreads(int requested)
 {

@@ -27,9 +27,10 @@
 #include <random>
 #include <sstream>
 
-namespace itk {
-namespace {
-} // namespace
+namespace itk
+{
+namespace
+{} // namespace
 
 LightSlabGeometry::LightSlabGeometry()
 {
@@ -43,14 +44,9 @@ LightSlabGeometry::LightSlabGeometry()
 }
 
 void
-LightSlabGeometry::Fit(const ProjectionGeometry &       geometry,
-                       const std::array<PointType, 8> & ctCorners,
-                       const RangeType &                range,
-                       unsigned int                     nu,
-                       unsigned int                     nv,
-                       unsigned int                     ns,
-                       unsigned int                     nt,
-                       double                           virtualPlaneDistance)
+LightSlabGeometry::Fit(const ProjectionGeometry & geometry, const std::array<PointType, 8> & ctCorners,
+                       const RangeType & range, unsigned int nu, unsigned int nv, unsigned int ns, unsigned int nt,
+                       double virtualPlaneDistance)
 {
   geometry.Validate();
   for (unsigned int n : { nu, nv, ns, nt })
@@ -92,7 +88,8 @@ LightSlabGeometry::Fit(const ProjectionGeometry &       geometry,
                              2.0 * isoDepth * std::sin(0.5 * std::min(maxAngle * std::sqrt(3.0), Math::pi));
   if (!(nearest > sourceShift + 1.0))
   {
-    lfdrrExceptionMacro("the CT reaches the focal plane (it must lie beyond the source by more than the largest pose shift)");
+    lfdrrExceptionMacro(
+      "the CT reaches the focal plane (it must lie beyond the source by more than the largest pose shift)");
   }
   m_VirtualPlaneDistance = virtualPlaneDistance > 0.0 ? virtualPlaneDistance : isoDepth;
   m_EffectivePlaneDistance = farthest + sourceShift;
@@ -174,14 +171,8 @@ LightSlabGeometry::Fit(const ProjectionGeometry &       geometry,
 }
 
 void
-LightSlabGeometry::Fit(const ProjectionGeometry & geometry,
-                       const ImageBase<3> *       ct,
-                       const RangeType &          range,
-                       unsigned int               nu,
-                       unsigned int               nv,
-                       unsigned int               ns,
-                       unsigned int               nt,
-                       double                     virtualPlaneDistance)
+LightSlabGeometry::Fit(const ProjectionGeometry & geometry, const ImageBase<3> * ct, const RangeType & range,
+                       unsigned int nu, unsigned int nv, unsigned int ns, unsigned int nt, double virtualPlaneDistance)
 {
   geometry.VerifySourceOutside(ct);
   this->Fit(geometry, CTVolumeReader::Corners(ct), range, nu, nv, ns, nt, virtualPlaneDistance);
@@ -227,13 +218,13 @@ LightSlabGeometry::VerifyProjectionGeometry(const ProjectionGeometry & geometry,
   if ((m_Source - geometry.GetSourcePoint()).GetNorm() > SourceTolerance ||
       (m_Normal - normal).GetNorm() > NormalTolerance)
   {
-    lfdrrExceptionMacro(slabName << ": the light slab was computed for another geometry (its source or beam axis differ)");
+    lfdrrExceptionMacro(
+      slabName << ": the light slab was computed for another geometry (its source or beam axis differ)");
   }
 }
 
 void
-LightSlabGeometry::VerifyCTFingerprint(const std::string & actual,
-                                       const std::string & slabName,
+LightSlabGeometry::VerifyCTFingerprint(const std::string & actual, const std::string & slabName,
                                        const std::string & ctName) const
 {
   if (m_CTFingerprint.empty() || m_CTFingerprint == actual)
@@ -242,10 +233,10 @@ LightSlabGeometry::VerifyCTFingerprint(const std::string & actual,
   }
   const std::string recordedSize = m_CTFingerprint.substr(0, m_CTFingerprint.find(' '));
   const std::string actualSize = actual.substr(0, actual.find(' '));
-  lfdrrExceptionMacro(slabName << ": the light slab was computed from another CT ("
-                               << (recordedSize == actualSize ? "of the same size, other voxels"
-                                                              : recordedSize + " voxels")
-                               << "), not from " << ctName << " (" << actualSize << ")");
+  lfdrrExceptionMacro(
+    slabName << ": the light slab was computed from another CT ("
+             << (recordedSize == actualSize ? "of the same size, other voxels" : recordedSize + " voxels")
+             << "), not from " << ctName << " (" << actualSize << ")");
 }
 
 bool

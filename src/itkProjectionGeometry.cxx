@@ -31,8 +31,10 @@
 #include <sstream>
 #include <unistd.h>
 
-namespace itk {
-namespace {
+namespace itk
+{
+namespace
+{
 using json = nlohmann::json;
 
 
@@ -153,7 +155,7 @@ ProjectionGeometry::Validate() const
   if (m_DetectorSize[0] > MaximumDetectorSide || m_DetectorSize[1] > MaximumDetectorSide)
   {
     lfdrrExceptionMacro("detector size " + std::to_string(m_DetectorSize[0]) + "x" + std::to_string(m_DetectorSize[1]) +
-         " exceeds the limit of " + std::to_string(MaximumDetectorSide) + " pixels per side");
+                        " exceeds the limit of " + std::to_string(MaximumDetectorSide) + " pixels per side");
   }
   const VectorType n = this->GetDetectorNormal();
   const double     distance = (m_DetectorOrigin - m_SourcePoint) * n;
@@ -173,7 +175,8 @@ ProjectionGeometry::Validate() const
   }
   if (toIso * beam <= 0.0)
   {
-    lfdrrExceptionMacro("the detector lies behind the source (the isocenter and the detector are on opposite sides of it)");
+    lfdrrExceptionMacro(
+      "the detector lies behind the source (the isocenter and the detector are on opposite sides of it)");
   }
   if ((this->GetDetectorCenter() - m_Isocenter) * beam <= 0.0)
   {
@@ -182,12 +185,8 @@ ProjectionGeometry::Validate() const
 }
 
 ProjectionGeometry::Pointer
-ProjectionGeometry::FromConventional(double              sad,
-                                     double              sid,
-                                     double              gantryDegrees,
-                                     const PointType &   isocenter,
-                                     const SizeType &    size,
-                                     const SpacingType & spacing)
+ProjectionGeometry::FromConventional(double sad, double sid, double gantryDegrees, const PointType & isocenter,
+                                     const SizeType & size, const SpacingType & spacing)
 {
   if (!std::isfinite(sad) || !std::isfinite(sid) || !std::isfinite(gantryDegrees) || !(sad > 0.0))
   {
@@ -295,7 +294,8 @@ ProjectionGeometry::FromJSONString(const std::string & text, const std::string &
   {
     if (sz[k] < 1.0 || sz[k] != std::floor(sz[k]) || sz[k] > static_cast<double>(MaximumDetectorSide))
     {
-      lfdrrExceptionMacro(src + ": 'detector.size' must hold two whole numbers from 1 to " + std::to_string(MaximumDetectorSide));
+      lfdrrExceptionMacro(src + ": 'detector.size' must hold two whole numbers from 1 to " +
+                          std::to_string(MaximumDetectorSide));
     }
   }
   for (unsigned int k = 0; k < 3; ++k)

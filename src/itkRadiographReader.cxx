@@ -25,7 +25,8 @@
 #include <algorithm>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 RadiographReader::ImageType::Pointer
 RadiographReader::Read(const std::string & path)
 {
@@ -40,8 +41,7 @@ RadiographReader::Read(const std::string & path)
     const bool flat3D = io->GetNumberOfDimensions() == 3 && io->GetDimensions(2) == 1;
     if (io->GetNumberOfDimensions() != 2 && !flat3D)
     {
-      lfdrrExceptionMacro(path << ": a radiograph must be 2-D, this image is " << io->GetNumberOfDimensions()
-                               << "-D");
+      lfdrrExceptionMacro(path << ": a radiograph must be 2-D, this image is " << io->GetNumberOfDimensions() << "-D");
     }
     if (io->GetNumberOfComponents() != 1)
     {
@@ -65,9 +65,8 @@ RadiographReader::Read(const std::string & path)
 }
 
 void
-RadiographReader::CheckForGeometry(const ImageType *          radiograph,
-                                   const ProjectionGeometry & geometry,
-                                   const std::string &        name)
+RadiographReader::CheckForGeometry(const ImageType * radiograph, const ProjectionGeometry & geometry,
+                                   const std::string & name)
 {
   const auto & detector = geometry.GetDetectorSize();
   const auto & size = radiograph->GetLargestPossibleRegion().GetSize();

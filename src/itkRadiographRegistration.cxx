@@ -26,7 +26,8 @@
 #include <functional>
 #include <cmath>
 
-namespace itk {
+namespace itk
+{
 std::string
 RadiographRegistrationEnums::ToName(Method method)
 {
@@ -76,7 +77,9 @@ operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value)
   return out << "INVALID VALUE FOR itk::RadiographRegistrationEnums::Method";
 }
 
-RadiographRegistration::RadiographRegistration() : m_Optimizer(PowellOptimizer::New()) {}
+RadiographRegistration::RadiographRegistration()
+  : m_Optimizer(PowellOptimizer::New())
+{}
 
 double
 RadiographRegistration::TotalError(const PoseType & exact, const PoseType & found, const RangeType & range)
@@ -91,8 +94,7 @@ RadiographRegistration::TotalError(const PoseType & exact, const PoseType & foun
 }
 
 double
-RadiographRegistration::MeanTargetRegistrationError(const ProjectionGeometry &                         geometry,
-                                                    const PoseType &                                   exact,
+RadiographRegistration::MeanTargetRegistrationError(const ProjectionGeometry & geometry, const PoseType & exact,
                                                     const PoseType &                                   found,
                                                     const std::vector<ProjectionGeometry::PointType> & points)
 {
@@ -147,8 +149,8 @@ RadiographRegistration::SetSettings(const Settings & settings)
 RadiographRegistration::Settings
 RadiographRegistration::GetSettings() const
 {
-  return { m_Similarity, m_InitialPose,       m_Range,
-           m_NumberOfThreads, m_StepTolerance, m_MaximumIterations, m_NumberOfCorrections };
+  return { m_Similarity,        m_InitialPose,        m_Range, m_NumberOfThreads, m_StepTolerance,
+           m_MaximumIterations, m_NumberOfCorrections };
 }
 
 RadiographRegistration::MethodEnum
@@ -199,7 +201,8 @@ RadiographRegistration::VerifyInputs() const
   if (size[0] != detector[0] || size[1] != detector[1])
   {
     lfdrrExceptionMacro("the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
-         " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" + std::to_string(detector[1]));
+                        " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" +
+                        std::to_string(detector[1]));
   }
   for (int k = 0; k < 6; ++k)
   {
@@ -222,7 +225,6 @@ RadiographRegistration::VerifyInputs() const
       m_Slab->VerifyCT(m_CT.GetPointer(), m_SlabName, m_CTName);
     }
   }
-
 }
 
 RadiographRegistration::CTImageType::Pointer
@@ -334,7 +336,7 @@ RadiographRegistration::MakePenalisedMetric(MetricType * similarity) const
 void
 RadiographRegistration::ConfigureOptimizer()
 {
-  const double radian = Math::pi / 180.0;
+  const double                radian = Math::pi / 180.0;
   PowellOptimizer::ScalesType scales(6);
   for (int k = 0; k < 3; ++k)
   {
@@ -347,61 +349,58 @@ RadiographRegistration::ConfigureOptimizer()
   m_Optimizer->SetValueTolerance(m_ValueTolerance);
   m_Optimizer->SetMaximumIteration(m_MaximumIterations);
   m_Optimizer->MaximizeOff();
-
 }
 
 void
-RadiographRegistration::CorrectByRayCasts(RegistrationMethodType * registration,
-                                          MetricType *             similarity,
-                                          TransformType *          transform,
-                                          const std::function<void(double, double)> & run)
+RadiographRegistration::CorrectByRayCasts(RegistrationMethodType * registration, MetricType * similarity,
+                                          TransformType * transform, const std::function<void(double, double)> & run)
 {
   const auto & detector = m_Geometry->GetDetectorSize();
-  auto rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
-      rayCast->SetInput(m_CT);
-      rayCast->SetGeometry(m_Geometry);
-      rayCast->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
-      rayCast->SetWaterAttenuation(m_WaterAttenuation);
-      rayCast->SetNumberOfThreads(m_NumberOfThreads);
-      const double tolerance = m_RefinementStepTolerance > 0.0 ? m_RefinementStepTolerance : m_StepTolerance;
-      for (unsigned int c = 0; c < m_NumberOfCorrections; ++c)
-      {
-        const auto parameters = registration->GetLastTransformParameters();
-        transform->SetParameters(parameters);
-        rayCast->SetTransform(transform->GetInverseTransform());
-        rayCast->Update();
-        similarity->SetCorrection(nullptr);
-        similarity->GetValue(parameters);
-        auto correction = RadiographType::New();
-        correction->CopyInformation(rayCast->GetOutput());
-        correction->SetRegions(rayCast->GetOutput()->GetBufferedRegion());
-        correction->Allocate();
-        const float * exact = rayCast->GetOutput()->GetBufferPointer();
-        const float * field = similarity->GetLastDRR()->GetBufferPointer();
-        float *       d = correction->GetBufferPointer();
-        for (std::size_t k = 0; k < detector[0] * detector[1]; ++k)
-        {
-          d[k] = exact[k] - field[k];
-        }
-        similarity->SetCorrection(correction);
-        m_NumberOfEvaluations += 2;
-        run(m_RefinementStepLength, tolerance);
-        // Stop when the round moved the pose by less than the paper's tolerance on every axis.
-        transform->SetParameters(registration->GetLastTransformParameters());
-        const PoseType after = PoseFromTransform(transform);
-        transform->SetParameters(parameters);
-        const PoseType before = PoseFromTransform(transform);
-        ++m_NumberOfCorrectionRounds;
-        bool moved = false;
-        for (int k = 0; k < 6; ++k)
-        {
-          moved = moved || std::abs(after[k] - before[k]) >= m_StepTolerance;
-        }
-        if (!moved)
-        {
-          break;
-        }
-      }
+  auto         rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
+  rayCast->SetInput(m_CT);
+  rayCast->SetGeometry(m_Geometry);
+  rayCast->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
+  rayCast->SetWaterAttenuation(m_WaterAttenuation);
+  rayCast->SetNumberOfThreads(m_NumberOfThreads);
+  const double tolerance = m_RefinementStepTolerance > 0.0 ? m_RefinementStepTolerance : m_StepTolerance;
+  for (unsigned int c = 0; c < m_NumberOfCorrections; ++c)
+  {
+    const auto parameters = registration->GetLastTransformParameters();
+    transform->SetParameters(parameters);
+    rayCast->SetTransform(transform->GetInverseTransform());
+    rayCast->Update();
+    similarity->SetCorrection(nullptr);
+    similarity->GetValue(parameters);
+    auto correction = RadiographType::New();
+    correction->CopyInformation(rayCast->GetOutput());
+    correction->SetRegions(rayCast->GetOutput()->GetBufferedRegion());
+    correction->Allocate();
+    const float * exact = rayCast->GetOutput()->GetBufferPointer();
+    const float * field = similarity->GetLastDRR()->GetBufferPointer();
+    float *       d = correction->GetBufferPointer();
+    for (std::size_t k = 0; k < detector[0] * detector[1]; ++k)
+    {
+      d[k] = exact[k] - field[k];
+    }
+    similarity->SetCorrection(correction);
+    m_NumberOfEvaluations += 2;
+    run(m_RefinementStepLength, tolerance);
+    // Stop when the round moved the pose by less than the paper's tolerance on every axis.
+    transform->SetParameters(registration->GetLastTransformParameters());
+    const PoseType after = PoseFromTransform(transform);
+    transform->SetParameters(parameters);
+    const PoseType before = PoseFromTransform(transform);
+    ++m_NumberOfCorrectionRounds;
+    bool moved = false;
+    for (int k = 0; k < 6; ++k)
+    {
+      moved = moved || std::abs(after[k] - before[k]) >= m_StepTolerance;
+    }
+    if (!moved)
+    {
+      break;
+    }
+  }
 }
 
 void

@@ -29,7 +29,8 @@
 
 using namespace lfdrr_test;
 
-namespace {
+namespace
+{
 using InterpolatorType = itk::ExactRayCastInterpolateImageFunction<VolumeType, double>;
 constexpr double kRelTol = 1e-4;
 constexpr float  kMu = 0.02f;
@@ -402,18 +403,14 @@ TEST(ExactRayCast, HounsfieldConversionAndThreshold)
   EXPECT_NEAR(interp->IntegrateRay(s, p), 11 * 0.01, 1e-6);
 }
 
-namespace {
+namespace
+{
 // The DRR set-up of ITK's DigitallyReconstructedRadiograph1 example: a one-slice output image in the CT's
 // space, a transform on the CT and a focal point, with any interpolator.
 template <typename TInterpolator>
 VolumeType::Pointer
-ResampleDRR(const VolumeType *                    ct,
-            TInterpolator *                       interp,
-            const itk::Euler3DTransform<double> * transform,
-            const PointType &                     focal,
-            double                                planeZ,
-            unsigned int                          n,
-            double                                pixel)
+ResampleDRR(const VolumeType * ct, TInterpolator * interp, const itk::Euler3DTransform<double> * transform,
+            const PointType & focal, double planeZ, unsigned int n, double pixel)
 {
   interp->SetTransform(const_cast<itk::Euler3DTransform<double> *>(transform));
   interp->SetFocalPoint(focal);

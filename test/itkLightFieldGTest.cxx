@@ -33,7 +33,8 @@
 
 using namespace lfdrr_test;
 
-namespace {
+namespace
+{
 using itk::LightSlab;
 using itk::LightSlabGeometry;
 using itk::ProjectionGeometry;
@@ -64,7 +65,8 @@ GetScene()
   scene.geometry =
     ProjectionGeometry::FromConventional(1000, 1500, 20, iso, { { 40, 32 } }, ProjectionGeometry::SpacingType(10.0));
   scene.slabGeometry = LightSlabGeometry::New();
-  scene.slabGeometry->Fit(*scene.geometry, itk::CTVolumeReader::Corners(scene.ct), { { 5, 5, 5, 5, 5, 5 } }, 6, 5, 48, 40);
+  scene.slabGeometry->Fit(
+    *scene.geometry, itk::CTVolumeReader::Corners(scene.ct), { { 5, 5, 5, 5, 5, 5 } }, 6, 5, 48, 40);
   auto filter = itk::LightSlabImageFilter<VolumeType>::New();
   filter->SetInput(scene.ct);
   filter->SetSlabGeometry(scene.slabGeometry);
@@ -110,7 +112,8 @@ TEST(LightSlabGeometry, EveryRayOfEveryPoseInTheRangeFallsInsideTheSlab)
       }
     }
   }
-  EXPECT_THROW(LightSlabGeometry::New()->Fit(*s.geometry, itk::CTVolumeReader::Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 1, 5, 8, 8),
+  EXPECT_THROW(LightSlabGeometry::New()->Fit(
+                 *s.geometry, itk::CTVolumeReader::Corners(s.ct), { { 5, 5, 5, 5, 5, 5 } }, 1, 5, 8, 8),
                itk::ExceptionObject);
 }
 
@@ -502,7 +505,8 @@ TEST(LightSlabImageFilter, SameSlabWhateverTheThreadCount)
   one->SetNumberOfThreads(1);
   one->Update();
   const size_t bytes = s.slabGeometry->GetNumberOfBytes();
-  EXPECT_EQ(std::memcmp(one->GetOutput()->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), bytes), 0);
+  EXPECT_EQ(std::memcmp(one->GetOutput()->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), bytes),
+            0);
 }
 
 // The slab filter's output is a LightSlab in the pipeline: updating the DRR computes the slab, and a new slab
@@ -522,9 +526,9 @@ TEST(LightFieldImageFilter, PipelineFromTheCTAndPoseVectors)
   lf->Update();
   ASSERT_NE(slabFilter->GetOutput()->GetData(), nullptr);
   const auto bytes = s.slab->GetGeometry()->GetNumberOfBytes();
-  EXPECT_EQ(std::memcmp(slabFilter->GetOutput()->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(),
-                        bytes),
-            0);
+  EXPECT_EQ(
+    std::memcmp(slabFilter->GetOutput()->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), bytes),
+    0);
 
   auto byTransform = itk::LightFieldImageFilter<DRRType>::New();
   byTransform->SetInput(s.slab);
@@ -532,16 +536,16 @@ TEST(LightFieldImageFilter, PipelineFromTheCTAndPoseVectors)
   byTransform->SetTransform(s.geometry->MakePoseTransform(pose));
   byTransform->Update();
   const auto n = lf->GetOutput()->GetBufferedRegion().GetNumberOfPixels();
-  EXPECT_EQ(std::memcmp(lf->GetOutput()->GetBufferPointer(), byTransform->GetOutput()->GetBufferPointer(),
-                        n * sizeof(float)),
-            0);
+  EXPECT_EQ(
+    std::memcmp(lf->GetOutput()->GetBufferPointer(), byTransform->GetOutput()->GetBufferPointer(), n * sizeof(float)),
+    0);
   // ITK's thread pool instead of OpenMP: the same bits.
   byTransform->UseITKThreadPoolOn();
   byTransform->SetNumberOfThreads(3);
   byTransform->Update();
-  EXPECT_EQ(std::memcmp(lf->GetOutput()->GetBufferPointer(), byTransform->GetOutput()->GetBufferPointer(),
-                        n * sizeof(float)),
-            0);
+  EXPECT_EQ(
+    std::memcmp(lf->GetOutput()->GetBufferPointer(), byTransform->GetOutput()->GetBufferPointer(), n * sizeof(float)),
+    0);
   ProjectionGeometry::PoseType given;
   EXPECT_TRUE(lf->GetPose(given));
   EXPECT_FALSE(byTransform->GetPose(given));

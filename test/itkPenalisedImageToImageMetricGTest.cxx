@@ -28,7 +28,8 @@
 
 #include <gtest/gtest.h>
 
-namespace {
+namespace
+{
 using ImageType = itk::Image<float, 2>;
 using TransformType = itk::TranslationTransform<double, 2>;
 using CCType = itk::NormalizedCorrelationImageToImageMetric<ImageType, ImageType>;
@@ -150,7 +151,8 @@ TEST(PenalisedImageToImageMetric, BoxInOtherCoordinates)
   EXPECT_THROW(s.metric->SetBoxCoordinates(toBox, nullptr), itk::ExceptionObject);
 }
 
-namespace {
+namespace
+{
 ParametersType
 Register(double sx, double sy)
 {

@@ -21,7 +21,8 @@
 
 #include <fstream>
 
-namespace {
+namespace
+{
 using itk::ProjectionGeometry;
 
 ProjectionGeometry::Pointer

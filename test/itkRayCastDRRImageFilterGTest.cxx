@@ -27,7 +27,8 @@
 
 using namespace lfdrr_test;
 
-namespace {
+namespace
+{
 using FilterType = itk::RayCastDRRImageFilter<VolumeType, DRRType>;
 using itk::ProjectionGeometry;
 
@@ -50,11 +51,8 @@ Geometry(double gantry, unsigned int n, double pixel)
 }
 
 DRRType::Pointer
-Render(const VolumeType *                   ct,
-       const ProjectionGeometry *           g,
-       const itk::Transform<double, 3, 3> * pose,
-       int                                  threads,
-       bool                                 serial = false)
+Render(const VolumeType * ct, const ProjectionGeometry * g, const itk::Transform<double, 3, 3> * pose, int threads,
+       bool serial = false)
 {
   auto filter = FilterType::New();
   filter->SetInput(ct);

@@ -35,7 +35,8 @@
 
 using namespace lfdrr_test;
 
-namespace {
+namespace
+{
 using FilterType = itk::RayCastDRRImageFilter<VolumeType, DRRType>;
 using itk::ProjectionGeometry;
 
@@ -86,10 +87,8 @@ SmallGeometry(const VolumeType * ct)
 }
 
 DRRType::Pointer
-Render(const VolumeType *                   ct,
-       const ProjectionGeometry *           g,
-       const itk::Transform<double, 3, 3> * pose = nullptr,
-       int                                  threads = 0)
+Render(const VolumeType * ct, const ProjectionGeometry * g, const itk::Transform<double, 3, 3> * pose = nullptr,
+       int threads = 0)
 {
   auto filter = FilterType::New();
   filter->SetInput(ct);
@@ -205,7 +204,8 @@ TEST(RealData, PoseEqualsTheDRROfTheMovedChest)
   EXPECT_LT(inverse, ncc - 0.01);
 }
 
-namespace {
+namespace
+{
 // Runs a shell command quietly; returns its exit status.
 int
 Shell(const std::string & command)
@@ -330,14 +330,12 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
 #include "itkLightFieldImageFilter.h"
 #include "itkLightSlabImageFilter.h"
 
-namespace {
+namespace
+{
 // A light slab over +/-5 mm, 5 degrees with focal x focal and image x image samples.
 itk::LightSlab::Pointer
-MakeSlab(const VolumeType *               ct,
-         const ProjectionGeometry &       g,
-         const std::array<PointType, 8> & corners,
-         unsigned int                     focal,
-         unsigned int                     image)
+MakeSlab(const VolumeType * ct, const ProjectionGeometry & g, const std::array<PointType, 8> & corners,
+         unsigned int focal, unsigned int image)
 {
   auto slabGeometry = itk::LightSlabGeometry::New();
   slabGeometry->Fit(g, corners, { { 5, 5, 5, 5, 5, 5 } }, focal, focal, image, image);
@@ -358,8 +356,11 @@ TEST(RealData, LightFieldPSNRAtTheDefaultResolution)
   auto       g = ProjectionGeometry::FromConventional(
     1000, 1500, 0, itk::CTVolumeReader::Center(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
   auto lf = itk::LightFieldImageFilter<DRRType>::New();
-  lf->SetInput(
-    MakeSlab(ct, *g, itk::CTVolumeReader::Corners(ct), itk::LightSlabGeometry::DefaultFocalSize, itk::LightSlabGeometry::DefaultImageSize));
+  lf->SetInput(MakeSlab(ct,
+                        *g,
+                        itk::CTVolumeReader::Corners(ct),
+                        itk::LightSlabGeometry::DefaultFocalSize,
+                        itk::LightSlabGeometry::DefaultImageSize));
   lf->SetGeometry(g);
   const auto poses = RandomPoses(42, 5, 5.0);
   for (int k = 0; k < 5; ++k)

@@ -30,7 +30,8 @@
 #include <thread>
 #include <vector>
 
-namespace {
+namespace
+{
 using CTType = itk::Image<float, 3>;
 using RegistrationType = itk::RadiographRegistration;
 
@@ -43,10 +44,8 @@ struct Outcome
 };
 
 Outcome
-Register(const itk::LightSlab *                   slab,
-         const itk::ProjectionGeometry *          geometry,
-         const RegistrationType::RadiographType * radiograph,
-         RegistrationType::SimilarityEnum         similarity)
+Register(const itk::LightSlab * slab, const itk::ProjectionGeometry * geometry,
+         const RegistrationType::RadiographType * radiograph, RegistrationType::SimilarityEnum similarity)
 {
   auto registration = RegistrationType::New();
   registration->SetSlab(slab);

@@ -30,18 +30,16 @@
 #include <limits>
 #include <string>
 
-namespace lfdrr_test {
+namespace lfdrr_test
+{
 using VolumeType = itk::Image<float, 3>;
 using DRRType = itk::Image<float, 2>;
 using PointType = itk::Point<double, 3>;
 
 /** A volume of `size` voxels filled with `background`. */
 inline VolumeType::Pointer
-MakeVolume(const VolumeType::SizeType &      size,
-           const VolumeType::SpacingType &   spacing,
-           const VolumeType::PointType &     origin,
-           const VolumeType::DirectionType & direction,
-           float                             background = 0.0f)
+MakeVolume(const VolumeType::SizeType & size, const VolumeType::SpacingType & spacing,
+           const VolumeType::PointType & origin, const VolumeType::DirectionType & direction, float background = 0.0f)
 {
   auto image = VolumeType::New();
   image->SetRegions(VolumeType::RegionType(size));

@@ -25,8 +25,10 @@
 #include <cstdio>
 #include <unistd.h>
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 using itk::TrimWhitespace;
 
 double
@@ -132,11 +134,8 @@ CheckOutputPath(const std::string & path, const std::vector<std::string> & exten
 }
 
 itk::LightSlab::Pointer
-ComputeSlab(const CTImageType *                 ct,
-            const itk::ProjectionGeometry &     geometry,
-            const PoseType &                    range,
-            const std::array<unsigned int, 4> & size,
-            int                                 threads)
+ComputeSlab(const CTImageType * ct, const itk::ProjectionGeometry & geometry, const PoseType & range,
+            const std::array<unsigned int, 4> & size, int threads)
 {
   auto slabGeometry = itk::LightSlabGeometry::New();
   slabGeometry->Fit(geometry, ct, range, size[0], size[1], size[2], size[3]);

@@ -39,7 +39,8 @@
 #include <string>
 #include <vector>
 
-namespace lfdrr {
+namespace lfdrr
+{
 using CTImageType = itk::Image<float, 3>;
 using DRRImageType = itk::Image<float, 2>;
 using PoseType = itk::ProjectionGeometry::PoseType;
@@ -112,11 +113,8 @@ CheckOutputPath(const std::string & path, const std::vector<std::string> & exten
 
 /** Fits a light slab to the geometry, the CT and the range, and computes it (a progress line on a terminal). */
 itk::LightSlab::Pointer
-ComputeSlab(const CTImageType *                 ct,
-            const itk::ProjectionGeometry &     geometry,
-            const PoseType &                    range,
-            const std::array<unsigned int, 4> & size,
-            int                                 threads);
+ComputeSlab(const CTImageType * ct, const itk::ProjectionGeometry & geometry, const PoseType & range,
+            const std::array<unsigned int, 4> & size, int threads);
 
 /** Prints a progress line on stderr while `filter` runs, when stderr is a terminal. */
 void

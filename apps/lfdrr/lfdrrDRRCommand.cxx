@@ -26,15 +26,13 @@
 #include <sstream>
 #include <iostream>
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 void
-PrintTimes(const std::vector<double> &     times,
-           const itk::ProjectionGeometry & geometry,
-           bool                            serial,
-           int                             threads,
-           const std::string &             what,
-           const std::string &             output)
+PrintTimes(const std::vector<double> & times, const itk::ProjectionGeometry & geometry, bool serial, int threads,
+           const std::string & what, const std::string & output)
 {
   const auto & size = geometry.GetDetectorSize();
   std::cout << std::fixed << std::setprecision(2) << "rendered " << size[0] << "x" << size[1] << " DRR " << what << " ("
@@ -59,13 +57,8 @@ PrintTimes(const std::vector<double> &     times,
 }
 
 void
-RenderFromSlab(const std::string &                      path,
-               const itk::ProjectionGeometry::Pointer & geometry,
-               const PoseType &                         pose,
-               int                                      threads,
-               bool                                     serial,
-               int                                      repeat,
-               const std::string &                      output)
+RenderFromSlab(const std::string & path, const itk::ProjectionGeometry::Pointer & geometry, const PoseType & pose,
+               int threads, bool serial, int repeat, const std::string & output)
 {
   const auto slab = itk::LightSlab::Read(path, *geometry);
   ForOption("--pose", [&]() { slab->GetGeometry()->VerifyPose(pose); });
@@ -142,7 +135,8 @@ AddDRRCommand(CLI::App & app)
     const std::vector<std::string> formats = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
     CheckOutputPath(options->output, formats, "--output");
     const auto pose = ParsePose(options->pose, "--pose");
-    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
+    const int  nThreads =
+      itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
     const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
     if (!options->slab.empty())
     {

@@ -33,8 +33,10 @@
 #include <sstream>
 #include <unistd.h>
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 struct Row
 {
   int         pose;
@@ -133,7 +135,8 @@ AddEvaluateCommand(CLI::App & app)
     const auto metrics = split(o->metrics, { "mi", "cc" }, "--metrics");
     const auto methods = split(o->methods, { "lf", "lfc", "rc" }, "--methods");
     const auto range = ParseRange(o->range, "--range");
-    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
+    const int  nThreads =
+      itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
     const auto geometry = itk::ProjectionGeometry::Read(o->geometry);
     const auto ct = itk::CTVolumeReader::Read(o->ct);
 

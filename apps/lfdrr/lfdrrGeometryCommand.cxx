@@ -20,7 +20,8 @@
 
 #include <iostream>
 
-namespace lfdrr {
+namespace lfdrr
+{
 void
 AddGeometryCommand(CLI::App & app)
 {

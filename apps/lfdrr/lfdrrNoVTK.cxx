@@ -19,8 +19,10 @@
 // line, so that scripts see why rather than an unknown option.
 #include "lfdrrPictures.h"
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 [[noreturn]] void
 NoVTK(const std::string & what)
 {

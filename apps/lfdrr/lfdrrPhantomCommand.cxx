@@ -22,7 +22,8 @@
 
 #include <iostream>
 
-namespace lfdrr {
+namespace lfdrr
+{
 void
 AddPhantomCommand(CLI::App & app)
 {

@@ -26,7 +26,8 @@
 #include <string>
 #include <vector>
 
-namespace lfdrr {
+namespace lfdrr
+{
 /** Fails unless `path` is a .png in an existing folder and an X display can be opened for VTK (Debian's VTK
  * renders through X/OpenGL: run under `xvfb-run -a` without one). Call before the long computation. */
 void

@@ -23,8 +23,10 @@
 #include <map>
 #include <sstream>
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 // The position of `name` in `names`, appended if new: keeps the order in which curves and methods first appear.
 std::size_t
 IndexOf(std::vector<std::string> & names, const std::string & name)

@@ -26,8 +26,10 @@
 #include <iomanip>
 #include <iostream>
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 // PR and DRR side by side in a checkerboard of 16-pixel squares, each rescaled to 8 bits.
 DRRImageType::Pointer
 Checkerboard(const DRRImageType * a, const DRRImageType * b)
@@ -72,10 +74,10 @@ AddRegisterCommand(CLI::App & app)
     int         threads = 0;
     // The Powell settings and correction rounds, bound to their options; metric, poses and threads are parsed in.
     itk::RadiographRegistration::Settings settings;
-    std::string output;
-    std::string drrOut;
-    std::string overlay;
-    std::string truePose;
+    std::string                           output;
+    std::string                           drrOut;
+    std::string                           overlay;
+    std::string                           truePose;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -92,7 +94,10 @@ AddRegisterCommand(CLI::App & app)
   auto * ct = cmd->add_option(
     "--ct", options->ct, "CT volume: register with exact ray-cast DRRs; with --slab, correct the light field by them");
   auto * slab = cmd->add_option("--slab", options->slab, "Light slab (.nrrd): register with light-field DRRs");
-  cmd->add_option("--corrections", options->settings.numberOfCorrections, "With --ct and --slab: ray-cast correction rounds, at most")
+  cmd
+    ->add_option("--corrections",
+                 options->settings.numberOfCorrections,
+                 "With --ct and --slab: ray-cast correction rounds, at most")
     ->capture_default_str()
     ->check(CLI::Range(0u, 20u));
   cmd->add_option("--metric", options->metric, "Similarity: mi (mutual information) or cc (correlation coefficient)")
@@ -136,11 +141,12 @@ AddRegisterCommand(CLI::App & app)
     const auto init = ParsePose(options->init, "--init");
     const auto range = ParseRange(options->range, "--range");
     ForOption("--init", [&]() { itk::LightSlabGeometry::VerifyPoseInRange(init, range); });
-    const bool   known = !options->truePose.empty();
-    const auto   truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
-    const int    nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
-    const auto   geometry = itk::ProjectionGeometry::Read(options->geometry);
-    const auto   radiograph = itk::RadiographReader::Read(options->xray);
+    const bool known = !options->truePose.empty();
+    const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
+    const int  nThreads =
+      itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
+    const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
+    const auto radiograph = itk::RadiographReader::Read(options->xray);
     itk::RadiographReader::CheckForGeometry(radiograph, *geometry, options->xray);
     auto registration = itk::RadiographRegistration::New();
     registration->SetGeometry(geometry);

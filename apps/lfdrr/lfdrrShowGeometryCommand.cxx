@@ -48,8 +48,10 @@
 #include <cmath>
 #include <iostream>
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 using PointType = itk::ProjectionGeometry::PointType;
 using VectorType = itk::ProjectionGeometry::VectorType;
 
@@ -202,7 +204,8 @@ MakeBox(const CTImageType * ct, const itk::ProjectionGeometry & geometry, const 
     const auto p = motion->TransformPoint(corner);
     points->InsertNextPoint(p[0], p[1], p[2]);
   }
-  // itk::CTVolumeReader::Corners() numbers the corners by the bits of k (x fastest): an edge joins corners one bit apart.
+  // itk::CTVolumeReader::Corners() numbers the corners by the bits of k (x fastest): an edge joins corners one bit
+  // apart.
   auto lines = vtkSmartPointer<vtkCellArray>::New();
   for (vtkIdType a = 0; a < 8; ++a)
   {
@@ -223,9 +226,7 @@ MakeBox(const CTImageType * ct, const itk::ProjectionGeometry & geometry, const 
 
 // The ray-cast DRR at the pose, as a grey texture on the detector (pixel (0, 0) at the first corner).
 vtkSmartPointer<vtkActor>
-MakeDetectorImage(const CTImageType *              ct,
-                  const itk::ProjectionGeometry &  geometry,
-                  const PoseType &                 pose,
+MakeDetectorImage(const CTImageType * ct, const itk::ProjectionGeometry & geometry, const PoseType & pose,
                   const std::array<PointType, 4> & corners)
 {
   auto drr = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();

@@ -28,7 +28,8 @@
 #include <iostream>
 #include <sstream>
 
-namespace lfdrr {
+namespace lfdrr
+{
 void
 AddSimilarityCommand(CLI::App & app)
 {
@@ -73,7 +74,8 @@ AddSimilarityCommand(CLI::App & app)
       const auto b = ParseSize(item.substr(item.find('x', item.find('x') + 1) + 1), "--slabs", 4096);
       slabSizes.push_back({ { a[0], a[1], b[0], b[1] } });
     }
-    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
+    const int nThreads =
+      itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
     const auto geometry = itk::ProjectionGeometry::Read(o->geometry);
     const auto ct = itk::CTVolumeReader::Read(o->ct);
 

@@ -23,7 +23,8 @@
 #include <iomanip>
 #include <iostream>
 
-namespace lfdrr {
+namespace lfdrr
+{
 void
 AddSlabCommand(CLI::App & app)
 {
@@ -79,7 +80,8 @@ AddSlabCommand(CLI::App & app)
     {
       throw Error("--focal-size and --image-size need at least 2 samples per side");
     }
-    const int  nThreads = itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
+    const int nThreads =
+      itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
     const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
     const auto ct = itk::CTVolumeReader::Read(options->ct);
     auto       slabGeometry = itk::LightSlabGeometry::New();

@@ -39,8 +39,10 @@
 
 #include <cstdlib>
 
-namespace lfdrr {
-namespace {
+namespace lfdrr
+{
+namespace
+{
 template <typename TImage>
 vtkSmartPointer<vtkImageData>
 Bridge(const TImage * image)
@@ -217,7 +219,8 @@ WritePlots(const std::vector<PlotPanel> & panels, int columns, int width, int he
 // Last: Xlib's macros (None, Status, Bool) would clash with VTK's and ITK's names above.
 #include <X11/Xlib.h>
 
-namespace lfdrr {
+namespace lfdrr
+{
 void
 CheckDisplay()
 {

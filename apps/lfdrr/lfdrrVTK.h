@@ -30,7 +30,8 @@
 #include <string>
 #include <vector>
 
-namespace lfdrr {
+namespace lfdrr
+{
 /** The ITK -> VTK bridge (Debian's ITK has no ITKVtkGlue): itk::VTKImageExport feeding vtkImageImport, deep
  * copied so that the result outlives the ITK image. Origin, spacing and direction are kept. */
 vtkSmartPointer<vtkImageData>

@@ -23,7 +23,8 @@
 #include <cstdint>
 #include <string>
 
-namespace {
+namespace
+{
 void
 Require(bool condition)
 {

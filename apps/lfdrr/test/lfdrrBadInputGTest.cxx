@@ -27,7 +27,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-namespace {
+namespace
+{
 struct Row
 {
   std::string name;    // the ctest case name: <subcommand>_<input>_<problem>
@@ -283,8 +284,8 @@ Matrix()
 }
 
 class BadInput
-    : public lfdrr_test::CommandLine
-    , public ::testing::WithParamInterface<Row>
+  : public lfdrr_test::CommandLine
+  , public ::testing::WithParamInterface<Row>
 {
 protected:
   // Makes the good inputs (phantom, geometry) and, lazily, the files the row's arguments name.
@@ -453,8 +454,6 @@ TEST_P(BadInput, IsRefused)
   ExpectRefused(row.args, row.subject, row.problem, prefix);
 }
 
-INSTANTIATE_TEST_SUITE_P(Matrix,
-                         BadInput,
-                         ::testing::ValuesIn(Matrix()),
+INSTANTIATE_TEST_SUITE_P(Matrix, BadInput, ::testing::ValuesIn(Matrix()),
                          [](const ::testing::TestParamInfo<Row> & info) { return info.param.name; });
 } // namespace

@@ -26,7 +26,8 @@
 #include <cmath>
 #include <map>
 
-namespace {
+namespace
+{
 using lfdrr_test::CommandLine;
 using lfdrr_test::Exists;
 using lfdrr_test::Listing;
@@ -357,8 +358,11 @@ TEST_F(CommandLine, EvaluateRunsPlastimatchWithoutAShell)
   }
   MakePhantomAndGeometry();
   ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 64x48 -o s.nrrd").status, 0);
-  const std::vector<std::string> names = { "q'$(touch PWNED1)'q.mha", "b`touch PWNED2`.mha",
-                                           "s p $(touch PWNED3) ; touch PWNED4.mha", "new\nline.mha", "-lead.mha" };
+  const std::vector<std::string> names = { "q'$(touch PWNED1)'q.mha",
+                                           "b`touch PWNED2`.mha",
+                                           "s p $(touch PWNED3) ; touch PWNED4.mha",
+                                           "new\nline.mha",
+                                           "-lead.mha" };
   for (const auto & name : names)
   {
     std::filesystem::copy_file(dir + "/ct.mha", dir + "/" + name);
@@ -369,7 +373,8 @@ TEST_F(CommandLine, EvaluateRunsPlastimatchWithoutAShell)
       quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
     }
     quoted += "'";
-    const auto r = Run("evaluate --ct=" + quoted + " --geometry g.json --slab s.nrrd --poses 1 --methods lf "
+    const auto r = Run("evaluate --ct=" + quoted +
+                       " --geometry g.json --slab s.nrrd --poses 1 --methods lf "
                        "--metrics mi --plastimatch on -o table.md");
     ASSERT_EQ(r.status, 0) << name << ": " << r.err;
     const auto md = ReadText(dir + "/table.md");

@@ -33,7 +33,8 @@
 #include <sys/wait.h>
 #include <vector>
 
-namespace lfdrr_test {
+namespace lfdrr_test
+{
 struct Result
 {
   int         status = -1;
@@ -123,9 +124,7 @@ protected:
   // The run fails with status 1 or 2, one line on stderr naming `subject` and saying `problem`, and leaves the
   // folder as it was.
   void
-  ExpectRefused(const std::string & args,
-                const std::string & subject,
-                const std::string & problem,
+  ExpectRefused(const std::string & args, const std::string & subject, const std::string & problem,
                 const std::string & prefix = "") const
   {
     const auto before = Listing(dir);

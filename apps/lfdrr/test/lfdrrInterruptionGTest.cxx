@@ -28,7 +28,8 @@
 #include <thread>
 #include <unistd.h>
 
-namespace {
+namespace
+{
 class Interruption : public lfdrr_test::CommandLine
 {
 protected:

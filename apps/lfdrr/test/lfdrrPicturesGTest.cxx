@@ -31,7 +31,8 @@
 #include <sstream>
 #include <sys/wait.h>
 
-namespace {
+namespace
+{
 using RGBImageType = itk::Image<itk::RGBPixel<unsigned char>, 2>;
 
 RGBImageType::Pointer
@@ -146,10 +147,8 @@ protected:
   }
 
   void
-  ExpectRefused(const std::string & args,
-                const std::string & subject,
-                const std::string & problem,
-                const char *        display = nullptr) const
+  ExpectRefused(const std::string & args, const std::string & subject, const std::string & problem,
+                const char * display = nullptr) const
   {
     CommandLine::ExpectRefused(args, subject, problem, DisplayPrefix(display));
   }
