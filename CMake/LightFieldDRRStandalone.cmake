@@ -21,10 +21,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 find_program(LightFieldDRR_CCACHE ccache)
-# Paths below the source tree are hashed relative to it (CCACHE_BASEDIR), so that clones in other folders (CI's)
-# reuse the cache.
+# Paths below the source tree are hashed relative to it (CCACHE_BASEDIR), and the build folder is left out of the
+# hash of -g builds (CCACHE_NOHASHDIR: the sanitizer builds), so that clones in other folders (CI's) reuse the cache.
 if(LightFieldDRR_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(_lfdrr_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} ${LightFieldDRR_CCACHE})
+  set(_lfdrr_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${CMAKE_SOURCE_DIR} CCACHE_NOHASHDIR=1
+                      ${LightFieldDRR_CCACHE})
   set(CMAKE_CXX_COMPILER_LAUNCHER ${_lfdrr_launcher})
   set(CMAKE_C_COMPILER_LAUNCHER ${_lfdrr_launcher})
 endif()

@@ -230,13 +230,14 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::PrintSelf(std::ostream & os, I
 {
   Superclass::PrintSelf(os, indent);
   itkPrintSelfObjectMacro(Geometry);
-  os << indent << "Similarity: "
-     << (m_Similarity == SimilarityEnum::CorrelationCoefficient ? "CorrelationCoefficient" : "MutualInformation")
-     << std::endl;
+  os << indent << "Similarity: " << m_Similarity << std::endl;
   os << indent << "NumberOfHistogramBins: " << m_NumberOfHistogramBins << std::endl;
   os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
   os << indent << "NumberOfEvaluations: " << m_NumberOfEvaluations << std::endl;
   os << indent << "Correction: " << (m_Correction ? "set" : "none") << std::endl;
+  itkPrintSelfObjectMacro(Projector);
+  os << indent << "RadiographPixels: " << m_Radiograph.size() << std::endl;
+  os << indent << "DRR bins: [" << m_MovingLow << ", " << m_MovingHigh << "]" << std::endl;
 }
 } // namespace itk
 

@@ -408,6 +408,9 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(std::ost
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
   os << indent << "GridSize: [" << m_GridSize[0] << ", " << m_GridSize[1] << ", " << m_GridSize[2] << "]" << std::endl;
+  os << indent << "NumberOfWeights: " << m_NumberOfWeights << std::endl;
+  os << indent << "OccupiedBox: [" << m_OccupiedLow[0] << ", " << m_OccupiedLow[1] << ", " << m_OccupiedLow[2]
+     << "] to [" << m_OccupiedHigh[0] << ", " << m_OccupiedHigh[1] << ", " << m_OccupiedHigh[2] << ")" << std::endl;
 }
 } // namespace itk
 

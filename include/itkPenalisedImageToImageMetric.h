@@ -88,6 +88,17 @@ public:
   using CoordinateMapType = std::function<ParametersType(const ParametersType &)>;
   void
   SetBoxCoordinates(CoordinateMapType toBox, CoordinateMapType fromBox);
+  /** The maps of SetBoxCoordinates(); empty when the box lies in the transform parameters. */
+  const CoordinateMapType &
+  GetToBox() const
+  {
+    return m_ToBox;
+  }
+  const CoordinateMapType &
+  GetFromBox() const
+  {
+    return m_FromBox;
+  }
 
   /** d(x): the distance of x from the box, each axis in half-widths; 0 inside. */
   double

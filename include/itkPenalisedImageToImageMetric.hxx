@@ -157,6 +157,8 @@ PenalisedImageToImageMetric<TFixedImage, TMovingImage>::PrintSelf(std::ostream &
   os << indent << "HalfWidths: " << m_HalfWidths << std::endl;
   os << indent << "SupremumOfMetric: " << m_SupremumOfMetric << std::endl;
   os << indent << "TransitionWidth: " << m_TransitionWidth << std::endl;
+  os << indent << "BoxCoordinates: " << (m_ToBox ? "mapped (SetBoxCoordinates)" : "the transform parameters")
+     << std::endl;
 }
 } // namespace itk
 

@@ -18,6 +18,7 @@
 #include "itkLightSlabFileIO.h"
 #include "itkAtomicFileWriter.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itkLightFieldDRRMemory.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
 #include "itkMetaDataObject.h"
@@ -80,8 +81,9 @@ LightSlabFileIO::Read(const std::string & fileName)
   {
     lfdrrExceptionMacro(fileName + ": not a light slab (a NRRD file written by lfdrr slab)");
   }
-  DataType::Pointer data;
-  std::string       json;
+  DataType::Pointer     data;
+  std::string           json;
+  GeometryType::Pointer geometry;
   try
   {
     io->SetFileName(fileName);
@@ -95,14 +97,38 @@ LightSlabFileIO::Read(const std::string & fileName)
     {
       lfdrrExceptionMacro(fileName + ": the light slab geometry is missing from the header");
     }
+    // The geometry and the sizes are checked before any sample is allocated: a header may claim any size.
+    geometry = GeometryType::New();
+    geometry->FromJSONString(json, fileName);
+    const auto & n = geometry->GetSize();
+    if (io->GetDimensions(0) != n[2] || io->GetDimensions(1) != n[3] || io->GetDimensions(2) != n[0] ||
+        io->GetDimensions(3) != n[1])
+    {
+      lfdrrExceptionMacro(fileName << ": the light slab data are " << io->GetDimensions(0) << "x"
+                                   << io->GetDimensions(1) << "x" << io->GetDimensions(2) << "x" << io->GetDimensions(3)
+                                   << " samples but its geometry says " << n[2] << "x" << n[3] << "x" << n[0] << "x"
+                                   << n[1]);
+    }
+    const unsigned long long available = AvailableSystemMemory();
+    if (available > 0 && io->GetImageSizeInBytes() > available)
+    {
+      lfdrrExceptionMacro(fileName << ": the light slab needs " << io->GetImageSizeInBytes() / (1024 * 1024)
+                                   << " MiB but only " << available / (1024 * 1024) << " MiB are available");
+    }
     // The raw data follow the header (ended by a blank line); a shorter file was cut.
     std::ifstream in(fileName, std::ios::binary);
     std::string   head(1 << 16, '\0');
     in.read(&head[0], static_cast<std::streamsize>(head.size()));
     head.resize(static_cast<std::size_t>(in.gcount()));
-    const auto end = head.find("\n\n");
-    if (end != std::string::npos && head.find("encoding: raw") != std::string::npos &&
-        static_cast<unsigned long long>(st.st_size) < end + 2 + io->GetImageSizeInBytes())
+    const auto               end = head.find("\n\n");
+    const unsigned long long samples = io->GetImageSizeInPixels();
+    const bool               raw = head.find("encoding: raw") != std::string::npos;
+    const bool               text = head.find("encoding: ascii") != std::string::npos ||
+                      head.find("encoding: text") != std::string::npos ||
+                      head.find("encoding: txt") != std::string::npos;
+    if (end != std::string::npos &&
+        ((raw && static_cast<unsigned long long>(st.st_size) < end + 2 + io->GetImageSizeInBytes()) ||
+         (text && static_cast<unsigned long long>(st.st_size) < end + 2 + 2 * samples - 1)))
     {
       lfdrrExceptionMacro(fileName + ": the light slab file is truncated");
     }
@@ -116,8 +142,6 @@ LightSlabFileIO::Read(const std::string & fileName)
   {
     RethrowNamingFile(e, fileName, "cannot read the light slab");
   }
-  auto geometry = GeometryType::New();
-  geometry->FromJSONString(json, fileName);
   const float * p = data->GetBufferPointer();
   const auto    n = data->GetBufferedRegion().GetNumberOfPixels();
   for (SizeValueType k = 0; k < n; ++k)

@@ -421,7 +421,14 @@ LightSlabGeometry::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "EffectivePlaneDistance: " << m_EffectivePlaneDistance << std::endl;
   os << indent << "Size: [" << m_Size[0] << ", " << m_Size[1] << ", " << m_Size[2] << ", " << m_Size[3] << "]"
      << std::endl;
+  os << indent << "Start: [" << m_Start[0] << ", " << m_Start[1] << ", " << m_Start[2] << ", " << m_Start[3] << "]"
+     << std::endl;
   os << indent << "Spacing: [" << m_Spacing[0] << ", " << m_Spacing[1] << ", " << m_Spacing[2] << ", " << m_Spacing[3]
      << "]" << std::endl;
+  os << indent << "Range: [" << m_Range[0] << ", " << m_Range[1] << ", " << m_Range[2] << ", " << m_Range[3] << ", "
+     << m_Range[4] << ", " << m_Range[5] << "]" << std::endl;
+  os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
+  os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
+  os << indent << "CTFingerprint: " << (m_CTFingerprint.empty() ? "(none)" : m_CTFingerprint) << std::endl;
 }
 } // namespace itk

@@ -562,3 +562,38 @@ TEST(LightFieldImageFilter, PipelineFromTheCTAndPoseVectors)
       << e.GetDescription();
   }
 }
+
+// A header may claim any size: sizes other than the geometry's, or a text encoding with fewer characters than
+// samples, are refused before the samples are allocated (a fuzzer's file claimed 888888882 x 2 x 2 x 2).
+TEST(LightSlab, HeaderSizesAreCheckedBeforeAllocating)
+{
+  const Scene &     s = GetScene();
+  const std::string file = OutputDir() + "/slab_header.nrrd";
+  s.slab->Write(file);
+  std::ifstream in(file, std::ios::binary);
+  std::string   text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto &  n = s.slab->GetGeometry()->GetSize();
+  const std::string sizes = "sizes: " + std::to_string(n[2]) + " " + std::to_string(n[3]) + " " +
+                            std::to_string(n[0]) + " " + std::to_string(n[1]);
+  ASSERT_NE(text.find(sizes), std::string::npos);
+  auto refused = [&](const std::string & contents, const std::string & reason) {
+    const std::string bad = OutputDir() + "/slab_header_bad.nrrd";
+    std::ofstream(bad, std::ios::binary) << contents;
+    try
+    {
+      LightSlab::Read(bad);
+      ADD_FAILURE() << "read: " << reason;
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      EXPECT_NE(std::string(e.GetDescription()).find(reason), std::string::npos) << e.GetDescription();
+    }
+  };
+  std::string huge = text;
+  huge.replace(huge.find(sizes), sizes.size(), "sizes: 888888882 " + std::to_string(n[3]) + " " +
+                                                 std::to_string(n[0]) + " " + std::to_string(n[1]));
+  refused(huge, "samples but its geometry says");
+  std::string ascii = text.substr(0, text.find("\n\n") + 2) + "0 1 2\n";
+  ascii.replace(ascii.find("encoding: raw"), std::string("encoding: raw").size(), "encoding: ascii");
+  refused(ascii, "truncated");
+}
