@@ -1,0 +1,475 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef lfdrrDetectorSimulator_h
+#define lfdrrDetectorSimulator_h
+
+// The independent test bench of the detector-image registration: a radiograph simulator that starts from
+// plastimatch's exact DRR (not ours, so that a registration is never our renderer agreeing with itself) and
+// adds the effects of a flat-panel detector, seeded. Used by the tests and by benchmark/lfdrrDetectorBenchmark.
+//
+//   line integral p (plastimatch, or a test's synthetic image)
+//     + couch p_c            a carbon-fibre couch top in the room frame, exact ray-slab chord
+//     -> p_eff = p - b p^2   beam hardening (water-type quadratic)
+//     -> P = i0 exp(-p_eff)  primary counts, times the collimator's transmission in the border bands
+//     -> S = k G_30mm * P    scatter: the primary blurred by a wide Gaussian, k fixing mean S / mean P
+//     -> E = G_0.6px * (P+S) the detector's blur (scintillator light spread)
+//     -> I ~ Poisson(E)      quantum noise, std::mt19937_64 seeded
+//
+// Header-only; the functions below are the pieces, SimulateDetector and SimulateRadiograph the whole.
+#include "itkCTVolumeReader.h"
+#include "itkImage.h"
+#include "itkImageFileWriter.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
+#include "itkLightFieldDRRCommon.h"
+#include "itkPlastimatchProjector.h"
+#include "itkProjectionGeometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace lfdrr
+{
+using DetectorImageType = itk::Image<float, 2>;
+using CTImageType = itk::Image<float, 3>;
+
+/** What the simulated detector does to a line-integral image. The defaults are the effects the issue
+ * measured on a kV flat panel; every one can be turned off (0, or couch = false) for tests. */
+struct DetectorModel
+{
+  /** Expected counts of an unattenuated, open-field pixel (photons per pixel). */
+  double i0{ 4000.0 };
+  /** Scatter-to-primary ratio: mean scatter / mean primary over the open (non-collimated) field. */
+  double scatterToPrimary{ 0.25 };
+  /** Gaussian sigma (mm on the detector) of the scatter's spread: scatter is the primary blurred this wide. */
+  double scatterSigma{ 30.0 };
+  /** Gaussian sigma (pixels) of the detector's blur, applied to primary + scatter. */
+  double blurPixels{ 0.6 };
+  /** Beam hardening b of p_eff = p - b p^2 (the line integral's quadratic first-order deviation, the form of
+   * water precorrection: G. T. Herman, "Correction for beam hardening in computed tomography", Phys. Med. Biol.
+   * 24(1), 1979; M. Kachelriess et al., "Empirical cupping correction", Med. Phys. 33(5), 2006). 0.01 makes
+   * the effect 3 % at p = 3. p_eff is held at its maximum beyond p = 1/(2b) (50) to stay monotonic. */
+  double beamHardening{ 0.01 };
+  /** A flat couch top absent from the CT, fixed in the room (it does not move with the pose): the box
+   * y in [couchTop, couchTop + couchThickness] (LPS, +y posterior), x in couchCentreX -/+ couchWidth/2,
+   * unbounded in z. */
+  bool couch{ true };
+  /** Thickness (mm) of the couch top. */
+  double couchThickness{ 12.0 };
+  /** Mean linear attenuation (/mm) of the couch top: a carbon-fibre sandwich, two ~1 mm skins of carbon fibre
+   * (density ~1.6, mu/rho ~0.19 cm^2/g at 60 keV: ~0.03 /mm) around a foam core of negligible attenuation, i.e.
+   * ~0.06 through 12 mm at normal incidence, 0.005 /mm averaged over the thickness. */
+  double couchAttenuation{ 0.005 };
+  /** y (mm) of the couch's patient-side face; NaN: SimulateRadiograph() puts it at the CT's posterior face
+   * (CouchTopBelow()); SimulateDetector() refuses NaN when the couch is on. */
+  double couchTop{ std::numeric_limits<double>::quiet_NaN() };
+  /** Width (mm) of the couch top along x (a treatment couch is about 0.5 m wide). */
+  double couchWidth{ 520.0 };
+  /** x (mm) of the couch's middle; NaN: the geometry's isocenter. */
+  double couchCentreX{ std::numeric_limits<double>::quiet_NaN() };
+  /** Width of the collimated band on each side, as a fraction of the detector's width (columns) and height
+   * (rows): round(fraction * n) pixels. */
+  double collimatorFraction{ 0.06 };
+  /** What the collimator's leaves let through of the primary beam. Scatter is not multiplied separately: it is
+   * made from the collimated primary, so it falls off into the bands over the scatter's width, as scatter from
+   * a collimated beam does. */
+  double collimatorTransmission{ 0.02 };
+  /** Poisson noise; off gives the expected counts. */
+  bool noise{ true };
+};
+
+/** Number of pixels of the collimated band on each side of a detector side of n pixels. */
+inline unsigned int
+CollimatorBand(unsigned int n, double fraction)
+{
+  return std::min(n / 2, static_cast<unsigned int>(std::lround(std::max(0.0, fraction) * n)));
+}
+
+/** True for a pixel (i, j) in a collimated band. */
+inline bool
+IsCollimated(unsigned int i, unsigned int j, unsigned int nu, unsigned int nv, double fraction)
+{
+  const unsigned int bu = CollimatorBand(nu, fraction);
+  const unsigned int bv = CollimatorBand(nv, fraction);
+  return i < bu || i >= nu - bu || j < bv || j >= nv - bv;
+}
+
+/** A normalised, sampled Gaussian of sigma `sigma` (pixels), truncated at 4 sigma; {1} for sigma <= 0. */
+inline std::vector<double>
+GaussianKernel(double sigma)
+{
+  if (!(sigma > 0.0))
+  {
+    return { 1.0 };
+  }
+  const int           radius = std::max(1, static_cast<int>(std::ceil(4.0 * sigma)));
+  std::vector<double> kernel(2 * radius + 1);
+  double              sum = 0.0;
+  for (int k = -radius; k <= radius; ++k)
+  {
+    kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+    sum += kernel[k + radius];
+  }
+  for (auto & w : kernel)
+  {
+    w /= sum;
+  }
+  return kernel;
+}
+
+/** Blurs an nu x nv image (i fastest) with a separable Gaussian of sigmas (sigmaU, sigmaV) pixels, in place,
+ * conserving the total: each pixel spreads its value over the pixels its kernel reaches inside the image, with
+ * the kernel renormalised to them (so near an edge nothing leaks out). Inside, this is the plain convolution. */
+inline void
+BlurConservingTotal(std::vector<double> & image, std::size_t nu, std::size_t nv, double sigmaU, double sigmaV)
+{
+  const auto pass = [&image](std::size_t                 n,
+                             std::size_t                 lines,
+                             std::size_t                 stride,
+                             std::size_t                 lineStride,
+                             const std::vector<double> & kernel) {
+    const long          radius = static_cast<long>(kernel.size() / 2);
+    std::vector<double> line(n);
+    for (std::size_t l = 0; l < lines; ++l)
+    {
+      double * base = image.data() + l * lineStride;
+      std::fill(line.begin(), line.end(), 0.0);
+      for (long i = 0; i < static_cast<long>(n); ++i)
+      {
+        const long lo = std::max(-radius, -i);
+        const long hi = std::min(radius, static_cast<long>(n) - 1 - i);
+        double     norm = 0.0;
+        for (long k = lo; k <= hi; ++k)
+        {
+          norm += kernel[k + radius];
+        }
+        const double value = base[i * stride] / norm;
+        for (long k = lo; k <= hi; ++k)
+        {
+          line[i + k] += value * kernel[k + radius];
+        }
+      }
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        base[i * stride] = line[i];
+      }
+    }
+  };
+  if (sigmaU > 0.0)
+  {
+    pass(nu, nv, 1, nu, GaussianKernel(sigmaU));
+  }
+  if (sigmaV > 0.0)
+  {
+    pass(nv, nu, nu, 1, GaussianKernel(sigmaV));
+  }
+}
+
+/** Length (mm) of the segment from `source` to `pixel` inside the couch box of `model` (an exact ray-box
+ * intersection by the slab method: y and x bounded, z not). */
+inline double
+CouchPathLength(const itk::ProjectionGeometry::PointType & source, const itk::ProjectionGeometry::PointType & pixel,
+                const DetectorModel & model, double centreX)
+{
+  const double lo[2] = { centreX - 0.5 * model.couchWidth, model.couchTop };
+  const double hi[2] = { centreX + 0.5 * model.couchWidth, model.couchTop + model.couchThickness };
+  double       t0 = 0.0;
+  double       t1 = 1.0;
+  for (int a = 0; a < 2; ++a)
+  {
+    const double s = source[a];
+    const double d = pixel[a] - source[a];
+    if (d == 0.0)
+    {
+      if (s < lo[a] || s > hi[a])
+      {
+        return 0.0;
+      }
+      continue;
+    }
+    double ta = (lo[a] - s) / d;
+    double tb = (hi[a] - s) / d;
+    if (ta > tb)
+    {
+      std::swap(ta, tb);
+    }
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  return t1 > t0 ? (t1 - t0) * (pixel - source).GetNorm() : 0.0;
+}
+
+/** y of the posterior face of a CT's bounding box (world, mm): where a patient's couch top begins. */
+inline double
+CouchTopBelow(const itk::ImageBase<3> * ct)
+{
+  double top = -std::numeric_limits<double>::infinity();
+  for (const auto & corner : itk::CTVolumeReader::Corners(ct))
+  {
+    top = std::max(top, corner[1]);
+  }
+  return top;
+}
+
+/** p - b p^2, held at its maximum 1/(4b) from p = 1/(2b) on (monotonic). */
+inline double
+BeamHardened(double p, double b)
+{
+  if (!(b > 0.0))
+  {
+    return p;
+  }
+  const double q = std::min(p, 0.5 / b);
+  return q - b * q * q;
+}
+
+namespace detail
+{
+inline void
+CheckGrid(const DetectorImageType * image, const itk::ProjectionGeometry & geometry)
+{
+  if (image == nullptr)
+  {
+    lfdrrExceptionMacro("SimulateDetector: no line-integral image");
+  }
+  const auto & size = image->GetBufferedRegion().GetSize();
+  const auto & n = geometry.GetDetectorSize();
+  if (size[0] != n[0] || size[1] != n[1])
+  {
+    lfdrrExceptionMacro("SimulateDetector: the line-integral image has "
+                        << size[0] << " x " << size[1] << " pixels, the detector " << n[0] << " x " << n[1]);
+  }
+}
+
+inline DetectorImageType::Pointer
+ImageOnGridOf(const DetectorImageType * like, const std::vector<double> & values)
+{
+  auto image = DetectorImageType::New();
+  image->CopyInformation(like);
+  image->SetRegions(like->GetBufferedRegion());
+  image->Allocate();
+  std::transform(
+    values.begin(), values.end(), image->GetBufferPointer(), [](double v) { return static_cast<float>(v); });
+  return image;
+}
+} // namespace detail
+
+/** The expected counts (no noise) of the detector for a line-integral image on the geometry's detector grid. */
+inline std::vector<double>
+ExpectedCounts(const DetectorImageType * lineIntegrals, const itk::ProjectionGeometry & geometry,
+               const DetectorModel & model)
+{
+  detail::CheckGrid(lineIntegrals, geometry);
+  if (model.couch && !std::isfinite(model.couchTop))
+  {
+    lfdrrExceptionMacro("SimulateDetector: the couch is on but couchTop is not set");
+  }
+  const unsigned int  nu = geometry.GetDetectorSize()[0];
+  const unsigned int  nv = geometry.GetDetectorSize()[1];
+  const double        centreX = std::isfinite(model.couchCentreX) ? model.couchCentreX : geometry.GetIsocenter()[0];
+  const float *       p = lineIntegrals->GetBufferPointer();
+  std::vector<double> primary(std::size_t(nu) * nv);
+  for (unsigned int j = 0; j < nv; ++j)
+  {
+    for (unsigned int i = 0; i < nu; ++i)
+    {
+      const std::size_t k = i + std::size_t(nu) * j;
+      double            total = p[k];
+      if (model.couch)
+      {
+        total += model.couchAttenuation *
+                 CouchPathLength(geometry.GetSourcePoint(), geometry.GetPixelCenter(i, j), model, centreX);
+      }
+      primary[k] = model.i0 * std::exp(-BeamHardened(total, model.beamHardening));
+      if (IsCollimated(i, j, nu, nv, model.collimatorFraction))
+      {
+        primary[k] *= model.collimatorTransmission;
+      }
+    }
+  }
+  std::vector<double> expected = primary;
+  if (model.scatterToPrimary > 0.0)
+  {
+    std::vector<double> scatter = primary;
+    const auto &        spacing = geometry.GetDetectorSpacing();
+    BlurConservingTotal(scatter, nu, nv, model.scatterSigma / spacing[0], model.scatterSigma / spacing[1]);
+    double sumPrimary = 0.0, sumScatter = 0.0;
+    for (unsigned int j = 0; j < nv; ++j)
+    {
+      for (unsigned int i = 0; i < nu; ++i)
+      {
+        if (!IsCollimated(i, j, nu, nv, model.collimatorFraction))
+        {
+          sumPrimary += primary[i + std::size_t(nu) * j];
+          sumScatter += scatter[i + std::size_t(nu) * j];
+        }
+      }
+    }
+    const double scale = sumScatter > 0.0 ? model.scatterToPrimary * sumPrimary / sumScatter : 0.0;
+    for (std::size_t k = 0; k < expected.size(); ++k)
+    {
+      expected[k] += scale * scatter[k];
+    }
+  }
+  BlurConservingTotal(expected, nu, nv, model.blurPixels, model.blurPixels);
+  return expected;
+}
+
+/** The detector's image (float counts, on the grid of `lineIntegrals`) of a line-integral image: ExpectedCounts()
+ * with Poisson noise drawn from std::mt19937_64(seed), pixel by pixel in buffer order, so one seed gives one image
+ * (for one standard library). */
+inline DetectorImageType::Pointer
+SimulateDetector(const DetectorImageType * lineIntegrals, const itk::ProjectionGeometry & geometry,
+                 const DetectorModel & model, std::uint64_t seed)
+{
+  std::vector<double> counts = ExpectedCounts(lineIntegrals, geometry, model);
+  if (model.noise)
+  {
+    std::mt19937_64 rng(seed);
+    for (auto & c : counts)
+    {
+      c = c > 0.0 ? static_cast<double>(std::poisson_distribution<long long>(c)(rng)) : 0.0;
+    }
+  }
+  return detail::ImageOnGridOf(lineIntegrals, counts);
+}
+
+/** The path of a copy of `ct` that plastimatch reads correctly: `ctPath` itself when the direction matrix is the
+ * identity; otherwise, for a signed permutation (flipped or swapped axes), an exact identity-direction copy
+ * written to `<workFolder>/ct_identity_direction.mha`: the same voxels with the indices reversed along flipped
+ * axes and the origin moved so that every voxel keeps its physical position (no interpolation). plastimatch
+ * ignores the direction matrix. Throws for an oblique direction, which no copy without resampling can fix. */
+inline std::string
+IdentityDirectionCopy(const std::string & ctPath, const CTImageType * ct, const std::string & workFolder)
+{
+  const auto & direction = ct->GetDirection();
+  bool         identity = true;
+  // axisOf[r]: the CT axis along world axis r; flip[r]: whether it runs backwards.
+  int  axisOf[3] = { -1, -1, -1 };
+  bool flip[3] = { false, false, false };
+  for (unsigned int a = 0; a < 3; ++a)
+  {
+    int row = -1;
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      identity = identity && std::abs(direction[r][a] - (r == a ? 1.0 : 0.0)) < 1e-9;
+      if (std::abs(std::abs(direction[r][a]) - 1.0) < 1e-6)
+      {
+        row = static_cast<int>(r);
+      }
+      else if (std::abs(direction[r][a]) > 1e-6)
+      {
+        lfdrrExceptionMacro(ctPath << ": an oblique direction matrix; plastimatch would ignore it");
+      }
+    }
+    if (row < 0 || axisOf[row] >= 0)
+    {
+      lfdrrExceptionMacro(ctPath << ": the direction matrix is not a signed permutation");
+    }
+    axisOf[row] = static_cast<int>(a);
+    flip[row] = direction[row][a] < 0.0;
+  }
+  if (identity)
+  {
+    return ctPath;
+  }
+  const auto &             size = ct->GetLargestPossibleRegion().GetSize();
+  CTImageType::SizeType    outSize;
+  CTImageType::SpacingType outSpacing;
+  CTImageType::IndexType   corner; // the CT index that becomes the copy's index 0
+  for (unsigned int r = 0; r < 3; ++r)
+  {
+    const int a = axisOf[r];
+    outSize[r] = size[a];
+    outSpacing[r] = ct->GetSpacing()[a];
+    corner[a] = flip[r] ? static_cast<long>(size[a]) - 1 : 0;
+  }
+  CTImageType::PointType origin;
+  ct->TransformIndexToPhysicalPoint(corner, origin);
+  auto copy = CTImageType::New();
+  copy->SetRegions(CTImageType::RegionType(outSize));
+  copy->SetSpacing(outSpacing);
+  copy->SetOrigin(origin);
+  copy->Allocate();
+  itk::ImageRegionConstIteratorWithIndex<CTImageType> it(ct, ct->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    const auto &           index = it.GetIndex();
+    CTImageType::IndexType out;
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      const int a = axisOf[r];
+      out[r] = flip[r] ? static_cast<long>(size[a]) - 1 - index[a] : index[a];
+    }
+    copy->SetPixel(out, it.Get());
+  }
+  const std::string path = workFolder + "/ct_identity_direction.mha";
+  itk::WriteImage(copy, path);
+  return path;
+}
+
+/** plastimatch's line integrals -P preprocess (its default) are sum(l_cm * 0.022 (1 + HU/1000)), HU > -800:
+ * lengths in cm with a mu in /mm. Times this factor they are line integrals (dimensionless) with plastimatch's
+ * mu_water = 0.022 /mm; our ray caster's default is 0.02 /mm, so the two differ by about 1.1 (less in lung,
+ * which plastimatch counts as air below -800 HU). Measured on a water cube with plastimatch 1.9.4. */
+constexpr double PlastimatchToLineIntegral = 10.0;
+
+/** plastimatch's exact DRR (`plastimatch drr -i exact`, its own HU conversion) of the CT in `ctPath` (read as
+ * `ct`) at `pose`, on the geometry's detector grid, as line integrals (PlastimatchToLineIntegral). A CT with a
+ * flipped or permuted direction matrix is rendered from IdentityDirectionCopy() in `workFolder`. Throws when
+ * plastimatch is missing or fails. */
+inline DetectorImageType::Pointer
+RenderPlastimatch(const std::string & ctPath, const CTImageType * ct, const itk::ProjectionGeometry & geometry,
+                  const itk::ProjectionGeometry::PoseType & pose, const std::string & workFolder)
+{
+  const std::string path = IdentityDirectionCopy(ctPath, ct, workFolder);
+  auto              drr = itk::PlastimatchProjector::Render(path, geometry, pose, workFolder);
+  if (!drr)
+  {
+    lfdrrExceptionMacro(path << ": plastimatch drr failed"
+                             << (itk::PlastimatchProjector::IsAvailable() ? "" : " (plastimatch is not installed)"));
+  }
+  float * value = drr->GetBufferPointer();
+  for (std::size_t k = 0; k < drr->GetBufferedRegion().GetNumberOfPixels(); ++k)
+  {
+    value[k] = static_cast<float>(value[k] * PlastimatchToLineIntegral);
+  }
+  return drr;
+}
+
+/** A simulated radiograph in detector intensities: RenderPlastimatch() then SimulateDetector(). The couch top,
+ * when the model leaves it unset, lies at the CT's posterior face (CouchTopBelow()) in the room frame. */
+inline DetectorImageType::Pointer
+SimulateRadiograph(const std::string & ctPath, const CTImageType * ct, const itk::ProjectionGeometry & geometry,
+                   const itk::ProjectionGeometry::PoseType & pose, const DetectorModel & model, std::uint64_t seed,
+                   const std::string & workFolder)
+{
+  DetectorModel placed = model;
+  if (placed.couch && !std::isfinite(placed.couchTop))
+  {
+    placed.couchTop = CouchTopBelow(ct);
+  }
+  return SimulateDetector(RenderPlastimatch(ctPath, ct, geometry, pose, workFolder), geometry, placed, seed);
+}
+} // namespace lfdrr
+
+#endif
