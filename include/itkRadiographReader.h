@@ -38,13 +38,24 @@ class LightFieldDRR_EXPORT RadiographReader
 {
 public:
   using ImageType = Image<float, 2>;
+  using MaskImageType = Image<unsigned char, 2>;
 
   static ImageType::Pointer
   Read(const std::string & path);
 
+  /** A mask of a radiograph: any 2-D scalar image; non-zero pixels (1 in the result) are used, zero ones left
+   * out. Refuses what Read() refuses, and a mask without a non-zero pixel. */
+  static MaskImageType::Pointer
+  ReadMask(const std::string & path);
+
   /** Throws unless the radiograph has as many columns and rows as the geometry's detector; `name` names it. */
   static void
   CheckForGeometry(const ImageType * radiograph, const ProjectionGeometry & geometry, const std::string & name);
+
+private:
+  /** Read() of a radiograph or a mask: `what` names it in errors. */
+  static ImageType::Pointer
+  ReadImage2D(const std::string & path, const std::string & what);
 };
 } // namespace itk
 

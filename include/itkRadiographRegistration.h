@@ -23,6 +23,8 @@
 #include "itkImageRegistrationMethod.h"
 #include "itkPenalisedImageToImageMetric.h"
 #include "itkEuler3DTransform.h"
+#include "itkImageMaskSpatialObject.h"
+#include "itkMultiViewDRRImageToImageMetric.h"
 #include "itkLightSlab.h"
 #include "itkPowellOptimizer.h"
 #include "itkProjectionGeometry.h"
@@ -53,16 +55,40 @@ public:
   ToShortName(Method method);
   static Method
   FromShortName(const std::string & name);
+
+  /** What the radiographs' pixels are: line integrals of the attenuation (a DRR), or intensities as a detector
+   * records them, converted to line integrals -ln(I / I0) (RadiographToLineIntegralImageFilter). */
+  enum class Radiograph : uint8_t
+  {
+    LineIntegral,
+    Intensity
+  };
+  /** "line-integral", "intensity"; and back (throws for another name). */
+  static std::string
+  ToShortName(Radiograph radiograph);
+  static Radiograph
+  RadiographFromShortName(const std::string & name);
 };
 extern LightFieldDRR_EXPORT std::ostream &
                             operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value);
+extern LightFieldDRR_EXPORT std::ostream &
+                            operator<<(std::ostream & out, const RadiographRegistrationEnums::Radiograph value);
 
 /** \class RadiographRegistration
- * \brief 2D-3D registration of one radiograph to a CT, wired as the paper designs it: ImageRegistrationMethod
- * + PowellOptimizer + Euler3DTransform (ZYX, centred on the isocenter) + PenalisedImageToImageMetric around
- * DRRImageToImageMetric (MI or CC), with the light field (SetSlab) or the exact ray caster (SetCT only).
+ * \brief 2D-3D registration of one to eight radiographs to a CT at one pose, wired as the paper designs it:
+ * ImageRegistrationMethod + PowellOptimizer + Euler3DTransform (ZYX, centred on the isocenter) +
+ * PenalisedImageToImageMetric around MultiViewDRRImageToImageMetric, the weighted mean of one
+ * DRRImageToImageMetric (MI, CC or gradient correlation) per view, with the light field (a slab per view) or the
+ * exact ray caster (SetCT only).
  *
- * The radiograph is the fixed image, as a one-slice 3-D image on the detector plane; the CT is the moving
+ * Views (AddView) are radiographs, each with its own geometry, light slab, mask and weight; their geometries
+ * must share the isocenter (the pose's centre) and differ. SetRadiograph, SetGeometry and SetSlab are the
+ * shorthand for view 0 of a one-view registration. With Settings::radiograph Intensity, each radiograph is
+ * converted to line integrals -ln(I / I0) (I0 given or estimated, RadiographToLineIntegralImageFilter); with
+ * Settings::collimator (the default), collimated borders are found (CollimatorMaskImageFilter) and left out,
+ * as are the pixels outside a view's mask: they do not enter the similarity.
+ *
+ * Each radiograph is a fixed image, as a one-slice 3-D image on the detector plane; the CT is the moving
  * image; the transform maps the detector into the CT, so it is the inverse \f$G^{-1}\f$ of the pose motion,
  * and GetPose() reports the pose \f$v\f$ of docs/CONVENTIONS.md §2 (mm, degrees). The penalty box is
  * \f$\pm\varepsilon\f$ (SetRange) on the pose (mapped to and from the transform's parameters,
@@ -115,6 +141,51 @@ public:
   using RegistrationMethodType = ImageRegistrationMethod<CTImageType, CTImageType>;
   using InterpolatorType = RegistrationMethodType::InterpolatorType;
   using PenalisedMetricType = PenalisedImageToImageMetric<CTImageType, CTImageType>;
+  using MultiViewMetricType = MultiViewDRRImageToImageMetric<CTImageType, CTImageType>;
+  using RadiographEnum = RadiographRegistrationEnums::Radiograph;
+  using MaskImageType = Image<unsigned char, 2>;
+
+  /** One radiograph: its pixels, geometry, light slab (none: ray casts through the CT), mask (non-zero = use;
+   * none: every pixel), weight in the mean of the similarities, and the names its refusals use. */
+  struct View
+  {
+    RadiographType::ConstPointer     radiograph;
+    ProjectionGeometry::ConstPointer geometry;
+    LightSlab::ConstPointer          slab;
+    MaskImageType::ConstPointer      mask;
+    double                           weight{ 1.0 };
+    std::string                      name;
+    std::string                      slabName;
+    std::string                      maskName;
+  };
+  /** What Update() found for each view: its similarity at the pose (MI in nats, CC or GC; larger is better),
+   * the I0 of its conversion (0 for line integrals), the pixels that entered the similarity, the collimated
+   * borders left out (left, right, top, bottom, pixels) and the DRR at the pose. */
+  struct ViewResult
+  {
+    double                      similarity{ 0.0 };
+    double                      i0{ 0.0 };
+    SizeValueType               usedPixels{ 0 };
+    std::array<unsigned int, 4> collimatorBorders{ { 0, 0, 0, 0 } };
+    RadiographType::Pointer     finalDRR;
+  };
+
+  /** How far apart (mm) the views' isocenters, sources and detector origins may be and still be "the same". */
+  static constexpr double IsocenterTolerance = 1e-3;
+
+  void
+  AddView(const View & view);
+  void
+  RemoveAllViews();
+  unsigned int
+  GetNumberOfViews() const
+  {
+    return static_cast<unsigned int>(m_Views.size());
+  }
+  const View &
+  GetView(unsigned int view) const;
+  const ViewResult &
+  GetViewResult(unsigned int view) const;
 
   /** What a user chooses of a registration, in one value: the tool's options and Python's arguments fill it,
    * SetSettings() applies it. */
@@ -127,27 +198,37 @@ public:
     double         stepTolerance{ 0.1 };
     unsigned int   maximumIterations{ 100 };
     unsigned int   numberOfCorrections{ 4 };
+    RadiographEnum radiograph{ RadiographEnum::LineIntegral };
+    double         i0{ 0.0 }; //!< the unattenuated intensity of Intensity radiographs; 0: estimated
+    bool           collimator{ true };
   };
   void
   SetSettings(const Settings & settings);
   Settings
   GetSettings() const;
 
-  /** What the CT and the slab are called in Update()'s refusals (their file names, say); default "the CT" and
-   * "the light slab". */
+  /** What the CT is called in Update()'s refusals (its file name, say); default "the CT". Each view has its
+   * own names (View::name, View::slabName). */
   itkSetStringMacro(CTName);
   itkGetStringMacro(CTName);
-  itkSetStringMacro(SlabName);
-  itkGetStringMacro(SlabName);
 
   itkSetConstObjectMacro(CT, CTImageType);
   itkGetConstObjectMacro(CT, CTImageType);
-  itkSetConstObjectMacro(Slab, LightSlab);
-  itkGetConstObjectMacro(Slab, LightSlab);
-  itkSetConstObjectMacro(Radiograph, RadiographType);
-  itkGetConstObjectMacro(Radiograph, RadiographType);
-  itkSetConstObjectMacro(Geometry, ProjectionGeometry);
-  itkGetConstObjectMacro(Geometry, ProjectionGeometry);
+  /** The one-view shorthand: view 0's slab, radiograph, geometry and slab name (view 0 is made if need be). */
+  void
+  SetSlab(const LightSlab * slab);
+  const LightSlab *
+  GetSlab() const;
+  void
+  SetRadiograph(const RadiographType * radiograph);
+  const RadiographType *
+  GetRadiograph() const;
+  void
+  SetGeometry(const ProjectionGeometry * geometry);
+  const ProjectionGeometry *
+  GetGeometry() const;
+  void
+  SetSlabName(const std::string & name);
   itkSetEnumMacro(Similarity, SimilarityEnum);
   itkGetEnumMacro(Similarity, SimilarityEnum);
   void
@@ -193,6 +274,21 @@ public:
   /** Threads of the DRR kernels; 0 (the default): all processors. */
   itkSetMacro(NumberOfThreads, int);
   itkGetConstMacro(NumberOfThreads, int);
+  itkSetEnumMacro(RadiographType, RadiographEnum);
+  itkGetEnumMacro(RadiographType, RadiographEnum);
+  /** The unattenuated intensity of Intensity radiographs; 0 (the default): estimated from each radiograph. */
+  itkSetMacro(I0, double);
+  itkGetConstMacro(I0, double);
+  /** Find collimated borders and leave them out (default on). */
+  itkSetMacro(Collimator, bool);
+  itkGetConstMacro(Collimator, bool);
+  itkBooleanMacro(Collimator);
+  /** Render light-field views at once, one per thread (MultiViewDRRImageToImageMetric::ParallelViews);
+   * default on (faster with two or more views, docs/BENCHMARKS.md). Ray-cast views always render one after the
+   * other: they share the CT's pipeline. */
+  itkSetMacro(ParallelViews, bool);
+  itkGetConstMacro(ParallelViews, bool);
+  itkBooleanMacro(ParallelViews);
   itkSetMacro(ConvertHUToAttenuation, bool);
   itkGetConstMacro(ConvertHUToAttenuation, bool);
   itkSetMacro(WaterAttenuation, double);
@@ -203,9 +299,10 @@ public:
   MethodEnum
   GetMethod() const;
 
-  /** Runs the registration; throws with a one-line reason on bad input: a radiograph off the geometry's
-   * detector grid, an initial pose outside the range, a range not in (0, 90] or beyond the slab's, a slab
-   * computed for another geometry or from another CT, a source inside the CT. */
+  /** Runs the registration; throws with a one-line reason on bad input: no view or more than eight, a
+   * radiograph or mask off its geometry's detector grid, an empty mask, views with and without slabs, two views
+   * with one geometry or with different isocenters, an initial pose outside the range, a range not in (0, 90]
+   * or beyond a slab's, a slab computed for another geometry or from another CT, a source inside the CT. */
   void
   Update();
 
@@ -218,14 +315,19 @@ public:
   itkGetConstMacro(NumberOfEvaluations, SizeValueType);
   itkGetConstMacro(NumberOfIterations, SizeValueType);
   itkGetConstMacro(Seconds, double);
-  /** The DRR at the found pose. */
-  itkGetConstObjectMacro(FinalDRR, RadiographType);
+  /** The DRR of view 0 at the found pose (GetViewResult for the others). */
+  const RadiographType *
+  GetFinalDRR() const
+  {
+    return m_Results.empty() ? nullptr : m_Results[0].finalDRR.GetPointer();
+  }
   /** The optimiser, to observe its IterationEvent. */
   itkGetModifiableObjectMacro(Optimizer, PowellOptimizer);
 
-  /** The result of the last Update() as one JSON object: pose, metric, method, (correction_rounds with a slab
-   * and the CT), cost, evaluations, iterations, seconds, initial_pose, range; with a true pose also true_pose and
-   * xi_percent. What the front ends write and return. */
+  /** The result of the last Update() as one JSON object: pose, metric, method, (correction_rounds with slabs
+   * and the CT), cost, evaluations (DRRs, all views), iterations, seconds, initial_pose, range, radiograph_type and
+   * views (per view: radiograph, weight, similarity at the pose, pixels_used, collimator_borders, i0 for
+   * intensities); with a true pose also true_pose and xi_percent. What the front ends write and return. */
   std::string
   GetResultAsJSON(const PoseType * truePose = nullptr) const;
 
@@ -239,6 +341,10 @@ public:
   static double
   MeanTargetRegistrationError(const ProjectionGeometry & geometry, const PoseType & exact, const PoseType & found,
                               const std::vector<ProjectionGeometry::PointType> & points);
+
+  /** The points of the mTRE: a 5 x 5 x 5 grid over the CT's voxels, from 10 % to 90 % of each axis. */
+  static std::vector<ProjectionGeometry::PointType>
+  TargetPoints(const CTImageType * ct);
 
   /** The pose v whose motion's inverse is `transform`, and back. */
   static PoseType
@@ -256,53 +362,65 @@ private:
   // The steps of Update(), in order.
   void
   VerifyInputs() const;
-  /** The radiograph as a one-slice 3-D image on the detector plane (the fixed image). */
-  CTImageType::Pointer
-  MakeFixedImage() const;
+  /** What a view gives the metric: its radiograph as line integrals on a one-slice 3-D image on the detector
+   * plane (the fixed image) and its mask on that grid (null: every pixel); the conversion's I0 and the
+   * collimated borders go to m_Results. */
+  struct PreparedView
+  {
+    CTImageType::Pointer               fixed;
+    ImageMaskSpatialObject<3>::Pointer mask;
+  };
+  PreparedView
+  PrepareView(unsigned int view);
   /** The CT, or (light field only) a one-voxel stand-in at the isocenter (the moving image). */
   CTImageType::ConstPointer
   MakeMovingImage() const;
   /** The light-field interpolator with a slab, the exact ray caster without: it chooses the DRR renderer. */
   InterpolatorType::Pointer
-  MakeInterpolator() const;
+  MakeInterpolator(const View & view) const;
+  /** The weighted mean of the views' similarities. */
+  MultiViewMetricType::Pointer
+  MakeMultiViewMetric(const std::vector<PreparedView> &        prepared,
+                      std::vector<InterpolatorType::Pointer> & interpolators) const;
   /** The similarity inside the box +/- range (widened by BoxMargin) on the pose. */
   PenalisedMetricType::Pointer
-  MakePenalisedMetric(MetricType * similarity) const;
+  MakePenalisedMetric(MultiViewMetricType * similarity) const;
   void
   ConfigureOptimizer();
   /** The defect correction of the light field by exact ray casts, at most NumberOfCorrections rounds. */
   void
-  CorrectByRayCasts(RegistrationMethodType * registration, MetricType * similarity, TransformType * transform,
+  CorrectByRayCasts(RegistrationMethodType * registration, MultiViewMetricType * similarity, TransformType * transform,
                     const std::function<void(double, double)> & run);
 
-  CTImageType::ConstPointer        m_CT;
-  std::string                      m_CTName{ "the CT" };
-  std::string                      m_SlabName{ "the light slab" };
-  LightSlab::ConstPointer          m_Slab;
-  RadiographType::ConstPointer     m_Radiograph;
-  ProjectionGeometry::ConstPointer m_Geometry;
-  SimilarityEnum                   m_Similarity{ SimilarityEnum::MutualInformation };
-  RangeType                        m_Range{ { 5, 5, 5, 5, 5, 5 } };
-  PoseType                         m_InitialPose{ { 0, 0, 0, 0, 0, 0 } };
-  double                           m_StepTolerance{ 0.1 };
-  double                           m_ValueTolerance{ 1e-6 };
-  double                           m_StepLength{ 1.0 };
-  unsigned int                     m_MaximumIterations{ 100 };
-  double                           m_RefinementStepTolerance{ 0.01 };
-  double                           m_RefinementStepLength{ 0.25 };
-  unsigned int                     m_NumberOfCorrections{ 4 };
-  unsigned int                     m_NumberOfCorrectionRounds{ 0 };
-  double                           m_BoxMargin{ 0.05 };
-  int                              m_NumberOfThreads{ 0 };
-  bool                             m_ConvertHUToAttenuation{ true };
-  double                           m_WaterAttenuation{ 0.02 };
-  PowellOptimizer::Pointer         m_Optimizer;
-  PoseType                         m_Pose{ { 0, 0, 0, 0, 0, 0 } };
-  double                           m_Cost{ 0.0 };
-  SizeValueType                    m_NumberOfEvaluations{ 0 };
-  SizeValueType                    m_NumberOfIterations{ 0 };
-  double                           m_Seconds{ 0.0 };
-  RadiographType::Pointer          m_FinalDRR;
+  CTImageType::ConstPointer m_CT;
+  std::string               m_CTName{ "the CT" };
+  std::vector<View>         m_Views;
+  std::vector<ViewResult>   m_Results;
+  RadiographEnum            m_RadiographType{ RadiographEnum::LineIntegral };
+  double                    m_I0{ 0.0 };
+  bool                      m_Collimator{ true };
+  bool                      m_ParallelViews{ true };
+  SimilarityEnum            m_Similarity{ SimilarityEnum::MutualInformation };
+  RangeType                 m_Range{ { 5, 5, 5, 5, 5, 5 } };
+  PoseType                  m_InitialPose{ { 0, 0, 0, 0, 0, 0 } };
+  double                    m_StepTolerance{ 0.1 };
+  double                    m_ValueTolerance{ 1e-6 };
+  double                    m_StepLength{ 1.0 };
+  unsigned int              m_MaximumIterations{ 100 };
+  double                    m_RefinementStepTolerance{ 0.01 };
+  double                    m_RefinementStepLength{ 0.25 };
+  unsigned int              m_NumberOfCorrections{ 4 };
+  unsigned int              m_NumberOfCorrectionRounds{ 0 };
+  double                    m_BoxMargin{ 0.05 };
+  int                       m_NumberOfThreads{ 0 };
+  bool                      m_ConvertHUToAttenuation{ true };
+  double                    m_WaterAttenuation{ 0.02 };
+  PowellOptimizer::Pointer  m_Optimizer;
+  PoseType                  m_Pose{ { 0, 0, 0, 0, 0, 0 } };
+  double                    m_Cost{ 0.0 };
+  SizeValueType             m_NumberOfEvaluations{ 0 };
+  SizeValueType             m_NumberOfIterations{ 0 };
+  double                    m_Seconds{ 0.0 };
 };
 } // namespace itk
 

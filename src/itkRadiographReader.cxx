@@ -30,23 +30,48 @@ namespace itk
 RadiographReader::ImageType::Pointer
 RadiographReader::Read(const std::string & path)
 {
+  return ReadImage2D(path, "radiograph");
+}
+
+RadiographReader::MaskImageType::Pointer
+RadiographReader::ReadMask(const std::string & path)
+{
+  const auto values = ReadImage2D(path, "mask");
+  auto       mask = MaskImageType::New();
+  mask->CopyInformation(values);
+  mask->SetRegions(values->GetBufferedRegion());
+  mask->Allocate();
+  const float * v = values->GetBufferPointer();
+  const auto    n = values->GetBufferedRegion().GetNumberOfPixels();
+  std::transform(v, v + n, mask->GetBufferPointer(), [](float x) { return static_cast<unsigned char>(x != 0.0f); });
+  if (std::none_of(v, v + n, [](float x) { return x != 0.0f; }))
+  {
+    lfdrrExceptionMacro(path << ": the mask is empty (no non-zero pixel): it would leave no pixel of the radiograph");
+  }
+  return mask;
+}
+
+RadiographReader::ImageType::Pointer
+RadiographReader::ReadImage2D(const std::string & path, const std::string & what)
+{
   if (itksys::SystemTools::FileIsDirectory(path))
   {
-    lfdrrExceptionMacro(path << ": no such radiograph file");
+    lfdrrExceptionMacro(path << ": no such " << what << " file");
   }
-  ImageFileChecks::CheckReadableFile(path, "radiograph file");
+  ImageFileChecks::CheckReadableFile(path, what + " file");
   try
   {
     const auto io = ImageFileChecks::CreateReadImageIO(path);
     const bool flat3D = io->GetNumberOfDimensions() == 3 && io->GetDimensions(2) == 1;
     if (io->GetNumberOfDimensions() != 2 && !flat3D)
     {
-      lfdrrExceptionMacro(path << ": a radiograph must be 2-D, this image is " << io->GetNumberOfDimensions() << "-D");
+      lfdrrExceptionMacro(path << ": a " << what << " must be 2-D, this image is " << io->GetNumberOfDimensions()
+                               << "-D");
     }
     if (io->GetNumberOfComponents() != 1)
     {
       lfdrrExceptionMacro(path << ": unsupported pixel type (" << io->GetNumberOfComponents()
-                               << " components per pixel); a grey-level radiograph is needed");
+                               << " components per pixel); a grey-level " << what << " is needed");
     }
     ImageFileChecks::CheckMetaImageComplete(path, io);
     auto          image = ReadImage<ImageType>(path);
@@ -54,13 +79,13 @@ RadiographReader::Read(const std::string & path)
     const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
     if (std::any_of(p, p + n, [](float v) { return !std::isfinite(v); }))
     {
-      lfdrrExceptionMacro(path << ": the radiograph holds NaN or infinite pixels");
+      lfdrrExceptionMacro(path << ": the " << what << " holds NaN or infinite pixels");
     }
     return image;
   }
   catch (const ExceptionObject & e)
   {
-    RethrowNamingFile(e, path, "cannot read the radiograph");
+    RethrowNamingFile(e, path, "cannot read the " + what);
   }
 }
 

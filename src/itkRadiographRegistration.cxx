@@ -18,9 +18,13 @@
 #include "itkRadiographRegistration.h"
 #include "itkImageRegistrationMethod.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itkCollimatorMaskImageFilter.h"
 #include "itkPenalisedImageToImageMetric.h"
+#include "itkRadiographToLineIntegralImageFilter.h"
 
 #include <nlohmann/json.hpp>
+
+#include <algorithm>
 
 #include <chrono>
 #include <functional>
@@ -62,6 +66,33 @@ RadiographRegistrationEnums::FromShortName(const std::string & name)
   lfdrrExceptionMacro("the method must be 'lf', 'lfc' or 'rc', not '" << name << "'");
 }
 
+std::string
+RadiographRegistrationEnums::ToShortName(Radiograph radiograph)
+{
+  return radiograph == Radiograph::Intensity ? "intensity" : "line-integral";
+}
+
+RadiographRegistrationEnums::Radiograph
+RadiographRegistrationEnums::RadiographFromShortName(const std::string & name)
+{
+  for (Radiograph r : { Radiograph::LineIntegral, Radiograph::Intensity })
+  {
+    if (name == ToShortName(r))
+    {
+      return r;
+    }
+  }
+  lfdrrExceptionMacro("the radiograph type must be 'line-integral' or 'intensity', not '" << name << "'");
+}
+
+std::ostream &
+operator<<(std::ostream & out, const RadiographRegistrationEnums::Radiograph value)
+{
+  return out << (value == RadiographRegistrationEnums::Radiograph::Intensity
+                   ? "itk::RadiographRegistrationEnums::Radiograph::Intensity"
+                   : "itk::RadiographRegistrationEnums::Radiograph::LineIntegral");
+}
+
 std::ostream &
 operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value)
 {
@@ -80,6 +111,134 @@ operator<<(std::ostream & out, const RadiographRegistrationEnums::Method value)
 RadiographRegistration::RadiographRegistration()
   : m_Optimizer(PowellOptimizer::New())
 {}
+
+void
+RadiographRegistration::AddView(const View & view)
+{
+  if (m_Views.size() >= MultiViewMetricType::MaximumNumberOfViews)
+  {
+    lfdrrExceptionMacro("at most " << MultiViewMetricType::MaximumNumberOfViews << " views");
+  }
+  m_Views.push_back(view);
+  this->Modified();
+}
+
+void
+RadiographRegistration::RemoveAllViews()
+{
+  m_Views.clear();
+  m_Results.clear();
+  this->Modified();
+}
+
+auto
+RadiographRegistration::GetView(unsigned int view) const -> const View &
+{
+  if (view >= m_Views.size())
+  {
+    lfdrrExceptionMacro("there is no view " << view + 1 << " (" << m_Views.size() << " views)");
+  }
+  return m_Views[view];
+}
+
+auto
+RadiographRegistration::GetViewResult(unsigned int view) const -> const ViewResult &
+{
+  if (view >= m_Results.size())
+  {
+    lfdrrExceptionMacro("there is no result of view " << view + 1 << ": Update() first");
+  }
+  return m_Results[view];
+}
+
+// The one-view shorthand edits view 0.
+void
+RadiographRegistration::SetSlab(const LightSlab * slab)
+{
+  if (m_Views.empty())
+  {
+    m_Views.emplace_back();
+  }
+  m_Views[0].slab = slab;
+  this->Modified();
+}
+
+const LightSlab *
+RadiographRegistration::GetSlab() const
+{
+  return m_Views.empty() ? nullptr : m_Views[0].slab.GetPointer();
+}
+
+void
+RadiographRegistration::SetRadiograph(const RadiographType * radiograph)
+{
+  if (m_Views.empty())
+  {
+    m_Views.emplace_back();
+  }
+  m_Views[0].radiograph = radiograph;
+  this->Modified();
+}
+
+auto
+RadiographRegistration::GetRadiograph() const -> const RadiographType *
+{
+  return m_Views.empty() ? nullptr : m_Views[0].radiograph.GetPointer();
+}
+
+void
+RadiographRegistration::SetGeometry(const ProjectionGeometry * geometry)
+{
+  if (m_Views.empty())
+  {
+    m_Views.emplace_back();
+  }
+  m_Views[0].geometry = geometry;
+  this->Modified();
+}
+
+const ProjectionGeometry *
+RadiographRegistration::GetGeometry() const
+{
+  return m_Views.empty() ? nullptr : m_Views[0].geometry.GetPointer();
+}
+
+void
+RadiographRegistration::SetSlabName(const std::string & name)
+{
+  if (m_Views.empty())
+  {
+    m_Views.emplace_back();
+  }
+  m_Views[0].slabName = name;
+  this->Modified();
+}
+
+std::vector<ProjectionGeometry::PointType>
+RadiographRegistration::TargetPoints(const CTImageType * ct)
+{
+  std::vector<ProjectionGeometry::PointType> points;
+  const auto &                               region = ct->GetLargestPossibleRegion();
+  for (int z = 0; z < 5; ++z)
+  {
+    for (int y = 0; y < 5; ++y)
+    {
+      for (int x = 0; x < 5; ++x)
+      {
+        ContinuousIndex<double, 3> c;
+        const int                  q[3] = { x, y, z };
+        for (int d = 0; d < 3; ++d)
+        {
+          c[d] = region.GetIndex()[d] + (region.GetSize()[d] - 1) * (0.1 + 0.2 * q[d]);
+        }
+        ProjectionGeometry::PointType p;
+        ct->TransformContinuousIndexToPhysicalPoint(c, p);
+        points.push_back(p);
+      }
+    }
+  }
+  return points;
+}
 
 double
 RadiographRegistration::TotalError(const PoseType & exact, const PoseType & found, const RangeType & range)
@@ -143,20 +302,23 @@ RadiographRegistration::SetSettings(const Settings & settings)
   m_StepTolerance = settings.stepTolerance;
   m_MaximumIterations = settings.maximumIterations;
   m_NumberOfCorrections = settings.numberOfCorrections;
+  m_RadiographType = settings.radiograph;
+  m_I0 = settings.i0;
+  m_Collimator = settings.collimator;
   this->Modified();
 }
 
 RadiographRegistration::Settings
 RadiographRegistration::GetSettings() const
 {
-  return { m_Similarity,        m_InitialPose,        m_Range, m_NumberOfThreads, m_StepTolerance,
-           m_MaximumIterations, m_NumberOfCorrections };
+  return { m_Similarity,          m_InitialPose,    m_Range, m_NumberOfThreads, m_StepTolerance, m_MaximumIterations,
+           m_NumberOfCorrections, m_RadiographType, m_I0,    m_Collimator };
 }
 
 RadiographRegistration::MethodEnum
 RadiographRegistration::GetMethod() const
 {
-  if (!m_Slab)
+  if (m_Views.empty() || !m_Views[0].slab)
   {
     return MethodEnum::RayCast;
   }
@@ -170,7 +332,7 @@ RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
   result["pose"] = m_Pose;
   result["metric"] = DRRImageToImageMetricEnums::ToShortName(m_Similarity);
   result["method"] = RadiographRegistrationEnums::ToName(this->GetMethod());
-  if (m_Slab && m_CT)
+  if (this->GetMethod() != MethodEnum::RayCast && m_CT)
   {
     result["correction_rounds"] = m_NumberOfCorrectionRounds;
   }
@@ -180,6 +342,24 @@ RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
   result["seconds"] = m_Seconds;
   result["initial_pose"] = m_InitialPose;
   result["range"] = m_Range;
+  result["radiograph_type"] = RadiographRegistrationEnums::ToShortName(m_RadiographType);
+  nlohmann::json views = nlohmann::json::array();
+  for (std::size_t k = 0; k < m_Views.size() && k < m_Results.size(); ++k)
+  {
+    const auto &   r = m_Results[k];
+    nlohmann::json view;
+    view["radiograph"] = m_Views[k].name;
+    view["weight"] = m_Views[k].weight;
+    view["similarity"] = r.similarity;
+    view["pixels_used"] = r.usedPixels;
+    view["collimator_borders"] = r.collimatorBorders;
+    if (m_RadiographType == RadiographEnum::Intensity)
+    {
+      view["i0"] = r.i0;
+    }
+    views.push_back(view);
+  }
+  result["views"] = views;
   if (truePose)
   {
     result["true_pose"] = *truePose;
@@ -191,18 +371,9 @@ RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
 void
 RadiographRegistration::VerifyInputs() const
 {
-  if (!m_Geometry || !m_Radiograph || (!m_CT && !m_Slab))
+  if (m_Views.empty())
   {
-    lfdrrExceptionMacro("registration needs a geometry, a radiograph and a CT or a light slab");
-  }
-  m_Geometry->Validate();
-  const auto & detector = m_Geometry->GetDetectorSize();
-  const auto & size = m_Radiograph->GetBufferedRegion().GetSize();
-  if (size[0] != detector[0] || size[1] != detector[1])
-  {
-    lfdrrExceptionMacro("the radiograph is " + std::to_string(size[0]) + "x" + std::to_string(size[1]) +
-                        " pixels but the geometry's detector is " + std::to_string(detector[0]) + "x" +
-                        std::to_string(detector[1]));
+    lfdrrExceptionMacro("registration needs a radiograph, its geometry and a CT or a light slab");
   }
   for (int k = 0; k < 6; ++k)
   {
@@ -212,48 +383,191 @@ RadiographRegistration::VerifyInputs() const
     }
   }
   LightSlabGeometry::VerifyPoseInRange(m_InitialPose, m_Range, "the range");
-  if (m_Slab)
+  if (m_RadiographType == RadiographEnum::Intensity && !(m_I0 >= 0.0 && std::isfinite(m_I0)))
   {
-    m_Slab->VerifyGeometry(*m_Geometry, m_SlabName);
-    m_Slab->GetGeometry()->VerifyRange(m_Range);
+    lfdrrExceptionMacro("I0 must be positive (or 0: estimated), not " << m_I0);
   }
-  if (m_CT)
+  const bool slabs = static_cast<bool>(m_Views[0].slab);
+  for (std::size_t k = 0; k < m_Views.size(); ++k)
   {
-    m_Geometry->VerifySourceOutside(m_CT);
-    if (m_Slab)
+    const View &      view = m_Views[k];
+    const std::string name = m_Views.size() > 1 ? "view " + std::to_string(k + 1) + ": " : std::string();
+    if (!view.geometry || !view.radiograph)
     {
-      m_Slab->VerifyCT(m_CT.GetPointer(), m_SlabName, m_CTName);
+      lfdrrExceptionMacro(name << "registration needs a radiograph and its geometry");
+    }
+    if (!slabs && !m_CT)
+    {
+      lfdrrExceptionMacro(name << "registration needs a CT or a light slab");
+    }
+    if (static_cast<bool>(view.slab) != slabs)
+    {
+      lfdrrExceptionMacro("either every view has a light slab or none: view 1 "
+                          << (slabs ? "has" : "has none") << ", view " << k + 1 << (slabs ? " has none" : " has one"));
+    }
+    if (!(view.weight > 0.0 && std::isfinite(view.weight)))
+    {
+      lfdrrExceptionMacro(name << "the weight must be a positive number, not " << view.weight);
+    }
+    view.geometry->Validate();
+    const auto & detector = view.geometry->GetDetectorSize();
+    const auto   inGrid = [&detector](const ImageBase<2> * image) {
+      const auto & size = image->GetBufferedRegion().GetSize();
+      return size[0] == detector[0] && size[1] == detector[1];
+    };
+    const std::string file = view.name.empty() ? std::string() : view.name + ": ";
+    if (!inGrid(view.radiograph))
+    {
+      const auto & size = view.radiograph->GetBufferedRegion().GetSize();
+      lfdrrExceptionMacro(name << file << "the radiograph is " << size[0] << "x" << size[1]
+                               << " pixels but the geometry's detector is " << detector[0] << "x" << detector[1]);
+    }
+    if (view.mask)
+    {
+      if (!inGrid(view.mask))
+      {
+        const auto & size = view.mask->GetBufferedRegion().GetSize();
+        lfdrrExceptionMacro(name << (view.maskName.empty() ? std::string("the mask") : view.maskName)
+                                 << ": the mask is " << size[0] << "x" << size[1] << " pixels but the radiograph is "
+                                 << detector[0] << "x" << detector[1]);
+      }
+      const auto * m = view.mask->GetBufferPointer();
+      if (std::none_of(m, m + detector[0] * detector[1], [](unsigned char v) { return v != 0; }))
+      {
+        lfdrrExceptionMacro(name << (view.maskName.empty() ? std::string("the mask") : view.maskName)
+                                 << ": the mask is empty: it leaves no pixel of the radiograph");
+      }
+    }
+    for (std::size_t j = 0; j < k; ++j)
+    {
+      const ProjectionGeometry & a = *m_Views[j].geometry;
+      const ProjectionGeometry & b = *view.geometry;
+      if (a.GetIsocenter().EuclideanDistanceTo(b.GetIsocenter()) > IsocenterTolerance)
+      {
+        lfdrrExceptionMacro("the isocenters of views " << j + 1 << " and " << k + 1 << " differ by "
+                                                       << a.GetIsocenter().EuclideanDistanceTo(b.GetIsocenter())
+                                                       << " mm: one pose needs one centre");
+      }
+      if (a.GetSourcePoint().EuclideanDistanceTo(b.GetSourcePoint()) <= IsocenterTolerance &&
+          a.GetDetectorOrigin().EuclideanDistanceTo(b.GetDetectorOrigin()) <= IsocenterTolerance &&
+          (a.GetDetectorU() - b.GetDetectorU()).GetNorm() < 1e-6 &&
+          (a.GetDetectorV() - b.GetDetectorV()).GetNorm() < 1e-6)
+      {
+        lfdrrExceptionMacro("views " << j + 1 << " and " << k + 1
+                                     << " have the same geometry: a second view must look from elsewhere");
+      }
+    }
+    const std::string slabName = view.slabName.empty() ? "the light slab" : view.slabName;
+    if (view.slab)
+    {
+      view.slab->VerifyGeometry(*view.geometry, slabName);
+      view.slab->GetGeometry()->VerifyRange(m_Range);
+    }
+    if (m_CT)
+    {
+      view.geometry->VerifySourceOutside(m_CT);
+      if (view.slab)
+      {
+        view.slab->VerifyCT(m_CT.GetPointer(), slabName, m_CTName);
+      }
     }
   }
 }
 
-RadiographRegistration::CTImageType::Pointer
-RadiographRegistration::MakeFixedImage() const
+RadiographRegistration::PreparedView
+RadiographRegistration::PrepareView(unsigned int k)
 {
-  const auto & detector = m_Geometry->GetDetectorSize();
+  const View &                 view = m_Views[k];
+  const ProjectionGeometry &   geometry = *view.geometry;
+  ViewResult &                 result = m_Results[k];
+  RadiographType::ConstPointer lineIntegrals = view.radiograph;
+  if (m_RadiographType == RadiographEnum::Intensity)
+  {
+    auto convert = RadiographToLineIntegralImageFilter<RadiographType>::New();
+    convert->SetInput(view.radiograph);
+    convert->SetI0(m_I0);
+    try
+    {
+      convert->Update();
+    }
+    catch (const ExceptionObject & e)
+    {
+      lfdrrExceptionMacro((view.name.empty() ? std::string("the radiograph") : view.name)
+                          << ": " << e.GetDescription());
+    }
+    lineIntegrals = convert->GetOutput();
+    result.i0 = convert->GetUsedI0();
+  }
+  const auto & detector = geometry.GetDetectorSize();
+  const auto   pixels = detector[0] * detector[1];
+  // The mask: the view's, less the collimated borders.
+  std::vector<unsigned char> use(pixels, 1);
+  if (view.mask)
+  {
+    std::copy(view.mask->GetBufferPointer(), view.mask->GetBufferPointer() + pixels, use.begin());
+  }
+  if (m_Collimator)
+  {
+    auto collimator = CollimatorMaskImageFilter<RadiographType, MaskImageType>::New();
+    collimator->SetInput(lineIntegrals);
+    try
+    {
+      collimator->Update();
+    }
+    catch (const ExceptionObject & e)
+    {
+      lfdrrExceptionMacro((view.name.empty() ? std::string("the radiograph") : view.name)
+                          << ": " << e.GetDescription());
+    }
+    const auto & borders = collimator->GetBorders();
+    std::copy(borders.begin(), borders.end(), result.collimatorBorders.begin());
+    const unsigned char * field = collimator->GetOutput()->GetBufferPointer();
+    for (std::size_t p = 0; p < pixels; ++p)
+    {
+      use[p] = use[p] && field[p];
+    }
+  }
+  result.usedPixels =
+    static_cast<SizeValueType>(std::count_if(use.begin(), use.end(), [](unsigned char v) { return v != 0; }));
+  if (result.usedPixels == 0)
+  {
+    lfdrrExceptionMacro((view.name.empty() ? std::string("the radiograph") : view.name)
+                        << ": the mask and the collimated borders leave no pixel");
+  }
+
   // The radiograph as a one-slice 3-D image on the detector plane.
-  auto fixed = CTImageType::New();
+  PreparedView prepared;
+  auto &       fixed = prepared.fixed;
+  fixed = CTImageType::New();
   fixed->SetRegions(CTImageType::SizeType{ { detector[0], detector[1], 1 } });
   CTImageType::SpacingType spacing;
-  spacing[0] = m_Geometry->GetDetectorSpacing()[0];
-  spacing[1] = m_Geometry->GetDetectorSpacing()[1];
+  spacing[0] = geometry.GetDetectorSpacing()[0];
+  spacing[1] = geometry.GetDetectorSpacing()[1];
   spacing[2] = 1.0;
   fixed->SetSpacing(spacing);
-  fixed->SetOrigin(m_Geometry->GetDetectorOrigin());
+  fixed->SetOrigin(geometry.GetDetectorOrigin());
   CTImageType::DirectionType direction;
   for (int r = 0; r < 3; ++r)
   {
-    direction[r][0] = m_Geometry->GetDetectorU()[r];
-    direction[r][1] = m_Geometry->GetDetectorV()[r];
-    direction[r][2] = m_Geometry->GetDetectorNormal()[r];
+    direction[r][0] = geometry.GetDetectorU()[r];
+    direction[r][1] = geometry.GetDetectorV()[r];
+    direction[r][2] = geometry.GetDetectorNormal()[r];
   }
   fixed->SetDirection(direction);
   fixed->Allocate();
-  std::copy(m_Radiograph->GetBufferPointer(),
-            m_Radiograph->GetBufferPointer() + detector[0] * detector[1],
-            fixed->GetBufferPointer());
-
-  return fixed;
+  std::copy(lineIntegrals->GetBufferPointer(), lineIntegrals->GetBufferPointer() + pixels, fixed->GetBufferPointer());
+  if (result.usedPixels < pixels)
+  {
+    auto maskImage = ImageMaskSpatialObject<3>::ImageType::New();
+    maskImage->CopyInformation(fixed);
+    maskImage->SetRegions(fixed->GetLargestPossibleRegion());
+    maskImage->Allocate();
+    std::copy(use.begin(), use.end(), maskImage->GetBufferPointer());
+    prepared.mask = ImageMaskSpatialObject<3>::New();
+    prepared.mask->SetImage(maskImage);
+    prepared.mask->Update();
+  }
+  return prepared;
 }
 
 RadiographRegistration::CTImageType::ConstPointer
@@ -265,7 +579,7 @@ RadiographRegistration::MakeMovingImage() const
   {
     auto standIn = CTImageType::New();
     standIn->SetRegions(CTImageType::SizeType{ { 1, 1, 1 } });
-    standIn->SetOrigin(m_Geometry->GetIsocenter());
+    standIn->SetOrigin(m_Views[0].geometry->GetIsocenter());
     standIn->Allocate();
     standIn->FillBuffer(0.0f);
     moving = standIn;
@@ -275,14 +589,14 @@ RadiographRegistration::MakeMovingImage() const
 }
 
 RadiographRegistration::InterpolatorType::Pointer
-RadiographRegistration::MakeInterpolator() const
+RadiographRegistration::MakeInterpolator(const View & view) const
 {
   InterpolatorType::Pointer interpolator;
-  if (m_Slab)
+  if (view.slab)
   {
     auto lf = LightFieldInterpolateImageFunction<CTImageType, double>::New();
-    lf->SetSlab(m_Slab);
-    lf->SetFocalPoint(m_Geometry->GetSourcePoint());
+    lf->SetSlab(view.slab);
+    lf->SetFocalPoint(view.geometry->GetSourcePoint());
     interpolator = lf;
   }
   else
@@ -290,15 +604,39 @@ RadiographRegistration::MakeInterpolator() const
     auto rc = ExactRayCastInterpolateImageFunction<CTImageType, double>::New();
     rc->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
     rc->SetWaterAttenuation(m_WaterAttenuation);
-    rc->SetFocalPoint(m_Geometry->GetSourcePoint());
+    rc->SetFocalPoint(view.geometry->GetSourcePoint());
     interpolator = rc;
   }
 
   return interpolator;
 }
 
+RadiographRegistration::MultiViewMetricType::Pointer
+RadiographRegistration::MakeMultiViewMetric(const std::vector<PreparedView> &        prepared,
+                                            std::vector<InterpolatorType::Pointer> & interpolators) const
+{
+  auto multi = MultiViewMetricType::New();
+  multi->SetNumberOfThreads(m_NumberOfThreads);
+  // Ray-cast views share the CT's pipeline, which is not thread-safe: they render one after the other.
+  multi->SetParallelViews(m_ParallelViews && m_Views.size() > 1 && this->GetMethod() != MethodEnum::RayCast);
+  interpolators.clear();
+  for (std::size_t k = 0; k < m_Views.size(); ++k)
+  {
+    auto similarity = MetricType::New();
+    similarity->SetGeometry(m_Views[k].geometry);
+    similarity->SetSimilarity(m_Similarity);
+    if (prepared[k].mask)
+    {
+      similarity->SetFixedImageMask(prepared[k].mask);
+    }
+    interpolators.push_back(this->MakeInterpolator(m_Views[k]));
+    multi->AddView(similarity, prepared[k].fixed, interpolators.back(), m_Views[k].weight);
+  }
+  return multi;
+}
+
 RadiographRegistration::PenalisedMetricType::Pointer
-RadiographRegistration::MakePenalisedMetric(MetricType * similarity) const
+RadiographRegistration::MakePenalisedMetric(MultiViewMetricType * similarity) const
 {
   auto metric = PenalisedMetricType::New();
   metric->SetMetric(similarity);
@@ -311,7 +649,8 @@ RadiographRegistration::MakePenalisedMetric(MetricType * similarity) const
     halfWidths[k] = m_Range[k] * (1.0 + m_BoxMargin);
   }
   metric->SetBox(nominal, halfWidths);
-  const ProjectionGeometry::ConstPointer geometry = m_Geometry;
+  // Every view shares the isocenter (VerifyInputs), the centre of the pose.
+  const ProjectionGeometry::ConstPointer geometry = m_Views[0].geometry;
   metric->SetBoxCoordinates(
     [geometry](const TransformType::ParametersType & x) {
       auto t = TransformType::New();
@@ -352,38 +691,49 @@ RadiographRegistration::ConfigureOptimizer()
 }
 
 void
-RadiographRegistration::CorrectByRayCasts(RegistrationMethodType * registration, MetricType * similarity,
+RadiographRegistration::CorrectByRayCasts(RegistrationMethodType * registration, MultiViewMetricType * similarity,
                                           TransformType * transform, const std::function<void(double, double)> & run)
 {
-  const auto & detector = m_Geometry->GetDetectorSize();
-  auto         rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
-  rayCast->SetInput(m_CT);
-  rayCast->SetGeometry(m_Geometry);
-  rayCast->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
-  rayCast->SetWaterAttenuation(m_WaterAttenuation);
-  rayCast->SetNumberOfThreads(m_NumberOfThreads);
+  std::vector<RayCastDRRImageFilter<CTImageType, RadiographType>::Pointer> rayCasts;
+  for (const auto & view : m_Views)
+  {
+    auto rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
+    rayCast->SetInput(m_CT);
+    rayCast->SetGeometry(view.geometry);
+    rayCast->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
+    rayCast->SetWaterAttenuation(m_WaterAttenuation);
+    rayCast->SetNumberOfThreads(m_NumberOfThreads);
+    rayCasts.push_back(rayCast);
+  }
   const double tolerance = m_RefinementStepTolerance > 0.0 ? m_RefinementStepTolerance : m_StepTolerance;
   for (unsigned int c = 0; c < m_NumberOfCorrections; ++c)
   {
     const auto parameters = registration->GetLastTransformParameters();
     transform->SetParameters(parameters);
-    rayCast->SetTransform(transform->GetInverseTransform());
-    rayCast->Update();
-    similarity->SetCorrection(nullptr);
-    similarity->GetValue(parameters);
-    auto correction = RadiographType::New();
-    correction->CopyInformation(rayCast->GetOutput());
-    correction->SetRegions(rayCast->GetOutput()->GetBufferedRegion());
-    correction->Allocate();
-    const float * exact = rayCast->GetOutput()->GetBufferPointer();
-    const float * field = similarity->GetLastDRR()->GetBufferPointer();
-    float *       d = correction->GetBufferPointer();
-    for (std::size_t k = 0; k < detector[0] * detector[1]; ++k)
+    // Each view's correction: its ray-cast DRR less its light-field DRR at the found pose.
+    for (unsigned int k = 0; k < m_Views.size(); ++k)
     {
-      d[k] = exact[k] - field[k];
+      auto * view = similarity->GetViewMetric(k);
+      auto & rayCast = rayCasts[k];
+      rayCast->SetTransform(transform->GetInverseTransform());
+      rayCast->Update();
+      view->SetCorrection(nullptr);
+      view->GetValue(parameters);
+      auto correction = RadiographType::New();
+      correction->CopyInformation(rayCast->GetOutput());
+      correction->SetRegions(rayCast->GetOutput()->GetBufferedRegion());
+      correction->Allocate();
+      const float * exact = rayCast->GetOutput()->GetBufferPointer();
+      const float * field = view->GetLastDRR()->GetBufferPointer();
+      float *       d = correction->GetBufferPointer();
+      const auto    n = correction->GetBufferedRegion().GetNumberOfPixels();
+      for (std::size_t p = 0; p < n; ++p)
+      {
+        d[p] = exact[p] - field[p];
+      }
+      view->SetCorrection(correction);
+      m_NumberOfEvaluations += 2;
     }
-    similarity->SetCorrection(correction);
-    m_NumberOfEvaluations += 2;
     run(m_RefinementStepLength, tolerance);
     // Stop when the round moved the pose by less than the paper's tolerance on every axis.
     transform->SetParameters(registration->GetLastTransformParameters());
@@ -407,26 +757,30 @@ void
 RadiographRegistration::Update()
 {
   this->VerifyInputs();
-  const auto fixed = this->MakeFixedImage();
+  m_Results.assign(m_Views.size(), ViewResult{});
+  std::vector<PreparedView> prepared;
+  for (unsigned int k = 0; k < m_Views.size(); ++k)
+  {
+    prepared.push_back(this->PrepareView(k));
+  }
 
   auto transform = TransformType::New();
   transform->SetComputeZYX(true);
-  transform->SetCenter(m_Geometry->GetIsocenter());
-  auto similarity = MetricType::New();
-  similarity->SetGeometry(m_Geometry);
-  similarity->SetSimilarity(m_Similarity);
-  similarity->SetNumberOfThreads(m_NumberOfThreads);
+  transform->SetCenter(m_Views[0].geometry->GetIsocenter());
+  std::vector<InterpolatorType::Pointer> interpolators;
+  const auto                             similarity = this->MakeMultiViewMetric(prepared, interpolators);
   this->ConfigureOptimizer();
 
   auto registration = RegistrationMethodType::New();
   registration->SetMetric(this->MakePenalisedMetric(similarity));
   registration->SetOptimizer(m_Optimizer);
   registration->SetTransform(transform);
-  registration->SetInterpolator(this->MakeInterpolator());
-  registration->SetFixedImage(fixed);
+  // ImageRegistrationMethod takes one fixed image and interpolator: view 0's (the metric holds every view's).
+  registration->SetInterpolator(interpolators[0]);
+  registration->SetFixedImage(prepared[0].fixed);
   registration->SetMovingImage(this->MakeMovingImage());
-  registration->SetFixedImageRegion(fixed->GetLargestPossibleRegion());
-  registration->SetInitialTransformParameters(ParametersFromPose(*m_Geometry, m_InitialPose));
+  registration->SetFixedImageRegion(prepared[0].fixed->GetLargestPossibleRegion());
+  registration->SetInitialTransformParameters(ParametersFromPose(*m_Views[0].geometry, m_InitialPose));
   const auto start = std::chrono::steady_clock::now();
   m_NumberOfIterations = 0;
   m_NumberOfEvaluations = 0;
@@ -446,7 +800,7 @@ RadiographRegistration::Update()
     {
       run(m_RefinementStepLength, m_RefinementStepTolerance);
     }
-    if (m_Slab && m_CT && m_NumberOfCorrections > 0)
+    if (this->GetMethod() == MethodEnum::CorrectedLightField)
     {
       this->CorrectByRayCasts(registration, similarity, transform, run);
     }
@@ -459,10 +813,15 @@ RadiographRegistration::Update()
   transform->SetParameters(registration->GetLastTransformParameters());
   m_Pose = PoseFromTransform(transform);
   m_Cost = m_Optimizer->GetCurrentCost();
-  // The DRR at the result (one more render, not counted).
+  // The DRRs and similarities at the result (one more render per view, not counted).
   similarity->GetValue(registration->GetLastTransformParameters());
-  m_FinalDRR = RadiographType::New();
-  m_FinalDRR->Graft(const_cast<RadiographType *>(similarity->GetLastDRR()));
+  for (unsigned int k = 0; k < m_Views.size(); ++k)
+  {
+    auto * view = similarity->GetViewMetric(k);
+    m_Results[k].similarity = -similarity->GetLastViewValue(k);
+    m_Results[k].finalDRR = RadiographType::New();
+    m_Results[k].finalDRR->Graft(const_cast<RadiographType *>(view->GetLastDRR()));
+  }
 }
 
 void
@@ -473,13 +832,32 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
     os << name << v[0] << " " << v[1] << " " << v[2] << " " << v[3] << " " << v[4] << " " << v[5] << std::endl;
   };
   itkPrintSelfObjectMacro(CT);
-  itkPrintSelfObjectMacro(Slab);
-  itkPrintSelfObjectMacro(Radiograph);
-  itkPrintSelfObjectMacro(Geometry);
   os << indent << "CTName: " << m_CTName << std::endl;
-  os << indent << "SlabName: " << m_SlabName << std::endl;
+  os << indent << "NumberOfViews: " << m_Views.size() << std::endl;
+  for (std::size_t k = 0; k < m_Views.size(); ++k)
+  {
+    const View & v = m_Views[k];
+    os << indent << "View " << k + 1 << ": " << (v.name.empty() ? "(unnamed)" : v.name) << ", weight " << v.weight
+       << ", slab " << (v.slab ? (v.slabName.empty() ? "given" : v.slabName) : "none") << ", mask "
+       << (v.mask ? "given" : "none") << std::endl;
+    if (v.geometry)
+    {
+      v.geometry->Print(os, indent.GetNextIndent());
+    }
+    if (k < m_Results.size())
+    {
+      const auto & r = m_Results[k];
+      os << indent.GetNextIndent() << "Similarity: " << r.similarity << ", I0: " << r.i0
+         << ", used pixels: " << r.usedPixels << ", collimated borders: " << r.collimatorBorders[0] << " "
+         << r.collimatorBorders[1] << " " << r.collimatorBorders[2] << " " << r.collimatorBorders[3] << std::endl;
+    }
+  }
   os << indent << "Similarity: " << m_Similarity << std::endl;
   os << indent << "Method: " << this->GetMethod() << std::endl;
+  os << indent << "RadiographType: " << m_RadiographType << std::endl;
+  os << indent << "I0: " << m_I0 << std::endl;
+  os << indent << "Collimator: " << (m_Collimator ? "On" : "Off") << std::endl;
+  os << indent << "ParallelViews: " << (m_ParallelViews ? "On" : "Off") << std::endl;
   os << indent;
   six("Range: ", m_Range);
   os << indent;
@@ -503,6 +881,5 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "NumberOfEvaluations: " << m_NumberOfEvaluations << std::endl;
   os << indent << "NumberOfIterations: " << m_NumberOfIterations << std::endl;
   os << indent << "Seconds: " << m_Seconds << std::endl;
-  itkPrintSelfObjectMacro(FinalDRR);
 }
 } // namespace itk

@@ -64,48 +64,85 @@ AddRegisterCommand(CLI::App & app)
 {
   struct Options
   {
-    std::string xray;
-    std::string geometry;
-    std::string ct;
-    std::string slab;
-    std::string metric = "mi";
-    std::string init = "0,0,0,0,0,0";
-    std::string range = "5,5,5,5,5,5";
-    int         threads = 0;
+    std::vector<std::string> xrays, geometries, slabs, masks, drrOuts, overlays;
+    std::vector<double>      weights;
+    std::string              ct;
+    std::string              metric = "mi";
+    std::string              xrayType = "line-integral";
+    double                   i0 = 0.0;
+    std::string              collimator = "on";
+    std::string              init = "0,0,0,0,0,0";
+    std::string              range = "5,5,5,5,5,5";
+    int                      threads = 0;
     // The Powell settings and correction rounds, bound to their options; metric, poses and threads are parsed in.
     itk::RadiographRegistration::Settings settings;
     std::string                           output;
-    std::string                           drrOut;
-    std::string                           overlay;
     std::string                           truePose;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
     "register",
-    "Find the pose of the CT from one radiograph: Powell's method on MI or CC between the radiograph and DRRs "
-    "(from a light slab, or ray cast through the CT), within +/- the range of the nominal pose.");
+    "Find the pose of the CT from one to eight radiographs at once: Powell's method on the mean of the views' "
+    "similarities (MI, CC or gradient correlation) between each radiograph and its DRRs (from a light slab per view, "
+    "or ray cast through the CT), within +/- the range of the nominal pose. Repeated options pair by order: the "
+    "first --xray with the first --geometry, --slab, --mask and --weight.");
   cmd
     ->add_option("--xray",
-                 options->xray,
-                 "The radiograph: a 2-D image ITK reads (PNG, TIFF, MHA, DICOM), on the "
-                 "geometry's detector grid")
-    ->required();
-  cmd->add_option("--geometry", options->geometry, "Projection geometry of the radiograph (JSON)")->required();
+                 options->xrays,
+                 "A radiograph: a 2-D image ITK reads (PNG, TIFF, MHA, DICOM), on its geometry's detector grid; "
+                 "repeat for more views (at most 8)")
+    ->required()
+    ->take_all();
+  cmd->add_option("--geometry", options->geometries, "Projection geometry (JSON) of each --xray, in their order")
+    ->required()
+    ->take_all();
   auto * ct = cmd->add_option(
     "--ct", options->ct, "CT volume: register with exact ray-cast DRRs; with --slab, correct the light field by them");
-  auto * slab = cmd->add_option("--slab", options->slab, "Light slab (.nrrd): register with light-field DRRs");
+  auto * slab =
+    cmd->add_option("--slab", options->slabs, "Light slab (.nrrd) of each view: register with light-field DRRs")
+      ->take_all();
+  cmd
+    ->add_option(
+      "--mask",
+      options->masks,
+      "Mask of each view (a 2-D image on its detector grid): non-zero pixels are compared, zero ones left out")
+    ->take_all();
+  cmd->add_option("--weight", options->weights, "Weight of each view in the mean of the similarities (default 1)")
+    ->take_all()
+    ->check(FiniteRange(1e-6, 1e6));
+  cmd
+    ->add_option("--xray-type",
+                 options->xrayType,
+                 "What the radiographs' pixels are (every view): line-integral (a DRR, -ln(I/I0)) or intensity "
+                 "(as a detector records them: converted to -ln(I/I0))")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "line-integral", "intensity" }));
+  cmd
+    ->add_option("--i0",
+                 options->i0,
+                 "With --xray-type intensity: the unattenuated intensity I0; 0 (default) estimates it from each "
+                 "radiograph (its 99.5th percentile)")
+    ->check(FiniteRange(0.0, 1e30));
+  cmd
+    ->add_option(
+      "--collimator", options->collimator, "Find collimated borders and leave them out of the similarity: on or off")
+    ->capture_default_str()
+    ->check(CLI::IsMember({ "on", "off" }));
   cmd
     ->add_option("--corrections",
                  options->settings.numberOfCorrections,
                  "With --ct and --slab: ray-cast correction rounds, at most")
     ->capture_default_str()
     ->check(CLI::Range(0u, 20u));
-  cmd->add_option("--metric", options->metric, "Similarity: mi (mutual information) or cc (correlation coefficient)")
+  cmd
+    ->add_option("--metric",
+                 options->metric,
+                 "Similarity: mi (mutual information), cc (correlation coefficient) or gc (gradient correlation)")
     ->capture_default_str()
-    ->check(CLI::IsMember({ "mi", "cc" }));
+    ->check(CLI::IsMember({ "mi", "cc", "gc" }));
   cmd->add_option("--init", options->init, "Initial pose tx,ty,tz,rx,ry,rz (mm, degrees), inside the range")
     ->capture_default_str();
-  cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slab's")
+  cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slabs'")
     ->capture_default_str();
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads for the DRRs (default: all cores)");
   cmd->add_option("--step-tolerance", options->settings.stepTolerance, "Powell's line tolerance, mm or degrees")
@@ -115,11 +152,14 @@ AddRegisterCommand(CLI::App & app)
     ->capture_default_str()
     ->check(CLI::Range(1u, 10000u));
   cmd
-    ->add_option(
-      "-o,--output", options->output, "Result (.json): pose, metric, method, cost, evaluations, iterations, seconds")
+    ->add_option("-o,--output",
+                 options->output,
+                 "Result (.json): pose, metric, method, cost, evaluations, iterations, seconds, views")
     ->required();
-  cmd->add_option("--drr-out", options->drrOut, "Write the DRR at the found pose (.png, .mha, ...)");
-  cmd->add_option("--overlay", options->overlay, "Write the radiograph and the final DRR as a checkerboard (.png)");
+  cmd->add_option("--drr-out", options->drrOuts, "Write each view's DRR at the found pose (.png, .mha, ...)")
+    ->take_all();
+  cmd->add_option("--overlay", options->overlays, "Write each view's radiograph and final DRR as a checkerboard (.png)")
+    ->take_all();
   cmd->add_option("--true-pose",
                   options->truePose,
                   "The known pose of a test radiograph: prints and stores the total error xi (percent of the range)");
@@ -128,15 +168,39 @@ AddRegisterCommand(CLI::App & app)
     {
       throw Error("--ct or --slab is required");
     }
+    const std::size_t views = options->xrays.size();
+    auto              paired = [views](std::size_t given, const std::string & option, bool optional) {
+      if ((given != views && !(optional && given == 0)))
+      {
+        throw Error(option + ": given " + std::to_string(given) + " times for " + std::to_string(views) +
+                    " --xray; repeated options pair by order, one per view" + (optional ? " (or none)" : ""));
+      }
+    };
+    if (views > itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews)
+    {
+      throw Error("--xray: at most " +
+                  std::to_string(itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews) +
+                  " views, not " + std::to_string(views));
+    }
+    paired(options->geometries.size(), "--geometry", false);
+    paired(options->slabs.size(), "--slab", true);
+    paired(options->masks.size(), "--mask", true);
+    paired(options->weights.size(), "--weight", true);
+    paired(options->drrOuts.size(), "--drr-out", true);
+    paired(options->overlays.size(), "--overlay", true);
     CheckOutputPath(options->output, { ".json" }, "--output");
     const std::vector<std::string> images = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
-    if (!options->drrOut.empty())
+    for (const auto & path : options->drrOuts)
     {
-      CheckOutputPath(options->drrOut, images, "--drr-out");
+      CheckOutputPath(path, images, "--drr-out");
     }
-    if (!options->overlay.empty())
+    for (const auto & path : options->overlays)
     {
-      CheckOutputPath(options->overlay, { ".png" }, "--overlay");
+      CheckOutputPath(path, { ".png" }, "--overlay");
+    }
+    if (options->i0 > 0.0 && options->xrayType != "intensity")
+    {
+      throw Error("--i0: only with --xray-type intensity");
     }
     const auto init = ParsePose(options->init, "--init");
     const auto range = ParseRange(options->range, "--range");
@@ -145,18 +209,32 @@ AddRegisterCommand(CLI::App & app)
     const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
     const int  nThreads =
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
-    const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
-    const auto radiograph = itk::RadiographReader::Read(options->xray);
-    itk::RadiographReader::CheckForGeometry(radiograph, *geometry, options->xray);
     auto registration = itk::RadiographRegistration::New();
-    registration->SetGeometry(geometry);
-    registration->SetRadiograph(radiograph);
-    if (!options->slab.empty())
+    for (std::size_t k = 0; k < views; ++k)
     {
-      const auto s = itk::LightSlab::Read(options->slab, *geometry);
-      ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
-      registration->SetSlab(s);
-      registration->SetSlabName(options->slab);
+      itk::RadiographRegistration::View view;
+      view.geometry = itk::ProjectionGeometry::Read(options->geometries[k]);
+      auto radiograph = itk::RadiographReader::Read(options->xrays[k]);
+      itk::RadiographReader::CheckForGeometry(radiograph, *view.geometry, options->xrays[k]);
+      view.radiograph = radiograph;
+      view.name = options->xrays[k];
+      if (!options->masks.empty())
+      {
+        view.mask = itk::RadiographReader::ReadMask(options->masks[k]);
+        view.maskName = options->masks[k];
+      }
+      if (!options->weights.empty())
+      {
+        view.weight = options->weights[k];
+      }
+      if (!options->slabs.empty())
+      {
+        const auto s = itk::LightSlab::Read(options->slabs[k], *view.geometry);
+        ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
+        view.slab = s;
+        view.slabName = options->slabs[k];
+      }
+      registration->AddView(view);
     }
     if (!options->ct.empty())
     {
@@ -168,6 +246,9 @@ AddRegisterCommand(CLI::App & app)
     settings.initialPose = init;
     settings.range = range;
     settings.numberOfThreads = nThreads;
+    settings.radiograph = itk::RadiographRegistrationEnums::RadiographFromShortName(options->xrayType);
+    settings.i0 = options->i0;
+    settings.collimator = options->collimator == "on";
     registration->SetSettings(settings);
     auto * optimizer = registration->GetOptimizer();
     optimizer->AddObserver(itk::IterationEvent(), [optimizer](const itk::EventObject &) {
@@ -177,22 +258,33 @@ AddRegisterCommand(CLI::App & app)
     registration->Update();
     const auto & pose = registration->GetPose();
     itk::AtomicFileWriter::WriteText(options->output, registration->GetResultAsJSON(known ? &truth : nullptr));
-    if (!options->drrOut.empty())
+    for (std::size_t k = 0; k < options->drrOuts.size(); ++k)
     {
-      itk::AtomicFileWriter::WriteDRR(registration->GetFinalDRR(), options->drrOut);
+      itk::AtomicFileWriter::WriteDRR(registration->GetViewResult(k).finalDRR, options->drrOuts[k]);
     }
-    if (!options->overlay.empty())
+    for (std::size_t k = 0; k < options->overlays.size(); ++k)
     {
-      itk::AtomicFileWriter::WriteDRR(Checkerboard(radiograph, registration->GetFinalDRR()), options->overlay);
+      itk::AtomicFileWriter::WriteDRR(
+        Checkerboard(registration->GetView(k).radiograph, registration->GetViewResult(k).finalDRR),
+        options->overlays[k]);
     }
     std::cout << std::fixed << std::setprecision(3) << "pose " << pose[0] << "," << pose[1] << "," << pose[2] << ","
               << pose[3] << "," << pose[4] << "," << pose[5] << " (mm, degrees) found in " << registration->GetSeconds()
               << " s, " << registration->GetNumberOfEvaluations() << " DRRs; written to " << options->output
               << std::endl;
+    if (views > 1)
+    {
+      for (std::size_t k = 0; k < views; ++k)
+      {
+        const auto & r = registration->GetViewResult(k);
+        std::cout << "view " << k + 1 << " (" << options->xrays[k] << "): " << options->metric << " "
+                  << std::setprecision(4) << r.similarity << ", " << r.usedPixels << " pixels compared" << std::endl;
+      }
+    }
     if (known)
     {
-      std::cout << "true pose " << truth[0] << "," << truth[1] << "," << truth[2] << "," << truth[3] << "," << truth[4]
-                << "," << truth[5]
+      std::cout << std::setprecision(3) << "true pose " << truth[0] << "," << truth[1] << "," << truth[2] << ","
+                << truth[3] << "," << truth[4] << "," << truth[5]
                 << "; total error xi = " << itk::RadiographRegistration::TotalError(truth, pose, range) << " %"
                 << std::endl;
     }
