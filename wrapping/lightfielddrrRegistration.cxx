@@ -26,19 +26,67 @@ namespace lightfielddrr
 {
 namespace
 {
-// `lfdrr register`, with the radiograph as a (rows, columns) array on the geometry's detector grid.
-py::dict
-Register(const py::array & radiograph, const Geometry & geometry, const std::optional<CT> & ct,
-         const std::optional<Slab> & slab, const std::string & metric, const std::vector<double> & initialPose,
-         const std::vector<double> & range, const std::optional<int> & threads, double stepTolerance,
-         unsigned int maximumIterations, unsigned int corrections)
+// A (rows, columns) array on the geometry's detector grid as a float image (borrowed: the registration copies
+// the pixels into its fixed images) or, for a mask, as the non-zero pixels (copied).
+DRRImageType::Pointer
+RadiographImage(const py::array & radiograph, const Geometry & geometry, const std::string & name, FloatArray & array)
 {
-  if (!ct && !slab)
+  array = FloatArray::ensure(radiograph);
+  if (!array)
   {
-    throw Error("register: give ct= (ray-cast DRRs), slab= (light-field DRRs), or both (the light field "
-                "corrected by ray casts)");
+    throw Error(name + ": the array cannot be converted to float32");
   }
+  const auto & detector = geometry.geometry->GetDetectorSize();
+  if (array.ndim() != 2 || static_cast<itk::SizeValueType>(array.shape(0)) != detector[1] ||
+      static_cast<itk::SizeValueType>(array.shape(1)) != detector[0])
+  {
+    std::string shape;
+    for (py::ssize_t k = 0; k < array.ndim(); ++k)
+    {
+      shape += (k ? "x" : "") + std::to_string(array.shape(k));
+    }
+    throw Error(name + ": the array's shape is " + shape + " but the geometry's detector needs (rows, columns) = (" +
+                std::to_string(detector[1]) + ", " + std::to_string(detector[0]) + ")");
+  }
+  const float * p = array.data();
+  if (std::any_of(p, p + array.size(), [](float x) { return !std::isfinite(x); }))
+  {
+    throw Error(name + ": the radiograph holds NaN or infinite pixels");
+  }
+  auto image = DRRImageType::New();
+  geometry.geometry->SetDetectorGridOf(image.GetPointer());
+  image->SetBufferedRegion(image->GetLargestPossibleRegion());
+  image->GetPixelContainer()->SetImportPointer(
+    const_cast<float *>(p), static_cast<itk::SizeValueType>(array.size()), false);
+  return image;
+}
+
+itk::RadiographRegistration::MaskImageType::Pointer
+MaskImage(const py::array & mask, const Geometry & geometry, const std::string & name)
+{
+  FloatArray values;
+  const auto image = RadiographImage(mask, geometry, name, values);
+  auto       out = itk::RadiographRegistration::MaskImageType::New();
+  out->CopyInformation(image);
+  out->SetRegions(image->GetLargestPossibleRegion());
+  out->Allocate();
+  std::transform(values.data(), values.data() + values.size(), out->GetBufferPointer(), [](float x) {
+    return static_cast<unsigned char>(x != 0.0f);
+  });
+  return out;
+}
+
+// `lfdrr register`: one radiograph (radiograph=, geometry=, slab=) or several (views=[{radiograph, geometry,
+// slab, mask, weight}, ...]).
+py::dict
+Register(const std::optional<py::array> & radiograph, const std::optional<Geometry> & geometry,
+         const std::optional<CT> & ct, const std::optional<Slab> & slab, const std::string & metric,
+         const std::vector<double> & initialPose, const std::vector<double> & range, const std::optional<int> & threads,
+         double stepTolerance, unsigned int maximumIterations, unsigned int corrections,
+         const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator)
+{
   const auto similarity = itk::DRRImageToImageMetricEnums::FromShortName(metric);
+  const auto type = itk::RadiographRegistrationEnums::RadiographFromShortName(xrayType);
   const auto init = ToSix(initialPose, "init");
   const auto r = ToSix(range, "range");
   for (double e : r)
@@ -52,52 +100,107 @@ Register(const py::array & radiograph, const Geometry & geometry, const std::opt
   CheckRange(stepTolerance, 1e-6, 10.0, "step_tolerance");
   CheckRange(maximumIterations, 1, 10000, "max_iterations");
   CheckRange(corrections, 0, 20, "corrections");
-  const int  n = Threads(threads);
-  FloatArray array = FloatArray::ensure(radiograph);
-  if (!array)
-  {
-    throw Error("radiograph: the array cannot be converted to float32");
-  }
-  const auto & detector = geometry.geometry->GetDetectorSize();
-  if (array.ndim() != 2 || static_cast<itk::SizeValueType>(array.shape(0)) != detector[1] ||
-      static_cast<itk::SizeValueType>(array.shape(1)) != detector[0])
-  {
-    std::string shape;
-    for (py::ssize_t k = 0; k < array.ndim(); ++k)
-    {
-      shape += (k ? "x" : "") + std::to_string(array.shape(k));
-    }
-    throw Error("radiograph: the array's shape is " + shape + " but the geometry's detector needs (rows, columns) = (" +
-                std::to_string(detector[1]) + ", " + std::to_string(detector[0]) + ")");
-  }
-  const float * p = array.data();
-  if (std::any_of(p, p + array.size(), [](float x) { return !std::isfinite(x); }))
-  {
-    throw Error("radiograph: the radiograph holds NaN or infinite pixels");
-  }
-  // The registration copies the pixels into its fixed image, so the array is only borrowed.
-  auto image = DRRImageType::New();
-  geometry.geometry->SetDetectorGridOf(image.GetPointer());
-  image->SetBufferedRegion(image->GetLargestPossibleRegion());
-  image->GetPixelContainer()->SetImportPointer(
-    const_cast<float *>(p), static_cast<itk::SizeValueType>(array.size()), false);
+  const int n = Threads(threads);
 
-  // Update() refuses a slab for another geometry or from another CT, a range beyond the slab's and a source
-  // inside the CT, naming the arguments as they are called here.
-  auto registration = itk::RadiographRegistration::New();
-  registration->SetGeometry(geometry.geometry);
-  registration->SetRadiograph(image);
-  if (slab)
+  // Update() refuses a slab for another geometry or from another CT, a range beyond the slab's, a source
+  // inside the CT, masks off the grid and views that cannot share a pose, naming the arguments as they are
+  // called here.
+  auto                    registration = itk::RadiographRegistration::New();
+  std::vector<FloatArray> borrowed; // the radiographs' pixels, alive until Update() has copied them
+  if (views)
   {
-    registration->SetSlab(slab->slab);
-    registration->SetSlabName("slab");
+    if (radiograph || geometry || slab)
+    {
+      throw Error("register: give views=[...] or radiograph=, geometry= (and slab=), not both");
+    }
+    if (views->empty())
+    {
+      throw Error("views: the list is empty");
+    }
+    std::size_t k = 0;
+    for (const auto & item : *views)
+    {
+      const std::string name = "views[" + std::to_string(k++) + "]";
+      if (!py::isinstance<py::dict>(item))
+      {
+        throw Error(name + ": each view is a dict with radiograph, geometry and optionally slab, mask, weight");
+      }
+      const auto view = item.cast<py::dict>();
+      for (const auto & key : view)
+      {
+        const auto text = key.first.cast<std::string>();
+        if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight")
+        {
+          throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, mask, weight)");
+        }
+      }
+      if (!view.contains("radiograph") || !view.contains("geometry"))
+      {
+        throw Error(name + ": radiograph and geometry are required");
+      }
+      itk::RadiographRegistration::View v;
+      const auto                        g = view["geometry"].cast<Geometry>();
+      v.geometry = g.geometry;
+      borrowed.emplace_back();
+      v.radiograph = RadiographImage(view["radiograph"].cast<py::array>(), g, name + "['radiograph']", borrowed.back());
+      v.name = name;
+      if (view.contains("slab") && !view["slab"].is_none())
+      {
+        v.slab = view["slab"].cast<Slab>().slab;
+        v.slabName = name + "['slab']";
+      }
+      if (view.contains("mask") && !view["mask"].is_none())
+      {
+        v.mask = MaskImage(view["mask"].cast<py::array>(), g, name + "['mask']");
+        v.maskName = name + "['mask']";
+      }
+      if (view.contains("weight"))
+      {
+        v.weight = view["weight"].cast<double>();
+      }
+      registration->AddView(v);
+    }
+  }
+  else
+  {
+    if (!radiograph || !geometry)
+    {
+      throw Error("register: give radiograph= and geometry= (one view) or views=[...]");
+    }
+    itk::RadiographRegistration::View v;
+    v.geometry = geometry->geometry;
+    borrowed.emplace_back();
+    v.radiograph = RadiographImage(*radiograph, *geometry, "radiograph", borrowed.back());
+    v.name = "radiograph";
+    if (slab)
+    {
+      v.slab = slab->slab;
+      v.slabName = "slab";
+    }
+    registration->AddView(v);
+  }
+  if (!ct && !registration->GetSlab())
+  {
+    throw Error("register: give ct= (ray-cast DRRs), slab= (light-field DRRs), or both (the light field "
+                "corrected by ray casts)");
   }
   if (ct)
   {
     registration->SetCT(ct->image);
     registration->SetCTName("ct");
   }
-  registration->SetSettings({ similarity, init, r, n, stepTolerance, maximumIterations, corrections });
+  itk::RadiographRegistration::Settings settings;
+  settings.similarity = similarity;
+  settings.initialPose = init;
+  settings.range = r;
+  settings.numberOfThreads = n;
+  settings.stepTolerance = stepTolerance;
+  settings.maximumIterations = maximumIterations;
+  settings.numberOfCorrections = corrections;
+  settings.radiograph = type;
+  settings.i0 = i0;
+  settings.collimator = collimator;
+  registration->SetSettings(settings);
   {
     py::gil_scoped_release release;
     registration->Update();
@@ -106,6 +209,11 @@ Register(const py::array & radiograph, const Geometry & geometry, const std::opt
   for (const char * key : { "pose", "initial_pose", "range" })
   {
     result[key] = py::tuple(result[key]);
+  }
+  py::list resultViews = result["views"];
+  for (unsigned int k = 0; k < registration->GetNumberOfViews(); ++k)
+  {
+    resultViews[k]["drr"] = ToArray(registration->GetViewResult(k).finalDRR, false);
   }
   result["drr"] = ToArray(registration->GetFinalDRR(), false);
   return result;
@@ -117,8 +225,8 @@ AddRegistration(py::module_ & m)
 {
   m.def("register",
         &Register,
-        "radiograph"_a,
-        "geometry"_a,
+        "radiograph"_a = py::none(),
+        "geometry"_a = py::none(),
         "ct"_a = py::none(),
         "slab"_a = py::none(),
         "metric"_a = "mi",
@@ -128,10 +236,18 @@ AddRegistration(py::module_ & m)
         "step_tolerance"_a = 0.1,
         "max_iterations"_a = 100,
         "corrections"_a = 4,
+        "views"_a = py::none(),
+        "xray_type"_a = "line-integral",
+        "i0"_a = 0.0,
+        "collimator"_a = true,
         "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
         "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
-        "as `lfdrr register`; returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, "
-        "iterations, seconds, initial_pose, range, and correction_rounds with both) and drr, the final DRR.");
+        "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
+        "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc' or 'gc'; xray_type 'intensity' "
+        "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out. "
+        "Returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, iterations, seconds, "
+        "initial_pose, range, radiograph_type, views with each view's similarity and drr, and correction_rounds with "
+        "both) and drr, view 0's final DRR.");
   m.def(
     "total_error",
     [](const std::vector<double> & exact, const std::vector<double> & found, const std::vector<double> & range) {

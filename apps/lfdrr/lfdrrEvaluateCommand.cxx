@@ -29,6 +29,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <unistd.h>
@@ -40,7 +41,7 @@ namespace
 struct Row
 {
   int         pose;
-  std::string renderer, metric, method;
+  std::string renderer, views, metric, method;
   PoseType    exact, found;
   double      xi, mtre, seconds;
   std::size_t evaluations;
@@ -50,6 +51,12 @@ std::string
 MethodName(const std::string & method)
 {
   return itk::RadiographRegistrationEnums::ToName(itk::RadiographRegistrationEnums::FromShortName(method));
+}
+
+std::string
+MetricName(const std::string & metric)
+{
+  return metric == "mi" ? "MI" : metric == "cc" ? "CC" : "GC";
 }
 
 double
@@ -65,34 +72,45 @@ AddEvaluateCommand(CLI::App & app)
 {
   struct Options
   {
-    std::string ct, geometry, slab, output, csv, plot;
-    int         poses = 20;
-    unsigned    seed = 1;
-    std::string range = "5,5,5,5,5,5";
-    double      noise = 0.0;
-    std::string metrics = "mi,cc";
-    std::string methods = "lf,rc";
-    std::string plastimatch = "auto";
-    int         threads = 0;
-    unsigned    corrections = 4;
+    std::vector<std::string> geometries, slabs;
+    std::string              ct, output, csv, plot;
+    int                      poses = 20;
+    unsigned                 seed = 1;
+    std::string              range = "5,5,5,5,5,5";
+    double                   noise = 0.0;
+    std::string              metrics = "mi,cc";
+    std::string              methods = "lf,rc";
+    std::string              plastimatch = "auto";
+    int                      threads = 0;
+    unsigned                 corrections = 4;
   };
   auto   o = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
     "evaluate",
     "The paper's Table 3: radiographs rendered at seeded random poses within +/- the range (and two on its "
     "boundary), by our ray caster and, where installed, by plastimatch; each registered from the nominal pose "
-    "with every metric and method; a Markdown summary (xi, per-axis errors, mTRE, success rate, time, DRRs) "
-    "and a CSV of every registration.");
+    "with every metric and method, with every view (--geometry repeated) at once and with each view alone; a "
+    "Markdown summary (xi, per-axis errors, mTRE, success rate, time, DRRs) and a CSV of every registration.");
   cmd->add_option("--ct", o->ct, "CT volume (file or DICOM folder)")->required();
-  cmd->add_option("--geometry", o->geometry, "Projection geometry (JSON)")->required();
-  cmd->add_option("--slab", o->slab, "Light slab for the light-field rows (default: computed at 16x16 x 256x256)");
+  cmd
+    ->add_option("--geometry",
+                 o->geometries,
+                 "Projection geometry (JSON); repeat for several views (at most 8), registered jointly and alone")
+    ->required()
+    ->take_all();
+  cmd
+    ->add_option("--slab",
+                 o->slabs,
+                 "Light slab of each --geometry, in their order, for the light-field rows (default: computed at "
+                 "16x16 x 256x256)")
+    ->take_all();
   cmd->add_option("--poses", o->poses, "Random poses")->capture_default_str()->check(CLI::Range(1, 10000));
   cmd->add_option("--seed", o->seed, "Seed of the random poses and noise")->capture_default_str();
   cmd->add_option("--range", o->range, "Pose range +/- (mm, degrees)")->capture_default_str();
   cmd->add_option("--noise", o->noise, "Gaussian noise added to each radiograph, sd as a fraction of its range")
     ->capture_default_str()
     ->check(FiniteRange(0.0, 1.0));
-  cmd->add_option("--metrics", o->metrics, "Comma-separated: mi, cc")->capture_default_str();
+  cmd->add_option("--metrics", o->metrics, "Comma-separated: mi, cc, gc")->capture_default_str();
   cmd
     ->add_option("--methods",
                  o->methods,
@@ -132,25 +150,44 @@ AddEvaluateCommand(CLI::App & app)
       }
       return out;
     };
-    const auto metrics = split(o->metrics, { "mi", "cc" }, "--metrics");
+    const auto        metrics = split(o->metrics, { "mi", "cc", "gc" }, "--metrics");
+    const std::size_t nViews = o->geometries.size();
+    if (nViews > itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews)
+    {
+      throw Error("--geometry: at most " +
+                  std::to_string(itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews) +
+                  " views, not " + std::to_string(nViews));
+    }
+    if (!o->slabs.empty() && o->slabs.size() != nViews)
+    {
+      throw Error("--slab: given " + std::to_string(o->slabs.size()) + " times for " + std::to_string(nViews) +
+                  " --geometry; one per view, in their order (or none)");
+    }
     const auto methods = split(o->methods, { "lf", "lfc", "rc" }, "--methods");
     const auto range = ParseRange(o->range, "--range");
     const int  nThreads =
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
-    const auto geometry = itk::ProjectionGeometry::Read(o->geometry);
+    std::vector<itk::ProjectionGeometry::Pointer> geometries;
+    for (const auto & path : o->geometries)
+    {
+      geometries.push_back(itk::ProjectionGeometry::Read(path));
+    }
     const auto ct = itk::CTVolumeReader::Read(o->ct);
 
-    itk::LightSlab::Pointer slab;
+    std::vector<itk::LightSlab::Pointer> slabs(nViews);
     if (std::find_if(methods.begin(), methods.end(), [](const std::string & m) { return m != "rc"; }) != methods.end())
     {
-      if (!o->slab.empty())
+      for (std::size_t v = 0; v < nViews; ++v)
       {
-        slab = itk::LightSlab::Read(o->slab, *geometry);
-        slab->VerifyCT(ct.GetPointer(), o->slab, o->ct);
-      }
-      else
-      {
-        slab = ComputeSlab(ct, *geometry, range, { { 16, 16, 256, 256 } }, nThreads);
+        if (!o->slabs.empty())
+        {
+          slabs[v] = itk::LightSlab::Read(o->slabs[v], *geometries[v]);
+          slabs[v]->VerifyCT(ct.GetPointer(), o->slabs[v], o->ct);
+        }
+        else
+        {
+          slabs[v] = ComputeSlab(ct, *geometries[v], range, { { 16, 16, 256, 256 } }, nThreads);
+        }
       }
     }
     // The radiographs' poses: seeded random ones, and two on the box's boundary.
@@ -168,23 +205,7 @@ AddEvaluateCommand(CLI::App & app)
     }
     poses.push_back({ { range[0], -0.5 * range[1], 0.3 * range[2], -range[3], 0.2 * range[4], 0.5 * range[5] } });
     poses.push_back({ { -0.4 * range[0], 0.6 * range[1], -range[2], 0.3 * range[3], range[4], -range[5] } });
-    // mTRE points: a 5 x 5 x 5 grid over the CT's bounding box.
-    std::vector<itk::ProjectionGeometry::PointType> points;
-    const auto &                                    region = ct->GetLargestPossibleRegion();
-    for (int z = 0; z < 5; ++z)
-      for (int y = 0; y < 5; ++y)
-        for (int x = 0; x < 5; ++x)
-        {
-          itk::ContinuousIndex<double, 3> c;
-          const int                       q[3] = { x, y, z };
-          for (int d = 0; d < 3; ++d)
-          {
-            c[d] = region.GetIndex()[d] + (region.GetSize()[d] - 1) * (0.1 + 0.2 * q[d]);
-          }
-          itk::ProjectionGeometry::PointType p;
-          ct->TransformContinuousIndexToPhysicalPoint(c, p);
-          points.push_back(p);
-        }
+    const auto points = itk::RadiographRegistration::TargetPoints(ct);
 
     bool        plastimatch = o->plastimatch != "off" && itk::PlastimatchProjector::IsAvailable();
     std::string skipped;
@@ -201,68 +222,106 @@ AddEvaluateCommand(CLI::App & app)
 
     auto rayCast = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
     rayCast->SetInput(ct);
-    rayCast->SetGeometry(geometry);
     rayCast->ConvertHUToAttenuationOn();
     rayCast->SetNumberOfThreads(nThreads);
+    // The view sets registered: every view at once, and (with several) each alone.
+    std::vector<std::pair<std::string, std::vector<std::size_t>>> viewSets;
+    if (nViews > 1)
+    {
+      std::vector<std::size_t> all(nViews);
+      std::iota(all.begin(), all.end(), 0);
+      viewSets.emplace_back("joint", all);
+    }
+    for (std::size_t v = 0; v < nViews; ++v)
+    {
+      viewSets.emplace_back(nViews > 1 ? "view " + std::to_string(v + 1) : std::string("one"),
+                            std::vector<std::size_t>{ v });
+    }
     std::normal_distribution<double> gauss(0.0, 1.0);
     std::vector<Row>                 rows;
     for (std::size_t k = 0; k < poses.size(); ++k)
     {
-      std::vector<std::pair<std::string, DRRImageType::Pointer>> radiographs;
-      rayCast->SetTransform(geometry->MakePoseTransform(poses[k]));
-      TimedUpdates(rayCast, 1);
-      DRRImageType::Pointer ours = rayCast->GetOutput();
-      ours->DisconnectPipeline();
-      radiographs.emplace_back("lfdrr", ours);
+      // Each renderer's radiographs of every view at this pose.
+      std::vector<std::pair<std::string, std::vector<DRRImageType::Pointer>>> radiographs;
+      radiographs.emplace_back("lfdrr", std::vector<DRRImageType::Pointer>());
+      for (const auto & geometry : geometries)
+      {
+        rayCast->SetGeometry(geometry);
+        rayCast->SetTransform(geometry->MakePoseTransform(poses[k]));
+        TimedUpdates(rayCast, 1);
+        DRRImageType::Pointer ours = rayCast->GetOutput();
+        ours->DisconnectPipeline();
+        radiographs.back().second.push_back(ours);
+      }
       if (plastimatch)
       {
-        if (auto pm = itk::PlastimatchProjector::Render(o->ct, *geometry, poses[k], folder))
+        std::vector<DRRImageType::Pointer> rendered;
+        for (const auto & geometry : geometries)
         {
-          radiographs.emplace_back("plastimatch", pm);
+          if (auto pm = itk::PlastimatchProjector::Render(o->ct, *geometry, poses[k], folder))
+          {
+            rendered.push_back(pm);
+          }
+        }
+        if (rendered.size() == nViews)
+        {
+          radiographs.emplace_back("plastimatch", rendered);
         }
       }
-      for (auto & [renderer, image] : radiographs)
+      for (auto & [renderer, images] : radiographs)
       {
         if (o->noise > 0.0)
         {
-          float *      p = image->GetBufferPointer();
-          const auto   n = image->GetBufferedRegion().GetNumberOfPixels();
-          const auto   mm = std::minmax_element(p, p + n);
-          const double sd = o->noise * (*mm.second - *mm.first);
-          for (std::size_t i = 0; i < n; ++i)
+          for (auto & image : images)
           {
-            p[i] += static_cast<float>(sd * gauss(rng));
+            float *      p = image->GetBufferPointer();
+            const auto   n = image->GetBufferedRegion().GetNumberOfPixels();
+            const auto   mm = std::minmax_element(p, p + n);
+            const double sd = o->noise * (*mm.second - *mm.first);
+            for (std::size_t i = 0; i < n; ++i)
+            {
+              p[i] += static_cast<float>(sd * gauss(rng));
+            }
           }
         }
-        for (const auto & metric : metrics)
+        for (const auto & [setName, set] : viewSets)
         {
-          for (const auto & method : methods)
+          for (const auto & metric : metrics)
           {
-            auto r = itk::RadiographRegistration::New();
-            r->SetGeometry(geometry);
-            r->SetRadiograph(image);
-            r->SetRange(range);
-            r->SetNumberOfThreads(nThreads);
-            r->SetSimilarity(itk::DRRImageToImageMetricEnums::FromShortName(metric));
-            if (method != "rc")
+            for (const auto & method : methods)
             {
-              r->SetSlab(slab);
+              auto r = itk::RadiographRegistration::New();
+              for (std::size_t v : set)
+              {
+                itk::RadiographRegistration::View view;
+                view.radiograph = images[v];
+                view.geometry = geometries[v];
+                view.name = o->geometries[v];
+                if (method != "rc")
+                {
+                  view.slab = slabs[v];
+                }
+                r->AddView(view);
+              }
+              r->SetRange(range);
+              r->SetNumberOfThreads(nThreads);
+              r->SetSimilarity(itk::DRRImageToImageMetricEnums::FromShortName(metric));
+              if (method != "lf")
+              {
+                r->SetCT(ct); // the ray caster, or the light field's correction
+              }
+              r->SetNumberOfCorrections(o->corrections);
+              r->Update();
+              Row row{ static_cast<int>(k), renderer, setName, metric, method,          poses[k],
+                       r->GetPose(),        0,        0,       r->GetSeconds(), r->GetNumberOfEvaluations() };
+              row.xi = itk::RadiographRegistration::TotalError(row.exact, row.found, range);
+              row.mtre =
+                itk::RadiographRegistration::MeanTargetRegistrationError(*geometries[0], row.exact, row.found, points);
+              rows.push_back(row);
+              std::cout << "pose " << k + 1 << "/" << poses.size() << " " << renderer << " " << setName << " " << metric
+                        << " " << method << ": xi " << std::fixed << std::setprecision(2) << row.xi << " %, "
+                        << row.seconds << " s" << std::endl;
             }
-            if (method != "lf")
-            {
-              r->SetCT(ct); // the ray caster, or the light field's correction
-            }
-            r->SetNumberOfCorrections(o->corrections);
-            r->Update();
-            Row row{ static_cast<int>(k), renderer, metric, method,          poses[k],
-                     r->GetPose(),        0,        0,      r->GetSeconds(), r->GetNumberOfEvaluations() };
-            row.xi = itk::RadiographRegistration::TotalError(row.exact, row.found, range);
-            row.mtre =
-              itk::RadiographRegistration::MeanTargetRegistrationError(*geometry, row.exact, row.found, points);
-            rows.push_back(row);
-            std::cout << "pose " << k + 1 << "/" << poses.size() << " " << renderer << " " << metric << " " << method
-                      << ": xi " << std::fixed << std::setprecision(2) << row.xi << " %, " << row.seconds << " s"
-                      << std::endl;
           }
         }
       }
@@ -270,13 +329,14 @@ AddEvaluateCommand(CLI::App & app)
     itk::PlastimatchProjector::RemoveWorkFolder(folder);
 
     std::ostringstream md;
-    md << "| radiograph | metric | DRRs | cases | median xi (%) | max xi (%) | success (xi < 10 %) | mean abs error "
+    md << "| radiograph | views | metric | DRRs | cases | median xi (%) | max xi (%) | success (xi < 10 %) | mean abs "
+          "error "
           "tx, ty, tz (mm) | rx, ry, rz (deg) | median mTRE (mm) | median time (s) | median DRRs |\n";
-    md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     std::map<std::string, std::vector<const Row *>> groups;
     for (const auto & row : rows)
     {
-      groups[row.renderer + "|" + row.metric + "|" + row.method].push_back(&row);
+      groups[row.renderer + "|" + row.views + "|" + row.metric + "|" + row.method].push_back(&row);
     }
     for (const auto & [key, group] : groups)
     {
@@ -296,9 +356,9 @@ AddEvaluateCommand(CLI::App & app)
         }
       }
       const Row * r = group.front();
-      md << std::fixed << std::setprecision(2) << "| " << r->renderer << " | " << (r->metric == "mi" ? "MI" : "CC")
-         << " | " << MethodName(r->method) << " | " << group.size() << " | " << MedianOf(xi) << " | "
-         << *std::max_element(xi.begin(), xi.end()) << " | " << success << "/" << group.size() << " | "
+      md << std::fixed << std::setprecision(2) << "| " << r->renderer << " | " << r->views << " | "
+         << MetricName(r->metric) << " | " << MethodName(r->method) << " | " << group.size() << " | " << MedianOf(xi)
+         << " | " << *std::max_element(xi.begin(), xi.end()) << " | " << success << "/" << group.size() << " | "
          << std::setprecision(3) << axis[0] << ", " << axis[1] << ", " << axis[2] << " | " << axis[3] << ", " << axis[4]
          << ", " << axis[5] << " | " << MedianOf(mtre) << " | " << MedianOf(seconds) << " | " << std::setprecision(0)
          << MedianOf(evaluations) << " |\n";
@@ -319,12 +379,13 @@ AddEvaluateCommand(CLI::App & app)
     {
       itk::AtomicFileWriter::Write(o->csv, [&](const std::string & temporary) {
         std::ofstream out(temporary);
-        out << "pose,renderer,metric,method,exact_tx,exact_ty,exact_tz,exact_rx,exact_ry,exact_rz,found_tx,found_ty,"
+        out << "pose,renderer,views,metric,method,exact_tx,exact_ty,exact_tz,exact_rx,exact_ry,exact_rz,found_tx,found_"
+               "ty,"
                "found_tz,found_rx,found_ry,found_rz,xi_percent,mtre_mm,seconds,evaluations\n";
         out << std::setprecision(9);
         for (const auto & r : rows)
         {
-          out << r.pose << "," << r.renderer << "," << r.metric << "," << r.method;
+          out << r.pose << "," << r.renderer << "," << r.views << "," << r.metric << "," << r.method;
           for (double v : r.exact)
           {
             out << "," << v;
@@ -346,7 +407,7 @@ AddEvaluateCommand(CLI::App & app)
       std::vector<EvaluationCase> cases;
       for (const auto & r : rows)
       {
-        cases.push_back({ r.renderer + " " + (r.metric == "mi" ? "MI" : "CC") + " " + MethodName(r.method),
+        cases.push_back({ r.renderer + " " + r.views + " " + MetricName(r.metric) + " " + MethodName(r.method),
                           r.pose,
                           r.xi,
                           r.seconds });
