@@ -189,6 +189,62 @@ Matrix()
     { "register_range_exceedsslab", regSlab + "--range 6,5,5,5,5,5", "--range", "exceeds the light slab" });
   rows.push_back({ "register_range_zero", regSlab + "--range 0,5,5,5,5,5", "--range", "above 0" });
   rows.push_back({ "register_truepose_word", regSlab + "--true-pose 1,2,3,4,5,z", "--true-pose", "finite numbers" });
+  // Several views: repeated options pair by order.
+  const std::string two = "register --xray pr.mha --geometry g.json --xray pr90.mha --geometry g90.json -o out.json ";
+  rows.push_back({ "register_geometry_count",
+                   "register --xray pr.mha --xray pr90.mha --geometry g.json --ct ct.mha -o out.json",
+                   "--geometry",
+                   "given 1 times for 2 --xray" });
+  rows.push_back({ "register_slab_count", two + "--slab s.nrrd", "--slab", "given 1 times for 2 --xray" });
+  rows.push_back({ "register_mask_count", two + "--ct ct.mha --mask mone.mha", "--mask", "given 1 times for 2" });
+  rows.push_back({ "register_weight_count", two + "--ct ct.mha --weight 1", "--weight", "given 1 times for 2" });
+  rows.push_back({ "register_weight_zero", regSlab + "--weight 0", "--weight", "not in range" });
+  rows.push_back({ "register_views_samegeometry",
+                   "register --xray pr.mha --geometry g.json --xray pr.mha --geometry g.json --ct ct.mha -o out.json",
+                   "views 1 and 2",
+                   "the same geometry" });
+  rows.push_back({ "register_views_isocenter",
+                   "register --xray pr.mha --geometry g.json --xray pr90.mha --geometry giso.json --ct ct.mha -o "
+                   "out.json",
+                   "isocenters of views 1 and 2",
+                   "one pose needs one centre" });
+  rows.push_back({ "register_views_nine",
+                   "register --ct ct.mha -o out.json" +
+                     [] {
+                       std::string nine;
+                       for (int k = 0; k < 9; ++k)
+                       {
+                         nine += " --xray pr.mha --geometry g.json";
+                       }
+                       return nine;
+                     }(),
+                   "--xray",
+                   "at most 8 views" });
+  rows.push_back({ "register_mask_size",
+                   regSlab + "--range 4,4,4,4,4,4 --mask xsmall.mha",
+                   "xsmall.mha",
+                   "16x16 pixels but the radiograph is 32x24" });
+  rows.push_back({ "register_mask_empty", regSlab + "--mask mzero.mha", "mzero.mha", "the mask is empty" });
+  rows.push_back({ "register_mask_missing", regSlab + "--mask nosuch.mha", "nosuch.mha", "no such" });
+  rows.push_back({ "register_mask_3d", regSlab + "--mask ct.mha", "ct.mha", "must be 2-D" });
+  rows.push_back({ "register_xraytype_word", regSlab + "--xray-type counts", "--xray-type", "counts" });
+  rows.push_back({ "register_i0_negative", regSlab + "--xray-type intensity --i0 -5", "--i0", "not in range" });
+  rows.push_back({ "register_i0_lineintegral", regSlab + "--i0 4000", "--i0", "only with --xray-type intensity" });
+  rows.push_back({ "register_intensity_nopositive",
+                   "register --xray mzero.mha --geometry g.json --slab s.nrrd "
+                   "--xray-type intensity --range 4,4,4,4,4,4 -o out.json",
+                   "mzero.mha",
+                   "positive" });
+  rows.push_back({ "register_metric_word", regSlab + "--metric gd", "--metric", "gd" });
+  rows.push_back({ "evaluate_slab_count",
+                   "evaluate --ct ct.mha --geometry g.json --geometry g90.json --slab s.nrrd --poses 1 --plastimatch "
+                   "off -o out.md",
+                   "--slab",
+                   "given 1 times for 2 --geometry" });
+  rows.push_back({ "evaluate_metric_word",
+                   "evaluate --ct ct.mha --geometry g.json --poses 1 --plastimatch off --metrics mi,xx -o out.md",
+                   "--metrics",
+                   "'xx' is not one of the choices" });
   rows.push_back(
     { "slab_range_count", "slab --ct ct.mha --geometry g.json --range 1,2,3 -o out.nrrd", "--range", "expected 6" });
   rows.push_back({ "slab_range_negative",
@@ -354,6 +410,30 @@ protected:
                    std::vector<float>(256, 1.0f));
         } },
       { "pr.mha", [&] { ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o pr.mha").status, 0); } },
+      { "g90.json",
+        [&] {
+          ASSERT_EQ(
+            Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 32x24 --spacing 8 --ct ct.mha -o g90.json")
+              .status,
+            0);
+        } },
+      { "giso.json",
+        [&] {
+          ASSERT_EQ(Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 32x24 --spacing 8 --isocenter 5,0,0 -o "
+                        "giso.json")
+                      .status,
+                    0);
+        } },
+      { "pr90.mha",
+        [&] {
+          ASSERT_EQ(
+            Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 32x24 --spacing 8 --ct ct.mha -o .g90.json")
+              .status,
+            0);
+          ASSERT_EQ(Run("drr --ct ct.mha --geometry .g90.json --pose 1,0,0,0,0,0 -o pr90.mha").status, 0);
+        } },
+      { "mone.mha", [&] { WriteMHA("mone.mha", kHeader2D, std::vector<float>(32 * 24, 1.0f)); } },
+      { "mzero.mha", [&] { WriteMHA("mzero.mha", kHeader2D, std::vector<float>(32 * 24, 0.0f)); } },
       { "ct2.mha", [&] { ASSERT_EQ(Run("phantom --size 48 --fov 380 -o ct2.mha").status, 0); } },
       { "ct3.mha", [&] { ASSERT_EQ(Run("phantom --size 40 -o ct3.mha").status, 0); } },
       { "unreadable.json",

@@ -19,6 +19,8 @@
 // checked for a non-zero exit, a one-line message naming the file or option and the problem, and no output
 // file (nor a temporary one) left behind.
 #include "lfdrrCommandLineTest.h"
+#include "itkImageFileReader.h"
+#include "itkImageFileWriter.h"
 #include "itkPlastimatchProjector.h"
 
 #include <climits>
@@ -327,13 +329,85 @@ TEST_F(CommandLine, EvaluateWritesTheTable)
                      "--plastimatch off --noise 0.01 -o table.md --csv table.csv");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto md = ReadText(dir + "/table.md");
-  EXPECT_NE(md.find("| lfdrr | MI | light field | 4 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| lfdrr | MI | ray cast | 4 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| lfdrr | MI | light field + RC correction | 4 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| lfdrr | one | MI | light field | 4 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| lfdrr | one | MI | ray cast | 4 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| lfdrr | one | MI | light field + RC correction | 4 |"), std::string::npos) << md;
   const auto csv = ReadText(dir + "/table.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 12) << csv;
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --metrics mi,ssd -o t.md", "--metrics", "ssd");
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 0 -o t.md", "--poses", "");
+}
+
+// Two views at one pose: the lateral view sees the AP view's depth (y) in its plane.
+TEST_F(CommandLine, RegisterTwoViews)
+{
+  ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
+  const std::string pose = "2,-1.5,1,1,-2,1.5";
+  for (const char * g : { "0", "90" })
+  {
+    const std::string n = g;
+    ASSERT_EQ(Run("geometry --gantry " + n + " --detector 64x48 --spacing 4 --ct ct.mha -o g" + n + ".json").status, 0);
+    ASSERT_EQ(
+      Run("slab --ct ct.mha --geometry g" + n + ".json --focal-size 8x8 --image-size 64x48 -o s" + n + ".nrrd").status,
+      0);
+    ASSERT_EQ(Run("drr --ct ct.mha --geometry g" + n + ".json --pose " + pose + " -o x" + n + ".mha").status, 0);
+  }
+  auto xi = [this](const std::string & file) {
+    const auto json = ReadText(dir + "/" + file);
+    const auto at = json.find("\"xi_percent\": ");
+    return at == std::string::npos ? 1e9 : std::stod(json.substr(at + 14));
+  };
+  auto r = Run("register --xray x0.mha --geometry g0.json --slab s0.nrrd --xray x90.mha --geometry g90.json --slab "
+               "s90.nrrd --true-pose " +
+               pose + " -o two.json --drr-out d0.mha --drr-out d90.mha");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("view 2 (x90.mha): mi "), std::string::npos) << r.out;
+  const auto json = ReadText(dir + "/two.json");
+  EXPECT_NE(json.find("\"views\": ["), std::string::npos) << json;
+  EXPECT_NE(json.find("\"radiograph\": \"x90.mha\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"similarity\": "), std::string::npos) << json;
+  EXPECT_TRUE(Exists(dir + "/d0.mha") && Exists(dir + "/d90.mha"));
+  ASSERT_EQ(Run("register --xray x0.mha --geometry g0.json --slab s0.nrrd --true-pose " + pose + " -o one.json").status,
+            0);
+  // Measured on this coarse phantom and slab: two views 1.6 %, the AP view alone 12 % (its depth error).
+  EXPECT_LT(xi("two.json"), 2.5);
+  EXPECT_LT(xi("two.json"), 0.5 * xi("one.json"));
+
+  // The same views as a detector records them: intensities 4000 exp(-p), collimated borders of 4 pixels at 2 %
+  // transmission: converted and masked, they register as the line integrals do.
+  for (const char * g : { "0", "90" })
+  {
+    using ImageType = itk::Image<float, 2>;
+    auto       image = itk::ReadImage<ImageType>(dir + "/x" + g + ".mha");
+    const auto size = image->GetLargestPossibleRegion().GetSize();
+    float *    p = image->GetBufferPointer();
+    for (unsigned int j = 0; j < size[1]; ++j)
+    {
+      for (unsigned int i = 0; i < size[0]; ++i)
+      {
+        const bool border = i < 4 || j < 4 || i >= size[0] - 4 || j >= size[1] - 4;
+        float &    v = p[j * size[0] + i];
+        v = static_cast<float>(4000.0 * std::exp(-v) * (border ? 0.02 : 1.0));
+      }
+    }
+    itk::WriteImage(image, dir + "/i" + g + ".mha");
+  }
+  r = Run("register --xray i0.mha --geometry g0.json --slab s0.nrrd --xray i90.mha --geometry g90.json --slab "
+          "s90.nrrd --xray-type intensity --true-pose " +
+          pose + " -o intensity.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto intensity = ReadText(dir + "/intensity.json");
+  EXPECT_NE(intensity.find("\"radiograph_type\": \"intensity\""), std::string::npos) << intensity;
+  EXPECT_NE(intensity.find("\"i0\": "), std::string::npos) << intensity;
+  // 4 border pixels and the margin of 2 on each side: (64 - 12) x (48 - 12) pixels compared per view.
+  for (std::size_t at = intensity.find("\"pixels_used\": "), views = 0; views < 2;
+       at = intensity.find("\"pixels_used\": ", at + 1), ++views)
+  {
+    ASSERT_NE(at, std::string::npos) << intensity;
+    EXPECT_EQ(std::stoi(intensity.substr(at + 15)), 52 * 36) << intensity;
+  }
+  // Measured: 1.9 % against the line integrals' 1.6 %.
+  EXPECT_LT(std::abs(xi("intensity.json") - xi("two.json")), 1.0) << intensity;
 }
 
 TEST_F(CommandLine, SimilarityCurvesPeakAtTheExactPose)
