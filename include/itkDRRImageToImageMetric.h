@@ -25,11 +25,13 @@
 #include "LightFieldDRRExport.h"
 
 #include <string>
+#include <vector>
 
 namespace itk
 {
 /** \class DRRImageToImageMetricEnums
- * \brief The similarity measures of DRRImageToImageMetric (ITK 5 style enums, printable).
+ * \brief The similarity measures of DRRImageToImageMetric (ITK 5 style enums, printable): correlation
+ * coefficient, mutual information, gradient correlation.
  * \ingroup LightFieldDRR
  */
 class LightFieldDRR_EXPORT DRRImageToImageMetricEnums
@@ -38,10 +40,11 @@ public:
   enum class Similarity : uint8_t
   {
     CorrelationCoefficient,
-    MutualInformation
+    MutualInformation,
+    GradientCorrelation
   };
 
-  /** The short names users type: "cc", "mi"; and back (throws for another name). */
+  /** The short names users type: "cc", "mi", "gc"; and back (throws for another name). */
   static std::string
   ToShortName(Similarity similarity);
   static Similarity
@@ -64,11 +67,24 @@ extern LightFieldDRR_EXPORT std::ostream &
  * - CorrelationCoefficient: \f$-\sum ab / \sqrt{\sum a^2 \sum b^2}\f$, a and b the images less their means;
  * - MutualInformation: \f$-(H(f) + H(g) - H(f, g))\f$ from a joint histogram of NumberOfHistogramBins per
  *   axis, filled with linear (partial-volume) weights so that it varies smoothly with the pose; the bins span
- *   the radiograph's range and the DRR's range at the first evaluation, widened by 10 %.
+ *   the radiograph's range and the DRR's range at the first evaluation, widened by 10 %;
+ * - GradientCorrelation: \f$-\frac{1}{2}(\mathrm{NCC}(\partial_i f, \partial_i g) + \mathrm{NCC}(\partial_j f,
+ *   \partial_j g))\f$, the NCCs (means subtracted, as CC) of the 3 x 3 Sobel derivatives along the rows and
+ *   down the columns (Penney et al., "A comparison of similarity measures for use in 2-D-3-D medical image
+ *   registration", IEEE TMI 17(4), 1998), over the pixels whose whole 3 x 3 neighbourhood is in the image and
+ *   in the mask. Derivatives ignore the constant a wrong I0 adds to a radiograph's line integrals and the soft
+ *   background, and weigh the edges of bone. The radiograph's derivatives are computed once, in Initialize().
+ *   An NCC whose image has no variance counts as 0.
+ *
+ * A fixed-image mask (ImageToImageMetric::SetFixedImageMask, e.g. an ImageMaskSpatialObject<3> on the fixed
+ * image's grid, such as CollimatorMaskImageFilter's mask) is evaluated once per pixel, at the pixel's physical
+ * point, in Initialize(): the pixels outside it enter none of the measures, nor the radiograph's MI range or
+ * the DRR's first-evaluation range. A mask that leaves no pixel is refused. Without a mask every pixel is used,
+ * with the same arithmetic as before masks existed (bit-identical values).
  *
  * The fixed image is the radiograph as a one-slice 3-D image on the detector plane (pixel (i, j) at index
  * (i, j, 0)); the transform maps it into the CT (T = G^-1, G the pose motion), so the DRR is rendered for the
- * motion T^-1. Its supremum is 1 for CC and 0 for MI (for PenalisedImageToImageMetric). GetValue renders
+ * motion T^-1. Its supremum is 1 for CC and GC and 0 for MI (for PenalisedImageToImageMetric). GetValue renders
  * into internal filters: one optimiser at a time.
  *
  * \ingroup LightFieldDRR
@@ -105,11 +121,27 @@ public:
   itkSetMacro(NumberOfThreads, int);
   itkGetConstMacro(NumberOfThreads, int);
 
-  /** The largest value GetValue can return (1 for CC, 0 for MI). */
+  /** The largest value GetValue can return (1 for CC and GC, 0 for MI). */
   double
   GetSupremum() const
   {
-    return m_Similarity == SimilarityEnum::CorrelationCoefficient ? 1.0 : 0.0;
+    return m_Similarity == SimilarityEnum::MutualInformation ? 0.0 : 1.0;
+  }
+
+  /** The radiograph's pixels inside the mask (all without one), counted by Initialize(): those CC and MI
+   * use. */
+  SizeValueType
+  GetNumberOfUsedPixels() const
+  {
+    return m_NumberOfUsedPixels;
+  }
+
+  /** The pixels whose 3 x 3 neighbourhood is in the image and in the mask, counted by Initialize(): those GC
+   * uses. */
+  SizeValueType
+  GetNumberOfGradientPixels() const
+  {
+    return static_cast<SizeValueType>(m_GradientPixels.size());
   }
 
   /** Number of DRRs rendered since Initialize(). */
@@ -146,9 +178,14 @@ public:
   void
   Initialize() override;
 
-  /** -CC or -MI of two equally sized pixel arrays; MI bins b over [bLow, bHigh]. */
+  /** -CC, -MI or -GC of two equally sized pixel arrays, every pixel used (the mask is not applied); MI bins
+   * b over [bLow, bHigh]. GC needs the rows: n must then be the detector's pixel count of the geometry set. */
   MeasureType
   Compare(const float * a, const float * b, std::size_t n, double bLow, double bHigh) const;
+
+  /** The same for two images of width x height pixels (row after row), for any similarity. */
+  MeasureType
+  Compare(const float * a, const float * b, std::size_t width, std::size_t height, double bLow, double bHigh) const;
 
 protected:
   DRRImageToImageMetric() = default;
@@ -162,12 +199,33 @@ private:
   const DRRType *
   Render(const ParametersType & parameters) const;
 
+  /** -CC or -MI over the n pixels k with used(k) (count of them); the one arithmetic, masked or not. */
+  template <typename TUsed>
+  MeasureType
+  CompareValues(const float * a, const float * b, std::size_t n, TUsed used, std::size_t count, double bLow,
+                double bHigh) const;
+
+  /** The 3 x 3 Sobel derivatives along i and j at the pixel *c of an image `w` pixels wide. */
+  static void
+  Sobel(const float * c, std::ptrdiff_t w, double & di, double & dj);
+
+  /** -GC given a's Sobel derivatives at the pixels `pixels` of b, an image `width` pixels wide. */
+  static MeasureType
+  CompareGradients(const std::vector<double> & aI, const std::vector<double> & aJ, const float * b, std::size_t width,
+                   const std::vector<std::size_t> & pixels);
+
   ProjectionGeometry::ConstPointer m_Geometry;
   SimilarityEnum                   m_Similarity{ SimilarityEnum::MutualInformation };
   unsigned int                     m_NumberOfHistogramBins{ 32 };
   int                              m_NumberOfThreads{ 0 };
   typename ProjectorType::Pointer  m_Projector;
   std::vector<float>               m_Radiograph;
+  std::vector<unsigned char>       m_Used; // empty: no mask, every pixel used
+  SizeValueType                    m_NumberOfUsedPixels{ 0 };
+  std::size_t                      m_Width{ 0 };
+  std::vector<std::size_t>         m_GradientPixels;
+  std::vector<double>              m_RadiographGradientI;
+  std::vector<double>              m_RadiographGradientJ;
   double                           m_MovingLow{ 0.0 };
   double                           m_MovingHigh{ 1.0 };
   mutable SizeValueType            m_NumberOfEvaluations{ 0 };

@@ -23,7 +23,16 @@ namespace itk
 std::string
 DRRImageToImageMetricEnums::ToShortName(Similarity similarity)
 {
-  return similarity == Similarity::MutualInformation ? "mi" : "cc";
+  switch (similarity)
+  {
+    case Similarity::MutualInformation:
+      return "mi";
+    case Similarity::GradientCorrelation:
+      return "gc";
+    case Similarity::CorrelationCoefficient:
+      break;
+  }
+  return "cc";
 }
 
 DRRImageToImageMetricEnums::Similarity
@@ -37,7 +46,11 @@ DRRImageToImageMetricEnums::FromShortName(const std::string & name)
   {
     return Similarity::CorrelationCoefficient;
   }
-  lfdrrExceptionMacro("the similarity metric must be 'mi' or 'cc', not '" << name << "'");
+  if (name == "gc")
+  {
+    return Similarity::GradientCorrelation;
+  }
+  lfdrrExceptionMacro("the similarity metric must be 'mi', 'cc' or 'gc', not '" << name << "'");
 }
 
 std::ostream &
@@ -49,6 +62,8 @@ operator<<(std::ostream & out, const DRRImageToImageMetricEnums::Similarity valu
       return out << "itk::DRRImageToImageMetricEnums::Similarity::CorrelationCoefficient";
     case DRRImageToImageMetricEnums::Similarity::MutualInformation:
       return out << "itk::DRRImageToImageMetricEnums::Similarity::MutualInformation";
+    case DRRImageToImageMetricEnums::Similarity::GradientCorrelation:
+      return out << "itk::DRRImageToImageMetricEnums::Similarity::GradientCorrelation";
   }
   return out << "INVALID VALUE FOR itk::DRRImageToImageMetricEnums::Similarity";
 }

@@ -10,7 +10,11 @@ set(LightFieldDRRGTests
     itkExactRayCastInterpolateImageFunctionGTest.cxx
     itkRayCastDRRImageFilterGTest.cxx
     itkLightFieldGTest.cxx
-    itkPenalisedImageToImageMetricGTest.cxx)
+    itkPenalisedImageToImageMetricGTest.cxx
+    itkMultiViewRegistrationGTest.cxx
+    itkDRRImageToImageMetricGTest.cxx
+    itkDetectorImageGTest.cxx
+    lfdrrDetectorSimulatorGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build
@@ -20,7 +24,7 @@ CreateGoogleTestDriver(LightFieldDRRSharedSlab "${LightFieldDRR-Test_LIBRARIES}"
 
 # Tests on the real CT volumes and against plastimatch.
 set(LightFieldDRRData_TEST_LABEL RUNS_LONG)
-set(LightFieldDRRDataGTests itkRealDataGTest.cxx)
+set(LightFieldDRRDataGTests itkRealDataGTest.cxx itkDetectorImageRealDataGTest.cxx itkDetectorRegistrationRealDataGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRData "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRDataGTests}")
 target_compile_definitions(LightFieldDRRDataGTestDriver PRIVATE LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
 

@@ -1,0 +1,446 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// DRRImageToImageMetric: gradient correlation against its definition (an image with itself, an affine copy,
+// an unrelated image, a case worked by hand), fixed-image masks (a half mask gives the measures of the cropped
+// half, an empty one is refused, an all-ones one changes no bit), and the unmasked values bit for bit those of
+// the arithmetic before masks.
+#include "itkDRRImageToImageMetric.h"
+#include "itkAnthropomorphicPhantomImageSource.h"
+#include "itkCTVolumeReader.h"
+#include "itkExactRayCastInterpolateImageFunction.h"
+#include "itkImageMaskSpatialObject.h"
+#include "itkRadiographRegistration.h"
+#include "itkRayCastDRRImageFilter.h"
+#include "lfdrrTestUtilities.h"
+
+#include <random>
+#include <sstream>
+
+using namespace lfdrr_test;
+
+namespace
+{
+using MetricType = itk::DRRImageToImageMetric<VolumeType, VolumeType>;
+using SimilarityEnum = MetricType::SimilarityEnum;
+using MaskImageType = itk::Image<unsigned char, 3>;
+using MaskType = itk::ImageMaskSpatialObject<3>;
+using itk::ProjectionGeometry;
+
+constexpr unsigned int Width = 64;  // columns i
+constexpr unsigned int Height = 48; // rows j: not square, so that i and j cannot be swapped unnoticed
+
+struct Setup
+{
+  VolumeType::Pointer                                 ct;
+  ProjectionGeometry::Pointer                         geometry;
+  VolumeType::Pointer                                 fixed;
+  itk::RadiographRegistration::TransformType::Pointer transform;
+  MetricType::ParametersType                          start;
+  MetricType::ParametersType                          moved;
+};
+
+// The phantom, a 64 x 48 detector of 4 mm pixels, and the radiograph: its DRR at a pose 3 mm, 2 degrees away
+// from the start, on the detector plane as RadiographRegistration lays it out.
+const Setup &
+Shared()
+{
+  static const Setup setup = [] {
+    Setup s;
+    auto  phantom = itk::AnthropomorphicPhantomImageSource<VolumeType>::New();
+    phantom->SetSize(64);
+    phantom->Update();
+    s.ct = phantom->GetOutput();
+    s.geometry = ProjectionGeometry::FromConventional(
+      1000, 1500, 0, itk::CTVolumeReader::Center(s.ct), { { Width, Height } }, ProjectionGeometry::SpacingType(4.0));
+    auto render = itk::RayCastDRRImageFilter<VolumeType, DRRType>::New();
+    render->SetInput(s.ct);
+    render->SetGeometry(s.geometry);
+    render->SetTransform(s.geometry->MakePoseTransform({ { 3, 0, -2, 0, 0, 2 } }));
+    render->ConvertHUToAttenuationOn();
+    render->Update();
+    s.fixed = VolumeType::New();
+    s.fixed->SetRegions(VolumeType::SizeType{ { Width, Height, 1 } });
+    VolumeType::SpacingType spacing;
+    spacing[0] = spacing[1] = 4.0;
+    spacing[2] = 1.0;
+    s.fixed->SetSpacing(spacing);
+    s.fixed->SetOrigin(s.geometry->GetDetectorOrigin());
+    VolumeType::DirectionType direction;
+    for (int r = 0; r < 3; ++r)
+    {
+      direction[r][0] = s.geometry->GetDetectorU()[r];
+      direction[r][1] = s.geometry->GetDetectorV()[r];
+      direction[r][2] = s.geometry->GetDetectorNormal()[r];
+    }
+    s.fixed->SetDirection(direction);
+    s.fixed->Allocate();
+    std::copy(render->GetOutput()->GetBufferPointer(),
+              render->GetOutput()->GetBufferPointer() + Width * Height,
+              s.fixed->GetBufferPointer());
+    s.transform = itk::RadiographRegistration::TransformType::New();
+    s.transform->SetComputeZYX(true);
+    s.transform->SetCenter(s.geometry->GetIsocenter());
+    s.start = itk::RadiographRegistration::ParametersFromPose(*s.geometry, { { 0, 0, 0, 0, 0, 0 } });
+    s.moved = itk::RadiographRegistration::ParametersFromPose(*s.geometry, { { 2, 1, -1, 1, -1, 1 } });
+    return s;
+  }();
+  return setup;
+}
+
+// A mask on the fixed image's grid: `inside(i, j)` pixels set.
+template <typename TInside>
+MaskType::Pointer
+MakeMask(TInside inside)
+{
+  const auto & s = Shared();
+  auto         image = MaskImageType::New();
+  image->CopyInformation(s.fixed);
+  image->SetRegions(s.fixed->GetLargestPossibleRegion());
+  image->Allocate();
+  for (unsigned int j = 0; j < Height; ++j)
+  {
+    for (unsigned int i = 0; i < Width; ++i)
+    {
+      image->GetBufferPointer()[i + j * Width] = inside(i, j) ? 1 : 0;
+    }
+  }
+  auto mask = MaskType::New();
+  mask->SetImage(image);
+  mask->Update();
+  return mask;
+}
+
+// A metric set up at the start pose and initialised.
+MetricType::Pointer
+MakeMetric(SimilarityEnum similarity, const MaskType * mask)
+{
+  const auto & s = Shared();
+  auto         metric = MetricType::New();
+  metric->SetGeometry(s.geometry);
+  metric->SetSimilarity(similarity);
+  metric->SetFixedImage(s.fixed);
+  metric->SetMovingImage(s.ct);
+  s.transform->SetParameters(s.start);
+  metric->SetTransform(s.transform);
+  auto rayCaster = itk::ExactRayCastInterpolateImageFunction<VolumeType, double>::New();
+  rayCaster->SetConvertHUToAttenuation(true);
+  rayCaster->SetFocalPoint(s.geometry->GetSourcePoint());
+  metric->SetInterpolator(rayCaster);
+  if (mask)
+  {
+    metric->SetFixedImageMask(mask);
+  }
+  metric->SetNumberOfThreads(2);
+  metric->Initialize();
+  return metric;
+}
+
+std::vector<float>
+Copy(const float * p, std::size_t n)
+{
+  return std::vector<float>(p, p + n);
+}
+
+// The columns [0, columns) of a Width-wide image, row after row.
+std::vector<float>
+Crop(const float * p, unsigned int columns)
+{
+  std::vector<float> crop;
+  for (unsigned int j = 0; j < Height; ++j)
+  {
+    crop.insert(crop.end(), p + j * Width, p + j * Width + columns);
+  }
+  return crop;
+}
+
+// -CC and -MI exactly as DRRImageToImageMetric::Compare computed them before masks existed (copied from the
+// commit before): the unmasked metric must give these bits.
+double
+ReferenceCC(const float * a, const float * b, std::size_t n)
+{
+  double ma = 0, mb = 0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    ma += a[k];
+    mb += b[k];
+  }
+  ma /= n;
+  mb /= n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const double x = a[k] - ma, y = b[k] - mb;
+    sab += x * y;
+    saa += x * x;
+    sbb += y * y;
+  }
+  return saa > 0 && sbb > 0 ? -sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+double
+ReferenceMI(const float * a, const float * b, std::size_t n, double bLow, double bHigh, unsigned int bins)
+{
+  const auto          range = std::minmax_element(a, a + n);
+  const double        aLow = *range.first;
+  const double        aScale = (bins - 1) / std::max(1e-12, static_cast<double>(*range.second) - aLow);
+  const double        bScale = (bins - 1) / std::max(1e-12, bHigh - bLow);
+  std::vector<double> joint(bins * bins, 0.0);
+  auto                place = [bins](double x, unsigned int & index, double & weight) {
+    x = std::min(std::max(x, 0.0), bins - 1.0);
+    index = std::min(static_cast<unsigned int>(x), bins - 2);
+    weight = x - index;
+  };
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    unsigned int ia, ib;
+    double       wa, wb;
+    place((a[k] - aLow) * aScale, ia, wa);
+    place((b[k] - bLow) * bScale, ib, wb);
+    double * row = &joint[ia * bins + ib];
+    row[0] += (1 - wa) * (1 - wb);
+    row[1] += (1 - wa) * wb;
+    row[bins] += wa * (1 - wb);
+    row[bins + 1] += wa * wb;
+  }
+  std::vector<double> pa(bins, 0.0), pb(bins, 0.0);
+  for (unsigned int i = 0; i < bins; ++i)
+  {
+    for (unsigned int j = 0; j < bins; ++j)
+    {
+      joint[i * bins + j] /= n;
+      pa[i] += joint[i * bins + j];
+      pb[j] += joint[i * bins + j];
+    }
+  }
+  double mi = 0.0;
+  for (unsigned int i = 0; i < bins; ++i)
+  {
+    for (unsigned int j = 0; j < bins; ++j)
+    {
+      const double p = joint[i * bins + j];
+      if (p > 0.0)
+      {
+        mi += p * std::log(p / (pa[i] * pb[j]));
+      }
+    }
+  }
+  return -mi;
+}
+
+// The DRR bins the metric takes: the range over `columns` first columns of the start DRR, widened by 10 %.
+std::pair<double, double>
+Bins(const std::vector<float> & first, unsigned int columns)
+{
+  const auto   crop = Crop(first.data(), columns);
+  const auto   range = std::minmax_element(crop.begin(), crop.end());
+  const double width = std::max(1e-12, static_cast<double>(*range.second - *range.first));
+  return { *range.first - 0.1 * width, *range.second + 0.1 * width };
+}
+
+const SimilarityEnum AllSimilarities[] = { SimilarityEnum::CorrelationCoefficient,
+                                           SimilarityEnum::MutualInformation,
+                                           SimilarityEnum::GradientCorrelation };
+} // namespace
+
+TEST(DRRImageToImageMetric, GradientCorrelationNames)
+{
+  using Enums = itk::DRRImageToImageMetricEnums;
+  EXPECT_EQ(Enums::ToShortName(SimilarityEnum::GradientCorrelation), "gc");
+  EXPECT_EQ(Enums::FromShortName("gc"), SimilarityEnum::GradientCorrelation);
+  EXPECT_EQ(Enums::FromShortName("cc"), SimilarityEnum::CorrelationCoefficient);
+  EXPECT_EQ(Enums::FromShortName("mi"), SimilarityEnum::MutualInformation);
+  try
+  {
+    Enums::FromShortName("gd");
+    FAIL() << "'gd' accepted";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_STREQ(e.GetDescription(), "the similarity metric must be 'mi', 'cc' or 'gc', not 'gd'");
+  }
+  std::ostringstream printed;
+  printed << SimilarityEnum::GradientCorrelation;
+  EXPECT_EQ(printed.str(), "itk::DRRImageToImageMetricEnums::Similarity::GradientCorrelation");
+  auto metric = MetricType::New();
+  metric->SetSimilarity(SimilarityEnum::GradientCorrelation);
+  EXPECT_EQ(metric->GetSupremum(), 1.0);
+  metric->SetSimilarity(SimilarityEnum::MutualInformation);
+  EXPECT_EQ(metric->GetSupremum(), 0.0);
+}
+
+TEST(DRRImageToImageMetric, GradientCorrelationOfImages)
+{
+  const auto & s = Shared();
+  auto         metric = MetricType::New();
+  metric->SetSimilarity(SimilarityEnum::GradientCorrelation);
+  const std::size_t n = Width * Height;
+  const float *     image = s.fixed->GetBufferPointer();
+  auto gc = [&](const std::vector<float> & a, const std::vector<float> & b, unsigned int w, unsigned int h) {
+    return -metric->Compare(a.data(), b.data(), w, h, 0.0, 1.0);
+  };
+  const auto radiograph = Copy(image, n);
+  // Itself: 1 to rounding (1e-12).
+  EXPECT_NEAR(gc(radiograph, radiograph, Width, Height), 1.0, 1e-12);
+  // a I + b with a > 0: the same derivatives up to the factor a and the float rounding of a I + b, whose
+  // relative error (6e-8) leaves 1 - GC below 1e-9.
+  std::vector<float> affine(n), offset(n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    affine[k] = 2.5f * radiograph[k] + 7.0f;
+    offset[k] = radiograph[k] + 3.0f;
+  }
+  EXPECT_NEAR(gc(radiograph, affine, Width, Height), 1.0, 1e-9);
+  // A constant offset changes nothing but the float rounding of I + 3 (2.4e-7 in the smooth regions, whose
+  // derivatives are small): GC moves by less than 1e-6.
+  const auto drr = Copy(MakeMetric(SimilarityEnum::GradientCorrelation, nullptr)->GetLastDRR()->GetBufferPointer(), n);
+  std::vector<float> drrOffset(n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    drrOffset[k] = drr[k] + 3.0f;
+  }
+  const double reference = gc(radiograph, drr, Width, Height);
+  EXPECT_GT(reference, 0.3); // the phantom 3 mm and 2 degrees away still shares its edges
+  EXPECT_LT(reference, 0.999);
+  EXPECT_NEAR(gc(radiograph, drrOffset, Width, Height), reference, 1e-6);
+  EXPECT_NEAR(gc(offset, drr, Width, Height), reference, 1e-6);
+  // Seeded white noise: unrelated, so near 0 (|GC| < 0.1; about 3000 pixels give a spread near 0.02).
+  std::mt19937                          rng(7);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<float>                    noise(n);
+  for (auto & v : noise)
+  {
+    v = unit(rng);
+  }
+  const double unrelated = gc(radiograph, noise, Width, Height);
+  std::cout << "GC: radiograph and DRR " << reference << ", radiograph and noise " << unrelated << std::endl;
+  EXPECT_LT(std::abs(unrelated), 0.1);
+  // The pixel-array form takes the rows from the geometry: the same value; without a geometry it refuses.
+  EXPECT_THROW(metric->Compare(radiograph.data(), drr.data(), n, 0.0, 1.0), itk::ExceptionObject);
+  metric->SetGeometry(s.geometry);
+  EXPECT_EQ(-metric->Compare(radiograph.data(), drr.data(), n, 0.0, 1.0), reference);
+  EXPECT_THROW(metric->Compare(radiograph.data(), drr.data(), n - 1, 0.0, 1.0), itk::ExceptionObject);
+  EXPECT_THROW(metric->Compare(radiograph.data(), drr.data(), 2, 8, 0.0, 1.0), itk::ExceptionObject);
+}
+
+TEST(DRRImageToImageMetric, GradientCorrelationByHand)
+{
+  // On 6 x 6 pixels, f = i^2 + j^2 and g = i^2 + j^3. Over the 4 x 4 interior the Sobel derivatives are
+  // df/di = dg/di = 16 i (NCC 1), df/dj = 16 j and dg/dj = 4((j+1)^3 - (j-1)^3) = 24 j^2 + 8, whose NCC is
+  // the correlation of j and j^2 over j = 1..4: 25 / sqrt(5 x 129). And g' = i^2 - j^2 gives NCC -1 along j.
+  std::vector<float> f(36), g(36), h(36);
+  for (int j = 0; j < 6; ++j)
+  {
+    for (int i = 0; i < 6; ++i)
+    {
+      f[i + 6 * j] = static_cast<float>(i * i + j * j);
+      g[i + 6 * j] = static_cast<float>(i * i + j * j * j);
+      h[i + 6 * j] = static_cast<float>(i * i - j * j);
+    }
+  }
+  auto metric = MetricType::New();
+  metric->SetSimilarity(SimilarityEnum::GradientCorrelation);
+  EXPECT_NEAR(metric->Compare(f.data(), g.data(), 6, 6, 0, 1), -0.5 * (1.0 + 25.0 / std::sqrt(645.0)), 1e-14);
+  EXPECT_NEAR(metric->Compare(f.data(), h.data(), 6, 6, 0, 1), 0.0, 1e-14);
+  // A derivative without variance (f along j against a ramp in i only) counts as 0: GC = (1 + 0) / 2.
+  std::vector<float> ramp(36);
+  for (int k = 0; k < 36; ++k)
+  {
+    ramp[k] = static_cast<float>((k % 6) * (k % 6));
+  }
+  EXPECT_NEAR(metric->Compare(f.data(), ramp.data(), 6, 6, 0, 1), -0.5, 1e-14);
+}
+
+TEST(DRRImageToImageMetric, HalfMaskIsTheCroppedHalf)
+{
+  // The mask keeps the columns i < 32: CC and MI over those pixels, GC over those whose 3 x 3 neighbourhood
+  // stays inside (i = 1..30, j = 1..46), the MI bins over those pixels of both images: the measures of the
+  // cropped 32 x 48 images, which run over the same pixels in the same order (to 1e-12).
+  const auto & s = Shared();
+  const auto   half = MakeMask([](unsigned int i, unsigned int) { return i < Width / 2; });
+  for (const auto similarity : AllSimilarities)
+  {
+    const auto metric = MakeMetric(similarity, half);
+    EXPECT_EQ(metric->GetNumberOfUsedPixels(), Width / 2 * Height);
+    EXPECT_EQ(metric->GetNumberOfGradientPixels(), (Width / 2 - 2) * (Height - 2));
+    const auto   bins = Bins(Copy(metric->GetLastDRR()->GetBufferPointer(), Width * Height), Width / 2);
+    const double value = metric->GetValue(s.moved);
+    const auto   radiograph = Crop(s.fixed->GetBufferPointer(), Width / 2);
+    const auto   drr = Crop(metric->GetLastDRR()->GetBufferPointer(), Width / 2);
+    const double cropped = metric->Compare(radiograph.data(), drr.data(), Width / 2, Height, bins.first, bins.second);
+    std::cout << similarity << ": masked " << value << ", cropped " << cropped << std::endl;
+    EXPECT_NEAR(value, cropped, 1e-12) << similarity;
+    // And it is not the whole image's value.
+    const auto whole = MakeMetric(similarity, nullptr);
+    EXPECT_GT(std::abs(whole->GetValue(s.moved) - value), 1e-4) << similarity;
+  }
+}
+
+TEST(DRRImageToImageMetric, EmptyMaskIsRefused)
+{
+  const auto none = MakeMask([](unsigned int, unsigned int) { return false; });
+  try
+  {
+    MakeMetric(SimilarityEnum::CorrelationCoefficient, none);
+    FAIL() << "an empty mask was accepted";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_STREQ(e.GetDescription(), "the mask leaves no pixel of the radiograph");
+  }
+  // A single column leaves pixels for CC but no 3 x 3 neighbourhood for GC.
+  const auto column = MakeMask([](unsigned int i, unsigned int) { return i == 10; });
+  EXPECT_EQ(MakeMetric(SimilarityEnum::CorrelationCoefficient, column)->GetNumberOfUsedPixels(), Height);
+  EXPECT_THROW(MakeMetric(SimilarityEnum::GradientCorrelation, column), itk::ExceptionObject);
+}
+
+TEST(DRRImageToImageMetric, NoMaskChangesNoBit)
+{
+  // Without a mask: the arithmetic before masks, bit for bit; an all-ones mask: the same bits again.
+  const auto & s = Shared();
+  const auto   all = MakeMask([](unsigned int, unsigned int) { return true; });
+  for (const auto similarity : AllSimilarities)
+  {
+    const auto plain = MakeMetric(similarity, nullptr);
+    const auto masked = MakeMetric(similarity, all);
+    EXPECT_EQ(plain->GetNumberOfUsedPixels(), Width * Height);
+    EXPECT_EQ(masked->GetNumberOfUsedPixels(), Width * Height);
+    const auto   bins = Bins(Copy(plain->GetLastDRR()->GetBufferPointer(), Width * Height), Width);
+    const double value = plain->GetValue(s.moved);
+    EXPECT_EQ(value, masked->GetValue(s.moved)) << similarity;
+    const float * a = s.fixed->GetBufferPointer();
+    const float * b = plain->GetLastDRR()->GetBufferPointer();
+    if (similarity == SimilarityEnum::CorrelationCoefficient)
+    {
+      EXPECT_EQ(value, ReferenceCC(a, b, Width * Height));
+    }
+    else if (similarity == SimilarityEnum::MutualInformation)
+    {
+      EXPECT_EQ(value, ReferenceMI(a, b, Width * Height, bins.first, bins.second, plain->GetNumberOfHistogramBins()));
+    }
+    EXPECT_EQ(value, plain->Compare(a, b, Width * Height, bins.first, bins.second)) << similarity;
+    EXPECT_LT(value, 0.0);
+    if (similarity != SimilarityEnum::MutualInformation)
+    {
+      EXPECT_GE(value, -1.0 - 1e-12); // -CC, -GC >= -1
+    }
+  }
+  std::ostringstream printed;
+  MakeMetric(SimilarityEnum::GradientCorrelation, all)->Print(printed);
+  EXPECT_NE(printed.str().find("NumberOfUsedPixels: 3072"), std::string::npos);
+  EXPECT_NE(printed.str().find("NumberOfGradientPixels: 2852"), std::string::npos);
+}
