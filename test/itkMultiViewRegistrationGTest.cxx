@@ -1,0 +1,412 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// Several views at one pose: MultiViewDRRImageToImageMetric against its views' own metrics, the views rendered
+// at once against one after the other, and RadiographRegistration's refusals of views that cannot share a pose.
+#include "itkAnthropomorphicPhantomImageSource.h"
+#include "itkLightSlabImageFilter.h"
+#include "itkMultiViewDRRImageToImageMetric.h"
+#include "itkRadiographRegistration.h"
+#include "itkRayCastDRRImageFilter.h"
+
+#include "gtest/gtest.h"
+
+#include <nlohmann/json.hpp>
+
+namespace
+{
+using CTType = itk::Image<float, 3>;
+using RegistrationType = itk::RadiographRegistration;
+using PoseType = RegistrationType::PoseType;
+
+// The phantom, the AP and lateral geometries, their slabs and their radiographs at one pose (exact ray casts).
+struct Case
+{
+  CTType::Pointer                                        ct;
+  std::vector<itk::ProjectionGeometry::Pointer>          geometries;
+  std::vector<itk::LightSlab::ConstPointer>              slabs;
+  std::vector<RegistrationType::RadiographType::Pointer> radiographs;
+  PoseType                                               pose{ { 2, -1.5, 1, 1, -2, 1.5 } };
+};
+
+const Case &
+TheCase()
+{
+  static const Case c = [] {
+    Case c;
+    auto phantom = itk::AnthropomorphicPhantomImageSource<CTType>::New();
+    phantom->SetSize(48);
+    phantom->Update();
+    c.ct = phantom->GetOutput();
+    itk::ProjectionGeometry::PointType iso;
+    iso.Fill(0.0);
+    std::array<itk::Point<double, 3>, 8> corners;
+    for (int k = 0; k < 8; ++k)
+    {
+      itk::ContinuousIndex<double, 3> index;
+      for (int d = 0; d < 3; ++d)
+      {
+        index[d] = (k >> d) & 1 ? 47.5 : -0.5;
+      }
+      c.ct->TransformContinuousIndexToPhysicalPoint(index, corners[k]);
+    }
+    for (double gantry : { 0.0, 90.0 })
+    {
+      auto geometry = itk::ProjectionGeometry::FromConventional(
+        1000, 1500, gantry, iso, { { 64, 48 } }, itk::ProjectionGeometry::SpacingType(6.0));
+      auto slabGeometry = itk::LightSlabGeometry::New();
+      slabGeometry->Fit(*geometry, corners, { { 5, 5, 5, 5, 5, 5 } }, 8, 8, 64, 48);
+      auto slab = itk::LightSlabImageFilter<CTType>::New();
+      slab->SetInput(c.ct);
+      slab->SetSlabGeometry(slabGeometry);
+      slab->Update();
+      auto drr = itk::RayCastDRRImageFilter<CTType>::New();
+      drr->SetInput(c.ct);
+      drr->SetGeometry(geometry);
+      drr->SetTransform(geometry->MakePoseTransform(c.pose));
+      drr->SetConvertHUToAttenuation(true);
+      drr->Update();
+      c.geometries.push_back(geometry);
+      c.slabs.push_back(slab->GetSlab());
+      c.radiographs.push_back(drr->GetOutput());
+    }
+    return c;
+  }();
+  return c;
+}
+
+RegistrationType::View
+MakeView(std::size_t k, bool withSlab = true)
+{
+  const Case &           c = TheCase();
+  RegistrationType::View view;
+  view.radiograph = c.radiographs[k];
+  view.geometry = c.geometries[k];
+  view.slab = withSlab ? c.slabs[k] : nullptr;
+  view.name = k ? "lateral" : "AP";
+  return view;
+}
+
+RegistrationType::Pointer
+MakeRegistration(const std::vector<RegistrationType::View> & views, int threads = 2)
+{
+  auto registration = RegistrationType::New();
+  for (const auto & view : views)
+  {
+    registration->AddView(view);
+  }
+  registration->SetNumberOfThreads(threads);
+  return registration;
+}
+
+std::string
+RefusalOf(RegistrationType * registration)
+{
+  try
+  {
+    registration->Update();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    return e.GetDescription();
+  }
+  return "accepted";
+}
+} // namespace
+
+// The cost is the weighted mean of the views' own metrics at the same parameters, exactly.
+TEST(MultiViewDRRImageToImageMetric, IsTheWeightedMeanOfItsViews)
+{
+  using MultiType = itk::MultiViewDRRImageToImageMetric<CTType, CTType>;
+  using ViewMetricType = MultiType::ViewMetricType;
+  const Case & c = TheCase();
+  auto         transform = RegistrationType::TransformType::New();
+  transform->SetComputeZYX(true);
+  transform->SetCenter(c.geometries[0]->GetIsocenter());
+  const auto parameters = RegistrationType::ParametersFromPose(*c.geometries[0], { { 1, -1, 0.5, 0.5, -1, 1 } });
+  transform->SetParameters(RegistrationType::ParametersFromPose(*c.geometries[0], PoseType{}));
+
+  // Each view's radiograph as a one-slice 3-D image on its detector plane, as RadiographRegistration makes it.
+  std::vector<CTType::Pointer> fixed;
+  for (std::size_t k = 0; k < 2; ++k)
+  {
+    const auto & g = *c.geometries[k];
+    auto         image = CTType::New();
+    image->SetRegions(CTType::SizeType{ { 64, 48, 1 } });
+    CTType::SpacingType spacing;
+    spacing[0] = spacing[1] = 6.0;
+    spacing[2] = 1.0;
+    image->SetSpacing(spacing);
+    image->SetOrigin(g.GetDetectorOrigin());
+    CTType::DirectionType direction;
+    for (int r = 0; r < 3; ++r)
+    {
+      direction[r][0] = g.GetDetectorU()[r];
+      direction[r][1] = g.GetDetectorV()[r];
+      direction[r][2] = g.GetDetectorNormal()[r];
+    }
+    image->SetDirection(direction);
+    image->Allocate();
+    std::copy_n(c.radiographs[k]->GetBufferPointer(), 64 * 48, image->GetBufferPointer());
+    fixed.push_back(image);
+  }
+  auto makeInterpolator = [&](std::size_t k) {
+    auto lf = itk::LightFieldInterpolateImageFunction<CTType, double>::New();
+    lf->SetSlab(c.slabs[k]);
+    lf->SetFocalPoint(c.geometries[k]->GetSourcePoint());
+    return lf;
+  };
+  auto makeMetric = [&](std::size_t k, ViewMetricType::SimilarityEnum similarity) {
+    auto m = ViewMetricType::New();
+    m->SetGeometry(c.geometries[k]);
+    m->SetSimilarity(similarity);
+    return m;
+  };
+  for (auto similarity : { ViewMetricType::SimilarityEnum::MutualInformation,
+                           ViewMetricType::SimilarityEnum::CorrelationCoefficient,
+                           ViewMetricType::SimilarityEnum::GradientCorrelation })
+  {
+    std::vector<double> alone;
+    for (std::size_t k = 0; k < 2; ++k)
+    {
+      auto m = makeMetric(k, similarity);
+      m->SetFixedImage(fixed[k]);
+      m->SetFixedImageRegion(fixed[k]->GetBufferedRegion());
+      m->SetMovingImage(c.ct);
+      m->SetInterpolator(makeInterpolator(k));
+      m->SetTransform(transform->Clone());
+      m->Initialize();
+      alone.push_back(m->GetValue(parameters));
+    }
+    for (bool parallel : { false, true })
+    {
+      auto multi = MultiType::New();
+      auto interpolator0 = makeInterpolator(0);
+      multi->AddView(makeMetric(0, similarity), fixed[0], interpolator0, 1.0);
+      multi->AddView(makeMetric(1, similarity), fixed[1], makeInterpolator(1), 3.0);
+      multi->SetParallelViews(parallel);
+      multi->SetNumberOfThreads(2);
+      multi->SetFixedImage(fixed[0]);
+      multi->SetInterpolator(interpolator0);
+      multi->SetMovingImage(c.ct);
+      multi->SetTransform(transform);
+      multi->Initialize();
+      const double value = multi->GetValue(parameters);
+      EXPECT_EQ(value, (1.0 * alone[0] + 3.0 * alone[1]) / 4.0) << similarity << (parallel ? " parallel" : "");
+      EXPECT_EQ(multi->GetLastViewValue(0), alone[0]);
+      EXPECT_EQ(multi->GetLastViewValue(1), alone[1]);
+      EXPECT_EQ(multi->GetNumberOfEvaluations(), 2u) << "GetValue's render of each view (Initialize's is not counted)";
+      EXPECT_EQ(multi->GetSupremum(),
+                0.25 * makeMetric(0, similarity)->GetSupremum() + 0.75 * makeMetric(1, similarity)->GetSupremum());
+    }
+  }
+  // ImageRegistrationMethod's fixed image must be view 0's.
+  auto multi = MultiType::New();
+  multi->AddView(makeMetric(0, ViewMetricType::SimilarityEnum::MutualInformation), fixed[0], makeInterpolator(0));
+  multi->SetFixedImage(fixed[1]);
+  multi->SetMovingImage(c.ct);
+  multi->SetTransform(transform);
+  EXPECT_THROW(multi->Initialize(), itk::ExceptionObject);
+  EXPECT_THROW(multi->AddView(
+                 makeMetric(1, ViewMetricType::SimilarityEnum::MutualInformation), fixed[1], makeInterpolator(1), 0.0),
+               itk::ExceptionObject);
+}
+
+// Two views find the depth that one view misses; rendering the views at once or one after the other, and any
+// thread count, give the same registration to the last bit.
+TEST(RadiographRegistration, TwoViewsAtOnePose)
+{
+  const Case & c = TheCase();
+  auto         one = MakeRegistration({ MakeView(0) });
+  one->Update();
+  const double xiOne = RegistrationType::TotalError(c.pose, one->GetPose(), one->GetRange());
+
+  auto two = MakeRegistration({ MakeView(0), MakeView(1) });
+  two->Update();
+  const double xiTwo = RegistrationType::TotalError(c.pose, two->GetPose(), two->GetRange());
+  // Measured on this coarse phantom and slab: 1.6 % with both views, 12 % with the AP view alone.
+  EXPECT_LT(xiTwo, 2.5);
+  EXPECT_LT(xiTwo, 0.5 * xiOne);
+  EXPECT_LT(std::abs(two->GetPose()[1] - c.pose[1]), std::abs(one->GetPose()[1] - c.pose[1])) << "the AP depth, y";
+  ASSERT_EQ(two->GetNumberOfViews(), 2u);
+  for (unsigned int k = 0; k < 2; ++k)
+  {
+    EXPECT_GT(two->GetViewResult(k).similarity, 0.5) << "MI in nats at the pose";
+    EXPECT_EQ(two->GetViewResult(k).usedPixels, 64u * 48u) << "no collimator in a DRR";
+    ASSERT_TRUE(two->GetViewResult(k).finalDRR);
+  }
+  const auto json = nlohmann::json::parse(two->GetResultAsJSON(&c.pose));
+  ASSERT_EQ(json["views"].size(), 2u);
+  EXPECT_EQ(json["views"][1]["radiograph"], "lateral");
+  EXPECT_EQ(json["views"][0]["similarity"].get<double>(), two->GetViewResult(0).similarity);
+
+  for (auto [threads, parallel] : std::vector<std::pair<int, bool>>{ { 1, true }, { 2, false }, { 1, false } })
+  {
+    auto again = MakeRegistration({ MakeView(0), MakeView(1) }, threads);
+    again->SetParallelViews(parallel);
+    again->Update();
+    EXPECT_EQ(again->GetPose(), two->GetPose()) << threads << " threads, parallel views " << parallel;
+    EXPECT_EQ(again->GetCost(), two->GetCost());
+    EXPECT_EQ(again->GetNumberOfEvaluations(), two->GetNumberOfEvaluations());
+  }
+}
+
+// Ray casts through the CT for both views, and the light field corrected by them, find the pose too.
+TEST(RadiographRegistration, TwoViewsByRayCasts)
+{
+  const Case & c = TheCase();
+  auto         rayCast = MakeRegistration({ MakeView(0, false), MakeView(1, false) });
+  rayCast->SetCT(c.ct);
+  rayCast->Update();
+  EXPECT_EQ(rayCast->GetMethod(), RegistrationType::MethodEnum::RayCast);
+  EXPECT_LT(RegistrationType::TotalError(c.pose, rayCast->GetPose(), rayCast->GetRange()), 1.0);
+  auto corrected = MakeRegistration({ MakeView(0), MakeView(1) });
+  corrected->SetCT(c.ct);
+  corrected->Update();
+  EXPECT_EQ(corrected->GetMethod(), RegistrationType::MethodEnum::CorrectedLightField);
+  EXPECT_GE(corrected->GetNumberOfCorrectionRounds(), 1u);
+  EXPECT_LT(RegistrationType::TotalError(c.pose, corrected->GetPose(), corrected->GetRange()), 1.0);
+}
+
+// A mask that leaves out half of each radiograph: fewer pixels compared, and still the pose.
+TEST(RadiographRegistration, MasksLeavePixelsOut)
+{
+  const Case &                        c = TheCase();
+  std::vector<RegistrationType::View> views = { MakeView(0), MakeView(1) };
+  for (auto & view : views)
+  {
+    auto mask = RegistrationType::MaskImageType::New();
+    mask->CopyInformation(view.radiograph);
+    mask->SetRegions(view.radiograph->GetLargestPossibleRegion());
+    mask->Allocate();
+    for (unsigned int j = 0; j < 48; ++j)
+    {
+      for (unsigned int i = 0; i < 64; ++i)
+      {
+        mask->GetBufferPointer()[j * 64 + i] = i >= 16 && i < 48 ? 7 : 0; // any non-zero value is "use"
+      }
+    }
+    view.mask = mask;
+  }
+  auto masked = MakeRegistration(views);
+  masked->Update();
+  for (unsigned int k = 0; k < 2; ++k)
+  {
+    EXPECT_EQ(masked->GetViewResult(k).usedPixels, 32u * 48u);
+  }
+  EXPECT_LT(RegistrationType::TotalError(c.pose, masked->GetPose(), masked->GetRange()), 5.0);
+}
+
+TEST(RadiographRegistration, RefusesViewsThatCannotShareAPose)
+{
+  const Case & c = TheCase();
+  auto         sameGeometry = MakeRegistration({ MakeView(0), MakeView(0) });
+  EXPECT_NE(RefusalOf(sameGeometry).find("views 1 and 2 have the same geometry"), std::string::npos)
+    << RefusalOf(sameGeometry);
+
+  auto mixed = MakeRegistration({ MakeView(0), MakeView(1, false) });
+  mixed->SetCT(c.ct);
+  EXPECT_NE(RefusalOf(mixed).find("either every view has a light slab or none"), std::string::npos);
+
+  auto                               otherCentre = MakeRegistration({ MakeView(0) });
+  itk::ProjectionGeometry::PointType iso;
+  iso.Fill(0.0);
+  iso[0] = 0.01;
+  auto shifted = MakeView(1, false);
+  shifted.geometry = itk::ProjectionGeometry::FromConventional(
+    1000, 1500, 90, iso, { { 64, 48 } }, itk::ProjectionGeometry::SpacingType(6.0));
+  auto rayCasts = MakeRegistration({ MakeView(0, false), shifted });
+  rayCasts->SetCT(c.ct);
+  EXPECT_NE(RefusalOf(rayCasts).find("the isocenters of views 1 and 2 differ by 0.01 mm"), std::string::npos)
+    << RefusalOf(rayCasts);
+
+  auto wrongMask = MakeView(1);
+  auto mask = RegistrationType::MaskImageType::New();
+  mask->SetRegions(RegistrationType::MaskImageType::SizeType{ { 32, 48 } });
+  mask->Allocate();
+  mask->FillBuffer(1);
+  wrongMask.mask = mask;
+  wrongMask.maskName = "m.png";
+  auto badMask = MakeRegistration({ MakeView(0), wrongMask });
+  EXPECT_NE(RefusalOf(badMask).find("view 2: m.png: the mask is 32x48 pixels but the radiograph is 64x48"),
+            std::string::npos)
+    << RefusalOf(badMask);
+
+  auto emptyMask = MakeView(0);
+  auto empty = RegistrationType::MaskImageType::New();
+  empty->CopyInformation(c.radiographs[0]);
+  empty->SetRegions(c.radiographs[0]->GetLargestPossibleRegion());
+  empty->Allocate();
+  empty->FillBuffer(0);
+  emptyMask.mask = empty;
+  auto noPixel = MakeRegistration({ emptyMask });
+  EXPECT_NE(RefusalOf(noPixel).find("the mask is empty"), std::string::npos) << RefusalOf(noPixel);
+
+  auto zeroWeight = MakeView(1);
+  zeroWeight.weight = 0.0;
+  auto weightless = MakeRegistration({ MakeView(0), zeroWeight });
+  EXPECT_NE(RefusalOf(weightless).find("view 2: the weight must be a positive number"), std::string::npos);
+
+  auto many = RegistrationType::New();
+  for (int k = 0; k < 8; ++k)
+  {
+    many->AddView(MakeView(k % 2));
+  }
+  EXPECT_THROW(many->AddView(MakeView(0)), itk::ExceptionObject);
+  EXPECT_NE(RefusalOf(RegistrationType::New()).find("registration needs a radiograph"), std::string::npos);
+}
+
+// Intensities I0 exp(-p) with a given I0 register as the line integrals p do.
+TEST(RadiographRegistration, IntensitiesAreConvertedToLineIntegrals)
+{
+  const Case & c = TheCase();
+  auto         lineIntegrals = MakeRegistration({ MakeView(0), MakeView(1) });
+  lineIntegrals->SetCollimator(false);
+  lineIntegrals->Update();
+  std::vector<RegistrationType::View> views = { MakeView(0), MakeView(1) };
+  for (auto & view : views)
+  {
+    auto intensity = RegistrationType::RadiographType::New();
+    intensity->CopyInformation(view.radiograph);
+    intensity->SetRegions(view.radiograph->GetLargestPossibleRegion());
+    intensity->Allocate();
+    const float * p = view.radiograph->GetBufferPointer();
+    for (std::size_t i = 0; i < 64 * 48; ++i)
+    {
+      intensity->GetBufferPointer()[i] = static_cast<float>(4000.0 * std::exp(-static_cast<double>(p[i])));
+    }
+    view.radiograph = intensity;
+  }
+  auto intensities = MakeRegistration(views);
+  intensities->SetRadiographType(RegistrationType::RadiographEnum::Intensity);
+  intensities->SetI0(4000.0);
+  intensities->SetCollimator(false);
+  intensities->Update();
+  EXPECT_EQ(intensities->GetViewResult(0).i0, 4000.0);
+  // -ln(I / I0) gives p back to float rounding: the same pose to 0.05 mm or degree.
+  for (int a = 0; a < 6; ++a)
+  {
+    EXPECT_NEAR(intensities->GetPose()[a], lineIntegrals->GetPose()[a], 0.05) << "axis " << a;
+  }
+  // Taken for line integrals, the intensities' DRR comparison is another one (CC is not invariant to exp).
+  auto asIs = MakeRegistration(views);
+  asIs->SetSimilarity(RegistrationType::SimilarityEnum::CorrelationCoefficient);
+  asIs->SetCollimator(false);
+  asIs->Update();
+  EXPECT_GT(RegistrationType::TotalError(c.pose, asIs->GetPose(), asIs->GetRange()),
+            RegistrationType::TotalError(c.pose, intensities->GetPose(), intensities->GetRange()));
+}
