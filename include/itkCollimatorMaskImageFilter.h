@@ -70,9 +70,9 @@ namespace itk
  * found). The mask has the input's grid. An input with a non-finite pixel, or borders that leave less than 25 %
  * of the pixels open, is refused with a one-line ExceptionObject.
  *
- * The detection rules follow the collimation-edge detectors of digital radiography (e.g. Luo and Senn, "Collimation
- * detection for digital radiography", SPIE Medical Imaging 3034, 1997: straight, high-contrast, image-wide
- * edges near the image border), simplified to blades parallel to the detector's axes whose penumbra spans a
+ * The detection rules use what collimation-edge detectors of digital radiography rely on (a collimated
+ * border is a straight, high-contrast, image-wide edge near the image border, brighter in line integrals outside
+ * than inside), simplified to blades parallel to the detector's axes whose penumbra spans a
  * pixel or two. On the exact DRRs of the module's test CTs (chest, head, abdomen; AP, lateral, 45 degrees)
  * rules (3) to (5) alone reject every anatomical candidate, without MinimumStep (itkDetectorImageRealDataGTest).
  *
