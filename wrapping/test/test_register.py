@@ -71,5 +71,85 @@ class RegisterTest(unittest.TestCase):
         self.assertEqual(a["pose"], b["pose"])
 
 
+class TwoViewsTest(unittest.TestCase):
+    """views=[...]: the AP view of the fixtures and a lateral one, registered at one pose."""
+
+    @classmethod
+    def setUpClass(cls):
+        p = fx.path
+        fx.lfdrr("geometry", "--sad", 1000, "--sid", 1500, "--gantry", 90, "--detector", "%dx%d" % fx.DETECTOR,
+                 "--spacing", fx.DETECTOR_SPACING, "--ct", p("ct.mha"), "-o", p("lateral.json"))
+        fx.lfdrr("slab", "--ct", p("ct.mha"), "--geometry", p("lateral.json"), "--focal-size",
+                 "%dx%d" % fx.FOCAL_SIZE, "--image-size", "%dx%d" % fx.IMAGE_SIZE, "--threads", fx.THREADS, "-o",
+                 p("lateral.nrrd"))
+        fx.lfdrr("drr", "--ct", p("ct.mha"), "--geometry", p("lateral.json"), "--pose", fx.pose_text(fx.POSE),
+                 "--threads", fx.THREADS, "-o", p("lateral_rc.mha"))
+        cls.ap = lf.Geometry.read(p("geometry.json"))
+        cls.lateral = lf.Geometry.read(p("lateral.json"))
+        cls.views = [
+            dict(radiograph=lf.read_radiograph(p("drr_rc.mha")), geometry=cls.ap,
+                 slab=lf.Slab.read(p("slab.nrrd"), cls.ap)),
+            dict(radiograph=lf.read_radiograph(p("lateral_rc.mha")), geometry=cls.lateral,
+                 slab=lf.Slab.read(p("lateral.nrrd"), cls.lateral)),
+        ]
+
+    def test_two_views_equal_the_tool(self):
+        p = fx.path
+        fx.lfdrr("register", "--xray", p("drr_rc.mha"), "--geometry", p("geometry.json"), "--slab", p("slab.nrrd"),
+                 "--xray", p("lateral_rc.mha"), "--geometry", p("lateral.json"), "--slab", p("lateral.nrrd"),
+                 "--metric", "gc", "--threads", fx.THREADS, "--true-pose", fx.pose_text(fx.POSE), "-o",
+                 p("two.json"), "--drr-out", p("two_ap.mha"), "--drr-out", p("two_lateral.mha"))
+        cli = fx.read_json("two.json")
+        python = lf.register(views=self.views, metric="gc", threads=fx.THREADS)
+        self.assertEqual(list(python["pose"]), cli["pose"])
+        self.assertEqual(python["cost"], cli["cost"])
+        self.assertEqual(python["evaluations"], cli["evaluations"])
+        self.assertEqual(len(python["views"]), 2)
+        for k, name in enumerate(("two_ap.mha", "two_lateral.mha")):
+            self.assertEqual(python["views"][k]["similarity"], cli["views"][k]["similarity"])
+            self.assertEqual(python["views"][k]["pixels_used"], fx.DETECTOR[0] * fx.DETECTOR[1])
+            self.assertEqual(python["views"][k]["drr"].tobytes(), fx.read_mha(p(name)).tobytes())
+        self.assertEqual(python["drr"].tobytes(), python["views"][0]["drr"].tobytes())
+        self.assertLess(cli["xi_percent"], 2.0)
+
+    def test_intensities_register_as_line_integrals(self):
+        line = lf.register(views=self.views, threads=fx.THREADS, collimator=False)
+        counts = [dict(v, radiograph=4000.0 * np.exp(-v["radiograph"].astype(np.float64))) for v in self.views]
+        intensity = lf.register(views=counts, threads=fx.THREADS, xray_type="intensity", i0=4000.0,
+                                collimator=False)
+        self.assertEqual(intensity["radiograph_type"], "intensity")
+        self.assertEqual(intensity["views"][1]["i0"], 4000.0)
+        # -ln(I / I0) gives the line integrals back to float rounding: the same pose to 0.05 mm or degree.
+        np.testing.assert_allclose(intensity["pose"], line["pose"], atol=0.05)
+
+    def test_a_mask_leaves_pixels_out(self):
+        mask = np.zeros((fx.DETECTOR[1], fx.DETECTOR[0]), dtype=np.uint8)
+        mask[:, 16:48] = 1
+        result = lf.register(views=[dict(self.views[0], mask=mask), self.views[1]], threads=fx.THREADS)
+        self.assertEqual(result["views"][0]["pixels_used"], 32 * fx.DETECTOR[1])
+        self.assertEqual(result["views"][1]["pixels_used"], fx.DETECTOR[0] * fx.DETECTOR[1])
+
+    def test_bad_views_are_refused(self):
+        cases = [
+            (dict(views=[]), "views: the list is empty"),
+            (dict(views=[dict(self.views[0], colour=1)]), "views[0]: unknown key 'colour'"),
+            (dict(views=[dict(geometry=self.ap)]), "views[0]: radiograph and geometry are required"),
+            (dict(views=self.views, radiograph=self.views[0]["radiograph"]), "not both"),
+            (dict(views=[self.views[0], self.views[0]]), "views 1 and 2 have the same geometry"),
+            (dict(views=[self.views[0], dict(self.views[1], slab=None)]), "either every view has a light slab"),
+            (dict(views=[dict(self.views[0], mask=np.ones((3, 3)))]), "views[0]['mask']: the array's shape is 3x3"),
+            (dict(views=[dict(self.views[0], mask=np.zeros((fx.DETECTOR[1], fx.DETECTOR[0])))]),
+             "views[0]['mask']: the mask is empty"),
+            (dict(views=[dict(self.views[0], weight=-1.0)]), "the weight must be a positive number"),
+            (dict(views=self.views, xray_type="counts"), "'line-integral' or 'intensity'"),
+            (dict(views=self.views, metric="gd"), "'mi', 'cc' or 'gc'"),
+        ]
+        for kwargs, message in cases:
+            with self.assertRaises(lf.Error) as raised:
+                lf.register(threads=fx.THREADS, **kwargs)
+            self.assertIn(message, str(raised.exception))
+            self.assertEqual(str(raised.exception).count("\n"), 0)
+
+
 if __name__ == "__main__":
     unittest.main()
