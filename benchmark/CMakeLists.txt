@@ -5,3 +5,9 @@ find_package(benchmark REQUIRED)
 add_executable(lfdrrBenchmark lfdrrBenchmark.cxx)
 target_link_libraries(lfdrrBenchmark PRIVATE LightFieldDRR benchmark::benchmark)
 target_compile_definitions(lfdrrBenchmark PRIVATE LFDRR_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
+
+# Registration of simulated detector images (plastimatch's exact DRR + test/lfdrrDetectorSimulator.h): two views
+# and each alone, MI/CC/GC, light field and ray cast; run_detector_benchmarks.sh runs it.
+add_executable(lfdrrDetectorBenchmark lfdrrDetectorBenchmark.cxx)
+target_link_libraries(lfdrrDetectorBenchmark PRIVATE LightFieldDRR)
+target_compile_definitions(lfdrrDetectorBenchmark PRIVATE LFDRR_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")

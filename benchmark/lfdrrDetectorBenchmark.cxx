@@ -1,0 +1,728 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// Registration of simulated detector images ("two views and detector images"): for each CT volume (read once)
+// and each pair of views (AP + lateral, or the +45/-45 obliques), N seeded poses within +/-5 mm / +/-5 deg;
+// each view's radiograph is plastimatch's exact DRR with the detector effects of test/lfdrrDetectorSimulator.h
+// (intensities: photons, scatter, blur, beam hardening, couch, collimation, Poisson noise), registered from the
+// nominal pose with both views and with each view alone, with MI, CC and GC, by the light field (a slab per
+// view) and by the exact ray cast (limited by default: slower). The same poses on the clean plastimatch DRRs
+// (line integrals, no detector) give the reference rows. One Markdown table per volume and pair, a CSV row per
+// registration, progress on stderr.
+//
+//   lfdrrDetectorBenchmark [--poses 20] [--seed 1] [--volumes chest,head,abdomen] [--pairs ap-lateral,oblique]
+//                          [--metrics mi,cc,gc] [--methods lf,rc] [--views both,single] [--rc-metrics mi]
+//                          [--rc-poses 5] [--clean | --no-clean] [--slab 32x32x256x256] [--threads 2]
+//                          [--data DIR] [--output table.md] [--csv registrations.csv]
+#include "../test/lfdrrDetectorSimulator.h"
+
+#include "itkLightSlabImageFilter.h"
+#include "itkRadiographRegistration.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+using itk::ProjectionGeometry;
+using itk::RadiographRegistration;
+using CTType = RadiographRegistration::CTImageType;
+using PoseType = ProjectionGeometry::PoseType;
+using SimilarityEnum = RadiographRegistration::SimilarityEnum;
+
+struct Options
+{
+  unsigned int             poses{ 20 };
+  unsigned int             seed{ 1 };
+  std::vector<std::string> volumes{ "chest", "head", "abdomen" };
+  std::vector<std::string> pairs{ "ap-lateral", "oblique" };
+  std::vector<std::string> metrics{ "mi", "cc", "gc" };
+  std::vector<std::string> methods{ "lf", "rc" };
+  std::vector<std::string> views{ "both", "single" };
+  std::vector<std::string> rcMetrics{ "mi" };
+  unsigned int             rcPoses{ 5 };
+  bool                     clean{ true };
+  unsigned int             slab[4]{ 32, 32, 256, 256 };
+  int                      threads{ 2 };
+  std::string              data;
+  std::string              output;
+  std::string              csv;
+  lfdrr::DetectorModel     model;
+};
+
+const char * const Usage =
+  "usage: lfdrrDetectorBenchmark [options]\n"
+  "  --poses N          seeded poses per volume, uniform in +/-5 mm, +/-5 deg (default 20)\n"
+  "  --seed S           seed of the poses and of the detector noise (default 1)\n"
+  "  --volumes LIST     chest, head, abdomen or CT file names in the data folder (default chest,head,abdomen)\n"
+  "  --pairs LIST       ap-lateral (gantry 0, 90), oblique (+45, -45) (default both)\n"
+  "  --metrics LIST     mi, cc, gc (default all three)\n"
+  "  --methods LIST     lf (light field, a slab per view), rc (exact ray cast) (default lf,rc)\n"
+  "  --views LIST       both (the pair together), single (each view alone) (default both,single)\n"
+  "  --rc-metrics LIST  the metrics the ray cast runs with (default mi: ~10 s per registration)\n"
+  "  --rc-poses N       the ray cast runs on the first N poses only (default 5)\n"
+  "  --clean/--no-clean also register the clean plastimatch DRRs, light field only (default on)\n"
+  "  --slab FxFxIxI     light slab focal x image samples (default 32x32x256x256)\n"
+  "  --threads N        threads of the slab and of the DRRs (default 2)\n"
+  "  --data DIR         the CT folder (default LFDRR_DATA_DIR, else the configured one)\n"
+  "  --output FILE      the Markdown tables (default: standard output)\n"
+  "  --csv FILE         one row per registration (default: none)\n"
+  "  the detector model (defaults: test/lfdrrDetectorSimulator.h), to see what each effect costs:\n"
+  "  --i0 N             photons per unattenuated pixel (4000)\n"
+  "  --spr X            scatter-to-primary ratio (0.25)\n"
+  "  --blur X           detector blur sigma, pixels (0.6)\n"
+  "  --beam-hardening X b of p - b p^2 (0.01)\n"
+  "  --collimator X     collimated border fraction per side (0.06)\n"
+  "  --no-couch         no couch top\n"
+  "  --no-noise         expected counts, no Poisson noise\n";
+
+std::string
+Fixed(double value, int digits)
+{
+  if (!std::isfinite(value))
+  {
+    return "–";
+  }
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(digits) << value;
+  return out.str();
+}
+
+std::vector<std::string>
+SplitList(const std::string & text)
+{
+  std::vector<std::string> items;
+  std::stringstream        in(text);
+  std::string              item;
+  while (std::getline(in, item, ','))
+  {
+    if (!item.empty())
+    {
+      items.push_back(item);
+    }
+  }
+  return items;
+}
+
+std::string
+Join(const std::vector<std::string> & list)
+{
+  std::string text;
+  for (const auto & item : list)
+  {
+    text += (text.empty() ? "" : ", ") + item;
+  }
+  return text;
+}
+
+bool
+Contains(const std::vector<std::string> & list, const std::string & item)
+{
+  return std::find(list.begin(), list.end(), item) != list.end();
+}
+
+unsigned int
+ParseCount(const std::string & key, const std::string & value)
+{
+  char *              end = nullptr;
+  const unsigned long n = std::strtoul(value.c_str(), &end, 10);
+  if (value.empty() || *end != '\0' || n > 100000)
+  {
+    throw std::runtime_error(key + ": not a count: " + value);
+  }
+  return static_cast<unsigned int>(n);
+}
+
+double
+ParseValue(const std::string & key, const std::string & value, double lo, double hi)
+{
+  char *       end = nullptr;
+  const double x = std::strtod(value.c_str(), &end);
+  if (value.empty() || *end != '\0' || !(x >= lo && x <= hi))
+  {
+    throw std::runtime_error(key + ": not a number in [" + Fixed(lo, 1) + ", " + Fixed(hi, 1) + "]: " + value);
+  }
+  return x;
+}
+
+Options
+Parse(int argc, char * argv[])
+{
+  Options options;
+  if (const char * env = std::getenv("LFDRR_DATA_DIR"))
+  {
+    options.data = env;
+  }
+  else
+  {
+    options.data = LFDRR_DEFAULT_DATA_DIR;
+  }
+  for (int k = 1; k < argc; ++k)
+  {
+    std::string key = argv[k];
+    std::string value;
+    const auto  equals = key.find('=');
+    if (equals != std::string::npos)
+    {
+      value = key.substr(equals + 1);
+      key = key.substr(0, equals);
+    }
+    if (key == "--help" || key == "-h")
+    {
+      std::cout << Usage;
+      std::exit(0);
+    }
+    if (key == "--clean" || key == "--no-clean")
+    {
+      options.clean = key == "--clean";
+      continue;
+    }
+    if (key == "--no-couch" || key == "--no-noise")
+    {
+      (key == "--no-couch" ? options.model.couch : options.model.noise) = false;
+      continue;
+    }
+    if (equals == std::string::npos)
+    {
+      if (k + 1 >= argc)
+      {
+        throw std::runtime_error(key + ": needs a value");
+      }
+      value = argv[++k];
+    }
+    if (key == "--poses")
+      options.poses = ParseCount(key, value);
+    else if (key == "--seed")
+      options.seed = ParseCount(key, value);
+    else if (key == "--rc-poses")
+      options.rcPoses = ParseCount(key, value);
+    else if (key == "--threads")
+      options.threads = static_cast<int>(ParseCount(key, value));
+    else if (key == "--volumes")
+      options.volumes = SplitList(value);
+    else if (key == "--pairs")
+      options.pairs = SplitList(value);
+    else if (key == "--metrics")
+      options.metrics = SplitList(value);
+    else if (key == "--methods")
+      options.methods = SplitList(value);
+    else if (key == "--views")
+      options.views = SplitList(value);
+    else if (key == "--rc-metrics")
+      options.rcMetrics = SplitList(value);
+    else if (key == "--i0")
+      options.model.i0 = ParseValue(key, value, 1.0, 1e9);
+    else if (key == "--spr")
+      options.model.scatterToPrimary = ParseValue(key, value, 0.0, 10.0);
+    else if (key == "--blur")
+      options.model.blurPixels = ParseValue(key, value, 0.0, 50.0);
+    else if (key == "--beam-hardening")
+      options.model.beamHardening = ParseValue(key, value, 0.0, 1.0);
+    else if (key == "--collimator")
+      options.model.collimatorFraction = ParseValue(key, value, 0.0, 0.2);
+    else if (key == "--data")
+      options.data = value;
+    else if (key == "--output")
+      options.output = value;
+    else if (key == "--csv")
+      options.csv = value;
+    else if (key == "--slab")
+    {
+      unsigned int s[4];
+      char         tail;
+      if (std::sscanf(value.c_str(), "%ux%ux%ux%u%c", &s[0], &s[1], &s[2], &s[3], &tail) != 4)
+      {
+        throw std::runtime_error("--slab: not FxFxIxI: " + value);
+      }
+      std::copy(s, s + 4, options.slab);
+    }
+    else
+    {
+      throw std::runtime_error(key + ": unknown option (--help lists them)");
+    }
+  }
+  for (const auto & p : options.pairs)
+  {
+    if (p != "ap-lateral" && p != "oblique")
+      throw std::runtime_error("--pairs: unknown pair " + p);
+  }
+  for (const auto & m : options.methods)
+  {
+    if (m != "lf" && m != "rc")
+      throw std::runtime_error("--methods: unknown method " + m);
+  }
+  for (const auto & v : options.views)
+  {
+    if (v != "both" && v != "single")
+      throw std::runtime_error("--views: unknown view set " + v);
+  }
+  for (const auto & m : options.metrics)
+  {
+    itk::DRRImageToImageMetricEnums::FromShortName(m); // throws for an unknown name
+  }
+  if (options.threads < 1)
+  {
+    throw std::runtime_error("--threads: at least 1");
+  }
+  return options;
+}
+
+std::string
+VolumeFile(const std::string & name)
+{
+  static const std::map<std::string, std::string> files{ { "chest", "chest_ct_1p5mm.nii.gz" },
+                                                         { "head", "head_ct_headsq.mha" },
+                                                         { "abdomen", "abdomen_ct_3mm.nii.gz" } };
+  const auto                                      it = files.find(name);
+  return it == files.end() ? name : it->second;
+}
+
+std::vector<PoseType>
+RandomPoses(unsigned int seed, unsigned int count, double range)
+{
+  std::mt19937                           rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<PoseType>                  poses(count);
+  for (auto & pose : poses)
+  {
+    for (auto & p : pose)
+    {
+      p = range * unit(rng);
+    }
+  }
+  return poses;
+}
+
+// A different noise stream for every volume, pose and view, fixed by the seed (SplitMix64's finaliser).
+std::uint64_t
+NoiseSeed(unsigned int seed, std::size_t volume, std::size_t pose, std::size_t view)
+{
+  std::uint64_t z = (std::uint64_t(seed) << 32) ^ (volume << 24) ^ (pose << 8) ^ view;
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+double
+SecondsSince(std::chrono::steady_clock::time_point start)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+struct Record
+{
+  std::string  volume, pair, radiographs, views, metric, method;
+  unsigned int pose{ 0 };
+  PoseType     truth{}, found{};
+  double       xi{ std::numeric_limits<double>::quiet_NaN() };
+  double       mtre{ std::numeric_limits<double>::quiet_NaN() };
+  double       seconds{ 0 };
+  std::size_t  drrs{ 0 }, iterations{ 0 };
+  std::string  similarity, i0, borders, error;
+};
+
+double
+Median(std::vector<double> values)
+{
+  if (values.empty())
+  {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+
+// One Markdown row per (radiographs, views, metric, method), in the order the registrations ran.
+void
+WriteTable(std::ostream & out, const std::vector<Record> & records)
+{
+  out
+    << "| radiographs | views | metric | method | cases | median ξ (%) | max ξ (%) | median mTRE (mm) | max mTRE (mm) "
+       "| median time (s) | median DRRs | ξ < 2 % | success (ξ < 10 %) |\n"
+    << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> order;
+  for (const auto & r : records)
+  {
+    const std::string key = r.radiographs + "|" + r.views + "|" + r.metric + "|" + r.method;
+    if (!Contains(order, key))
+    {
+      order.push_back(key);
+    }
+  }
+  for (const auto & key : order)
+  {
+    std::vector<double> xi, mtre, seconds, drrs;
+    std::size_t         cases = 0, within2 = 0, success = 0, failed = 0;
+    const Record *      first = nullptr;
+    for (const auto & r : records)
+    {
+      if (r.radiographs + "|" + r.views + "|" + r.metric + "|" + r.method != key)
+      {
+        continue;
+      }
+      first = first ? first : &r;
+      ++cases;
+      if (!r.error.empty())
+      {
+        ++failed;
+        continue;
+      }
+      xi.push_back(r.xi);
+      mtre.push_back(r.mtre);
+      seconds.push_back(r.seconds);
+      drrs.push_back(static_cast<double>(r.drrs));
+      within2 += r.xi < 2.0;
+      success += r.xi < 10.0;
+    }
+    out << "| " << first->radiographs << " | " << first->views << " | " << first->metric << " | " << first->method
+        << " | " << cases << (failed ? " (" + std::to_string(failed) + " failed)" : "") << " | " << Fixed(Median(xi), 2)
+        << " | " << Fixed(xi.empty() ? NAN : *std::max_element(xi.begin(), xi.end()), 2) << " | "
+        << Fixed(Median(mtre), 3) << " | " << Fixed(mtre.empty() ? NAN : *std::max_element(mtre.begin(), mtre.end()), 3)
+        << " | " << Fixed(Median(seconds), 3) << " | " << Fixed(Median(drrs), 0) << " | " << within2 << "/" << cases
+        << " | " << success << "/" << cases << " |\n";
+  }
+}
+
+void
+WriteCSVHeader(std::ostream & out)
+{
+  out << "volume,pair,radiographs,views,metric,method,pose,true_tx,true_ty,true_tz,true_rx,true_ry,true_rz,found_tx,"
+         "found_ty,found_tz,found_rx,found_ry,found_rz,xi_percent,mtre_mm,seconds,drrs,iterations,similarity,i0,"
+         "borders,error\n";
+}
+
+void
+WriteCSVRow(std::ostream & out, const Record & r)
+{
+  out << r.volume << "," << r.pair << "," << r.radiographs << "," << r.views << "," << r.metric << "," << r.method
+      << "," << r.pose << std::setprecision(9);
+  for (const double v : r.truth)
+  {
+    out << "," << v;
+  }
+  for (const double v : r.found)
+  {
+    out << "," << v;
+  }
+  out << "," << r.xi << "," << r.mtre << "," << r.seconds << "," << r.drrs << "," << r.iterations << ",\""
+      << r.similarity << "\",\"" << r.i0 << "\",\"" << r.borders << "\",\"" << r.error << "\"\n";
+  out.flush();
+}
+
+// A private temporary folder for plastimatch's files, removed however the run ends.
+struct WorkFolder
+{
+  const std::string path{ itk::PlastimatchProjector::MakeWorkFolder() };
+  ~WorkFolder() { itk::PlastimatchProjector::RemoveWorkFolder(path); }
+};
+
+struct ViewData
+{
+  std::string                  name;
+  ProjectionGeometry::Pointer  geometry;
+  itk::LightSlab::ConstPointer slab;
+  // Per pose: the detector image (intensities) and the clean plastimatch DRR (line integrals).
+  std::vector<lfdrr::DetectorImageType::Pointer> detector, clean;
+};
+
+// Registers one set of views of one pose; never throws (a refusal is recorded as the row's error).
+Record
+RegisterOnce(const std::vector<const ViewData *> & views, const CTType * ct,
+             const std::vector<ProjectionGeometry::PointType> & targets, unsigned int pose, const PoseType & truth,
+             bool detector, SimilarityEnum similarity, bool rayCast, int threads)
+{
+  Record record;
+  record.pose = pose;
+  record.truth = truth;
+  try
+  {
+    auto registration = RadiographRegistration::New();
+    auto settings = registration->GetSettings();
+    settings.similarity = similarity;
+    settings.numberOfThreads = threads;
+    settings.radiograph = detector ? RadiographRegistration::RadiographEnum::Intensity
+                                   : RadiographRegistration::RadiographEnum::LineIntegral;
+    settings.i0 = 0.0;              // estimated from each radiograph
+    settings.collimator = detector; // the clean DRRs have no collimated borders
+    registration->SetSettings(settings);
+    for (const auto * v : views)
+    {
+      RadiographRegistration::View view;
+      view.radiograph = detector ? v->detector[pose] : v->clean[pose];
+      view.geometry = v->geometry;
+      view.slab = rayCast ? nullptr : v->slab;
+      view.name = v->name;
+      view.slabName = v->name + " slab";
+      registration->AddView(view);
+    }
+    if (rayCast)
+    {
+      registration->SetCT(ct);
+    }
+    registration->Update();
+    record.found = registration->GetPose();
+    record.xi = RadiographRegistration::TotalError(truth, record.found, { { 5, 5, 5, 5, 5, 5 } });
+    record.mtre =
+      RadiographRegistration::MeanTargetRegistrationError(*views[0]->geometry, truth, record.found, targets);
+    record.seconds = registration->GetSeconds();
+    record.drrs = registration->GetNumberOfEvaluations();
+    record.iterations = registration->GetNumberOfIterations();
+    for (unsigned int v = 0; v < registration->GetNumberOfViews(); ++v)
+    {
+      const auto & result = registration->GetViewResult(v);
+      record.similarity += (v ? " " : "") + Fixed(result.similarity, 6);
+      record.i0 += (v ? " " : "") + Fixed(result.i0, 1);
+      const auto & b = result.collimatorBorders;
+      record.borders += std::string(v ? " " : "") + std::to_string(b[0]) + "/" + std::to_string(b[1]) + "/" +
+                        std::to_string(b[2]) + "/" + std::to_string(b[3]);
+    }
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    record.error = e.GetDescription();
+  }
+  catch (const std::exception & e)
+  {
+    record.error = e.what();
+  }
+  return record;
+}
+} // namespace
+
+int
+main(int argc, char * argv[])
+{
+  Options options;
+  try
+  {
+    options = Parse(argc, argv);
+  }
+  catch (const std::exception & e)
+  {
+    std::cerr << "lfdrrDetectorBenchmark: " << e.what() << std::endl;
+    return 2;
+  }
+  if (!itk::PlastimatchProjector::IsAvailable())
+  {
+    std::cerr << "lfdrrDetectorBenchmark: plastimatch is not installed (apt-get install plastimatch): the "
+                 "radiographs start from its exact DRR"
+              << std::endl;
+    return 1;
+  }
+  std::ofstream outFile, csvFile;
+  if (!options.output.empty())
+  {
+    outFile.open(options.output);
+    if (!outFile)
+    {
+      std::cerr << "lfdrrDetectorBenchmark: " << options.output << ": cannot write" << std::endl;
+      return 1;
+    }
+  }
+  std::ostream & out = options.output.empty() ? std::cout : outFile;
+  if (!options.csv.empty())
+  {
+    csvFile.open(options.csv);
+    if (!csvFile)
+    {
+      std::cerr << "lfdrrDetectorBenchmark: " << options.csv << ": cannot write" << std::endl;
+      return 1;
+    }
+    WriteCSVHeader(csvFile);
+  }
+
+  const lfdrr::DetectorModel & model = options.model;
+  const bool                   lf = Contains(options.methods, "lf");
+  const bool                   rc = Contains(options.methods, "rc");
+  out << "Detector model (test/lfdrrDetectorSimulator.h): I0 " << model.i0 << " photons, SPR " << model.scatterToPrimary
+      << " (Gaussian " << model.scatterSigma << " mm), blur " << model.blurPixels << " px, beam hardening p - "
+      << model.beamHardening << " p², couch " << model.couchThickness << " mm × " << model.couchAttenuation << " /mm"
+      << (model.couch ? "" : " (off)") << ", collimated borders " << 100 * model.collimatorFraction
+      << " % (transmission " << model.collimatorTransmission << ")" << (model.noise ? ", Poisson noise" : ", no noise")
+      << ". Radiographs start from plastimatch `drr -i exact`. " << options.poses << " poses (seed " << options.seed
+      << ") uniform in ±5 mm / ±5°, 256² detector at 1 mm, SAD 1000, "
+      << "SID 1500; registered from the nominal pose, I0 estimated, collimated borders detected; " << options.threads
+      << " threads.";
+  if (rc)
+  {
+    out << " Ray cast rows: only " << Join(options.rcMetrics) << ", only the first "
+        << std::min(options.rcPoses, options.poses) << " poses.";
+  }
+  if (options.clean)
+  {
+    out << " \"clean\" rows: the same poses on plastimatch's DRRs as line integrals, no detector effects, light field "
+           "only.";
+  }
+  out << "\n";
+
+  const auto start = std::chrono::steady_clock::now();
+  try
+  {
+    for (std::size_t vi = 0; vi < options.volumes.size(); ++vi)
+    {
+      const std::string file = VolumeFile(options.volumes[vi]);
+      const std::string path = options.data + "/" + file;
+      std::cerr << "reading " << path << std::endl;
+      const auto           ct = itk::CTVolumeReader::Read(path);
+      const auto           targets = RadiographRegistration::TargetPoints(ct);
+      const auto           poses = RandomPoses(options.seed, options.poses, 5.0);
+      const WorkFolder     work;
+      lfdrr::DetectorModel placed = model;
+      placed.couchTop = lfdrr::CouchTopBelow(ct);
+      for (const auto & pair : options.pairs)
+      {
+        const bool   ap = pair == "ap-lateral";
+        const double gantries[2] = { ap ? 0.0 : 45.0, ap ? 90.0 : -45.0 };
+        ViewData     data[2];
+        std::string  slabTimes;
+        for (int v = 0; v < 2; ++v)
+        {
+          data[v].name = ap ? (v == 0 ? "AP" : "lateral") : (v == 0 ? "+45" : "-45");
+          data[v].geometry = ProjectionGeometry::FromConventional(1000,
+                                                                  1500,
+                                                                  gantries[v],
+                                                                  itk::CTVolumeReader::Center(ct),
+                                                                  { { 256, 256 } },
+                                                                  ProjectionGeometry::SpacingType(1.0));
+          if (lf)
+          {
+            const auto t0 = std::chrono::steady_clock::now();
+            auto       slabGeometry = itk::LightSlabGeometry::New();
+            slabGeometry->Fit(*data[v].geometry,
+                              ct,
+                              { { 5, 5, 5, 5, 5, 5 } },
+                              options.slab[0],
+                              options.slab[1],
+                              options.slab[2],
+                              options.slab[3]);
+            auto filter = itk::LightSlabImageFilter<CTType>::New();
+            filter->SetInput(ct);
+            filter->SetSlabGeometry(slabGeometry);
+            filter->SetNumberOfThreads(options.threads);
+            filter->Update();
+            data[v].slab = filter->GetSlab();
+            slabTimes += (v ? ", " : "") + Fixed(SecondsSince(t0), 1) + " s";
+            std::cerr << file << " " << data[v].name << ": slab in " << SecondsSince(t0) << " s" << std::endl;
+          }
+          for (unsigned int k = 0; k < options.poses; ++k)
+          {
+            data[v].clean.push_back(lfdrr::RenderPlastimatch(path, ct, *data[v].geometry, poses[k], work.path));
+            data[v].detector.push_back(lfdrr::SimulateDetector(
+              data[v].clean.back(),
+              *data[v].geometry,
+              placed,
+              NoiseSeed(options.seed, vi, k, static_cast<std::size_t>(std::lround(gantries[v] + 360.0)))));
+          }
+          std::cerr << file << " " << data[v].name << ": " << options.poses << " radiographs simulated" << std::endl;
+        }
+
+        std::vector<std::vector<const ViewData *>> sets;
+        if (Contains(options.views, "both"))
+          sets.push_back({ &data[0], &data[1] });
+        if (Contains(options.views, "single"))
+        {
+          sets.push_back({ &data[0] });
+          sets.push_back({ &data[1] });
+        }
+        std::vector<Record> records;
+        for (const bool detector : { true, false })
+        {
+          if (!detector && !options.clean)
+            continue;
+          for (const auto & set : sets)
+          {
+            const std::string viewsName = set.size() == 2 ? set[0]->name + " + " + set[1]->name : set[0]->name;
+            for (const auto & metric : options.metrics)
+            {
+              for (const std::string method : { "lf", "rc" })
+              {
+                if (!Contains(options.methods, method) ||
+                    (method == "rc" && (!detector || !Contains(options.rcMetrics, metric))))
+                  continue;
+                const unsigned int count = method == "rc" ? std::min(options.rcPoses, options.poses) : options.poses;
+                for (unsigned int k = 0; k < count; ++k)
+                {
+                  Record r = RegisterOnce(set,
+                                          ct,
+                                          targets,
+                                          k,
+                                          poses[k],
+                                          detector,
+                                          itk::DRRImageToImageMetricEnums::FromShortName(metric),
+                                          method == "rc",
+                                          options.threads);
+                  r.volume = file;
+                  r.pair = pair;
+                  r.radiographs = detector ? "detector" : "clean";
+                  r.views = viewsName;
+                  r.metric = metric;
+                  r.method = method == "rc" ? "ray cast" : "light field";
+                  std::cerr << "[" << file << " " << pair << " pose " << k + 1 << "/" << count << "] " << r.radiographs
+                            << " " << viewsName << " " << metric << " " << method << ": "
+                            << (r.error.empty() ? "xi " + Fixed(r.xi, 2) + " %, mTRE " + Fixed(r.mtre, 3) + " mm, " +
+                                                    Fixed(r.seconds, 2) + " s, " + std::to_string(r.drrs) + " DRRs"
+                                                : "failed: " + r.error)
+                            << " (" << Fixed(SecondsSince(start), 0) << " s)" << std::endl;
+                  if (csvFile.is_open())
+                    WriteCSVRow(csvFile, r);
+                  records.push_back(r);
+                }
+              }
+            }
+          }
+        }
+        out << "\n#### " << file << ", " << data[0].name << " + " << data[1].name << " (gantry " << gantries[0] << "°, "
+            << gantries[1] << "°)";
+        if (lf)
+        {
+          out << ": slab " << options.slab[0] << "×" << options.slab[1] << " × " << options.slab[2] << "×"
+              << options.slab[3] << " per view (" << slabTimes << ")";
+        }
+        out << "\n\n";
+        WriteTable(out, records);
+        out.flush();
+      }
+    }
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    std::cerr << "lfdrrDetectorBenchmark: " << e.GetDescription() << std::endl;
+    return 1;
+  }
+  catch (const std::exception & e)
+  {
+    std::cerr << "lfdrrDetectorBenchmark: " << e.what() << std::endl;
+    return 1;
+  }
+  std::cerr << "done in " << Fixed(SecondsSince(start), 0) << " s" << std::endl;
+  return 0;
+}

@@ -1,0 +1,271 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// Registration of simulated detector images (lfdrrDetectorSimulator.h: plastimatch's exact DRR, not ours, plus
+// couch, beam hardening, collimation, scatter, blur and Poisson noise) on the real CT volumes (LFDRR_DATA_DIR),
+// and the simulator's plastimatch renders checked against our ray caster. Under CI (CI=true) a missing volume
+// or a missing plastimatch fails the test; elsewhere it skips.
+#include "lfdrrDetectorSimulator.h"
+#include "lfdrrTestUtilities.h"
+
+#include "itkLightSlabImageFilter.h"
+#include "itkRadiographRegistration.h"
+#include "itkRayCastDRRImageFilter.h"
+
+#include <random>
+#include <sys/stat.h>
+
+using namespace lfdrr_test;
+
+namespace
+{
+using itk::ProjectionGeometry;
+using itk::RadiographRegistration;
+
+// The path of a data file, or "" after recording a failure (CI) or a skip (elsewhere).
+#define LFDRR_DETECTOR_REQUIRE_DATA(var, name)                                                                         \
+  const std::string var = DataDir() + "/" + (name);                                                                    \
+  {                                                                                                                    \
+    struct stat st_;                                                                                                   \
+    if (::stat(var.c_str(), &st_) != 0)                                                                                \
+    {                                                                                                                  \
+      if (UnderCI())                                                                                                   \
+      {                                                                                                                \
+        FAIL() << "missing test data " << var << " (set LFDRR_DATA_DIR)";                                              \
+      }                                                                                                                \
+      GTEST_SKIP() << "missing test data " << var;                                                                     \
+    }                                                                                                                  \
+  }
+
+// Fails under CI, skips elsewhere, when plastimatch is not installed: the simulator starts from its DRR.
+#define LFDRR_DETECTOR_REQUIRE_PLASTIMATCH()                                                                           \
+  if (!itk::PlastimatchProjector::IsAvailable())                                                                       \
+  {                                                                                                                    \
+    if (UnderCI())                                                                                                     \
+    {                                                                                                                  \
+      FAIL() << "plastimatch is not installed (apt-get install plastimatch)";                                          \
+    }                                                                                                                  \
+    GTEST_SKIP() << "plastimatch is not installed";                                                                    \
+  }
+
+// A private temporary folder for plastimatch's files, removed at the end of the test.
+struct WorkFolder
+{
+  const std::string path{ itk::PlastimatchProjector::MakeWorkFolder() };
+  ~WorkFolder() { itk::PlastimatchProjector::RemoveWorkFolder(path); }
+};
+
+ProjectionGeometry::Pointer
+Geometry(const VolumeType * ct, double gantry)
+{
+  return ProjectionGeometry::FromConventional(
+    1000, 1500, gantry, itk::CTVolumeReader::Center(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+}
+
+DRRType::Pointer
+RayCast(const VolumeType * ct, const ProjectionGeometry * g, const ProjectionGeometry::PoseType & pose)
+{
+  auto filter = itk::RayCastDRRImageFilter<VolumeType, DRRType>::New();
+  filter->SetInput(ct);
+  filter->SetGeometry(g);
+  filter->SetTransform(g->MakePoseTransform(pose));
+  filter->ConvertHUToAttenuationOn();
+  filter->Update();
+  return filter->GetOutput();
+}
+
+// The least-squares factor s of b ~ s a (through the origin).
+double
+Scale(const DRRType * a, const DRRType * b)
+{
+  double ab = 0, aa = 0;
+  for (size_t k = 0; k < a->GetBufferedRegion().GetNumberOfPixels(); ++k)
+  {
+    ab += double(a->GetBufferPointer()[k]) * b->GetBufferPointer()[k];
+    aa += double(a->GetBufferPointer()[k]) * a->GetBufferPointer()[k];
+  }
+  return ab / aa;
+}
+
+std::vector<ProjectionGeometry::PoseType>
+RandomPoses(unsigned int seed, int count, double range)
+{
+  std::mt19937                              rng(seed);
+  std::uniform_real_distribution<double>    unit(-1.0, 1.0);
+  std::vector<ProjectionGeometry::PoseType> poses(count);
+  for (auto & pose : poses)
+  {
+    for (auto & p : pose)
+    {
+      p = range * unit(rng);
+    }
+  }
+  return poses;
+}
+} // namespace
+
+TEST(DetectorRegistration, PlastimatchRenderMatchesOurRayCaster)
+{
+  // The simulator's starting point, plastimatch's exact DRR as line integrals, against our ray caster (HU
+  // conversion on, mu_water 0.02 /mm) at a pose, AP and lateral: NCC >= 0.99. plastimatch's own conversion
+  // (mu_water 0.022 /mm, nothing below -800 HU) makes its values about 1.1 times ours (measured: chest 1.06 AP, 1.06
+  // lateral, whose lungs it counts as air; abdomen 1.09, 1.10); the fitted factor must lie in [1.0, 1.2]. The abdomen
+  // (direction diag(-1, -1, 1)) goes through the identity-direction copy; rendering its file as it is, which
+  // plastimatch reads as if the direction were the identity, gives a blank image (control).
+  const ProjectionGeometry::PoseType pose{ { 2.0, -3.0, 1.0, 2.0, -1.0, 3.0 } };
+  LFDRR_DETECTOR_REQUIRE_DATA(chest, "chest_ct_1p5mm.nii.gz");
+  LFDRR_DETECTOR_REQUIRE_DATA(abdomen, "abdomen_ct_3mm.nii.gz");
+  LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
+  WorkFolder folder;
+  for (const auto & path : { chest, abdomen })
+  {
+    const auto ct = itk::CTVolumeReader::Read(path);
+    for (double gantry : { 0.0, 90.0 })
+    {
+      const auto   g = Geometry(ct, gantry);
+      const auto   theirs = lfdrr::RenderPlastimatch(path, ct, *g, pose, folder.path);
+      const auto   ours = RayCast(ct, g, pose);
+      const double ncc = NCC(ours.GetPointer(), theirs.GetPointer());
+      const double scale = Scale(ours, theirs);
+      std::cout << path.substr(path.rfind('/') + 1) << ", gantry " << gantry << ": NCC(plastimatch, ours) " << ncc
+                << ", plastimatch = " << scale << " x ours" << std::endl;
+      EXPECT_GE(ncc, 0.99);
+      EXPECT_GT(scale, 1.0);
+      EXPECT_LT(scale, 1.2);
+      if (path == abdomen && gantry == 0.0)
+      {
+        auto raw = itk::PlastimatchProjector::Render(path, *g, pose, folder.path);
+        ASSERT_TRUE(raw);
+        const double control = NCC(ours.GetPointer(), raw.GetPointer());
+        const auto * first = raw->GetBufferPointer();
+        const double peak = *std::max_element(first, first + raw->GetBufferedRegion().GetNumberOfPixels());
+        std::cout << "  the abdomen's file given to plastimatch as it is: NCC " << control << ", largest value " << peak
+                  << std::endl;
+        // NaN when that image is blank: plastimatch puts the flipped volume where no ray meets it.
+        EXPECT_FALSE(control > ncc - 0.05);
+      }
+    }
+  }
+}
+
+namespace
+{
+struct Outcome
+{
+  double xi;
+  double mtre;
+};
+
+// One registration of the views with MI and the light field on intensity radiographs (I0 estimated,
+// collimated borders found): xi (%) and mTRE (mm) against the true pose.
+Outcome
+Register(const std::vector<RadiographRegistration::View> & views, const VolumeType * ct,
+         const ProjectionGeometry::PoseType & truth, const std::string & label)
+{
+  auto registration = RadiographRegistration::New();
+  auto settings = registration->GetSettings();
+  settings.similarity = RadiographRegistration::SimilarityEnum::MutualInformation;
+  settings.radiograph = RadiographRegistration::RadiographEnum::Intensity;
+  settings.i0 = 0.0;
+  settings.collimator = true;
+  registration->SetSettings(settings);
+  for (const auto & view : views)
+  {
+    registration->AddView(view);
+  }
+  registration->Update();
+  const auto & found = registration->GetPose();
+  const double xi = RadiographRegistration::TotalError(truth, found, { { 5, 5, 5, 5, 5, 5 } });
+  const double mtre = RadiographRegistration::MeanTargetRegistrationError(
+    *views[0].geometry, truth, found, RadiographRegistration::TargetPoints(ct));
+  std::cout << label << ": xi " << xi << " %, mTRE " << mtre << " mm, " << registration->GetNumberOfEvaluations()
+            << " DRRs, " << registration->GetSeconds() << " s; errors";
+  for (int a = 0; a < 6; ++a)
+  {
+    std::cout << " " << truth[a] - found[a];
+  }
+  for (unsigned int v = 0; v < registration->GetNumberOfViews(); ++v)
+  {
+    const auto & result = registration->GetViewResult(v);
+    std::cout << "; " << views[v].name << ": similarity " << result.similarity << ", I0 " << result.i0 << ", borders "
+              << result.collimatorBorders[0] << " " << result.collimatorBorders[1] << " " << result.collimatorBorders[2]
+              << " " << result.collimatorBorders[3];
+    // round(0.06 x 256) = 15 collimated pixels per side, plus the filter's margin of 2.
+    for (unsigned int side = 0; side < 4; ++side)
+    {
+      EXPECT_GE(result.collimatorBorders[side], 15u) << views[v].name << " side " << side;
+      EXPECT_LE(result.collimatorBorders[side], 20u) << views[v].name << " side " << side;
+    }
+  }
+  std::cout << std::endl;
+  return { xi, mtre };
+}
+} // namespace
+
+TEST(DetectorRegistration, TwoSimulatedDetectorViewsOfTheChest)
+{
+  // AP and lateral (gantry 0 and 90), 256^2 at 1 mm, SAD 1000, SID 1500; 3 seeded poses within +/-5 mm, 5
+  // degrees; each radiograph simulated from plastimatch's exact DRR with the default detector model (4000
+  // photons, SPR 0.25, 0.6 px blur, beam hardening, 12 mm couch, 6 % collimated borders, seeded noise) and given
+  // as intensities; registered with MI and a 32^2 x 256^2 light slab per view, from the nominal pose.
+  // Both views: every xi < 2 % and every mTRE < 0.5 mm. The AP view alone, for comparison: only the paper's
+  // success, xi < 10 % (one view sees the depth only through magnification). Measured with plastimatch 1.9.4:
+  // both views xi 0.67-0.89 %, mTRE 0.16-0.24 mm; the AP view alone 3.4-7.8 % (depth ty off by 0.8-1.9 mm). The
+  // scatter costs most of it: without it (SPR 0) both views reach 0.4 % on such poses, and MI's -0.2 mm bias in tx
+  // goes (lfdrrDetectorBenchmark --spr 0).
+  LFDRR_DETECTOR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
+  WorkFolder                   folder;
+  const auto                   ct = itk::CTVolumeReader::Read(path);
+  const double                 gantries[2] = { 0.0, 90.0 };
+  const char *                 names[2] = { "AP", "lateral" };
+  RadiographRegistration::View views[2];
+  for (int v = 0; v < 2; ++v)
+  {
+    const auto g = Geometry(ct, gantries[v]);
+    auto       slabGeometry = itk::LightSlabGeometry::New();
+    slabGeometry->Fit(*g, ct, { { 5, 5, 5, 5, 5, 5 } }, 32, 32, 256, 256);
+    auto slab = itk::LightSlabImageFilter<VolumeType>::New();
+    slab->SetInput(ct);
+    slab->SetSlabGeometry(slabGeometry);
+    slab->Update();
+    views[v].geometry = g;
+    views[v].slab = slab->GetSlab();
+    views[v].name = names[v];
+    views[v].slabName = std::string(names[v]) + " slab";
+  }
+  const lfdrr::DetectorModel model;
+  const auto                 poses = RandomPoses(2027, 3, 5.0);
+  double                     worst[2] = { 0, 0 };
+  for (int k = 0; k < 3; ++k)
+  {
+    const auto & truth = poses[k];
+    for (int v = 0; v < 2; ++v)
+    {
+      views[v].radiograph =
+        lfdrr::SimulateRadiograph(path, ct, *views[v].geometry, truth, model, 100 * k + v, folder.path);
+    }
+    const auto both = Register({ views[0], views[1] }, ct, truth, "pose " + std::to_string(k) + ", AP + lateral");
+    EXPECT_LT(both.xi, 2.0) << "pose " << k;
+    EXPECT_LT(both.mtre, 0.5) << "pose " << k;
+    const auto one = Register({ views[0] }, ct, truth, "pose " + std::to_string(k) + ", AP alone");
+    EXPECT_LT(one.xi, 10.0) << "pose " << k;
+    worst[0] = std::max(worst[0], both.xi);
+    worst[1] = std::max(worst[1], one.xi);
+  }
+  std::cout << "worst xi: AP + lateral " << worst[0] << " %, AP alone " << worst[1] << " %" << std::endl;
+}
