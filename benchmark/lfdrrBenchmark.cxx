@@ -28,6 +28,7 @@
 #include "itkImageSeriesReader.h"
 #include "itkRayCastDRRImageFilter.h"
 #include "itkLightSlabImageFilter.h"
+#include "itkRadiographRegistration.h"
 #include "itkLightFieldImageFilter.h"
 #include "itkRayCastInterpolateImageFunction.h"
 #include "itkResampleImageFilter.h"
@@ -200,5 +201,61 @@ BM_LightFieldBackend(benchmark::State & state)
                  std::to_string(itk::LightFieldDRRNumberOfThreads(0)) + " threads");
 }
 BENCHMARK(BM_LightFieldBackend)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// Two views (AP and lateral, 256^2 at 1 mm of the 1.5 mm chest, 32^2 x 256^2 slabs): one registration with the
+// views rendered at once, one per thread (1), or one after the other with every thread each (0).
+void
+BM_TwoViewRegistration(benchmark::State & state)
+{
+  const Case &                                          c = GetCase(256);
+  static std::vector<itk::RadiographRegistration::View> views;
+  static const itk::RadiographRegistration::PoseType    pose{ { 1.5, -2, 1, 2, -1.5, 1 } };
+  if (views.empty())
+  {
+    for (double gantry : { 0.0, 90.0 })
+    {
+      itk::RadiographRegistration::View view;
+      auto                              geometry = ProjectionGeometry::FromConventional(
+        1000, 1500, gantry, c.geometry->GetIsocenter(), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+      auto slabGeometry = itk::LightSlabGeometry::New();
+      slabGeometry->Fit(*geometry, c.ct.GetPointer(), { { 5, 5, 5, 5, 5, 5 } }, 32, 32, 256, 256);
+      auto filter = itk::LightSlabImageFilter<CTType>::New();
+      filter->SetInput(c.ct);
+      filter->SetSlabGeometry(slabGeometry);
+      filter->Update();
+      auto drr = itk::RayCastDRRImageFilter<CTType>::New();
+      drr->SetInput(c.ct);
+      drr->SetGeometry(geometry);
+      drr->SetPose(pose);
+      drr->SetConvertHUToAttenuation(true);
+      drr->Update();
+      view.geometry = geometry;
+      view.slab = filter->GetSlab();
+      view.radiograph = drr->GetOutput();
+      views.push_back(view);
+    }
+  }
+  const bool parallel = state.range(0) == 1;
+  double     seconds = 0.0, drrs = 0.0, xi = 0.0;
+  for (auto _ : state)
+  {
+    auto registration = itk::RadiographRegistration::New();
+    for (const auto & view : views)
+    {
+      registration->AddView(view);
+    }
+    registration->SetParallelViews(parallel);
+    registration->Update();
+    seconds = registration->GetSeconds();
+    drrs = static_cast<double>(registration->GetNumberOfEvaluations());
+    xi = itk::RadiographRegistration::TotalError(pose, registration->GetPose(), registration->GetRange());
+  }
+  state.counters["DRRs"] = drrs;
+  state.counters["us_per_DRR"] = 1e6 * seconds / drrs;
+  state.counters["xi_percent"] = xi;
+  state.SetLabel(std::string(parallel ? "views at once" : "views in turn") + ", " +
+                 std::to_string(itk::LightFieldDRRNumberOfThreads(0)) + " threads");
+}
+BENCHMARK(BM_TwoViewRegistration)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
 BENCHMARK_MAIN();

@@ -342,6 +342,11 @@ public:
   MeanTargetRegistrationError(const ProjectionGeometry & geometry, const PoseType & exact, const PoseType & found,
                               const std::vector<ProjectionGeometry::PointType> & points);
 
+  /** A radiograph as the registration's fixed image: a one-slice 3-D image on the detector plane (pixel (i, j)
+   * at index (i, j, 0), spacing the detector's, direction (u, v, u x v)). */
+  static CTImageType::Pointer
+  MakeFixedImage(const RadiographType * radiograph, const ProjectionGeometry & geometry);
+
   /** The points of the mTRE: a 5 x 5 x 5 grid over the CT's voxels, from 10 % to 90 % of each axis. */
   static std::vector<ProjectionGeometry::PointType>
   TargetPoints(const CTImageType * ct);

@@ -535,10 +535,28 @@ RadiographRegistration::PrepareView(unsigned int k)
                         << ": the mask and the collimated borders leave no pixel");
   }
 
-  // The radiograph as a one-slice 3-D image on the detector plane.
   PreparedView prepared;
-  auto &       fixed = prepared.fixed;
-  fixed = CTImageType::New();
+  prepared.fixed = MakeFixedImage(lineIntegrals, geometry);
+  const auto & fixed = prepared.fixed;
+  if (result.usedPixels < pixels)
+  {
+    auto maskImage = ImageMaskSpatialObject<3>::ImageType::New();
+    maskImage->CopyInformation(fixed);
+    maskImage->SetRegions(fixed->GetLargestPossibleRegion());
+    maskImage->Allocate();
+    std::copy(use.begin(), use.end(), maskImage->GetBufferPointer());
+    prepared.mask = ImageMaskSpatialObject<3>::New();
+    prepared.mask->SetImage(maskImage);
+    prepared.mask->Update();
+  }
+  return prepared;
+}
+
+RadiographRegistration::CTImageType::Pointer
+RadiographRegistration::MakeFixedImage(const RadiographType * radiograph, const ProjectionGeometry & geometry)
+{
+  const auto & detector = geometry.GetDetectorSize();
+  auto         fixed = CTImageType::New();
   fixed->SetRegions(CTImageType::SizeType{ { detector[0], detector[1], 1 } });
   CTImageType::SpacingType spacing;
   spacing[0] = geometry.GetDetectorSpacing()[0];
@@ -555,19 +573,10 @@ RadiographRegistration::PrepareView(unsigned int k)
   }
   fixed->SetDirection(direction);
   fixed->Allocate();
-  std::copy(lineIntegrals->GetBufferPointer(), lineIntegrals->GetBufferPointer() + pixels, fixed->GetBufferPointer());
-  if (result.usedPixels < pixels)
-  {
-    auto maskImage = ImageMaskSpatialObject<3>::ImageType::New();
-    maskImage->CopyInformation(fixed);
-    maskImage->SetRegions(fixed->GetLargestPossibleRegion());
-    maskImage->Allocate();
-    std::copy(use.begin(), use.end(), maskImage->GetBufferPointer());
-    prepared.mask = ImageMaskSpatialObject<3>::New();
-    prepared.mask->SetImage(maskImage);
-    prepared.mask->Update();
-  }
-  return prepared;
+  std::copy(radiograph->GetBufferPointer(),
+            radiograph->GetBufferPointer() + detector[0] * detector[1],
+            fixed->GetBufferPointer());
+  return fixed;
 }
 
 RadiographRegistration::CTImageType::ConstPointer

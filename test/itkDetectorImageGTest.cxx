@@ -105,50 +105,7 @@ DRRType::Pointer
 Detect(const DRRType * p, const BordersType & bands, double transmission, double photons, double sigma,
        unsigned int seed)
 {
-  const unsigned int  nu = p->GetBufferedRegion().GetSize(0), nv = p->GetBufferedRegion().GetSize(1);
-  std::mt19937        rng(seed);
-  std::vector<double> counts(nu * nv);
-  for (unsigned int j = 0; j < nv; ++j)
-  {
-    for (unsigned int i = 0; i < nu; ++i)
-    {
-      const bool   band = i < bands[0] || i >= nu - bands[1] || j < bands[2] || j >= nv - bands[3];
-      const double mean = photons * std::exp(-p->GetBufferPointer()[i + j * nu]) * (band ? transmission : 1.0);
-      counts[i + j * nu] = std::poisson_distribution<int>(mean)(rng);
-    }
-  }
-  const int           radius = static_cast<int>(std::ceil(4 * sigma));
-  std::vector<double> kernel(2 * radius + 1);
-  double              sum = 0;
-  for (int k = -radius; k <= radius; ++k)
-  {
-    sum += kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
-  }
-  for (auto & w : kernel)
-  {
-    w /= sum;
-  }
-  auto blur = [&](std::vector<double> & image, bool alongRows) {
-    std::vector<double> out(image.size(), 0.0);
-    for (int j = 0; j < static_cast<int>(nv); ++j)
-    {
-      for (int i = 0; i < static_cast<int>(nu); ++i)
-      {
-        for (int k = -radius; k <= radius; ++k)
-        {
-          const int ii = alongRows ? std::min(std::max(i + k, 0), static_cast<int>(nu) - 1) : i;
-          const int jj = alongRows ? j : std::min(std::max(j + k, 0), static_cast<int>(nv) - 1);
-          out[i + j * nu] += kernel[k + radius] * image[ii + jj * nu];
-        }
-      }
-    }
-    image = out;
-  };
-  blur(counts, true);
-  blur(counts, false);
-  auto image = MakeImage(nu, nv);
-  std::copy(counts.begin(), counts.end(), image->GetBufferPointer());
-  return image;
+  return CollimatedCounts(p, bands, transmission, photons, sigma, seed);
 }
 
 void

@@ -38,20 +38,6 @@ using MaskFilterType = itk::CollimatorMaskImageFilter<DRRType>;
 using BordersType = MaskFilterType::BordersType;
 using itk::ProjectionGeometry;
 
-// The path of a data file, or "" after recording a failure (CI) or a skip (elsewhere).
-#define LFDRR_REQUIRE_DATA(var, name)                                                                                  \
-  const std::string var = DataDir() + "/" + (name);                                                                    \
-  {                                                                                                                    \
-    struct stat st_;                                                                                                   \
-    if (::stat(var.c_str(), &st_) != 0)                                                                                \
-    {                                                                                                                  \
-      if (UnderCI())                                                                                                   \
-      {                                                                                                                \
-        FAIL() << "missing test data " << var << " (set LFDRR_DATA_DIR)";                                              \
-      }                                                                                                                \
-      GTEST_SKIP() << "missing test data " << var;                                                                     \
-    }                                                                                                                  \
-  }
 
 // The DRR (line integrals) at a gantry angle: SAD 1000, SID 1500, 256 x 256 pixels of 1 mm, centred on the CT.
 DRRType::Pointer
@@ -76,53 +62,8 @@ DRRType::Pointer
 ThroughDetector(const DRRType * p, const BordersType & bands, double transmission, double photons, double sigma,
                 unsigned int seed)
 {
-  const unsigned int  nu = p->GetBufferedRegion().GetSize(0), nv = p->GetBufferedRegion().GetSize(1);
-  std::mt19937        rng(seed);
-  std::vector<double> counts(nu * nv);
-  for (unsigned int j = 0; j < nv; ++j)
-  {
-    for (unsigned int i = 0; i < nu; ++i)
-    {
-      const bool   band = i < bands[0] || i >= nu - bands[1] || j < bands[2] || j >= nv - bands[3];
-      const double mean = photons * std::exp(-p->GetBufferPointer()[i + j * nu]) * (band ? transmission : 1.0);
-      counts[i + j * nu] = std::poisson_distribution<int>(mean)(rng);
-    }
-  }
-  const int           radius = static_cast<int>(std::ceil(4 * sigma));
-  std::vector<double> kernel(2 * radius + 1);
-  double              sum = 0;
-  for (int k = -radius; k <= radius; ++k)
-  {
-    sum += kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
-  }
-  for (auto & w : kernel)
-  {
-    w /= sum;
-  }
-  auto blur = [&](std::vector<double> & image, bool alongRows) {
-    std::vector<double> out(image.size(), 0.0);
-    for (int j = 0; j < static_cast<int>(nv); ++j)
-    {
-      for (int i = 0; i < static_cast<int>(nu); ++i)
-      {
-        for (int k = -radius; k <= radius; ++k)
-        {
-          const int ii = alongRows ? std::min(std::max(i + k, 0), static_cast<int>(nu) - 1) : i;
-          const int jj = alongRows ? j : std::min(std::max(j + k, 0), static_cast<int>(nv) - 1);
-          out[i + j * nu] += kernel[k + radius] * image[ii + jj * nu];
-        }
-      }
-    }
-    image = out;
-  };
-  blur(counts, true);
-  blur(counts, false);
-  auto image = DRRType::New();
-  image->CopyInformation(p);
-  image->SetRegions(p->GetBufferedRegion());
-  image->Allocate();
-  std::copy(counts.begin(), counts.end(), image->GetBufferPointer());
-  auto convert = itk::RadiographToLineIntegralImageFilter<DRRType>::New();
+  const auto image = CollimatedCounts(p, bands, transmission, photons, sigma, seed);
+  auto       convert = itk::RadiographToLineIntegralImageFilter<DRRType>::New();
   convert->SetInput(image);
   convert->Update();
   DRRType::Pointer lineIntegrals = convert->GetOutput();

@@ -36,20 +36,6 @@ namespace
 using itk::ProjectionGeometry;
 using itk::RadiographRegistration;
 
-// The path of a data file, or "" after recording a failure (CI) or a skip (elsewhere).
-#define LFDRR_DETECTOR_REQUIRE_DATA(var, name)                                                                         \
-  const std::string var = DataDir() + "/" + (name);                                                                    \
-  {                                                                                                                    \
-    struct stat st_;                                                                                                   \
-    if (::stat(var.c_str(), &st_) != 0)                                                                                \
-    {                                                                                                                  \
-      if (UnderCI())                                                                                                   \
-      {                                                                                                                \
-        FAIL() << "missing test data " << var << " (set LFDRR_DATA_DIR)";                                              \
-      }                                                                                                                \
-      GTEST_SKIP() << "missing test data " << var;                                                                     \
-    }                                                                                                                  \
-  }
 
 // Fails under CI, skips elsewhere, when plastimatch is not installed: the simulator starts from its DRR.
 #define LFDRR_DETECTOR_REQUIRE_PLASTIMATCH()                                                                           \
@@ -127,8 +113,8 @@ TEST(DetectorRegistration, PlastimatchRenderMatchesOurRayCaster)
   // (direction diag(-1, -1, 1)) goes through the identity-direction copy; rendering its file as it is, which
   // plastimatch reads as if the direction were the identity, gives a blank image (control).
   const ProjectionGeometry::PoseType pose{ { 2.0, -3.0, 1.0, 2.0, -1.0, 3.0 } };
-  LFDRR_DETECTOR_REQUIRE_DATA(chest, "chest_ct_1p5mm.nii.gz");
-  LFDRR_DETECTOR_REQUIRE_DATA(abdomen, "abdomen_ct_3mm.nii.gz");
+  LFDRR_REQUIRE_DATA(chest, "chest_ct_1p5mm.nii.gz");
+  LFDRR_REQUIRE_DATA(abdomen, "abdomen_ct_3mm.nii.gz");
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
   WorkFolder folder;
   for (const auto & path : { chest, abdomen })
@@ -227,7 +213,7 @@ TEST(DetectorRegistration, TwoSimulatedDetectorViewsOfTheChest)
   // both views xi 0.67-0.89 %, mTRE 0.16-0.24 mm; the AP view alone 3.4-7.8 % (depth ty off by 0.8-1.9 mm). The
   // scatter costs most of it: without it (SPR 0) both views reach 0.4 % on such poses, and MI's -0.2 mm bias in tx
   // goes (lfdrrDetectorBenchmark --spr 0).
-  LFDRR_DETECTOR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
   WorkFolder                   folder;
   const auto                   ct = itk::CTVolumeReader::Read(path);

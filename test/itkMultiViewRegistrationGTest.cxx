@@ -140,29 +140,10 @@ TEST(MultiViewDRRImageToImageMetric, IsTheWeightedMeanOfItsViews)
   const auto parameters = RegistrationType::ParametersFromPose(*c.geometries[0], { { 1, -1, 0.5, 0.5, -1, 1 } });
   transform->SetParameters(RegistrationType::ParametersFromPose(*c.geometries[0], PoseType{}));
 
-  // Each view's radiograph as a one-slice 3-D image on its detector plane, as RadiographRegistration makes it.
   std::vector<CTType::Pointer> fixed;
   for (std::size_t k = 0; k < 2; ++k)
   {
-    const auto & g = *c.geometries[k];
-    auto         image = CTType::New();
-    image->SetRegions(CTType::SizeType{ { 64, 48, 1 } });
-    CTType::SpacingType spacing;
-    spacing[0] = spacing[1] = 6.0;
-    spacing[2] = 1.0;
-    image->SetSpacing(spacing);
-    image->SetOrigin(g.GetDetectorOrigin());
-    CTType::DirectionType direction;
-    for (int r = 0; r < 3; ++r)
-    {
-      direction[r][0] = g.GetDetectorU()[r];
-      direction[r][1] = g.GetDetectorV()[r];
-      direction[r][2] = g.GetDetectorNormal()[r];
-    }
-    image->SetDirection(direction);
-    image->Allocate();
-    std::copy_n(c.radiographs[k]->GetBufferPointer(), 64 * 48, image->GetBufferPointer());
-    fixed.push_back(image);
+    fixed.push_back(RegistrationType::MakeFixedImage(c.radiographs[k], *c.geometries[k]));
   }
   auto makeInterpolator = [&](std::size_t k) {
     auto lf = itk::LightFieldInterpolateImageFunction<CTType, double>::New();

@@ -40,20 +40,6 @@ namespace
 using FilterType = itk::RayCastDRRImageFilter<VolumeType, DRRType>;
 using itk::ProjectionGeometry;
 
-// The path of a data file, or "" after recording a failure (CI) or a skip (elsewhere).
-#define LFDRR_REQUIRE_DATA(var, name)                                                                                  \
-  const std::string var = DataDir() + "/" + (name);                                                                    \
-  {                                                                                                                    \
-    struct stat st_;                                                                                                   \
-    if (::stat(var.c_str(), &st_) != 0)                                                                                \
-    {                                                                                                                  \
-      if (UnderCI())                                                                                                   \
-      {                                                                                                                \
-        FAIL() << "missing test data " << var << " (set LFDRR_DATA_DIR)";                                              \
-      }                                                                                                                \
-      GTEST_SKIP() << "missing test data " << var;                                                                     \
-    }                                                                                                                  \
-  }
 
 VolumeType::Pointer
 Read(const std::string & path)

@@ -25,10 +25,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <random>
 #include <string>
+#include <sys/stat.h>
+#include <vector>
 
 namespace lfdrr_test
 {
@@ -164,6 +168,78 @@ UnderCI()
 {
   const char * ci = std::getenv("CI");
   return ci && std::string(ci) == "true";
+}
+
+/** The path of a data file in `var`, or a failure (under CI) or a skip (elsewhere) when it is missing. */
+#define LFDRR_REQUIRE_DATA(var, name)                                                                                  \
+  const std::string var = lfdrr_test::DataDir() + "/" + (name);                                                        \
+  {                                                                                                                    \
+    struct stat st_;                                                                                                   \
+    if (::stat(var.c_str(), &st_) != 0)                                                                                \
+    {                                                                                                                  \
+      if (lfdrr_test::UnderCI())                                                                                       \
+      {                                                                                                                \
+        FAIL() << "missing test data " << var << " (set LFDRR_DATA_DIR)";                                              \
+      }                                                                                                                \
+      GTEST_SKIP() << "missing test data " << var;                                                                     \
+    }                                                                                                                  \
+  }
+
+/** What a collimated detector counts of line integrals p: `photons` exp(-p) times `transmission` in bands of the
+ * given widths (left, right, top, bottom), Poisson noise (seeded), then a Gaussian blur of `sigma` pixels
+ * (separable, truncated at 4 sigma, clamped at the image edges). The collimator tests' simple detector; the
+ * registration test bench's fuller one is lfdrrDetectorSimulator.h. */
+inline DRRType::Pointer
+CollimatedCounts(const DRRType * p, const std::array<unsigned int, 4> & bands, double transmission, double photons,
+                 double sigma, unsigned int seed)
+{
+  const unsigned int  nu = p->GetBufferedRegion().GetSize(0), nv = p->GetBufferedRegion().GetSize(1);
+  std::mt19937        rng(seed);
+  std::vector<double> counts(nu * nv);
+  for (unsigned int j = 0; j < nv; ++j)
+  {
+    for (unsigned int i = 0; i < nu; ++i)
+    {
+      const bool   band = i < bands[0] || i >= nu - bands[1] || j < bands[2] || j >= nv - bands[3];
+      const double mean = photons * std::exp(-p->GetBufferPointer()[i + j * nu]) * (band ? transmission : 1.0);
+      counts[i + j * nu] = std::poisson_distribution<int>(mean)(rng);
+    }
+  }
+  const int           radius = static_cast<int>(std::ceil(4 * sigma));
+  std::vector<double> kernel(2 * radius + 1);
+  double              sum = 0;
+  for (int k = -radius; k <= radius; ++k)
+  {
+    sum += kernel[k + radius] = std::exp(-0.5 * k * k / (sigma * sigma));
+  }
+  for (auto & w : kernel)
+  {
+    w /= sum;
+  }
+  auto blur = [&](std::vector<double> & image, bool alongRows) {
+    std::vector<double> out(image.size(), 0.0);
+    for (int j = 0; j < static_cast<int>(nv); ++j)
+    {
+      for (int i = 0; i < static_cast<int>(nu); ++i)
+      {
+        for (int k = -radius; k <= radius; ++k)
+        {
+          const int ii = alongRows ? std::min(std::max(i + k, 0), static_cast<int>(nu) - 1) : i;
+          const int jj = alongRows ? j : std::min(std::max(j + k, 0), static_cast<int>(nv) - 1);
+          out[i + j * nu] += kernel[k + radius] * image[ii + jj * nu];
+        }
+      }
+    }
+    image = out;
+  };
+  blur(counts, true);
+  blur(counts, false);
+  auto image = DRRType::New();
+  image->CopyInformation(p);
+  image->SetRegions(p->GetBufferedRegion());
+  image->Allocate();
+  std::copy(counts.begin(), counts.end(), image->GetBufferPointer());
+  return image;
 }
 
 /** Output folder for test files. */

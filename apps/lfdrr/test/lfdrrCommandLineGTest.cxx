@@ -452,7 +452,7 @@ TEST_F(CommandLine, EvaluateRunsPlastimatchWithoutAShell)
                        "--metrics mi --plastimatch on -o table.md");
     ASSERT_EQ(r.status, 0) << name << ": " << r.err;
     const auto md = ReadText(dir + "/table.md");
-    EXPECT_NE(md.find("| plastimatch | MI | light field |"), std::string::npos) << name << ": " << md;
+    EXPECT_NE(md.find("| plastimatch | one | MI | light field |"), std::string::npos) << name << ": " << md;
     for (const char * made : { "PWNED1", "PWNED2", "PWNED3", "PWNED4" })
     {
       EXPECT_FALSE(Exists(dir + "/" + made)) << name << " ran a command: " << made;
