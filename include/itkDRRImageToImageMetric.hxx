@@ -309,33 +309,34 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::CompareGradients(const std::ve
                                                                    const std::vector<std::size_t> & pixels)
   -> MeasureType
 {
-  const std::size_t   n = pixels.size();
-  std::vector<double> bI(n), bJ(n);
+  // One pass over the pixels, no allocation: the DRR's derivatives are summed as they are computed (this runs
+  // at every evaluation; the radiograph's derivatives were computed once).
+  const std::size_t n = pixels.size();
+  double            sa[2] = { 0, 0 }, sb[2] = { 0, 0 }, sab[2] = { 0, 0 }, saa[2] = { 0, 0 }, sbb[2] = { 0, 0 };
   for (std::size_t m = 0; m < n; ++m)
   {
-    Sobel(b + pixels[m], static_cast<std::ptrdiff_t>(width), bI[m], bJ[m]);
+    double bi, bj;
+    Sobel(b + pixels[m], static_cast<std::ptrdiff_t>(width), bi, bj);
+    const double x[2] = { aI[m], aJ[m] }, y[2] = { bi, bj };
+    for (int d = 0; d < 2; ++d)
+    {
+      sa[d] += x[d];
+      sb[d] += y[d];
+      sab[d] += x[d] * y[d];
+      saa[d] += x[d] * x[d];
+      sbb[d] += y[d] * y[d];
+    }
   }
   // NCC with the means subtracted; an image without variance correlates with nothing.
-  auto ncc = [n](const std::vector<double> & x, const std::vector<double> & y) {
-    double mx = 0, my = 0;
-    for (std::size_t m = 0; m < n; ++m)
-    {
-      mx += x[m];
-      my += y[m];
-    }
-    mx /= n;
-    my /= n;
-    double sxy = 0, sxx = 0, syy = 0;
-    for (std::size_t m = 0; m < n; ++m)
-    {
-      const double u = x[m] - mx, v = y[m] - my;
-      sxy += u * v;
-      sxx += u * u;
-      syy += v * v;
-    }
-    return sxx > 0 && syy > 0 ? sxy / std::sqrt(sxx * syy) : 0.0;
-  };
-  return -0.5 * (ncc(aI, bI) + ncc(aJ, bJ));
+  double gc = 0.0;
+  for (int d = 0; d < 2; ++d)
+  {
+    const double cov = sab[d] - sa[d] * sb[d] / n;
+    const double va = saa[d] - sa[d] * sa[d] / n;
+    const double vb = sbb[d] - sb[d] * sb[d] / n;
+    gc += va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0.0;
+  }
+  return -0.5 * gc;
 }
 
 template <typename TFixedImage, typename TMovingImage>
