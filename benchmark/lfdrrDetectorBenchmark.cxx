@@ -43,6 +43,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -284,7 +285,9 @@ Parse(int argc, char * argv[])
   }
   for (const auto & m : options.metrics)
   {
-    itk::DRRImageToImageMetricEnums::FromShortName(m); // throws for an unknown name
+    SimilarityEnum                similarity;
+    std::optional<SimilarityEnum> refinement;
+    RadiographRegistration::ParseMetricName(m, similarity, refinement); // throws for an unknown name
   }
   if (options.threads < 1)
   {
@@ -458,7 +461,7 @@ struct ViewData
 Record
 RegisterOnce(const std::vector<const ViewData *> & views, const CTType * ct,
              const std::vector<ProjectionGeometry::PointType> & targets, unsigned int pose, const PoseType & truth,
-             bool detector, SimilarityEnum similarity, bool rayCast, int threads)
+             bool detector, const std::string & metric, bool rayCast, int threads)
 {
   Record record;
   record.pose = pose;
@@ -467,7 +470,7 @@ RegisterOnce(const std::vector<const ViewData *> & views, const CTType * ct,
   {
     auto registration = RadiographRegistration::New();
     auto settings = registration->GetSettings();
-    settings.similarity = similarity;
+    RadiographRegistration::ParseMetricName(metric, settings.similarity, settings.refinementSimilarity);
     settings.numberOfThreads = threads;
     settings.radiograph = detector ? RadiographRegistration::RadiographEnum::Intensity
                                    : RadiographRegistration::RadiographEnum::LineIntegral;
@@ -671,15 +674,8 @@ main(int argc, char * argv[])
                 const unsigned int count = method == "rc" ? std::min(options.rcPoses, options.poses) : options.poses;
                 for (unsigned int k = 0; k < count; ++k)
                 {
-                  Record r = RegisterOnce(set,
-                                          ct,
-                                          targets,
-                                          k,
-                                          poses[k],
-                                          detector,
-                                          itk::DRRImageToImageMetricEnums::FromShortName(metric),
-                                          method == "rc",
-                                          options.threads);
+                  Record r =
+                    RegisterOnce(set, ct, targets, k, poses[k], detector, metric, method == "rc", options.threads);
                   r.volume = file;
                   r.pair = pair;
                   r.radiographs = detector ? "detector" : "clean";

@@ -30,6 +30,7 @@
 #include "itkProjectionGeometry.h"
 
 #include <functional>
+#include <optional>
 
 namespace itk
 {
@@ -201,6 +202,8 @@ public:
     RadiographEnum radiograph{ RadiographEnum::LineIntegral };
     double         i0{ 0.0 }; //!< the unattenuated intensity of Intensity radiographs; 0: estimated
     bool           collimator{ true };
+    //! the similarity of the refinement run and the corrections; none: `similarity` throughout
+    std::optional<SimilarityEnum> refinementSimilarity;
   };
   void
   SetSettings(const Settings & settings);
@@ -231,6 +234,26 @@ public:
   SetSlabName(const std::string & name);
   itkSetEnumMacro(Similarity, SimilarityEnum);
   itkGetEnumMacro(Similarity, SimilarityEnum);
+  /** The similarity of the refinement run (and of the ray-cast corrections), if another than Similarity: a
+   * measure with a wide basin (MI) finds the pose, a precise one that ignores what the CT lacks (GC) refines it. */
+  void
+  SetRefinementSimilarity(const std::optional<SimilarityEnum> & similarity)
+  {
+    m_RefinementSimilarity = similarity;
+    this->Modified();
+  }
+  const std::optional<SimilarityEnum> &
+  GetRefinementSimilarity() const
+  {
+    return m_RefinementSimilarity;
+  }
+  /** "mi", "cc", "gc", or two of them joined by '+' (the first run's, then the refinement's: "mi+gc"); and back
+   * (throws for another name). */
+  std::string
+  GetMetricName() const;
+  static void
+  ParseMetricName(const std::string & name, SimilarityEnum & similarity,
+                  std::optional<SimilarityEnum> & refinementSimilarity);
   void
   SetRange(const RangeType & range)
   {
@@ -397,35 +420,36 @@ private:
   CorrectByRayCasts(RegistrationMethodType * registration, MultiViewMetricType * similarity, TransformType * transform,
                     const std::function<void(double, double)> & run);
 
-  CTImageType::ConstPointer m_CT;
-  std::string               m_CTName{ "the CT" };
-  std::vector<View>         m_Views;
-  std::vector<ViewResult>   m_Results;
-  RadiographEnum            m_RadiographType{ RadiographEnum::LineIntegral };
-  double                    m_I0{ 0.0 };
-  bool                      m_Collimator{ true };
-  bool                      m_ParallelViews{ true };
-  SimilarityEnum            m_Similarity{ SimilarityEnum::MutualInformation };
-  RangeType                 m_Range{ { 5, 5, 5, 5, 5, 5 } };
-  PoseType                  m_InitialPose{ { 0, 0, 0, 0, 0, 0 } };
-  double                    m_StepTolerance{ 0.1 };
-  double                    m_ValueTolerance{ 1e-6 };
-  double                    m_StepLength{ 1.0 };
-  unsigned int              m_MaximumIterations{ 100 };
-  double                    m_RefinementStepTolerance{ 0.01 };
-  double                    m_RefinementStepLength{ 0.25 };
-  unsigned int              m_NumberOfCorrections{ 4 };
-  unsigned int              m_NumberOfCorrectionRounds{ 0 };
-  double                    m_BoxMargin{ 0.05 };
-  int                       m_NumberOfThreads{ 0 };
-  bool                      m_ConvertHUToAttenuation{ true };
-  double                    m_WaterAttenuation{ 0.02 };
-  PowellOptimizer::Pointer  m_Optimizer;
-  PoseType                  m_Pose{ { 0, 0, 0, 0, 0, 0 } };
-  double                    m_Cost{ 0.0 };
-  SizeValueType             m_NumberOfEvaluations{ 0 };
-  SizeValueType             m_NumberOfIterations{ 0 };
-  double                    m_Seconds{ 0.0 };
+  CTImageType::ConstPointer     m_CT;
+  std::string                   m_CTName{ "the CT" };
+  std::vector<View>             m_Views;
+  std::vector<ViewResult>       m_Results;
+  RadiographEnum                m_RadiographType{ RadiographEnum::LineIntegral };
+  double                        m_I0{ 0.0 };
+  bool                          m_Collimator{ true };
+  bool                          m_ParallelViews{ true };
+  SimilarityEnum                m_Similarity{ SimilarityEnum::MutualInformation };
+  std::optional<SimilarityEnum> m_RefinementSimilarity;
+  RangeType                     m_Range{ { 5, 5, 5, 5, 5, 5 } };
+  PoseType                      m_InitialPose{ { 0, 0, 0, 0, 0, 0 } };
+  double                        m_StepTolerance{ 0.1 };
+  double                        m_ValueTolerance{ 1e-6 };
+  double                        m_StepLength{ 1.0 };
+  unsigned int                  m_MaximumIterations{ 100 };
+  double                        m_RefinementStepTolerance{ 0.01 };
+  double                        m_RefinementStepLength{ 0.25 };
+  unsigned int                  m_NumberOfCorrections{ 4 };
+  unsigned int                  m_NumberOfCorrectionRounds{ 0 };
+  double                        m_BoxMargin{ 0.05 };
+  int                           m_NumberOfThreads{ 0 };
+  bool                          m_ConvertHUToAttenuation{ true };
+  double                        m_WaterAttenuation{ 0.02 };
+  PowellOptimizer::Pointer      m_Optimizer;
+  PoseType                      m_Pose{ { 0, 0, 0, 0, 0, 0 } };
+  double                        m_Cost{ 0.0 };
+  SizeValueType                 m_NumberOfEvaluations{ 0 };
+  SizeValueType                 m_NumberOfIterations{ 0 };
+  double                        m_Seconds{ 0.0 };
 };
 } // namespace itk
 

@@ -305,6 +305,7 @@ RadiographRegistration::SetSettings(const Settings & settings)
   m_RadiographType = settings.radiograph;
   m_I0 = settings.i0;
   m_Collimator = settings.collimator;
+  m_RefinementSimilarity = settings.refinementSimilarity;
   this->Modified();
 }
 
@@ -326,11 +327,33 @@ RadiographRegistration::GetMethod() const
 }
 
 std::string
+RadiographRegistration::GetMetricName() const
+{
+  return DRRImageToImageMetricEnums::ToShortName(m_Similarity) +
+         (m_RefinementSimilarity && *m_RefinementSimilarity != m_Similarity
+            ? "+" + DRRImageToImageMetricEnums::ToShortName(*m_RefinementSimilarity)
+            : std::string());
+}
+
+void
+RadiographRegistration::ParseMetricName(const std::string & name, SimilarityEnum & similarity,
+                                        std::optional<SimilarityEnum> & refinementSimilarity)
+{
+  const auto plus = name.find('+');
+  similarity = DRRImageToImageMetricEnums::FromShortName(name.substr(0, plus));
+  refinementSimilarity.reset();
+  if (plus != std::string::npos)
+  {
+    refinementSimilarity = DRRImageToImageMetricEnums::FromShortName(name.substr(plus + 1));
+  }
+}
+
+std::string
 RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
 {
   nlohmann::json result;
   result["pose"] = m_Pose;
-  result["metric"] = DRRImageToImageMetricEnums::ToShortName(m_Similarity);
+  result["metric"] = this->GetMetricName();
   result["method"] = RadiographRegistrationEnums::ToName(this->GetMethod());
   if (this->GetMethod() != MethodEnum::RayCast && m_CT)
   {
@@ -780,8 +803,9 @@ RadiographRegistration::Update()
   const auto                             similarity = this->MakeMultiViewMetric(prepared, interpolators);
   this->ConfigureOptimizer();
 
-  auto registration = RegistrationMethodType::New();
-  registration->SetMetric(this->MakePenalisedMetric(similarity));
+  auto       registration = RegistrationMethodType::New();
+  const auto penalised = this->MakePenalisedMetric(similarity);
+  registration->SetMetric(penalised);
   registration->SetOptimizer(m_Optimizer);
   registration->SetTransform(transform);
   // ImageRegistrationMethod takes one fixed image and interpolator: view 0's (the metric holds every view's).
@@ -805,6 +829,15 @@ RadiographRegistration::Update()
   try
   {
     run(m_StepLength, m_StepTolerance);
+    if (m_RefinementSimilarity && *m_RefinementSimilarity != m_Similarity)
+    {
+      // The refinement's measure from here on: each view's, and the penalty's supremum with it.
+      for (unsigned int k = 0; k < similarity->GetNumberOfViews(); ++k)
+      {
+        similarity->GetViewMetric(k)->SetSimilarity(*m_RefinementSimilarity);
+      }
+      penalised->SetSupremumOfMetric(similarity->GetSupremum());
+    }
     if (m_RefinementStepTolerance > 0.0)
     {
       run(m_RefinementStepLength, m_RefinementStepTolerance);
@@ -862,6 +895,9 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
     }
   }
   os << indent << "Similarity: " << m_Similarity << std::endl;
+  os << indent << "RefinementSimilarity: "
+     << (m_RefinementSimilarity ? DRRImageToImageMetricEnums::ToShortName(*m_RefinementSimilarity) : "none")
+     << std::endl;
   os << indent << "Method: " << this->GetMethod() << std::endl;
   os << indent << "RadiographType: " << m_RadiographType << std::endl;
   os << indent << "I0: " << m_I0 << std::endl;

@@ -27,6 +27,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
+
 namespace
 {
 using CTType = itk::Image<float, 3>;
@@ -390,4 +392,34 @@ TEST(RadiographRegistration, IntensitiesAreConvertedToLineIntegrals)
   asIs->Update();
   EXPECT_GT(RegistrationType::TotalError(c.pose, asIs->GetPose(), asIs->GetRange()),
             RegistrationType::TotalError(c.pose, intensities->GetPose(), intensities->GetRange()));
+}
+
+// "mi+gc": MI's run finds the pose, GC's refinement ends it; the names go both ways.
+TEST(RadiographRegistration, RefinementWithAnotherSimilarity)
+{
+  const Case &                                    c = TheCase();
+  RegistrationType::SimilarityEnum                similarity;
+  std::optional<RegistrationType::SimilarityEnum> refinement;
+  RegistrationType::ParseMetricName("mi+gc", similarity, refinement);
+  EXPECT_EQ(similarity, RegistrationType::SimilarityEnum::MutualInformation);
+  ASSERT_TRUE(refinement);
+  EXPECT_EQ(*refinement, RegistrationType::SimilarityEnum::GradientCorrelation);
+  RegistrationType::ParseMetricName("cc", similarity, refinement);
+  EXPECT_FALSE(refinement);
+  EXPECT_THROW(RegistrationType::ParseMetricName("mi+xx", similarity, refinement), itk::ExceptionObject);
+  EXPECT_THROW(RegistrationType::ParseMetricName("+gc", similarity, refinement), itk::ExceptionObject);
+
+  auto registration = MakeRegistration({ MakeView(0), MakeView(1) });
+  registration->SetRefinementSimilarity(RegistrationType::SimilarityEnum::GradientCorrelation);
+  registration->Update();
+  EXPECT_EQ(registration->GetMetricName(), "mi+gc");
+  EXPECT_LT(RegistrationType::TotalError(c.pose, registration->GetPose(), registration->GetRange()), 2.5);
+  for (unsigned int k = 0; k < 2; ++k)
+  {
+    // The final similarity is the refinement's: a gradient correlation, at most 1 (MI here is above 1 nat).
+    EXPECT_GT(registration->GetViewResult(k).similarity, 0.5);
+    EXPECT_LE(registration->GetViewResult(k).similarity, 1.0);
+  }
+  const auto json = nlohmann::json::parse(registration->GetResultAsJSON());
+  EXPECT_EQ(json["metric"], "mi+gc");
 }

@@ -85,7 +85,9 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          double stepTolerance, unsigned int maximumIterations, unsigned int corrections,
          const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator)
 {
-  const auto similarity = itk::DRRImageToImageMetricEnums::FromShortName(metric);
+  itk::RadiographRegistration::SimilarityEnum                similarity;
+  std::optional<itk::RadiographRegistration::SimilarityEnum> refinementSimilarity;
+  itk::RadiographRegistration::ParseMetricName(metric, similarity, refinementSimilarity);
   const auto type = itk::RadiographRegistrationEnums::RadiographFromShortName(xrayType);
   const auto init = ToSix(initialPose, "init");
   const auto r = ToSix(range, "range");
@@ -200,6 +202,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.radiograph = type;
   settings.i0 = i0;
   settings.collimator = collimator;
+  settings.refinementSimilarity = refinementSimilarity;
   registration->SetSettings(settings);
   {
     py::gil_scoped_release release;
@@ -243,7 +246,8 @@ AddRegistration(py::module_ & m)
         "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
         "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
         "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
-        "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc' or 'gc'; xray_type 'intensity' "
+        "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc' or 'gc', or two joined by '+' (the "
+        "first run's and the refinement's, 'mi+gc'); xray_type 'intensity' "
         "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out. "
         "Returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, iterations, seconds, "
         "initial_pose, range, radiograph_type, views with each view's similarity and drr, and correction_rounds with "

@@ -56,7 +56,9 @@ MethodName(const std::string & method)
 std::string
 MetricName(const std::string & metric)
 {
-  return metric == "mi" ? "MI" : metric == "cc" ? "CC" : "GC";
+  std::string name = metric;
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::toupper(c); });
+  return name;
 }
 
 double
@@ -110,7 +112,8 @@ AddEvaluateCommand(CLI::App & app)
   cmd->add_option("--noise", o->noise, "Gaussian noise added to each radiograph, sd as a fraction of its range")
     ->capture_default_str()
     ->check(FiniteRange(0.0, 1.0));
-  cmd->add_option("--metrics", o->metrics, "Comma-separated: mi, cc, gc")->capture_default_str();
+  cmd->add_option("--metrics", o->metrics, "Comma-separated: mi, cc, gc, or two joined by '+' (mi+gc)")
+    ->capture_default_str();
   cmd
     ->add_option("--methods",
                  o->methods,
@@ -305,15 +308,28 @@ AddEvaluateCommand(CLI::App & app)
               }
               r->SetRange(range);
               r->SetNumberOfThreads(nThreads);
-              r->SetSimilarity(itk::DRRImageToImageMetricEnums::FromShortName(metric));
+              itk::RadiographRegistration::SimilarityEnum                similarity;
+              std::optional<itk::RadiographRegistration::SimilarityEnum> refinement;
+              itk::RadiographRegistration::ParseMetricName(metric, similarity, refinement);
+              r->SetSimilarity(similarity);
+              r->SetRefinementSimilarity(refinement);
               if (method != "lf")
               {
                 r->SetCT(ct); // the ray caster, or the light field's correction
               }
               r->SetNumberOfCorrections(o->corrections);
               r->Update();
-              Row row{ static_cast<int>(k), renderer, setName, metric, method,          poses[k],
-                       r->GetPose(),        0,        0,       r->GetSeconds(), r->GetNumberOfEvaluations() };
+              Row row{ static_cast<int>(k),
+                       renderer,
+                       setName,
+                       metric,
+                       method,
+                       poses[k],
+                       r->GetPose(),
+                       0,
+                       0,
+                       r->GetSeconds(),
+                       r->GetNumberOfEvaluations() };
               row.xi = itk::RadiographRegistration::TotalError(row.exact, row.found, range);
               row.mtre =
                 itk::RadiographRegistration::MeanTargetRegistrationError(*geometries[0], row.exact, row.found, points);

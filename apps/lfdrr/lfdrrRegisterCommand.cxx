@@ -135,11 +135,13 @@ AddRegisterCommand(CLI::App & app)
     ->capture_default_str()
     ->check(CLI::Range(0u, 20u));
   cmd
-    ->add_option("--metric",
-                 options->metric,
-                 "Similarity: mi (mutual information), cc (correlation coefficient) or gc (gradient correlation)")
-    ->capture_default_str()
-    ->check(CLI::IsMember({ "mi", "cc", "gc" }));
+    ->add_option(
+      "--metric",
+      options->metric,
+      "Similarity: mi (mutual information), cc (correlation coefficient) or gc (gradient correlation); or "
+      "two joined by '+', the first run's and the refinement's: mi+gc finds the pose with MI's wide basin and "
+      "refines it with GC, which ignores what the CT lacks")
+    ->capture_default_str();
   cmd->add_option("--init", options->init, "Initial pose tx,ty,tz,rx,ry,rz (mm, degrees), inside the range")
     ->capture_default_str();
   cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slabs'")
@@ -242,7 +244,9 @@ AddRegisterCommand(CLI::App & app)
       registration->SetCTName(options->ct);
     }
     auto settings = options->settings;
-    settings.similarity = itk::DRRImageToImageMetricEnums::FromShortName(options->metric);
+    ForOption("--metric", [&]() {
+      itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
+    });
     settings.initialPose = init;
     settings.range = range;
     settings.numberOfThreads = nThreads;
