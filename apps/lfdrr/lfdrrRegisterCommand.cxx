@@ -207,6 +207,10 @@ AddRegisterCommand(CLI::App & app)
     const auto init = ParsePose(options->init, "--init");
     const auto range = ParseRange(options->range, "--range");
     ForOption("--init", [&]() { itk::LightSlabGeometry::VerifyPoseInRange(init, range); });
+    auto settings = options->settings;
+    ForOption("--metric", [&]() {
+      itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
+    });
     const bool known = !options->truePose.empty();
     const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
     const int  nThreads =
@@ -243,10 +247,6 @@ AddRegisterCommand(CLI::App & app)
       registration->SetCT(itk::CTVolumeReader::Read(options->ct));
       registration->SetCTName(options->ct);
     }
-    auto settings = options->settings;
-    ForOption("--metric", [&]() {
-      itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
-    });
     settings.initialPose = init;
     settings.range = range;
     settings.numberOfThreads = nThreads;
