@@ -87,21 +87,6 @@ Scale(const DRRType * a, const DRRType * b)
   return ab / aa;
 }
 
-std::vector<ProjectionGeometry::PoseType>
-RandomPoses(unsigned int seed, int count, double range)
-{
-  std::mt19937                              rng(seed);
-  std::uniform_real_distribution<double>    unit(-1.0, 1.0);
-  std::vector<ProjectionGeometry::PoseType> poses(count);
-  for (auto & pose : poses)
-  {
-    for (auto & p : pose)
-    {
-      p = range * unit(rng);
-    }
-  }
-  return poses;
-}
 } // namespace
 
 TEST(DetectorRegistration, PlastimatchRenderMatchesOurRayCaster)

@@ -47,22 +47,6 @@ Read(const std::string & path)
   return itk::ReadImage<VolumeType>(path);
 }
 
-// `count` poses with components drawn uniformly from +/-`range` (mm, degrees), seeded.
-std::vector<ProjectionGeometry::PoseType>
-RandomPoses(unsigned int seed, int count, double range)
-{
-  std::mt19937                              rng(seed);
-  std::uniform_real_distribution<double>    unit(-1.0, 1.0);
-  std::vector<ProjectionGeometry::PoseType> poses(count);
-  for (auto & pose : poses)
-  {
-    for (auto & p : pose)
-    {
-      p = range * unit(rng);
-    }
-  }
-  return poses;
-}
 
 // The registration tests' geometry: SAD 1000, SID 1500, AP, 128^2 pixels of 2 mm, centred on the CT.
 ProjectionGeometry::Pointer

@@ -242,6 +242,23 @@ CollimatedCounts(const DRRType * p, const std::array<unsigned int, 4> & bands, d
   return image;
 }
 
+/** `count` poses (tx, ty, tz mm, rx, ry, rz degrees) with components drawn uniformly from +/-`range`, seeded. */
+inline std::vector<std::array<double, 6>>
+RandomPoses(unsigned int seed, int count, double range)
+{
+  std::mt19937                           rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<std::array<double, 6>>     poses(count);
+  for (auto & pose : poses)
+  {
+    for (auto & p : pose)
+    {
+      p = range * unit(rng);
+    }
+  }
+  return poses;
+}
+
 /** Output folder for test files. */
 inline std::string
 OutputDir()
