@@ -153,7 +153,8 @@ AddEvaluateCommand(CLI::App & app)
       }
       return out;
     };
-    const auto        metrics = split(o->metrics, { "mi", "cc", "gc" }, "--metrics");
+    const auto metrics =
+      split(o->metrics, { "mi", "cc", "gc", "mi+gc", "cc+gc", "mi+cc", "cc+mi", "gc+mi", "gc+cc" }, "--metrics");
     const std::size_t nViews = o->geometries.size();
     if (nViews > itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews)
     {
