@@ -30,10 +30,14 @@
 //                          [--data DIR] [--output table.md] [--csv registrations.csv]
 #include "../test/lfdrrDetectorSimulator.h"
 
+#include "itkCaptureRangeProtocol.h"
+#include "itkLightFieldImageFilter.h"
 #include "itkLightSlabImageFilter.h"
+#include "itkRayCastDRRImageFilter.h"
 #include "itkRadiographRegistration.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -69,12 +73,20 @@ struct Options
   std::vector<std::string> rcMetrics{ "mi" };
   unsigned int             rcPoses{ 5 };
   bool                     clean{ true };
-  unsigned int             slab[4]{ 32, 32, 256, 256 };
+  unsigned int             slab[4]{ 0, 0, 256, 256 }; // focal 0: LightSlabGeometry chooses
   int                      threads{ 2 };
   std::string              data;
   std::string              output;
   std::string              csv;
   lfdrr::DetectorModel     model;
+  // The capture range protocol (--starts): starting poses at known initial mTRE around seeded true poses.
+  unsigned int          starts{ 0 };
+  unsigned int          truths{ 10 };
+  double                startMTRE[2]{ 0.0, 20.0 };
+  std::array<double, 6> range{ { 5, 5, 5, 5, 5, 5 } };
+  // The image pyramids compared: each a list of factors; empty: RadiographRegistration's choice.
+  std::vector<std::vector<unsigned int>> schedules{ {} };
+  unsigned int                           rcStarts{ 20 };
 };
 
 const char * const Usage =
@@ -89,11 +101,21 @@ const char * const Usage =
   "  --rc-metrics LIST  the metrics the ray cast runs with (default mi: ~10 s per registration)\n"
   "  --rc-poses N       the ray cast runs on the first N poses only (default 5)\n"
   "  --clean/--no-clean also register the clean plastimatch DRRs, light field only (default on)\n"
-  "  --slab FxFxIxI     light slab focal x image samples (default 32x32x256x256)\n"
+  "  --slab FxFxIxI     light slab focal x image samples (default 0x0x256x256: focal chosen by the slab's\n"
+  "                     range, 32x32 for +/-5)\n"
   "  --threads N        threads of the slab and of the DRRs (default 2)\n"
   "  --data DIR         the CT folder (default LFDRR_DATA_DIR, else the configured one)\n"
   "  --output FILE      the Markdown tables (default: standard output)\n"
   "  --csv FILE         one row per registration (default: none)\n"
+  "  --range R          the pose range +/- tx,ty,tz,rx,ry,rz of the slabs and the registrations (default 5 each)\n"
+  "  the capture range protocol (van de Kraats et al. 2005), instead of random poses registered from nominal:\n"
+  "  --starts N         N starting poses per volume and pair, initial mTRE spread over --start-mtre\n"
+  "  --start-mtre A:B   the initial mTRE interval, mm (default 0:20)\n"
+  "  --truths T         true poses per volume, seeded uniform in +/- half the range; start k goes to truth k mod T\n"
+  "                     (default 10)\n"
+  "  --rc-starts N      the ray cast registers the first N starts only (default 20)\n"
+  "  --shrink LIST      the image pyramid's factors, coarse to fine, or auto (the registration's choice, the\n"
+  "                     default); several separated by '/' (auto/1) are compared, light field only\n"
   "  the detector model (defaults: test/lfdrrDetectorSimulator.h), to see what each effect costs:\n"
   "  --i0 N             photons per unattenuated pixel (4000)\n"
   "  --spr X            scatter-to-primary ratio (0.25)\n"
@@ -253,6 +275,43 @@ Parse(int argc, char * argv[])
       options.output = value;
     else if (key == "--csv")
       options.csv = value;
+    else if (key == "--starts")
+      options.starts = ParseCount(key, value);
+    else if (key == "--truths")
+      options.truths = std::max(1u, ParseCount(key, value));
+    else if (key == "--rc-starts")
+      options.rcStarts = ParseCount(key, value);
+    else if (key == "--start-mtre")
+    {
+      char tail;
+      if (std::sscanf(value.c_str(), "%lf:%lf%c", &options.startMTRE[0], &options.startMTRE[1], &tail) != 2 ||
+          !(options.startMTRE[0] >= 0 && options.startMTRE[1] > options.startMTRE[0]))
+        throw std::runtime_error("--start-mtre: not A:B with 0 <= A < B: " + value);
+    }
+    else if (key == "--range")
+    {
+      char      tail;
+      auto &    r = options.range;
+      const int n =
+        std::sscanf(value.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf%c", &r[0], &r[1], &r[2], &r[3], &r[4], &r[5], &tail);
+      if (n == 1)
+        std::fill(r.begin(), r.end(), r[0]);
+      else if (n != 6)
+        throw std::runtime_error("--range: not one or six numbers: " + value);
+    }
+    else if (key == "--shrink")
+    {
+      options.schedules.clear();
+      std::stringstream in(value);
+      for (std::string item; std::getline(in, item, '/');)
+      {
+        std::vector<unsigned int> factors;
+        if (item != "auto")
+          for (const auto & f : SplitList(item))
+            factors.push_back(ParseCount(key, f));
+        options.schedules.push_back(factors);
+      }
+    }
     else if (key == "--slab")
     {
       unsigned int s[4];
@@ -307,16 +366,16 @@ VolumeFile(const std::string & name)
 }
 
 std::vector<PoseType>
-RandomPoses(unsigned int seed, unsigned int count, double range)
+RandomPoses(unsigned int seed, unsigned int count, const std::array<double, 6> & range)
 {
   std::mt19937                           rng(seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::vector<PoseType>                  poses(count);
   for (auto & pose : poses)
   {
-    for (auto & p : pose)
+    for (int k = 0; k < 6; ++k)
     {
-      p = range * unit(rng);
+      pose[k] = range[k] * unit(rng);
     }
   }
   return poses;
@@ -344,6 +403,7 @@ struct Record
   std::string  volume, pair, radiographs, views, metric, method;
   unsigned int pose{ 0 };
   PoseType     truth{}, found{};
+  double       initialMTRE{ std::numeric_limits<double>::quiet_NaN() };
   double       xi{ std::numeric_limits<double>::quiet_NaN() };
   double       mtre{ std::numeric_limits<double>::quiet_NaN() };
   double       seconds{ 0 };
@@ -420,7 +480,7 @@ WriteCSVHeader(std::ostream & out)
 {
   out << "volume,pair,radiographs,views,metric,method,pose,true_tx,true_ty,true_tz,true_rx,true_ry,true_rz,found_tx,"
          "found_ty,found_tz,found_rx,found_ry,found_rz,xi_percent,mtre_mm,seconds,drrs,iterations,similarity,i0,"
-         "borders,error\n";
+         "borders,error,initial_mtre_mm\n";
 }
 
 void
@@ -437,7 +497,8 @@ WriteCSVRow(std::ostream & out, const Record & r)
     out << "," << v;
   }
   out << "," << r.xi << "," << r.mtre << "," << r.seconds << "," << r.drrs << "," << r.iterations << ",\""
-      << r.similarity << "\",\"" << r.i0 << "\",\"" << r.borders << "\",\"" << r.error << "\"\n";
+      << r.similarity << "\",\"" << r.i0 << "\",\"" << r.borders << "\",\"" << r.error << "\"," << r.initialMTRE
+      << "\n";
   out.flush();
 }
 
@@ -457,13 +518,51 @@ struct ViewData
   std::vector<lfdrr::DetectorImageType::Pointer> detector, clean;
 };
 
+// The slab's fidelity over the range: the PSNR (dB, peak = the exact DRR's maximum) of light-field DRRs against
+// exact ray casts at `count` seeded poses uniform in +/- the range; the lowest and the mean.
+std::pair<double, double>
+SlabFidelity(const CTType * ct, const ViewData & view, const Options & options, unsigned int count)
+{
+  auto rayCast = itk::RayCastDRRImageFilter<CTType, lfdrr::DetectorImageType>::New();
+  rayCast->SetInput(ct);
+  rayCast->SetGeometry(view.geometry);
+  rayCast->SetNumberOfThreads(options.threads);
+  auto field = itk::LightFieldImageFilter<lfdrr::DetectorImageType>::New();
+  field->SetInput(view.slab);
+  field->SetGeometry(view.geometry);
+  field->SetNumberOfThreads(options.threads);
+  double lowest = std::numeric_limits<double>::infinity(), sum = 0.0;
+  for (const auto & pose : RandomPoses(options.seed + 1000, count, options.range))
+  {
+    rayCast->SetPose(pose);
+    field->SetPose(pose);
+    rayCast->Update();
+    field->Update();
+    const float * a = rayCast->GetOutput()->GetBufferPointer();
+    const float * b = field->GetOutput()->GetBufferPointer();
+    const auto    n = rayCast->GetOutput()->GetBufferedRegion().GetNumberOfPixels();
+    double        squares = 0.0, peak = 0.0;
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      squares += (double(a[p]) - b[p]) * (double(a[p]) - b[p]);
+      peak = std::max(peak, double(a[p]));
+    }
+    const double psnr = 20.0 * std::log10(peak / std::sqrt(squares / n));
+    lowest = std::min(lowest, psnr);
+    sum += psnr;
+  }
+  return { lowest, sum / count };
+}
+
 // Registers one set of views of one pose; never throws (a refusal is recorded as the row's error).
 Record
 RegisterOnce(const std::vector<const ViewData *> & views, const CTType * ct,
              const std::vector<ProjectionGeometry::PointType> & targets, unsigned int pose, const PoseType & truth,
-             bool detector, const std::string & metric, bool rayCast, int threads)
+             bool detector, const std::string & metric, bool rayCast, const Options & options,
+             const PoseType & initial = PoseType{ { 0, 0, 0, 0, 0, 0 } }, const std::vector<unsigned int> & shrink = {})
 {
-  Record record;
+  const int threads = options.threads;
+  Record    record;
   record.pose = pose;
   record.truth = truth;
   try
@@ -476,6 +575,9 @@ RegisterOnce(const std::vector<const ViewData *> & views, const CTType * ct,
                                    : RadiographRegistration::RadiographEnum::LineIntegral;
     settings.i0 = 0.0;              // estimated from each radiograph
     settings.collimator = detector; // the clean DRRs have no collimated borders
+    settings.range = options.range;
+    settings.initialPose = initial;
+    settings.shrinkFactors = shrink;
     registration->SetSettings(settings);
     for (const auto * v : views)
     {
@@ -493,7 +595,7 @@ RegisterOnce(const std::vector<const ViewData *> & views, const CTType * ct,
     }
     registration->Update();
     record.found = registration->GetPose();
-    record.xi = RadiographRegistration::TotalError(truth, record.found, { { 5, 5, 5, 5, 5, 5 } });
+    record.xi = RadiographRegistration::TotalError(truth, record.found, options.range);
     record.mtre =
       RadiographRegistration::MeanTargetRegistrationError(*views[0]->geometry, truth, record.found, targets);
     record.seconds = registration->GetSeconds();
@@ -518,6 +620,109 @@ RegisterOnce(const std::vector<const ViewData *> & views, const CTType * ct,
     record.error = e.what();
   }
   return record;
+}
+// The capture range protocol on one volume and pair: the starts, each registered with every view set, metric
+// and method (the ray cast on an evenly spread subset), and a table of bins per combination.
+void
+RunCaptureRange(const Options & options, const std::string & file, const std::string & pair,
+                const std::vector<std::vector<const ViewData *>> & sets, const CTType * ct,
+                const std::vector<ProjectionGeometry::PointType> & targets, const std::vector<PoseType> & truths,
+                std::chrono::steady_clock::time_point start, std::ofstream & csvFile, std::ostream & out,
+                const std::string & slabInfo)
+{
+  auto protocol = itk::CaptureRangeProtocol::New();
+  protocol->SetGeometry(sets.front().front()->geometry);
+  protocol->SetTargetPoints(targets);
+  protocol->SetRange(options.range);
+  protocol->SetLowestInitialMTRE(options.startMTRE[0]);
+  protocol->SetHighestInitialMTRE(options.startMTRE[1]);
+  protocol->SetSeed(options.seed);
+  const auto                mtres = protocol->MakeInitialMTREs(options.starts);
+  std::vector<PoseType>     starts;
+  std::vector<unsigned int> truthOf;
+  for (unsigned int j = 0; j < options.starts; ++j)
+  {
+    truthOf.push_back(j % static_cast<unsigned int>(truths.size()));
+    starts.push_back(protocol->MakeStartingPose(truths[truthOf.back()], mtres[j], j));
+  }
+  out << "\n#### " << file << ", " << pair << ": capture range, " << options.starts << " starts (initial mTRE "
+      << Fixed(options.startMTRE[0], 0) << "–" << Fixed(options.startMTRE[1], 0) << " mm) around " << truths.size()
+      << " true poses; range ±" << Fixed(options.range[0], 0) << " mm / ±" << Fixed(options.range[3], 0) << "°";
+  if (!slabInfo.empty())
+    out << "; slabs " << slabInfo;
+  out << "\n";
+  for (const auto & set : sets)
+  {
+    const std::string viewsName = set.size() == 2 ? set[0]->name + " + " + set[1]->name : set[0]->name;
+    for (const auto & metric : options.metrics)
+    {
+      for (const std::string method : { "lf", "rc" })
+      {
+        if (!Contains(options.methods, method) || (method == "rc" && !Contains(options.rcMetrics, metric)))
+          continue;
+        for (const auto & schedule : options.schedules)
+        {
+          if (method == "rc" && &schedule != &options.schedules.front())
+            continue; // the ray cast with the first pyramid only
+          std::string pyramid = "pyramid auto";
+          if (!schedule.empty())
+          {
+            pyramid = "pyramid";
+            for (unsigned f : schedule)
+              pyramid += (pyramid == "pyramid" ? " " : "-") + std::to_string(f);
+          }
+          const unsigned int count = method == "rc" ? std::min(options.rcStarts, options.starts) : options.starts;
+          std::vector<itk::CaptureRangeProtocol::Trial> trials;
+          std::size_t                                   failed = 0;
+          for (unsigned int i = 0; i < count; ++i)
+          {
+            const unsigned int j = static_cast<unsigned int>((std::uint64_t(i) * options.starts) / count);
+            Record             r = RegisterOnce(set,
+                                    ct,
+                                    targets,
+                                    truthOf[j],
+                                    truths[truthOf[j]],
+                                    true,
+                                    metric,
+                                    method == "rc",
+                                    options,
+                                    starts[j],
+                                    schedule);
+            r.volume = file;
+            r.pair = pair;
+            r.radiographs = "detector";
+            r.views = viewsName;
+            r.metric = metric;
+            r.method = (method == "rc" ? "ray cast, " : "light field, ") + pyramid;
+            r.initialMTRE = mtres[j];
+            std::cerr << "[" << file << " " << pair << " start " << i + 1 << "/" << count << "] " << viewsName << " "
+                      << metric << " " << r.method << ": initial mTRE " << Fixed(r.initialMTRE, 2) << " mm -> "
+                      << (r.error.empty() ? Fixed(r.mtre, 3) + " mm, " + Fixed(r.seconds, 2) + " s, " +
+                                              std::to_string(r.drrs) + " DRRs"
+                                          : "failed: " + r.error)
+                      << " (" << Fixed(SecondsSince(start), 0) << " s)" << std::endl;
+            if (csvFile.is_open())
+              WriteCSVRow(csvFile, r);
+            if (!r.error.empty())
+            {
+              ++failed; // a refusal counts as a failure: an infinite final mTRE
+              r.mtre = std::numeric_limits<double>::infinity();
+            }
+            trials.push_back({ r.initialMTRE, r.mtre, r.seconds, r.drrs });
+          }
+          std::vector<double> seconds;
+          for (const auto & t : trials)
+            seconds.push_back(t.seconds);
+          out << "\n"
+              << viewsName << ", " << metric << ", " << (method == "rc" ? "ray cast, " : "light field, ") << pyramid
+              << ": " << count << " starts" << (failed ? " (" + std::to_string(failed) + " refused)" : "")
+              << ", median time " << Fixed(Median(seconds), 2) << " s\n\n"
+              << protocol->ToMarkdown(protocol->MakeBins(trials));
+          out.flush();
+        }
+      }
+    }
+  }
 }
 } // namespace
 
@@ -571,16 +776,29 @@ main(int argc, char * argv[])
       << model.beamHardening << " p², couch " << model.couchThickness << " mm × " << model.couchAttenuation << " /mm"
       << (model.couch ? "" : " (off)") << ", collimated borders " << 100 * model.collimatorFraction
       << " % (transmission " << model.collimatorTransmission << ")" << (model.noise ? ", Poisson noise" : ", no noise")
-      << ". Radiographs start from plastimatch `drr -i exact`. " << options.poses << " poses (seed " << options.seed
-      << ") uniform in ±5 mm / ±5°, 256² detector at 1 mm, SAD 1000, "
-      << "SID 1500; registered from the nominal pose, I0 estimated, collimated borders detected; " << options.threads
+      << ". Radiographs start from plastimatch `drr -i exact`. ";
+  const std::string range = "±" + Fixed(options.range[0], 0) + " mm / ±" + Fixed(options.range[3], 0) + "°";
+  if (options.starts)
+  {
+    out << options.truths << " true poses (seed " << options.seed << ") uniform in half the range " << range << "; "
+        << options.starts << " starts, initial mTRE spread over " << Fixed(options.startMTRE[0], 0) << "–"
+        << Fixed(options.startMTRE[1], 0)
+        << " mm (itk::CaptureRangeProtocol); success: final mTRE < 2 mm and < 1 mm; ray cast on " << options.rcStarts
+        << " evenly spread starts. ";
+  }
+  else
+  {
+    out << options.poses << " poses (seed " << options.seed << ") uniform in " << range
+        << ", registered from the nominal pose. ";
+  }
+  out << "256² detector at 1 mm, SAD 1000, SID 1500; I0 estimated, collimated borders detected; " << options.threads
       << " threads.";
-  if (rc)
+  if (rc && !options.starts)
   {
     out << " Ray cast rows: only " << Join(options.rcMetrics) << ", only the first "
         << std::min(options.rcPoses, options.poses) << " poses.";
   }
-  if (options.clean)
+  if (options.clean && !options.starts)
   {
     out << " \"clean\" rows: the same poses on plastimatch's DRRs as line integrals, no detector effects, light field "
            "only.";
@@ -595,9 +813,14 @@ main(int argc, char * argv[])
       const std::string file = VolumeFile(options.volumes[vi]);
       const std::string path = options.data + "/" + file;
       std::cerr << "reading " << path << std::endl;
-      const auto           ct = itk::CTVolumeReader::Read(path);
-      const auto           targets = RadiographRegistration::TargetPoints(ct);
-      const auto           poses = RandomPoses(options.seed, options.poses, 5.0);
+      const auto ct = itk::CTVolumeReader::Read(path);
+      const auto targets = RadiographRegistration::TargetPoints(ct);
+      // The radiographs' poses: random in the range, or (capture range) the true poses, in half of it.
+      auto half = options.range;
+      for (auto & h : half)
+        h *= 0.5;
+      const auto           poses = options.starts ? RandomPoses(options.seed, options.truths, half)
+                                                  : RandomPoses(options.seed, options.poses, options.range);
       const WorkFolder     work;
       lfdrr::DetectorModel placed = model;
       placed.couchTop = lfdrr::CouchTopBelow(ct);
@@ -620,13 +843,8 @@ main(int argc, char * argv[])
           {
             const auto t0 = std::chrono::steady_clock::now();
             auto       slabGeometry = itk::LightSlabGeometry::New();
-            slabGeometry->Fit(*data[v].geometry,
-                              ct,
-                              { { 5, 5, 5, 5, 5, 5 } },
-                              options.slab[0],
-                              options.slab[1],
-                              options.slab[2],
-                              options.slab[3]);
+            slabGeometry->Fit(
+              *data[v].geometry, ct, options.range, options.slab[0], options.slab[1], options.slab[2], options.slab[3]);
             auto filter = itk::LightSlabImageFilter<CTType>::New();
             filter->SetInput(ct);
             filter->SetSlabGeometry(slabGeometry);
@@ -634,9 +852,18 @@ main(int argc, char * argv[])
             filter->Update();
             data[v].slab = filter->GetSlab();
             slabTimes += (v ? ", " : "") + Fixed(SecondsSince(t0), 1) + " s";
+            if (options.starts)
+            {
+              const auto & n = slabGeometry->GetSize();
+              const auto   psnr = SlabFidelity(ct, data[v], options, 10);
+              slabTimes += " (" + std::to_string(n[0]) + "×" + std::to_string(n[1]) + " × " + std::to_string(n[2]) +
+                           "×" + std::to_string(n[3]) + ", " + Fixed(slabGeometry->GetNumberOfBytes() / 1048576.0, 0) +
+                           " MiB; PSNR against the ray cast at 10 poses in the range: min " + Fixed(psnr.first, 1) +
+                           " dB, mean " + Fixed(psnr.second, 1) + " dB)";
+            }
             std::cerr << file << " " << data[v].name << ": slab in " << SecondsSince(t0) << " s" << std::endl;
           }
-          for (unsigned int k = 0; k < options.poses; ++k)
+          for (unsigned int k = 0; k < poses.size(); ++k)
           {
             data[v].clean.push_back(lfdrr::RenderPlastimatch(path, ct, *data[v].geometry, poses[k], work.path));
             data[v].detector.push_back(lfdrr::SimulateDetector(
@@ -657,6 +884,11 @@ main(int argc, char * argv[])
           sets.push_back({ &data[1] });
         }
         std::vector<Record> records;
+        if (options.starts)
+        {
+          RunCaptureRange(options, file, pair, sets, ct, targets, poses, start, csvFile, out, slabTimes);
+          continue;
+        }
         for (const bool detector : { true, false })
         {
           if (!detector && !options.clean)
@@ -674,8 +906,7 @@ main(int argc, char * argv[])
                 const unsigned int count = method == "rc" ? std::min(options.rcPoses, options.poses) : options.poses;
                 for (unsigned int k = 0; k < count; ++k)
                 {
-                  Record r =
-                    RegisterOnce(set, ct, targets, k, poses[k], detector, metric, method == "rc", options.threads);
+                  Record r = RegisterOnce(set, ct, targets, k, poses[k], detector, metric, method == "rc", options);
                   r.volume = file;
                   r.pair = pair;
                   r.radiographs = detector ? "detector" : "clean";

@@ -83,9 +83,15 @@ public:
   /** The default resolution: 32 x 32 focal samples, 256 x 256 virtual-plane samples (256 MiB). */
   static constexpr unsigned int DefaultFocalSize = 32;
   static constexpr unsigned int DefaultImageSize = 256;
+  /** A focal size of 0 asks Fit() for enough samples that their spacing is at most this (mm), from
+   * DefaultFocalSize to MaximumAutomaticFocalSize per axis: DefaultFocalSize for the paper's +/-5 mm / +/-5 deg,
+   * more for wider ranges, where the source moves farther (the interpolation blur grows with the spacing). */
+  static constexpr double       AutomaticFocalSpacing = 12.0;
+  static constexpr unsigned int MaximumAutomaticFocalSize = 64;
 
   /** Fits the planes to a projection geometry, the 8 corners of the CT's bounding box (world, mm) and a pose
-   * range (+/- per axis: mm, mm, mm, degrees, degrees, degrees). Throws if the CT reaches the focal plane. */
+   * range (+/- per axis: mm, mm, mm, degrees, degrees, degrees); a focal size of 0 is chosen (AutomaticFocalSpacing).
+   * Throws if the CT reaches the focal plane. */
   void
   Fit(const ProjectionGeometry & geometry, const std::array<PointType, 8> & ctCorners, const RangeType & range,
       unsigned int focalSizeU, unsigned int focalSizeV, unsigned int imageSizeS, unsigned int imageSizeT,

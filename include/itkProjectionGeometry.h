@@ -138,6 +138,12 @@ public:
   void
   Validate() const;
 
+  /** The same source and detector plane with pixels binned `factor` x `factor` (as a detector bins them):
+   * floor(n / factor) pixels per side, spacing times factor, pixel (0, 0) at the centre of the first block.
+   * The coarse levels of a registration's image pyramid. Throws for a factor of 0 or one that leaves no pixel. */
+  Pointer
+  MakeBinned(unsigned int factor) const;
+
   /** Throws unless the source lies outside the volume's voxels (a ray must start outside the CT). */
   void
   VerifySourceOutside(const ImageBase<3> * ct) const;

@@ -204,6 +204,8 @@ public:
     bool           collimator{ true };
     //! the similarity of the refinement run and the corrections; none: `similarity` throughout
     std::optional<SimilarityEnum> refinementSimilarity;
+    //! the image pyramid's binning factors, coarse to fine, ending in 1; empty: chosen from the range (GetLevels)
+    std::vector<unsigned int> shrinkFactors;
   };
   void
   SetSettings(const Settings & settings);
@@ -276,6 +278,27 @@ public:
   {
     return m_InitialPose;
   }
+  /** The image pyramid: binning factors of the radiographs and DRRs, coarse to fine, the last 1 (say {4, 2, 1});
+   * each level is a Powell run from the previous one's pose, with the step length and tolerance times its
+   * factor, on the radiographs binned factor x factor (ProjectionGeometry::MakeBinned: 16 times fewer pixels
+   * at 4) so the coarse levels are fast and see the large structures first. Empty (the default): GetLevels()
+   * chooses from the range. */
+  void
+  SetShrinkFactors(const std::vector<unsigned int> & factors)
+  {
+    m_ShrinkFactors = factors;
+    this->Modified();
+  }
+  const std::vector<unsigned int> &
+  GetShrinkFactors() const
+  {
+    return m_ShrinkFactors;
+  }
+  /** The levels Update() runs: the ShrinkFactors, or, when none are set, {1} for ranges within the paper's
+   * +/-5 mm / +/-5 deg and {4, 2, 1} beyond (docs/CONVENTIONS.md, capture range). Throws for factors that do not
+   * fall to 1 or that leave a radiograph less than 16 pixels on a side. */
+  std::vector<unsigned int>
+  GetLevels() const;
   itkSetMacro(StepTolerance, double);
   itkGetConstMacro(StepTolerance, double);
   itkSetMacro(ValueTolerance, double);
@@ -395,11 +418,20 @@ private:
    * collimated borders go to m_Results. */
   struct PreparedView
   {
+    ProjectionGeometry::ConstPointer   geometry;
     CTImageType::Pointer               fixed;
     ImageMaskSpatialObject<3>::Pointer mask;
+    RadiographType::ConstPointer       lineIntegrals; //!< the radiograph as line integrals, 2-D
+    std::vector<unsigned char>         use;           //!< per pixel: 1 where it enters the similarity
   };
   PreparedView
   PrepareView(unsigned int view);
+  /** A level of the pyramid: the view binned factor x factor; a block is used if all its pixels are. */
+  static PreparedView
+  BinView(const PreparedView & view, unsigned int factor);
+  /** The fixed image and (where some pixel is left out) the mask of a view, from its line integrals and use. */
+  static void
+  MakeFixedImageAndMask(PreparedView & view);
   /** The CT, or (light field only) a one-voxel stand-in at the isocenter (the moving image). */
   CTImageType::ConstPointer
   MakeMovingImage() const;
@@ -430,6 +462,7 @@ private:
   bool                          m_ParallelViews{ true };
   SimilarityEnum                m_Similarity{ SimilarityEnum::MutualInformation };
   std::optional<SimilarityEnum> m_RefinementSimilarity;
+  std::vector<unsigned int>     m_ShrinkFactors;
   RangeType                     m_Range{ { 5, 5, 5, 5, 5, 5 } };
   PoseType                      m_InitialPose{ { 0, 0, 0, 0, 0, 0 } };
   double                        m_StepTolerance{ 0.1 };

@@ -12,7 +12,8 @@ set(LightFieldDRR_SRCS
     itkLightSlabFileIO.cxx
     itkLightFieldDRRMemory.cxx
     itkDRRImageToImageMetric.cxx
-    itkRadiographRegistration.cxx)
+    itkRadiographRegistration.cxx
+    itkCaptureRangeProtocol.cxx)
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})
 # ITK's own itk_module_add_library links ITK modules only.
 target_link_libraries(LightFieldDRR PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)

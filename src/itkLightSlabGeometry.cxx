@@ -16,6 +16,8 @@
  *
  *=========================================================================*/
 #include "itkLightSlabGeometry.h"
+
+#include <algorithm>
 #include "itkCTVolumeReader.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkMath.h"
@@ -49,7 +51,7 @@ LightSlabGeometry::Fit(const ProjectionGeometry & geometry, const std::array<Poi
                        double virtualPlaneDistance)
 {
   geometry.Validate();
-  for (unsigned int n : { nu, nv, ns, nt })
+  for (unsigned int n : { nu == 0 ? 2u : nu, nv == 0 ? 2u : nv, ns, nt }) // 0 focal samples: chosen below
   {
     if (n < 2 || n > 4096)
     {
@@ -161,6 +163,16 @@ LightSlabGeometry::Fit(const ProjectionGeometry & geometry, const std::array<Poi
     }
   }
   m_Size = { { nu, nv, ns, nt } };
+  for (int k = 0; k < 2; ++k)
+  {
+    if (m_Size[k] == 0)
+    {
+      const double extent = 1.1 * (hi[k] - lo[k]);
+      m_Size[k] = static_cast<unsigned int>(std::clamp(std::ceil(extent / AutomaticFocalSpacing) + 1.0,
+                                                       static_cast<double>(DefaultFocalSize),
+                                                       static_cast<double>(MaximumAutomaticFocalSize)));
+    }
+  }
   for (int k = 0; k < 4; ++k)
   {
     const double pad = std::max(0.05 * (hi[k] - lo[k]), 1.0);

@@ -101,6 +101,28 @@ ProjectionGeometry::GetPixelCenter(double i, double j) const
   return m_DetectorOrigin + m_DetectorU * (i * m_DetectorSpacing[0]) + m_DetectorV * (j * m_DetectorSpacing[1]);
 }
 
+ProjectionGeometry::Pointer
+ProjectionGeometry::MakeBinned(unsigned int factor) const
+{
+  if (factor == 0 || m_DetectorSize[0] < factor || m_DetectorSize[1] < factor)
+  {
+    lfdrrExceptionMacro("cannot bin a " << m_DetectorSize[0] << "x" << m_DetectorSize[1] << " detector by " << factor);
+  }
+  auto binned = Self::New();
+  binned->SetSourcePoint(m_SourcePoint);
+  binned->SetDetectorU(m_DetectorU);
+  binned->SetDetectorV(m_DetectorV);
+  binned->SetIsocenter(m_Isocenter);
+  binned->SetDetectorSize({ { m_DetectorSize[0] / factor, m_DetectorSize[1] / factor } });
+  SpacingType spacing = m_DetectorSpacing;
+  spacing[0] *= factor;
+  spacing[1] *= factor;
+  binned->SetDetectorSpacing(spacing);
+  const double centre = 0.5 * (static_cast<double>(factor) - 1.0);
+  binned->SetDetectorOrigin(this->GetPixelCenter(centre, centre));
+  return binned;
+}
+
 ProjectionGeometry::PointType
 ProjectionGeometry::GetDetectorCenter() const
 {

@@ -306,14 +306,17 @@ RadiographRegistration::SetSettings(const Settings & settings)
   m_I0 = settings.i0;
   m_Collimator = settings.collimator;
   m_RefinementSimilarity = settings.refinementSimilarity;
+  m_ShrinkFactors = settings.shrinkFactors;
   this->Modified();
 }
 
 RadiographRegistration::Settings
 RadiographRegistration::GetSettings() const
 {
-  return { m_Similarity,          m_InitialPose,    m_Range, m_NumberOfThreads, m_StepTolerance, m_MaximumIterations,
-           m_NumberOfCorrections, m_RadiographType, m_I0,    m_Collimator };
+  return { m_Similarity,          m_InitialPose,          m_Range,
+           m_NumberOfThreads,     m_StepTolerance,        m_MaximumIterations,
+           m_NumberOfCorrections, m_RadiographType,       m_I0,
+           m_Collimator,          m_RefinementSimilarity, m_ShrinkFactors };
 }
 
 RadiographRegistration::MethodEnum
@@ -559,20 +562,107 @@ RadiographRegistration::PrepareView(unsigned int k)
   }
 
   PreparedView prepared;
-  prepared.fixed = MakeFixedImage(lineIntegrals, geometry);
-  const auto & fixed = prepared.fixed;
-  if (result.usedPixels < pixels)
+  prepared.geometry = view.geometry;
+  prepared.lineIntegrals = lineIntegrals;
+  prepared.use = std::move(use);
+  MakeFixedImageAndMask(prepared);
+  return prepared;
+}
+
+void
+RadiographRegistration::MakeFixedImageAndMask(PreparedView & view)
+{
+  view.fixed = MakeFixedImage(view.lineIntegrals, *view.geometry);
+  view.mask = nullptr;
+  if (std::find(view.use.begin(), view.use.end(), 0) != view.use.end())
   {
     auto maskImage = ImageMaskSpatialObject<3>::ImageType::New();
-    maskImage->CopyInformation(fixed);
-    maskImage->SetRegions(fixed->GetLargestPossibleRegion());
+    maskImage->CopyInformation(view.fixed);
+    maskImage->SetRegions(view.fixed->GetLargestPossibleRegion());
     maskImage->Allocate();
-    std::copy(use.begin(), use.end(), maskImage->GetBufferPointer());
-    prepared.mask = ImageMaskSpatialObject<3>::New();
-    prepared.mask->SetImage(maskImage);
-    prepared.mask->Update();
+    std::copy(view.use.begin(), view.use.end(), maskImage->GetBufferPointer());
+    view.mask = ImageMaskSpatialObject<3>::New();
+    view.mask->SetImage(maskImage);
+    view.mask->Update();
   }
-  return prepared;
+}
+
+RadiographRegistration::PreparedView
+RadiographRegistration::BinView(const PreparedView & view, unsigned int factor)
+{
+  PreparedView binned;
+  binned.geometry = view.geometry->MakeBinned(factor);
+  const auto & fine = view.geometry->GetDetectorSize();
+  const auto & coarse = binned.geometry->GetDetectorSize();
+  auto         image = RadiographType::New();
+  image->SetRegions(RadiographType::SizeType{ { coarse[0], coarse[1] } });
+  image->Allocate();
+  binned.use.assign(coarse[0] * coarse[1], 1);
+  const float * in = view.lineIntegrals->GetBufferPointer();
+  float *       out = image->GetBufferPointer();
+  // A block's mean, summed in a fixed order (deterministic); it is used only if all its pixels are, so that
+  // a collimated border or a mask's edge does not leak into the coarse similarity.
+  for (SizeValueType j = 0; j < coarse[1]; ++j)
+  {
+    for (SizeValueType i = 0; i < coarse[0]; ++i)
+    {
+      double        sum = 0.0;
+      unsigned char used = 1;
+      for (unsigned int b = 0; b < factor; ++b)
+      {
+        const SizeValueType row = (j * factor + b) * fine[0] + i * factor;
+        for (unsigned int a = 0; a < factor; ++a)
+        {
+          sum += in[row + a];
+          used = used && view.use[row + a];
+        }
+      }
+      out[j * coarse[0] + i] = static_cast<float>(sum / (factor * factor));
+      binned.use[j * coarse[0] + i] = used;
+    }
+  }
+  if (std::find(binned.use.begin(), binned.use.end(), 1) == binned.use.end())
+  {
+    lfdrrExceptionMacro("binned " << factor << "x" << factor << ", the mask and the collimated borders leave no pixel");
+  }
+  binned.lineIntegrals = image;
+  MakeFixedImageAndMask(binned);
+  return binned;
+}
+
+std::vector<unsigned int>
+RadiographRegistration::GetLevels() const
+{
+  std::vector<unsigned int> levels = m_ShrinkFactors;
+  if (levels.empty())
+  {
+    const bool wide = std::any_of(m_Range.begin(), m_Range.end(), [](double e) { return e > 5.0 + 1e-9; });
+    levels = wide ? std::vector<unsigned int>{ 4, 2, 1 } : std::vector<unsigned int>{ 1 };
+  }
+  for (std::size_t l = 0; l < levels.size(); ++l)
+  {
+    if (levels[l] == 0 || (l > 0 && levels[l] >= levels[l - 1]))
+    {
+      lfdrrExceptionMacro("the shrink factors must fall, from coarse to fine, and end in 1");
+    }
+  }
+  if (levels.back() != 1)
+  {
+    lfdrrExceptionMacro("the shrink factors must end in 1 (the radiographs themselves)");
+  }
+  for (const auto & view : m_Views)
+  {
+    if (view.geometry)
+    {
+      const auto & size = view.geometry->GetDetectorSize();
+      if (std::min(size[0], size[1]) / levels.front() < 16)
+      {
+        lfdrrExceptionMacro("shrink factor " << levels.front() << " leaves a " << size[0] << "x" << size[1]
+                                             << " radiograph less than 16 pixels on a side");
+      }
+    }
+  }
+  return levels;
 }
 
 RadiographRegistration::CTImageType::Pointer
@@ -655,7 +745,7 @@ RadiographRegistration::MakeMultiViewMetric(const std::vector<PreparedView> &   
   for (std::size_t k = 0; k < m_Views.size(); ++k)
   {
     auto similarity = MetricType::New();
-    similarity->SetGeometry(m_Views[k].geometry);
+    similarity->SetGeometry(prepared[k].geometry);
     similarity->SetSimilarity(m_Similarity);
     if (prepared[k].mask)
     {
@@ -789,6 +879,7 @@ void
 RadiographRegistration::Update()
 {
   this->VerifyInputs();
+  const auto levels = this->GetLevels();
   m_Results.assign(m_Views.size(), ViewResult{});
   std::vector<PreparedView> prepared;
   for (unsigned int k = 0; k < m_Views.size(); ++k)
@@ -799,52 +890,80 @@ RadiographRegistration::Update()
   auto transform = TransformType::New();
   transform->SetComputeZYX(true);
   transform->SetCenter(m_Views[0].geometry->GetIsocenter());
-  std::vector<InterpolatorType::Pointer> interpolators;
-  const auto                             similarity = this->MakeMultiViewMetric(prepared, interpolators);
   this->ConfigureOptimizer();
-
-  auto       registration = RegistrationMethodType::New();
-  const auto penalised = this->MakePenalisedMetric(similarity);
-  registration->SetMetric(penalised);
-  registration->SetOptimizer(m_Optimizer);
-  registration->SetTransform(transform);
-  // ImageRegistrationMethod takes one fixed image and interpolator: view 0's (the metric holds every view's).
-  registration->SetInterpolator(interpolators[0]);
-  registration->SetFixedImage(prepared[0].fixed);
-  registration->SetMovingImage(this->MakeMovingImage());
-  registration->SetFixedImageRegion(prepared[0].fixed->GetLargestPossibleRegion());
-  registration->SetInitialTransformParameters(ParametersFromPose(*m_Views[0].geometry, m_InitialPose));
+  const auto moving = this->MakeMovingImage();
+  // One level of the pyramid: its views' metric inside the penalty, in ImageRegistrationMethod, which takes one
+  // fixed image and interpolator: view 0's (the metric holds every view's).
+  struct Stage
+  {
+    std::vector<InterpolatorType::Pointer> interpolators;
+    MultiViewMetricType::Pointer           similarity;
+    PenalisedMetricType::Pointer           penalised;
+    RegistrationMethodType::Pointer        registration;
+  };
+  auto makeStage = [&](const std::vector<PreparedView> & views, const TransformType::ParametersType & initial) {
+    Stage stage;
+    stage.similarity = this->MakeMultiViewMetric(views, stage.interpolators);
+    stage.penalised = this->MakePenalisedMetric(stage.similarity);
+    stage.registration = RegistrationMethodType::New();
+    stage.registration->SetMetric(stage.penalised);
+    stage.registration->SetOptimizer(m_Optimizer);
+    stage.registration->SetTransform(transform);
+    stage.registration->SetInterpolator(stage.interpolators[0]);
+    stage.registration->SetFixedImage(views[0].fixed);
+    stage.registration->SetMovingImage(moving);
+    stage.registration->SetFixedImageRegion(views[0].fixed->GetLargestPossibleRegion());
+    stage.registration->SetInitialTransformParameters(initial);
+    return stage;
+  };
   const auto start = std::chrono::steady_clock::now();
   m_NumberOfIterations = 0;
   m_NumberOfEvaluations = 0;
   m_NumberOfCorrectionRounds = 0;
-  auto run = [&](double stepLength, double stepTolerance) {
+  auto runStage = [&](Stage & stage, double stepLength, double stepTolerance) {
     m_Optimizer->SetStepLength(stepLength);
     m_Optimizer->SetStepTolerance(stepTolerance);
-    registration->Update(); // Initialize() starts the metric's count again
-    registration->SetInitialTransformParameters(registration->GetLastTransformParameters());
+    stage.registration->Update(); // Initialize() starts the metric's count again
+    stage.registration->SetInitialTransformParameters(stage.registration->GetLastTransformParameters());
     m_NumberOfIterations += m_Optimizer->GetCurrentIteration();
-    m_NumberOfEvaluations += similarity->GetNumberOfEvaluations();
+    m_NumberOfEvaluations += stage.similarity->GetNumberOfEvaluations();
   };
+  Stage stage;
   try
   {
-    run(m_StepLength, m_StepTolerance);
+    TransformType::ParametersType parameters = ParametersFromPose(*m_Views[0].geometry, m_InitialPose);
+    // The coarse levels: binned radiographs and DRRs, steps and tolerances times the factor.
+    for (std::size_t l = 0; l + 1 < levels.size(); ++l)
+    {
+      std::vector<PreparedView> binned;
+      for (const auto & view : prepared)
+      {
+        binned.push_back(BinView(view, levels[l]));
+      }
+      Stage coarse = makeStage(binned, parameters);
+      runStage(coarse, m_StepLength * levels[l], m_StepTolerance * levels[l]);
+      parameters = coarse.registration->GetLastTransformParameters();
+    }
+    stage = makeStage(prepared, parameters);
+    runStage(stage, m_StepLength, m_StepTolerance);
     if (m_RefinementSimilarity && *m_RefinementSimilarity != m_Similarity)
     {
       // The refinement's measure from here on: each view's, and the penalty's supremum with it.
-      for (unsigned int k = 0; k < similarity->GetNumberOfViews(); ++k)
+      for (unsigned int k = 0; k < stage.similarity->GetNumberOfViews(); ++k)
       {
-        similarity->GetViewMetric(k)->SetSimilarity(*m_RefinementSimilarity);
+        stage.similarity->GetViewMetric(k)->SetSimilarity(*m_RefinementSimilarity);
       }
-      penalised->SetSupremumOfMetric(similarity->GetSupremum());
+      stage.penalised->SetSupremumOfMetric(stage.similarity->GetSupremum());
     }
     if (m_RefinementStepTolerance > 0.0)
     {
-      run(m_RefinementStepLength, m_RefinementStepTolerance);
+      runStage(stage, m_RefinementStepLength, m_RefinementStepTolerance);
     }
     if (this->GetMethod() == MethodEnum::CorrectedLightField)
     {
-      this->CorrectByRayCasts(registration, similarity, transform, run);
+      this->CorrectByRayCasts(stage.registration, stage.similarity, transform, [&](double step, double tolerance) {
+        runStage(stage, step, tolerance);
+      });
     }
   }
   catch (const ExceptionObject & e)
@@ -852,15 +971,16 @@ RadiographRegistration::Update()
     lfdrrExceptionMacro(std::string("registration failed: ") + e.GetDescription());
   }
   m_Seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  transform->SetParameters(registration->GetLastTransformParameters());
+  const auto found = stage.registration->GetLastTransformParameters();
+  transform->SetParameters(found);
   m_Pose = PoseFromTransform(transform);
   m_Cost = m_Optimizer->GetCurrentCost();
   // The DRRs and similarities at the result (one more render per view, not counted).
-  similarity->GetValue(registration->GetLastTransformParameters());
+  stage.similarity->GetValue(found);
   for (unsigned int k = 0; k < m_Views.size(); ++k)
   {
-    auto * view = similarity->GetViewMetric(k);
-    m_Results[k].similarity = -similarity->GetLastViewValue(k);
+    auto * view = stage.similarity->GetViewMetric(k);
+    m_Results[k].similarity = -stage.similarity->GetLastViewValue(k);
     m_Results[k].finalDRR = RadiographType::New();
     m_Results[k].finalDRR->Graft(const_cast<RadiographType *>(view->GetLastDRR()));
   }
@@ -907,6 +1027,12 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   six("Range: ", m_Range);
   os << indent;
   six("InitialPose: ", m_InitialPose);
+  os << indent << "ShrinkFactors:";
+  for (unsigned int f : m_ShrinkFactors)
+  {
+    os << " " << f;
+  }
+  os << (m_ShrinkFactors.empty() ? " (from the range)" : "") << std::endl;
   os << indent << "StepTolerance: " << m_StepTolerance << std::endl;
   os << indent << "ValueTolerance: " << m_ValueTolerance << std::endl;
   os << indent << "StepLength: " << m_StepLength << std::endl;

@@ -19,6 +19,7 @@
 #include "lfdrrCommon.h"
 #include "lfdrrPictures.h"
 
+#include "itkCaptureRangeProtocol.h"
 #include "itkPlastimatchProjector.h"
 #include "itkRadiographRegistration.h"
 #include "itkRayCastDRRImageFilter.h"
@@ -45,6 +46,7 @@ struct Row
   PoseType    exact, found;
   double      xi, mtre, seconds;
   std::size_t evaluations;
+  double      initialMTRE; //!< the capture range protocol's start; NaN: registered from the nominal pose
 };
 
 std::string
@@ -85,6 +87,8 @@ AddEvaluateCommand(CLI::App & app)
     std::string              plastimatch = "auto";
     int                      threads = 0;
     unsigned                 corrections = 4;
+    unsigned                 starts = 0;
+    std::string              startMTRE = "0:20";
   };
   auto   o = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -92,7 +96,11 @@ AddEvaluateCommand(CLI::App & app)
     "The paper's Table 3: radiographs rendered at seeded random poses within +/- the range (and two on its "
     "boundary), by our ray caster and, where installed, by plastimatch; each registered from the nominal pose "
     "with every metric and method, with every view (--geometry repeated) at once and with each view alone; a "
-    "Markdown summary (xi, per-axis errors, mTRE, success rate, time, DRRs) and a CSV of every registration.");
+    "Markdown summary (xi, per-axis errors, mTRE, success rate, time, DRRs) and a CSV of every registration. "
+    "With --starts, the capture range protocol of van de Kraats et al. (2005) instead: --poses true poses in "
+    "+/- half the range, N starting poses at initial mTRE spread over --start-mtre (start k from true pose k mod "
+    "--poses), and per 2 mm bin of initial mTRE the success rate (final mTRE < 2 mm and < 1 mm), median final "
+    "mTRE, time and DRRs, and the capture range (>= 95 % per bin).");
   cmd->add_option("--ct", o->ct, "CT volume (file or DICOM folder)")->required();
   cmd
     ->add_option("--geometry",
@@ -103,12 +111,20 @@ AddEvaluateCommand(CLI::App & app)
   cmd
     ->add_option("--slab",
                  o->slabs,
-                 "Light slab of each --geometry, in their order, for the light-field rows (default: computed at "
-                 "16x16 x 256x256)")
+                 "Light slab of each --geometry, in their order, for the light-field rows (default: computed for the "
+                 "range, focal size auto x 256x256)")
     ->take_all();
   cmd->add_option("--poses", o->poses, "Random poses")->capture_default_str()->check(CLI::Range(1, 10000));
   cmd->add_option("--seed", o->seed, "Seed of the random poses and noise")->capture_default_str();
   cmd->add_option("--range", o->range, "Pose range +/- (mm, degrees)")->capture_default_str();
+  cmd
+    ->add_option("--starts",
+                 o->starts,
+                 "The capture range protocol: this many starting poses (0: off; registrations from the nominal pose)")
+    ->capture_default_str()
+    ->check(CLI::Range(0u, 100000u));
+  cmd->add_option("--start-mtre", o->startMTRE, "The protocol's initial mTRE interval A:B (mm), 0 <= A < B")
+    ->capture_default_str();
   cmd->add_option("--noise", o->noise, "Gaussian noise added to each radiograph, sd as a fraction of its range")
     ->capture_default_str()
     ->check(FiniteRange(0.0, 1.0));
@@ -128,7 +144,10 @@ AddEvaluateCommand(CLI::App & app)
   auto * threads = cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
   cmd->add_option("-o,--output", o->output, "Markdown summary (.md)")->required();
   cmd->add_option("--csv", o->csv, "CSV of every registration (.csv)");
-  cmd->add_option("--plot", o->plot, "Also draw xi per case and the median times with VTK (.png; needs an X display)");
+  cmd->add_option("--plot",
+                  o->plot,
+                  "Also draw xi per case and the median times, or with --starts the success rate against the initial "
+                  "mTRE, with VTK (.png; needs an X display)");
   cmd->callback([o, threads]() {
     CheckOutputPath(o->output, { ".md" }, "--output");
     if (!o->plot.empty())
@@ -169,7 +188,17 @@ AddEvaluateCommand(CLI::App & app)
     }
     const auto methods = split(o->methods, { "lf", "lfc", "rc" }, "--methods");
     const auto range = ParseRange(o->range, "--range");
-    const int  nThreads =
+    const auto interval =
+      ParseNumbers(o->startMTRE.find(':') == std::string::npos ? std::string("x")
+                                                               : o->startMTRE.substr(0, o->startMTRE.find(':')) + "," +
+                                                                   o->startMTRE.substr(o->startMTRE.find(':') + 1),
+                   2,
+                   "--start-mtre");
+    if (!(interval[0] >= 0.0 && interval[1] > interval[0]))
+    {
+      throw Error("--start-mtre: needs A:B with 0 <= A < B (mm), not " + o->startMTRE);
+    }
+    const int nThreads =
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(o->threads, "--threads") : 0);
     std::vector<itk::ProjectionGeometry::Pointer> geometries;
     for (const auto & path : o->geometries)
@@ -190,7 +219,7 @@ AddEvaluateCommand(CLI::App & app)
         }
         else
         {
-          slabs[v] = ComputeSlab(ct, *geometries[v], range, { { 16, 16, 256, 256 } }, nThreads);
+          slabs[v] = ComputeSlab(ct, *geometries[v], range, { { 0, 0, 256, 256 } }, nThreads);
         }
       }
     }
@@ -198,18 +227,48 @@ AddEvaluateCommand(CLI::App & app)
     std::mt19937                           rng(o->seed);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     std::vector<PoseType>                  poses;
+    // The capture range protocol's true poses lie in half the range, leaving room for the starts around them.
+    const double scale = o->starts ? 0.5 : 1.0;
     for (int k = 0; k < o->poses; ++k)
     {
       PoseType p;
       for (int a = 0; a < 6; ++a)
       {
-        p[a] = range[a] * unit(rng);
+        p[a] = scale * range[a] * unit(rng);
       }
       poses.push_back(p);
     }
-    poses.push_back({ { range[0], -0.5 * range[1], 0.3 * range[2], -range[3], 0.2 * range[4], 0.5 * range[5] } });
-    poses.push_back({ { -0.4 * range[0], 0.6 * range[1], -range[2], 0.3 * range[3], range[4], -range[5] } });
+    if (!o->starts)
+    {
+      poses.push_back({ { range[0], -0.5 * range[1], 0.3 * range[2], -range[3], 0.2 * range[4], 0.5 * range[5] } });
+      poses.push_back({ { -0.4 * range[0], 0.6 * range[1], -range[2], 0.3 * range[3], range[4], -range[5] } });
+    }
     const auto points = itk::RadiographRegistration::TargetPoints(ct);
+    auto       protocol = itk::CaptureRangeProtocol::New();
+    protocol->SetGeometry(geometries[0]);
+    protocol->SetTargetPoints(points);
+    protocol->SetRange(range);
+    protocol->SetLowestInitialMTRE(interval[0]);
+    protocol->SetHighestInitialMTRE(interval[1]);
+    protocol->SetSeed(o->seed);
+    // Per true pose, its starts: start j from pose j mod --poses, at the j-th initial mTRE.
+    std::vector<std::vector<std::pair<double, PoseType>>> starts(poses.size());
+    if (o->starts)
+    {
+      const auto mtres = protocol->MakeInitialMTREs(o->starts);
+      for (unsigned j = 0; j < o->starts; ++j)
+      {
+        const std::size_t k = j % poses.size();
+        starts[k].emplace_back(mtres[j], protocol->MakeStartingPose(poses[k], mtres[j], j));
+      }
+    }
+    else
+    {
+      for (auto & s : starts)
+      {
+        s.emplace_back(std::nan(""), PoseType{ { 0, 0, 0, 0, 0, 0 } });
+      }
+    }
 
     bool        plastimatch = o->plastimatch != "off" && itk::PlastimatchProjector::IsAvailable();
     std::string skipped;
@@ -294,50 +353,60 @@ AddEvaluateCommand(CLI::App & app)
           {
             for (const auto & method : methods)
             {
-              auto r = itk::RadiographRegistration::New();
-              for (std::size_t v : set)
+              for (const auto & [initialMTRE, initial] : starts[k])
               {
-                itk::RadiographRegistration::View view;
-                view.radiograph = images[v];
-                view.geometry = geometries[v];
-                view.name = o->geometries[v];
-                if (method != "rc")
+                auto r = itk::RadiographRegistration::New();
+                for (std::size_t v : set)
                 {
-                  view.slab = slabs[v];
+                  itk::RadiographRegistration::View view;
+                  view.radiograph = images[v];
+                  view.geometry = geometries[v];
+                  view.name = o->geometries[v];
+                  if (method != "rc")
+                  {
+                    view.slab = slabs[v];
+                  }
+                  r->AddView(view);
                 }
-                r->AddView(view);
+                r->SetRange(range);
+                r->SetInitialPose(initial);
+                r->SetNumberOfThreads(nThreads);
+                itk::RadiographRegistration::SimilarityEnum                similarity;
+                std::optional<itk::RadiographRegistration::SimilarityEnum> refinement;
+                itk::RadiographRegistration::ParseMetricName(metric, similarity, refinement);
+                r->SetSimilarity(similarity);
+                r->SetRefinementSimilarity(refinement);
+                if (method != "lf")
+                {
+                  r->SetCT(ct); // the ray caster, or the light field's correction
+                }
+                r->SetNumberOfCorrections(o->corrections);
+                r->Update();
+                Row row{ static_cast<int>(k),
+                         renderer,
+                         setName,
+                         metric,
+                         method,
+                         poses[k],
+                         r->GetPose(),
+                         0,
+                         0,
+                         r->GetSeconds(),
+                         r->GetNumberOfEvaluations(),
+                         initialMTRE };
+                row.xi = itk::RadiographRegistration::TotalError(row.exact, row.found, range);
+                row.mtre = itk::RadiographRegistration::MeanTargetRegistrationError(
+                  *geometries[0], row.exact, row.found, points);
+                rows.push_back(row);
+                std::cout << "pose " << k + 1 << "/" << poses.size() << " " << renderer << " " << setName << " "
+                          << metric << " " << method << ": ";
+                if (o->starts)
+                {
+                  std::cout << "initial mTRE " << std::fixed << std::setprecision(2) << initialMTRE << " mm, ";
+                }
+                std::cout << "xi " << std::fixed << std::setprecision(2) << row.xi << " %, mTRE " << row.mtre << " mm, "
+                          << row.seconds << " s" << std::endl;
               }
-              r->SetRange(range);
-              r->SetNumberOfThreads(nThreads);
-              itk::RadiographRegistration::SimilarityEnum                similarity;
-              std::optional<itk::RadiographRegistration::SimilarityEnum> refinement;
-              itk::RadiographRegistration::ParseMetricName(metric, similarity, refinement);
-              r->SetSimilarity(similarity);
-              r->SetRefinementSimilarity(refinement);
-              if (method != "lf")
-              {
-                r->SetCT(ct); // the ray caster, or the light field's correction
-              }
-              r->SetNumberOfCorrections(o->corrections);
-              r->Update();
-              Row row{ static_cast<int>(k),
-                       renderer,
-                       setName,
-                       metric,
-                       method,
-                       poses[k],
-                       r->GetPose(),
-                       0,
-                       0,
-                       r->GetSeconds(),
-                       r->GetNumberOfEvaluations() };
-              row.xi = itk::RadiographRegistration::TotalError(row.exact, row.found, range);
-              row.mtre =
-                itk::RadiographRegistration::MeanTargetRegistrationError(*geometries[0], row.exact, row.found, points);
-              rows.push_back(row);
-              std::cout << "pose " << k + 1 << "/" << poses.size() << " " << renderer << " " << setName << " " << metric
-                        << " " << method << ": xi " << std::fixed << std::setprecision(2) << row.xi << " %, "
-                        << row.seconds << " s" << std::endl;
             }
           }
         }
@@ -380,6 +449,35 @@ AddEvaluateCommand(CLI::App & app)
          << ", " << axis[5] << " | " << MedianOf(mtre) << " | " << MedianOf(seconds) << " | " << std::setprecision(0)
          << MedianOf(evaluations) << " |\n";
     }
+    std::vector<CaptureRangeCurve> curves;
+    if (o->starts)
+    {
+      md << "\n## Capture range (van de Kraats et al. 2005): " << o->starts << " starts, initial mTRE " << interval[0]
+         << " to " << interval[1] << " mm, around " << poses.size() << " true poses\n";
+      for (const auto & [key, group] : groups)
+      {
+        std::vector<itk::CaptureRangeProtocol::Trial> trials;
+        for (const Row * r : group)
+        {
+          trials.push_back({ r->initialMTRE, r->mtre, r->seconds, r->evaluations });
+        }
+        const auto  bins = protocol->MakeBins(trials);
+        const Row * r = group.front();
+        const auto  name = r->renderer + ", " + r->views + ", " + MetricName(r->metric) + ", " + MethodName(r->method);
+        md << "\n### " << name << "\n\n" << protocol->ToMarkdown(bins);
+        CaptureRangeCurve curve{ name, {}, {}, {} };
+        for (const auto & bin : bins)
+        {
+          if (bin.cases)
+          {
+            curve.centres.push_back(0.5 * (bin.low + bin.high));
+            curve.success2.push_back(100.0 * bin.successes[0] / bin.cases);
+            curve.success1.push_back(100.0 * bin.successes[1] / bin.cases);
+          }
+        }
+        curves.push_back(curve);
+      }
+    }
     if (!skipped.empty())
     {
       md << "\n" << skipped << "\n";
@@ -398,7 +496,7 @@ AddEvaluateCommand(CLI::App & app)
         std::ofstream out(temporary);
         out << "pose,renderer,views,metric,method,exact_tx,exact_ty,exact_tz,exact_rx,exact_ry,exact_rz,found_tx,found_"
                "ty,"
-               "found_tz,found_rx,found_ry,found_rz,xi_percent,mtre_mm,seconds,evaluations\n";
+               "found_tz,found_rx,found_ry,found_rz,xi_percent,mtre_mm,seconds,evaluations,initial_mtre_mm\n";
         out << std::setprecision(9);
         for (const auto & r : rows)
         {
@@ -411,7 +509,12 @@ AddEvaluateCommand(CLI::App & app)
           {
             out << "," << v;
           }
-          out << "," << r.xi << "," << r.mtre << "," << r.seconds << "," << r.evaluations << "\n";
+          out << "," << r.xi << "," << r.mtre << "," << r.seconds << "," << r.evaluations << ",";
+          if (o->starts)
+          {
+            out << r.initialMTRE;
+          }
+          out << "\n";
         }
         if (!out.flush())
         {
@@ -419,7 +522,11 @@ AddEvaluateCommand(CLI::App & app)
         }
       });
     }
-    if (!o->plot.empty())
+    if (!o->plot.empty() && o->starts)
+    {
+      PlotCaptureRange(curves, o->plot);
+    }
+    else if (!o->plot.empty())
     {
       std::vector<EvaluationCase> cases;
       for (const auto & r : rows)

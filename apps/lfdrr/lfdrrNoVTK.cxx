@@ -49,6 +49,12 @@ PlotEvaluation(const std::vector<EvaluationCase> &, const std::string &)
 }
 
 void
+PlotCaptureRange(const std::vector<CaptureRangeCurve> &, const std::string &)
+{
+  NoVTK("--plot");
+}
+
+void
 AddShowGeometryCommand(CLI::App & app)
 {
   auto * cmd = app.add_subcommand("show-geometry", "A VTK picture of the case (not available: built without VTK)");

@@ -52,6 +52,17 @@ void
 PlotEvaluation(const std::vector<EvaluationCase> & cases, const std::string & path);
 
 /** The subcommand `lfdrr show-geometry`. */
+/** A curve of the capture range protocol: per bin of initial mTRE (its centre, mm), the success rate (%) at
+ * final mTRE < 2 mm and < 1 mm. */
+struct CaptureRangeCurve
+{
+  std::string         group;
+  std::vector<double> centres, success2, success1;
+};
+
+void
+PlotCaptureRange(const std::vector<CaptureRangeCurve> & curves, const std::string & path);
+
 void
 AddShowGeometryCommand(CLI::App & app);
 } // namespace lfdrr

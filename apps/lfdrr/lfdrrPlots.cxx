@@ -147,4 +147,24 @@ PlotEvaluation(const std::vector<EvaluationCase> & cases, const std::string & pa
   times.xRange = { { 0.5, groups.size() + 0.5 } };
   WritePlots({ errors, times }, 2, 1400, 560, path);
 }
+
+void
+PlotCaptureRange(const std::vector<CaptureRangeCurve> & curves, const std::string & path)
+{
+  PlotPanel strict, loose;
+  loose.title = "success (final mTRE < 2 mm)";
+  strict.title = "success (final mTRE < 1 mm)";
+  for (auto * panel : { &loose, &strict })
+  {
+    panel->xTitle = "initial mTRE (mm)";
+    panel->yTitle = "success (%)";
+  }
+  loose.legend = true;
+  for (const auto & c : curves)
+  {
+    loose.series.push_back({ c.group, c.centres, c.success2 });
+    strict.series.push_back({ c.group, c.centres, c.success1 });
+  }
+  WritePlots({ loose, strict }, 2, 1400, 560, path);
+}
 } // namespace lfdrr

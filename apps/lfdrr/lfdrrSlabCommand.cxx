@@ -33,7 +33,7 @@ AddSlabCommand(CLI::App & app)
     std::string ct;
     std::string geometry;
     std::string range = "5,5,5,5,5,5";
-    std::string focalSize = "32x32";
+    std::string focalSize = "auto";
     std::string imageSize = "256x256";
     double      virtualPlane = 0.0;
     int         threads = 0;
@@ -52,7 +52,12 @@ AddSlabCommand(CLI::App & app)
   cmd->add_option("--geometry", options->geometry, "Projection geometry (JSON) of the DRRs to render")->required();
   cmd->add_option("--range", options->range, "Pose range +/- tx,ty,tz,rx,ry,rz (mm, degrees) the slab must cover")
     ->capture_default_str();
-  cmd->add_option("--focal-size", options->focalSize, "Focal-plane samples NUxNV")->capture_default_str();
+  cmd
+    ->add_option("--focal-size",
+                 options->focalSize,
+                 "Focal-plane samples NUxNV, or auto: spacing at most 12 mm, 32 to 64 per side (32x32 for +/-5 mm / "
+                 "5 deg, more for wider ranges)")
+    ->capture_default_str();
   cmd->add_option("--image-size", options->imageSize, "Virtual-image-plane samples NSxNT")->capture_default_str();
   cmd->add_option("--virtual-plane",
                   options->virtualPlane,
@@ -74,9 +79,11 @@ AddSlabCommand(CLI::App & app)
         throw Error("--range: each value must be from 0 to 90 (mm, degrees)");
       }
     }
-    const auto focal = ParseSize(options->focalSize, "--focal-size", 4096);
+    const bool autoFocal = options->focalSize == "auto";
+    const auto focal =
+      autoFocal ? std::array<unsigned int, 2>{ { 0, 0 } } : ParseSize(options->focalSize, "--focal-size", 4096);
     const auto image = ParseSize(options->imageSize, "--image-size", 4096);
-    if (focal[0] < 2 || focal[1] < 2 || image[0] < 2 || image[1] < 2)
+    if ((!autoFocal && (focal[0] < 2 || focal[1] < 2)) || image[0] < 2 || image[1] < 2)
     {
       throw Error("--focal-size and --image-size need at least 2 samples per side");
     }
