@@ -526,6 +526,7 @@ SlabFidelity(const CTType * ct, const ViewData & view, const Options & options, 
   auto rayCast = itk::RayCastDRRImageFilter<CTType, lfdrr::DetectorImageType>::New();
   rayCast->SetInput(ct);
   rayCast->SetGeometry(view.geometry);
+  rayCast->ConvertHUToAttenuationOn(); // as the slab's samples
   rayCast->SetNumberOfThreads(options.threads);
   auto field = itk::LightFieldImageFilter<lfdrr::DetectorImageType>::New();
   field->SetInput(view.slab);
@@ -872,7 +873,7 @@ main(int argc, char * argv[])
               placed,
               NoiseSeed(options.seed, vi, k, static_cast<std::size_t>(std::lround(gantries[v] + 360.0)))));
           }
-          std::cerr << file << " " << data[v].name << ": " << options.poses << " radiographs simulated" << std::endl;
+          std::cerr << file << " " << data[v].name << ": " << poses.size() << " radiographs simulated" << std::endl;
         }
 
         std::vector<std::vector<const ViewData *>> sets;

@@ -295,10 +295,16 @@ public:
     return m_ShrinkFactors;
   }
   /** The levels Update() runs: the ShrinkFactors, or, when none are set, {1} for ranges within the paper's
-   * +/-5 mm / +/-5 deg and {4, 2, 1} beyond (docs/CONVENTIONS.md, capture range). Throws for factors that do not
-   * fall to 1 or that leave a radiograph less than 16 pixels on a side. */
+   * +/-5 mm / +/-5 deg and {4, 2, 1} beyond (docs/CONVENTIONS.md, capture range), without the factors that would
+   * leave a radiograph less than 16 pixels on a side. Throws for set factors that do not fall to 1 or that leave
+   * a radiograph less than 16 pixels on a side. */
   std::vector<unsigned int>
   GetLevels() const;
+  /** "auto" (none: GetLevels chooses) or factors joined by commas, "4,2,1"; throws unless they fall to 1. */
+  static std::vector<unsigned int>
+  ParseShrinkFactors(const std::string & text);
+  static void
+  VerifyShrinkFactors(const std::vector<unsigned int> & factors);
   itkSetMacro(StepTolerance, double);
   itkGetConstMacro(StepTolerance, double);
   itkSetMacro(ValueTolerance, double);
@@ -371,7 +377,8 @@ public:
   itkGetModifiableObjectMacro(Optimizer, PowellOptimizer);
 
   /** The result of the last Update() as one JSON object: pose, metric, method, (correction_rounds with slabs
-   * and the CT), cost, evaluations (DRRs, all views), iterations, seconds, initial_pose, range, radiograph_type and
+   * and the CT), cost, evaluations (DRRs, all views), iterations, seconds, initial_pose, range, pyramid (the
+   * levels' factors), radiograph_type and
    * views (per view: radiograph, weight, similarity at the pose, pixels_used, collimator_borders, i0 for
    * intensities); with a true pose also true_pose and xi_percent. What the front ends write and return. */
   std::string
@@ -463,6 +470,7 @@ private:
   SimilarityEnum                m_Similarity{ SimilarityEnum::MutualInformation };
   std::optional<SimilarityEnum> m_RefinementSimilarity;
   std::vector<unsigned int>     m_ShrinkFactors;
+  std::vector<unsigned int>     m_Levels; //!< the last Update()'s
   RangeType                     m_Range{ { 5, 5, 5, 5, 5, 5 } };
   PoseType                      m_InitialPose{ { 0, 0, 0, 0, 0, 0 } };
   double                        m_StepTolerance{ 0.1 };

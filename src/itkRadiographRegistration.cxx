@@ -27,6 +27,9 @@
 #include <algorithm>
 
 #include <chrono>
+#include <cstdlib>
+#include <sstream>
+#include <limits>
 #include <functional>
 #include <cmath>
 
@@ -368,6 +371,7 @@ RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
   result["seconds"] = m_Seconds;
   result["initial_pose"] = m_InitialPose;
   result["range"] = m_Range;
+  result["pyramid"] = m_Levels;
   result["radiograph_type"] = RadiographRegistrationEnums::ToShortName(m_RadiographType);
   nlohmann::json views = nlohmann::json::array();
   for (std::size_t k = 0; k < m_Views.size() && k < m_Results.size(); ++k)
@@ -630,26 +634,71 @@ RadiographRegistration::BinView(const PreparedView & view, unsigned int factor)
   return binned;
 }
 
+void
+RadiographRegistration::VerifyShrinkFactors(const std::vector<unsigned int> & factors)
+{
+  for (std::size_t l = 0; l < factors.size(); ++l)
+  {
+    if (factors[l] == 0 || (l > 0 && factors[l] >= factors[l - 1]))
+    {
+      lfdrrExceptionMacro("the shrink factors must fall, from coarse to fine, and end in 1");
+    }
+  }
+  if (factors.empty() || factors.back() != 1)
+  {
+    lfdrrExceptionMacro("the shrink factors must end in 1 (the radiographs themselves)");
+  }
+}
+
+std::vector<unsigned int>
+RadiographRegistration::ParseShrinkFactors(const std::string & text)
+{
+  std::vector<unsigned int> factors;
+  if (text == "auto")
+  {
+    return factors;
+  }
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+  {
+    char *              end = nullptr;
+    const unsigned long f = std::strtoul(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || item[0] == '-' || f > 64)
+    {
+      lfdrrExceptionMacro("'" << item << "' is not a shrink factor (a whole number from 1 to 64)");
+    }
+    factors.push_back(static_cast<unsigned int>(f));
+  }
+  VerifyShrinkFactors(factors);
+  return factors;
+}
+
 std::vector<unsigned int>
 RadiographRegistration::GetLevels() const
 {
   std::vector<unsigned int> levels = m_ShrinkFactors;
   if (levels.empty())
   {
-    const bool wide = std::any_of(m_Range.begin(), m_Range.end(), [](double e) { return e > 5.0 + 1e-9; });
-    levels = wide ? std::vector<unsigned int>{ 4, 2, 1 } : std::vector<unsigned int>{ 1 };
-  }
-  for (std::size_t l = 0; l < levels.size(); ++l)
-  {
-    if (levels[l] == 0 || (l > 0 && levels[l] >= levels[l - 1]))
+    // Beyond the paper's range, 4 and 2 where they leave every radiograph 16 pixels a side or more.
+    const bool    wide = std::any_of(m_Range.begin(), m_Range.end(), [](double e) { return e > 5.0 + 1e-9; });
+    SizeValueType side = std::numeric_limits<SizeValueType>::max();
+    for (const auto & view : m_Views)
     {
-      lfdrrExceptionMacro("the shrink factors must fall, from coarse to fine, and end in 1");
+      if (view.geometry)
+      {
+        side = std::min({ side, view.geometry->GetDetectorSize()[0], view.geometry->GetDetectorSize()[1] });
+      }
     }
+    for (unsigned int f : { 4u, 2u })
+    {
+      if (wide && side / f >= 16)
+      {
+        levels.push_back(f);
+      }
+    }
+    levels.push_back(1);
   }
-  if (levels.back() != 1)
-  {
-    lfdrrExceptionMacro("the shrink factors must end in 1 (the radiographs themselves)");
-  }
+  VerifyShrinkFactors(levels);
   for (const auto & view : m_Views)
   {
     if (view.geometry)
@@ -880,6 +929,7 @@ RadiographRegistration::Update()
 {
   this->VerifyInputs();
   const auto levels = this->GetLevels();
+  m_Levels = levels;
   m_Results.assign(m_Views.size(), ViewResult{});
   std::vector<PreparedView> prepared;
   for (unsigned int k = 0; k < m_Views.size(); ++k)

@@ -73,6 +73,7 @@ AddRegisterCommand(CLI::App & app)
     std::string              collimator = "on";
     std::string              init = "0,0,0,0,0,0";
     std::string              range = "5,5,5,5,5,5";
+    std::string              pyramid = "auto";
     int                      threads = 0;
     // The Powell settings and correction rounds, bound to their options; metric, poses and threads are parsed in.
     itk::RadiographRegistration::Settings settings;
@@ -146,6 +147,12 @@ AddRegisterCommand(CLI::App & app)
     ->capture_default_str();
   cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slabs'")
     ->capture_default_str();
+  cmd
+    ->add_option("--pyramid",
+                 options->pyramid,
+                 "Image pyramid: binning factors coarse to fine ending in 1 (4,2,1), or auto: none within +/-5 mm / "
+                 "5 deg, 4,2,1 beyond")
+    ->capture_default_str();
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads for the DRRs (default: all cores)");
   cmd->add_option("--step-tolerance", options->settings.stepTolerance, "Powell's line tolerance, mm or degrees")
     ->capture_default_str()
@@ -211,6 +218,8 @@ AddRegisterCommand(CLI::App & app)
     ForOption("--metric", [&]() {
       itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
     });
+    ForOption("--pyramid",
+              [&]() { settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(options->pyramid); });
     const bool known = !options->truePose.empty();
     const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
     const int  nThreads =

@@ -236,6 +236,20 @@ Matrix()
                    "mzero.mha",
                    "positive" });
   rows.push_back({ "register_metric_word", regSlab + "--metric gd", "--metric", "gd" });
+  rows.push_back({ "register_pyramid_order", regSlab + "--pyramid 2,4,1", "--pyramid", "must fall" });
+  rows.push_back(
+    { "register_pyramid_word", regSlab + "--pyramid 4,two,1", "--pyramid", "'two' is not a shrink factor" });
+  rows.push_back({ "register_pyramid_end", regSlab + "--pyramid 4,2", "--pyramid", "end in 1" });
+  rows.push_back({ "evaluate_startmtre_order",
+                   "evaluate --ct ct.mha --geometry g.json --poses 1 --plastimatch off --starts 2 --start-mtre 5:2 "
+                   "-o out.md",
+                   "--start-mtre",
+                   "0 <= A < B" });
+  rows.push_back({ "evaluate_startmtre_word",
+                   "evaluate --ct ct.mha --geometry g.json --poses 1 --plastimatch off --starts 2 --start-mtre 0-20 "
+                   "-o out.md",
+                   "--start-mtre",
+                   "" });
   rows.push_back({ "evaluate_slab_count",
                    "evaluate --ct ct.mha --geometry g.json --geometry g90.json --slab s.nrrd --poses 1 --plastimatch "
                    "off -o out.md",

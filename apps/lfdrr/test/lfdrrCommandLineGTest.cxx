@@ -19,6 +19,10 @@
 // checked for a non-zero exit, a one-line message naming the file or option and the problem, and no output
 // file (nor a temporary one) left behind.
 #include "lfdrrCommandLineTest.h"
+
+#include <algorithm>
+
+#include <sstream>
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
 #include "itkPlastimatchProjector.h"
@@ -336,6 +340,49 @@ TEST_F(CommandLine, EvaluateWritesTheTable)
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 12) << csv;
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --metrics mi,ssd -o t.md", "--metrics", "ssd");
   ExpectRefused("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 0 -o t.md", "--poses", "");
+}
+
+// The capture range protocol: starts at known initial mTRE around the true poses, bins, capture range, plot data.
+TEST_F(CommandLine, EvaluateCaptureRange)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(
+    Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 32x24 --spacing 8 --ct ct.mha -o g90.json").status, 0);
+  const std::string range = "--range 10,10,10,8,8,8 ";
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json " + range + "--focal-size 8x8 --image-size 64x48 -o s.nrrd").status,
+            0);
+  ASSERT_EQ(
+    Run("slab --ct ct.mha --geometry g90.json " + range + "--focal-size 8x8 --image-size 64x48 -o s90.nrrd").status, 0);
+  const auto r =
+    Run("evaluate --ct ct.mha --geometry g.json --geometry g90.json --slab s.nrrd --slab s90.nrrd " + range +
+        "--poses 2 --starts 6 --start-mtre 0:6 --methods lf --metrics mi --plastimatch off -o cr.md --csv "
+        "cr.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto md = ReadText(dir + "/cr.md");
+  EXPECT_NE(md.find("## Capture range (van de Kraats et al. 2005): 6 starts, initial mTRE 0 to 6 mm, around 2 true "
+                    "poses"),
+            std::string::npos)
+    << md;
+  EXPECT_NE(md.find("### lfdrr, joint, MI, light field"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0–2 | 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 4–6 | 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Capture range (≥ 95 % per bin):"), std::string::npos) << md;
+  // Two views jointly and each alone, six starts each; every row carries its initial mTRE, spread over 0-6 mm.
+  const auto         csv = ReadText(dir + "/cr.csv");
+  std::size_t        rows = 0;
+  std::istringstream lines(csv);
+  std::string        line;
+  std::getline(lines, line);
+  EXPECT_NE(line.find(",initial_mtre_mm"), std::string::npos) << line;
+  std::vector<double> initial;
+  while (std::getline(lines, line))
+  {
+    ++rows;
+    initial.push_back(std::stod(line.substr(line.rfind(',') + 1)));
+  }
+  EXPECT_EQ(rows, 3u * 6u) << csv;
+  EXPECT_NEAR(*std::min_element(initial.begin(), initial.end()), 0.5, 0.5);
+  EXPECT_NEAR(*std::max_element(initial.begin(), initial.end()), 5.5, 0.5);
 }
 
 // Two views at one pose: the lateral view sees the AP view's depth (y) in its plane.
