@@ -663,8 +663,10 @@ RunCaptureRange(const Options & options, const std::string & file, const std::st
           continue;
         for (const auto & schedule : options.schedules)
         {
-          if (method == "rc" && &schedule != &options.schedules.front())
-            continue; // the ray cast with the first pyramid only
+          // The pyramids are compared on all views at once; the ray cast, on all views, with the first only.
+          const bool all = set.size() == sets.front().size();
+          if ((&schedule != &options.schedules.front() && (method == "rc" || !all)) || (method == "rc" && !all))
+            continue;
           std::string pyramid = "pyramid auto";
           if (!schedule.empty())
           {

@@ -83,7 +83,8 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::optional<CT> & ct, const std::optional<Slab> & slab, const std::string & metric,
          const std::vector<double> & initialPose, const std::vector<double> & range, const std::optional<int> & threads,
          double stepTolerance, unsigned int maximumIterations, unsigned int corrections,
-         const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator)
+         const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator,
+         const std::string & pyramid)
 {
   itk::RadiographRegistration::SimilarityEnum                similarity;
   std::optional<itk::RadiographRegistration::SimilarityEnum> refinementSimilarity;
@@ -203,6 +204,14 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.i0 = i0;
   settings.collimator = collimator;
   settings.refinementSimilarity = refinementSimilarity;
+  try
+  {
+    settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(pyramid);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(std::string("pyramid: ") + e.GetDescription());
+  }
   registration->SetSettings(settings);
   {
     py::gil_scoped_release release;
@@ -243,14 +252,17 @@ AddRegistration(py::module_ & m)
         "xray_type"_a = "line-integral",
         "i0"_a = 0.0,
         "collimator"_a = true,
+        "pyramid"_a = "auto",
         "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
         "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
         "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
         "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc' or 'gc', or two joined by '+' (the "
         "first run's and the refinement's, 'mi+gc'); xray_type 'intensity' "
-        "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out. "
+        "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out; "
+        "pyramid 'auto' (none within +/-5 mm / 5 deg, '4,2,1' beyond) or binning factors '4,2,1' ending in 1. "
         "Returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, iterations, seconds, "
-        "initial_pose, range, radiograph_type, views with each view's similarity and drr, and correction_rounds with "
+        "initial_pose, range, pyramid, radiograph_type, views with each view's similarity and drr, and "
+        "correction_rounds with "
         "both) and drr, view 0's final DRR.");
   m.def(
     "total_error",

@@ -62,6 +62,18 @@ class RegisterTest(unittest.TestCase):
         self.assertEqual(python["correction_rounds"], cli["correction_rounds"])
         self.assertGreaterEqual(python["correction_rounds"], 1)
 
+    def test_pyramid_equals_the_tool(self):
+        cli, cli_drr = self.cli("register_lf_pyramid", "--slab", fx.path("slab.nrrd"), "--pyramid", "2,1")
+        python = lf.register(self.xray, self.geometry, slab=self.slab, pyramid="2,1", threads=fx.THREADS)
+        self.assertSameResult(python, cli, cli_drr)
+        self.assertEqual(cli["pyramid"], [2, 1])
+        self.assertEqual(python["pyramid"], [2, 1])
+        # Within +/-5 the automatic pyramid is the full resolution alone.
+        self.assertEqual(lf.register(self.xray, self.geometry, slab=self.slab, threads=fx.THREADS)["pyramid"], [1])
+        with self.assertRaises(lf.Error) as raised:
+            lf.register(self.xray, self.geometry, slab=self.slab, pyramid="2,4,1")
+        self.assertIn("pyramid: the shrink factors must fall", str(raised.exception))
+
     def test_radiograph_read_from_the_file(self):
         xray = lf.read_radiograph(fx.path("drr_rc.mha"))
         self.assertEqual(xray.tobytes(), self.xray.tobytes())
