@@ -14,7 +14,8 @@ set(LightFieldDRRGTests
     itkMultiViewRegistrationGTest.cxx
     itkDRRImageToImageMetricGTest.cxx
     itkDetectorImageGTest.cxx
-    lfdrrDetectorSimulatorGTest.cxx)
+    lfdrrDetectorSimulatorGTest.cxx
+    itkCaptureRangeGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build
