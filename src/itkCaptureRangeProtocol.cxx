@@ -51,6 +51,10 @@ CaptureRangeProtocol::MakeInitialMTREs(unsigned int count) const
     lfdrrExceptionMacro("the initial mTREs need 0 <= lowest < highest, not " << m_LowestInitialMTRE << " to "
                                                                              << m_HighestInitialMTRE);
   }
+  if (count == 0)
+  {
+    lfdrrExceptionMacro("the protocol needs at least one starting pose");
+  }
   std::mt19937                           rng(m_Seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double                           width = (m_HighestInitialMTRE - m_LowestInitialMTRE) / count;
@@ -196,11 +200,17 @@ CaptureRangeProtocol::GetCaptureRange(const std::vector<Bin> & bins, unsigned in
 std::string
 CaptureRangeProtocol::ToMarkdown(const std::vector<Bin> & bins) const
 {
+  // Lengths as short as they are exact (2, 0.5, 15.5), to 4 significant digits.
+  const auto length = [](double x) {
+    std::ostringstream text;
+    text << std::setprecision(4) << x;
+    return text.str();
+  };
   std::ostringstream out;
   out << std::fixed << "| initial mTRE (mm) | cases |";
   for (double t : m_SuccessThresholds)
   {
-    out << " success (< " << std::setprecision(0) << t << " mm) |";
+    out << " success (< " << length(t) << " mm) |";
   }
   out << " median final mTRE (mm) | median time (s) | median DRRs |\n|---|---|";
   for (std::size_t k = 0; k < m_SuccessThresholds.size(); ++k)
@@ -210,7 +220,7 @@ CaptureRangeProtocol::ToMarkdown(const std::vector<Bin> & bins) const
   out << "---|---|---|\n";
   for (const auto & bin : bins)
   {
-    out << std::setprecision(0) << "| " << bin.low << "–" << bin.high << " | " << bin.cases << " |";
+    out << "| " << length(bin.low) << "–" << length(bin.high) << " | " << bin.cases << " |";
     for (unsigned s : bin.successes)
     {
       out << " " << s << "/" << bin.cases << " (" << std::setprecision(0) << (bin.cases ? 100.0 * s / bin.cases : 0.0)
@@ -219,11 +229,11 @@ CaptureRangeProtocol::ToMarkdown(const std::vector<Bin> & bins) const
     out << std::setprecision(3) << " " << bin.medianFinalMTRE << " | " << std::setprecision(2) << bin.medianSeconds
         << " | " << std::setprecision(0) << bin.medianDRRs << " |\n";
   }
-  out << "\nCapture range (≥ " << std::setprecision(0) << 100.0 * m_SuccessRate << " % per bin):";
+  out << "\nCapture range (≥ " << length(100.0 * m_SuccessRate) << " % per bin):";
   for (std::size_t k = 0; k < m_SuccessThresholds.size(); ++k)
   {
-    out << (k ? "," : "") << " " << std::setprecision(0) << this->GetCaptureRange(bins, static_cast<unsigned>(k))
-        << " mm at final mTRE < " << m_SuccessThresholds[k] << " mm";
+    out << (k ? "," : "") << " " << length(this->GetCaptureRange(bins, static_cast<unsigned>(k)))
+        << " mm at final mTRE < " << length(m_SuccessThresholds[k]) << " mm";
   }
   out << "\n";
   return out.str();

@@ -399,6 +399,28 @@ TEST(CaptureRangeProtocol, BinsAndCaptureRange)
 }
 
 // Binning keeps the source, axes and isocenter; a coarse pixel's centre is the mean of its fine pixels' centres.
+// Lengths that are not whole millimetres print as they are (not rounded to 0 or 2), and no start is refused.
+TEST(CaptureRangeProtocol, MarkdownKeepsFractionalLengths)
+{
+  auto protocol = MakeProtocol();
+  protocol->SetLowestInitialMTRE(0.0);
+  protocol->SetHighestInitialMTRE(2.0);
+  protocol->SetBinWidth(0.5);
+  protocol->SetSuccessThresholds({ 0.5 });
+  std::vector<itk::CaptureRangeProtocol::Trial> trials;
+  for (double initial : { 0.2, 0.7, 1.2, 1.7 })
+  {
+    trials.push_back({ initial, initial < 1.5 ? 0.1 : 0.9, 1.0, 10 });
+  }
+  const auto        bins = protocol->MakeBins(trials);
+  const std::string md = protocol->ToMarkdown(bins);
+  EXPECT_NE(md.find("success (< 0.5 mm)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0–0.5 | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 1.5–2 | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("1.5 mm at final mTRE < 0.5 mm"), std::string::npos) << md;
+  EXPECT_THROW(protocol->MakeInitialMTREs(0), itk::ExceptionObject);
+}
+
 TEST(ProjectionGeometry, MakeBinned)
 {
   ProjectionGeometry::PointType iso;
