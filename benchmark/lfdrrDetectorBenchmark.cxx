@@ -696,7 +696,7 @@ RunCaptureRange(const Options & options, const std::string & file, const std::st
             r.radiographs = "detector";
             r.views = viewsName;
             r.metric = metric;
-            r.method = (method == "rc" ? "ray cast, " : "light field, ") + pyramid;
+            r.method = (method == "rc" ? "ray cast (" : "light field (") + pyramid + ")"; // no comma: a CSV field
             r.initialMTRE = mtres[j];
             std::cerr << "[" << file << " " << pair << " start " << i + 1 << "/" << count << "] " << viewsName << " "
                       << metric << " " << r.method << ": initial mTRE " << Fixed(r.initialMTRE, 2) << " mm -> "

@@ -23,3 +23,6 @@ common=(--data "$data" --threads 2 --pairs ap-lateral --metrics mi+gc --no-clean
 "$bench" "${common[@]}" --range 5 --starts 100 --start-mtre 0:10 --methods lf --views both \
   --output "$out"_paper.md --csv "$out"_paper.csv "$@"
 cat "$out"_wide.md "$out"_paper.md
+here=$(dirname "$0")
+/usr/bin/python3 "$here/summarise_capture_range.py" "$out"_wide.csv 20
+/usr/bin/python3 "$here/summarise_capture_range.py" "$out"_paper.csv 10

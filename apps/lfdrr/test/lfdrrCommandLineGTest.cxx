@@ -24,6 +24,7 @@
 
 #include <sstream>
 #include "itkImageFileReader.h"
+#include <nlohmann/json.hpp>
 #include "itkImageFileWriter.h"
 #include "itkPlastimatchProjector.h"
 
@@ -383,6 +384,38 @@ TEST_F(CommandLine, EvaluateCaptureRange)
   EXPECT_EQ(rows, 3u * 6u) << csv;
   EXPECT_NEAR(*std::min_element(initial.begin(), initial.end()), 0.5, 0.5);
   EXPECT_NEAR(*std::max_element(initial.begin(), initial.end()), 5.5, 0.5);
+}
+
+// A patient 12 mm and 8 degrees off: the same --range for the slab and the registration is all it takes (the slab's
+// focal samples and the image pyramid follow from it).
+TEST_F(CommandLine, RegisterFromFarAway)
+{
+  ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
+  const std::string pose = "12,-6,5,8,-4,6";
+  const std::string range = " --range 20,20,20,15,15,15";
+  for (const char * g : { "0", "90" })
+  {
+    const std::string n = g;
+    ASSERT_EQ(Run("geometry --gantry " + n + " --detector 96x96 --spacing 3 --ct ct.mha -o g" + n + ".json").status, 0);
+    ASSERT_EQ(Run("slab --ct ct.mha --geometry g" + n + ".json --image-size 80x80 -o s" + n + ".nrrd" + range).status,
+              0);
+    ASSERT_EQ(Run("drr --ct ct.mha --geometry g" + n + ".json --pose " + pose + " -o x" + n + ".mha").status, 0);
+  }
+  const auto r = Run("register --xray x0.mha --geometry g0.json --slab s0.nrrd --xray x90.mha --geometry g90.json "
+                     "--slab s90.nrrd --metric mi+gc --true-pose " +
+                     pose + range + " -o far.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto json = nlohmann::json::parse(ReadText(dir + "/far.json"));
+  EXPECT_EQ(json["pyramid"], nlohmann::json::array({ 4, 2, 1 })) << json.dump();
+  const std::vector<double> truth{ 12, -6, 5, 8, -4, 6 };
+  // Measured on this coarse phantom and slab: at most 0.27 mm (tx) and 0.05 deg off; 0.5 leaves room for the blur.
+  for (int k = 0; k < 6; ++k)
+  {
+    EXPECT_NEAR(json["pose"][k].get<double>(), truth[k], 0.5) << "axis " << k << ": " << json.dump();
+  }
+  // Without the range the same start is refused: the slab of +/-5 cannot hold that pose, nor can the registration.
+  ExpectRefused(
+    "register --xray x0.mha --geometry g0.json --slab s0.nrrd --init 12,-6,5,8,-4,6 -o no.json", "--init", "outside");
 }
 
 // Two views at one pose: the lateral view sees the AP view's depth (y) in its plane.

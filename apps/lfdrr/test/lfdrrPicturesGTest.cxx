@@ -250,6 +250,24 @@ TEST_F(Pictures, EvaluatePlotHasPointsAndBars)
   }
 }
 
+// The capture range protocol's plot: the success rate against the initial mTRE, a line per group, two panels.
+TEST_F(Pictures, EvaluateCaptureRangePlot)
+{
+  MakePhantomAndGeometry();
+  const std::string range = " --range 8,8,8,6,6,6";
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 48x48 -o s.nrrd" + range).status, 0);
+  const auto r = Run("evaluate --ct ct.mha --geometry g.json --slab s.nrrd --poses 2 --starts 4 --start-mtre 0:4 "
+                     "--methods lf --metrics mi --plastimatch off -o t.md --plot c.png" +
+                     range);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto image = ReadPNG(dir + "/c.png");
+  // Left: success < 2 mm, right: < 1 mm; the one group's line in the first series' colour in each, nothing in
+  // the second's.
+  EXPECT_GT(Count(image, 0.0, 0.5, 0.0, 1.0, Near(Series0, 40)), 30u);
+  EXPECT_GT(Count(image, 0.5, 1.0, 0.0, 1.0, Near(Series0, 40)), 30u);
+  EXPECT_EQ(Count(image, 0.0, 1.0, 0.0, 1.0, Near(Series1, 40)), 0u);
+}
+
 TEST_F(Pictures, BadInputIsRefusedWithOneLine)
 {
   MakePhantomAndGeometry();
