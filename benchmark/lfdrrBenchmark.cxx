@@ -21,6 +21,7 @@
 // run_benchmarks.sh, which also records peak memory.
 //
 //   lfdrrBenchmark [--benchmark_filter=...]      (LFDRR_DATA_DIR overrides ../shared/data)
+#include "itkDRRBatchImageSource.h"
 #include "itkEuler3DTransform.h"
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
@@ -37,6 +38,7 @@
 
 #include <cstdlib>
 #include <map>
+#include <random>
 #include <omp.h>
 
 namespace
@@ -168,16 +170,16 @@ BM_ITKRayCastResample(benchmark::State & state)
 BENCHMARK(BM_ITKRayCastResample)->Arg(256)->Arg(512)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 } // namespace
 
-// The light-field render (0.1 ms) with its rows shared out by OpenMP or by ITK's thread pool (MultiThreaderBase):
-// at this size the pool's overhead decides which the filter uses (LightFieldImageFilter::UseITKThreadPool).
-void
-BM_LightFieldBackend(benchmark::State & state)
+// The default 32^2 x 256^2 slab of a case, computed once.
+const itk::LightSlab *
+GetSlab(int which)
 {
-  const Case &                   c = GetCase(256);
-  static itk::LightSlab::Pointer slab;
+  static std::map<int, itk::LightSlab::Pointer> slabs;
+  auto &                                        slab = slabs[which];
   if (!slab)
   {
-    auto geometry = itk::LightSlabGeometry::New();
+    const Case & c = GetCase(which);
+    auto         geometry = itk::LightSlabGeometry::New();
     geometry->Fit(*c.geometry, c.ct.GetPointer(), { { 5, 5, 5, 5, 5, 5 } }, 32, 32, 256, 256);
     auto filter = itk::LightSlabImageFilter<CTType>::New();
     filter->SetInput(c.ct);
@@ -185,8 +187,18 @@ BM_LightFieldBackend(benchmark::State & state)
     filter->Update();
     slab = filter->GetSlab();
   }
-  const bool pool = state.range(0) == 1;
-  auto       lf = itk::LightFieldImageFilter<DRRType>::New();
+  return slab;
+}
+
+// The light-field render (0.1 ms) with its rows shared out by OpenMP or by ITK's thread pool (MultiThreaderBase):
+// at this size the pool's overhead decides which the filter uses (LightFieldImageFilter::UseITKThreadPool).
+void
+BM_LightFieldBackend(benchmark::State & state)
+{
+  const Case &           c = GetCase(256);
+  const itk::LightSlab * slab = GetSlab(256);
+  const bool             pool = state.range(0) == 1;
+  auto                   lf = itk::LightFieldImageFilter<DRRType>::New();
   lf->SetInput(slab);
   lf->SetGeometry(c.geometry);
   lf->SetPose({ { 1, 2, 3, 4, -3, 2 } });
@@ -201,6 +213,61 @@ BM_LightFieldBackend(benchmark::State & state)
                  std::to_string(itk::LightFieldDRRNumberOfThreads(0)) + " threads");
 }
 BENCHMARK(BM_LightFieldBackend)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// DRRs in bulk: 1000 seeded poses uniform in +/-5 mm / 5 deg from the 32^2 x 256^2 slab, as a batch (1: one pose
+// per thread, DRRBatchImageSource, what `lfdrr drr --poses` runs) or one render after the other with every thread
+// each (0: the loop a user of the filter writes); DRRs per second as items per second.
+void
+BM_LightFieldBatch(benchmark::State & state)
+{
+  const int                                       side = static_cast<int>(state.range(1));
+  const Case &                                    c = GetCase(side);
+  const itk::LightSlab *                          slab = GetSlab(side);
+  std::mt19937                                    rng(7);
+  std::uniform_real_distribution<double>          unit(-5.0, 5.0);
+  std::vector<itk::DRRBatchImageSource::PoseType> poses(1000);
+  for (auto & pose : poses)
+  {
+    for (auto & p : pose)
+    {
+      p = unit(rng);
+    }
+  }
+  auto lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(slab);
+  lf->SetGeometry(c.geometry);
+  auto batch = itk::DRRBatchImageSource::New();
+  batch->SetProjector(lf);
+  batch->SetPoses(poses);
+  const bool batched = state.range(0) == 1;
+  for (auto _ : state)
+  {
+    if (batched)
+    {
+      batch->Modified();
+      batch->Update();
+    }
+    else
+    {
+      for (const auto & pose : poses)
+      {
+        lf->SetPose(pose);
+        lf->Update();
+        benchmark::DoNotOptimize(lf->GetOutput()->GetBufferPointer());
+      }
+    }
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * poses.size()));
+  state.SetLabel(std::string(batched ? "batch, a pose per thread" : "one after the other") + ", " +
+                 std::to_string(side) + "^2, " + std::to_string(itk::LightFieldDRRNumberOfThreads(0)) + " threads");
+}
+BENCHMARK(BM_LightFieldBatch)
+  ->Args({ 0, 256 })
+  ->Args({ 1, 256 })
+  ->Args({ 0, 512 })
+  ->Args({ 1, 512 })
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
 
 // Two views (AP and lateral, 256^2 at 1 mm of the 1.5 mm chest, 32^2 x 256^2 slabs): one registration with the
 // views rendered at once, one per thread (1), or one after the other with every thread each (0).

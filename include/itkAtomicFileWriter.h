@@ -60,6 +60,9 @@ public:
   /** Writes a volume of 16-bit integers (compressed where the format allows). */
   static void
   WriteVolume(const Image<short, 3> * image, const std::string & path);
+  /** Writes a volume of floats (a stack of DRRs: .mha, .nrrd, .nii; .nii.gz compressed). */
+  static void
+  WriteVolume(const Image<float, 3> * image, const std::string & path);
 
   /** Makes SIGINT and SIGTERM, at any time of the process (computing or writing), remove the temporary being
    * written, print "<program>: interrupted; no partial file left" and exit with 128 + the signal; ignores

@@ -101,6 +101,9 @@ protected:
    * the motion is not invertible. */
   typename TransformType::ConstPointer
   GetInverseMotion() const;
+  /** The same for a pose vector (the inverse of the geometry's MakePoseTransform(pose)). */
+  typename TransformType::ConstPointer
+  GetInverseMotion(const PoseType & pose) const;
 
   /** The thread count to run with (NumberOfThreads resolved). */
   int

@@ -96,16 +96,33 @@ template <typename TOutputImage>
 auto
 DRRImageSource<TOutputImage>::GetInverseMotion() const -> typename TransformType::ConstPointer
 {
-  typename TransformType::ConstPointer motion = m_Transform;
   if (m_PoseIsSet)
   {
-    motion = m_Geometry->MakePoseTransform(m_Pose).GetPointer();
+    return this->GetInverseMotion(m_Pose);
   }
+  typename TransformType::ConstPointer motion = m_Transform;
   if (!motion)
   {
     return nullptr;
   }
   typename TransformType::ConstPointer inverse = motion->GetInverseTransform().GetPointer();
+  if (!inverse)
+  {
+    lfdrrExceptionMacro("the pose transform is not invertible");
+  }
+  return inverse;
+}
+
+template <typename TOutputImage>
+auto
+DRRImageSource<TOutputImage>::GetInverseMotion(const PoseType & pose) const -> typename TransformType::ConstPointer
+{
+  if (!m_Geometry)
+  {
+    lfdrrExceptionMacro("the DRR needs a projection geometry");
+  }
+  typename TransformType::ConstPointer inverse =
+    m_Geometry->MakePoseTransform(pose)->GetInverseTransform().GetPointer();
   if (!inverse)
   {
     lfdrrExceptionMacro("the pose transform is not invertible");

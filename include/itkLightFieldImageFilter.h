@@ -78,6 +78,14 @@ public:
   /** Pixels of the last render whose rays left the sampled slab. */
   itkGetConstMacro(NumberOfRaysOutside, SizeValueType);
 
+  using PoseType = typename Superclass::PoseType;
+  /** Renders the DRR of `pose` into `buffer` (the detector's nu x nv pixels, rows of nu) on the calling thread,
+   * outside the pipeline: what Update() renders for SetPose(pose), bit for bit; returns the rays that left the
+   * slab. Const and thread-safe with the filter's inputs fixed: DRRBatchImageSource renders one pose per thread
+   * so. Throws for a pose outside the slab's range. */
+  SizeValueType
+  RenderPose(const PoseType & pose, OutputPixelType * buffer) const;
+
 protected:
   LightFieldImageFilter() = default;
   ~LightFieldImageFilter() override = default;
@@ -87,6 +95,10 @@ protected:
   GenerateData() override;
 
 private:
+  /** The rows of the DRR whose rays `inverse` moves into the CT (nullptr: the identity), on `threads` threads. */
+  SizeValueType
+  RenderRows(const TransformType * inverse, OutputPixelType * buffer, int threads) const;
+
   bool            m_UseITKThreadPool{ false };
   OutputPixelType m_OutsideValue{ 0 };
   SizeValueType   m_NumberOfRaysOutside{ 0 };

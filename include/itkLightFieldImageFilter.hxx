@@ -60,14 +60,35 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   OutputImageType * output = this->GetOutput();
   output->SetBufferedRegion(output->GetRequestedRegion());
   output->Allocate();
+  m_NumberOfRaysOutside = this->RenderRows(
+    this->GetInverseMotion(), output->GetBufferPointer(), this->GetSerial() ? 1 : this->GetThreadsToUse());
+  this->UpdateProgress(1.0f);
+}
 
-  const auto                 inverse = this->GetInverseMotion();
+template <typename TOutputImage>
+SizeValueType
+LightFieldImageFilter<TOutputImage>::RenderPose(const PoseType & pose, OutputPixelType * buffer) const
+{
+  const LightSlab * slab = this->GetInput();
+  if (!slab || !slab->GetGeometry() || !slab->GetData())
+  {
+    lfdrrExceptionMacro("the light slab is empty");
+  }
+  slab->GetGeometry()->VerifyPose(pose);
+  return this->RenderRows(this->GetInverseMotion(pose), buffer, 1);
+}
+
+template <typename TOutputImage>
+SizeValueType
+LightFieldImageFilter<TOutputImage>::RenderRows(const TransformType * inverse, OutputPixelType * buffer,
+                                                int threads) const
+{
+  const LightSlab *          slab = this->GetInput();
   const ProjectionGeometry & g = *this->GetGeometry();
   auto toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
   const auto            source = toCT(g.GetSourcePoint());
   const int             nu = static_cast<int>(g.GetDetectorSize()[0]);
   const int             nv = static_cast<int>(g.GetDetectorSize()[1]);
-  OutputPixelType *     buffer = output->GetBufferPointer();
   const OutputPixelType outside = m_OutsideValue;
   const bool            affine = !inverse || inverse->IsLinear();
 
@@ -127,7 +148,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
     return rowMissed;
   };
   long long missed = 0;
-  if (this->GetSerial())
+  if (threads == 1)
   {
     std::vector<float> scratch;
     for (int j = 0; j < nv; ++j)
@@ -139,8 +160,8 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   {
     std::atomic<long long> rowsMissed{ 0 };
     auto *                 threader = this->GetMultiThreader();
-    threader->SetMaximumNumberOfThreads(this->GetThreadsToUse());
-    threader->SetNumberOfWorkUnits(this->GetThreadsToUse());
+    threader->SetMaximumNumberOfThreads(threads);
+    threader->SetNumberOfWorkUnits(threads);
     threader->ParallelizeArray(
       0,
       nv,
@@ -153,7 +174,6 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   }
   else
   {
-    const int threads = this->GetThreadsToUse();
 #pragma omp parallel num_threads(threads) reduction(+ : missed)
     {
       std::vector<float> scratch;
@@ -164,8 +184,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
       }
     }
   }
-  m_NumberOfRaysOutside = static_cast<SizeValueType>(missed);
-  this->UpdateProgress(1.0f);
+  return static_cast<SizeValueType>(missed);
 }
 
 template <typename TOutputImage>

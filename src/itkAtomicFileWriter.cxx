@@ -257,4 +257,14 @@ AtomicFileWriter::WriteVolume(const Image<short, 3> * image, const std::string &
     CheckWritten(image, temporary, path);
   });
 }
+
+void
+AtomicFileWriter::WriteVolume(const Image<float, 3> * image, const std::string & path)
+{
+  const bool compress = path.size() >= 7 && path.compare(path.size() - 7, 7, ".nii.gz") == 0;
+  Write(path, [&](const std::string & temporary) {
+    WriteImage(image, temporary, compress);
+    CheckWritten(image, temporary, path);
+  });
+}
 } // namespace itk

@@ -18,6 +18,11 @@
 // lightfielddrr.drr() (from a CT or from a light slab) and read_radiograph().
 #include "lightfielddrrPython.h"
 
+#include "itkDRRBatchImageSource.h"
+
+#include <cmath>
+#include <cstring>
+
 #include "itkLightFieldImageFilter.h"
 #include "itkRadiographReader.h"
 #include "itkRayCastDRRImageFilter.h"
@@ -26,9 +31,49 @@ namespace lightfielddrr
 {
 namespace
 {
+// The DRRs of every row of `poses` (an (N, 6) array) by `projector`: an (N, rows, columns) float32 array.
+py::array
+Batch(itk::DRRBatchImageSource::ProjectorType * projector, const py::array & poses, bool poseGiven)
+{
+  if (poseGiven)
+  {
+    throw Error("poses: give pose= or poses=, not both");
+  }
+  const auto table = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(poses);
+  if (!table || table.ndim() != 2 || table.shape(1) != 6 || table.shape(0) < 1)
+  {
+    throw Error("poses: expected an (N, 6) array of tx, ty, tz, rx, ry, rz (mm, degrees), N >= 1");
+  }
+  std::vector<itk::DRRBatchImageSource::PoseType> list(static_cast<std::size_t>(table.shape(0)));
+  for (std::size_t k = 0; k < list.size(); ++k)
+  {
+    for (int a = 0; a < 6; ++a)
+    {
+      list[k][a] = table.at(k, a);
+      if (!std::isfinite(list[k][a]))
+      {
+        throw Error("poses: the values must be finite (row " + std::to_string(k) + ")");
+      }
+    }
+  }
+  auto batch = itk::DRRBatchImageSource::New();
+  batch->SetProjector(projector);
+  batch->SetPoses(list);
+  {
+    py::gil_scoped_release release;
+    batch->Update();
+  }
+  const auto &       size = batch->GetOutput()->GetLargestPossibleRegion().GetSize();
+  py::array_t<float> out(
+    { static_cast<py::ssize_t>(size[2]), static_cast<py::ssize_t>(size[1]), static_cast<py::ssize_t>(size[0]) });
+  std::memcpy(out.mutable_data(), batch->GetOutput()->GetBufferPointer(), size[0] * size[1] * size[2] * sizeof(float));
+  return std::move(out);
+}
+
 py::array
 DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & pose,
-          const std::optional<int> & threads, bool serial, bool raw, double muWater)
+          const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
+          double muWater)
 {
   const auto v = ToSix(pose, "pose");
   const int  n = Threads(threads);
@@ -42,6 +87,10 @@ DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & 
   filter->SetConvertHUToAttenuation(!raw);
   filter->SetWaterAttenuation(muWater);
   filter->SetSumStoredValues(raw);
+  if (poses)
+  {
+    return Batch(filter, *poses, v != itk::DRRBatchImageSource::PoseType{ { 0, 0, 0, 0, 0, 0 } });
+  }
   {
     py::gil_scoped_release release;
     filter->Update();
@@ -53,7 +102,7 @@ DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & 
 
 py::array
 DRRFromSlab(const Slab & slab, const Geometry & geometry, const std::vector<double> & pose,
-            const std::optional<int> & threads, bool serial)
+            const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses)
 {
   const auto v = ToSix(pose, "pose");
   const int  n = Threads(threads);
@@ -64,6 +113,10 @@ DRRFromSlab(const Slab & slab, const Geometry & geometry, const std::vector<doub
   filter->SetPose(v);
   filter->SetNumberOfThreads(n);
   filter->SetSerial(serial);
+  if (poses)
+  {
+    return Batch(filter, *poses, v != itk::DRRBatchImageSource::PoseType{ { 0, 0, 0, 0, 0, 0 } });
+  }
   {
     py::gil_scoped_release release;
     filter->Update();
@@ -95,6 +148,7 @@ DefineDRR(py::module_ & m, Function function, const char * input, const Extra &.
         "pose"_a = std::vector<double>(6, 0.0),
         "threads"_a = py::none(),
         "serial"_a = false,
+        "poses"_a = py::none(),
         extra...);
 }
 } // namespace
@@ -108,11 +162,13 @@ AddDRR(py::module_ & m)
             "raw"_a = false,
             "mu_water"_a = 0.02,
             "Exact ray-cast DRR (Siddon-Jacobs) of the CT at a pose, as `lfdrr drr --ct`: float32, shape (rows, "
-            "columns). raw sums the stored values instead of converting HU to attenuation.");
+            "columns); with poses= an (N, 6) array, the N DRRs as (N, rows, columns), each as its pose alone "
+            "(`lfdrr drr --poses`). raw sums the stored values instead of converting HU to attenuation.");
   DefineDRR(m,
             &DRRFromSlab,
             "slab",
-            "DRR from a light slab, as `lfdrr drr --slab`; a pose outside the slab's range is refused.");
+            "DRR from a light slab, as `lfdrr drr --slab`; a pose outside the slab's range is refused; poses= an "
+            "(N, 6) array renders N DRRs, one per thread, as (N, rows, columns).");
   m.def(
     "read_radiograph",
     [](const std::string & path) { return ToArray(itk::RadiographReader::Read(path).GetPointer(), true); },

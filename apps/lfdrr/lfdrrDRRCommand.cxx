@@ -18,6 +18,7 @@
 // lfdrr drr: renders a DRR from a CT by exact ray casting.
 #include "lfdrrCommon.h"
 
+#include "itkDRRBatchImageSource.h"
 #include "itkLightFieldImageFilter.h"
 #include "itkRayCastDRRImageFilter.h"
 
@@ -56,6 +57,30 @@ PrintTimes(const std::vector<double> & times, const itk::ProjectionGeometry & ge
   }
 }
 
+// The DRRs of every pose of the CSV, one slice each, by `projector`; timed for the rendering alone.
+void
+RenderBatch(itk::DRRBatchImageSource::ProjectorType * projector, const std::string & posesFile,
+            const std::string & output)
+{
+  auto batch = itk::DRRBatchImageSource::New();
+  batch->SetProjector(projector);
+  batch->SetPoses(itk::DRRBatchImageSource::ReadPoses(posesFile));
+  ShowProgress(batch, "rendering " + std::to_string(batch->GetPoses().size()) + " DRRs");
+  batch->Update();
+  if (batch->GetNumberOfRaysOutside() > 0)
+  {
+    std::cerr << "lfdrr drr: warning: " << batch->GetNumberOfRaysOutside()
+              << " rays left the light slab; their pixels are 0 (was the slab computed for this detector?)"
+              << std::endl;
+  }
+  itk::AtomicFileWriter::WriteVolume(batch->GetOutput(), output);
+  const double ms = 1000.0 * batch->GetRenderSeconds();
+  const auto   n = batch->GetPoses().size();
+  std::cout << std::fixed << std::setprecision(2) << "rendered " << n << " DRRs in " << ms << " ms ("
+            << std::setprecision(0) << (ms > 0 ? 1000.0 * n / ms : 0.0) << " DRRs/s); written to " << output
+            << std::endl;
+}
+
 void
 RenderFromSlab(const std::string & path, const itk::ProjectionGeometry::Pointer & geometry, const PoseType & pose,
                int threads, bool serial, int repeat, const std::string & output)
@@ -89,6 +114,7 @@ AddDRRCommand(CLI::App & app)
     std::string slab;
     std::string geometry;
     std::string pose = "0,0,0,0,0,0";
+    std::string poses;
     int         threads = 0;
     bool        serial = false;
     bool        raw = false;
@@ -107,10 +133,17 @@ AddDRRCommand(CLI::App & app)
   auto * slabOption = cmd->add_option("--slab", options->slab, "Light slab (.nrrd) to render from instead of a CT");
   ctOption->excludes(slabOption);
   cmd->add_option("--geometry", options->geometry, "Projection geometry (JSON, see 'lfdrr geometry')")->required();
-  cmd
-    ->add_option(
-      "--pose", options->pose, "Pose of the CT tx,ty,tz,rx,ry,rz (mm, degrees; rotation Rz*Ry*Rx about the isocenter)")
-    ->capture_default_str();
+  auto * poseOption =
+    cmd
+      ->add_option("--pose",
+                   options->pose,
+                   "Pose of the CT tx,ty,tz,rx,ry,rz (mm, degrees; rotation Rz*Ry*Rx about the isocenter)")
+      ->capture_default_str();
+  auto * posesOption = cmd->add_option(
+    "--poses",
+    options->poses,
+    "CSV of poses tx,ty,tz,rx,ry,rz, one per line (a header line allowed): one 3-D image, slice k the DRR of pose k "
+    "(output .mha/.nrrd/.nii/.nii.gz); prints 'rendered N DRRs in T ms (R DRRs/s)'");
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--serial", options->serial, "Render on one thread without OpenMP (the paper's RC)");
   cmd->add_flag("--raw", options->raw, "Sum the stored voxel values instead of converting HU to attenuation");
@@ -127,17 +160,37 @@ AddDRRCommand(CLI::App & app)
                  options->output,
                  "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view")
     ->required();
-  cmd->callback([options, threads, ctOption, slabOption]() {
+  cmd->callback([options, threads, ctOption, slabOption, posesOption, poseOption]() {
     if (ctOption->count() + slabOption->count() != 1)
     {
       throw Error("--ct or --slab is required");
     }
-    const std::vector<std::string> formats = { ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
+    const bool batch = posesOption->count() > 0;
+    if (batch && poseOption->count() > 0)
+    {
+      throw Error("--poses: give the poses in the file or one --pose, not both");
+    }
+    if (batch && (options->repeat != 1 || options->serial))
+    {
+      throw Error("--poses: renders each pose once, one per thread (no --repeat, no --serial)");
+    }
+    const std::vector<std::string> formats =
+      batch ? std::vector<std::string>{ ".mha", ".nrrd", ".nii", ".nii.gz" }
+            : std::vector<std::string>{ ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
     CheckOutputPath(options->output, formats, "--output");
     const auto pose = ParsePose(options->pose, "--pose");
     const int  nThreads =
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
     const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
+    if (!options->slab.empty() && batch)
+    {
+      auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
+      filter->SetInput(itk::LightSlab::Read(options->slab, *geometry));
+      filter->SetGeometry(geometry);
+      filter->SetNumberOfThreads(nThreads);
+      RenderBatch(filter, options->poses, options->output);
+      return;
+    }
     if (!options->slab.empty())
     {
       RenderFromSlab(options->slab, geometry, pose, nThreads, options->serial, options->repeat, options->output);
@@ -154,6 +207,11 @@ AddDRRCommand(CLI::App & app)
     filter->SetConvertHUToAttenuation(!options->raw);
     filter->SetWaterAttenuation(options->muWater);
     filter->SetSumStoredValues(options->raw);
+    if (batch)
+    {
+      RenderBatch(filter, options->poses, options->output);
+      return;
+    }
     ShowProgress(filter, "rendering");
     const auto times = TimedUpdates(filter, options->repeat);
     itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), options->output);

@@ -63,6 +63,25 @@ class DRRTest(unittest.TestCase):
                                threads=fx.THREADS)
         self.assertSameBits(lf.drr(slab, self.geometry, fx.POSE), fx.read_mha(fx.path("drr_lf.mha")))
 
+    def test_batches_equal_one_pose_at_a_time(self):
+        slab = lf.Slab.read(fx.path("slab.nrrd"), self.geometry)
+        poses = np.array([fx.POSE, (0, 0, 0, 0, 0, 0), (-1.0, 2.0, 0.5, 1.5, -0.5, 2.0)])
+        stack = lf.drr(slab, self.geometry, poses=poses, threads=2)
+        self.assertEqual(stack.shape, (3, fx.DETECTOR[1], fx.DETECTOR[0]))
+        for k, pose in enumerate(poses):
+            self.assertSameBits(stack[k], lf.drr(slab, self.geometry, tuple(pose), threads=2))
+        self.assertEqual(lf.drr(slab, self.geometry, poses=poses, threads=1).tobytes(), stack.tobytes())
+        rays = lf.drr(self.ct, self.geometry, poses=poses[:2])
+        self.assertEqual(rays.shape, (2, fx.DETECTOR[1], fx.DETECTOR[0]))
+        self.assertSameBits(rays[0], lf.drr(self.ct, self.geometry, fx.POSE))
+        for kwargs, message in [(dict(poses=np.zeros((3, 5))), "poses: expected an (N, 6) array"),
+                                (dict(poses=np.zeros((0, 6))), "poses: expected an (N, 6) array"),
+                                (dict(poses=np.array([[0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 40.0]])), "pose 2:"),
+                                (dict(poses=poses, pose=fx.POSE), "not both")]:
+            with self.assertRaises(lf.Error) as raised:
+                lf.drr(slab, self.geometry, **kwargs)
+            self.assertIn(message, str(raised.exception))
+
     def test_files_written_by_python_drive_the_tool(self):
         # A lateral view on a non-square detector with non-square pixels: rows and columns cannot be confused.
         g = lf.Geometry.from_conventional(gantry=90, isocenter=self.ct, detector=(48, 40), spacing=(4, 5))

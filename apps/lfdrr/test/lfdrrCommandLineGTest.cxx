@@ -21,6 +21,7 @@
 #include "lfdrrCommandLineTest.h"
 
 #include <algorithm>
+#include <fstream>
 
 #include <sstream>
 #include "itkImageFileReader.h"
@@ -384,6 +385,60 @@ TEST_F(CommandLine, EvaluateCaptureRange)
   EXPECT_EQ(rows, 3u * 6u) << csv;
   EXPECT_NEAR(*std::min_element(initial.begin(), initial.end()), 0.5, 0.5);
   EXPECT_NEAR(*std::max_element(initial.begin(), initial.end()), 5.5, 0.5);
+}
+
+// DRRs in bulk: one stack, slice k bit for bit the DRR of pose k alone, whatever the thread count.
+TEST_F(CommandLine, DRRBatch)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 64x48 -o s.nrrd").status, 0);
+  const std::vector<std::string> poses{ "0,0,0,0,0,0", "1.5,-2,0.5,2,-1,3", "-3,1,2,-1.5,4,-2" };
+  {
+    std::ofstream csv(dir + "/poses.csv");
+    csv << "tx,ty,tz,rx,ry,rz\n";
+    for (const auto & p : poses)
+    {
+      csv << p << "\n\n";
+    }
+  }
+  using StackType = itk::Image<float, 3>;
+  using ImageType = itk::Image<float, 2>;
+  for (const std::string source : { "--slab s.nrrd", "--ct ct.mha" })
+  {
+    auto r = Run("drr " + source + " --geometry g.json --poses poses.csv --threads 2 -o stack.nrrd");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("rendered 3 DRRs in "), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find(" DRRs/s); written to stack.nrrd"), std::string::npos) << r.out;
+    ASSERT_EQ(Run("drr " + source + " --geometry g.json --poses poses.csv --threads 1 -o stack1.mha").status, 0);
+    const auto stack = itk::ReadImage<StackType>(dir + "/stack.nrrd");
+    const auto one = itk::ReadImage<StackType>(dir + "/stack1.mha");
+    const auto size = stack->GetLargestPossibleRegion().GetSize();
+    ASSERT_EQ(size[0], 32u);
+    ASSERT_EQ(size[1], 24u);
+    ASSERT_EQ(size[2], 3u);
+    const std::size_t pixels = size[0] * size[1];
+    EXPECT_TRUE(std::equal(stack->GetBufferPointer(), stack->GetBufferPointer() + 3 * pixels, one->GetBufferPointer()));
+    for (std::size_t k = 0; k < poses.size(); ++k)
+    {
+      ASSERT_EQ(Run("drr " + source + " --geometry g.json --pose " + poses[k] + " -o single.mha").status, 0);
+      const auto single = itk::ReadImage<ImageType>(dir + "/single.mha");
+      EXPECT_TRUE(std::equal(
+        single->GetBufferPointer(), single->GetBufferPointer() + pixels, stack->GetBufferPointer() + k * pixels))
+        << source << ", pose " << k;
+    }
+  }
+  {
+    std::ofstream(dir + "/bad.csv") << "1,2,3,4,5,6\n1,2,x,4,5,6\n";
+    std::ofstream(dir + "/far.csv") << "0,0,0,0,0,0\n0,0,0,0,0,9\n";
+    std::ofstream(dir + "/none.csv") << "tx,ty,tz,rx,ry,rz\n";
+  }
+  const std::string lf = "drr --slab s.nrrd --geometry g.json ";
+  ExpectRefused(lf + "--poses missing.csv -o st.mha", "missing.csv", "cannot read the poses");
+  ExpectRefused(lf + "--poses bad.csv -o st.mha", "bad.csv", "line 2: expected six numbers");
+  ExpectRefused(lf + "--poses none.csv -o st.mha", "none.csv", "no pose in the file");
+  ExpectRefused(lf + "--poses far.csv -o st.mha", "pose 2", "range");
+  ExpectRefused(lf + "--poses poses.csv -o st.png", "--output", "");
+  ExpectRefused(lf + "--poses poses.csv --pose 1,0,0,0,0,0 -o st.mha", "--poses", "not both");
 }
 
 // A patient 12 mm and 8 degrees off: the same --range for the slab and the registration is all it takes (the slab's

@@ -1,0 +1,108 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkDRRBatchImageSource_h
+#define itkDRRBatchImageSource_h
+
+#include "LightFieldDRRExport.h"
+#include "itkDRRImageSource.h"
+#include "itkImageSource.h"
+
+#include <string>
+#include <vector>
+
+namespace itk
+{
+/** \class DRRBatchImageSource
+ * \brief DRRs of many poses in one call: a 3-D image whose slice k is the DRR of pose k, bit for bit what the
+ * projector renders for SetPose(pose k) alone.
+ *
+ * The projector (a LightFieldImageFilter or a RayCastDRRImageFilter, with its input, geometry and thread count
+ * set) renders every pose. A light field renders one pose per thread (LightFieldImageFilter::RenderPose, each
+ * DRR serially, so the thread count changes no pixel), straight into the stack: no pipeline update, no copy;
+ * other projectors render the poses one after another, each in parallel. The stack's memory is checked before
+ * it is allocated; every pose is checked before any is rendered (a light field's against its slab's range).
+ * Slices have the detector's grid (spacing su, sv; the third axis 1, the pose index). ProgressEvents per pose.
+ *
+ * Training sets for learning-based registration, pose sweeps, sensitivity studies: DiffDRR's use, on the CPU.
+ *
+ * \sa LightFieldImageFilter, RayCastDRRImageFilter
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT DRRBatchImageSource : public ImageSource<Image<float, 3>>
+{
+public:
+  ITK_DISALLOW_COPY_AND_MOVE(DRRBatchImageSource);
+
+  using Self = DRRBatchImageSource;
+  using Superclass = ImageSource<Image<float, 3>>;
+  using Pointer = SmartPointer<Self>;
+  using ConstPointer = SmartPointer<const Self>;
+
+  itkNewMacro(Self);
+  itkTypeMacro(DRRBatchImageSource, ImageSource);
+
+  using ProjectorType = DRRImageSource<Image<float, 2>>;
+  using PoseType = ProjectionGeometry::PoseType;
+  using OutputImageType = Image<float, 3>;
+
+  /** The renderer, configured (input, geometry, threads). Required. */
+  itkSetObjectMacro(Projector, ProjectorType);
+  itkGetModifiableObjectMacro(Projector, ProjectorType);
+
+  void
+  SetPoses(const std::vector<PoseType> & poses)
+  {
+    m_Poses = poses;
+    this->Modified();
+  }
+  const std::vector<PoseType> &
+  GetPoses() const
+  {
+    return m_Poses;
+  }
+
+  /** The last Update()'s rendering alone (s), without the allocation and the checks. */
+  itkGetConstMacro(RenderSeconds, double);
+  /** Pixels of the last Update() whose rays left a light slab (0 for ray casts). */
+  itkGetConstMacro(NumberOfRaysOutside, SizeValueType);
+
+  /** Poses from a CSV file, one "tx,ty,tz,rx,ry,rz" per line (mm, degrees); a first line that is not numbers is
+   * a header; blank lines are skipped. Throws, naming the file and line, for a missing or unreadable file, a
+   * line of other than six finite numbers, or no pose. */
+  static std::vector<PoseType>
+  ReadPoses(const std::string & fileName);
+
+protected:
+  DRRBatchImageSource() = default;
+  ~DRRBatchImageSource() override = default;
+  void
+  PrintSelf(std::ostream & os, Indent indent) const override;
+  void
+  GenerateOutputInformation() override;
+  void
+  GenerateData() override;
+
+private:
+  ProjectorType::Pointer m_Projector;
+  std::vector<PoseType>  m_Poses;
+  double                 m_RenderSeconds{ 0.0 };
+  SizeValueType          m_NumberOfRaysOutside{ 0 };
+};
+} // namespace itk
+
+#endif

@@ -1,0 +1,230 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkDRRBatchImageSource.h"
+#include "itkLightFieldDRRCommon.h"
+#include "itkLightFieldImageFilter.h"
+#include "itkLightSlab.h"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include <omp.h>
+
+namespace itk
+{
+std::vector<DRRBatchImageSource::PoseType>
+DRRBatchImageSource::ReadPoses(const std::string & fileName)
+{
+  std::ifstream in(fileName);
+  if (!in)
+  {
+    lfdrrExceptionMacro(fileName << ": cannot read the poses (no such file, or not readable)");
+  }
+  std::vector<PoseType> poses;
+  std::string           line;
+  for (std::size_t number = 1; std::getline(in, line); ++number)
+  {
+    if (!line.empty() && line.back() == '\r')
+    {
+      line.pop_back();
+    }
+    if (line.find_first_not_of(" \t") == std::string::npos)
+    {
+      continue;
+    }
+    std::vector<double> values;
+    std::stringstream   cells(line);
+    bool                numbers = true;
+    for (std::string cell; std::getline(cells, cell, ',');)
+    {
+      const auto   first = cell.find_first_not_of(" \t");
+      const auto   last = cell.find_last_not_of(" \t");
+      std::string  text = first == std::string::npos ? std::string() : cell.substr(first, last - first + 1);
+      char *       end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      numbers = numbers && !text.empty() && *end == '\0';
+      values.push_back(v);
+    }
+    if (!numbers && number == 1 && poses.empty())
+    {
+      continue; // the header
+    }
+    if (!numbers || values.size() != 6)
+    {
+      lfdrrExceptionMacro(fileName << ": line " << number << ": expected six numbers tx,ty,tz,rx,ry,rz, not \"" << line
+                                   << "\"");
+    }
+    PoseType pose;
+    for (int k = 0; k < 6; ++k)
+    {
+      if (!std::isfinite(values[k]))
+      {
+        lfdrrExceptionMacro(fileName << ": line " << number << ": the values must be finite");
+      }
+      pose[k] = values[k];
+    }
+    poses.push_back(pose);
+  }
+  if (poses.empty())
+  {
+    lfdrrExceptionMacro(fileName << ": no pose in the file");
+  }
+  return poses;
+}
+
+void
+DRRBatchImageSource::GenerateOutputInformation()
+{
+  if (!m_Projector || !m_Projector->GetGeometry())
+  {
+    lfdrrExceptionMacro("the batch needs a projector with its geometry");
+  }
+  if (m_Poses.empty())
+  {
+    lfdrrExceptionMacro("the batch needs at least one pose");
+  }
+  const ProjectionGeometry & g = *m_Projector->GetGeometry();
+  g.Validate();
+  auto slice = Image<float, 2>::New();
+  g.SetDetectorGridOf(slice.GetPointer());
+  OutputImageType *            output = this->GetOutput();
+  OutputImageType::SizeType    size{ { g.GetDetectorSize()[0], g.GetDetectorSize()[1], m_Poses.size() } };
+  OutputImageType::SpacingType spacing;
+  OutputImageType::PointType   origin;
+  for (int d = 0; d < 2; ++d)
+  {
+    spacing[d] = slice->GetSpacing()[d];
+    origin[d] = slice->GetOrigin()[d];
+  }
+  spacing[2] = 1.0;
+  origin[2] = 0.0;
+  output->SetLargestPossibleRegion(OutputImageType::RegionType(size));
+  output->SetSpacing(spacing);
+  output->SetOrigin(origin);
+}
+
+void
+DRRBatchImageSource::GenerateData()
+{
+  const ProjectionGeometry & g = *m_Projector->GetGeometry();
+  const SizeValueType        pixels = g.GetDetectorSize()[0] * g.GetDetectorSize()[1];
+  const double               bytes = 4.0 * static_cast<double>(pixels) * static_cast<double>(m_Poses.size());
+  const auto                 available = LightSlab::AvailableMemory();
+  if (available > 0 && bytes > static_cast<double>(available))
+  {
+    lfdrrExceptionMacro("the stack of " << m_Poses.size() << " DRRs of " << g.GetDetectorSize()[0] << "x"
+                                        << g.GetDetectorSize()[1] << " needs " << std::llround(bytes / 1048576.0)
+                                        << " MiB, more than the " << available / 1048576 << " MiB available");
+  }
+  auto * field = dynamic_cast<LightFieldImageFilter<Image<float, 2>> *>(m_Projector.GetPointer());
+  if (field)
+  {
+    const LightSlab * slab = field->GetInput();
+    if (!slab || !slab->GetGeometry() || !slab->GetData())
+    {
+      lfdrrExceptionMacro("the light slab is empty");
+    }
+    for (std::size_t k = 0; k < m_Poses.size(); ++k)
+    {
+      try
+      {
+        slab->GetGeometry()->VerifyPose(m_Poses[k]);
+      }
+      catch (const ExceptionObject & e)
+      {
+        lfdrrExceptionMacro("pose " << k + 1 << ": " << e.GetDescription());
+      }
+    }
+  }
+  OutputImageType * output = this->GetOutput();
+  output->SetBufferedRegion(output->GetRequestedRegion());
+  output->Allocate();
+  float *    stack = output->GetBufferPointer();
+  const auto start = std::chrono::steady_clock::now();
+  const auto n = static_cast<long long>(m_Poses.size());
+  if (field)
+  {
+    // One pose per thread, each DRR serial: a pixel does not depend on the thread count.
+    std::atomic<long long> done{ 0 };
+    std::atomic<long long> outside{ 0 };
+    std::atomic<bool>      failed{ false };
+    std::string            error;
+    const int              threads = LightFieldDRRNumberOfThreads(m_Projector->GetNumberOfThreads());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 4)
+    for (long long k = 0; k < n; ++k)
+    {
+      if (failed)
+      {
+        continue;
+      }
+      try
+      {
+        outside += static_cast<long long>(field->RenderPose(m_Poses[k], stack + k * pixels));
+      }
+      catch (const ExceptionObject & e)
+      {
+#pragma omp critical(lfdrrBatchError)
+        {
+          if (!failed.exchange(true))
+          {
+            error = e.GetDescription();
+          }
+        }
+      }
+      const long long finished = ++done;
+      if (omp_get_thread_num() == 0 && finished % 64 == 0)
+      {
+        this->UpdateProgress(static_cast<float>(finished) / static_cast<float>(n));
+      }
+    }
+    if (failed)
+    {
+      lfdrrExceptionMacro(error);
+    }
+    m_NumberOfRaysOutside = static_cast<SizeValueType>(outside);
+  }
+  else
+  {
+    m_NumberOfRaysOutside = 0;
+    for (long long k = 0; k < n; ++k)
+    {
+      m_Projector->SetPose(m_Poses[k]);
+      m_Projector->Update();
+      std::memcpy(stack + k * pixels, m_Projector->GetOutput()->GetBufferPointer(), pixels * sizeof(float));
+      this->UpdateProgress(static_cast<float>(k + 1) / static_cast<float>(n));
+    }
+  }
+  m_RenderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  this->UpdateProgress(1.0f);
+}
+
+void
+DRRBatchImageSource::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  itkPrintSelfObjectMacro(Projector);
+  os << indent << "Poses: " << m_Poses.size() << std::endl;
+  os << indent << "RenderSeconds: " << m_RenderSeconds << std::endl;
+  os << indent << "NumberOfRaysOutside: " << m_NumberOfRaysOutside << std::endl;
+}
+} // namespace itk
