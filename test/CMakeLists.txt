@@ -15,7 +15,8 @@ set(LightFieldDRRGTests
     itkDRRImageToImageMetricGTest.cxx
     itkDetectorImageGTest.cxx
     lfdrrDetectorSimulatorGTest.cxx
-    itkCaptureRangeGTest.cxx)
+    itkCaptureRangeGTest.cxx
+    itkDRRBatchGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build

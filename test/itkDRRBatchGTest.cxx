@@ -1,0 +1,187 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+// DRRBatchImageSource: every slice bit for bit the projector's DRR of its pose alone, whatever the threads;
+// the poses' CSV and the refusals.
+#include "itkAnthropomorphicPhantomImageSource.h"
+#include "itkCTVolumeReader.h"
+#include "itkDRRBatchImageSource.h"
+#include "itkLightFieldImageFilter.h"
+#include "itkLightSlabImageFilter.h"
+#include "itkRayCastDRRImageFilter.h"
+
+#include "gtest/gtest.h"
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+namespace
+{
+using CTType = itk::Image<float, 3>;
+using DRRType = itk::Image<float, 2>;
+using PoseType = itk::DRRBatchImageSource::PoseType;
+
+struct Case
+{
+  CTType::Pointer                  ct;
+  itk::ProjectionGeometry::Pointer geometry;
+  itk::LightSlab::ConstPointer     slab;
+};
+
+const Case &
+TheCase()
+{
+  static const Case c = [] {
+    Case c;
+    auto phantom = itk::AnthropomorphicPhantomImageSource<CTType>::New();
+    phantom->SetSize(40);
+    phantom->Update();
+    c.ct = phantom->GetOutput();
+    // A non-square detector: rows and columns cannot be confused.
+    c.geometry = itk::ProjectionGeometry::FromConventional(
+      1000, 1500, 30, itk::CTVolumeReader::Center(c.ct), { { 40, 28 } }, itk::ProjectionGeometry::SpacingType(7.0));
+    auto slabGeometry = itk::LightSlabGeometry::New();
+    slabGeometry->Fit(*c.geometry, c.ct.GetPointer(), { { 5, 5, 5, 5, 5, 5 } }, 6, 6, 40, 28);
+    auto slab = itk::LightSlabImageFilter<CTType>::New();
+    slab->SetInput(c.ct);
+    slab->SetSlabGeometry(slabGeometry);
+    slab->Update();
+    c.slab = slab->GetSlab();
+    return c;
+  }();
+  return c;
+}
+
+const std::vector<PoseType> Poses{ { { 0, 0, 0, 0, 0, 0 } },
+                                   { { 1.5, -2, 0.5, 2, -1, 3 } },
+                                   { { -3, 1, 2, -1.5, 4, -2 } },
+                                   { { 4.9, 4.9, -4.9, 4.9, -4.9, 4.9 } },
+                                   { { 0.25, 0, 0, 0, 0, -0.5 } } };
+
+// The batch of `projector` equals `projector` rendering each pose alone, bit for bit.
+void
+ExpectSlicesEqualSingleRenders(itk::DRRBatchImageSource::ProjectorType * projector, int threads)
+{
+  projector->SetNumberOfThreads(threads);
+  auto batch = itk::DRRBatchImageSource::New();
+  batch->SetProjector(projector);
+  batch->SetPoses(Poses);
+  batch->Update();
+  const auto * stack = batch->GetOutput();
+  const auto   size = stack->GetLargestPossibleRegion().GetSize();
+  ASSERT_EQ(size[0], 40u);
+  ASSERT_EQ(size[1], 28u);
+  ASSERT_EQ(size[2], Poses.size());
+  EXPECT_DOUBLE_EQ(stack->GetSpacing()[0], 7.0);
+  EXPECT_DOUBLE_EQ(stack->GetSpacing()[2], 1.0);
+  EXPECT_GE(batch->GetRenderSeconds(), 0.0);
+  const std::size_t pixels = size[0] * size[1];
+  for (std::size_t k = 0; k < Poses.size(); ++k)
+  {
+    projector->SetPose(Poses[k]);
+    projector->Update();
+    const float * single = projector->GetOutput()->GetBufferPointer();
+    EXPECT_TRUE(std::equal(single, single + pixels, stack->GetBufferPointer() + k * pixels))
+      << "pose " << k << ", " << threads << " threads";
+    EXPECT_GT(*std::max_element(single, single + pixels), 0.0f); // the phantom is in view
+  }
+}
+} // namespace
+
+TEST(DRRBatchImageSource, LightFieldSlicesAreTheSingleDRRs)
+{
+  const Case & c = TheCase();
+  for (int threads : { 1, 2, 3 })
+  {
+    auto lf = itk::LightFieldImageFilter<DRRType>::New();
+    lf->SetInput(c.slab);
+    lf->SetGeometry(c.geometry);
+    ExpectSlicesEqualSingleRenders(lf, threads);
+  }
+}
+
+TEST(DRRBatchImageSource, RayCastSlicesAreTheSingleDRRs)
+{
+  const Case & c = TheCase();
+  auto         rc = itk::RayCastDRRImageFilter<CTType, DRRType>::New();
+  rc->SetInput(c.ct);
+  rc->SetGeometry(c.geometry);
+  rc->ConvertHUToAttenuationOn();
+  ExpectSlicesEqualSingleRenders(rc, 2);
+}
+
+TEST(DRRBatchImageSource, RefusesWhatItCannotRender)
+{
+  const Case & c = TheCase();
+  auto         lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(c.slab);
+  lf->SetGeometry(c.geometry);
+  auto batch = itk::DRRBatchImageSource::New();
+  EXPECT_THROW(batch->Update(), itk::ExceptionObject); // no projector
+  batch->SetProjector(lf);
+  EXPECT_THROW(batch->Update(), itk::ExceptionObject); // no pose
+  batch->SetPoses({ Poses[1], { { 0, 0, 0, 0, 0, 5.5 } } });
+  try
+  {
+    batch->Update();
+    ADD_FAILURE() << "a pose outside the slab's range was rendered";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("pose 2: "), std::string::npos) << e.GetDescription();
+  }
+}
+
+TEST(DRRBatchImageSource, ReadsThePosesCSV)
+{
+  const std::string path = ::testing::TempDir() + "lfdrr_batch_poses.csv";
+  auto              write = [&path](const std::string & text) { std::ofstream(path, std::ios::binary) << text; };
+  write("tx, ty, tz, rx, ry, rz\r\n1,2,3,4,5,6\r\n\r\n  -0.5 , 1e-3,0,0,0,-7.25\n");
+  const auto poses = itk::DRRBatchImageSource::ReadPoses(path);
+  ASSERT_EQ(poses.size(), 2u);
+  EXPECT_EQ(poses[0], (PoseType{ { 1, 2, 3, 4, 5, 6 } }));
+  EXPECT_EQ(poses[1], (PoseType{ { -0.5, 1e-3, 0, 0, 0, -7.25 } }));
+  write("1,2,3,4,5,6\n");
+  EXPECT_EQ(itk::DRRBatchImageSource::ReadPoses(path).size(), 1u); // no header
+  const std::vector<std::pair<std::string, std::string>> bad{
+    { "1,2,3,4,5\n", "line 1: expected six numbers" },
+    { "1,2,3,4,5,6\n1,2,3,4,5,6,7\n", "line 2: expected six numbers" },
+    { "tx,ty,tz,rx,ry,rz\n1,2,x,4,5,6\n", "line 2: expected six numbers" },
+    { "1,2,3,4,5,6\nheader,late,1,2,3,4\n", "line 2" },
+    { "1,2,3,4,5,inf\n", "line 1: the values must be finite" },
+    { "tx,ty,tz,rx,ry,rz\n\n", "no pose in the file" },
+    { "", "no pose in the file" },
+  };
+  for (const auto & [text, message] : bad)
+  {
+    write(text);
+    try
+    {
+      itk::DRRBatchImageSource::ReadPoses(path);
+      ADD_FAILURE() << "accepted \"" << text << "\"";
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      const std::string what = e.GetDescription();
+      EXPECT_NE(what.find(path + ": " + message), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    }
+  }
+  std::remove(path.c_str());
+  EXPECT_THROW(itk::DRRBatchImageSource::ReadPoses(path), itk::ExceptionObject);
+}
