@@ -240,12 +240,15 @@ BM_LightFieldBatch(benchmark::State & state)
   batch->SetProjector(lf);
   batch->SetPoses(poses);
   const bool batched = state.range(0) == 1;
+  double     render = 0.0, allocation = 0.0;
   for (auto _ : state)
   {
     if (batched)
     {
       batch->Modified();
       batch->Update();
+      render += batch->GetRenderSeconds();
+      allocation += batch->GetAllocationSeconds();
     }
     else
     {
@@ -258,6 +261,12 @@ BM_LightFieldBatch(benchmark::State & state)
     }
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * poses.size()));
+  if (batched)
+  {
+    // The stack's allocation (its pages faulted in) apart: what `lfdrr drr --poses` reports as the rendering.
+    state.counters["render_DRRs_per_s"] = static_cast<double>(state.iterations() * poses.size()) / render;
+    state.counters["allocation_ms"] = 1000.0 * allocation / static_cast<double>(state.iterations());
+  }
   state.SetLabel(std::string(batched ? "batch, a pose per thread" : "one after the other") + ", " +
                  std::to_string(side) + "^2, " + std::to_string(itk::LightFieldDRRNumberOfThreads(0)) + " threads");
 }

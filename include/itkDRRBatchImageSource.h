@@ -78,6 +78,9 @@ public:
 
   /** The last Update()'s rendering alone (s), without the allocation and the checks. */
   itkGetConstMacro(RenderSeconds, double);
+  /** The last Update()'s allocation of the stack (s), its pages faulted in (in parallel, on huge pages where the
+   * system gives them). */
+  itkGetConstMacro(AllocationSeconds, double);
   /** Pixels of the last Update() whose rays left a light slab (0 for ray casts). */
   itkGetConstMacro(NumberOfRaysOutside, SizeValueType);
 
@@ -101,6 +104,7 @@ private:
   ProjectorType::Pointer m_Projector;
   std::vector<PoseType>  m_Poses;
   double                 m_RenderSeconds{ 0.0 };
+  double                 m_AllocationSeconds{ 0.0 };
   SizeValueType          m_NumberOfRaysOutside{ 0 };
 };
 } // namespace itk

@@ -53,6 +53,12 @@ struct LargeFloatBufferDeleter
  * or a kernel that does not report it). */
 LightFieldDRR_EXPORT unsigned long long
 AvailableSystemMemory();
+
+/** Asks the system to back [buffer, buffer + bytes) with huge pages where it can (Linux: madvise MADV_HUGEPAGE on
+ * the whole 2 MiB pages inside), before the buffer is first written: a large output (a stack of DRRs) then
+ * faults once per 2 MiB, not per 4 KiB. Does nothing elsewhere. */
+LightFieldDRR_EXPORT void
+AdviseHugePages(void * buffer, std::size_t bytes) noexcept;
 } // namespace itk
 
 #endif

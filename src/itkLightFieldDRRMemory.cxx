@@ -17,6 +17,7 @@
  *=========================================================================*/
 #include "itkLightFieldDRRMemory.h"
 
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <new>
@@ -64,6 +65,22 @@ FreeLargeFloatBuffer(float * buffer) noexcept
   _aligned_free(buffer);
 #else
   std::free(buffer);
+#endif
+}
+
+void
+AdviseHugePages(void * buffer, std::size_t bytes) noexcept
+{
+#if !defined(_WIN32) && defined(MADV_HUGEPAGE)
+  const auto begin = (reinterpret_cast<std::uintptr_t>(buffer) + HugePage - 1) / HugePage * HugePage;
+  const auto end = (reinterpret_cast<std::uintptr_t>(buffer) + bytes) / HugePage * HugePage;
+  if (end > begin)
+  {
+    madvise(reinterpret_cast<void *>(begin), end - begin, MADV_HUGEPAGE);
+  }
+#else
+  (void)buffer;
+  (void)bytes;
 #endif
 }
 

@@ -79,6 +79,9 @@ RenderBatch(itk::DRRBatchImageSource::ProjectorType * projector, const std::stri
   std::cout << std::fixed << std::setprecision(2) << "rendered " << n << " DRRs in " << ms << " ms ("
             << std::setprecision(0) << (ms > 0 ? 1000.0 * n / ms : 0.0) << " DRRs/s); written to " << output
             << std::endl;
+  const auto & size = batch->GetOutput()->GetLargestPossibleRegion().GetSize();
+  std::cout << std::setprecision(2) << "the stack (" << size[0] * size[1] * size[2] * 4.0 / 1048576.0
+            << " MiB) was allocated in " << 1000.0 * batch->GetAllocationSeconds() << " ms" << std::endl;
 }
 
 void
