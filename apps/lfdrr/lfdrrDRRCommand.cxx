@@ -57,6 +57,17 @@ PrintTimes(const std::vector<double> & times, const itk::ProjectionGeometry & ge
   }
 }
 
+void
+WarnRaysOutside(itk::SizeValueType rays)
+{
+  if (rays > 0)
+  {
+    std::cerr << "lfdrr drr: warning: " << rays
+              << " rays left the light slab; their pixels are 0 (was the slab computed for this detector?)"
+              << std::endl;
+  }
+}
+
 // The DRRs of every pose of the CSV, one slice each, by `projector`; timed for the rendering alone.
 void
 RenderBatch(itk::DRRBatchImageSource::ProjectorType * projector, const std::string & posesFile,
@@ -67,12 +78,7 @@ RenderBatch(itk::DRRBatchImageSource::ProjectorType * projector, const std::stri
   batch->SetPoses(itk::DRRBatchImageSource::ReadPoses(posesFile));
   ShowProgress(batch, "rendering " + std::to_string(batch->GetPoses().size()) + " DRRs");
   batch->Update();
-  if (batch->GetNumberOfRaysOutside() > 0)
-  {
-    std::cerr << "lfdrr drr: warning: " << batch->GetNumberOfRaysOutside()
-              << " rays left the light slab; their pixels are 0 (was the slab computed for this detector?)"
-              << std::endl;
-  }
+  WarnRaysOutside(batch->GetNumberOfRaysOutside());
   itk::AtomicFileWriter::WriteVolume(batch->GetOutput(), output);
   const double ms = 1000.0 * batch->GetRenderSeconds();
   const auto   n = batch->GetPoses().size();
@@ -97,12 +103,7 @@ RenderFromSlab(const std::string & path, const itk::ProjectionGeometry::Pointer 
   filter->SetNumberOfThreads(threads);
   filter->SetSerial(serial);
   const auto times = TimedUpdates(filter, repeat);
-  if (filter->GetNumberOfRaysOutside() > 0)
-  {
-    std::cerr << "lfdrr drr: warning: " << filter->GetNumberOfRaysOutside()
-              << " rays left the light slab; their pixels are 0 (was the slab computed for this detector?)"
-              << std::endl;
-  }
+  WarnRaysOutside(filter->GetNumberOfRaysOutside());
   itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), output);
   PrintTimes(times, *geometry, serial, threads, "from the light slab", output);
 }
