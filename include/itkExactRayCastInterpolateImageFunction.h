@@ -18,6 +18,7 @@
 #ifndef itkExactRayCastInterpolateImageFunction_h
 #define itkExactRayCastInterpolateImageFunction_h
 
+#include "itkAttenuationVolume.h"
 #include "itkDRRImageSource.h"
 #include "itkInterpolateImageFunction.h"
 #include "itkLightFieldDRRMemory.h"
@@ -144,6 +145,19 @@ public:
   double
   IntegrateRay(const InputPointType & source, const InputPointType & target) const;
 
+  /** IntegrateRay() from one source to n targets, written to out[0 .. n-1]: neighbouring rays go through the
+   * volume together in SIMD lanes (AttenuationVolume::IntegratePacket), with the same bits as one by one.
+   * Thread-safe. */
+  void
+  IntegrateRays(const InputPointType & source, const InputPointType * targets, unsigned int n, double * out) const;
+
+  /** The weights, as stored (nullptr before an input image is set). */
+  const AttenuationVolume *
+  GetAttenuationVolume() const
+  {
+    return m_Volume.GetPointer();
+  }
+
   /** A RayCastDRRImageFilter of this interpolator's image, with its HU conversion, threshold and raw setting
    * (DRRProjectorFactory); throws without an input image. */
   ProjectorType::Pointer
@@ -186,12 +200,9 @@ protected:
   Initialize();
 
 private:
-  /** Jacobs' walk through the cells [lo, hi) of a grid crossed by g0 + a dg for a in [aIn, aOut), calling
-   * visit(linear index, a0, a1) for each cell in order.  */
-  template <typename TVisitor>
-  static void
-  WalkCells(const double g0[3], const double dg[3], const double inverse[3], double aIn, double aOut, const int lo[3],
-            const int hi[3], const long long stride[3], TVisitor && visit);
+  /** The ray from source towards target in grid coordinates. */
+  void
+  ToGrid(const InputPointType & source, const InputPointType & target, double g0[3], double dg[3]) const;
 
   TransformPointer m_Transform;
   InputPointType   m_FocalPoint;
@@ -200,16 +211,15 @@ private:
   bool             m_ConvertHUToAttenuation{ false };
   double           m_WaterAttenuation{ 0.02 };
 
-  // Voxel weights in buffer order, and the affine map from world points to grid coordinates in which voxel
-  // (i, j, k) is the unit cube [i, i+1) x [j, j+1) x [k, k+1).
-  std::unique_ptr<float[], LargeFloatBufferDeleter> m_Weights;
-  std::size_t                                       m_NumberOfWeights{ 0 };
-  double                                            m_WorldToGrid[3][3]{};
-  double                                            m_GridOffset[3]{};
-  int                                               m_GridSize[3]{ 0, 0, 0 };
-  long long                                         m_VoxelStride[3]{ 0, 0, 0 };
-  int                                               m_OccupiedLow[3]{ 0, 0, 0 };
-  int                                               m_OccupiedHigh[3]{ 0, 0, 0 };
+
+  // The weights of the box of non-zero voxels, and the affine map from world points to grid coordinates in
+  // which voxel (i, j, k) is the unit cube [i, i+1) x [j, j+1) x [k, k+1).
+  AttenuationVolume::Pointer m_Volume;
+  double                     m_WorldToGrid[3][3]{};
+  double                     m_GridOffset[3]{};
+  int                        m_GridSize[3]{ 0, 0, 0 };
+  int                        m_OccupiedLow[3]{ 0, 0, 0 };
+  int                        m_OccupiedHigh[3]{ 0, 0, 0 };
 };
 } // namespace itk
 

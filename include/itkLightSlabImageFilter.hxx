@@ -163,9 +163,22 @@ LightSlabImageFilter<TInputImage>::GenerateData()
     const long long v = row / (static_cast<long long>(n[3]) * n[0]);
     const auto      focal = geometry.FocalPoint(static_cast<double>(u), static_cast<double>(v));
     float *         out = buffer + row * n[2];
-    for (unsigned int s = 0; s < n[2]; ++s)
+    // The row's rays go through the CT together, in chunks of neighbours (SIMD lanes).
+    constexpr unsigned int                    chunk = 32;
+    typename InterpolatorType::InputPointType targets[chunk];
+    double                                    sums[chunk];
+    for (unsigned int s0 = 0; s0 < n[2]; s0 += chunk)
     {
-      out[s] = static_cast<float>(caster->IntegrateRay(focal, geometry.VirtualPoint(s, static_cast<double>(t))));
+      const unsigned int count = std::min(chunk, static_cast<unsigned int>(n[2]) - s0);
+      for (unsigned int k = 0; k < count; ++k)
+      {
+        targets[k] = geometry.VirtualPoint(s0 + k, static_cast<double>(t));
+      }
+      caster->IntegrateRays(focal, targets, count, sums);
+      for (unsigned int k = 0; k < count; ++k)
+      {
+        out[s0 + k] = static_cast<float>(sums[k]);
+      }
     }
     const long long finished = ++done;
     if (std::this_thread::get_id() == caller && finished - lastReported > rows / 200)

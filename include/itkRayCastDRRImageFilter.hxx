@@ -101,12 +101,19 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
     const int v0 = (t / tilesU) * tile;
     const int u1 = std::min(u0 + tile, nu);
     const int v1 = std::min(v0 + tile, nv);
+    // A tile's row of rays goes through the CT together (SIMD lanes of neighbouring rays).
+    typename InterpolatorType::InputPointType targets[tile];
+    double                                    sums[tile];
     for (int j = v0; j < v1; ++j)
     {
       for (int i = u0; i < u1; ++i)
       {
-        const auto target = toCT(geometry.GetPixelCenter(i, j));
-        buffer[static_cast<size_t>(j) * nu + i] = static_cast<OutputPixelType>(caster.IntegrateRay(source, target));
+        targets[i - u0] = toCT(geometry.GetPixelCenter(i, j));
+      }
+      caster.IntegrateRays(source, targets, static_cast<unsigned int>(u1 - u0), sums);
+      for (int i = u0; i < u1; ++i)
+      {
+        buffer[static_cast<size_t>(j) * nu + i] = static_cast<OutputPixelType>(sums[i - u0]);
       }
     }
   };

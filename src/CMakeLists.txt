@@ -11,6 +11,7 @@ set(LightFieldDRR_SRCS
     itkLightSlabLineKernels.cxx
     itkLightSlabFileIO.cxx
     itkLightFieldDRRMemory.cxx
+    itkAttenuationVolume.cxx
     itkDRRImageToImageMetric.cxx
     itkRadiographRegistration.cxx
     itkCaptureRangeProtocol.cxx
@@ -18,3 +19,5 @@ set(LightFieldDRR_SRCS
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})
 # ITK's own itk_module_add_library links ITK modules only.
 target_link_libraries(LightFieldDRR PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)
+# One walk with fused multiply-adds and the other without would give a ray different bits on different processors.
+set_source_files_properties(itkAttenuationVolume.cxx PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
