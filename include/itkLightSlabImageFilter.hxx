@@ -27,6 +27,7 @@
 
 #include <atomic>
 #include "itkLightFieldDRRCommon.h"
+#include "itkLightFieldDRRMemory.h"
 #include <thread>
 
 namespace itk
@@ -134,6 +135,8 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   auto         data = DataType::New();
   data->SetRegions(typename DataType::SizeType{ { size[2], size[3], size[0], size[1] } });
   data->Allocate();
+  // A gibibyte of samples faults in per 2 MiB, not per 4 KiB, as the rays first write it.
+  AdviseHugePages(data->GetBufferPointer(), data->GetBufferedRegion().GetNumberOfPixels() * sizeof(float));
 
   auto caster = InterpolatorType::New();
   caster->SetConvertHUToAttenuation(m_SlabGeometry->GetConvertHUToAttenuation());

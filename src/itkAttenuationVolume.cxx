@@ -51,21 +51,25 @@ bool
 Enter(const int size[3], const long long stride[3], const double g0[3], const double dg[3], RayEntry & e)
 {
   constexpr double infinity = std::numeric_limits<double>::infinity();
-  double           aIn = 0.0;
-  double           aOut = infinity;
+  // Reciprocals once: three divisions per ray instead of twelve.
+  double inverse[3];
+  double aIn = 0.0;
+  double aOut = infinity;
   for (unsigned int r = 0; r < 3; ++r)
   {
     const double hi = static_cast<double>(size[r]);
     if (dg[r] == 0.0)
     {
+      inverse[r] = 0.0;
       if (!(g0[r] >= 0.0 && g0[r] < hi))
       {
         return false;
       }
       continue;
     }
-    double a0 = -g0[r] / dg[r];
-    double a1 = (hi - g0[r]) / dg[r];
+    inverse[r] = 1.0 / dg[r];
+    double a0 = -g0[r] * inverse[r];
+    double a1 = (hi - g0[r]) * inverse[r];
     if (a0 > a1)
     {
       std::swap(a0, a1);
@@ -87,14 +91,14 @@ Enter(const int size[3], const long long stride[3], const double g0[3], const do
     const int    index = std::min(std::max(static_cast<int>(std::floor(g)), 0), size[r] - 1);
     if (dg[r] > 0.0)
     {
-      e.step[r] = 1.0 / dg[r];
-      e.next[r] = (index + 1 - g0[r]) / dg[r];
+      e.step[r] = inverse[r];
+      e.next[r] = (index + 1 - g0[r]) * inverse[r];
       e.offsetStep[r] = stride[r];
     }
     else if (dg[r] < 0.0)
     {
-      e.step[r] = -1.0 / dg[r];
-      e.next[r] = (index - g0[r]) / dg[r];
+      e.step[r] = -inverse[r];
+      e.next[r] = (index - g0[r]) * inverse[r];
       e.offsetStep[r] = -stride[r];
     }
     else

@@ -19,6 +19,7 @@
 // whose exact chord lengths come from the slab method in the box's own frame (an independent computation).
 // Tolerance: 1e-4 relative (values are ~1e-2 to 1; float weights and double sums give ~1e-7).
 #include "itkExactRayCastInterpolateImageFunction.h"
+#include "itkImageRegionIterator.h"
 #include "itkRayCastInterpolateImageFunction.h"
 #include "itkResampleImageFilter.h"
 #include "itkEuler3DTransform.h"
@@ -26,6 +27,7 @@
 #include "lfdrrTestUtilities.h"
 
 #include <random>
+#include <vector>
 
 using namespace lfdrr_test;
 
@@ -137,6 +139,47 @@ CheckOctantRays(const BoxCase & c, unsigned int seed)
   }
   return hits;
 }
+
+// The same rays as CheckOctantRays, cast as packets from one source per octant (IntegrateRays): each result
+// within the analytic tolerance and bit for bit the ray cast alone.
+int
+CheckOctantPackets(const BoxCase & c, unsigned int seed)
+{
+  auto      interp = MakeInterpolator(c.image);
+  PointType centre;
+  double    radius;
+  Bounds(c.image, centre, radius);
+  std::mt19937                           rng(seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> jitter(0.3, 1.0);
+  int                                    hits = 0;
+  for (int octant = 0; octant < 8; ++octant)
+  {
+    PointType s;
+    for (int d = 0; d < 3; ++d)
+    {
+      s[d] = centre[d] + ((octant >> d) & 1 ? 1.0 : -1.0) * jitter(rng) * 3.0 * radius;
+    }
+    std::vector<PointType> targets(150);
+    for (auto & p : targets)
+    {
+      for (int d = 0; d < 3; ++d)
+      {
+        p[d] = centre[d] + unit(rng) * 0.8 * radius;
+      }
+    }
+    std::vector<double> out(targets.size());
+    interp->IntegrateRays(s, targets.data(), static_cast<unsigned int>(targets.size()), out.data());
+    for (std::size_t k = 0; k < targets.size(); ++k)
+    {
+      const double expected = kMu * BoxChord(c.image, c.lo, c.hi, s, targets[k]);
+      hits += expected > 0.0;
+      ExpectRelNear(out[k], expected, kMu, "packet, octant " + std::to_string(octant) + " ray " + std::to_string(k));
+      EXPECT_EQ(out[k], interp->IntegrateRay(s, targets[k])) << "octant " << octant << " ray " << k;
+    }
+  }
+  return hits;
+}
 } // namespace
 
 TEST(ExactRayCast, AxisAlignedRaysThroughCentresAndFaces)
@@ -217,6 +260,92 @@ TEST(ExactRayCast, ObliqueRaysRotatedAndFlippedDirection)
   EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, RotationDirection(0.5, -0.3, 0.2, false)), 3), 250);
   EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, RotationDirection(0.0, 0.0, 0.0, true)), 4), 250);
   EXPECT_GT(CheckOctantRays(MakeBoxCase(spacing, RotationDirection(-1.1, 0.4, 2.5, true)), 5), 250);
+}
+
+TEST(ExactRayCast, PacketsOfRaysMeetTheOracleAndEqualRaysAloneBitForBit)
+{
+  RecordProperty("simd_packets", itk::AttenuationVolume::ProcessorHasPacketWalk() ? "AVX-512" : "none (scalar walk)");
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  EXPECT_GT(CheckOctantPackets(MakeBoxCase(spacing, identity), 11), 250);
+  spacing[0] = 0.7;
+  spacing[1] = 1.3;
+  spacing[2] = 2.5;
+  EXPECT_GT(CheckOctantPackets(MakeBoxCase(spacing, RotationDirection(0.5, -0.3, 0.2, false)), 12), 250);
+  EXPECT_GT(CheckOctantPackets(MakeBoxCase(spacing, RotationDirection(-1.1, 0.4, 2.5, true)), 13), 250);
+}
+
+TEST(ExactRayCast, PacketsEqualRaysAloneOnRandomWeightsAxisParallelAndGrazingRays)
+{
+  // Every voxel its own random weight (a wrong voxel in any lane shows), thin volumes (1 voxel on an axis), and
+  // packets that mix rays parallel to an axis, rays in voxel-face planes and rays that miss.
+  std::mt19937                           rng(21);
+  std::uniform_real_distribution<float>  value(0.0f, 1.0f);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const VolumeType::SizeType             sizes[] = { { { 17, 13, 11 } }, { { 1, 9, 7 } }, { { 6, 1, 1 } } };
+  for (const auto & size : sizes)
+  {
+    VolumeType::SpacingType spacing;
+    spacing[0] = 0.9;
+    spacing[1] = 1.1;
+    spacing[2] = 1.7;
+    VolumeType::PointType origin;
+    origin.Fill(-5.0);
+    auto image = MakeVolume(size, spacing, origin, RotationDirection(0.3, 0.2, -0.4, true));
+    for (itk::ImageRegionIterator<VolumeType> it(image, image->GetLargestPossibleRegion()); !it.IsAtEnd(); ++it)
+    {
+      it.Set(value(rng) < 0.2f ? 0.0f : value(rng));
+    }
+    auto      interp = MakeInterpolator(image);
+    PointType centre;
+    double    radius;
+    Bounds(image, centre, radius);
+    auto at = [&](double i, double j, double k) {
+      itk::ContinuousIndex<double, 3> ci;
+      ci[0] = i;
+      ci[1] = j;
+      ci[2] = k;
+      PointType p;
+      image->TransformContinuousIndexToPhysicalPoint(ci, p);
+      return p;
+    };
+    for (int source = 0; source < 12; ++source)
+    {
+      // Sources on the index axes' lines through voxel faces as well as anywhere around.
+      const PointType s =
+        source < 6
+          ? at(source % 3 == 0 ? -40.0 : 2.5, source % 3 == 1 ? -40.0 : 1.5, source % 3 == 2 ? -40.0 : -0.5 + source)
+          : at(unit(rng) * 40.0, unit(rng) * 40.0, 30.0 + unit(rng) * 10.0);
+      std::vector<PointType> targets;
+      for (int k = 0; k < 37; ++k)
+      {
+        PointType p;
+        for (int d = 0; d < 3; ++d)
+        {
+          p[d] = centre[d] + unit(rng) * 1.2 * radius;
+        }
+        targets.push_back(p);
+      }
+      // Rays parallel to each index axis from this source, and rays to voxel corners.
+      itk::ContinuousIndex<double, 3> cs;
+      image->TransformPhysicalPointToContinuousIndex(s, cs);
+      targets.push_back(at(cs[0] + 10.0, cs[1], cs[2]));
+      targets.push_back(at(cs[0], cs[1] + 10.0, cs[2]));
+      targets.push_back(at(cs[0], cs[1], cs[2] + 10.0));
+      targets.push_back(at(0.5, 0.5, 0.5));
+      targets.push_back(at(-0.5, -0.5, -0.5));
+      targets.push_back(at(size[0] - 0.5, size[1] - 0.5, size[2] - 0.5));
+      std::vector<double> out(targets.size());
+      interp->IntegrateRays(s, targets.data(), static_cast<unsigned int>(targets.size()), out.data());
+      for (std::size_t k = 0; k < targets.size(); ++k)
+      {
+        EXPECT_EQ(out[k], interp->IntegrateRay(s, targets[k]))
+          << "size " << size << " source " << source << " ray " << k;
+      }
+    }
+  }
 }
 
 TEST(ExactRayCast, RaysThatMissGiveZero)
