@@ -23,6 +23,7 @@
 //   lfdrrBenchmark [--benchmark_filter=...]      (LFDRR_DATA_DIR overrides ../shared/data)
 #include "itkDRRBatchImageSource.h"
 #include "itkEuler3DTransform.h"
+#include "itkExactRayCastInterpolateImageFunction.h"
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
 #include "itkImageFileReader.h"
@@ -123,6 +124,54 @@ BENCHMARK(BM_SiddonJacobs)
   ->Args({ 512, 0 })
   ->Args({ 256, 1 })
   ->Args({ 256, 0 })
+  ->Unit(benchmark::kMillisecond)
+  ->UseRealTime();
+
+// The ray walk alone, one thread, through the interpolator: rays one at a time (the scalar walk) against packets
+// of 16 neighbouring rays in AVX-512 lanes (the same bits). Arg 2: the gantry angle (0 AP, 30 oblique).
+void
+BM_SiddonJacobsWalk(benchmark::State & state)
+{
+  const Case & c = GetCase(static_cast<int>(state.range(0)));
+  const bool   packets = state.range(1) != 0;
+  const auto & g0 = *c.geometry;
+  auto         g = ProjectionGeometry::FromConventional(
+    1000, 1500, static_cast<double>(state.range(2)), g0.GetIsocenter(), g0.GetDetectorSize(), g0.GetDetectorSpacing());
+  auto caster = itk::ExactRayCastInterpolateImageFunction<CTType, double>::New();
+  caster->ConvertHUToAttenuationOn();
+  caster->SetVectorised(packets);
+  caster->SetInputImage(c.ct);
+  const auto                         source = g->GetSourcePoint();
+  const unsigned int                 nu = static_cast<unsigned int>(g->GetDetectorSize()[0]);
+  const unsigned int                 nv = static_cast<unsigned int>(g->GetDetectorSize()[1]);
+  std::vector<itk::Point<double, 3>> targets(nu);
+  std::vector<double>                row(nu);
+  for (auto _ : state)
+  {
+    double sum = 0.0;
+    for (unsigned int j = 0; j < nv; ++j)
+    {
+      for (unsigned int i = 0; i < nu; ++i)
+      {
+        targets[i] = g->GetPixelCenter(i, j);
+      }
+      for (unsigned int i0 = 0; i0 < nu; i0 += 16)
+      {
+        caster->IntegrateRays(source, targets.data() + i0, std::min(16u, nu - i0), row.data() + i0);
+      }
+      sum += row[nu / 2];
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.SetLabel(std::string(packets && itk::AttenuationVolume::ProcessorHasPacketWalk() ? "packets of 16 (AVX-512)"
+                                                                                         : "one ray at a time") +
+                 ", gantry " + std::to_string(state.range(2)) + ", 1 thread");
+}
+BENCHMARK(BM_SiddonJacobsWalk)
+  ->Args({ 512, 0, 0 })
+  ->Args({ 512, 1, 0 })
+  ->Args({ 512, 0, 30 })
+  ->Args({ 512, 1, 30 })
   ->Unit(benchmark::kMillisecond)
   ->UseRealTime();
 

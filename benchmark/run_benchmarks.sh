@@ -3,6 +3,7 @@
 # serial), plastimatch drr -i exact, and ITK's RayCastInterpolateImageFunction through ResampleImageFilter
 # (with ours again, in Google Benchmark). Prints Markdown for docs/BENCHMARKS.md.
 #   bash benchmark/run_benchmarks.sh [build folder]        (needs plastimatch and /usr/bin/time)
+#   LFDRR_BASELINE=/path/to/older/lfdrr bash benchmark/run_benchmarks.sh build   (adds the older build's rows)
 set -euo pipefail
 build=$(realpath "${1:-build}")
 data=$(realpath "${LFDRR_DATA_DIR:-$(dirname "$0")/../../shared/data}")
@@ -40,20 +41,28 @@ plastimatch convert --input "$data/chest_ct_dicom" --output-img "$work/chest_dic
 
 echo "| case | renderer | median render (ms) | process wall (s) | peak RSS (MiB) | ratio to plastimatch render | NCC to plastimatch |"
 echo "|---|---|---|---|---|---|---|"
-for case in 512 256; do
+# 512 and 256: AP; 512o: oblique, the gantry at 30 degrees (rays cross the x and y voxel planes alike).
+for name in 512 512o 256; do
+  case=${name%o}; gantry=0; [ "$name" = 512o ] && gantry=30
   if [ "$case" = 512 ]; then
     ct="$data/chest_ct_dicom"; pct="$work/chest_dicom.mha"; spacing=0.8; size=409.6
   else
     ct="$data/chest_ct_1p5mm.nii.gz"; pct="$ct"; spacing=1.0; size=256
   fi
-  "$lfdrr" geometry --sad 1000 --sid 1500 --gantry 0 --detector ${case}x${case} --spacing $spacing --ct "$ct" \
+  "$lfdrr" geometry --sad 1000 --sid 1500 --gantry $gantry --detector ${case}x${case} --spacing $spacing --ct "$ct" \
     -o "$work/g.json" >/dev/null
   iso=$("$py" -c "import json,sys; print(' '.join('%.6f' % v for v in json.load(open(sys.argv[1]))['isocenter']))" "$work/g.json")
+  # plastimatch's --nrm: the unit vector from the isocenter towards the source.
+  nrm=$("$py" -c "
+import json, math, sys
+g = json.load(open(sys.argv[1])); d = [s - i for s, i in zip(g['source'], g['isocenter'])]
+n = math.sqrt(sum(v * v for v in d)); print(' '.join('%.9f' % (v / n) for v in d))" "$work/g.json")
   # plastimatch: its printed "Total time" (render, HU conversion included) over 5 runs, and the process.
+  label_case="${case}²$([ "$gantry" != 0 ] && echo ", gantry ${gantry}°")"
   pm() { # $1: extra options, $2: input, $3: prefix
     for k in 1 2 3 4 5; do
       /usr/bin/time -f "%e %M" -o "$work/time.txt" plastimatch drr -i exact -r "$case $case" -z "$size $size" \
-        --sad 1000 --sid 1500 --nrm "0 -1 0" -o "$iso" -t raw $1 -O "$3" "$2" >"$work/pm.log" 2>&1
+        --sad 1000 --sid 1500 --nrm "$nrm" -o "$iso" -t raw $1 -O "$3" "$2" >"$work/pm.log" 2>&1
       echo "$(awk '/Total time/ {print $3 * 1000}' "$work/pm.log") $(cat "$work/time.txt")"
     done
   }
@@ -65,20 +74,23 @@ for case in 512 256; do
   plastimatch adjust --input "$pct" --output "$work/mu10.mha" --pw-linear "-inf,0,-1000,0,0,0.2,inf,0.0002" >/dev/null 2>&1
   pm "-P none" "$work/mu10.mha" "$work/pmmu_" >"$work/pmmu_runs.txt"
   pmmu_ms=$(awk '{print $1}' "$work/pmmu_runs.txt" | median)
-  for mode in parallel serial; do
+  # LFDRR_BASELINE=<an earlier build's lfdrr> adds its parallel render, for a before/after in one run.
+  for mode in parallel serial ${LFDRR_BASELINE:+baseline}; do
     flag=""; [ $mode = serial ] && flag="--serial"
-    /usr/bin/time -f "%e %M" -o "$work/time.txt" "$lfdrr" drr --ct "$ct" --geometry "$work/g.json" $flag \
+    tool="$lfdrr"; [ $mode = baseline ] && tool="$LFDRR_BASELINE"
+    /usr/bin/time -f "%e %M" -o "$work/time.txt" "$tool" drr --ct "$ct" --geometry "$work/g.json" $flag \
       --repeat 11 -o "$work/ours_$mode.mha" >"$work/ours.log"
     ms=$(awk '/median render time/ {print $4}' "$work/ours.log")
     read -r wall rss <"$work/time.txt"
     label="ours $mode ($([ $mode = serial ] && echo "1 thread" || echo "$threads threads"))"
-    printf "| %s² | %s | %.1f | %.2f (11 renders) | %d | %.2f× faster | %s |\n" "$case" "$label" "$ms" "$wall" \
+    [ $mode = baseline ] && label="ours before, parallel ($threads threads; $LFDRR_BASELINE)"
+    printf "| %s | %s | %.1f | %.2f (11 renders) | %d | %.2f× faster | %s |\n" "$label_case" "$label" "$ms" "$wall" \
       $((rss / 1024)) "$(echo "$pm_ms / $ms" | bc -l)" "$(ncc "$work/ours_$mode.mha" "$work/pmmu_0000.raw")"
   done
-  printf "| %s² | plastimatch drr -i exact, HU (%s threads) | %.1f | %.2f | %d | 1 | %s (HU conversions differ) |\n" \
-    "$case" "$threads" "$pm_ms" "$pm_wall" $((pm_rss / 1024)) "$(ncc "$work/ours_parallel.mha" "$work/pm_0000.raw")"
-  printf "| %s² | plastimatch drr -i exact, -P none on 10μ (%s threads) | %.1f | | | | 1 (reference) |\n" \
-    "$case" "$threads" "$pmmu_ms"
+  printf "| %s | plastimatch drr -i exact, HU (%s threads) | %.1f | %.2f | %d | 1 | %s (HU conversions differ) |\n" \
+    "$label_case" "$threads" "$pm_ms" "$pm_wall" $((pm_rss / 1024)) "$(ncc "$work/ours_parallel.mha" "$work/pm_0000.raw")"
+  printf "| %s | plastimatch drr -i exact, -P none on 10μ (%s threads) | %.1f | | | | 1 (reference) |\n" \
+    "$label_case" "$threads" "$pmmu_ms"
 done
 echo
 echo "Google Benchmark (ours and ITK's built-in ray caster, in-process, same geometry):"

@@ -151,6 +151,12 @@ public:
   void
   IntegrateRays(const InputPointType & source, const InputPointType * targets, unsigned int n, double * out) const;
 
+  /** Whether IntegrateRays() walks its rays in SIMD lanes where the processor allows (default on); the bits are
+   * the same either way (AttenuationVolume::SetVectorised): off is for benchmarks and tests. */
+  void
+  SetVectorised(bool on);
+  itkGetConstMacro(Vectorised, bool);
+
   /** The weights, as stored (nullptr before an input image is set). */
   const AttenuationVolume *
   GetAttenuationVolume() const
@@ -210,6 +216,7 @@ private:
   bool             m_SumStoredValues{ false };
   bool             m_ConvertHUToAttenuation{ false };
   double           m_WaterAttenuation{ 0.02 };
+  bool             m_Vectorised{ true };
 
 
   // The weights of the box of non-zero voxels, and the affine map from world points to grid coordinates in

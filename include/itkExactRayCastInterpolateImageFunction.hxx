@@ -87,6 +87,21 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetWaterAttenuatio
 
 template <typename TInputImage, typename TCoordRep>
 void
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetVectorised(bool on)
+{
+  if (on != m_Vectorised)
+  {
+    m_Vectorised = on;
+    if (m_Volume)
+    {
+      m_Volume->SetVectorised(on);
+    }
+    this->Modified();
+  }
+}
+
+template <typename TInputImage, typename TCoordRep>
+void
 ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetInputImage(const InputImageType * image)
 {
   Superclass::SetInputImage(image);
@@ -174,6 +189,7 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
     boxSize[d] = std::max(0, m_OccupiedHigh[d] - m_OccupiedLow[d]);
   }
   m_Volume = AttenuationVolume::New();
+  m_Volume->SetVectorised(m_Vectorised);
   m_Volume->Allocate(m_OccupiedLow, boxSize);
   if (boxSize[0] > 0 && boxSize[1] > 0 && boxSize[2] > 0)
   {
@@ -316,6 +332,8 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(std::ost
   os << indent << "SumStoredValues: " << (m_SumStoredValues ? "On" : "Off") << std::endl;
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
+  os << indent << "Vectorised: " << (m_Vectorised ? "On" : "Off")
+     << (AttenuationVolume::ProcessorHasPacketWalk() ? "" : " (no AVX-512 here: scalar walk)") << std::endl;
   os << indent << "GridSize: [" << m_GridSize[0] << ", " << m_GridSize[1] << ", " << m_GridSize[2] << "]" << std::endl;
   os << indent << "OccupiedBox: [" << m_OccupiedLow[0] << ", " << m_OccupiedLow[1] << ", " << m_OccupiedLow[2]
      << "] to [" << m_OccupiedHigh[0] << ", " << m_OccupiedHigh[1] << ", " << m_OccupiedHigh[2] << ")" << std::endl;

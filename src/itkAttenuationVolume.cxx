@@ -116,32 +116,58 @@ Enter(const int size[3], const long long stride[3], const double g0[3], const do
 // The walk of one ray. Each step: the nearest crossing ends the cell, the cell counts its length times its
 // weight, and the walk moves across every plane at that parameter (a zero-length cell between two planes at the
 // same parameter would add exactly 0). Rounding may carry a ray one cell past the box before its parameter
-// reaches aOut: the padding's zeros take it. The SIMD walk below repeats these operations lane by lane: change
-// both or neither.
+// reaches aOut: the padding's zeros take it. The SIMD walk below repeats these steps lane by lane: change both
+// or neither. Steps where the dominant axis' crossing is alone the nearest are taken in a tight inner loop;
+// they are the same operations as the general step.
 double
-WalkOne(const float * w, RayEntry e)
+WalkOne(const float * w, const RayEntry & e)
 {
-  double sum = 0.0;
-  double a = e.a;
+  const double       sx = e.step[0], sy = e.step[1], sz = e.step[2];
+  const unsigned int d = sx <= sy ? (sx <= sz ? 0 : 2) : (sy <= sz ? 1 : 2);
+  const unsigned int m1 = d == 0 ? 1 : 0;
+  const unsigned int m2 = d == 2 ? 1 : 2;
+  double             nd = e.next[d], n1 = e.next[m1], n2 = e.next[m2];
+  const double       sd = e.step[d], s1 = e.step[m1], s2 = e.step[m2];
+  const long long    od = e.offsetStep[d], o1 = e.offsetStep[m1], o2 = e.offsetStep[m2];
+  const double       aOut = e.aOut;
+  long long          offset = e.offset;
+  double             a = e.a;
+  double             sum = 0.0;
   for (;;)
   {
-    double nearest = e.next[0] < e.next[1] ? e.next[0] : e.next[1];
-    nearest = nearest < e.next[2] ? nearest : e.next[2];
-    const double end = nearest < e.aOut ? nearest : e.aOut;
-    const double term = (end - a) * static_cast<double>(w[e.offset]);
+    const double limit = std::min(std::min(n1, n2), aOut);
+    while (nd < limit)
+    {
+      const double term = (nd - a) * static_cast<double>(w[offset]);
+      sum = sum + term;
+      a = nd;
+      nd += sd;
+      offset += od;
+    }
+    const double nearest = std::min(std::min(nd, n1), n2);
+    const double end = nearest < aOut ? nearest : aOut;
+    const double term = (end - a) * static_cast<double>(w[offset]);
     sum = sum + term;
-    if (!(nearest < e.aOut))
+    if (!(nearest < aOut))
     {
       return sum;
     }
     a = end;
-    for (unsigned int r = 0; r < 3; ++r)
+    const bool cd = nd == nearest, c1 = n1 == nearest, c2 = n2 == nearest;
+    if (cd)
     {
-      if (e.next[r] == nearest)
-      {
-        e.next[r] += e.step[r];
-        e.offset += e.offsetStep[r];
-      }
+      nd += sd;
+      offset += od;
+    }
+    if (c1)
+    {
+      n1 += s1;
+      offset += o1;
+    }
+    if (c2)
+    {
+      n2 += s2;
+      offset += o2;
     }
   }
 }
