@@ -97,6 +97,14 @@ protected:
   void
   GenerateOutputInformation() override;
 
+  /** A DRR is rendered whole: the request is always the whole detector, so that a new geometry (another detector
+   * size) never inherits the previous request. */
+  void
+  EnlargeOutputRequestedRegion(DataObject * output) override
+  {
+    output->SetRequestedRegionToLargestPossibleRegion();
+  }
+
   /** The inverse of the pose's motion, which moves the rays into the CT; nullptr for the identity. Throws when
    * the motion is not invertible. */
   typename TransformType::ConstPointer

@@ -30,6 +30,7 @@
 
 #include <array>
 #include <string>
+#include <vector>
 
 namespace itk
 {
@@ -143,6 +144,15 @@ public:
    * The coarse levels of a registration's image pyramid. Throws for a factor of 0 or one that leaves no pixel. */
   Pointer
   MakeBinned(unsigned int factor) const;
+
+  /** The distance (mm) within which two views' isocenters, sources or detector origins count as the same. */
+  static constexpr double ViewTolerance = 1e-3;
+
+  /** Throws unless the views can share one pose: the same isocenter (the centre of the pose's rotation), and no
+   * two of them the same source and detector (a second view must look from elsewhere). Views are named by their
+   * position, from 1. */
+  static void
+  VerifyViews(const std::vector<const ProjectionGeometry *> & views);
 
   /** Throws unless the source lies outside the volume's voxels (a ray must start outside the CT). */
   void

@@ -172,7 +172,7 @@ public:
   };
 
   /** How far apart (mm) the views' isocenters, sources and detector origins may be and still be "the same". */
-  static constexpr double IsocenterTolerance = 1e-3;
+  static constexpr double IsocenterTolerance = ProjectionGeometry::ViewTolerance;
 
   void
   AddView(const View & view);

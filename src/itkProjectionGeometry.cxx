@@ -401,4 +401,31 @@ ProjectionGeometry::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "DetectorSize: " << m_DetectorSize << std::endl;
   os << indent << "Isocenter: " << m_Isocenter << std::endl;
 }
+void
+ProjectionGeometry::VerifyViews(const std::vector<const ProjectionGeometry *> & views)
+{
+  for (std::size_t k = 0; k < views.size(); ++k)
+  {
+    for (std::size_t j = 0; j < k; ++j)
+    {
+      const ProjectionGeometry & a = *views[j];
+      const ProjectionGeometry & b = *views[k];
+      const double               apart = a.GetIsocenter().EuclideanDistanceTo(b.GetIsocenter());
+      if (apart > ViewTolerance)
+      {
+        lfdrrExceptionMacro("the isocenters of views " << j + 1 << " and " << k + 1 << " differ by " << apart
+                                                       << " mm: one pose needs one centre");
+      }
+      if (a.GetSourcePoint().EuclideanDistanceTo(b.GetSourcePoint()) <= ViewTolerance &&
+          a.GetDetectorOrigin().EuclideanDistanceTo(b.GetDetectorOrigin()) <= ViewTolerance &&
+          (a.GetDetectorU() - b.GetDetectorU()).GetNorm() < 1e-6 &&
+          (a.GetDetectorV() - b.GetDetectorV()).GetNorm() < 1e-6)
+      {
+        lfdrrExceptionMacro("views " << j + 1 << " and " << k + 1
+                                     << " have the same geometry: a second view must look from elsewhere");
+      }
+    }
+  }
+}
+
 } // namespace itk

@@ -468,24 +468,13 @@ RadiographRegistration::VerifyInputs() const
                                  << ": the mask is empty: it leaves no pixel of the radiograph");
       }
     }
-    for (std::size_t j = 0; j < k; ++j)
     {
-      const ProjectionGeometry & a = *m_Views[j].geometry;
-      const ProjectionGeometry & b = *view.geometry;
-      if (a.GetIsocenter().EuclideanDistanceTo(b.GetIsocenter()) > IsocenterTolerance)
+      std::vector<const ProjectionGeometry *> geometries;
+      for (std::size_t j = 0; j <= k; ++j)
       {
-        lfdrrExceptionMacro("the isocenters of views " << j + 1 << " and " << k + 1 << " differ by "
-                                                       << a.GetIsocenter().EuclideanDistanceTo(b.GetIsocenter())
-                                                       << " mm: one pose needs one centre");
+        geometries.push_back(m_Views[j].geometry.GetPointer());
       }
-      if (a.GetSourcePoint().EuclideanDistanceTo(b.GetSourcePoint()) <= IsocenterTolerance &&
-          a.GetDetectorOrigin().EuclideanDistanceTo(b.GetDetectorOrigin()) <= IsocenterTolerance &&
-          (a.GetDetectorU() - b.GetDetectorU()).GetNorm() < 1e-6 &&
-          (a.GetDetectorV() - b.GetDetectorV()).GetNorm() < 1e-6)
-      {
-        lfdrrExceptionMacro("views " << j + 1 << " and " << k + 1
-                                     << " have the same geometry: a second view must look from elsewhere");
-      }
+      ProjectionGeometry::VerifyViews(geometries);
     }
     const std::string slabName = view.slabName.empty() ? "the light slab" : view.slabName;
     if (view.slab)

@@ -70,34 +70,73 @@ Batch(itk::DRRBatchImageSource::ProjectorType * projector, const py::array & pos
   return std::move(out);
 }
 
-py::array
-DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & pose,
-          const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
-          double muWater)
+// Several views at one pose: the geometries must share the isocenter (ProjectionGeometry::VerifyViews).
+void
+VerifyViews(const std::vector<Geometry> & geometries)
 {
+  if (geometries.empty())
+  {
+    throw Error("geometry: give at least one geometry");
+  }
+  std::vector<const itk::ProjectionGeometry *> list;
+  for (const auto & g : geometries)
+  {
+    list.push_back(g.geometry.GetPointer());
+  }
+  try
+  {
+    itk::ProjectionGeometry::VerifyViews(list);
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(std::string("geometry: ") + e.GetDescription());
+  }
+}
+
+// The DRRs of every view from one CT: one filter, so the CT's weights are computed once.
+py::list
+DRRFromCTViews(const CT & ct, const std::vector<Geometry> & geometries, const std::vector<double> & pose,
+               const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
+               double muWater)
+{
+  VerifyViews(geometries);
   const auto v = ToSix(pose, "pose");
   const int  n = Threads(threads);
   CheckRange(muWater, 1e-6, 10.0, "mu_water");
   auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
   filter->SetInput(ct.image);
-  filter->SetGeometry(geometry.geometry);
   filter->SetPose(v);
   filter->SetNumberOfThreads(n);
   filter->SetSerial(serial);
   filter->SetConvertHUToAttenuation(!raw);
   filter->SetWaterAttenuation(muWater);
   filter->SetSumStoredValues(raw);
-  if (poses)
+  py::list out;
+  for (const auto & geometry : geometries)
   {
-    return Batch(filter, *poses, v != itk::DRRBatchImageSource::PoseType{ { 0, 0, 0, 0, 0, 0 } });
+    filter->SetGeometry(geometry.geometry);
+    if (poses)
+    {
+      out.append(Batch(filter, *poses, v != itk::DRRBatchImageSource::PoseType{ { 0, 0, 0, 0, 0, 0 } }));
+      continue;
+    }
+    {
+      py::gil_scoped_release release;
+      filter->Update();
+    }
+    DRRImageType::Pointer image = filter->GetOutput();
+    image->DisconnectPipeline();
+    out.append(ToArray(image.GetPointer(), true));
   }
-  {
-    py::gil_scoped_release release;
-    filter->Update();
-  }
-  DRRImageType::Pointer image = filter->GetOutput();
-  image->DisconnectPipeline();
-  return ToArray(image.GetPointer(), true);
+  return out;
+}
+
+py::array
+DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & pose,
+          const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
+          double muWater)
+{
+  return DRRFromCTViews(ct, { geometry }, pose, threads, serial, poses, raw, muWater)[0].cast<py::array>();
 }
 
 py::array
@@ -136,6 +175,26 @@ DRRFromSlab(const Slab & slab, const Geometry & geometry, const std::vector<doub
   return ToArray(image.GetPointer(), true);
 }
 
+// The DRRs of every view, each from its own slab, paired by order.
+py::list
+DRRFromSlabViews(const std::vector<Slab> & slabs, const std::vector<Geometry> & geometries,
+                 const std::vector<double> & pose, const std::optional<int> & threads, bool serial,
+                 const std::optional<py::array> & poses)
+{
+  VerifyViews(geometries);
+  if (slabs.size() != geometries.size())
+  {
+    throw Error("slab: " + std::to_string(slabs.size()) + " slabs for " + std::to_string(geometries.size()) +
+                " geometries; they pair by order, one per view");
+  }
+  py::list out;
+  for (std::size_t k = 0; k < slabs.size(); ++k)
+  {
+    out.append(DRRFromSlab(slabs[k], geometries[k], pose, threads, serial, poses));
+  }
+  return out;
+}
+
 // One overload of drr(): its input (ct or slab), then the arguments both take, then its own and its docstring.
 template <typename Function, typename... Extra>
 void
@@ -165,10 +224,21 @@ AddDRR(py::module_ & m)
             "columns); with poses= an (N, 6) array, the N DRRs as (N, rows, columns), each as its pose alone "
             "(`lfdrr drr --poses`). raw sums the stored values instead of converting HU to attenuation.");
   DefineDRR(m,
+            &DRRFromCTViews,
+            "ct",
+            "raw"_a = false,
+            "mu_water"_a = 0.02,
+            "Several views of the CT at one pose (geometry= a list sharing the isocenter, as `lfdrr drr` with "
+            "--geometry repeated): a list of DRRs, one per geometry, the CT's weights computed once.");
+  DefineDRR(m,
             &DRRFromSlab,
             "slab",
             "DRR from a light slab, as `lfdrr drr --slab`; a pose outside the slab's range is refused; poses= an "
             "(N, 6) array renders N DRRs, one per thread, as (N, rows, columns).");
+  DefineDRR(m,
+            &DRRFromSlabViews,
+            "slab",
+            "Several views at one pose from their slabs (slab= and geometry= lists paired by order): a list of DRRs.");
   m.def(
     "read_radiograph",
     [](const std::string & path) { return ToArray(itk::RadiographReader::Read(path).GetPointer(), true); },

@@ -114,17 +114,17 @@ AddDRRCommand(CLI::App & app)
 {
   struct Options
   {
-    std::string ct;
-    std::string slab;
-    std::string geometry;
-    std::string pose = "0,0,0,0,0,0";
-    std::string poses;
-    int         threads = 0;
-    bool        serial = false;
-    bool        raw = false;
-    double      muWater = 0.02;
-    int         repeat = 1;
-    std::string output;
+    std::string              ct;
+    std::vector<std::string> slabs;
+    std::vector<std::string> geometries;
+    std::vector<std::string> outputs;
+    std::string              pose = "0,0,0,0,0,0";
+    std::string              poses;
+    int                      threads = 0;
+    bool                     serial = false;
+    bool                     raw = false;
+    double                   muWater = 0.02;
+    int                      repeat = 1;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -134,9 +134,15 @@ AddDRRCommand(CLI::App & app)
     "slab (see 'lfdrr slab').");
   auto * ctOption =
     cmd->add_option("--ct", options->ct, "CT volume (MHA, NRRD, NIfTI, ... or a DICOM series folder), in HU");
-  auto * slabOption = cmd->add_option("--slab", options->slab, "Light slab (.nrrd) to render from instead of a CT");
+  auto * slabOption =
+    cmd->add_option("--slab", options->slabs, "Light slab (.nrrd) to render from instead of a CT; one per --geometry");
   ctOption->excludes(slabOption);
-  cmd->add_option("--geometry", options->geometry, "Projection geometry (JSON, see 'lfdrr geometry')")->required();
+  cmd
+    ->add_option("--geometry",
+                 options->geometries,
+                 "Projection geometry (JSON, see 'lfdrr geometry'); repeat it for several views of one pose, each "
+                 "with its own --output (and --slab), paired by order")
+    ->required();
   auto * poseOption =
     cmd
       ->add_option("--pose",
@@ -161,11 +167,12 @@ AddDRRCommand(CLI::App & app)
     ->check(CLI::Range(1, 100000));
   cmd
     ->add_option("-o,--output",
-                 options->output,
-                 "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view")
+                 options->outputs,
+                 "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view; one "
+                 "per --geometry")
     ->required();
   cmd->callback([options, threads, ctOption, slabOption, posesOption, poseOption]() {
-    if (ctOption->count() + slabOption->count() != 1)
+    if ((ctOption->count() > 0) == (slabOption->count() > 0))
     {
       throw Error("--ct or --slab is required");
     }
@@ -178,48 +185,90 @@ AddDRRCommand(CLI::App & app)
     {
       throw Error("--poses: renders each pose once, one per thread (no --repeat, no --serial)");
     }
+    const std::size_t views = options->geometries.size();
+    auto              paired = [views](std::size_t given, const std::string & option) {
+      if (given != views)
+      {
+        throw Error(option + ": given " + std::to_string(given) + " times for " + std::to_string(views) +
+                    " --geometry; repeated options pair by order, one per view");
+      }
+    };
+    paired(options->outputs.size(), "--output");
+    if (slabOption->count() > 0)
+    {
+      paired(options->slabs.size(), "--slab");
+    }
     const std::vector<std::string> formats =
       batch ? std::vector<std::string>{ ".mha", ".nrrd", ".nii", ".nii.gz" }
             : std::vector<std::string>{ ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
-    CheckOutputPath(options->output, formats, "--output");
+    for (std::size_t k = 0; k < views; ++k)
+    {
+      CheckOutputPath(options->outputs[k], formats, "--output");
+      for (std::size_t j = 0; j < k; ++j)
+      {
+        if (options->outputs[j] == options->outputs[k])
+        {
+          throw Error("--output: views " + std::to_string(j + 1) + " and " + std::to_string(k + 1) +
+                      " are both written to " + options->outputs[k] + "; give each view its own file");
+        }
+      }
+    }
     const auto pose = ParsePose(options->pose, "--pose");
     const int  nThreads =
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
-    const auto geometry = itk::ProjectionGeometry::Read(options->geometry);
-    if (!options->slab.empty() && batch)
+    std::vector<itk::ProjectionGeometry::Pointer> geometries;
+    std::vector<const itk::ProjectionGeometry *>  list;
+    for (const auto & path : options->geometries)
     {
-      auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
-      filter->SetInput(itk::LightSlab::Read(options->slab, *geometry));
-      filter->SetGeometry(geometry);
-      filter->SetNumberOfThreads(nThreads);
-      RenderBatch(filter, options->poses, options->output);
-      return;
+      geometries.push_back(itk::ProjectionGeometry::Read(path));
+      list.push_back(geometries.back().GetPointer());
     }
-    if (!options->slab.empty())
+    ForOption("--geometry", [&]() { itk::ProjectionGeometry::VerifyViews(list); });
+    if (!options->slabs.empty())
     {
-      RenderFromSlab(options->slab, geometry, pose, nThreads, options->serial, options->repeat, options->output);
+      for (std::size_t k = 0; k < views; ++k)
+      {
+        if (batch)
+        {
+          auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
+          filter->SetInput(itk::LightSlab::Read(options->slabs[k], *geometries[k]));
+          filter->SetGeometry(geometries[k]);
+          filter->SetNumberOfThreads(nThreads);
+          RenderBatch(filter, options->poses, options->outputs[k]);
+        }
+        else
+        {
+          RenderFromSlab(
+            options->slabs[k], geometries[k], pose, nThreads, options->serial, options->repeat, options->outputs[k]);
+        }
+      }
       return;
     }
     const auto ct = itk::CTVolumeReader::Read(options->ct);
 
+    // One filter for every view: the CT's weights are computed once.
     auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();
     filter->SetInput(ct);
-    filter->SetGeometry(geometry);
     filter->SetPose(pose);
     filter->SetNumberOfThreads(nThreads);
     filter->SetSerial(options->serial);
     filter->SetConvertHUToAttenuation(!options->raw);
     filter->SetWaterAttenuation(options->muWater);
     filter->SetSumStoredValues(options->raw);
-    if (batch)
+    for (std::size_t k = 0; k < views; ++k)
     {
-      RenderBatch(filter, options->poses, options->output);
-      return;
+      filter->SetGeometry(geometries[k]);
+      if (batch)
+      {
+        RenderBatch(filter, options->poses, options->outputs[k]);
+        continue;
+      }
+      filter->RemoveAllObservers();
+      ShowProgress(filter, views > 1 ? "rendering view " + std::to_string(k + 1) : std::string("rendering"));
+      const auto times = TimedUpdates(filter, options->repeat);
+      itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), options->outputs[k]);
+      PrintTimes(times, *geometries[k], options->serial, nThreads, "by ray casting", options->outputs[k]);
     }
-    ShowProgress(filter, "rendering");
-    const auto times = TimedUpdates(filter, options->repeat);
-    itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), options->output);
-    PrintTimes(times, *geometry, options->serial, nThreads, "by ray casting", options->output);
   });
 }
 } // namespace lfdrr

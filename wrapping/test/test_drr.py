@@ -82,6 +82,32 @@ class DRRTest(unittest.TestCase):
                 lf.drr(slab, self.geometry, **kwargs)
             self.assertIn(message, str(raised.exception))
 
+    def test_several_views_equal_each_view_alone(self):
+        lateral = lf.Geometry.from_conventional(gantry=90, isocenter=self.ct, detector=(24, 20), spacing=(8, 8))
+        views = lf.drr(self.ct, [self.geometry, lateral], fx.POSE, threads=2)
+        self.assertEqual(len(views), 2)
+        self.assertSameBits(views[0], lf.drr(self.ct, self.geometry, fx.POSE))
+        alone = lf.drr(self.ct, lateral, fx.POSE)
+        self.assertEqual(views[1].shape, (20, 24))
+        self.assertGreater(float(np.abs(alone).max()), 1.0)
+        self.assertEqual(views[1].tobytes(), alone.tobytes())
+        poses = np.array([fx.POSE, (0, 0, 0, 0, 0, 0)])
+        stacks = lf.drr(self.ct, [self.geometry, lateral], poses=poses)
+        self.assertEqual(stacks[1].shape, (2, 20, 24))
+        self.assertEqual(stacks[1][0].tobytes(), views[1].tobytes())
+        self.assertSameBits(stacks[0][1], lf.drr(self.ct, self.geometry))
+        slab = lf.Slab.read(fx.path("slab.nrrd"), self.geometry)
+        self.assertSameBits(lf.drr([slab], [self.geometry], fx.POSE)[0], lf.drr(slab, self.geometry, fx.POSE))
+        elsewhere = lf.Geometry.from_conventional(gantry=90, isocenter=(0.0, 7.0, 0.0), detector=(24, 20),
+                                                  spacing=(8, 8))
+        for call, message in [(lambda: lf.drr(self.ct, [self.geometry, self.geometry]), "same geometry"),
+                              (lambda: lf.drr(self.ct, [self.geometry, elsewhere]), "isocenters of views 1 and 2"),
+                              (lambda: lf.drr(self.ct, []), "at least one geometry"),
+                              (lambda: lf.drr([slab], [self.geometry, lateral]), "slab: 1 slabs for 2")]:
+            with self.assertRaises(lf.Error) as raised:
+                call()
+            self.assertIn(message, str(raised.exception))
+
     def test_files_written_by_python_drive_the_tool(self):
         # A lateral view on a non-square detector with non-square pixels: rows and columns cannot be confused.
         g = lf.Geometry.from_conventional(gantry=90, isocenter=self.ct, detector=(48, 40), spacing=(4, 5))

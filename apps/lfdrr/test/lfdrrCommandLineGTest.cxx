@@ -441,6 +441,61 @@ TEST_F(CommandLine, DRRBatch)
   ExpectRefused(lf + "--poses poses.csv --pose 1,0,0,0,0,0 -o st.mha", "--poses", "not both");
 }
 
+// Several views in one call: each output bit for bit the view rendered alone, from the CT (one weights computation)
+// and from one slab per view, single poses and batches; the pairing and the shared isocenter are checked.
+TEST_F(CommandLine, DRRSeveralViews)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(
+    Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 24x16 --spacing 8 --ct ct.mha -o lat.json").status, 0);
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g.json --focal-size 8x8 --image-size 64x48 -o s.nrrd").status, 0);
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry lat.json --focal-size 8x8 --image-size 48x32 -o l.nrrd").status, 0);
+  std::ofstream(dir + "/poses.csv") << "0,0,0,0,0,0\n1.5,-2,0.5,2,-1,3\n";
+  using ImageType = itk::Image<float, 2>;
+  using StackType = itk::Image<float, 3>;
+  auto same = [this](const std::string & a, const std::string & b, auto image) {
+    using T = typename decltype(image)::ObjectType;
+    const auto x = itk::ReadImage<T>(dir + "/" + a);
+    const auto y = itk::ReadImage<T>(dir + "/" + b);
+    const auto n = x->GetLargestPossibleRegion().GetNumberOfPixels();
+    return x->GetLargestPossibleRegion() == y->GetLargestPossibleRegion() &&
+           std::equal(x->GetBufferPointer(), x->GetBufferPointer() + n, y->GetBufferPointer());
+  };
+  const std::string pose = " --pose 1,-2,0.5,1.5,-1,2";
+  for (const std::string source : { "--ct ct.mha", "--slab s.nrrd --slab l.nrrd" })
+  {
+    auto r = Run("drr " + source + " --geometry g.json --geometry lat.json" + pose + " -o ap.mha -o lat.mha");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("written to ap.mha"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("written to lat.mha"), std::string::npos) << r.out;
+    const std::string one = source == "--ct ct.mha" ? "--ct ct.mha" : "--slab s.nrrd";
+    const std::string other = source == "--ct ct.mha" ? "--ct ct.mha" : "--slab l.nrrd";
+    ASSERT_EQ(Run("drr " + one + " --geometry g.json" + pose + " -o ap1.mha").status, 0);
+    ASSERT_EQ(Run("drr " + other + " --geometry lat.json" + pose + " -o lat1.mha").status, 0);
+    EXPECT_TRUE(same("ap.mha", "ap1.mha", ImageType::Pointer())) << source;
+    EXPECT_TRUE(same("lat.mha", "lat1.mha", ImageType::Pointer())) << source;
+    r = Run("drr " + source + " --geometry g.json --geometry lat.json --poses poses.csv -o aps.mha -o lats.mha");
+    ASSERT_EQ(r.status, 0) << r.err;
+    ASSERT_EQ(Run("drr " + one + " --geometry g.json --poses poses.csv -o aps1.mha").status, 0);
+    ASSERT_EQ(Run("drr " + other + " --geometry lat.json --poses poses.csv -o lats1.mha").status, 0);
+    EXPECT_TRUE(same("aps.mha", "aps1.mha", StackType::Pointer())) << source;
+    EXPECT_TRUE(same("lats.mha", "lats1.mha", StackType::Pointer())) << source;
+  }
+  ASSERT_EQ(
+    Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 24x16 --spacing 8 --isocenter 0,5,0 -o off.json").status,
+    0);
+  const std::string two = "drr --ct ct.mha --geometry g.json --geometry lat.json ";
+  ExpectRefused(two + "-o a.mha", "--output", "given 1 times for 2 --geometry");
+  ExpectRefused(two + "-o a.mha -o a.mha", "--output", "give each view its own file");
+  ExpectRefused("drr --slab s.nrrd --geometry g.json --geometry lat.json -o a.mha -o b.mha",
+                "--slab",
+                "given 1 times for 2 --geometry");
+  ExpectRefused("drr --ct ct.mha --geometry g.json --geometry off.json -o a.mha -o b.mha",
+                "--geometry",
+                "isocenters of views 1 and 2 differ");
+  ExpectRefused("drr --ct ct.mha --geometry g.json --geometry g.json -o a.mha -o b.mha", "--geometry", "same geometry");
+}
+
 // A patient 12 mm and 8 degrees off: the same --range for the slab and the registration is all it takes (the slab's
 // focal samples and the image pyramid follow from it).
 TEST_F(CommandLine, RegisterFromFarAway)
