@@ -20,6 +20,7 @@
 
 #include "LightFieldDRRExport.h"
 #include "itkImage.h"
+#include "itkProjectionGeometry.h"
 
 #include <functional>
 #include <string>
@@ -56,6 +57,12 @@ public:
    * rescaled from the image's own range, for viewing. */
   static void
   WriteDRR(const Image<float, 2> * image, const std::string & path);
+
+  /** WriteDRR(), and .dcm as a DICOM RT Image of the DRR on `geometry` (RTImageFile), with the patient, study and
+   * Frame of Reference of the CT at `ctPath` where that is DICOM (empty: none). */
+  static void
+  WriteDRR(const Image<float, 2> * image, const std::string & path, const ProjectionGeometry & geometry,
+           const std::string & ctPath);
 
   /** Writes a volume of 16-bit integers (compressed where the format allows). */
   static void

@@ -2,6 +2,7 @@ set(LightFieldDRR_SRCS
     itkLightFieldDRRCommon.cxx
     itkImageFileChecks.cxx
     itkAtomicFileWriter.cxx
+    itkRTImageFile.cxx
     itkCTVolumeReader.cxx
     itkRadiographReader.cxx
     itkProjectionGeometry.cxx
@@ -21,3 +22,8 @@ itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})
 target_link_libraries(LightFieldDRR PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)
 # One walk with fused multiply-adds and the other without would give a ray different bits on different processors.
 set_source_files_properties(itkAttenuationVolume.cxx PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# RT Images are written with GDCM itself (ITK's GDCMImageIO writes Secondary Capture only); Debian's ITK is built
+# on the system GDCM, so this is the same library ITK reads DICOM with.
+find_package(GDCM REQUIRED)
+target_include_directories(LightFieldDRR PRIVATE ${GDCM_INCLUDE_DIRS})
+target_link_libraries(LightFieldDRR PRIVATE gdcmMSFF)

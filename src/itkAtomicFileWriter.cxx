@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkAtomicFileWriter.h"
+#include "itkRTImageFile.h"
 #include "itkImageFileChecks.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
@@ -247,6 +248,20 @@ AtomicFileWriter::WriteDRR(const Image<float, 2> * image, const std::string & pa
       CheckWritten(image, temporary, path);
     }
   });
+}
+
+void
+AtomicFileWriter::WriteDRR(const Image<float, 2> * image, const std::string & path, const ProjectionGeometry & geometry,
+                           const std::string & ctPath)
+{
+  if (ImageFileChecks::Extension(path) != ".dcm")
+  {
+    WriteDRR(image, path);
+    return;
+  }
+  const RTImageFile::Identity identity = ctPath.empty() ? RTImageFile::Identity{} : RTImageFile::ReadIdentity(ctPath);
+  RTImageFile::Express(geometry); // refused before any file is made
+  Write(path, [&](const std::string & temporary) { RTImageFile::Write(image, geometry, temporary, identity); });
 }
 
 void

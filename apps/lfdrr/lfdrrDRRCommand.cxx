@@ -20,6 +20,7 @@
 
 #include "itkDRRBatchImageSource.h"
 #include "itkLightFieldImageFilter.h"
+#include "itkRTImageFile.h"
 #include "itkRayCastDRRImageFilter.h"
 
 #include <cmath>
@@ -104,7 +105,7 @@ RenderFromSlab(const std::string & path, const itk::ProjectionGeometry::Pointer 
   filter->SetSerial(serial);
   const auto times = TimedUpdates(filter, repeat);
   WarnRaysOutside(filter->GetNumberOfRaysOutside());
-  itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), output);
+  itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), output, *geometry, "");
   PrintTimes(times, *geometry, serial, threads, "from the light slab", output);
 }
 } // namespace
@@ -168,7 +169,8 @@ AddDRRCommand(CLI::App & app)
   cmd
     ->add_option("-o,--output",
                  options->outputs,
-                 "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .png/.tif a rescaled view; one "
+                 "Output DRR: .mha/.nrrd/.nii/.nii.gz hold the float path integrals; .dcm a DICOM RT Image of them "
+                 "(16-bit with rescale slope and intercept, the geometry in its tags); .png/.tif a rescaled view; one "
                  "per --geometry")
     ->required();
   cmd->callback([options, threads, ctOption, slabOption, posesOption, poseOption]() {
@@ -200,7 +202,7 @@ AddDRRCommand(CLI::App & app)
     }
     const std::vector<std::string> formats =
       batch ? std::vector<std::string>{ ".mha", ".nrrd", ".nii", ".nii.gz" }
-            : std::vector<std::string>{ ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff" };
+            : std::vector<std::string>{ ".mha", ".nrrd", ".nii", ".nii.gz", ".png", ".tif", ".tiff", ".dcm" };
     for (std::size_t k = 0; k < views; ++k)
     {
       CheckOutputPath(options->outputs[k], formats, "--output");
@@ -224,6 +226,13 @@ AddDRRCommand(CLI::App & app)
       list.push_back(geometries.back().GetPointer());
     }
     ForOption("--geometry", [&]() { itk::ProjectionGeometry::VerifyViews(list); });
+    for (std::size_t k = 0; k < views; ++k)
+    {
+      if (itk::ImageFileChecks::Extension(options->outputs[k]) == ".dcm")
+      {
+        ForOption("--output " + options->outputs[k], [&]() { itk::RTImageFile::Express(*geometries[k]); });
+      }
+    }
     if (!options->slabs.empty())
     {
       for (std::size_t k = 0; k < views; ++k)
@@ -266,7 +275,7 @@ AddDRRCommand(CLI::App & app)
       filter->RemoveAllObservers();
       ShowProgress(filter, views > 1 ? "rendering view " + std::to_string(k + 1) : std::string("rendering"));
       const auto times = TimedUpdates(filter, options->repeat);
-      itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), options->outputs[k]);
+      itk::AtomicFileWriter::WriteDRR(filter->GetOutput(), options->outputs[k], *geometries[k], options->ct);
       PrintTimes(times, *geometries[k], options->serial, nThreads, "by ray casting", options->outputs[k]);
     }
   });

@@ -1,0 +1,86 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#ifndef itkRTImageFile_h
+#define itkRTImageFile_h
+
+#include "LightFieldDRRExport.h"
+#include "itkImage.h"
+#include "itkProjectionGeometry.h"
+
+#include <string>
+
+namespace itk
+{
+/** \class RTImageFile
+ * \brief DRRs as DICOM RT Images (the RT Image IOD, PS3.3 A.17), written with GDCM.
+ *
+ * The geometry goes into the RT Image module (PS3.3 C.8.8.2) in the IEC 61217 conventions for a head-first supine
+ * patient in LPS coordinates: at gantry angle g the source is at iso + SAD (sin g, -cos g, 0); the receptor's axes
+ * are X_R = (cos g, sin g, 0) and Y_R = (0, 0, 1), columns run along +X_R and rows along -Y_R (a ProjectionGeometry
+ * with u = X_R and v = -Y_R, as `lfdrr geometry --gantry` makes). Written: Radiation Machine SAD (3002,0022), RT Image
+ * SID (3002,0026), Gantry Angle (300A,011E), Image Plane Pixel Spacing (3002,0011, row then column spacing on the
+ * receptor), RT Image Position (3002,0012, the first pixel's centre in X_R, Y_R), X-Ray Image Receptor Angle
+ * (3002,000E) 0, RT Image Plane (3002,000C) NORMAL, Isocenter Position (300A,012C). A geometry the module cannot
+ * express (a source off the gantry's circle, a tilted or rotated detector) is refused with one line.
+ *
+ * The path integrals are stored as 16-bit unsigned values with Rescale Slope and Intercept (value = stored x slope
+ * + intercept, within half a slope), Pixel Intensity Relationship LOG with sign -1 (larger values, less
+ * intensity). When the CT is a DICOM series, its patient, study and Frame of Reference are carried over.
+ *
+ * \ingroup LightFieldDRR
+ */
+class LightFieldDRR_EXPORT RTImageFile
+{
+public:
+  /** What a DRR inherits from its CT (all empty for a CT that is not DICOM: new UIDs are made). */
+  struct Identity
+  {
+    std::string patientName, patientID, patientBirthDate, patientSex;
+    std::string studyInstanceUID, studyDate, studyTime, studyID, accessionNumber, referringPhysician;
+    std::string frameOfReferenceUID, positionReferenceIndicator;
+  };
+
+  /** The RT Image module's placement of a detector: the gantry angle (degrees, [0, 360)), SAD, SID, the first
+   * pixel's centre on the receptor (mm) and the row and column spacing. */
+  struct Placement
+  {
+    double gantry{ 0.0 };
+    double sad{ 0.0 };
+    double sid{ 0.0 };
+    double position[2]{ 0.0, 0.0 };
+    double rowSpacing{ 0.0 };
+    double columnSpacing{ 0.0 };
+  };
+
+  /** The identity of the CT at `ctPath` (a DICOM series folder or file); empty for other formats. */
+  static Identity
+  ReadIdentity(const std::string & ctPath);
+
+  /** The placement of `geometry` in the RT Image module; throws (one line) for a geometry it cannot express. */
+  static Placement
+  Express(const ProjectionGeometry & geometry);
+
+  /** Writes the DRR (path integrals on the geometry's detector) as an RT Image at `path` (AtomicFileWriter::WriteDRR
+   * writes it atomically). */
+  static void
+  Write(const Image<float, 2> * drr, const ProjectionGeometry & geometry, const std::string & path,
+        const Identity & identity);
+};
+} // namespace itk
+
+#endif

@@ -1,0 +1,334 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkRTImageFile.h"
+#include "itkLightFieldDRRCommon.h"
+
+#include "itkGDCMSeriesFileNames.h"
+#include "itksys/SystemTools.hxx"
+
+#include "gdcmDicts.h"
+#include "gdcmGlobal.h"
+#include "gdcmImageWriter.h"
+#include "gdcmReader.h"
+#include "gdcmStringFilter.h"
+#include "gdcmUIDGenerator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <vector>
+
+namespace itk
+{
+namespace
+{
+constexpr double       Pi = 3.14159265358979323846;
+constexpr double       PlacementTolerance = 1e-3; // mm
+constexpr const char * RTImageStorage = "1.2.840.10008.5.1.4.1.1.481.1";
+
+// A decimal string of at most 16 characters (DICOM's DS), as precise as that allows.
+std::string
+Decimal(double v)
+{
+  if (std::abs(v) < 1e-12)
+  {
+    v = 0.0;
+  }
+  char text[64];
+  for (int digits = 15; digits > 0; --digits)
+  {
+    std::snprintf(text, sizeof(text), "%.*g", digits, v);
+    if (std::string(text).size() <= 16)
+    {
+      break;
+    }
+  }
+  return text;
+}
+
+std::string
+Decimals(std::initializer_list<double> values)
+{
+  std::string out;
+  for (double v : values)
+  {
+    out += (out.empty() ? "" : "\\") + Decimal(v);
+  }
+  return out;
+}
+
+// Puts `value` as the element `tag`, with the VR of DICOM's dictionary, padded to even length as PS3.5 asks.
+void
+Put(gdcm::DataSet & ds, const gdcm::Tag & tag, std::string value)
+{
+  const gdcm::DictEntry & entry = gdcm::Global::GetInstance().GetDicts().GetDictEntry(tag);
+  gdcm::DataElement       element(tag);
+  element.SetVR(entry.GetVR());
+  if (value.size() % 2 != 0)
+  {
+    value += entry.GetVR() == gdcm::VR::UI ? '\0' : ' ';
+  }
+  element.SetByteValue(value.data(), static_cast<uint32_t>(value.size()));
+  ds.Replace(element);
+}
+
+std::string
+Now(const char * format)
+{
+  char              text[32];
+  const std::time_t t = std::time(nullptr);
+  std::tm           parts{};
+  gmtime_r(&t, &parts);
+  std::strftime(text, sizeof(text), format, &parts);
+  return text;
+}
+
+// The value of `tag` in a DICOM file as text, trailing padding removed; empty if absent.
+std::string
+Text(const gdcm::DataSet & ds, const gdcm::Tag & tag)
+{
+  if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
+  {
+    return {};
+  }
+  const gdcm::ByteValue * bytes = ds.GetDataElement(tag).GetByteValue();
+  if (!bytes)
+  {
+    return {};
+  }
+  std::string s(bytes->GetPointer(), bytes->GetLength());
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
+  {
+    s.pop_back();
+  }
+  return s;
+}
+} // namespace
+
+RTImageFile::Identity
+RTImageFile::ReadIdentity(const std::string & ctPath)
+{
+  Identity    id;
+  std::string file = ctPath;
+  if (itksys::SystemTools::FileIsDirectory(ctPath))
+  {
+    auto names = GDCMSeriesFileNames::New();
+    names->SetUseSeriesDetails(false);
+    names->SetDirectory(ctPath);
+    const auto & series = names->GetSeriesUIDs();
+    if (series.empty())
+    {
+      return id;
+    }
+    const auto files = names->GetFileNames(series.front());
+    if (files.empty())
+    {
+      return id;
+    }
+    file = files.front();
+  }
+  gdcm::Reader reader;
+  reader.SetFileName(file.c_str());
+  if (!reader.Read())
+  {
+    return id; // not DICOM: a CT in another format has no identity to carry over
+  }
+  const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
+  id.patientName = Text(ds, gdcm::Tag(0x0010, 0x0010));
+  id.patientID = Text(ds, gdcm::Tag(0x0010, 0x0020));
+  id.patientBirthDate = Text(ds, gdcm::Tag(0x0010, 0x0030));
+  id.patientSex = Text(ds, gdcm::Tag(0x0010, 0x0040));
+  id.studyInstanceUID = Text(ds, gdcm::Tag(0x0020, 0x000D));
+  id.studyDate = Text(ds, gdcm::Tag(0x0008, 0x0020));
+  id.studyTime = Text(ds, gdcm::Tag(0x0008, 0x0030));
+  id.studyID = Text(ds, gdcm::Tag(0x0020, 0x0010));
+  id.accessionNumber = Text(ds, gdcm::Tag(0x0008, 0x0050));
+  id.referringPhysician = Text(ds, gdcm::Tag(0x0008, 0x0090));
+  id.frameOfReferenceUID = Text(ds, gdcm::Tag(0x0020, 0x0052));
+  id.positionReferenceIndicator = Text(ds, gdcm::Tag(0x0020, 0x1040));
+  return id;
+}
+
+RTImageFile::Placement
+RTImageFile::Express(const ProjectionGeometry & geometry)
+{
+  const auto & iso = geometry.GetIsocenter();
+  const auto & source = geometry.GetSourcePoint();
+  const auto   d = source - iso;
+  Placement    p;
+  p.sad = d.GetNorm();
+  if (!(p.sad > 0.0) || std::abs(d[2]) > PlacementTolerance)
+  {
+    lfdrrExceptionMacro("an RT Image cannot express this geometry: the source is "
+                        << d[2] << " mm off the gantry's plane through the isocenter (z = iso); it must lie on it");
+  }
+  double g = std::atan2(d[0], -d[1]) * 180.0 / Pi;
+  if (g < 0.0)
+  {
+    g += 360.0;
+  }
+  p.gantry = g >= 360.0 ? 0.0 : g;
+  const double                         r = p.gantry * Pi / 180.0;
+  const ProjectionGeometry::VectorType xr = [&] {
+    ProjectionGeometry::VectorType v;
+    v[0] = std::cos(r);
+    v[1] = std::sin(r);
+    v[2] = 0.0;
+    return v;
+  }();
+  ProjectionGeometry::VectorType yr;
+  yr[0] = 0.0;
+  yr[1] = 0.0;
+  yr[2] = 1.0;
+  if ((geometry.GetDetectorU() - xr).GetNorm() > 1e-6 || (geometry.GetDetectorV() + yr).GetNorm() > 1e-6)
+  {
+    lfdrrExceptionMacro("an RT Image cannot express this geometry: its detector rows and columns are not the "
+                        "receptor's axes at gantry angle "
+                        << p.gantry << " (u = X_R, v = -Y_R); a rotated or tilted detector has no RT Image form");
+  }
+  const auto beam = (iso - source) / p.sad;
+  p.sid = (geometry.GetDetectorOrigin() - source) * beam;
+  const auto centre = source + beam * p.sid;
+  const auto offset = geometry.GetDetectorOrigin() - centre;
+  p.position[0] = offset * xr;
+  p.position[1] = offset * yr;
+  p.columnSpacing = geometry.GetDetectorSpacing()[0];
+  p.rowSpacing = geometry.GetDetectorSpacing()[1];
+  return p;
+}
+
+void
+RTImageFile::Write(const Image<float, 2> * drr, const ProjectionGeometry & geometry, const std::string & path,
+                   const Identity & identity)
+{
+  const Placement p = Express(geometry);
+  const auto &    size = drr->GetLargestPossibleRegion().GetSize();
+  const auto &    detector = geometry.GetDetectorSize();
+  if (size[0] != detector[0] || size[1] != detector[1])
+  {
+    lfdrrExceptionMacro("the DRR is " << size[0] << "x" << size[1] << " pixels but its geometry's detector "
+                                      << detector[0] << "x" << detector[1]);
+  }
+  const std::size_t n = size[0] * size[1];
+  const float *     values = drr->GetBufferPointer();
+  const auto        range = std::minmax_element(values, values + n);
+  const double      low = *range.first;
+  const double      high = *range.second;
+  if (!std::isfinite(low) || !std::isfinite(high))
+  {
+    lfdrrExceptionMacro("the DRR holds values that are not finite; an RT Image cannot store them");
+  }
+  // The intercept and slope as written (DS text), so that stored x slope + intercept is what a reader gets.
+  const std::string     interceptText = Decimal(low);
+  const std::string     slopeText = Decimal(high > low ? (high - low) / 65535.0 : 1.0);
+  const double          intercept = std::stod(interceptText);
+  const double          slope = std::stod(slopeText);
+  std::vector<uint16_t> stored(n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    const double q = std::round((values[k] - intercept) / slope);
+    stored[k] = static_cast<uint16_t>(std::min(65535.0, std::max(0.0, q)));
+  }
+
+  gdcm::ImageWriter writer;
+  gdcm::Image &     image = writer.GetImage();
+  image.SetNumberOfDimensions(2);
+  image.SetDimension(0, static_cast<unsigned int>(size[0]));
+  image.SetDimension(1, static_cast<unsigned int>(size[1]));
+  image.SetPixelFormat(gdcm::PixelFormat::UINT16);
+  image.SetPhotometricInterpretation(gdcm::PhotometricInterpretation::MONOCHROME2);
+  image.SetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
+  // GDCM writes the spacing into the SOP class' own tag, Image Plane Pixel Spacing (row \ column).
+  image.SetSpacing(0, p.columnSpacing);
+  image.SetSpacing(1, p.rowSpacing);
+  gdcm::DataElement pixels(gdcm::Tag(0x7fe0, 0x0010));
+  pixels.SetByteValue(reinterpret_cast<const char *>(stored.data()), static_cast<uint32_t>(n * sizeof(uint16_t)));
+  image.SetDataElement(pixels);
+
+  gdcm::DataSet &    ds = writer.GetFile().GetDataSet();
+  gdcm::UIDGenerator uid;
+  const std::string  date = Now("%Y%m%d");
+  const std::string  time = Now("%H%M%S");
+  auto               put = [&ds](uint16_t group, uint16_t element, const std::string & value) {
+    Put(ds, gdcm::Tag(group, element), value);
+  };
+  // SOP Common
+  put(0x0008, 0x0016, RTImageStorage);
+  put(0x0008, 0x0018, uid.Generate());
+  // Patient, General Study (from the CT where it is DICOM)
+  put(0x0010, 0x0010, identity.patientName);
+  put(0x0010, 0x0020, identity.patientID);
+  put(0x0010, 0x0030, identity.patientBirthDate);
+  put(0x0010, 0x0040, identity.patientSex);
+  put(0x0020, 0x000D, identity.studyInstanceUID.empty() ? uid.Generate() : identity.studyInstanceUID);
+  put(0x0008, 0x0020, identity.studyInstanceUID.empty() ? date : identity.studyDate);
+  put(0x0008, 0x0030, identity.studyInstanceUID.empty() ? time : identity.studyTime);
+  put(0x0008, 0x0090, identity.referringPhysician);
+  put(0x0020, 0x0010, identity.studyID);
+  put(0x0008, 0x0050, identity.accessionNumber);
+  // RT Series, General Equipment, Frame of Reference
+  put(0x0008, 0x0060, "RTIMAGE");
+  put(0x0020, 0x000E, uid.Generate());
+  put(0x0020, 0x0011, "1");
+  put(0x0008, 0x1070, "");
+  put(0x0008, 0x0070, "LightFieldDRR");
+  put(0x0020, 0x0052, identity.frameOfReferenceUID.empty() ? uid.Generate() : identity.frameOfReferenceUID);
+  put(0x0020, 0x1040, identity.positionReferenceIndicator);
+  // General Image
+  put(0x0020, 0x0013, "1");
+  put(0x0020, 0x0020, "");
+  put(0x0008, 0x0023, date);
+  put(0x0008, 0x0033, time);
+  // RT Image
+  put(0x0008, 0x0008, "DERIVED\\SECONDARY\\DRR");
+  put(0x0008, 0x0064, "WSD");
+  put(0x3002, 0x0002, "DRR");
+  put(0x3002, 0x000C, "NORMAL");
+  put(0x3002, 0x000E, "0");
+  put(0x3002, 0x0011, Decimals({ p.rowSpacing, p.columnSpacing }));
+  put(0x3002, 0x0012, Decimals({ p.position[0], p.position[1] }));
+  put(0x3002, 0x0022, Decimal(p.sad));
+  put(0x3002, 0x0026, Decimal(p.sid));
+  put(0x300A, 0x011E, Decimal(p.gantry));
+  const auto & iso = geometry.GetIsocenter();
+  put(0x300A, 0x012C, Decimals({ iso[0], iso[1], iso[2] }));
+  put(0x3002, 0x0020, "");    // Radiation Machine Name, type 2: no machine made a DRR
+  put(0x300A, 0x00B3, "");    // Primary Dosimeter Unit, type 2
+  put(0x0018, 0x5100, "HFS"); // Patient Position, required with the Isocenter Position: the convention above
+  put(0x0028, 0x1040, "LOG");
+  {
+    // Pixel Intensity Relationship Sign (SS): -1, larger values mean less intensity.
+    gdcm::DataElement sign(gdcm::Tag(0x0028, 0x1041));
+    sign.SetVR(gdcm::VR::SS);
+    const int16_t minusOne = -1;
+    sign.SetByteValue(reinterpret_cast<const char *>(&minusOne), sizeof(minusOne));
+    ds.Replace(sign);
+  }
+  // Modality LUT: value = stored x slope + intercept (the path integral).
+  put(0x0028, 0x1052, interceptText);
+  put(0x0028, 0x1053, slopeText);
+  put(0x0028, 0x1054, "US");
+
+  writer.SetFileName(path.c_str());
+  if (!writer.Write())
+  {
+    lfdrrExceptionMacro("cannot write the RT Image " << path);
+  }
+}
+} // namespace itk
