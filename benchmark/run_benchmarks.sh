@@ -58,7 +58,7 @@ import json, math, sys
 g = json.load(open(sys.argv[1])); d = [s - i for s, i in zip(g['source'], g['isocenter'])]
 n = math.sqrt(sum(v * v for v in d)); print(' '.join('%.9f' % (v / n) for v in d))" "$work/g.json")
   # plastimatch: its printed "Total time" (render, HU conversion included) over 5 runs, and the process.
-  label_case="${case}²$([ "$gantry" != 0 ] && echo ", gantry ${gantry}°")"
+  label_case="${case}²"; if [ "$gantry" != 0 ]; then label_case="$label_case, gantry ${gantry}°"; fi
   pm() { # $1: extra options, $2: input, $3: prefix
     for k in 1 2 3 4 5; do
       /usr/bin/time -f "%e %M" -o "$work/time.txt" plastimatch drr -i exact -r "$case $case" -z "$size $size" \
