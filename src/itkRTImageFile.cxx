@@ -119,6 +119,26 @@ Text(const gdcm::DataSet & ds, const gdcm::Tag & tag)
   }
   return s;
 }
+// What an RT Image takes over from its CT, field by field (Patient, General Study, Frame of Reference).
+struct IdentityTag
+{
+  std::string RTImageFile::Identity::*member;
+  gdcm::Tag                           tag;
+};
+const IdentityTag IdentityTags[] = {
+  { &RTImageFile::Identity::patientName, gdcm::Tag(0x0010, 0x0010) },
+  { &RTImageFile::Identity::patientID, gdcm::Tag(0x0010, 0x0020) },
+  { &RTImageFile::Identity::patientBirthDate, gdcm::Tag(0x0010, 0x0030) },
+  { &RTImageFile::Identity::patientSex, gdcm::Tag(0x0010, 0x0040) },
+  { &RTImageFile::Identity::studyInstanceUID, gdcm::Tag(0x0020, 0x000D) },
+  { &RTImageFile::Identity::studyDate, gdcm::Tag(0x0008, 0x0020) },
+  { &RTImageFile::Identity::studyTime, gdcm::Tag(0x0008, 0x0030) },
+  { &RTImageFile::Identity::studyID, gdcm::Tag(0x0020, 0x0010) },
+  { &RTImageFile::Identity::accessionNumber, gdcm::Tag(0x0008, 0x0050) },
+  { &RTImageFile::Identity::referringPhysician, gdcm::Tag(0x0008, 0x0090) },
+  { &RTImageFile::Identity::frameOfReferenceUID, gdcm::Tag(0x0020, 0x0052) },
+  { &RTImageFile::Identity::positionReferenceIndicator, gdcm::Tag(0x0020, 0x1040) },
+};
 } // namespace
 
 RTImageFile::Identity
@@ -150,18 +170,10 @@ RTImageFile::ReadIdentity(const std::string & ctPath)
     return id; // not DICOM: a CT in another format has no identity to carry over
   }
   const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
-  id.patientName = Text(ds, gdcm::Tag(0x0010, 0x0010));
-  id.patientID = Text(ds, gdcm::Tag(0x0010, 0x0020));
-  id.patientBirthDate = Text(ds, gdcm::Tag(0x0010, 0x0030));
-  id.patientSex = Text(ds, gdcm::Tag(0x0010, 0x0040));
-  id.studyInstanceUID = Text(ds, gdcm::Tag(0x0020, 0x000D));
-  id.studyDate = Text(ds, gdcm::Tag(0x0008, 0x0020));
-  id.studyTime = Text(ds, gdcm::Tag(0x0008, 0x0030));
-  id.studyID = Text(ds, gdcm::Tag(0x0020, 0x0010));
-  id.accessionNumber = Text(ds, gdcm::Tag(0x0008, 0x0050));
-  id.referringPhysician = Text(ds, gdcm::Tag(0x0008, 0x0090));
-  id.frameOfReferenceUID = Text(ds, gdcm::Tag(0x0020, 0x0052));
-  id.positionReferenceIndicator = Text(ds, gdcm::Tag(0x0020, 0x1040));
+  for (const auto & field : IdentityTags)
+  {
+    id.*field.member = Text(ds, field.tag);
+  }
   return id;
 }
 
@@ -271,25 +283,28 @@ RTImageFile::Write(const Image<float, 2> * drr, const ProjectionGeometry & geome
   // SOP Common
   put(0x0008, 0x0016, RTImageStorage);
   put(0x0008, 0x0018, uid.Generate());
-  // Patient, General Study (from the CT where it is DICOM)
-  put(0x0010, 0x0010, identity.patientName);
-  put(0x0010, 0x0020, identity.patientID);
-  put(0x0010, 0x0030, identity.patientBirthDate);
-  put(0x0010, 0x0040, identity.patientSex);
-  put(0x0020, 0x000D, identity.studyInstanceUID.empty() ? uid.Generate() : identity.studyInstanceUID);
-  put(0x0008, 0x0020, identity.studyInstanceUID.empty() ? date : identity.studyDate);
-  put(0x0008, 0x0030, identity.studyInstanceUID.empty() ? time : identity.studyTime);
-  put(0x0008, 0x0090, identity.referringPhysician);
-  put(0x0020, 0x0010, identity.studyID);
-  put(0x0008, 0x0050, identity.accessionNumber);
+  // Patient, General Study, Frame of Reference: the CT's where it is DICOM, else a new study and frame.
+  Identity fields = identity;
+  if (fields.studyInstanceUID.empty())
+  {
+    fields.studyInstanceUID = uid.Generate();
+    fields.studyDate = date;
+    fields.studyTime = time;
+  }
+  if (fields.frameOfReferenceUID.empty())
+  {
+    fields.frameOfReferenceUID = uid.Generate();
+  }
+  for (const auto & field : IdentityTags)
+  {
+    Put(ds, field.tag, fields.*field.member);
+  }
   // RT Series, General Equipment, Frame of Reference
   put(0x0008, 0x0060, "RTIMAGE");
   put(0x0020, 0x000E, uid.Generate());
   put(0x0020, 0x0011, "1");
   put(0x0008, 0x1070, "");
   put(0x0008, 0x0070, "LightFieldDRR");
-  put(0x0020, 0x0052, identity.frameOfReferenceUID.empty() ? uid.Generate() : identity.frameOfReferenceUID);
-  put(0x0020, 0x1040, identity.positionReferenceIndicator);
   // General Image
   put(0x0020, 0x0013, "1");
   put(0x0020, 0x0020, "");

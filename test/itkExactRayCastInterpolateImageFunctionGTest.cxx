@@ -108,18 +108,42 @@ ExpectRelNear(double actual, double expected, double scale, const std::string & 
   EXPECT_NEAR(actual, expected, kRelTol * std::max(std::abs(expected), scale)) << what;
 }
 
+// The world point at continuous index (i, j, k).
+PointType
+AtIndex(const VolumeType * image, double i, double j, double k)
+{
+  itk::ContinuousIndex<double, 3> ci;
+  ci[0] = i;
+  ci[1] = j;
+  ci[2] = k;
+  PointType p;
+  image->TransformContinuousIndexToPhysicalPoint(ci, p);
+  return p;
+}
+
+// What the octant checks share: the interpolator, the volume's bounding sphere and seeded draws.
+struct OctantDraws
+{
+  OctantDraws(const BoxCase & c, unsigned int seed)
+    : interp(MakeInterpolator(c.image))
+    , rng(seed)
+  {
+    Bounds(c.image, centre, radius);
+  }
+  InterpolatorType::Pointer              interp;
+  PointType                              centre;
+  double                                 radius{ 0.0 };
+  std::mt19937                           rng;
+  std::uniform_real_distribution<double> unit{ -1.0, 1.0 };
+  std::uniform_real_distribution<double> jitter{ 0.3, 1.0 };
+};
+
 // Random rays from a source in every octant around the volume to points inside it; returns how many hit.
 int
 CheckOctantRays(const BoxCase & c, unsigned int seed)
 {
-  auto      interp = MakeInterpolator(c.image);
-  PointType centre;
-  double    radius;
-  Bounds(c.image, centre, radius);
-  std::mt19937                           rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::uniform_real_distribution<double> jitter(0.3, 1.0);
-  int                                    hits = 0;
+  OctantDraws draws(c, seed);
+  int         hits = 0;
   for (int octant = 0; octant < 8; ++octant)
   {
     for (int k = 0; k < 150; ++k)
@@ -128,11 +152,11 @@ CheckOctantRays(const BoxCase & c, unsigned int seed)
       for (int d = 0; d < 3; ++d)
       {
         const double sign = (octant >> d) & 1 ? 1.0 : -1.0;
-        s[d] = centre[d] + sign * jitter(rng) * 3.0 * radius;
-        p[d] = centre[d] + unit(rng) * 0.8 * radius;
+        s[d] = draws.centre[d] + sign * draws.jitter(draws.rng) * 3.0 * draws.radius;
+        p[d] = draws.centre[d] + draws.unit(draws.rng) * 0.8 * draws.radius;
       }
       const double expected = kMu * BoxChord(c.image, c.lo, c.hi, s, p);
-      const double actual = interp->IntegrateRay(s, p);
+      const double actual = draws.interp->IntegrateRay(s, p);
       hits += expected > 0.0;
       ExpectRelNear(actual, expected, kMu, "octant " + std::to_string(octant) + " ray " + std::to_string(k));
     }
@@ -145,37 +169,31 @@ CheckOctantRays(const BoxCase & c, unsigned int seed)
 int
 CheckOctantPackets(const BoxCase & c, unsigned int seed)
 {
-  auto      interp = MakeInterpolator(c.image);
-  PointType centre;
-  double    radius;
-  Bounds(c.image, centre, radius);
-  std::mt19937                           rng(seed);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::uniform_real_distribution<double> jitter(0.3, 1.0);
-  int                                    hits = 0;
+  OctantDraws draws(c, seed);
+  int         hits = 0;
   for (int octant = 0; octant < 8; ++octant)
   {
     PointType s;
     for (int d = 0; d < 3; ++d)
     {
-      s[d] = centre[d] + ((octant >> d) & 1 ? 1.0 : -1.0) * jitter(rng) * 3.0 * radius;
+      s[d] = draws.centre[d] + ((octant >> d) & 1 ? 1.0 : -1.0) * draws.jitter(draws.rng) * 3.0 * draws.radius;
     }
     std::vector<PointType> targets(150);
     for (auto & p : targets)
     {
       for (int d = 0; d < 3; ++d)
       {
-        p[d] = centre[d] + unit(rng) * 0.8 * radius;
+        p[d] = draws.centre[d] + draws.unit(draws.rng) * 0.8 * draws.radius;
       }
     }
     std::vector<double> out(targets.size());
-    interp->IntegrateRays(s, targets.data(), static_cast<unsigned int>(targets.size()), out.data());
+    draws.interp->IntegrateRays(s, targets.data(), static_cast<unsigned int>(targets.size()), out.data());
     for (std::size_t k = 0; k < targets.size(); ++k)
     {
       const double expected = kMu * BoxChord(c.image, c.lo, c.hi, s, targets[k]);
       hits += expected > 0.0;
       ExpectRelNear(out[k], expected, kMu, "packet, octant " + std::to_string(octant) + " ray " + std::to_string(k));
-      EXPECT_EQ(out[k], interp->IntegrateRay(s, targets[k])) << "octant " << octant << " ray " << k;
+      EXPECT_EQ(out[k], draws.interp->IntegrateRay(s, targets[k])) << "octant " << octant << " ray " << k;
     }
   }
   return hits;
@@ -302,15 +320,7 @@ TEST(ExactRayCast, PacketsEqualRaysAloneOnRandomWeightsAxisParallelAndGrazingRay
     PointType centre;
     double    radius;
     Bounds(image, centre, radius);
-    auto at = [&](double i, double j, double k) {
-      itk::ContinuousIndex<double, 3> ci;
-      ci[0] = i;
-      ci[1] = j;
-      ci[2] = k;
-      PointType p;
-      image->TransformContinuousIndexToPhysicalPoint(ci, p);
-      return p;
-    };
+    auto at = [&](double i, double j, double k) { return AtIndex(image, i, j, k); };
     for (int source = 0; source < 12; ++source)
     {
       // Sources on the index axes' lines through voxel faces as well as anywhere around.
@@ -389,18 +399,10 @@ TEST(ExactRayCast, GrazingFacesEdgesAndCorners)
   identity.SetIdentity();
   const BoxCase c = MakeBoxCase(spacing, identity);
   auto          interp = MakeInterpolator(c.image);
-  auto          at = [&](double i, double j, double k) {
-    itk::ContinuousIndex<double, 3> ci;
-    ci[0] = i;
-    ci[1] = j;
-    ci[2] = k;
-    PointType p;
-    c.image->TransformContinuousIndexToPhysicalPoint(ci, p);
-    return p;
-  };
-  const double x0 = c.lo[0] - 0.5, x1 = c.hi[0] - 0.5;
-  const double y0 = c.lo[1] - 0.5, y1 = c.hi[1] - 0.5;
-  const double z0 = c.lo[2] - 0.5, z1 = c.hi[2] - 0.5;
+  auto          at = [&](double i, double j, double k) { return AtIndex(c.image, i, j, k); };
+  const double  x0 = c.lo[0] - 0.5, x1 = c.hi[0] - 0.5;
+  const double  y0 = c.lo[1] - 0.5, y1 = c.hi[1] - 0.5;
+  const double  z0 = c.lo[2] - 0.5, z1 = c.hi[2] - 0.5;
   // Touching a vertical edge of the box only (in the plane z = middle): zero length.
   {
     const PointType s = at(x0 - 30, y0 + 30, 7);
