@@ -170,7 +170,8 @@ public:
   /** Reads and validates a JSON geometry file; errors name the file and the key. */
   void
   ReadJSON(const std::string & fileName);
-  /** A new geometry read from a JSON file (ReadJSON()). */
+  /** A new geometry read from a JSON file (ReadJSON()), or the geometry a DICOM RT Image implies
+   * (RTImageFile::ReadGeometry). */
   static Pointer
   Read(const std::string & fileName);
 

@@ -67,6 +67,33 @@ public:
     double columnSpacing{ 0.0 };
   };
 
+  /** A radiograph read from an RT Image: its values (rescaled; LOG images with a positive sign are negated, so
+   * that larger values always mean more attenuation), the geometry its tags imply, and how its values relate to
+   * the X-ray intensity: "intensity" (Pixel Intensity Relationship LIN) or "line-integral" (LOG). */
+  struct Radiograph
+  {
+    Image<float, 2>::Pointer    image;
+    ProjectionGeometry::Pointer geometry;
+    std::string                 type;
+  };
+
+  /** Whether the file is DICOM (the "DICM" preamble, PS3.10). */
+  static bool
+  IsDICOM(const std::string & path);
+
+  /** The projection geometry of the DICOM RT Image at `path` (the inverse of Express()), its isocenter from
+   * Isocenter Position (300A,012C) or else `isocenter`; throws one line naming the file and the tag for what the
+   * file lacks or what this reading does not handle: not an RT Image with SAD and SID, a multi-frame file, an RT
+   * Image Plane other than NORMAL, a patient position other than HFS, a patient support or receptor angle other
+   * than 0. X-Ray Image Receptor Translation (3002,000D) moves the receptor in its plane (x, y); its z is ignored,
+   * the RT Image SID giving the plane's distance. */
+  static ProjectionGeometry::Pointer
+  ReadGeometry(const std::string & path, const ProjectionGeometry::PointType * isocenter = nullptr);
+
+  /** The radiograph of the RT Image at `path`, its geometry (ReadGeometry()) and type. */
+  static Radiograph
+  ReadRadiograph(const std::string & path, const ProjectionGeometry::PointType * isocenter = nullptr);
+
   /** The identity of the CT at `ctPath` (a DICOM series folder or file); empty for other formats. */
   static Identity
   ReadIdentity(const std::string & ctPath);

@@ -17,6 +17,7 @@
  *=========================================================================*/
 #include "itkProjectionGeometry.h"
 #include "itkAtomicFileWriter.h"
+#include "itkRTImageFile.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkMath.h"
 
@@ -262,6 +263,10 @@ ProjectionGeometry::MakePoseTransform(const PoseType & pose) const
 ProjectionGeometry::Pointer
 ProjectionGeometry::Read(const std::string & fileName)
 {
+  if (RTImageFile::IsDICOM(fileName))
+  {
+    return RTImageFile::ReadGeometry(fileName);
+  }
   auto geometry = New();
   geometry->ReadJSON(fileName);
   return geometry;

@@ -19,6 +19,7 @@
 #include "itkLightFieldDRRCommon.h"
 
 #include "itkGDCMSeriesFileNames.h"
+#include "itkImageFileReader.h"
 #include "itksys/SystemTools.hxx"
 
 #include "gdcmDicts.h"
@@ -31,7 +32,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
+#include <fstream>
 #include <vector>
 
 namespace itk
@@ -175,6 +178,230 @@ RTImageFile::ReadIdentity(const std::string & ctPath)
     id.*field.member = Text(ds, field.tag);
   }
   return id;
+}
+
+bool
+RTImageFile::IsDICOM(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  char          head[132];
+  return in.read(head, sizeof(head)) && std::string(head + 128, 4) == "DICM";
+}
+
+namespace
+{
+// The numbers of a DS (or IS) element; throws naming the file and the tag if it is absent or not `count` numbers.
+std::vector<double>
+Numbers(const gdcm::DataSet & ds, const gdcm::Tag & tag, std::size_t count, const std::string & path, const char * name)
+{
+  const std::string   text = Text(ds, tag);
+  std::vector<double> values;
+  std::size_t         start = 0;
+  while (!text.empty() && start <= text.size())
+  {
+    const std::size_t end = std::min(text.find('\\', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    char *            stop = nullptr;
+    const double      v = std::strtod(item.c_str(), &stop);
+    if (item.empty() || stop == item.c_str() || !std::isfinite(v))
+    {
+      lfdrrExceptionMacro(path << ": " << name << " " << tag << " is not a number: '" << text << "'");
+    }
+    values.push_back(v);
+    start = end + 1;
+  }
+  if (values.empty())
+  {
+    lfdrrExceptionMacro(path << ": the RT Image has no " << name << " " << tag
+                             << "; its geometry cannot be known (give --geometry)");
+  }
+  if (values.size() != count)
+  {
+    lfdrrExceptionMacro(path << ": " << name << " " << tag << " holds " << values.size() << " values, not " << count);
+  }
+  return values;
+}
+
+// A US element (Rows, Columns: little endian in every transfer syntax GDCM hands back); 0 if absent.
+unsigned int
+UnsignedShort(const gdcm::DataSet & ds, const gdcm::Tag & tag)
+{
+  if (!ds.FindDataElement(tag))
+  {
+    return 0;
+  }
+  const gdcm::ByteValue * bytes = ds.GetDataElement(tag).GetByteValue();
+  uint16_t                value = 0;
+  if (bytes && bytes->GetLength() >= sizeof(value))
+  {
+    std::memcpy(&value, bytes->GetPointer(), sizeof(value));
+  }
+  return value;
+}
+
+gdcm::DataSet
+ReadDataSet(const std::string & path)
+{
+  gdcm::Reader reader;
+  reader.SetFileName(path.c_str());
+  if (!RTImageFile::IsDICOM(path) || !reader.Read())
+  {
+    lfdrrExceptionMacro(path << ": not a DICOM file");
+  }
+  return reader.GetFile().GetDataSet();
+}
+} // namespace
+
+ProjectionGeometry::Pointer
+RTImageFile::ReadGeometry(const std::string & path, const ProjectionGeometry::PointType * isocenter)
+{
+  const gdcm::DataSet ds = ReadDataSet(path);
+  if (!ds.FindDataElement(gdcm::Tag(0x7fe0, 0x0010)))
+  {
+    lfdrrExceptionMacro(path << ": the DICOM file holds no image (no Pixel Data)");
+  }
+  const std::string frames = Text(ds, gdcm::Tag(0x0028, 0x0008));
+  if (!frames.empty() && std::atoi(frames.c_str()) > 1)
+  {
+    lfdrrExceptionMacro(path << ": a multi-frame image (" << frames << " frames); give one radiograph per file");
+  }
+  const std::string sopClass = Text(ds, gdcm::Tag(0x0008, 0x0016));
+  if (sopClass != RTImageStorage)
+  {
+    lfdrrExceptionMacro(path << ": not an RT Image (SOP Class " << sopClass
+                             << "); its geometry is not in the file: give --geometry");
+  }
+  const std::string plane = Text(ds, gdcm::Tag(0x3002, 0x000C));
+  if (!plane.empty() && plane != "NORMAL")
+  {
+    lfdrrExceptionMacro(path << ": RT Image Plane (3002,000c) is " << plane << "; only NORMAL is handled");
+  }
+  const std::string position = Text(ds, gdcm::Tag(0x0018, 0x5100));
+  if (!position.empty() && position != "HFS")
+  {
+    lfdrrExceptionMacro(path << ": Patient Position (0018,5100) is " << position
+                             << "; only HFS (head first supine) is handled");
+  }
+  auto optional = [&](uint16_t group, uint16_t element, std::size_t count, const char * name) {
+    const gdcm::Tag tag(group, element);
+    return Text(ds, tag).empty() ? std::vector<double>(count, 0.0) : Numbers(ds, tag, count, path, name);
+  };
+  if (optional(0x300A, 0x0122, 1, "Patient Support Angle")[0] != 0.0)
+  {
+    lfdrrExceptionMacro(path << ": Patient Support Angle (300a,0122) is not 0; a rotated couch is not handled");
+  }
+  if (optional(0x3002, 0x000E, 1, "X-Ray Image Receptor Angle")[0] != 0.0)
+  {
+    lfdrrExceptionMacro(path << ": X-Ray Image Receptor Angle (3002,000e) is not 0; a rotated receptor is not handled");
+  }
+  const double                  sad = Numbers(ds, gdcm::Tag(0x3002, 0x0022), 1, path, "Radiation Machine SAD")[0];
+  const double                  sid = Numbers(ds, gdcm::Tag(0x3002, 0x0026), 1, path, "RT Image SID")[0];
+  const auto                    spacing = Numbers(ds, gdcm::Tag(0x3002, 0x0011), 2, path, "Image Plane Pixel Spacing");
+  const double                  gantry = optional(0x300A, 0x011E, 1, "Gantry Angle")[0];
+  const auto                    translation = optional(0x3002, 0x000D, 3, "X-Ray Image Receptor Translation");
+  const unsigned int            rows = UnsignedShort(ds, gdcm::Tag(0x0028, 0x0010));
+  const unsigned int            columns = UnsignedShort(ds, gdcm::Tag(0x0028, 0x0011));
+  ProjectionGeometry::PointType iso;
+  if (!Text(ds, gdcm::Tag(0x300A, 0x012C)).empty())
+  {
+    const auto c = Numbers(ds, gdcm::Tag(0x300A, 0x012C), 3, path, "Isocenter Position");
+    std::copy(c.begin(), c.end(), iso.Begin());
+  }
+  else if (isocenter)
+  {
+    iso = *isocenter;
+  }
+  else
+  {
+    lfdrrExceptionMacro(path << ": the RT Image has no Isocenter Position (300a,012c); give the isocenter "
+                                "(lfdrr geometry --from-dicom IMAGE --isocenter X,Y,Z)");
+  }
+  // Without a receptor position the first pixel lies so that the image is centred on the beam.
+  std::vector<double> first = { -0.5 * (columns - 1.0) * spacing[1], 0.5 * (rows - 1.0) * spacing[0] };
+  if (!Text(ds, gdcm::Tag(0x3002, 0x0012)).empty())
+  {
+    first = Numbers(ds, gdcm::Tag(0x3002, 0x0012), 2, path, "RT Image Position");
+  }
+  const double                   r = gantry * Pi / 180.0;
+  ProjectionGeometry::VectorType xr, yr, towardsSource;
+  xr[0] = std::cos(r);
+  xr[1] = std::sin(r);
+  xr[2] = 0.0;
+  yr[0] = 0.0;
+  yr[1] = 0.0;
+  yr[2] = 1.0;
+  towardsSource[0] = std::sin(r);
+  towardsSource[1] = -std::cos(r);
+  towardsSource[2] = 0.0;
+  auto       geometry = ProjectionGeometry::New();
+  const auto source = iso + towardsSource * sad;
+  const auto centre = source - towardsSource * sid;
+  geometry->SetSourcePoint(source);
+  geometry->SetIsocenter(iso);
+  geometry->SetDetectorOrigin(centre + xr * (first[0] + translation[0]) + yr * (first[1] + translation[1]));
+  geometry->SetDetectorU(xr);
+  geometry->SetDetectorV(-yr);
+  ProjectionGeometry::SpacingType s;
+  s[0] = spacing[1];
+  s[1] = spacing[0];
+  geometry->SetDetectorSpacing(s);
+  geometry->SetDetectorSize({ { columns, rows } });
+  try
+  {
+    geometry->Validate();
+  }
+  catch (const ExceptionObject & e)
+  {
+    lfdrrExceptionMacro(path << ": the geometry of the RT Image (" << columns << "x" << rows
+                             << " pixels) is impossible: " << e.GetDescription());
+  }
+  return geometry;
+}
+
+RTImageFile::Radiograph
+RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry::PointType * isocenter)
+{
+  Radiograph out;
+  out.geometry = ReadGeometry(path, isocenter);
+  const gdcm::DataSet ds = ReadDataSet(path);
+  const std::string   relationship = Text(ds, gdcm::Tag(0x0028, 0x1040));
+  int                 sign = 1;
+  if (ds.FindDataElement(gdcm::Tag(0x0028, 0x1041)) && !ds.GetDataElement(gdcm::Tag(0x0028, 0x1041)).IsEmpty())
+  {
+    const gdcm::ByteValue * bytes = ds.GetDataElement(gdcm::Tag(0x0028, 0x1041)).GetByteValue();
+    int16_t                 value = 1;
+    if (bytes && bytes->GetLength() >= sizeof(value))
+    {
+      std::memcpy(&value, bytes->GetPointer(), sizeof(value));
+    }
+    sign = value < 0 ? -1 : 1;
+  }
+  if (relationship == "LIN" || relationship.empty())
+  {
+    if (sign < 0)
+    {
+      lfdrrExceptionMacro(path << ": Pixel Intensity Relationship LIN with sign -1 (inverted intensities) is not "
+                                  "handled");
+    }
+    out.type = "intensity";
+  }
+  else if (relationship == "LOG")
+  {
+    out.type = "line-integral";
+  }
+  else
+  {
+    lfdrrExceptionMacro(path << ": Pixel Intensity Relationship (0028,1040) " << relationship
+                             << " is neither LIN nor LOG");
+  }
+  // ITK's GDCM reader applies the Modality LUT (Rescale Slope and Intercept).
+  out.image = itk::ReadImage<Image<float, 2>>(path);
+  if (out.type == "line-integral" && sign > 0)
+  {
+    float * v = out.image->GetBufferPointer();
+    std::transform(v, v + out.image->GetBufferedRegion().GetNumberOfPixels(), v, [](float x) { return -x; });
+  }
+  return out;
 }
 
 RTImageFile::Placement

@@ -18,6 +18,8 @@
 // lfdrr geometry: writes a projection geometry from SAD, SID and a gantry angle.
 #include "lfdrrCommon.h"
 
+#include "itkRTImageFile.h"
+
 #include <iostream>
 
 namespace lfdrr
@@ -34,6 +36,7 @@ AddGeometryCommand(CLI::App & app)
     std::string spacing = "0.8";
     std::string isocenter;
     std::string ct;
+    std::string dicom;
     std::string output;
   };
   auto   options = std::make_shared<Options>();
@@ -51,13 +54,39 @@ AddGeometryCommand(CLI::App & app)
   auto * iso = cmd->add_option("--isocenter", options->isocenter, "Isocenter X,Y,Z in CT world coordinates, mm");
   auto * ct = cmd->add_option("--ct", options->ct, "Put the isocenter at the centre of this CT (file or DICOM folder)");
   iso->excludes(ct);
+  auto * dicom = cmd->add_option("--from-dicom",
+                                 options->dicom,
+                                 "The geometry a DICOM RT Image implies (its SAD, SID, gantry angle, spacing, receptor "
+                                 "position, isocenter; --isocenter where it has none), instead of --sad ... --spacing");
   cmd->add_option("-o,--output", options->output, "Output geometry file (.json)")->required();
-  cmd->callback([options, iso, ct]() {
+  cmd->callback([options, iso, ct, dicom]() {
+    CheckOutputPath(options->output, { ".json" }, "--output");
+    if (dicom->count() > 0)
+    {
+      itk::ProjectionGeometry::PointType given;
+      if (!options->isocenter.empty())
+      {
+        const auto c = ParseNumbers(options->isocenter, 3, "--isocenter");
+        std::copy(c.begin(), c.end(), given.Begin());
+      }
+      else if (ct->count() > 0)
+      {
+        given = itk::CTVolumeReader::Center(itk::CTVolumeReader::Read(options->ct));
+      }
+      const bool has = iso->count() > 0 || ct->count() > 0;
+      const auto geometry = ForOption(
+        "--from-dicom", [&]() { return itk::RTImageFile::ReadGeometry(options->dicom, has ? &given : nullptr); });
+      geometry->WriteJSON(options->output);
+      const auto & c = geometry->GetIsocenter();
+      const auto & n = geometry->GetDetectorSize();
+      std::cout << "geometry written to " << options->output << " from " << options->dicom << ": isocenter (" << c[0]
+                << ", " << c[1] << ", " << c[2] << ") mm, " << n[0] << "x" << n[1] << " pixels" << std::endl;
+      return;
+    }
     if (iso->count() == 0 && ct->count() == 0)
     {
       throw Error("--isocenter or --ct is required");
     }
-    CheckOutputPath(options->output, { ".json" }, "--output");
     const auto        size = ParseSize(options->detector, "--detector", itk::ProjectionGeometry::MaximumDetectorSide);
     const std::size_t nSpacing = options->spacing.find(',') == std::string::npos ? 1 : 2;
     const auto        sp = ParseNumbers(options->spacing, nSpacing, "--spacing");

@@ -18,10 +18,13 @@
 // lfdrr register: finds the pose of the CT from one radiograph (2D-3D registration).
 #include "lfdrrCommon.h"
 
+#include "itkRTImageFile.h"
+
 #include "itkCommand.h"
 #include "itkRadiographRegistration.h"
 
 
+#include <algorithm>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -94,8 +97,12 @@ AddRegisterCommand(CLI::App & app)
                  "repeat for more views (at most 8)")
     ->required()
     ->take_all();
-  cmd->add_option("--geometry", options->geometries, "Projection geometry (JSON) of each --xray, in their order")
-    ->required()
+  cmd
+    ->add_option(
+      "--geometry",
+      options->geometries,
+      "Projection geometry (JSON, or a DICOM RT Image) of each --xray, in their order; optional for DICOM RT "
+      "Images, which carry theirs")
     ->take_all();
   auto * ct = cmd->add_option(
     "--ct", options->ct, "CT volume: register with exact ray-cast DRRs; with --slab, correct the light field by them");
@@ -111,13 +118,16 @@ AddRegisterCommand(CLI::App & app)
   cmd->add_option("--weight", options->weights, "Weight of each view in the mean of the similarities (default 1)")
     ->take_all()
     ->check(FiniteRange(1e-6, 1e6));
-  cmd
-    ->add_option("--xray-type",
-                 options->xrayType,
-                 "What the radiographs' pixels are (every view): line-integral (a DRR, -ln(I/I0)) or intensity "
-                 "(as a detector records them: converted to -ln(I/I0))")
-    ->capture_default_str()
-    ->check(CLI::IsMember({ "line-integral", "intensity" }));
+  auto * xrayTypeOption =
+    cmd
+      ->add_option(
+        "--xray-type",
+        options->xrayType,
+        "What the radiographs' pixels are (every view): line-integral (a DRR, -ln(I/I0)) or intensity "
+        "(as a detector records them: converted to -ln(I/I0)); for a DICOM RT Image, its Pixel Intensity Relationship "
+        "(LIN: intensity, LOG: line-integral) unless given")
+      ->capture_default_str()
+      ->check(CLI::IsMember({ "line-integral", "intensity" }));
   cmd
     ->add_option("--i0",
                  options->i0,
@@ -172,7 +182,7 @@ AddRegisterCommand(CLI::App & app)
   cmd->add_option("--true-pose",
                   options->truePose,
                   "The known pose of a test radiograph: prints and stores the total error xi (percent of the range)");
-  cmd->callback([options, threads, ct, slab]() {
+  cmd->callback([options, threads, ct, slab, xrayTypeOption]() {
     if (ct->count() + slab->count() == 0)
     {
       throw Error("--ct or --slab is required");
@@ -191,7 +201,9 @@ AddRegisterCommand(CLI::App & app)
                   std::to_string(itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews) +
                   " views, not " + std::to_string(views));
     }
-    paired(options->geometries.size(), "--geometry", false);
+    // DICOM RT Images carry their geometry: --geometry is then optional (given, it overrides the file's).
+    const bool allDICOM = std::all_of(options->xrays.begin(), options->xrays.end(), itk::RTImageFile::IsDICOM);
+    paired(options->geometries.size(), "--geometry", allDICOM);
     paired(options->slabs.size(), "--slab", true);
     paired(options->masks.size(), "--mask", true);
     paired(options->weights.size(), "--weight", true);
@@ -207,7 +219,7 @@ AddRegisterCommand(CLI::App & app)
     {
       CheckOutputPath(path, { ".png" }, "--overlay");
     }
-    if (options->i0 > 0.0 && options->xrayType != "intensity")
+    if (options->i0 > 0.0 && xrayTypeOption->count() > 0 && options->xrayType != "intensity")
     {
       throw Error("--i0: only with --xray-type intensity");
     }
@@ -224,12 +236,30 @@ AddRegisterCommand(CLI::App & app)
     const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
     const int  nThreads =
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
-    auto registration = itk::RadiographRegistration::New();
+    auto        registration = itk::RadiographRegistration::New();
+    std::string fileType; // what the DICOM radiographs say their values are
     for (std::size_t k = 0; k < views; ++k)
     {
-      itk::RadiographRegistration::View view;
-      view.geometry = itk::ProjectionGeometry::Read(options->geometries[k]);
-      auto radiograph = itk::RadiographReader::Read(options->xrays[k]);
+      itk::RadiographRegistration::View         view;
+      itk::RadiographReader::ImageType::Pointer radiograph;
+      if (itk::RTImageFile::IsDICOM(options->xrays[k]))
+      {
+        const auto dicom = ForOption("--xray", [&]() { return itk::RTImageFile::ReadRadiograph(options->xrays[k]); });
+        if (!fileType.empty() && dicom.type != fileType)
+        {
+          throw Error("--xray: " + options->xrays[k] + " holds " + dicom.type + " values but an earlier view " +
+                      fileType + " values; give --xray-type");
+        }
+        fileType = dicom.type;
+        radiograph = dicom.image;
+        view.geometry =
+          options->geometries.empty() ? dicom.geometry : itk::ProjectionGeometry::Read(options->geometries[k]);
+      }
+      else
+      {
+        view.geometry = itk::ProjectionGeometry::Read(options->geometries[k]);
+        radiograph = itk::RadiographReader::Read(options->xrays[k]);
+      }
       itk::RadiographReader::CheckForGeometry(radiograph, *view.geometry, options->xrays[k]);
       view.radiograph = radiograph;
       view.name = options->xrays[k];
@@ -259,7 +289,12 @@ AddRegisterCommand(CLI::App & app)
     settings.initialPose = init;
     settings.range = range;
     settings.numberOfThreads = nThreads;
-    settings.radiograph = itk::RadiographRegistrationEnums::RadiographFromShortName(options->xrayType);
+    const std::string type = xrayTypeOption->count() == 0 && !fileType.empty() ? fileType : options->xrayType;
+    if (options->i0 > 0.0 && type != "intensity")
+    {
+      throw Error("--i0: only for intensity radiographs (--xray-type intensity, or DICOM with LIN values)");
+    }
+    settings.radiograph = itk::RadiographRegistrationEnums::RadiographFromShortName(type);
     settings.i0 = options->i0;
     settings.collimator = options->collimator == "on";
     registration->SetSettings(settings);
