@@ -10,6 +10,8 @@ import unittest
 
 import numpy as np
 import pydicom
+from pydicom.dataset import FileDataset, FileMetaDataset
+from pydicom.uid import ExplicitVRLittleEndian, generate_uid
 
 import lfdrr_fixtures as fx
 
@@ -71,6 +73,24 @@ class RTImageTest(unittest.TestCase):
             self.assertGreater(drr.max(), 1.0)
             self.assertLessEqual(np.abs(values - drr).max(), 0.5 * float(d.RescaleSlope) * (1 + 1e-6), gantry)
 
+    def test_round_trip_drr_to_rt_image_to_register(self):
+        pose = (1.5, 2.0, -1.0, -1.0, 1.5, 2.5)
+        args = []
+        for gantry in (0, 90):
+            dcm = self.name("v%d.dcm" % gantry)
+            fx.lfdrr("drr", "--ct", self.ct, "--geometry", self.geometry(gantry, (96, 80), "3"), "--pose",
+                     fx.pose_text(pose), "-o", dcm)
+            args += ["--xray", dcm]
+        out = self.name("r.json")
+        fx.lfdrr("register", "--ct", self.ct, *args, "-o", out)
+        result = json.load(open(out))
+        self.assertEqual(result["radiograph_type"], "line-integral")
+        np.testing.assert_allclose(result["pose"], pose, atol=0.05)
+        # --geometry takes an RT Image: the same DRR as with the JSON geometry it was written from.
+        fx.lfdrr("drr", "--ct", self.ct, "--geometry", self.name("v90.dcm"), "-o", self.name("a.mha"))
+        fx.lfdrr("drr", "--ct", self.ct, "--geometry", self.name("g90.json"), "-o", self.name("b.mha"))
+        self.assertEqual(fx.read_mha(self.name("a.mha")).tobytes(), fx.read_mha(self.name("b.mha")).tobytes())
+
     def test_a_geometry_the_rt_image_cannot_express_is_refused(self):
         g = json.load(open(self.geometry(0)))
         c, s = math.cos(0.2), math.sin(0.2)
@@ -84,6 +104,138 @@ class RTImageTest(unittest.TestCase):
         self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
         self.assertIn("RT Image cannot express", run.stderr)
         self.assertFalse(os.path.exists(self.name("t.dcm")))
+
+
+def write_rt_image(path, values, gantry, iso, spacing=(4.0, 5.0), position=None, relationship="LOG", sign=-1,
+                   **extra):
+    """An RT Image written by pydicom alone: `values` (rows, columns) stored as 16 bits with rescale slope and
+    intercept, the geometry in the RT Image module's tags (PS3.3 C.8.8.2)."""
+    meta = FileMetaDataset()
+    meta.MediaStorageSOPClassUID = RT_IMAGE_STORAGE
+    meta.MediaStorageSOPInstanceUID = generate_uid()
+    meta.TransferSyntaxUID = ExplicitVRLittleEndian
+    d = FileDataset(path, {}, file_meta=meta, preamble=b"\0" * 128)
+    d.SOPClassUID = RT_IMAGE_STORAGE
+    d.SOPInstanceUID = meta.MediaStorageSOPInstanceUID
+    d.Modality = "RTIMAGE"
+    d.PatientName, d.PatientID = "Phantom", "LFDRR-1"
+    d.StudyInstanceUID, d.SeriesInstanceUID = generate_uid(), generate_uid()
+    rows, columns = values.shape
+    d.Rows, d.Columns = rows, columns
+    d.SamplesPerPixel, d.PhotometricInterpretation = 1, "MONOCHROME2"
+    d.BitsAllocated, d.BitsStored, d.HighBit, d.PixelRepresentation = 16, 16, 15, 0
+    low, high = float(values.min()), float(values.max())
+    slope = (high - low) / 65535.0 if high > low else 1.0
+    d.RescaleIntercept, d.RescaleSlope, d.RescaleType = "%.10g" % low, "%.10g" % slope, "US"
+    stored = np.round((values - float(d.RescaleIntercept)) / float(d.RescaleSlope))
+    d.PixelData = np.clip(stored, 0, 65535).astype("<u2").tobytes()
+    d.PixelIntensityRelationship, d.PixelIntensityRelationshipSign = relationship, sign
+    d.RTImageLabel, d.RTImagePlane, d.ImageType = "KV", "NORMAL", ["ORIGINAL", "PRIMARY", "DRR"]
+    d.GantryAngle, d.RadiationMachineSAD, d.RTImageSID = gantry, 1000, 1500
+    d.ImagePlanePixelSpacing = list(spacing)  # row, column
+    if position is None:  # the first pixel's centre with the image centred on the beam
+        position = (-0.5 * (columns - 1) * spacing[1], 0.5 * (rows - 1) * spacing[0])
+    d.RTImagePosition = list(position)
+    d.XRayImageReceptorAngle = 0
+    d.IsocenterPosition = [float(v) for v in iso]
+    d.PatientPosition = "HFS"
+    for key, value in extra.items():
+        if value is None:
+            delattr(d, key)
+        else:
+            setattr(d, key, value)
+    d.save_as(path, write_like_original=False)
+
+
+class RTImageReadTest(unittest.TestCase):
+    """RT Images that pydicom wrote, at gantry 0, 90 and an oblique angle with a known pose, registered with no
+    --geometry: as well as the same values as MetaImage with their JSON geometry."""
+
+    def setUp(self):
+        self.folder = tempfile.TemporaryDirectory()
+        self.ct = fx.path("ct.mha")
+
+    def tearDown(self):
+        self.folder.cleanup()
+
+    def name(self, n):
+        return os.path.join(self.folder.name, n)
+
+    def view(self, gantry, pose, intensity=False):
+        g = self.name("g%g.json" % gantry)
+        fx.lfdrr("geometry", "--sad", 1000, "--sid", 1500, "--gantry", gantry, "--detector", "48x40", "--spacing",
+                 "5,4", "--ct", self.ct, "-o", g)
+        fx.lfdrr("drr", "--ct", self.ct, "--geometry", g, "--pose", fx.pose_text(pose), "-o", self.name("p.mha"))
+        values = fx.read_mha(self.name("p.mha")).astype(np.float64)
+        iso = json.load(open(g))["isocenter"]
+        dcm = self.name("x%g.dcm" % gantry)
+        if intensity:
+            write_rt_image(dcm, 4000.0 * np.exp(-values), gantry, iso, relationship="LIN", sign=1)
+        else:
+            write_rt_image(dcm, values, gantry, iso)
+        return g, dcm
+
+    def register(self, *args):
+        out = self.name("r.json")
+        fx.lfdrr("register", "--ct", self.ct, *args, "-o", out)
+        return json.load(open(out))
+
+    def test_pydicom_rt_images_register_without_a_geometry(self):
+        pose = (2.0, -1.5, 1.0, 1.5, -1.0, 2.0)
+        views = [self.view(0, pose), self.view(90, pose), self.view(33.5, pose, intensity=True)]
+        for g, dcm in views:
+            fx.lfdrr("geometry", "--from-dicom", dcm, "-o", self.name("back.json"))
+            a, b = json.load(open(g)), json.load(open(self.name("back.json")))
+            np.testing.assert_allclose(b["source"], a["source"], atol=1e-6)
+            np.testing.assert_allclose(b["detector"]["origin"], a["detector"]["origin"], atol=1e-6)
+            np.testing.assert_allclose(b["detector"]["u"], a["detector"]["u"], atol=1e-9)
+            np.testing.assert_allclose(b["detector"]["v"], a["detector"]["v"], atol=1e-9)
+            self.assertEqual(b["detector"]["size"], [48, 40])
+            np.testing.assert_allclose(b["detector"]["spacing"], [5.0, 4.0])
+        # Two line-integral views (AP, lateral) as DICOM, then the same as MetaImage with JSON geometries.
+        dicom = self.register("--xray", views[0][1], "--xray", views[1][1])
+        self.assertEqual(dicom["radiograph_type"], "line-integral")
+        fx.lfdrr("drr", "--ct", self.ct, "--geometry", views[0][0], "--pose", fx.pose_text(pose), "-o",
+                 self.name("ap.mha"))
+        fx.lfdrr("drr", "--ct", self.ct, "--geometry", views[1][0], "--pose", fx.pose_text(pose), "-o",
+                 self.name("lat.mha"))
+        meta = self.register("--xray", self.name("ap.mha"), "--geometry", views[0][0], "--xray", self.name("lat.mha"),
+                             "--geometry", views[1][0])
+        for result in (dicom, meta):
+            np.testing.assert_allclose(result["pose"][:3], pose[:3], atol=0.05)
+            np.testing.assert_allclose(result["pose"][3:], pose[3:], atol=0.05)
+        np.testing.assert_allclose(dicom["pose"], meta["pose"], atol=0.01)
+        # The oblique intensity image (LIN) alone, with the lateral: its type comes from the file.
+        oblique = self.register("--xray", views[2][1])
+        self.assertEqual(oblique["radiograph_type"], "intensity")
+        np.testing.assert_allclose(oblique["pose"][:3], pose[:3], atol=0.5)
+
+    def test_bad_dicom_input_is_refused_in_one_line(self):
+        g, dcm = self.view(0, (0, 0, 0, 0, 0, 0))
+        values = fx.read_mha(self.name("p.mha")).astype(np.float64)
+        iso = json.load(open(g))["isocenter"]
+        cases = {
+            "nosid.dcm": (dict(RTImageSID=None), "RT Image SID"),
+            "nosad.dcm": (dict(RadiationMachineSAD=None), "Radiation Machine SAD"),
+            "plane.dcm": (dict(RTImagePlane="NON_NORMAL"), "RT Image Plane"),
+            "prone.dcm": (dict(PatientPosition="HFP"), "only HFS"),
+            "frames.dcm": (dict(NumberOfFrames=3), "multi-frame"),
+            "couch.dcm": (dict(PatientSupportAngle=10), "Patient Support Angle"),
+        }
+        for file, (extra, message) in cases.items():
+            write_rt_image(self.name(file), values, 0, iso, **extra)
+        # A DICOM file that is no image: pydicom's dataset without Pixel Data.
+        write_rt_image(self.name("noimage.dcm"), values, 0, iso, PixelData=None)
+        cases["noimage.dcm"] = ({}, "holds no image")
+        for file, (extra, message) in cases.items():
+            out = self.name("out.json")
+            run = subprocess.run([fx.LFDRR, "register", "--ct", self.ct, "--xray", self.name(file), "-o", out],
+                                 capture_output=True, text=True)
+            self.assertNotEqual(run.returncode, 0, file)
+            self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
+            self.assertIn(file, run.stderr)
+            self.assertIn(message, run.stderr)
+            self.assertFalse(os.path.exists(out))
 
 
 if __name__ == "__main__":
