@@ -24,6 +24,8 @@ target_link_libraries(LightFieldDRR PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_j
 set_source_files_properties(itkAttenuationVolume.cxx PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # RT Images are written with GDCM itself (ITK's GDCMImageIO writes Secondary Capture only); Debian's ITK is built
 # on the system GDCM, so this is the same library ITK reads DICOM with.
-find_package(GDCM REQUIRED)
-target_include_directories(LightFieldDRR PRIVATE ${GDCM_INCLUDE_DIRS})
-target_link_libraries(LightFieldDRR PRIVATE gdcmMSFF)
+# (Found by path: Debian's GDCMConfig.cmake names every gdcm tool and warns for each one not installed.)
+find_path(LightFieldDRR_GDCM_INCLUDE_DIR gdcmReader.h PATH_SUFFIXES gdcm-3.0 REQUIRED)
+find_library(LightFieldDRR_GDCM_MSFF gdcmMSFF REQUIRED)
+target_include_directories(LightFieldDRR PRIVATE ${LightFieldDRR_GDCM_INCLUDE_DIR})
+target_link_libraries(LightFieldDRR PRIVATE ${LightFieldDRR_GDCM_MSFF})
