@@ -67,7 +67,7 @@ public:
     double columnSpacing{ 0.0 };
   };
 
-  /** A radiograph read from an RT Image: its values (rescaled; LOG images with a positive sign are negated, so
+  /** A radiograph read from DICOM: its values (rescaled; LOG images with a positive sign are negated, so
    * that larger values always mean more attenuation), the geometry its tags imply, and how its values relate to
    * the X-ray intensity: "intensity" (Pixel Intensity Relationship LIN) or "line-integral" (LOG). */
   struct Radiograph
@@ -90,9 +90,11 @@ public:
   static ProjectionGeometry::Pointer
   ReadGeometry(const std::string & path, const ProjectionGeometry::PointType * isocenter = nullptr);
 
-  /** The radiograph of the RT Image at `path`, its geometry (ReadGeometry()) and type. */
+  /** The radiograph of the DICOM image at `path` (one frame; its type from the Pixel Intensity Relationship) on
+   * `geometry`, or, without one, on the geometry its RT Image tags imply (ReadGeometry(); other images, DX or CR,
+   * need a geometry). */
   static Radiograph
-  ReadRadiograph(const std::string & path, const ProjectionGeometry::PointType * isocenter = nullptr);
+  ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry = nullptr);
 
   /** The identity of the CT at `ctPath` (a DICOM series folder or file); empty for other formats. */
   static Identity

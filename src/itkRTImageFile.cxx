@@ -250,12 +250,10 @@ ReadDataSet(const std::string & path)
   }
   return reader.GetFile().GetDataSet();
 }
-} // namespace
-
-ProjectionGeometry::Pointer
-RTImageFile::ReadGeometry(const std::string & path, const ProjectionGeometry::PointType * isocenter)
+// Throws unless the file holds one 2-D image.
+void
+CheckOneImage(const gdcm::DataSet & ds, const std::string & path)
 {
-  const gdcm::DataSet ds = ReadDataSet(path);
   if (!ds.FindDataElement(gdcm::Tag(0x7fe0, 0x0010)))
   {
     lfdrrExceptionMacro(path << ": the DICOM file holds no image (no Pixel Data)");
@@ -265,6 +263,14 @@ RTImageFile::ReadGeometry(const std::string & path, const ProjectionGeometry::Po
   {
     lfdrrExceptionMacro(path << ": a multi-frame image (" << frames << " frames); give one radiograph per file");
   }
+}
+} // namespace
+
+ProjectionGeometry::Pointer
+RTImageFile::ReadGeometry(const std::string & path, const ProjectionGeometry::PointType * isocenter)
+{
+  const gdcm::DataSet ds = ReadDataSet(path);
+  CheckOneImage(ds, path);
   const std::string sopClass = Text(ds, gdcm::Tag(0x0008, 0x0016));
   if (sopClass != RTImageStorage)
   {
@@ -359,13 +365,22 @@ RTImageFile::ReadGeometry(const std::string & path, const ProjectionGeometry::Po
 }
 
 RTImageFile::Radiograph
-RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry::PointType * isocenter)
+RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry)
 {
-  Radiograph out;
-  out.geometry = ReadGeometry(path, isocenter);
+  Radiograph          out;
   const gdcm::DataSet ds = ReadDataSet(path);
-  const std::string   relationship = Text(ds, gdcm::Tag(0x0028, 0x1040));
-  int                 sign = 1;
+  CheckOneImage(ds, path);
+  if (geometry)
+  {
+    out.geometry = ProjectionGeometry::New();
+    out.geometry->FromJSONString(geometry->ToJSONString(), path);
+  }
+  else
+  {
+    out.geometry = ReadGeometry(path);
+  }
+  const std::string relationship = Text(ds, gdcm::Tag(0x0028, 0x1040));
+  int               sign = 1;
   if (ds.FindDataElement(gdcm::Tag(0x0028, 0x1041)) && !ds.GetDataElement(gdcm::Tag(0x0028, 0x1041)).IsEmpty())
   {
     const gdcm::ByteValue * bytes = ds.GetDataElement(gdcm::Tag(0x0028, 0x1041)).GetByteValue();

@@ -244,7 +244,13 @@ AddRegisterCommand(CLI::App & app)
       itk::RadiographReader::ImageType::Pointer radiograph;
       if (itk::RTImageFile::IsDICOM(options->xrays[k]))
       {
-        const auto dicom = ForOption("--xray", [&]() { return itk::RTImageFile::ReadRadiograph(options->xrays[k]); });
+        itk::ProjectionGeometry::Pointer given; // DX, CR: the geometry is not in the file
+        if (!options->geometries.empty())
+        {
+          given = itk::ProjectionGeometry::Read(options->geometries[k]);
+        }
+        const auto dicom = ForOption(
+          "--xray", [&]() { return itk::RTImageFile::ReadRadiograph(options->xrays[k], given.GetPointer()); });
         if (!fileType.empty() && dicom.type != fileType)
         {
           throw Error("--xray: " + options->xrays[k] + " holds " + dicom.type + " values but an earlier view " +
@@ -252,8 +258,7 @@ AddRegisterCommand(CLI::App & app)
         }
         fileType = dicom.type;
         radiograph = dicom.image;
-        view.geometry =
-          options->geometries.empty() ? dicom.geometry : itk::ProjectionGeometry::Read(options->geometries[k]);
+        view.geometry = dicom.geometry;
       }
       else
       {

@@ -205,6 +205,19 @@ class RTImageReadTest(unittest.TestCase):
             np.testing.assert_allclose(result["pose"][:3], pose[:3], atol=0.05)
             np.testing.assert_allclose(result["pose"][3:], pose[3:], atol=0.05)
         np.testing.assert_allclose(dicom["pose"], meta["pose"], atol=0.01)
+        # A DX image (no geometry in the file): with --geometry it registers as the RT Image does; without, one
+        # line asks for it.
+        dx = self.name("dx.dcm")
+        write_rt_image(dx, fx.read_mha(self.name("ap.mha")).astype(np.float64), 0, [0, 0, 0],
+                       SOPClassUID="1.2.840.10008.5.1.4.1.1.1.1", Modality="DX")
+        with_geometry = self.register("--xray", dx, "--geometry", views[0][0], "--xray", views[1][1], "--geometry",
+                                      views[1][0])
+        np.testing.assert_allclose(with_geometry["pose"], meta["pose"], atol=0.01)
+        run = subprocess.run([fx.LFDRR, "register", "--ct", self.ct, "--xray", dx, "-o", self.name("no.json")],
+                             capture_output=True, text=True)
+        self.assertNotEqual(run.returncode, 0)
+        self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
+        self.assertIn("give --geometry", run.stderr)
         # The oblique intensity image (LIN) alone, with the lateral: its type comes from the file.
         oblique = self.register("--xray", views[2][1])
         self.assertEqual(oblique["radiograph_type"], "intensity")
