@@ -219,7 +219,9 @@ AddRegisterCommand(CLI::App & app)
     {
       CheckOutputPath(path, { ".png" }, "--overlay");
     }
-    if (options->i0 > 0.0 && xrayTypeOption->count() > 0 && options->xrayType != "intensity")
+    // Without DICOM radiographs (whose files say their type) the type is the option's, checked at once.
+    const bool anyDICOM = std::any_of(options->xrays.begin(), options->xrays.end(), itk::RTImageFile::IsDICOM);
+    if (options->i0 > 0.0 && (xrayTypeOption->count() > 0 || !anyDICOM) && options->xrayType != "intensity")
     {
       throw Error("--i0: only with --xray-type intensity");
     }
