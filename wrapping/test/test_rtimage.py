@@ -73,6 +73,50 @@ class RTImageTest(unittest.TestCase):
             self.assertGreater(drr.max(), 1.0)
             self.assertLessEqual(np.abs(values - drr).max(), 0.5 * float(d.RescaleSlope) * (1 + 1e-6), gantry)
 
+    def test_a_dicom_ct_gives_its_patient_study_and_frame_of_reference(self):
+        # A small CT series written by pydicom: 24 axial slices of 32 x 32 (a water cylinder in air), HFS.
+        folder = self.name("ct")
+        os.makedirs(folder)
+        patient, study, frame = "LFDRR-CT-7", generate_uid(), generate_uid()
+        series = generate_uid()
+        y, x = np.mgrid[0:32, 0:32]
+        slab = np.where((x - 15.5) ** 2 + (y - 15.5) ** 2 < 12 ** 2, 0, -1000).astype(np.int16)
+        for k in range(24):
+            meta = FileMetaDataset()
+            meta.MediaStorageSOPClassUID = "1.2.840.10008.5.1.4.1.1.2"
+            meta.MediaStorageSOPInstanceUID = generate_uid()
+            meta.TransferSyntaxUID = ExplicitVRLittleEndian
+            d = FileDataset(None, {}, file_meta=meta, preamble=b"\0" * 128)
+            d.SOPClassUID, d.SOPInstanceUID = meta.MediaStorageSOPClassUID, meta.MediaStorageSOPInstanceUID
+            d.Modality, d.PatientName, d.PatientID, d.PatientSex = "CT", "Water^Cylinder", patient, "O"
+            d.StudyInstanceUID, d.SeriesInstanceUID, d.FrameOfReferenceUID = study, series, frame
+            d.StudyID, d.AccessionNumber, d.InstanceNumber = "S1", "A7", k + 1
+            d.ImagePositionPatient = [-31.0, -31.0, -46.0 + 4.0 * k]
+            d.ImageOrientationPatient = [1, 0, 0, 0, 1, 0]
+            d.PixelSpacing, d.SliceThickness = [2.0, 2.0], 4.0
+            d.Rows = d.Columns = 32
+            d.SamplesPerPixel, d.PhotometricInterpretation = 1, "MONOCHROME2"
+            d.BitsAllocated, d.BitsStored, d.HighBit, d.PixelRepresentation = 16, 16, 15, 1
+            d.RescaleIntercept, d.RescaleSlope = 0, 1
+            d.PixelData = slab.tobytes()
+            d.save_as(os.path.join(folder, "slice%02d.dcm" % k), write_like_original=False)
+        g = self.name("gct.json")
+        fx.lfdrr("geometry", "--sad", 1000, "--sid", 1500, "--gantry", 90, "--detector", "40x32", "--spacing", 3,
+                 "--ct", folder, "-o", g)
+        fx.lfdrr("drr", "--ct", folder, "--geometry", g, "-o", self.name("ct.dcm"))
+        check = subprocess.run(["dciodvfy", self.name("ct.dcm")], capture_output=True, text=True)
+        self.assertNotIn("Error", check.stdout + check.stderr)
+        d = pydicom.dcmread(self.name("ct.dcm"))
+        self.assertEqual(d.PatientID, patient)
+        self.assertEqual(str(d.PatientName), "Water^Cylinder")
+        self.assertEqual(d.StudyInstanceUID, study)
+        self.assertEqual(d.FrameOfReferenceUID, frame)
+        self.assertEqual((d.StudyID, d.AccessionNumber), ("S1", "A7"))
+        self.assertNotEqual(d.SeriesInstanceUID, series)  # a new series in the CT's study
+        values = d.pixel_array * float(d.RescaleSlope) + float(d.RescaleIntercept)
+        # Near the cylinder's axis (lateral view): its 48 mm diameter of water at 0.02 /mm, about 0.96.
+        self.assertAlmostEqual(float(values[16, 20]), 0.96, delta=0.03)
+
     def test_round_trip_drr_to_rt_image_to_register(self):
         pose = (1.5, 2.0, -1.0, -1.0, 1.5, 2.5)
         args = []
