@@ -23,6 +23,7 @@
 #include "itkProjectionGeometry.h"
 
 #include <string>
+#include <vector>
 
 namespace itk
 {
@@ -72,9 +73,9 @@ public:
    * the X-ray intensity: "intensity" (Pixel Intensity Relationship LIN) or "line-integral" (LOG). */
   struct Radiograph
   {
-    Image<float, 2>::Pointer    image;
-    ProjectionGeometry::Pointer geometry;
-    std::string                 type;
+    Image<float, 2>::Pointer         image;
+    ProjectionGeometry::ConstPointer geometry;
+    std::string                      type;
   };
 
   /** Whether the file is DICOM (the "DICM" preamble, PS3.10). */
@@ -95,6 +96,11 @@ public:
    * need a geometry). */
   static Radiograph
   ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry = nullptr);
+
+  /** The one radiograph type of several DICOM views: `given` where it is not empty (the user's choice wins), else
+   * the views' own, which must agree (throws, naming the view, where they do not). */
+  static std::string
+  CommonType(const std::vector<Radiograph> & views, const std::string & given);
 
   /** The identity of the CT at `ctPath` (a DICOM series folder or file); empty for other formats. */
   static Identity

@@ -264,6 +264,8 @@ CheckOneImage(const gdcm::DataSet & ds, const std::string & path)
     lfdrrExceptionMacro(path << ": a multi-frame image (" << frames << " frames); give one radiograph per file");
   }
 }
+ProjectionGeometry::Pointer
+GeometryOf(const gdcm::DataSet & ds, const std::string & path, const ProjectionGeometry::PointType * isocenter);
 } // namespace
 
 ProjectionGeometry::Pointer
@@ -271,6 +273,15 @@ RTImageFile::ReadGeometry(const std::string & path, const ProjectionGeometry::Po
 {
   const gdcm::DataSet ds = ReadDataSet(path);
   CheckOneImage(ds, path);
+  return GeometryOf(ds, path, isocenter);
+}
+
+namespace
+{
+// The geometry of an RT Image's data set (ReadGeometry()).
+ProjectionGeometry::Pointer
+GeometryOf(const gdcm::DataSet & ds, const std::string & path, const ProjectionGeometry::PointType * isocenter)
+{
   const std::string sopClass = Text(ds, gdcm::Tag(0x0008, 0x0016));
   if (sopClass != RTImageStorage)
   {
@@ -363,6 +374,7 @@ RTImageFile::ReadGeometry(const std::string & path, const ProjectionGeometry::Po
   }
   return geometry;
 }
+} // namespace
 
 RTImageFile::Radiograph
 RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry)
@@ -372,12 +384,11 @@ RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry *
   CheckOneImage(ds, path);
   if (geometry)
   {
-    out.geometry = ProjectionGeometry::New();
-    out.geometry->FromJSONString(geometry->ToJSONString(), path);
+    out.geometry = geometry;
   }
   else
   {
-    out.geometry = ReadGeometry(path);
+    out.geometry = GeometryOf(ds, path, nullptr);
   }
   const std::string relationship = Text(ds, gdcm::Tag(0x0028, 0x1040));
   int               sign = 1;
@@ -417,6 +428,26 @@ RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry *
     std::transform(v, v + out.image->GetBufferedRegion().GetNumberOfPixels(), v, [](float x) { return -x; });
   }
   return out;
+}
+
+std::string
+RTImageFile::CommonType(const std::vector<Radiograph> & views, const std::string & given)
+{
+  if (!given.empty())
+  {
+    return given;
+  }
+  std::string common;
+  for (std::size_t k = 0; k < views.size(); ++k)
+  {
+    if (!common.empty() && views[k].type != common)
+    {
+      lfdrrExceptionMacro("view " << k + 1 << " holds " << views[k].type << " values but an earlier view " << common
+                                  << " values; give the radiograph type");
+    }
+    common = views[k].type;
+  }
+  return common;
 }
 
 RTImageFile::Placement

@@ -238,8 +238,8 @@ AddRegisterCommand(CLI::App & app)
     const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
     const int  nThreads =
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
-    auto        registration = itk::RadiographRegistration::New();
-    std::string fileType; // what the DICOM radiographs say their values are
+    auto                                      registration = itk::RadiographRegistration::New();
+    std::vector<itk::RTImageFile::Radiograph> dicomViews; // their files say what their values are
     for (std::size_t k = 0; k < views; ++k)
     {
       itk::RadiographRegistration::View         view;
@@ -253,12 +253,7 @@ AddRegisterCommand(CLI::App & app)
         }
         const auto dicom = ForOption(
           "--xray", [&]() { return itk::RTImageFile::ReadRadiograph(options->xrays[k], given.GetPointer()); });
-        if (!fileType.empty() && dicom.type != fileType)
-        {
-          throw Error("--xray: " + options->xrays[k] + " holds " + dicom.type + " values but an earlier view " +
-                      fileType + " values; give --xray-type");
-        }
-        fileType = dicom.type;
+        dicomViews.push_back(dicom);
         radiograph = dicom.image;
         view.geometry = dicom.geometry;
       }
@@ -296,7 +291,10 @@ AddRegisterCommand(CLI::App & app)
     settings.initialPose = init;
     settings.range = range;
     settings.numberOfThreads = nThreads;
-    const std::string type = xrayTypeOption->count() == 0 && !fileType.empty() ? fileType : options->xrayType;
+    const std::string fileType = ForOption("--xray", [&]() {
+      return itk::RTImageFile::CommonType(dicomViews, xrayTypeOption->count() > 0 ? options->xrayType : "");
+    });
+    const std::string type = fileType.empty() ? options->xrayType : fileType;
     if (options->i0 > 0.0 && type != "intensity")
     {
       throw Error("--i0: only for intensity radiographs (--xray-type intensity, or DICOM with LIN values)");

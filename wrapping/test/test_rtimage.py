@@ -18,7 +18,9 @@ import lfdrr_fixtures as fx
 RT_IMAGE_STORAGE = "1.2.840.10008.5.1.4.1.1.481.1"
 
 
-class RTImageTest(unittest.TestCase):
+class InAFolder(unittest.TestCase):
+    """A fresh folder per test, and the phantom CT the fixtures made."""
+
     def setUp(self):
         self.folder = tempfile.TemporaryDirectory()
         self.ct = fx.path("ct.mha")
@@ -29,6 +31,8 @@ class RTImageTest(unittest.TestCase):
     def name(self, n):
         return os.path.join(self.folder.name, n)
 
+
+class RTImageTest(InAFolder):
     def geometry(self, gantry, detector=(48, 40), spacing="5,4"):
         out = self.name("g%g.json" % gantry)
         fx.lfdrr("geometry", "--sad", 1000, "--sid", 1500, "--gantry", gantry, "--detector", "%dx%d" % detector,
@@ -191,19 +195,9 @@ def write_rt_image(path, values, gantry, iso, spacing=(4.0, 5.0), position=None,
     d.save_as(path, write_like_original=False)
 
 
-class RTImageReadTest(unittest.TestCase):
+class RTImageReadTest(InAFolder):
     """RT Images that pydicom wrote, at gantry 0, 90 and an oblique angle with a known pose, registered with no
     --geometry: as well as the same values as MetaImage with their JSON geometry."""
-
-    def setUp(self):
-        self.folder = tempfile.TemporaryDirectory()
-        self.ct = fx.path("ct.mha")
-
-    def tearDown(self):
-        self.folder.cleanup()
-
-    def name(self, n):
-        return os.path.join(self.folder.name, n)
 
     def view(self, gantry, pose, intensity=False):
         g = self.name("g%g.json" % gantry)
