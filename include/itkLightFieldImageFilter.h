@@ -21,6 +21,8 @@
 #include "itkDRRImageSource.h"
 #include "itkLightSlab.h"
 
+#include <array>
+
 namespace itk
 {
 /** \class LightFieldImageFilter
@@ -85,6 +87,12 @@ public:
    * so. Throws for a pose outside the slab's range. */
   SizeValueType
   RenderPose(const PoseType & pose, OutputPixelType * buffer) const;
+
+  /** Where the source of `pose`, moved into the CT, lies on the slab's focal plane, in focal cells (the s and t
+   * continuous indices): the rays of that pose read the samples of the focal cells around it, so poses in
+   * this order share the slab's data in the caches (DRRBatchImageSource renders them so). */
+  std::array<double, 2>
+  FocalIndex(const PoseType & pose) const;
 
 protected:
   LightFieldImageFilter() = default;

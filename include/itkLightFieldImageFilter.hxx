@@ -79,6 +79,21 @@ LightFieldImageFilter<TOutputImage>::RenderPose(const PoseType & pose, OutputPix
 }
 
 template <typename TOutputImage>
+std::array<double, 2>
+LightFieldImageFilter<TOutputImage>::FocalIndex(const PoseType & pose) const
+{
+  const LightSlab * slab = this->GetInput();
+  if (!slab || !slab->GetGeometry())
+  {
+    lfdrrExceptionMacro("the light slab is empty");
+  }
+  const LightSlabGeometry & sg = *slab->GetGeometry();
+  const auto rel = this->GetInverseMotion(pose)->TransformPoint(this->GetGeometry()->GetSourcePoint()) - sg.GetSource();
+  return { { (rel * sg.GetAxis1() - sg.GetStart()[0]) / sg.GetSpacing()[0],
+             (rel * sg.GetAxis2() - sg.GetStart()[1]) / sg.GetSpacing()[1] } };
+}
+
+template <typename TOutputImage>
 SizeValueType
 LightFieldImageFilter<TOutputImage>::RenderRows(const TransformType * inverse, OutputPixelType * buffer,
                                                 int threads) const

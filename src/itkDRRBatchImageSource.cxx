@@ -22,6 +22,7 @@
 #include "itkLightSlab.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -29,6 +30,8 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include <omp.h>
 
@@ -178,18 +181,30 @@ DRRBatchImageSource::GenerateData()
   const auto n = static_cast<long long>(m_Poses.size());
   if (field)
   {
-    // One pose per thread, each DRR serial: a pixel does not depend on the thread count.
+    // One pose per thread, each DRR serial: a pixel does not depend on the thread count. Rendered in the order
+    // of their focal cells, row by row, each row the other way: the next pose reads mostly the same samples of
+    // the slab, from the caches (random poses otherwise read each DRR's ~4 focal images from memory).
+    std::vector<std::pair<std::array<double, 2>, long long>> order(m_Poses.size());
+    for (std::size_t k = 0; k < m_Poses.size(); ++k)
+    {
+      const auto   focal = field->FocalIndex(m_Poses[k]);
+      const double row = std::floor(focal[1]);
+      const double along = static_cast<long long>(row) % 2 == 0 ? focal[0] : -focal[0];
+      order[k] = { { row, along }, static_cast<long long>(k) };
+    }
+    std::sort(order.begin(), order.end());
     std::atomic<long long> done{ 0 };
     std::atomic<long long> outside{ 0 };
     std::atomic<bool>      failed{ false };
     std::string            error;
-#pragma omp parallel for num_threads(threads) schedule(dynamic, 4)
-    for (long long k = 0; k < n; ++k)
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (long long i = 0; i < n; ++i)
     {
       if (failed)
       {
         continue;
       }
+      const long long k = order[i].second;
       try
       {
         outside += static_cast<long long>(field->RenderPose(m_Poses[k], stack + k * pixels));

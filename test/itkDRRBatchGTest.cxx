@@ -115,6 +115,33 @@ TEST(DRRBatchImageSource, LightFieldSlicesAreTheSingleDRRs)
   }
 }
 
+// The batch renders in the order of FocalIndex: where the moved source meets the focal plane. For a motion
+// parallel to that plane the moved source lies in it, so every ray of the pose crosses the plane there.
+TEST(LightFieldImageFilter, FocalIndexIsWhereTheMovedSourceMeetsTheFocalPlane)
+{
+  const Case & c = TheCase();
+  auto         lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(c.slab);
+  lf->SetGeometry(c.geometry);
+  const auto &   sg = *c.slab->GetGeometry();
+  const auto     inPlane = sg.GetAxis1() * 3.0 - sg.GetAxis2() * 2.0; // mm, in the focal plane
+  const PoseType pose{ { inPlane[0], inPlane[1], inPlane[2], 0, 0, 0 } };
+  const auto     inverse = c.geometry->MakePoseTransform(pose)->GetInverseTransform();
+  const auto     source = inverse->TransformPoint(c.geometry->GetSourcePoint());
+  for (const auto & pixel : { c.geometry->GetPixelCenter(0, 0), c.geometry->GetPixelCenter(39, 27) })
+  {
+    itk::LightSlabGeometry::ContinuousIndexType index;
+    ASSERT_TRUE(sg.RayToSlab(source, inverse->TransformPoint(pixel), index));
+    const auto focal = lf->FocalIndex(pose);
+    EXPECT_NEAR(focal[0], index[0], 1e-9);
+    EXPECT_NEAR(focal[1], index[1], 1e-9);
+  }
+  // 3 mm and 2 mm of motion move it by that many focal cells' spacings, against the motion.
+  const auto still = lf->FocalIndex({ { 0, 0, 0, 0, 0, 0 } }), moved = lf->FocalIndex(pose);
+  EXPECT_NEAR((still[0] - moved[0]) * sg.GetSpacing()[0], 3.0, 1e-9);
+  EXPECT_NEAR((still[1] - moved[1]) * sg.GetSpacing()[1], -2.0, 1e-9);
+}
+
 TEST(DRRBatchImageSource, RayCastSlicesAreTheSingleDRRs)
 {
   const Case & c = TheCase();
