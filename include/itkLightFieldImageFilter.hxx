@@ -62,6 +62,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   output->Allocate();
   m_NumberOfRaysOutside = this->RenderRows(
     this->GetInverseMotion(), output->GetBufferPointer(), this->GetSerial() ? 1 : this->GetThreadsToUse());
+  slab->VerifyMapping();
   this->UpdateProgress(1.0f);
 }
 
@@ -75,7 +76,9 @@ LightFieldImageFilter<TOutputImage>::RenderPose(const PoseType & pose, OutputPix
     lfdrrExceptionMacro("the light slab is empty");
   }
   slab->GetGeometry()->VerifyPose(pose);
-  return this->RenderRows(this->GetInverseMotion(pose), buffer, 1);
+  const SizeValueType outside = this->RenderRows(this->GetInverseMotion(pose), buffer, 1);
+  slab->VerifyMapping();
+  return outside;
 }
 
 template <typename TOutputImage>

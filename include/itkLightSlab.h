@@ -28,6 +28,8 @@
 
 namespace itk
 {
+class MappedFile;
+
 /** \class LightSlab
  * \brief A light slab: the radiological paths of the rays through a grid of (u, v, s, t) samples, and its
  * LightSlabGeometry.
@@ -170,6 +172,16 @@ public:
   void
   VerifyCTFingerprint(const std::string & fingerprint, const std::string & slabName, const std::string & ctName) const;
 
+  /** Whether the samples are the slab file itself, mapped read-only into memory (LightSlabFileIO::Read() maps
+   * the files it can: shared by every process that reads the file, and opened without a copy). */
+  bool
+  IsMapped() const;
+  /** Throws, naming the file, if the mapped slab file was cut while in use: its missing samples then read as
+   * zeros. The light-field renderers call it after each DRR, so that such a DRR is refused, never used.
+   * Does nothing for samples in memory. */
+  void
+  VerifyMapping() const;
+
   /** Bytes of memory the system can give now (MemAvailable), or 0 if unknown. A one-line forwarder to
    * AvailableSystemMemory() (itkLightFieldDRRMemory.h). */
   static unsigned long long
@@ -195,6 +207,7 @@ private:
   mutable const void *       m_VerifiedCT{ nullptr };
   mutable ModifiedTimeType   m_VerifiedCTTime{ 0 };
   DataType::Pointer          m_Data;
+  const MappedFile *         m_Mapping{ nullptr }; // held by m_Data's pixel container
   // Cached from the geometry and the data for Evaluate(): sizes (u, v, s, t) and strides of u, v, s, t.
   int           m_Size[4]{ 0, 0, 0, 0 };
   long long     m_Stride[4]{ 0, 0, 0, 0 };

@@ -11,6 +11,7 @@ set(LightFieldDRR_SRCS
     itkLightSlab.cxx
     itkLightSlabLineKernels.cxx
     itkLightSlabFileIO.cxx
+    itkMappedFile.cxx
     itkLightFieldDRRMemory.cxx
     itkAttenuationVolume.cxx
     itkDRRImageToImageMetric.cxx

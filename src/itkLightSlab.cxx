@@ -20,6 +20,7 @@
 #include "itkLightFieldDRRMemory.h"
 #include "itkLightSlabFileIO.h"
 #include "itkLightSlabLineKernels.h"
+#include "itkMappedFile.h"
 
 namespace itk
 {
@@ -52,6 +53,8 @@ LightSlab::SetGeometryAndData(const GeometryType * geometry, DataType * data)
   m_Stride[0] = static_cast<long long>(n[2]) * n[3];
   m_Stride[1] = m_Stride[0] * n[0];
   m_Buffer = data->GetBufferPointer();
+  const auto * mapped = dynamic_cast<const MappedFile::FloatContainer *>(data->GetPixelContainer());
+  m_Mapping = mapped ? mapped->GetMapping() : nullptr;
   this->Modified();
 }
 
@@ -76,6 +79,22 @@ LightSlab::EvaluateLine(const RayLine & line, int count, float * out, float outs
     lfdrrExceptionMacro("this processor cannot run the requested light-field kernel");
   }
   return LightSlabLineKernels::Evaluate({ m_Buffer, m_Size, m_Stride }, line, count, out, outside, kernel);
+}
+
+bool
+LightSlab::IsMapped() const
+{
+  return m_Mapping != nullptr;
+}
+
+void
+LightSlab::VerifyMapping() const
+{
+  if (m_Mapping && m_Mapping->IsDamaged())
+  {
+    lfdrrExceptionMacro(m_Mapping->GetFileName()
+                        << ": the light slab file was cut while in use (the DRR is refused; read the slab again)");
+  }
 }
 
 double
@@ -158,6 +177,7 @@ LightSlab::Initialize()
   Superclass::Initialize();
   m_Geometry = nullptr;
   m_Data = nullptr;
+  m_Mapping = nullptr;
   m_Buffer = nullptr;
 }
 
@@ -167,5 +187,6 @@ LightSlab::PrintSelf(std::ostream & os, Indent indent) const
   Superclass::PrintSelf(os, indent);
   itkPrintSelfObjectMacro(Geometry);
   itkPrintSelfObjectMacro(Data);
+  os << indent << "Mapped: " << (m_Mapping ? "yes" : "no") << std::endl;
 }
 } // namespace itk

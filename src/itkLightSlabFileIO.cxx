@@ -19,13 +19,19 @@
 #include "itkAtomicFileWriter.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkLightFieldDRRMemory.h"
+#include "itkMappedFile.h"
 #include "itkImageFileReader.h"
-#include "itkImageFileWriter.h"
 #include "itkMetaDataObject.h"
 #include "itkNrrdImageIO.h"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
+#include <iomanip>
+#include <limits>
+#include <sstream>
 #include <sys/stat.h>
 
 namespace itk
@@ -33,6 +39,71 @@ namespace itk
 namespace
 {
 constexpr const char * GeometryKey = "LightSlabGeometry";
+// The samples begin at a multiple of this in the files we write, so that a mapping of the file is a float array
+// (aligned to a cache line).
+constexpr std::size_t DataAlignment = 64;
+
+bool
+LittleEndianHost()
+{
+  const std::uint32_t one = 1;
+  unsigned char       first;
+  std::memcpy(&first, &one, 1);
+  return first == 1;
+}
+
+// The NRRD header of a slab's samples (what NrrdImageIO writes for the 4-D float image, with our field), padded
+// with a comment so that the raw samples after it begin at a multiple of DataAlignment.
+std::string
+Header(const LightSlab::DataType & data, const std::string & geometryJSON)
+{
+  std::ostringstream h;
+  h << std::setprecision(17);
+  const auto size = data.GetBufferedRegion().GetSize();
+  h << "NRRD0004\n# Complete NRRD file format specification at:\n# http://teem.sourceforge.net/nrrd/format.html\n"
+    << "type: float\ndimension: 4\nspace dimension: 4\nsizes: " << size[0] << " " << size[1] << " " << size[2] << " "
+    << size[3] << "\nspace directions:";
+  for (unsigned int c = 0; c < 4; ++c)
+  {
+    h << " (";
+    for (unsigned int r = 0; r < 4; ++r)
+    {
+      h << (r ? "," : "") << data.GetDirection()[r][c] * data.GetSpacing()[c];
+    }
+    h << ")";
+  }
+  h << "\nkinds: domain domain domain domain\nendian: " << (LittleEndianHost() ? "little" : "big")
+    << "\nencoding: raw\nspace origin: (" << data.GetOrigin()[0] << "," << data.GetOrigin()[1] << ","
+    << data.GetOrigin()[2] << "," << data.GetOrigin()[3] << ")\n"
+    << GeometryKey << ":=" << geometryJSON << "\n";
+  std::string       header = h.str();
+  const std::string comment = "# the samples begin at a multiple of 64 bytes, for memory mapping";
+  std::size_t       length = header.size() + comment.size() + 2; // the comment's newline and the blank line
+  header += comment + std::string((DataAlignment - length % DataAlignment) % DataAlignment, ' ') + "\n\n";
+  return header;
+}
+
+// Whether every sample is finite: a vectorised scan on every thread, at the memory's speed.
+bool
+AllFinite(const float * p, SizeValueType n)
+{
+  constexpr long long block = 1 << 16;
+  const long long     blocks = (static_cast<long long>(n) + block - 1) / block;
+  int                 bad = 0;
+#pragma omp parallel for reduction(| : bad) schedule(static)
+  for (long long b = 0; b < blocks; ++b)
+  {
+    const float *   q = p + b * block;
+    const long long m = std::min<long long>(block, static_cast<long long>(n) - b * block);
+    int             local = 0;
+    for (long long k = 0; k < m; ++k)
+    {
+      local |= !(std::fabs(q[k]) <= std::numeric_limits<float>::max());
+    }
+    bad |= local;
+  }
+  return bad == 0;
+}
 } // namespace
 
 void
@@ -45,23 +116,17 @@ LightSlabFileIO::Write(const LightSlab & slab, const std::string & fileName)
   {
     lfdrrExceptionMacro("the light slab is empty");
   }
-  auto data = DataType::New();
-  data->Graft(slabData);
-  MetaDataDictionary dictionary;
-  EncapsulateMetaData<std::string>(dictionary, GeometryKey, geometry->ToJSONString());
-  data->SetMetaDataDictionary(dictionary);
+  const std::string header = Header(*slabData, geometry->ToJSONString());
+  const char *      samples = reinterpret_cast<const char *>(slabData->GetBufferPointer());
+  const auto bytes = static_cast<std::streamsize>(slabData->GetBufferedRegion().GetNumberOfPixels() * sizeof(float));
   AtomicFileWriter::Write(fileName, [&](const std::string & temporary) {
-    try
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(samples, bytes);
+    out.close();
+    if (!out)
     {
-      auto writer = ImageFileWriter<DataType>::New();
-      writer->SetImageIO(NrrdImageIO::New());
-      writer->SetFileName(temporary);
-      writer->SetInput(data);
-      writer->Update();
-    }
-    catch (const ExceptionObject & e)
-    {
-      lfdrrExceptionMacro(fileName << ": cannot write the light slab: " << OneLineDescription(e.GetDescription()));
+      lfdrrExceptionMacro(fileName << ": cannot write the light slab: " << std::strerror(errno));
     }
   });
 }
@@ -109,12 +174,6 @@ LightSlabFileIO::Read(const std::string & fileName)
                                    << " samples but its geometry says " << n[2] << "x" << n[3] << "x" << n[0] << "x"
                                    << n[1]);
     }
-    const unsigned long long available = AvailableSystemMemory();
-    if (available > 0 && io->GetImageSizeInBytes() > available)
-    {
-      lfdrrExceptionMacro(fileName << ": the light slab needs " << io->GetImageSizeInBytes() / (1024 * 1024)
-                                   << " MiB but only " << available / (1024 * 1024) << " MiB are available");
-    }
     // The raw data follow the header (ended by a blank line); a shorter file was cut.
     std::ifstream in(fileName, std::ios::binary);
     std::string   head(1 << 16, '\0');
@@ -132,24 +191,69 @@ LightSlabFileIO::Read(const std::string & fileName)
     {
       lfdrrExceptionMacro(fileName + ": the light slab file is truncated");
     }
-    auto reader = ImageFileReader<DataType>::New();
-    reader->SetImageIO(io);
-    reader->SetFileName(fileName);
-    reader->Update();
-    data = reader->GetOutput();
+    // Raw samples of this machine's byte order in the file itself, at a float's alignment (every slab we write):
+    // mapped, not copied, so that opening costs what the check of the samples costs, and processes share them.
+    const std::string        header = end == std::string::npos ? std::string() : head.substr(0, end + 1);
+    const unsigned long long offset = end + 2;
+    const bool               mappable =
+      end != std::string::npos && raw && offset % sizeof(float) == 0 &&
+      header.find(LittleEndianHost() ? "endian: little" : "endian: big") != std::string::npos &&
+      header.find("data file:") == std::string::npos && header.find("datafile:") == std::string::npos &&
+      header.find("line skip:") == std::string::npos && header.find("byte skip:") == std::string::npos;
+    const auto mapping = mappable ? MappedFile::Open(fileName) : nullptr;
+    if (mapping)
+    {
+      mapping->Prefetch(offset, io->GetImageSizeInBytes());
+      auto container = MappedFile::FloatContainer::New();
+      container->SetMapping(mapping, offset, static_cast<SizeValueType>(samples));
+      data = DataType::New();
+      DataType::RegionType    region;
+      DataType::SpacingType   spacing;
+      DataType::PointType     origin;
+      DataType::DirectionType direction;
+      for (unsigned int d = 0; d < 4; ++d)
+      {
+        region.SetSize(d, io->GetDimensions(d));
+        spacing[d] = io->GetSpacing(d);
+        origin[d] = io->GetOrigin(d);
+        for (unsigned int r = 0; r < 4; ++r)
+        {
+          direction[r][d] = io->GetDirection(d)[r];
+        }
+      }
+      data->SetRegions(region);
+      data->SetSpacing(spacing);
+      data->SetOrigin(origin);
+      data->SetDirection(direction);
+      data->SetPixelContainer(container);
+    }
+    else
+    {
+      const unsigned long long available = AvailableSystemMemory();
+      if (available > 0 && static_cast<unsigned long long>(io->GetImageSizeInBytes()) > available)
+      {
+        lfdrrExceptionMacro(fileName << ": the light slab needs " << io->GetImageSizeInBytes() / (1024 * 1024)
+                                     << " MiB but only " << available / (1024 * 1024) << " MiB are available");
+      }
+      auto reader = ImageFileReader<DataType>::New();
+      reader->SetImageIO(io);
+      reader->SetFileName(fileName);
+      reader->Update();
+      data = reader->GetOutput();
+    }
   }
   catch (const ExceptionObject & e)
   {
     RethrowNamingFile(e, fileName, "cannot read the light slab");
   }
-  const float * p = data->GetBufferPointer();
-  const auto    n = data->GetBufferedRegion().GetNumberOfPixels();
-  for (SizeValueType k = 0; k < n; ++k)
+  if (!AllFinite(data->GetBufferPointer(), data->GetBufferedRegion().GetNumberOfPixels()))
   {
-    if (!std::isfinite(p[k]))
-    {
-      lfdrrExceptionMacro(fileName + ": the light slab holds samples that are not finite");
-    }
+    lfdrrExceptionMacro(fileName + ": the light slab holds samples that are not finite");
+  }
+  const auto * mapped = dynamic_cast<const MappedFile::FloatContainer *>(data->GetPixelContainer());
+  if (mapped && mapped->GetMapping()->IsDamaged())
+  {
+    lfdrrExceptionMacro(fileName + ": the light slab file is truncated (it was cut while being read)");
   }
   auto slab = LightSlab::New();
   try

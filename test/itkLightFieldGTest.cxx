@@ -24,12 +24,17 @@
 #include "itkLightFieldInterpolateImageFunction.h"
 #include "itkLightSlabImageFilter.h"
 #include "itkRayCastDRRImageFilter.h"
+#include "itkImageFileReader.h"
+#include "itkImageFileWriter.h"
+#include "itkMetaDataObject.h"
 #include "itkResampleImageFilter.h"
 #include "lfdrrTestUtilities.h"
 
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <random>
+#include <unistd.h>
 
 using namespace lfdrr_test;
 
@@ -436,6 +441,102 @@ TEST(LightSlab, FilesRoundTripAndBadFilesAreRefused)
   expectRefused(OutputDir() + "/slab_nogeometry.nrrd", "geometry is missing");
 }
 
+// Slab files are mapped, not copied: the samples are the file's bytes, which ITK's own NRRD reader reads as the
+// same image; files of other writers (ITK's, whose samples may begin at any byte) are read into memory. A file
+// cut while mapped reads as zeros where it was cut, and the DRR rendered from it is refused; no SIGBUS.
+TEST(LightSlab, FilesAreMappedAndACutWhileMappedIsRefused)
+{
+  const Scene &     s = GetScene();
+  const std::string file = OutputDir() + "/slab_mapped.nrrd";
+  s.slab->Write(file);
+  const size_t n = s.slabGeometry->GetNumberOfSamples();
+  const auto   mapped = LightSlab::Read(file);
+  ASSERT_TRUE(mapped->IsMapped());
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(mapped->GetData()->GetBufferPointer()) % 64, 0u);
+  EXPECT_EQ(std::memcmp(mapped->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), n * 4), 0);
+
+  using DataType = LightSlab::DataType;
+  auto itkReader = itk::ImageFileReader<DataType>::New(); // the oracle: ITK's NrrdImageIO reads our file
+  itkReader->SetFileName(file);
+  itkReader->Update();
+  const auto * itkData = itkReader->GetOutput();
+  EXPECT_EQ(itkData->GetBufferedRegion(), s.slab->GetData()->GetBufferedRegion());
+  EXPECT_EQ(itkData->GetSpacing(), s.slab->GetData()->GetSpacing());
+  EXPECT_EQ(itkData->GetOrigin(), s.slab->GetData()->GetOrigin());
+  EXPECT_EQ(itkData->GetDirection(), s.slab->GetData()->GetDirection());
+  EXPECT_EQ(std::memcmp(itkData->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), n * 4), 0);
+  std::string json;
+  ASSERT_TRUE(itk::ExposeMetaData<std::string>(itkData->GetMetaDataDictionary(), "LightSlabGeometry", json));
+  EXPECT_EQ(json, s.slab->GetGeometry()->ToJSONString());
+
+  // What ITK writes (the format's other writer; here its samples begin at an odd byte): read into memory.
+  auto data = DataType::New();
+  data->Graft(s.slab->GetData());
+  const std::string itkFile = OutputDir() + "/slab_itk.nrrd";
+  for (int pad = 0; pad < 4; ++pad) // spaces after the JSON until the samples begin at an odd byte
+  {
+    itk::MetaDataDictionary dictionary;
+    itk::EncapsulateMetaData<std::string>(
+      dictionary, "LightSlabGeometry", s.slab->GetGeometry()->ToJSONString() + std::string(pad, ' '));
+    data->SetMetaDataDictionary(dictionary);
+    auto writer = itk::ImageFileWriter<DataType>::New();
+    writer->SetFileName(itkFile);
+    writer->SetInput(data);
+    writer->Update();
+    std::ifstream in(itkFile, std::ios::binary);
+    std::string   head(1 << 16, '\0');
+    in.read(&head[0], static_cast<std::streamsize>(head.size()));
+    if ((head.find("\n\n") + 2) % 4 != 0)
+    {
+      break;
+    }
+  }
+  const auto copied = LightSlab::Read(itkFile);
+  EXPECT_FALSE(copied->IsMapped());
+  EXPECT_EQ(std::memcmp(copied->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), n * 4), 0);
+
+  // Cut while mapped: the render reads zeros past the cut, and refuses its DRR.
+  auto lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(mapped);
+  lf->SetGeometry(s.geometry);
+  lf->SetPose({ { 1, -1, 0.5, 1, 0, -1 } });
+  lf->Update();
+  ASSERT_EQ(::truncate(file.c_str(), 4096), 0);
+  lf->SetPose({ { 1, -1, 0.5, 1, 0, -0.5 } });
+  try
+  {
+    lf->Update();
+    ADD_FAILURE() << "a DRR of a slab cut while mapped was rendered";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("slab_mapped.nrrd: the light slab file was cut while in use"),
+              std::string::npos)
+      << e.GetDescription();
+  }
+  const float * samples = mapped->GetData()->GetBufferPointer();
+  EXPECT_EQ(samples[n - 1], 0.0f) << "past the cut the samples read as zeros";
+  // The slab in memory is unaffected, and so is a slab mapped from a file replaced by a rename (what
+  // AtomicFileWriter does): the mapping keeps the old file.
+  const std::string replaced = OutputDir() + "/slab_replaced.nrrd";
+  s.slab->Write(replaced);
+  const auto kept = LightSlab::Read(replaced);
+  s.slab->Write(replaced);
+  EXPECT_EQ(std::memcmp(kept->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), n * 4), 0);
+  EXPECT_NO_THROW(kept->VerifyMapping());
+  // A file cut before it is read is refused as truncated, as before.
+  ASSERT_EQ(::truncate(replaced.c_str(), 4096), 0);
+  try
+  {
+    LightSlab::Read(replaced);
+    ADD_FAILURE() << "a truncated slab was read";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("truncated"), std::string::npos) << e.GetDescription();
+  }
+}
+
 TEST(LightSlabImageFilter, RefusesASlabLargerThanMemoryBeforeAllocating)
 {
   const Scene & s = GetScene();
@@ -570,11 +671,11 @@ TEST(LightSlab, HeaderSizesAreCheckedBeforeAllocating)
   const Scene &     s = GetScene();
   const std::string file = OutputDir() + "/slab_header.nrrd";
   s.slab->Write(file);
-  std::ifstream in(file, std::ios::binary);
-  std::string   text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto &  n = s.slab->GetGeometry()->GetSize();
-  const std::string sizes = "sizes: " + std::to_string(n[2]) + " " + std::to_string(n[3]) + " " +
-                            std::to_string(n[0]) + " " + std::to_string(n[1]);
+  std::ifstream     in(file, std::ios::binary);
+  std::string       text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto &      n = s.slab->GetGeometry()->GetSize();
+  const std::string sizes = "sizes: " + std::to_string(n[2]) + " " + std::to_string(n[3]) + " " + std::to_string(n[0]) +
+                            " " + std::to_string(n[1]);
   ASSERT_NE(text.find(sizes), std::string::npos);
   auto refused = [&](const std::string & contents, const std::string & reason) {
     const std::string bad = OutputDir() + "/slab_header_bad.nrrd";
@@ -590,8 +691,9 @@ TEST(LightSlab, HeaderSizesAreCheckedBeforeAllocating)
     }
   };
   std::string huge = text;
-  huge.replace(huge.find(sizes), sizes.size(), "sizes: 888888882 " + std::to_string(n[3]) + " " +
-                                                 std::to_string(n[0]) + " " + std::to_string(n[1]));
+  huge.replace(huge.find(sizes),
+               sizes.size(),
+               "sizes: 888888882 " + std::to_string(n[3]) + " " + std::to_string(n[0]) + " " + std::to_string(n[1]));
   refused(huge, "samples but its geometry says");
   std::string ascii = text.substr(0, text.find("\n\n") + 2) + "0 1 2\n";
   ascii.replace(ascii.find("encoding: raw"), std::string("encoding: raw").size(), "encoding: ascii");

@@ -1,0 +1,233 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkMappedFile.h"
+#include "itkLightFieldDRRCommon.h"
+
+#include <atomic>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <mutex>
+
+#if defined(__unix__) || defined(__APPLE__)
+#  define LFDRR_HAVE_MMAP 1
+#  include <csignal>
+#  include <fcntl.h>
+#  include <sys/mman.h>
+#  include <sys/stat.h>
+#  include <unistd.h>
+#endif
+
+namespace itk
+{
+#ifdef LFDRR_HAVE_MMAP
+namespace
+{
+// The mappings the SIGBUS guard knows: read by the signal handler, so lock-free atomics only.
+struct GuardSlot
+{
+  std::atomic<std::uintptr_t> begin{ 0 }, end{ 0 }; // whole pages; end == 0: free
+  std::atomic<bool>           damaged{ false };
+};
+constexpr int    GuardSlots = 256;
+GuardSlot        Guard[GuardSlots];
+std::mutex       GuardMutex; // taken to claim and free slots, never in the handler
+struct sigaction PreviousBusAction;
+
+void
+BusHandler(int signal, siginfo_t * info, void * context)
+{
+  const auto address = reinterpret_cast<std::uintptr_t>(info->si_addr);
+  for (GuardSlot & slot : Guard)
+  {
+    const std::uintptr_t begin = slot.begin.load(std::memory_order_acquire);
+    const std::uintptr_t end = slot.end.load(std::memory_order_acquire);
+    if (end != 0 && begin <= address && address < end)
+    {
+      // The file was cut: zeros over the rest of the mapping, so that the read goes on, and a mark.
+      const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+      const auto from = address / page * page;
+      if (::mmap(
+            reinterpret_cast<void *>(from), end - from, PROT_READ, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED, -1, 0) !=
+          MAP_FAILED)
+      {
+        slot.damaged.store(true, std::memory_order_release);
+        return;
+      }
+    }
+  }
+  // Not a mapped slab: what would have happened without this handler.
+  if ((PreviousBusAction.sa_flags & SA_SIGINFO) && PreviousBusAction.sa_sigaction)
+  {
+    PreviousBusAction.sa_sigaction(signal, info, context);
+    return;
+  }
+  if (PreviousBusAction.sa_handler == SIG_IGN && info->si_code <= 0)
+  {
+    return;
+  }
+  if (PreviousBusAction.sa_handler != SIG_DFL && PreviousBusAction.sa_handler != SIG_IGN)
+  {
+    PreviousBusAction.sa_handler(signal);
+    return;
+  }
+  struct sigaction fallback;
+  std::memset(&fallback, 0, sizeof(fallback));
+  fallback.sa_handler = SIG_DFL;
+  ::sigaction(SIGBUS, &fallback, nullptr);
+  if (info->si_code <= 0) // sent, not a fault: send it again, now to the default action
+  {
+    ::raise(SIGBUS);
+  }
+  // a fault: returning runs the access again, which faults again, now to the default action
+}
+
+void
+InstallBusHandler()
+{
+  static std::once_flag once;
+  std::call_once(once, [] {
+    struct sigaction action;
+    std::memset(&action, 0, sizeof(action));
+    action.sa_sigaction = BusHandler;
+    action.sa_flags = SA_SIGINFO | SA_NODEFER;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(SIGBUS, &action, &PreviousBusAction);
+  });
+}
+} // namespace
+#endif
+
+std::shared_ptr<MappedFile>
+MappedFile::Open(const std::string & fileName)
+{
+#ifdef LFDRR_HAVE_MMAP
+  const int fd = ::open(fileName.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0)
+  {
+    lfdrrExceptionMacro(fileName << ": cannot open the file: " << std::strerror(errno));
+  }
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || st.st_size <= 0)
+  {
+    ::close(fd);
+    return nullptr; // nothing to map: the reader explains what is wrong
+  }
+  const auto page = static_cast<unsigned long long>(::sysconf(_SC_PAGESIZE));
+  const auto size = static_cast<unsigned long long>(st.st_size);
+  const auto mapped = (size + page - 1) / page * page;
+  InstallBusHandler();
+  std::shared_ptr<MappedFile> file(new MappedFile);
+  {
+    std::lock_guard<std::mutex> lock(GuardMutex);
+    for (int k = 0; k < GuardSlots; ++k)
+    {
+      if (Guard[k].end.load() == 0 && Guard[k].begin.load() == 0)
+      {
+        Guard[k].begin.store(1); // claimed; filled in once mapped
+        file->m_Slot = k;
+        break;
+      }
+    }
+  }
+  if (file->m_Slot < 0)
+  {
+    ::close(fd);
+    return nullptr; // more mappings than the guard holds: the caller reads the file instead
+  }
+  void *    data = ::mmap(nullptr, static_cast<std::size_t>(size), PROT_READ, MAP_SHARED, fd, 0);
+  const int error = errno;
+  ::close(fd); // the mapping keeps the file
+  if (data == MAP_FAILED)
+  {
+    std::lock_guard<std::mutex> lock(GuardMutex);
+    Guard[file->m_Slot].begin.store(0);
+    file->m_Slot = -1;
+    lfdrrExceptionMacro(fileName << ": cannot map the file: " << std::strerror(error));
+  }
+  file->m_FileName = fileName;
+  file->m_Data = static_cast<const char *>(data);
+  file->m_Size = size;
+  GuardSlot & slot = Guard[file->m_Slot];
+  slot.damaged.store(false);
+  slot.begin.store(reinterpret_cast<std::uintptr_t>(data), std::memory_order_release);
+  slot.end.store(reinterpret_cast<std::uintptr_t>(data) + mapped, std::memory_order_release);
+  return file;
+#else
+  (void)fileName;
+  return nullptr;
+#endif
+}
+
+MappedFile::~MappedFile()
+{
+#ifdef LFDRR_HAVE_MMAP
+  if (m_Slot >= 0)
+  {
+    std::lock_guard<std::mutex> lock(GuardMutex);
+    Guard[m_Slot].end.store(0, std::memory_order_release);
+    Guard[m_Slot].begin.store(0, std::memory_order_release);
+  }
+  if (m_Data)
+  {
+    ::munmap(const_cast<char *>(m_Data), static_cast<std::size_t>(m_Size));
+  }
+#endif
+}
+
+bool
+MappedFile::IsDamaged() const
+{
+#ifdef LFDRR_HAVE_MMAP
+  return m_Slot >= 0 && Guard[m_Slot].damaged.load(std::memory_order_acquire);
+#else
+  return false;
+#endif
+}
+
+void
+MappedFile::Prefetch(unsigned long long offset, unsigned long long bytes) const
+{
+#ifdef LFDRR_HAVE_MMAP
+  const auto page = static_cast<unsigned long long>(::sysconf(_SC_PAGESIZE));
+  const auto from = offset / page * page;
+  if (from < m_Size)
+  {
+    ::madvise(const_cast<char *>(m_Data) + from,
+              static_cast<std::size_t>(std::min(m_Size, offset + bytes) - from),
+              MADV_WILLNEED);
+  }
+#else
+  (void)offset;
+  (void)bytes;
+#endif
+}
+
+void
+MappedFile::FloatContainer::SetMapping(std::shared_ptr<const MappedFile> mapping, unsigned long long offset,
+                                       SizeValueType count)
+{
+  if (!mapping || offset % sizeof(float) != 0 || offset + count * sizeof(float) > mapping->GetSize())
+  {
+    lfdrrExceptionMacro("the samples do not lie in the mapped file");
+  }
+  // Read-only memory behind a non-const pointer, as ITK's containers hold it: the slab never writes its samples.
+  this->SetImportPointer(reinterpret_cast<float *>(const_cast<char *>(mapping->GetData() + offset)), count, false);
+  m_Mapping = std::move(mapping);
+}
+} // namespace itk
