@@ -115,12 +115,14 @@ public:
   void
   VerifyRange(const RangeType & range) const;
 
-  /** Throws unless the slab was fitted to this geometry's source and beam axis (to SourceTolerance mm and
-   * NormalTolerance); `slabName` names the slab in the message. */
+  /** Throws unless the slab was fitted to this geometry's source and beam axis: the sources within
+   * SourceTolerance (mm), the unit beam axes (source to detector centre) within NormalTolerance. Geometry files
+   * written with fewer digits (3 decimals of a mm) pass; another gantry angle or source does not.
+   * `slabName` names the slab in the message. */
   void
   VerifyProjectionGeometry(const ProjectionGeometry & geometry, const std::string & slabName) const;
-  static constexpr double SourceTolerance = 1e-6;
-  static constexpr double NormalTolerance = 1e-9;
+  static constexpr double SourceTolerance = 1e-3;
+  static constexpr double NormalTolerance = 1e-6;
 
   /** What identifies a CT: its size and a 64-bit FNV-1a hash of its voxels, spacing, origin and direction (the
    * latter three rounded to 1e-6), e.g. "128x128x64 fnv1a64:0123456789abcdef". */

@@ -30,10 +30,13 @@
 #include "itkResampleImageFilter.h"
 #include "lfdrrTestUtilities.h"
 
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iomanip>
 #include <random>
+#include <sstream>
 #include <unistd.h>
 
 using namespace lfdrr_test;
@@ -535,6 +538,63 @@ TEST(LightSlab, FilesAreMappedAndACutWhileMappedIsRefused)
   {
     EXPECT_NE(std::string(e.GetDescription()).find("truncated"), std::string::npos) << e.GetDescription();
   }
+}
+
+// A slab is for the geometry it was fitted to, within stated tolerances (1e-3 mm for the source, 1e-6 for the
+// unit beam axis): a geometry file written with 3 decimals passes, a source 2e-3 mm away or a beam axis turned
+// by 1e-5 does not.
+TEST(LightSlabGeometry, AcceptsTheGeometryWithinItsTolerances)
+{
+  const Scene & s = GetScene();
+  const auto &  slabGeometry = *s.slab->GetGeometry();
+  auto          fromJSON = [](const std::string & text) {
+    auto g = itk::ProjectionGeometry::New();
+    g->FromJSONString(text, "g.json");
+    return g;
+  };
+  // The points (source, detector origin, isocenter) as a file with 3 decimals holds them.
+  const std::string json = s.geometry->ToJSONString();
+  auto              fewerDigits = fromJSON(json);
+  auto              round3 = [](itk::ProjectionGeometry::PointType p) {
+    for (int d = 0; d < 3; ++d)
+    {
+      p[d] = std::round(p[d] * 1000.0) / 1000.0;
+    }
+    return p;
+  };
+  fewerDigits->SetSourcePoint(round3(s.geometry->GetSourcePoint()));
+  fewerDigits->SetDetectorOrigin(round3(s.geometry->GetDetectorOrigin()));
+  fewerDigits->SetIsocenter(round3(s.geometry->GetIsocenter()));
+  EXPECT_GT(fewerDigits->GetSourcePoint().EuclideanDistanceTo(s.geometry->GetSourcePoint()), 1e-5);
+  EXPECT_NO_THROW(slabGeometry.VerifyProjectionGeometry(*fewerDigits, "s.nrrd"));
+  auto refused = [&](const itk::ProjectionGeometry & g, const std::string & what) {
+    try
+    {
+      slabGeometry.VerifyProjectionGeometry(g, "s.nrrd");
+      ADD_FAILURE() << what << " was accepted";
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      EXPECT_NE(std::string(e.GetDescription()).find("s.nrrd: the light slab was computed for another geometry"),
+                std::string::npos)
+        << e.GetDescription();
+    }
+  };
+  auto moved = fromJSON(json);
+  auto source = moved->GetSourcePoint();
+  source[0] += 9e-4;
+  moved->SetSourcePoint(source);
+  EXPECT_NO_THROW(slabGeometry.VerifyProjectionGeometry(*moved, "s.nrrd"));
+  source[0] += 1.1e-3;
+  moved->SetSourcePoint(source);
+  refused(*moved, "a source 2e-3 mm away");
+  // The detector moved across the beam by 1e-5 of the source-detector distance turns the axis by 1e-5.
+  auto       turned = fromJSON(json);
+  const auto sd = (s.geometry->GetDetectorOrigin() - s.geometry->GetSourcePoint()).GetNorm();
+  auto       origin = turned->GetDetectorOrigin();
+  origin += s.geometry->GetDetectorU() * (1e-5 * sd);
+  turned->SetDetectorOrigin(origin);
+  refused(*turned, "a beam axis turned by 1e-5");
 }
 
 TEST(LightSlabImageFilter, RefusesASlabLargerThanMemoryBeforeAllocating)
