@@ -63,6 +63,35 @@ class SlabTest(unittest.TestCase):
         self.assertTrue(np.array_equal(view, expected))
         del junk
 
+    @staticmethod
+    def mappings_of(path):
+        """The address ranges /proc/self/maps lists for a file (Linux)."""
+        real = os.path.realpath(path)
+        with open("/proc/self/maps") as maps:
+            return [tuple(int(a, 16) for a in line.split()[0].split("-"))
+                    for line in maps if line.rstrip().endswith(real)]
+
+    @unittest.skipUnless(os.path.exists("/proc/self/maps"), "needs Linux's /proc/self/maps")
+    def test_read_maps_the_file_read_only(self):
+        with tempfile.TemporaryDirectory() as folder:
+            name = os.path.join(folder, "mapped.nrrd")
+            self.slab.write(name)
+            self.assertEqual(self.mappings_of(name), [])
+            slab = lf.Slab.read(name)
+            view = slab.samples
+            address = view.__array_interface__["data"][0]
+            # The samples are the file's pages: the view's address lies in the file's mapping, no copy.
+            ranges = self.mappings_of(name)
+            self.assertTrue(any(lo <= address and address + view.nbytes <= hi for lo, hi in ranges), ranges)
+            self.assertEqual(address % 64, 0)
+            self.assertFalse(view.flags.writeable)
+            with self.assertRaises(ValueError):
+                view.setflags(write=True)
+            self.assertEqual(view.tobytes(), self.slab.samples.tobytes())
+            del slab, view
+            gc.collect()
+            self.assertEqual(self.mappings_of(name), [], "the mapping outlived the slab and its views")
+
     def test_slab_options(self):
         raw = lf.compute_slab(self.ct, self.geometry, range=(2, 2, 2, 1, 1, 1), focal_size=(4, 3),
                               image_size=(16, 12), raw=True, threads=1)
