@@ -419,6 +419,10 @@ EvaluateLinePart(const LineTask & task, LightSlab::LineKernel kernel, bool small
   {
     return EvaluateLinePortable<Checked, long long>(task);
   }
+  if (task.end - task.begin < 8) // a few rays (a row's ends): the vector kernels' set-up costs more than they do
+  {
+    return EvaluateLinePortable<Checked, int>(task);
+  }
   switch (kernel)
   {
 #ifdef LFDRR_HAVE_AVX2_KERNEL
