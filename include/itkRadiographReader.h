@@ -48,6 +48,21 @@ public:
   static MaskImageType::Pointer
   ReadMask(const std::string & path);
 
+  /** A radiograph with its geometry and, where the file says it, what its values are. */
+  struct View
+  {
+    ImageType::Pointer               image;
+    ProjectionGeometry::ConstPointer geometry;
+    std::string                      type; //!< "line-integral" or "intensity" from a DICOM file; empty otherwise
+  };
+
+  /** The radiograph of `lfdrr register --xray`: a DICOM file through RTImageFile::ReadRadiograph() (an RT Image
+   * carries its geometry, which `given` overrides; DX and CR need `given`), any other image through Read() on
+   * `given`, which it then needs; the image is checked against the geometry's detector. Throws one line naming
+   * the file. */
+  static View
+  ReadView(const std::string & path, const ProjectionGeometry * given);
+
   /** Throws unless the radiograph has as many columns and rows as the geometry's detector; `name` names it. */
   static void
   CheckForGeometry(const ImageType * radiograph, const ProjectionGeometry & geometry, const std::string & name);

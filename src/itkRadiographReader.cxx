@@ -19,6 +19,7 @@
 #include "itkImageFileChecks.h"
 #include "itkImageFileReader.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itkRTImageFile.h"
 
 #include <itksys/SystemTools.hxx>
 
@@ -87,6 +88,30 @@ RadiographReader::ReadImage2D(const std::string & path, const std::string & what
   {
     RethrowNamingFile(e, path, "cannot read the " + what);
   }
+}
+
+RadiographReader::View
+RadiographReader::ReadView(const std::string & path, const ProjectionGeometry * given)
+{
+  View view;
+  if (RTImageFile::IsDICOM(path))
+  {
+    const auto dicom = RTImageFile::ReadRadiograph(path, given);
+    view.image = dicom.image;
+    view.geometry = dicom.geometry;
+    view.type = dicom.type;
+  }
+  else
+  {
+    if (!given)
+    {
+      lfdrrExceptionMacro(path << ": not a DICOM RT Image, so it needs its projection geometry (a geometry file)");
+    }
+    view.image = Read(path);
+    view.geometry = given;
+  }
+  CheckForGeometry(view.image, *view.geometry, path);
+  return view;
 }
 
 void

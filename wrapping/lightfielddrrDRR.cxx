@@ -15,17 +15,17 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-// lightfielddrr.drr() (from a CT or from a light slab) and read_radiograph().
+// lightfielddrr.drr() (from a CT or from a light slab), read_radiograph() and read_xray().
 #include "lightfielddrrPython.h"
 
 #include "itkDRRBatchImageSource.h"
-
-#include <cmath>
-#include <cstring>
-
 #include "itkLightFieldImageFilter.h"
 #include "itkRadiographReader.h"
 #include "itkRayCastDRRImageFilter.h"
+
+#include <cmath>
+#include <cstring>
+#include <optional>
 
 namespace lightfielddrr
 {
@@ -244,5 +244,20 @@ AddDRR(py::module_ & m)
     [](const std::string & path) { return ToArray(itk::RadiographReader::Read(path).GetPointer(), true); },
     "path"_a,
     "Reads a 2-D image as float32 (rows, columns), as `lfdrr register --xray` does.");
+  m.def(
+    "read_xray",
+    [](const std::string & path, const std::optional<Geometry> & geometry) {
+      const auto view = itk::RadiographReader::ReadView(path, geometry ? geometry->geometry.GetPointer() : nullptr);
+      auto       copy = itk::ProjectionGeometry::New(); // the library's is const; a Geometry owns its own
+      copy->FromJSONString(view.geometry->ToJSONString(), path);
+      return py::make_tuple(ToArray(view.image.GetPointer(), true),
+                            Geometry{ copy },
+                            view.type.empty() ? py::object(py::none()) : py::object(py::str(view.type)));
+    },
+    "path"_a,
+    "geometry"_a = py::none(),
+    "Reads a radiograph as `lfdrr register --xray` does: (image, geometry, xray_type). A DICOM RT Image gives its "
+    "own geometry (geometry= overrides it) and xray_type ('line-integral' or 'intensity', from its Pixel "
+    "Intensity Relationship); DX and CR files and other images need geometry=, and give xray_type None.");
 }
 } // namespace lightfielddrr

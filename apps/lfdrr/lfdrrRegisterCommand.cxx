@@ -242,28 +242,20 @@ AddRegisterCommand(CLI::App & app)
     std::vector<itk::RTImageFile::Radiograph> dicomViews; // their files say what their values are
     for (std::size_t k = 0; k < views; ++k)
     {
-      itk::RadiographRegistration::View         view;
-      itk::RadiographReader::ImageType::Pointer radiograph;
-      if (itk::RTImageFile::IsDICOM(options->xrays[k]))
+      itk::RadiographRegistration::View view;
+      itk::ProjectionGeometry::Pointer  given; // overrides an RT Image's; DX, CR and other images need it
+      if (!options->geometries.empty())
       {
-        itk::ProjectionGeometry::Pointer given; // DX, CR: the geometry is not in the file
-        if (!options->geometries.empty())
-        {
-          given = itk::ProjectionGeometry::Read(options->geometries[k]);
-        }
-        const auto dicom = ForOption(
-          "--xray", [&]() { return itk::RTImageFile::ReadRadiograph(options->xrays[k], given.GetPointer()); });
-        dicomViews.push_back(dicom);
-        radiograph = dicom.image;
-        view.geometry = dicom.geometry;
+        given = itk::ProjectionGeometry::Read(options->geometries[k]);
       }
-      else
+      const auto xray =
+        ForOption("--xray", [&]() { return itk::RadiographReader::ReadView(options->xrays[k], given.GetPointer()); });
+      if (!xray.type.empty())
       {
-        view.geometry = itk::ProjectionGeometry::Read(options->geometries[k]);
-        radiograph = itk::RadiographReader::Read(options->xrays[k]);
+        dicomViews.push_back({ xray.image, xray.geometry, xray.type });
       }
-      itk::RadiographReader::CheckForGeometry(radiograph, *view.geometry, options->xrays[k]);
-      view.radiograph = radiograph;
+      view.radiograph = xray.image;
+      view.geometry = xray.geometry;
       view.name = options->xrays[k];
       if (!options->masks.empty())
       {

@@ -13,6 +13,7 @@ import pydicom
 from pydicom.dataset import FileDataset, FileMetaDataset
 from pydicom.uid import ExplicitVRLittleEndian, generate_uid
 
+import lightfielddrr as lf
 import lfdrr_fixtures as fx
 
 RT_IMAGE_STORAGE = "1.2.840.10008.5.1.4.1.1.481.1"
@@ -260,6 +261,27 @@ class RTImageReadTest(InAFolder):
         oblique = self.register("--xray", views[2][1])
         self.assertEqual(oblique["radiograph_type"], "intensity")
         np.testing.assert_allclose(oblique["pose"][:3], pose[:3], atol=0.5)
+
+    def test_python_reads_the_xray_as_the_tool_does(self):
+        pose = (2.0, -1.5, 1.0, 1.5, -1.0, 2.0)
+        ct = lf.read_ct(self.ct)
+        for gantry, intensity in ((0, False), (33.5, True)):
+            g, dcm = self.view(gantry, pose, intensity=intensity)
+            image, geometry, xray_type = lf.read_xray(dcm)
+            self.assertEqual(xray_type, "intensity" if intensity else "line-integral")
+            self.assertEqual(image.shape, (40, 48))
+            fx.lfdrr("geometry", "--from-dicom", dcm, "-o", self.name("tool.json"))
+            self.assertEqual(json.loads(geometry.to_json()), json.load(open(self.name("tool.json"))))
+            tool = self.register("--xray", dcm)
+            found = lf.register(radiograph=image, geometry=geometry, ct=ct, xray_type=xray_type, threads=fx.THREADS)
+            np.testing.assert_allclose(found["pose"], tool["pose"], atol=1e-6)
+        # Other images need their geometry, and say nothing of their values.
+        fx.lfdrr("drr", "--ct", self.ct, "--geometry", g, "-o", self.name("plain.mha"))
+        with self.assertRaisesRegex(lf.Error, "plain.mha: not a DICOM RT Image, so it needs its projection"):
+            lf.read_xray(self.name("plain.mha"))
+        image, geometry, xray_type = lf.read_xray(self.name("plain.mha"), lf.Geometry.read(g))
+        self.assertIsNone(xray_type)
+        np.testing.assert_array_equal(image, lf.read_radiograph(self.name("plain.mha")))
 
     def test_bad_dicom_input_is_refused_in_one_line(self):
         g, dcm = self.view(0, (0, 0, 0, 0, 0, 0))
