@@ -93,9 +93,10 @@ public:
 
   /** The radiograph of the DICOM image at `path` (one frame; its type from the Pixel Intensity Relationship) on
    * `geometry`, or, without one, on the geometry its RT Image tags imply (ReadGeometry(); other images, DX or CR,
-   * need a geometry). */
+   * need a geometry); `isocenter` is used where the RT Image has no Isocenter Position, as in ReadGeometry(). */
   static Radiograph
-  ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry = nullptr);
+  ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry = nullptr,
+                 const ProjectionGeometry::PointType * isocenter = nullptr);
 
   /** The one radiograph type of several DICOM views: `given` where it is not empty (the user's choice wins), else
    * the views' own, which must agree (throws, naming the view, where they do not). */

@@ -58,10 +58,11 @@ public:
 
   /** The radiograph of `lfdrr register --xray`: a DICOM file through RTImageFile::ReadRadiograph() (an RT Image
    * carries its geometry, which `given` overrides; DX and CR need `given`), any other image through Read() on
-   * `given`, which it then needs; the image is checked against the geometry's detector. Throws one line naming
-   * the file. */
+   * `given`, which it then needs; the image is checked against the geometry's detector. `isocenter` serves an
+   * RT Image without an Isocenter Position. Throws one line naming the file. */
   static View
-  ReadView(const std::string & path, const ProjectionGeometry * given);
+  ReadView(const std::string & path, const ProjectionGeometry * given,
+           const ProjectionGeometry::PointType * isocenter = nullptr);
 
   /** Throws unless the radiograph has as many columns and rows as the geometry's detector; `name` names it. */
   static void

@@ -331,7 +331,7 @@ GeometryOf(const gdcm::DataSet & ds, const std::string & path, const ProjectionG
   else
   {
     lfdrrExceptionMacro(path << ": the RT Image has no Isocenter Position (300a,012c); give the isocenter "
-                                "(lfdrr geometry --from-dicom IMAGE --isocenter X,Y,Z)");
+                                "(--isocenter X,Y,Z)");
   }
   // Without a receptor position the first pixel lies so that the image is centred on the beam.
   std::vector<double> first = { -0.5 * (columns - 1.0) * spacing[1], 0.5 * (rows - 1.0) * spacing[0] };
@@ -377,7 +377,8 @@ GeometryOf(const gdcm::DataSet & ds, const std::string & path, const ProjectionG
 } // namespace
 
 RTImageFile::Radiograph
-RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry)
+RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry,
+                            const ProjectionGeometry::PointType * isocenter)
 {
   Radiograph          out;
   const gdcm::DataSet ds = ReadDataSet(path);
@@ -388,7 +389,7 @@ RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry *
   }
   else
   {
-    out.geometry = GeometryOf(ds, path, nullptr);
+    out.geometry = GeometryOf(ds, path, isocenter);
   }
   const std::string relationship = Text(ds, gdcm::Tag(0x0028, 0x1040));
   int               sign = 1;

@@ -91,12 +91,13 @@ RadiographReader::ReadImage2D(const std::string & path, const std::string & what
 }
 
 RadiographReader::View
-RadiographReader::ReadView(const std::string & path, const ProjectionGeometry * given)
+RadiographReader::ReadView(const std::string & path, const ProjectionGeometry * given,
+                           const ProjectionGeometry::PointType * isocenter)
 {
   View view;
   if (RTImageFile::IsDICOM(path))
   {
-    const auto dicom = RTImageFile::ReadRadiograph(path, given);
+    const auto dicom = RTImageFile::ReadRadiograph(path, given, isocenter);
     view.image = dicom.image;
     view.geometry = dicom.geometry;
     view.type = dicom.type;

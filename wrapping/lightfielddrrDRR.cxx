@@ -246,9 +246,22 @@ AddDRR(py::module_ & m)
     "Reads a 2-D image as float32 (rows, columns), as `lfdrr register --xray` does.");
   m.def(
     "read_xray",
-    [](const std::string & path, const std::optional<Geometry> & geometry) {
-      const auto view = itk::RadiographReader::ReadView(path, geometry ? geometry->geometry.GetPointer() : nullptr);
-      auto       copy = itk::ProjectionGeometry::New(); // the library's is const; a Geometry owns its own
+    [](const std::string &                        path,
+       const std::optional<Geometry> &            geometry,
+       const std::optional<std::vector<double>> & isocenter) {
+      std::optional<itk::ProjectionGeometry::PointType> iso;
+      if (isocenter)
+      {
+        if (isocenter->size() != 3)
+        {
+          throw Error("isocenter: expected 3 numbers (x, y, z), got " + std::to_string(isocenter->size()));
+        }
+        iso = itk::ProjectionGeometry::PointType();
+        std::copy(isocenter->begin(), isocenter->end(), iso->Begin());
+      }
+      const auto view = itk::RadiographReader::ReadView(
+        path, geometry ? geometry->geometry.GetPointer() : nullptr, iso ? &*iso : nullptr);
+      auto copy = itk::ProjectionGeometry::New(); // the library's is const; a Geometry owns its own
       copy->FromJSONString(view.geometry->ToJSONString(), path);
       return py::make_tuple(ToArray(view.image.GetPointer(), true),
                             Geometry{ copy },
@@ -256,8 +269,10 @@ AddDRR(py::module_ & m)
     },
     "path"_a,
     "geometry"_a = py::none(),
+    "isocenter"_a = py::none(),
     "Reads a radiograph as `lfdrr register --xray` does: (image, geometry, xray_type). A DICOM RT Image gives its "
     "own geometry (geometry= overrides it) and xray_type ('line-integral' or 'intensity', from its Pixel "
-    "Intensity Relationship); DX and CR files and other images need geometry=, and give xray_type None.");
+    "Intensity Relationship; isocenter=(x, y, z) where it has no Isocenter Position); DX and CR files and other images "
+    "need geometry=, and give xray_type None.");
 }
 } // namespace lightfielddrr

@@ -28,6 +28,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 namespace lfdrr
 {
@@ -82,6 +83,7 @@ AddRegisterCommand(CLI::App & app)
     itk::RadiographRegistration::Settings settings;
     std::string                           output;
     std::string                           truePose;
+    std::string                           isocenter;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -182,6 +184,9 @@ AddRegisterCommand(CLI::App & app)
   cmd->add_option("--true-pose",
                   options->truePose,
                   "The known pose of a test radiograph: prints and stores the total error xi (percent of the range)");
+  cmd->add_option("--isocenter",
+                  options->isocenter,
+                  "Isocenter X,Y,Z (CT world coordinates, mm) of DICOM RT Images without an Isocenter Position");
   cmd->callback([options, threads, ct, slab, xrayTypeOption]() {
     if (ct->count() + slab->count() == 0)
     {
@@ -234,6 +239,13 @@ AddRegisterCommand(CLI::App & app)
     });
     ForOption("--pyramid",
               [&]() { settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(options->pyramid); });
+    std::optional<itk::ProjectionGeometry::PointType> isocenter;
+    if (!options->isocenter.empty())
+    {
+      const auto c = ParseNumbers(options->isocenter, 3, "--isocenter");
+      isocenter = itk::ProjectionGeometry::PointType();
+      std::copy(c.begin(), c.end(), isocenter->Begin());
+    }
     const bool known = !options->truePose.empty();
     const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
     const int  nThreads =
@@ -248,8 +260,10 @@ AddRegisterCommand(CLI::App & app)
       {
         given = itk::ProjectionGeometry::Read(options->geometries[k]);
       }
-      const auto xray =
-        ForOption("--xray", [&]() { return itk::RadiographReader::ReadView(options->xrays[k], given.GetPointer()); });
+      const auto xray = ForOption("--xray", [&]() {
+        return itk::RadiographReader::ReadView(
+          options->xrays[k], given.GetPointer(), isocenter ? &*isocenter : nullptr);
+      });
       if (!xray.type.empty())
       {
         dicomViews.push_back({ xray.image, xray.geometry, xray.type });

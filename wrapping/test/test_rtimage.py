@@ -275,6 +275,25 @@ class RTImageReadTest(InAFolder):
             tool = self.register("--xray", dcm)
             found = lf.register(radiograph=image, geometry=geometry, ct=ct, xray_type=xray_type, threads=fx.THREADS)
             np.testing.assert_allclose(found["pose"], tool["pose"], atol=1e-6)
+        # An RT Image without an Isocenter Position: refused in one line naming it, registered with --isocenter
+        # (isocenter= in Python) as the full file is.
+        g, full = self.view(0, pose)
+        iso = json.load(open(g))["isocenter"]
+        bare = self.name("noiso.dcm")
+        write_rt_image(bare, fx.read_mha(self.name("p.mha")).astype(np.float64), 0, iso, IsocenterPosition=None)
+        self.assertFalse("IsocenterPosition" in pydicom.dcmread(bare))
+        run = subprocess.run([fx.LFDRR, "register", "--ct", self.ct, "--xray", bare, "-o", self.name("no.json")],
+                             capture_output=True, text=True)
+        self.assertNotEqual(run.returncode, 0)
+        self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
+        self.assertIn("noiso.dcm: the RT Image has no Isocenter Position (300a,012c); give the isocenter", run.stderr)
+        given = self.register("--xray", bare, "--isocenter", ",".join(repr(float(c)) for c in iso))
+        whole = self.register("--xray", full)
+        self.assertEqual(given["pose"], whole["pose"])
+        with self.assertRaisesRegex(lf.Error, "noiso.dcm: the RT Image has no Isocenter Position"):
+            lf.read_xray(bare)
+        _, geometry, _ = lf.read_xray(bare, isocenter=iso)
+        self.assertEqual(json.loads(geometry.to_json()), json.loads(lf.read_xray(full)[1].to_json()))
         # Other images need their geometry, and say nothing of their values.
         fx.lfdrr("drr", "--ct", self.ct, "--geometry", g, "-o", self.name("plain.mha"))
         with self.assertRaisesRegex(lf.Error, "plain.mha: not a DICOM RT Image, so it needs its projection"):
