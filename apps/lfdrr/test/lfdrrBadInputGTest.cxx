@@ -189,6 +189,8 @@ Matrix()
     { "register_range_exceedsslab", regSlab + "--range 6,5,5,5,5,5", "--range", "exceeds the light slab" });
   rows.push_back({ "register_range_zero", regSlab + "--range 0,5,5,5,5,5", "--range", "above 0" });
   rows.push_back({ "register_truepose_word", regSlab + "--true-pose 1,2,3,4,5,z", "--true-pose", "finite numbers" });
+  rows.push_back({ "register_isocenter_count", regSlab + "--isocenter 1,2", "--isocenter", "expected 3" });
+  rows.push_back({ "register_isocenter_nan", regSlab + "--isocenter 1,nan,2", "--isocenter", "finite" });
   // Several views: repeated options pair by order.
   const std::string two = "register --xray pr.mha --geometry g.json --xray pr90.mha --geometry g90.json -o out.json ";
   rows.push_back({ "register_geometry_count",
