@@ -40,6 +40,7 @@ LightFieldInterpolateImageFunction<TInputImage, TCoordRep>::Evaluate(const Point
   const InputPointType source = m_Transform ? m_Transform->TransformPoint(m_FocalPoint) : m_FocalPoint;
   bool                 inside = false;
   const double         value = m_Slab->EvaluateRay(source, point, inside);
+  m_Slab->VerifyMapping(); // a slab file cut while mapped reads zeros: no value from it is returned
   if (!inside)
   {
     ++m_NumberOfRaysOutside;

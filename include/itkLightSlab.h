@@ -177,7 +177,8 @@ public:
   bool
   IsMapped() const;
   /** Throws, naming the file, if the mapped slab file was cut while in use: its missing samples then read as
-   * zeros. The light-field renderers call it after each DRR, so that such a DRR is refused, never used.
+   * zeros. The light-field renderers call it after each DRR (the interpolator after each ray), so that such a
+   * DRR is refused, never used.
    * Does nothing for samples in memory. */
   void
   VerifyMapping() const;

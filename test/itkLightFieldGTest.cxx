@@ -517,6 +517,10 @@ TEST(LightSlab, FilesAreMappedAndACutWhileMappedIsRefused)
               std::string::npos)
       << e.GetDescription();
   }
+  auto interp = itk::LightFieldInterpolateImageFunction<VolumeType, double>::New(); // the same in Resample
+  interp->SetSlab(mapped);
+  interp->SetFocalPoint(s.geometry->GetSourcePoint());
+  EXPECT_THROW(interp->Evaluate(s.geometry->GetPixelCenter(20, 16)), itk::ExceptionObject);
   const float * samples = mapped->GetData()->GetBufferPointer();
   EXPECT_EQ(samples[n - 1], 0.0f) << "past the cut the samples read as zeros";
   // The slab in memory is unaffected, and so is a slab mapped from a file replaced by a rename (what
