@@ -21,6 +21,7 @@
 #include "LightFieldDRRExport.h"
 #include "itkImage.h"
 #include "itkProjectionGeometry.h"
+#include "itkRTImageFile.h"
 
 #include <string>
 
@@ -48,13 +49,9 @@ public:
   static MaskImageType::Pointer
   ReadMask(const std::string & path);
 
-  /** A radiograph with its geometry and, where the file says it, what its values are. */
-  struct View
-  {
-    ImageType::Pointer               image;
-    ProjectionGeometry::ConstPointer geometry;
-    std::string                      type; //!< "line-integral" or "intensity" from a DICOM file; empty otherwise
-  };
+  /** A radiograph with its geometry and, where the file says it (DICOM), what its values are; `type` is empty
+   * otherwise. */
+  using View = RTImageFile::Radiograph;
 
   /** The radiograph of `lfdrr register --xray`: a DICOM file through RTImageFile::ReadRadiograph() (an RT Image
    * carries its geometry, which `given` overrides; DX and CR need `given`), any other image through Read() on

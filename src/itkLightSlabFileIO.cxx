@@ -17,6 +17,7 @@
  *=========================================================================*/
 #include "itkLightSlabFileIO.h"
 #include "itkAtomicFileWriter.h"
+#include "itkByteSwapper.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkLightFieldDRRMemory.h"
 #include "itkMappedFile.h"
@@ -26,11 +27,11 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <sys/stat.h>
 
@@ -42,15 +43,6 @@ constexpr const char * GeometryKey = "LightSlabGeometry";
 // The samples begin at a multiple of this in the files we write, so that a mapping of the file is a float array
 // (aligned to a cache line).
 constexpr std::size_t DataAlignment = 64;
-
-bool
-LittleEndianHost()
-{
-  const std::uint32_t one = 1;
-  unsigned char       first;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
 
 // The NRRD header of a slab's samples (what NrrdImageIO writes for the 4-D float image, with our field), padded
 // with a comment so that the raw samples after it begin at a multiple of DataAlignment.
@@ -72,9 +64,10 @@ Header(const LightSlab::DataType & data, const std::string & geometryJSON)
     }
     h << ")";
   }
-  h << "\nkinds: domain domain domain domain\nendian: " << (LittleEndianHost() ? "little" : "big")
-    << "\nencoding: raw\nspace origin: (" << data.GetOrigin()[0] << "," << data.GetOrigin()[1] << ","
-    << data.GetOrigin()[2] << "," << data.GetOrigin()[3] << ")\n"
+  h << "\nkinds: domain domain domain domain\nendian: "
+    << (ByteSwapper<float>::SystemIsLittleEndian() ? "little" : "big") << "\nencoding: raw\nspace origin: ("
+    << data.GetOrigin()[0] << "," << data.GetOrigin()[1] << "," << data.GetOrigin()[2] << "," << data.GetOrigin()[3]
+    << ")\n"
     << GeometryKey << ":=" << geometryJSON << "\n";
   std::string       header = h.str();
   const std::string comment = "# the samples begin at a multiple of 64 bytes, for memory mapping";
@@ -146,9 +139,10 @@ LightSlabFileIO::Read(const std::string & fileName)
   {
     lfdrrExceptionMacro(fileName + ": not a light slab (a NRRD file written by lfdrr slab)");
   }
-  DataType::Pointer     data;
-  std::string           json;
-  GeometryType::Pointer geometry;
+  DataType::Pointer                 data;
+  std::string                       json;
+  GeometryType::Pointer             geometry;
+  std::shared_ptr<const MappedFile> mapping; // where the samples are the file's pages
   try
   {
     io->SetFileName(fileName);
@@ -197,10 +191,13 @@ LightSlabFileIO::Read(const std::string & fileName)
     const unsigned long long offset = end + 2;
     const bool               mappable =
       end != std::string::npos && raw && offset % sizeof(float) == 0 &&
-      header.find(LittleEndianHost() ? "endian: little" : "endian: big") != std::string::npos &&
+      header.find(ByteSwapper<float>::SystemIsLittleEndian() ? "endian: little" : "endian: big") != std::string::npos &&
       header.find("data file:") == std::string::npos && header.find("datafile:") == std::string::npos &&
       header.find("line skip:") == std::string::npos && header.find("byte skip:") == std::string::npos;
-    const auto mapping = mappable ? MappedFile::Open(fileName) : nullptr;
+    if (mappable)
+    {
+      mapping = MappedFile::Open(fileName);
+    }
     if (mapping)
     {
       mapping->Prefetch(offset, io->GetImageSizeInBytes());
@@ -250,8 +247,7 @@ LightSlabFileIO::Read(const std::string & fileName)
   {
     lfdrrExceptionMacro(fileName + ": the light slab holds samples that are not finite");
   }
-  const auto * mapped = dynamic_cast<const MappedFile::FloatContainer *>(data->GetPixelContainer());
-  if (mapped && mapped->GetMapping()->IsDamaged())
+  if (mapping && mapping->IsDamaged())
   {
     lfdrrExceptionMacro(fileName + ": the light slab file is truncated (it was cut while being read)");
   }

@@ -97,10 +97,7 @@ RadiographReader::ReadView(const std::string & path, const ProjectionGeometry * 
   View view;
   if (RTImageFile::IsDICOM(path))
   {
-    const auto dicom = RTImageFile::ReadRadiograph(path, given, isocenter);
-    view.image = dicom.image;
-    view.geometry = dicom.geometry;
-    view.type = dicom.type;
+    view = RTImageFile::ReadRadiograph(path, given, isocenter);
   }
   else
   {

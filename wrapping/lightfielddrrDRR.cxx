@@ -252,12 +252,7 @@ AddDRR(py::module_ & m)
       std::optional<itk::ProjectionGeometry::PointType> iso;
       if (isocenter)
       {
-        if (isocenter->size() != 3)
-        {
-          throw Error("isocenter: expected 3 numbers (x, y, z), got " + std::to_string(isocenter->size()));
-        }
-        iso = itk::ProjectionGeometry::PointType();
-        std::copy(isocenter->begin(), isocenter->end(), iso->Begin());
+        iso = ToPoint(*isocenter, "isocenter");
       }
       const auto view = itk::RadiographReader::ReadView(
         path, geometry ? geometry->geometry.GetPointer() : nullptr, iso ? &*iso : nullptr);

@@ -111,6 +111,26 @@ ToSix(const std::vector<double> & values, const std::string & name)
   return pose;
 }
 
+/** A point (x, y, z; mm) from 3 finite numbers; `name` names the argument in errors. */
+inline itk::ProjectionGeometry::PointType
+ToPoint(const std::vector<double> & values, const std::string & name)
+{
+  if (values.size() != 3)
+  {
+    throw Error(name + ": expected 3 numbers (x, y, z; mm), got " + std::to_string(values.size()));
+  }
+  itk::ProjectionGeometry::PointType point;
+  for (int k = 0; k < 3; ++k)
+  {
+    if (!std::isfinite(values[k]))
+    {
+      throw Error(name + ": the values must be finite");
+    }
+    point[k] = values[k];
+  }
+  return point;
+}
+
 inline std::array<unsigned int, 2>
 ToSize(const std::vector<long long> & values, const std::string & name, long long minimum, long long maximum)
 {

@@ -82,6 +82,15 @@ ParsePose(const std::string & text, const std::string & option)
   return { v[0], v[1], v[2], v[3], v[4], v[5] };
 }
 
+itk::ProjectionGeometry::PointType
+ParsePoint(const std::string & text, const std::string & option)
+{
+  const auto                         v = ParseNumbers(text, 3, option);
+  itk::ProjectionGeometry::PointType p;
+  std::copy(v.begin(), v.end(), p.Begin());
+  return p;
+}
+
 PoseType
 ParseRange(const std::string & text, const std::string & option)
 {

@@ -56,6 +56,10 @@ public:
 PoseType
 ParsePose(const std::string & text, const std::string & option);
 
+/** A point "x,y,z" (mm, world coordinates); `option` names the option in errors. */
+itk::ProjectionGeometry::PointType
+ParsePoint(const std::string & text, const std::string & option);
+
 /** A pose range "tx,ty,tz,rx,ry,rz": each value above 0 and at most 90 (mm, degrees). */
 PoseType
 ParseRange(const std::string & text, const std::string & option);

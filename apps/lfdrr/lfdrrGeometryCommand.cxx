@@ -66,8 +66,7 @@ AddGeometryCommand(CLI::App & app)
       itk::ProjectionGeometry::PointType given;
       if (!options->isocenter.empty())
       {
-        const auto c = ParseNumbers(options->isocenter, 3, "--isocenter");
-        std::copy(c.begin(), c.end(), given.Begin());
+        given = ParsePoint(options->isocenter, "--isocenter");
       }
       else if (ct->count() > 0)
       {
@@ -100,8 +99,7 @@ AddGeometryCommand(CLI::App & app)
     itk::ProjectionGeometry::PointType centre;
     if (!options->isocenter.empty())
     {
-      const auto c = ParseNumbers(options->isocenter, 3, "--isocenter");
-      std::copy(c.begin(), c.end(), centre.Begin());
+      centre = ParsePoint(options->isocenter, "--isocenter");
     }
     else
     {

@@ -242,9 +242,7 @@ AddRegisterCommand(CLI::App & app)
     std::optional<itk::ProjectionGeometry::PointType> isocenter;
     if (!options->isocenter.empty())
     {
-      const auto c = ParseNumbers(options->isocenter, 3, "--isocenter");
-      isocenter = itk::ProjectionGeometry::PointType();
-      std::copy(c.begin(), c.end(), isocenter->Begin());
+      isocenter = ParsePoint(options->isocenter, "--isocenter");
     }
     const bool known = !options->truePose.empty();
     const auto truth = known ? ParsePose(options->truePose, "--true-pose") : PoseType{};
@@ -266,7 +264,7 @@ AddRegisterCommand(CLI::App & app)
       });
       if (!xray.type.empty())
       {
-        dicomViews.push_back({ xray.image, xray.geometry, xray.type });
+        dicomViews.push_back(xray);
       }
       view.radiograph = xray.image;
       view.geometry = xray.geometry;
