@@ -292,6 +292,12 @@ EvaluateLineAVX2(const LineTask & task)
 
 #  pragma GCC push_options
 #  pragma GCC target("arch=x86-64-v4")
+inline __attribute__((always_inline)) __m512
+lerp(__m512 w, __m512 a, __m512 b)
+{
+  return _mm512_fmadd_ps(w, _mm512_sub_ps(b, a), a);
+}
+
 // The AVX-512 kernel: LineSamples over eight doubles, and where eight rays share their rows of samples
 // (the same u, v and t cells: most of a detector row) and their s cells span at most 15, two loads of 16
 // samples and two-table permutes fetch each row's samples for all eight, in place of the 16 loads of
@@ -330,24 +336,26 @@ EvaluateLineAVX512(const LineTask & task)
       __m256 value;
       if (shared)
       {
-        const __m256i rel1 = _mm256_add_epi32(rel, _mm256_set1_epi32(1));
-        __m256        w[4];
+        // One register holds the samples at s (low half) and at s + 1 (high half) of the eight rays: one load
+        // of the 16 samples and one permute per row of samples, and the blend along t, u and v on both at once.
+        const __m512i both =
+          _mm512_inserti32x8(_mm512_castsi256_si512(rel), _mm256_add_epi32(rel, _mm256_set1_epi32(1)), 1);
+        __m512 w[4];
         for (int k = 0; k < 4; ++k)
         {
-          w[k] = _mm256_load_ps(f[k] + l);
+          const __m256 wk = _mm256_load_ps(f[k] + l);
+          w[k] = _mm512_insertf32x8(_mm512_castps256_ps512(wk), wk, 1);
         }
-        __m256 t0[4], t1[4]; // along t, at s and at s + 1
+        __m512 t[4]; // along t
         for (int k = 0; k < 4; ++k)
         {
           const float * p = base[k] + i0;
-          const __m256  lo = _mm256_loadu_ps(p), hi = _mm256_loadu_ps(p + 8);
-          const __m256  loT = _mm256_loadu_ps(p + ns), hiT = _mm256_loadu_ps(p + ns + 8);
-          t0[k] = lerp(w[3], _mm256_permutex2var_ps(lo, rel, hi), _mm256_permutex2var_ps(loT, rel, hiT));
-          t1[k] = lerp(w[3], _mm256_permutex2var_ps(lo, rel1, hi), _mm256_permutex2var_ps(loT, rel1, hiT));
+          t[k] = lerp(w[3],
+                      _mm512_permutexvar_ps(both, _mm512_loadu_ps(p)),
+                      _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + ns)));
         }
-        const __m256 v0 = lerp(w[1], lerp(w[0], t0[0], t0[1]), lerp(w[0], t0[2], t0[3]));
-        const __m256 v1 = lerp(w[1], lerp(w[0], t1[0], t1[1]), lerp(w[0], t1[2], t1[3]));
-        value = lerp(w[2], v0, v1);
+        const __m512 v = lerp(w[1], lerp(w[0], t[0], t[1]), lerp(w[0], t[2], t[3]));
+        value = lerp(_mm512_castps512_ps256(w[2]), _mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1));
       }
       else
       {
@@ -361,10 +369,11 @@ EvaluateLineAVX512(const LineTask & task)
 #  pragma GCC pop_options
 #endif
 
-// The rays i of the line strictly inside [lo, hi), lo <= hi, for which every sample index lies inside the
-// slab, by solving the linear inequalities c_k(i) >= 0 and c_k(i) <= size_k - 1 (c_k is a ratio of linear
-// functions of i with a denominator of one sign along the row); narrowed by a ray at each end, so that
-// rounding never admits a ray outside. These rays skip the per-ray test. Empty if the line has a pole.
+// The rays i of the line in [lo, hi), lo <= hi, for which every sample index lies inside the slab by a margin,
+// by solving the linear inequalities c_k(i) >= margin and c_k(i) <= size_k - 1 - margin (c_k is a ratio of
+// linear functions of i with a denominator of one sign along the row). The margin (1e-6 cells, some 1e7 times
+// the rounding error of c_k) keeps rounding from admitting a ray outside. These rays skip the per-ray test.
+// Empty if the line has a pole.
 std::pair<int, int>
 InsideRange(const LightSlab::RayLine & line, int count, const int * size)
 {
@@ -391,15 +400,17 @@ InsideRange(const LightSlab::RayLine & line, int count, const int * size)
               hi = -1.0;
     }
   };
+  constexpr double margin = 1e-6;
   for (int k = 0; k < 4; ++k)
   {
     const double p0 = k % 2 ? line.y0 : line.x0, dp = k % 2 ? line.dy : line.dx;
-    // c_k z = offset z + scale p;  c_k >= 0  and  size - 1 - c_k >= 0, each times z.
-    keep(line.offset[k] * line.z0 + line.scale[k] * p0, line.offset[k] * line.dz + line.scale[k] * dp);
-    const double top = size[k] - 1.0 - line.offset[k];
+    // c_k z = offset z + scale p;  c_k - margin >= 0  and  size - 1 - margin - c_k >= 0, each times z.
+    const double bottom = line.offset[k] - margin;
+    keep(bottom * line.z0 + line.scale[k] * p0, bottom * line.dz + line.scale[k] * dp);
+    const double top = size[k] - 1.0 - margin - line.offset[k];
     keep(top * line.z0 - line.scale[k] * p0, top * line.dz - line.scale[k] * dp);
   }
-  const double first = std::ceil(lo) + 1.0, last = std::floor(hi) - 1.0;
+  const double first = std::ceil(lo), last = std::floor(hi);
   if (!(first <= last))
   {
     return { 0, 0 };
