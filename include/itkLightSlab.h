@@ -118,9 +118,11 @@ public:
   /** Evaluate() for the count rays of a line, written to out (outside for rays outside the slab); returns
    * how many were outside. The fast path of LightFieldImageFilter: sample indices in double, the blend in
    * float, vectorised by AVX-512 or AVX2 where the processor has them (chosen at run time; a portable
-   * kernel otherwise). Rays that the line's geometry places inside the slab skip the per-ray test. The
-   * result does not depend on how the rows are shared among threads. The kernels are compiled apart
-   * (src/itkLightSlabLineKernels.cxx); this chooses one and calls it. */
+   * kernel otherwise). Rays that the line's geometry places inside the slab by 1e-4 cells skip the per-ray
+   * test; where their indices change by at most 1.5 cells a ray (a detector row), they are computed in
+   * float from the double centre of each block of eight rays, to within 2e-6 cells. Every kernel gives the
+   * same bits, and the result does not depend on how the rows are shared among threads. The kernels are
+   * compiled apart (src/itkLightSlabLineKernels.cxx); this chooses one and calls it. */
   enum class LineKernel
   {
     Automatic, //!< the fastest this processor runs

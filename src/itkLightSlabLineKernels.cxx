@@ -35,6 +35,7 @@ namespace
 constexpr int          LineBlock = 64;
 constexpr double       Magic = 6755399441055744.0;
 constexpr std::int64_t MagicBits = 0x4338000000000000LL;
+constexpr float        MagicFloat = 12582912.0f; // 1.5 * 2^23, for |x| < 2^22
 
 // The rays begin <= i < end of a line, rendered into out[i], and what the kernels need of the slab.
 struct LineTask
@@ -129,17 +130,216 @@ LineSamples(const LineTask & task, int first, int m, TOffset * index, float (*f)
 // runs, instrumented, while the library is loaded, before TSan is up, and crashes).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #  define LFDRR_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#  define LFDRR_HAVE_CLONES 1
 #else
 #  define LFDRR_TARGET_CLONES
 #endif
 
-// The portable kernel: LineSamples, then the 16 samples and the blend.
+// The float path of rays known to be inside (EvaluateLinePart<false>): blocks of eight rays about their centre
+// ic, where x(ic + d) = x(ic) + K / z(ic)^2 * d / (1 + rho d), with K = dx z0 - x0 dz and rho = dz / z(ic) (and
+// so for y), so that each index is c_k(ic + d) = frac_k + step_k g(d) in cells from cell_k = floor(c_k(ic)),
+// with g(d) = d / (1 + rho d): the centre in double once per block, the rays in float, a block to a register.
+// FloatPathFits() admits lines of at most 1.5 cells per ray and |rho| <= 0.01, for which |q| < 6.5 and the
+// error of an index stays below 2e-6 cells (double: 3e-8; the weights are floats either way); InsideRange's
+// margin of 1e-4 cells keeps such errors inside the slab.
+constexpr int FloatRays = 8;    // rays per block, centred on d = -3.5, ..., 3.5
+constexpr int FloatBlocks = 32; // blocks per pass of FloatBlockParameters()
+
+struct FloatBlockSet
+{
+  alignas(64) float rho[FloatBlocks];
+  alignas(64) float step[4][FloatBlocks];
+  alignas(64) float frac[4][FloatBlocks];
+  alignas(64) int cell[4][FloatBlocks];
+};
+
+// The parameters of the n blocks of eight rays from ray first on; one function for every kernel, so that all
+// see the same bits.
+LFDRR_TARGET_CLONES void
+FloatBlockParameters(const LightSlab::RayLine & line, int first, int n, FloatBlockSet & blocks)
+{
+  const double kx = line.dx * line.z0 - line.x0 * line.dz, ky = line.dy * line.z0 - line.y0 * line.dz;
+  const double centre = first + 0.5 * (FloatRays - 1);
+  double       rho[FloatBlocks], step[4][FloatBlocks], frac[4][FloatBlocks], cell[4][FloatBlocks];
+  // In double, then narrowed apart: GCC 12 vectorises no loop on an int j, with floor(), or that mixes double
+  // arithmetic with float stores. The cell by the magic number, as in LineSamples (frac is then in [0, 1]).
+#pragma omp simd
+  for (int j = 0; j < n; ++j)
+  {
+    const double ic = centre + FloatRays * static_cast<double>(j);
+    const double r = 1.0 / (line.z0 + line.dz * ic);
+    const double x = (line.x0 + line.dx * ic) * r, y = (line.y0 + line.dy * ic) * r;
+    rho[j] = line.dz * r;
+    for (int a = 0; a < 4; ++a)
+    {
+      const double c = line.offset[a] + line.scale[a] * (a % 2 ? y : x);
+      cell[a][j] = (c - 0.5 + Magic) - Magic;
+      frac[a][j] = c - cell[a][j];
+      step[a][j] = line.scale[a] * (a % 2 ? ky : kx) * r * r;
+    }
+  }
+#pragma omp simd
+  for (int j = 0; j < n; ++j)
+  {
+    blocks.rho[j] = static_cast<float>(rho[j]);
+    for (int a = 0; a < 4; ++a)
+    {
+      blocks.step[a][j] = static_cast<float>(step[a][j]);
+      blocks.frac[a][j] = static_cast<float>(frac[a][j]);
+      blocks.cell[a][j] = static_cast<int>(cell[a][j]);
+    }
+  }
+}
+
+// Whether the rays begin, ..., end - 1 (inside the slab by InsideRange's margin) take the float path: a build
+// whose kernels all fuse multiply-adds, and a line whose indices change by at most 1.5 cells per ray.
+bool
+FloatPathFits(const LightSlab::RayLine & line, int begin, int end)
+{
+#if defined(LFDRR_HAVE_CLONES)
+  static const bool fused = __builtin_cpu_supports("x86-64-v3");
+  if (!fused || end - begin < 1)
+  {
+    return false;
+  }
+  const double k[2] = { line.dx * line.z0 - line.x0 * line.dz, line.dy * line.z0 - line.y0 * line.dz };
+  for (const double i : { begin - 4.0, end + 4.0 }) // the centres of the end blocks lie within 4 rays
+  {
+    const double r = 1.0 / (line.z0 + line.dz * i);
+    if (!(std::abs(line.dz * r) <= 1e-2))
+    {
+      return false;
+    }
+    for (int a = 0; a < 4; ++a)
+    {
+      if (!(std::abs(line.scale[a] * k[a % 2]) * r * r <= 1.5))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+#else
+  (void)line;
+  (void)begin;
+  (void)end;
+  return false;
+#endif
+}
+
+// The offsets and weights of the rays of blocks j0, ..., j0 + n - 1 (n <= LineBlock / FloatRays), as
+// LineSamples gives them; the arithmetic of EvaluateFloatAVX512.
+template <typename TOffset>
+inline __attribute__((always_inline)) void
+FloatSamples(const LineTask & task, const FloatBlockSet & blocks, int j0, int n, TOffset * index, float (*f)[LineBlock])
+{
+  const TOffset su = static_cast<TOffset>(task.stride[0]), sv = static_cast<TOffset>(task.stride[1]);
+  const TOffset ns = static_cast<TOffset>(task.stride[3]);
+  const TOffset lastOffset = static_cast<TOffset>(task.stride[1] * task.size[1] - 2) - su - sv - ns;
+  for (int b = 0; b < n; ++b)
+  {
+    const int j = j0 + b;
+#pragma omp simd
+    for (int l = 0; l < FloatRays; ++l)
+    {
+      const float d = static_cast<float>(l) - 0.5f * (FloatRays - 1);
+      const float g = d / std::fma(blocks.rho[j], d, 1.0f);
+      TOffset     c[4];
+      for (int a = 0; a < 4; ++a)
+      {
+        const float q = std::fma(blocks.step[a][j], g, blocks.frac[a][j]);
+        const float cell = (q - 0.5f + MagicFloat) - MagicFloat; // floor(q), or q - 1 for an integer q
+        f[a][FloatRays * b + l] = q - cell;
+        c[a] = static_cast<TOffset>(blocks.cell[a][j]) + static_cast<TOffset>(cell);
+      }
+      TOffset offset = c[3] * ns + c[1] * sv + c[0] * su + c[2];
+      offset = offset < 0 ? 0 : offset;
+      index[FloatRays * b + l] = offset > lastOffset ? lastOffset : offset;
+    }
+  }
+}
+
+// Prefetches, for the rays of a block of the float path, the rows of samples one and two further along t,
+// that the next two detector rows read and nothing has read yet (the hardware prefetchers miss these starts).
+// The address is computed as an integer: it may lie past the slab's last sample, and a prefetch never faults.
+inline __attribute__((always_inline)) void
+Prefetch(const float * base, long long offset)
+{
+  __builtin_prefetch(reinterpret_cast<const void *>(reinterpret_cast<std::uintptr_t>(base) +
+                                                    offset * static_cast<long long>(sizeof(float))));
+}
+
+template <typename TOffset>
+inline __attribute__((always_inline)) void
+PrefetchNextRows(const LineTask & task, const TOffset * index, int m)
+{
+  const long long corner[4] = { 0, task.stride[0], task.stride[1], task.stride[0] + task.stride[1] };
+  for (int l = 0; l < m; l += FloatRays)
+  {
+    for (int k = 0; k < 4; ++k)
+    {
+      Prefetch(task.buffer, index[l] + corner[k] + 16 + 2 * task.stride[3]);
+      Prefetch(task.buffer, index[l] + corner[k] + 16 + 3 * task.stride[3]);
+    }
+  }
+}
+
+// Runs kernel(blocks, b, e) over the rays of the task in passes of FloatBlocks blocks.
+template <typename TKernel>
+inline __attribute__((always_inline)) void
+ForFloatBlocks(const LineTask & task, TKernel && kernel)
+{
+  FloatBlockSet blocks;
+  for (int b = task.begin; b < task.end; b += FloatBlocks * FloatRays)
+  {
+    const int e = std::min(task.end, b + FloatBlocks * FloatRays);
+    FloatBlockParameters(task.line, b, (e - b + FloatRays - 1) / FloatRays, blocks);
+    kernel(blocks, b, e);
+  }
+}
+
+// The 16 samples and the blend of rays first, ..., first + m - 1 (offsets and weights by LineSamples or
+// FloatSamples; inside == nullptr: all inside), in the order of the AVX2 kernel; returns how many were outside.
+template <typename TOffset>
+inline __attribute__((always_inline)) SizeValueType
+BlendPortable(const LineTask & task, int first, int m, const TOffset * index, const float (*f)[LineBlock],
+              const int * inside)
+{
+  const TOffset su = static_cast<TOffset>(task.stride[0]), sv = static_cast<TOffset>(task.stride[1]);
+  const TOffset ns = static_cast<TOffset>(task.stride[3]);
+  float *       out = task.out + first;
+  SizeValueType missed = 0;
+#pragma omp simd reduction(+ : missed)
+  for (int l = 0; l < m; ++l)
+  {
+    // Along t, u and v for the samples at s and at s + 1, then along s.
+    const float * p = task.buffer + index[l];
+    float         along[2];
+    for (int e = 0; e < 2; ++e)
+    {
+      float corner[4];
+      for (int k = 0; k < 4; ++k)
+      {
+        const float * q = p + (k & 1 ? su : 0) + (k & 2 ? sv : 0) + e;
+        corner[k] = q[0] + f[3][l] * (q[ns] - q[0]);
+      }
+      const float a = corner[0] + f[0][l] * (corner[1] - corner[0]);
+      const float b = corner[2] + f[0][l] * (corner[3] - corner[2]);
+      along[e] = a + f[1][l] * (b - a);
+    }
+    const float value = along[0] + f[2][l] * (along[1] - along[0]);
+    const int   in = inside ? inside[l] : 1;
+    out[l] = in ? value : task.outside;
+    missed += 1 - in;
+  }
+  return missed;
+}
+
+// The portable kernel: LineSamples, then BlendPortable.
 template <bool Checked, typename TOffset>
 LFDRR_TARGET_CLONES SizeValueType
 EvaluateLinePortable(const LineTask & task)
 {
-  const TOffset su = static_cast<TOffset>(task.stride[0]), sv = static_cast<TOffset>(task.stride[1]);
-  const TOffset ns = static_cast<TOffset>(task.stride[3]);
   TOffset       index[LineBlock];
   float         f[4][LineBlock];
   int           inside[LineBlock];
@@ -148,30 +348,27 @@ EvaluateLinePortable(const LineTask & task)
   {
     const int m = std::min(LineBlock, task.end - first);
     LineSamples<Checked>(task, first, m, index, f, inside);
-    float * out = task.out + first;
-#pragma omp simd reduction(+ : missed)
-    for (int l = 0; l < m; ++l)
-    {
-      // Along t, u and v for the samples at s and at s + 1, then along s (the order of the AVX2 kernel).
-      const float * p = task.buffer + index[l];
-      float         along[2];
-      for (int e = 0; e < 2; ++e)
-      {
-        float corner[4];
-        for (int k = 0; k < 4; ++k)
-        {
-          const float * q = p + (k & 1 ? su : 0) + (k & 2 ? sv : 0) + e;
-          corner[k] = q[0] + f[3][l] * (q[ns] - q[0]);
-        }
-        const float a = corner[0] + f[0][l] * (corner[1] - corner[0]);
-        const float b = corner[2] + f[0][l] * (corner[3] - corner[2]);
-        along[e] = a + f[1][l] * (b - a);
-      }
-      out[l] = inside[l] ? along[0] + f[2][l] * (along[1] - along[0]) : task.outside;
-      missed += 1 - inside[l];
-    }
+    missed += BlendPortable(task, first, m, index, f, inside);
   }
   return missed;
+}
+
+// The portable kernel of the float path: FloatSamples, then BlendPortable.
+template <typename TOffset>
+LFDRR_TARGET_CLONES void
+EvaluateFloatPortable(const LineTask & task)
+{
+  ForFloatBlocks(task, [&task](const FloatBlockSet & blocks, int b, int e) {
+    TOffset index[LineBlock];
+    float   f[4][LineBlock];
+    for (int first = b; first < e; first += LineBlock)
+    {
+      const int m = std::min(LineBlock, e - first);
+      FloatSamples(task, blocks, (first - b) / FloatRays, (m + FloatRays - 1) / FloatRays, index, f);
+      PrefetchNextRows(task, index, m);
+      BlendPortable<TOffset>(task, first, m, index, f, nullptr);
+    }
+  });
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
@@ -288,14 +485,67 @@ EvaluateLineAVX2(const LineTask & task)
   }
   return missed;
 }
+
+// The AVX2 kernel of the float path: FloatSamples, then BlendPairs.
+void
+EvaluateFloatAVX2(const LineTask & task)
+{
+  const int                    su = static_cast<int>(task.stride[0]), sv = static_cast<int>(task.stride[1]);
+  const int                    ns = static_cast<int>(task.stride[3]);
+  const float *                base[4] = { task.buffer, task.buffer + su, task.buffer + sv, task.buffer + su + sv };
+  alignas(32) static const int inside[8] = { 1, 1, 1, 1, 1, 1, 1, 1 };
+  ForFloatBlocks(task, [&](const FloatBlockSet & blocks, int b, int e) {
+    alignas(32) int   index[LineBlock];
+    alignas(32) float f[4][LineBlock];
+    for (int first = b; first < e; first += LineBlock)
+    {
+      const int m = std::min(LineBlock, e - first);
+      FloatSamples(task, blocks, (first - b) / FloatRays, (m + FloatRays - 1) / FloatRays, index, f);
+      PrefetchNextRows(task, index, m);
+      for (int l = 0; l < m; l += 8)
+      {
+        StoreRays(
+          BlendPairs(base, ns, index + l, f, l), inside, task.outside, std::min(8, m - l), task.out + first + l);
+      }
+    }
+  });
+}
 #  pragma GCC pop_options
 
 #  pragma GCC push_options
 #  pragma GCC target("arch=x86-64-v4")
+// GCC 12's own intrinsics (_mm512_permutexvar_ps, _mm512_extractf32x8_ps) trip its uninitialised-use warning.
+#  pragma GCC diagnostic push
+#  pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 inline __attribute__((always_inline)) __m512
 lerp(__m512 w, __m512 a, __m512 b)
 {
   return _mm512_fmadd_ps(w, _mm512_sub_ps(b, a), a);
+}
+
+// Eight rays l, ..., l + 7 of a block that share their rows of samples, the sample at s of ray r being
+// i0 + rel[r] in each row (0 <= rel <= 14): one register holds the samples at s (low half) and at s + 1
+// (high half) of the eight rays, so one load of 16 samples and one permute fetch a row, and the blend along
+// t, u and v runs on both at once. The arithmetic of BlendPairs, so the same bits.
+inline __attribute__((always_inline)) __m256
+BlendShared(const float * const * base, int ns, long long i0, __m256i rel, const float (*f)[LineBlock], int l)
+{
+  const __m512i both = _mm512_inserti32x8(_mm512_castsi256_si512(rel), _mm256_add_epi32(rel, _mm256_set1_epi32(1)), 1);
+  __m512        w[4];
+  for (int k = 0; k < 4; ++k)
+  {
+    const __m256 wk = _mm256_load_ps(f[k] + l);
+    w[k] = _mm512_insertf32x8(_mm512_castps256_ps512(wk), wk, 1);
+  }
+  __m512 t[4]; // along t
+  for (int k = 0; k < 4; ++k)
+  {
+    const float * p = base[k] + i0;
+    t[k] =
+      lerp(w[3], _mm512_permutexvar_ps(both, _mm512_loadu_ps(p)), _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + ns)));
+  }
+  const __m512 v = lerp(w[1], lerp(w[0], t[0], t[1]), lerp(w[0], t[2], t[3]));
+  return lerp(_mm512_castps512_ps256(w[2]), _mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1));
 }
 
 // The AVX-512 kernel: LineSamples over eight doubles, and where eight rays share their rows of samples
@@ -336,26 +586,7 @@ EvaluateLineAVX512(const LineTask & task)
       __m256 value;
       if (shared)
       {
-        // One register holds the samples at s (low half) and at s + 1 (high half) of the eight rays: one load
-        // of the 16 samples and one permute per row of samples, and the blend along t, u and v on both at once.
-        const __m512i both =
-          _mm512_inserti32x8(_mm512_castsi256_si512(rel), _mm256_add_epi32(rel, _mm256_set1_epi32(1)), 1);
-        __m512 w[4];
-        for (int k = 0; k < 4; ++k)
-        {
-          const __m256 wk = _mm256_load_ps(f[k] + l);
-          w[k] = _mm512_insertf32x8(_mm512_castps256_ps512(wk), wk, 1);
-        }
-        __m512 t[4]; // along t
-        for (int k = 0; k < 4; ++k)
-        {
-          const float * p = base[k] + i0;
-          t[k] = lerp(w[3],
-                      _mm512_permutexvar_ps(both, _mm512_loadu_ps(p)),
-                      _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + ns)));
-        }
-        const __m512 v = lerp(w[1], lerp(w[0], t[0], t[1]), lerp(w[0], t[2], t[3]));
-        value = lerp(_mm512_castps512_ps256(w[2]), _mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1));
+        value = BlendShared(base, ns, i0, rel, f, l);
       }
       else
       {
@@ -366,14 +597,125 @@ EvaluateLineAVX512(const LineTask & task)
   }
   return missed;
 }
-#  pragma GCC pop_options
+
+// BlendShared for eight rays whose t cells are t or t + 1 (those in upper), the rows of t beginning at i0:
+// three rows of samples per (u, v) corner, each ray taking its two. The same bits as BlendPairs.
+inline __attribute__((always_inline)) __m256
+BlendShared3(const float * const * base, int ns, long long i0, __m256i rel, __mmask8 upper, const float (*f)[LineBlock])
+{
+  const __m512i both = _mm512_inserti32x8(_mm512_castsi256_si512(rel), _mm256_add_epi32(rel, _mm256_set1_epi32(1)), 1);
+  const __mmask16 upper2 = static_cast<__mmask16>(upper | (upper << 8));
+  __m512          w[4];
+  for (int k = 0; k < 4; ++k)
+  {
+    const __m256 wk = _mm256_load_ps(f[k]);
+    w[k] = _mm512_insertf32x8(_mm512_castps256_ps512(wk), wk, 1);
+  }
+  __m512 t[4]; // along t
+  for (int k = 0; k < 4; ++k)
+  {
+    const float * p = base[k] + i0;
+    const __m512  r0 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p));
+    const __m512  r1 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + ns));
+    const __m512  r2 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + 2 * ns));
+    t[k] = lerp(w[3], _mm512_mask_blend_ps(upper2, r0, r1), _mm512_mask_blend_ps(upper2, r1, r2));
+  }
+  const __m512 v = lerp(w[1], lerp(w[0], t[0], t[1]), lerp(w[0], t[2], t[3]));
+  return lerp(_mm512_castps512_ps256(w[2]), _mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1));
+}
+
+// The first lane of v in every lane.
+inline __attribute__((always_inline)) __m256
+first0(__m256 v)
+{
+  return _mm256_broadcastss_ps(_mm256_castps256_ps128(v));
+}
+
+// The AVX-512 kernel of the float path: the arithmetic of FloatSamples on eight rays at a time, in registers,
+// and BlendShared where the eight share their rows of samples (BlendPairs otherwise).
+void
+EvaluateFloatAVX512(const LineTask & task)
+{
+  const int                    su = static_cast<int>(task.stride[0]), sv = static_cast<int>(task.stride[1]);
+  const int                    ns = static_cast<int>(task.stride[3]);
+  const float *                base[4] = { task.buffer, task.buffer + su, task.buffer + sv, task.buffer + su + sv };
+  const long long              samples = task.stride[1] * task.size[1];
+  const int                    lastOffset = static_cast<int>(samples - 2) - su - sv - ns;
+  const __m256                 d = _mm256_setr_ps(-3.5f, -2.5f, -1.5f, -0.5f, 0.5f, 1.5f, 2.5f, 3.5f);
+  alignas(32) static const int inside[8] = { 1, 1, 1, 1, 1, 1, 1, 1 };
+  ForFloatBlocks(task, [&](const FloatBlockSet & blocks, int b, int e) {
+    alignas(32) float f[4][LineBlock];
+    alignas(32) int   index[8];
+    for (int j = 0, first = b; first < e; ++j, first += FloatRays)
+    {
+      const __m256 g = _mm256_div_ps(d, _mm256_fmadd_ps(_mm256_set1_ps(blocks.rho[j]), d, _mm256_set1_ps(1.0f)));
+      __m256       cell[4];
+      for (int a = 0; a < 4; ++a)
+      {
+        const __m256 q = _mm256_fmadd_ps(_mm256_set1_ps(blocks.step[a][j]), g, _mm256_set1_ps(blocks.frac[a][j]));
+        cell[a] = _mm256_sub_ps(_mm256_add_ps(_mm256_sub_ps(q, _mm256_set1_ps(0.5f)), _mm256_set1_ps(MagicFloat)),
+                                _mm256_set1_ps(MagicFloat));
+        _mm256_store_ps(f[a], _mm256_sub_ps(q, cell[a]));
+      }
+      // The first ray's cells; the others share its rows if their u, v and t cells are its.
+      const __m256  s0 = first0(cell[2]);
+      const __m256i rel = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_sub_ps(cell[2], s0), _mm256_set1_ps(7.0f)));
+      const int     c0[4] = { blocks.cell[0][j] + static_cast<int>(_mm256_cvtss_f32(cell[0])),
+                              blocks.cell[1][j] + static_cast<int>(_mm256_cvtss_f32(cell[1])),
+                              blocks.cell[2][j] + static_cast<int>(_mm256_cvtss_f32(s0)),
+                              blocks.cell[3][j] + static_cast<int>(_mm256_cvtss_f32(cell[3])) };
+      // t is monotone along the line: the eight rays' t cells are those of the first and of one neighbour; the
+      // rays in upper read the rows of samples one further along t.
+      const __m256    t0 = first0(cell[3]);
+      const __mmask8  same = _mm256_cmp_ps_mask(cell[3], t0, _CMP_EQ_OQ);
+      const __mmask8  down = _mm256_cmp_ps_mask(cell[3], _mm256_sub_ps(t0, _mm256_set1_ps(1.0f)), _CMP_EQ_OQ);
+      const __mmask8  up = _mm256_cmp_ps_mask(cell[3], _mm256_add_ps(t0, _mm256_set1_ps(1.0f)), _CMP_EQ_OQ);
+      const bool      backwards = down != 0;
+      const __mmask8  upper = backwards ? same : up;
+      const long long start = static_cast<long long>(c0[3] - backwards) * ns + static_cast<long long>(c0[1]) * sv +
+                              static_cast<long long>(c0[0]) * su + c0[2] - 7;
+      const bool shared = (_mm256_cmp_ps_mask(cell[0], first0(cell[0]), _CMP_EQ_OQ) &
+                           _mm256_cmp_ps_mask(cell[1], first0(cell[1]), _CMP_EQ_OQ) &
+                           static_cast<__mmask8>(same | (backwards ? down : up))) == 0xFF &&
+                          _mm256_cmple_epu32_mask(rel, _mm256_set1_epi32(14)) == 0xFF && start >= 0 &&
+                          start + su + sv + 2 * ns + 16 <= samples;
+      __m256 value;
+      if (shared)
+      {
+        // The next two detector rows read the rows one and two further along t, that nothing has read yet.
+        for (int k = 0; k < 4; ++k)
+        {
+          Prefetch(base[k], start + 2 * ns + 16);
+          Prefetch(base[k], start + 3 * ns + 16);
+        }
+        value = upper ? BlendShared3(base, ns, start, rel, upper, f) : BlendShared(base, ns, start, rel, f, 0);
+      }
+      else
+      {
+        __m256i offset = _mm256_setzero_si256();
+        for (int a = 0; a < 4; ++a)
+        {
+          const __m256i c = _mm256_add_epi32(_mm256_set1_epi32(blocks.cell[a][j]), _mm256_cvttps_epi32(cell[a]));
+          const int     stride = a == 0 ? su : a == 1 ? sv : a == 2 ? 1 : ns;
+          offset = _mm256_add_epi32(offset, _mm256_mullo_epi32(c, _mm256_set1_epi32(stride)));
+        }
+        offset = _mm256_min_epi32(_mm256_max_epi32(offset, _mm256_setzero_si256()), _mm256_set1_epi32(lastOffset));
+        _mm256_store_si256(reinterpret_cast<__m256i *>(index), offset);
+        value = BlendPairs(base, ns, index, f, 0);
+      }
+      StoreRays(value, inside, task.outside, std::min(FloatRays, e - first), task.out + first);
+    }
+  });
+}
+#  pragma GCC diagnostic pop
+#  pragma GCC            pop_options
 #endif
 
 // The rays i of the line in [lo, hi), lo <= hi, for which every sample index lies inside the slab by a margin,
 // by solving the linear inequalities c_k(i) >= margin and c_k(i) <= size_k - 1 - margin (c_k is a ratio of
-// linear functions of i with a denominator of one sign along the row). The margin (1e-6 cells, some 1e7 times
-// the rounding error of c_k) keeps rounding from admitting a ray outside. These rays skip the per-ray test.
-// Empty if the line has a pole.
+// linear functions of i with a denominator of one sign along the row). The margin (1e-4 cells, some 1e11 times
+// the rounding error of c_k in double and 70 times the error bound of the float path) keeps rounding from
+// admitting a ray outside. These rays skip the per-ray test. Empty if the line has a pole.
 std::pair<int, int>
 InsideRange(const LightSlab::RayLine & line, int count, const int * size)
 {
@@ -400,7 +742,7 @@ InsideRange(const LightSlab::RayLine & line, int count, const int * size)
               hi = -1.0;
     }
   };
-  constexpr double margin = 1e-6;
+  constexpr double margin = 1e-4;
   for (int k = 0; k < 4; ++k)
   {
     const double p0 = k % 2 ? line.y0 : line.x0, dp = k % 2 ? line.dy : line.dx;
@@ -416,6 +758,31 @@ InsideRange(const LightSlab::RayLine & line, int count, const int * size)
     return { 0, 0 };
   }
   return { static_cast<int>(first), static_cast<int>(last) + 1 };
+}
+
+// The rays of a task inside the slab by InsideRange's margin, on the float path (FloatPathFits()): none outside.
+SizeValueType
+EvaluateFloatPart(const LineTask & task, LightSlab::LineKernel kernel, bool smallSlab)
+{
+  if (!smallSlab)
+  {
+    EvaluateFloatPortable<long long>(task);
+    return 0;
+  }
+  switch (kernel)
+  {
+#ifdef LFDRR_HAVE_AVX2_KERNEL
+    case LightSlab::LineKernel::AVX512:
+      EvaluateFloatAVX512(task);
+      return 0;
+    case LightSlab::LineKernel::AVX2:
+      EvaluateFloatAVX2(task);
+      return 0;
+#endif
+    default:
+      EvaluateFloatPortable<int>(task);
+      return 0;
+  }
 }
 
 template <bool Checked>
@@ -477,8 +844,10 @@ LightSlabLineKernels::Evaluate(const Samples & slab, const RayLine & line, int c
   auto       task = [&](int begin, int end) {
     return LineTask{ line, begin, end, out, outside, slab.buffer, slab.size, slab.stride };
   };
+  const auto middle = task(inner.first, inner.second);
   return EvaluateLinePart<true>(task(0, inner.first), kernel, smallSlab) +
-         EvaluateLinePart<false>(task(inner.first, inner.second), kernel, smallSlab) +
+         (FloatPathFits(line, inner.first, inner.second) ? EvaluateFloatPart(middle, kernel, smallSlab)
+                                                         : EvaluateLinePart<false>(middle, kernel, smallSlab)) +
          EvaluateLinePart<true>(task(inner.second, count), kernel, smallSlab);
 }
 } // namespace itk
