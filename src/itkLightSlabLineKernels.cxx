@@ -682,11 +682,15 @@ EvaluateFloatAVX512(const LineTask & task)
       __m256 value;
       if (shared)
       {
-        // The next two detector rows read the rows one and two further along t, that nothing has read yet.
-        for (int k = 0; k < 4; ++k)
+        // The next two detector rows read the rows one and two further along t, that nothing has read yet;
+        // every other block, as the rays advance some eight samples, half a cache line, a block.
+        if (j % 2 == 0)
         {
-          Prefetch(base[k], start + 2 * ns + 16);
-          Prefetch(base[k], start + 3 * ns + 16);
+          for (int k = 0; k < 4; ++k)
+          {
+            Prefetch(base[k], start + 2 * ns + 16);
+            Prefetch(base[k], start + 3 * ns + 16);
+          }
         }
         value = upper ? BlendShared3(base, ns, start, rel, upper, f) : BlendShared(base, ns, start, rel, f, 0);
       }
