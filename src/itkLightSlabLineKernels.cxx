@@ -151,18 +151,42 @@ struct FloatBlockSet
   alignas(64) float step[4][FloatBlocks];
   alignas(64) float frac[4][FloatBlocks];
   alignas(64) int cell[4][FloatBlocks];
+  // Blocks whose eight rays share their u and v cells and take at most two neighbouring t cells (most of a
+  // detector row): kind 2 (one t cell) or 3 (two, those rays with the cell split reading one row further),
+  // their rows of samples from start, the s cell of ray r at start + cell_s(r) - low[s] in each; kind 0 else.
+  alignas(64) int kind[FloatBlocks];
+  alignas(64) long long start[FloatBlocks];
+  alignas(64) float sLow[FloatBlocks];
+  alignas(64) float tSplit[FloatBlocks];
 };
 
-// The parameters of the n blocks of eight rays from ray first on; one function for every kernel, so that all
-// see the same bits.
+// The float arithmetic of a ray d of a block, shared by every float kernel.
+inline __attribute__((always_inline)) float
+FloatG(float rho, float d)
+{
+  return d / std::fma(rho, d, 1.0f);
+}
+inline __attribute__((always_inline)) float
+FloatCell(float q) // floor(q), or q - 1 for an integer q
+{
+  return (q - 0.5f + MagicFloat) - MagicFloat;
+}
+
+// The parameters of the n blocks of eight rays from ray first on (strides and samples those of the slab); one
+// function for every kernel, so that all see the same bits.
 LFDRR_TARGET_CLONES void
-FloatBlockParameters(const LightSlab::RayLine & line, int first, int n, FloatBlockSet & blocks)
+FloatBlockParameters(const LightSlab::RayLine & line, const long long * stride, long long samples, int first, int n,
+                     FloatBlockSet & blocks)
 {
   const double kx = line.dx * line.z0 - line.x0 * line.dz, ky = line.dy * line.z0 - line.y0 * line.dz;
   const double centre = first + 0.5 * (FloatRays - 1);
-  double       rho[FloatBlocks], step[4][FloatBlocks], frac[4][FloatBlocks], cell[4][FloatBlocks];
-  // In double, then narrowed apart: GCC 12 vectorises no loop on an int j, with floor(), or that mixes double
-  // arithmetic with float stores. The cell by the magic number, as in LineSamples (frac is then in [0, 1]).
+  const double strides[4] = {
+    static_cast<double>(stride[0]), static_cast<double>(stride[1]), 1.0, static_cast<double>(stride[3])
+  };
+  double rho[FloatBlocks], step[4][FloatBlocks], frac[4][FloatBlocks], cell[4][FloatBlocks];
+  double rowBase[FloatBlocks];
+  // Apart by type: GCC 12 vectorises no loop on an int j, with floor(), or that mixes double arithmetic with
+  // float stores. The cell by the magic number, as in LineSamples (frac is then in [0, 1]).
 #pragma omp simd
   for (int j = 0; j < n; ++j)
   {
@@ -170,12 +194,14 @@ FloatBlockParameters(const LightSlab::RayLine & line, int first, int n, FloatBlo
     const double r = 1.0 / (line.z0 + line.dz * ic);
     const double x = (line.x0 + line.dx * ic) * r, y = (line.y0 + line.dy * ic) * r;
     rho[j] = line.dz * r;
+    rowBase[j] = 0.0;
     for (int a = 0; a < 4; ++a)
     {
       const double c = line.offset[a] + line.scale[a] * (a % 2 ? y : x);
       cell[a][j] = (c - 0.5 + Magic) - Magic;
       frac[a][j] = c - cell[a][j];
       step[a][j] = line.scale[a] * (a % 2 ? ky : kx) * r * r;
+      rowBase[j] += cell[a][j] * strides[a];
     }
   }
 #pragma omp simd
@@ -188,6 +214,41 @@ FloatBlockParameters(const LightSlab::RayLine & line, int first, int n, FloatBlo
       blocks.frac[a][j] = static_cast<float>(frac[a][j]);
       blocks.cell[a][j] = static_cast<int>(cell[a][j]);
     }
+  }
+  // The cells of the first and last rays, as the kernels compute them: the cells are monotone along a block
+  // (each step of the float arithmetic is a monotone rounding of a monotone function), so those bound all.
+  float lowCell[4][FloatBlocks], kind[FloatBlocks];
+#pragma omp simd
+  for (int j = 0; j < n; ++j)
+  {
+    const float dEnd = 0.5f * (FloatRays - 1);
+    const float g0 = FloatG(blocks.rho[j], -dEnd), g1 = FloatG(blocks.rho[j], dEnd);
+    float       lo[4], hi[4];
+    for (int a = 0; a < 4; ++a)
+    {
+      const float c0 = FloatCell(std::fma(blocks.step[a][j], g0, blocks.frac[a][j]));
+      const float c1 = FloatCell(std::fma(blocks.step[a][j], g1, blocks.frac[a][j]));
+      lo[a] = c0 < c1 ? c0 : c1;
+      hi[a] = c0 < c1 ? c1 : c0;
+      lowCell[a][j] = lo[a];
+    }
+    const bool rows = lo[0] == hi[0] && lo[1] == hi[1] && hi[3] - lo[3] <= 1.0f && hi[2] - lo[2] <= 14.0f;
+    kind[j] = rows ? 2.0f + (hi[3] - lo[3]) : 0.0f;
+    blocks.sLow[j] = lo[2];
+    blocks.tSplit[j] = lo[3] + 1.0f;
+  }
+  const double last = static_cast<double>(samples - 16) - strides[0] - strides[1] - 2.0 * strides[3];
+#pragma omp simd
+  for (int j = 0; j < n; ++j)
+  {
+    double offset = rowBase[j];
+    for (int a = 0; a < 4; ++a)
+    {
+      offset += lowCell[a][j] * strides[a];
+    }
+    const bool inBounds = offset >= 0.0 && offset <= last;
+    blocks.start[j] = inBounds ? static_cast<long long>(offset) : 0;
+    blocks.kind[j] = inBounds ? static_cast<int>(kind[j]) : 0;
   }
 }
 
@@ -243,12 +304,12 @@ FloatSamples(const LineTask & task, const FloatBlockSet & blocks, int j0, int n,
     for (int l = 0; l < FloatRays; ++l)
     {
       const float d = static_cast<float>(l) - 0.5f * (FloatRays - 1);
-      const float g = d / std::fma(blocks.rho[j], d, 1.0f);
+      const float g = FloatG(blocks.rho[j], d);
       TOffset     c[4];
       for (int a = 0; a < 4; ++a)
       {
         const float q = std::fma(blocks.step[a][j], g, blocks.frac[a][j]);
-        const float cell = (q - 0.5f + MagicFloat) - MagicFloat; // floor(q), or q - 1 for an integer q
+        const float cell = FloatCell(q);
         f[a][FloatRays * b + l] = q - cell;
         c[a] = static_cast<TOffset>(blocks.cell[a][j]) + static_cast<TOffset>(cell);
       }
@@ -293,7 +354,8 @@ ForFloatBlocks(const LineTask & task, TKernel && kernel)
   for (int b = task.begin; b < task.end; b += FloatBlocks * FloatRays)
   {
     const int e = std::min(task.end, b + FloatBlocks * FloatRays);
-    FloatBlockParameters(task.line, b, (e - b + FloatRays - 1) / FloatRays, blocks);
+    FloatBlockParameters(
+      task.line, task.stride, task.stride[1] * task.size[1], b, (e - b + FloatRays - 1) / FloatRays, blocks);
     kernel(blocks, b, e);
   }
 }
@@ -624,13 +686,6 @@ BlendShared3(const float * const * base, int ns, long long i0, __m256i rel, __mm
   return lerp(_mm512_castps512_ps256(w[2]), _mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1));
 }
 
-// The first lane of v in every lane.
-inline __attribute__((always_inline)) __m256
-first0(__m256 v)
-{
-  return _mm256_broadcastss_ps(_mm256_castps256_ps128(v));
-}
-
 // The AVX-512 kernel of the float path: the arithmetic of FloatSamples on eight rays at a time, in registers,
 // and BlendShared where the eight share their rows of samples (BlendPairs otherwise).
 void
@@ -657,31 +712,12 @@ EvaluateFloatAVX512(const LineTask & task)
                                 _mm256_set1_ps(MagicFloat));
         _mm256_store_ps(f[a], _mm256_sub_ps(q, cell[a]));
       }
-      // The first ray's cells; the others share its rows if their u, v and t cells are its.
-      const __m256  s0 = first0(cell[2]);
-      const __m256i rel = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_sub_ps(cell[2], s0), _mm256_set1_ps(7.0f)));
-      const int     c0[4] = { blocks.cell[0][j] + static_cast<int>(_mm256_cvtss_f32(cell[0])),
-                              blocks.cell[1][j] + static_cast<int>(_mm256_cvtss_f32(cell[1])),
-                              blocks.cell[2][j] + static_cast<int>(_mm256_cvtss_f32(s0)),
-                              blocks.cell[3][j] + static_cast<int>(_mm256_cvtss_f32(cell[3])) };
-      // t is monotone along the line: the eight rays' t cells are those of the first and of one neighbour; the
-      // rays in upper read the rows of samples one further along t.
-      const __m256    t0 = first0(cell[3]);
-      const __mmask8  same = _mm256_cmp_ps_mask(cell[3], t0, _CMP_EQ_OQ);
-      const __mmask8  down = _mm256_cmp_ps_mask(cell[3], _mm256_sub_ps(t0, _mm256_set1_ps(1.0f)), _CMP_EQ_OQ);
-      const __mmask8  up = _mm256_cmp_ps_mask(cell[3], _mm256_add_ps(t0, _mm256_set1_ps(1.0f)), _CMP_EQ_OQ);
-      const bool      backwards = down != 0;
-      const __mmask8  upper = backwards ? same : up;
-      const long long start = static_cast<long long>(c0[3] - backwards) * ns + static_cast<long long>(c0[1]) * sv +
-                              static_cast<long long>(c0[0]) * su + c0[2] - 7;
-      const bool shared = (_mm256_cmp_ps_mask(cell[0], first0(cell[0]), _CMP_EQ_OQ) &
-                           _mm256_cmp_ps_mask(cell[1], first0(cell[1]), _CMP_EQ_OQ) &
-                           static_cast<__mmask8>(same | (backwards ? down : up))) == 0xFF &&
-                          _mm256_cmple_epu32_mask(rel, _mm256_set1_epi32(14)) == 0xFF && start >= 0 &&
-                          start + su + sv + 2 * ns + 16 <= samples;
-      __m256 value;
-      if (shared)
+      __m256    value;
+      const int kind = blocks.kind[j];
+      if (kind != 0)
       {
+        const long long start = blocks.start[j];
+        const __m256i   rel = _mm256_cvttps_epi32(_mm256_sub_ps(cell[2], _mm256_set1_ps(blocks.sLow[j])));
         // The next two detector rows read the rows one and two further along t, that nothing has read yet;
         // every other block, as the rays advance some eight samples, half a cache line, a block.
         if (j % 2 == 0)
@@ -692,7 +728,11 @@ EvaluateFloatAVX512(const LineTask & task)
             Prefetch(base[k], start + 3 * ns + 16);
           }
         }
-        value = upper ? BlendShared3(base, ns, start, rel, upper, f) : BlendShared(base, ns, start, rel, f, 0);
+        value =
+          kind == 3
+            ? BlendShared3(
+                base, ns, start, rel, _mm256_cmp_ps_mask(cell[3], _mm256_set1_ps(blocks.tSplit[j]), _CMP_EQ_OQ), f)
+            : BlendShared(base, ns, start, rel, f, 0);
       }
       else
       {
