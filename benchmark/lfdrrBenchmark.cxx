@@ -37,6 +37,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <random>
@@ -262,6 +263,45 @@ BM_LightFieldBackend(benchmark::State & state)
                  std::to_string(itk::LightFieldDRRNumberOfThreads(0)) + " threads");
 }
 BENCHMARK(BM_LightFieldBackend)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+// One thread's render of a pose whose slab samples are already in the caches (LightFieldImageFilter::RenderPose,
+// the kernel alone): 100 seeded poses uniform in +/-5 mm / 5 deg, each rendered twice and the second timed; the
+// time per iteration is that of the 100.
+void
+BM_LightFieldRenderPose(benchmark::State & state)
+{
+  const int                                                  side = static_cast<int>(state.range(0));
+  const Case &                                               c = GetCase(side);
+  std::mt19937                                               rng(5);
+  std::uniform_real_distribution<double>                     unit(-5.0, 5.0);
+  std::vector<itk::LightFieldImageFilter<DRRType>::PoseType> poses(100);
+  for (auto & pose : poses)
+  {
+    for (auto & p : pose)
+    {
+      p = unit(rng);
+    }
+  }
+  auto lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(GetSlab(side));
+  lf->SetGeometry(c.geometry);
+  std::vector<float> buffer(static_cast<size_t>(side) * side);
+  for (auto _ : state)
+  {
+    double seconds = 0.0;
+    for (const auto & pose : poses)
+    {
+      lf->RenderPose(pose, buffer.data());
+      const auto start = std::chrono::steady_clock::now();
+      lf->RenderPose(pose, buffer.data());
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      benchmark::DoNotOptimize(buffer.data());
+    }
+    state.SetIterationTime(seconds);
+  }
+  state.SetLabel(std::to_string(side) + "^2, 100 poses, one thread, samples cached");
+}
+BENCHMARK(BM_LightFieldRenderPose)->Arg(256)->Unit(benchmark::kMillisecond)->UseManualTime();
 
 // DRRs in bulk: 1000 seeded poses uniform in +/-5 mm / 5 deg from the 32^2 x 256^2 slab, as a batch (1: one pose
 // per thread, DRRBatchImageSource, what `lfdrr drr --poses` runs) or one render after the other with every thread

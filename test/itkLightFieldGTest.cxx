@@ -222,24 +222,45 @@ TEST(LightSlab, LineKernelsAgreeBitForBitAndWithEvaluate)
   }
   std::cout << "line kernels compared: " << kernels.size() << std::endl;
   long long inside = 0, outside = 0;
-  for (int trial = 0; trial < 400; ++trial)
+  for (int trial = 0; trial < 500; ++trial)
   {
-    const int          count = 1 + static_cast<int>(unit(rng) * 300);
+    // The last 100: lines like detector rows, across s at about a cell a ray, their t cell changing every few
+    // rays and their u and v cells seldom (the float path and its blocks of shared rows).
+    const bool         row = trial >= 400;
+    const int          count = row ? static_cast<int>(n[2]) : 1 + static_cast<int>(unit(rng) * 300);
     LightSlab::RayLine line{};
-    line.x0 = unit(rng) * 2 - 1;
-    line.dx = (unit(rng) * 4 - 2) / count;
-    line.y0 = unit(rng) * 2 - 1;
-    line.dy = (unit(rng) * 4 - 2) / count;
-    line.z0 = 1.0;
-    line.dz = trial % 10 == 0 ? -2.0 / count : (unit(rng) - 0.5) / count; // a pole in every tenth
-    for (int k = 0; k < 4; ++k)
+    if (row)
     {
-      line.offset[k] = unit(rng) * (n[k] - 1);
-      line.scale[k] = trial % 7 == 0 ? 0.0 : (unit(rng) - 0.5) * n[k]; // constant rays in every seventh
+      line.x0 = 0.0;
+      line.dx = 1.0 / count;
+      line.y0 = unit(rng) - 0.5;
+      line.dy = (unit(rng) - 0.5) * 0.4 / count;
+      line.z0 = 1.0;
+      line.dz = (unit(rng) - 0.5) * 2e-3 / count;
+      const double across[4] = { (unit(rng) - 0.5) * 0.6, (unit(rng) - 0.5) * 2.0, n[2] - 2.0, n[3] * 0.75 };
+      for (int k = 0; k < 4; ++k)
+      {
+        line.scale[k] = across[k];
+        line.offset[k] = k == 2 ? 0.5 : k == 3 ? 0.5 * (n[3] - 1) : 0.2 + unit(rng) * (n[k] - 1.4);
+      }
     }
-    if (trial % 14 == 0)
+    else
     {
-      line.offset[trial % 4] = trial % 28 == 0 ? 0.0 : n[trial % 4] - 1.0; // on a face of the slab
+      line.x0 = unit(rng) * 2 - 1;
+      line.dx = (unit(rng) * 4 - 2) / count;
+      line.y0 = unit(rng) * 2 - 1;
+      line.dy = (unit(rng) * 4 - 2) / count;
+      line.z0 = 1.0;
+      line.dz = trial % 10 == 0 ? -2.0 / count : (unit(rng) - 0.5) / count; // a pole in every tenth
+      for (int k = 0; k < 4; ++k)
+      {
+        line.offset[k] = unit(rng) * (n[k] - 1);
+        line.scale[k] = trial % 7 == 0 ? 0.0 : (unit(rng) - 0.5) * n[k]; // constant rays in every seventh
+      }
+      if (trial % 14 == 0)
+      {
+        line.offset[trial % 4] = trial % 28 == 0 ? 0.0 : n[trial % 4] - 1.0; // on a face of the slab
+      }
     }
     std::vector<float> reference(count);
     const auto         missed = slab->EvaluateLine(line, count, reference.data(), -7.0f, Kernel::Portable);
