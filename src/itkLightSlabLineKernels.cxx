@@ -374,7 +374,9 @@ BlendPortable(const LineTask & task, int first, int m, const TOffset * index, co
 #pragma omp simd reduction(+ : missed)
   for (int l = 0; l < m; ++l)
   {
-    // Along t, u and v for the samples at s and at s + 1, then along s.
+    // Along t, u and v for the samples at s and at s + 1, then along s; fused multiply-adds written out, as
+    // the vector kernels' lerp() computes them, so that no compiler's contraction (or its absence: GCC at -O2
+    // under the sanitizers) changes a bit.
     const float * p = task.buffer + index[l];
     float         along[2];
     for (int e = 0; e < 2; ++e)
@@ -383,13 +385,13 @@ BlendPortable(const LineTask & task, int first, int m, const TOffset * index, co
       for (int k = 0; k < 4; ++k)
       {
         const float * q = p + (k & 1 ? su : 0) + (k & 2 ? sv : 0) + e;
-        corner[k] = q[0] + f[3][l] * (q[ns] - q[0]);
+        corner[k] = std::fma(f[3][l], q[ns] - q[0], q[0]);
       }
-      const float a = corner[0] + f[0][l] * (corner[1] - corner[0]);
-      const float b = corner[2] + f[0][l] * (corner[3] - corner[2]);
-      along[e] = a + f[1][l] * (b - a);
+      const float a = std::fma(f[0][l], corner[1] - corner[0], corner[0]);
+      const float b = std::fma(f[0][l], corner[3] - corner[2], corner[2]);
+      along[e] = std::fma(f[1][l], b - a, a);
     }
-    const float value = along[0] + f[2][l] * (along[1] - along[0]);
+    const float value = std::fma(f[2][l], along[1] - along[0], along[0]);
     const int   in = inside ? inside[l] : 1;
     out[l] = in ? value : task.outside;
     missed += 1 - in;
