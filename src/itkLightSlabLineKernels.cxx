@@ -590,12 +590,17 @@ lerp(__m512 w, __m512 a, __m512 b)
 // Eight rays l, ..., l + 7 of a block that share their rows of samples, the sample at s of ray r being
 // i0 + rel[r] in each row (0 <= rel <= 14): one register holds the samples at s (low half) and at s + 1
 // (high half) of the eight rays, so one load of 16 samples and one permute fetch a row, and the blend along
-// t, u and v runs on both at once. The arithmetic of BlendPairs, so the same bits.
+// t, u and v runs on both at once. ThreeRows: the rays' t cells are t or t + 1 (those in upper), the rows of t
+// beginning at i0, and each takes its two of three rows per (u, v) corner. The arithmetic of BlendPairs, so
+// the same bits.
+template <bool ThreeRows>
 inline __attribute__((always_inline)) __m256
-BlendShared(const float * const * base, int ns, long long i0, __m256i rel, const float (*f)[LineBlock], int l)
+BlendSharedRows(const float * const * base, int ns, long long i0, __m256i rel, __mmask8 upper,
+                const float (*f)[LineBlock], int l)
 {
   const __m512i both = _mm512_inserti32x8(_mm512_castsi256_si512(rel), _mm256_add_epi32(rel, _mm256_set1_epi32(1)), 1);
-  __m512        w[4];
+  const __mmask16 upper2 = static_cast<__mmask16>(upper | (upper << 8));
+  __m512          w[4];
   for (int k = 0; k < 4; ++k)
   {
     const __m256 wk = _mm256_load_ps(f[k] + l);
@@ -605,17 +610,25 @@ BlendShared(const float * const * base, int ns, long long i0, __m256i rel, const
   for (int k = 0; k < 4; ++k)
   {
     const float * p = base[k] + i0;
-    t[k] =
-      lerp(w[3], _mm512_permutexvar_ps(both, _mm512_loadu_ps(p)), _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + ns)));
+    const __m512  r0 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p));
+    const __m512  r1 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + ns));
+    if (ThreeRows)
+    {
+      const __m512 r2 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + 2 * ns));
+      t[k] = lerp(w[3], _mm512_mask_blend_ps(upper2, r0, r1), _mm512_mask_blend_ps(upper2, r1, r2));
+    }
+    else
+    {
+      t[k] = lerp(w[3], r0, r1);
+    }
   }
   const __m512 v = lerp(w[1], lerp(w[0], t[0], t[1]), lerp(w[0], t[2], t[3]));
   return lerp(_mm512_castps512_ps256(w[2]), _mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1));
 }
 
-// The AVX-512 kernel: LineSamples over eight doubles, and where eight rays share their rows of samples
-// (the same u, v and t cells: most of a detector row) and their s cells span at most 15, two loads of 16
-// samples and two-table permutes fetch each row's samples for all eight, in place of the 16 loads of
-// BlendPairs, which does the rest. Same arithmetic, so the same bits.
+// The AVX-512 kernel: LineSamples over eight doubles, and BlendSharedRows where eight rays share their rows of
+// samples (the same u, v and t cells) and their s cells span at most 15, BlendPairs for the rest. Same
+// arithmetic, so the same bits.
 template <bool Checked>
 SizeValueType
 EvaluateLineAVX512(const LineTask & task)
@@ -650,7 +663,7 @@ EvaluateLineAVX512(const LineTask & task)
       __m256 value;
       if (shared)
       {
-        value = BlendShared(base, ns, i0, rel, f, l);
+        value = BlendSharedRows<false>(base, ns, i0, rel, 0, f, l);
       }
       else
       {
@@ -662,34 +675,8 @@ EvaluateLineAVX512(const LineTask & task)
   return missed;
 }
 
-// BlendShared for eight rays whose t cells are t or t + 1 (those in upper), the rows of t beginning at i0:
-// three rows of samples per (u, v) corner, each ray taking its two. The same bits as BlendPairs.
-inline __attribute__((always_inline)) __m256
-BlendShared3(const float * const * base, int ns, long long i0, __m256i rel, __mmask8 upper, const float (*f)[LineBlock])
-{
-  const __m512i both = _mm512_inserti32x8(_mm512_castsi256_si512(rel), _mm256_add_epi32(rel, _mm256_set1_epi32(1)), 1);
-  const __mmask16 upper2 = static_cast<__mmask16>(upper | (upper << 8));
-  __m512          w[4];
-  for (int k = 0; k < 4; ++k)
-  {
-    const __m256 wk = _mm256_load_ps(f[k]);
-    w[k] = _mm512_insertf32x8(_mm512_castps256_ps512(wk), wk, 1);
-  }
-  __m512 t[4]; // along t
-  for (int k = 0; k < 4; ++k)
-  {
-    const float * p = base[k] + i0;
-    const __m512  r0 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p));
-    const __m512  r1 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + ns));
-    const __m512  r2 = _mm512_permutexvar_ps(both, _mm512_loadu_ps(p + 2 * ns));
-    t[k] = lerp(w[3], _mm512_mask_blend_ps(upper2, r0, r1), _mm512_mask_blend_ps(upper2, r1, r2));
-  }
-  const __m512 v = lerp(w[1], lerp(w[0], t[0], t[1]), lerp(w[0], t[2], t[3]));
-  return lerp(_mm512_castps512_ps256(w[2]), _mm512_castps512_ps256(v), _mm512_extractf32x8_ps(v, 1));
-}
-
 // The AVX-512 kernel of the float path: the arithmetic of FloatSamples on eight rays at a time, in registers,
-// and BlendShared where the eight share their rows of samples (BlendPairs otherwise).
+// and BlendSharedRows where the eight share their rows of samples (BlendPairs otherwise).
 void
 EvaluateFloatAVX512(const LineTask & task)
 {
@@ -730,11 +717,9 @@ EvaluateFloatAVX512(const LineTask & task)
             Prefetch(base[k], start + 3 * ns + 16);
           }
         }
-        value =
-          kind == 3
-            ? BlendShared3(
-                base, ns, start, rel, _mm256_cmp_ps_mask(cell[3], _mm256_set1_ps(blocks.tSplit[j]), _CMP_EQ_OQ), f)
-            : BlendShared(base, ns, start, rel, f, 0);
+        const __mmask8 upper = _mm256_cmp_ps_mask(cell[3], _mm256_set1_ps(blocks.tSplit[j]), _CMP_EQ_OQ);
+        value = kind == 3 ? BlendSharedRows<true>(base, ns, start, rel, upper, f, 0)
+                          : BlendSharedRows<false>(base, ns, start, rel, 0, f, 0);
       }
       else
       {
