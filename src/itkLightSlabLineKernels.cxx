@@ -152,12 +152,11 @@ struct FloatBlockSet
   alignas(64) float frac[4][FloatBlocks];
   alignas(64) int cell[4][FloatBlocks];
   // Blocks whose eight rays share their u and v cells and take at most two neighbouring t cells (most of a
-  // detector row): kind 2 (one t cell) or 3 (two, those rays with the cell split reading one row further),
+  // detector row): kind 2 (one t cell) or 3 (two, those rays with the cell low[t] + 1 reading one row further),
   // their rows of samples from start, the s cell of ray r at start + cell_s(r) - low[s] in each; kind 0 else.
   alignas(64) int kind[FloatBlocks];
   alignas(64) long long start[FloatBlocks];
-  alignas(64) float sLow[FloatBlocks];
-  alignas(64) float tSplit[FloatBlocks];
+  alignas(64) float low[4][FloatBlocks]; // the lowest cell of the block's rays, as FloatCell gives it
 };
 
 // The float arithmetic of a ray d of a block, shared by every float kernel.
@@ -217,7 +216,7 @@ FloatBlockParameters(const LightSlab::RayLine & line, const long long * stride, 
   }
   // The cells of the first and last rays, as the kernels compute them: the cells are monotone along a block
   // (each step of the float arithmetic is a monotone rounding of a monotone function), so those bound all.
-  float lowCell[4][FloatBlocks], kind[FloatBlocks];
+  float kind[FloatBlocks];
 #pragma omp simd
   for (int j = 0; j < n; ++j)
   {
@@ -230,12 +229,10 @@ FloatBlockParameters(const LightSlab::RayLine & line, const long long * stride, 
       const float c1 = FloatCell(std::fma(blocks.step[a][j], g1, blocks.frac[a][j]));
       lo[a] = c0 < c1 ? c0 : c1;
       hi[a] = c0 < c1 ? c1 : c0;
-      lowCell[a][j] = lo[a];
+      blocks.low[a][j] = lo[a];
     }
     const bool rows = lo[0] == hi[0] && lo[1] == hi[1] && hi[3] - lo[3] <= 1.0f && hi[2] - lo[2] <= 14.0f;
     kind[j] = rows ? 2.0f + (hi[3] - lo[3]) : 0.0f;
-    blocks.sLow[j] = lo[2];
-    blocks.tSplit[j] = lo[3] + 1.0f;
   }
   const double last = static_cast<double>(samples - 16) - strides[0] - strides[1] - 2.0 * strides[3];
 #pragma omp simd
@@ -244,7 +241,7 @@ FloatBlockParameters(const LightSlab::RayLine & line, const long long * stride, 
     double offset = rowBase[j];
     for (int a = 0; a < 4; ++a)
     {
-      offset += lowCell[a][j] * strides[a];
+      offset += blocks.low[a][j] * strides[a];
     }
     const bool inBounds = offset >= 0.0 && offset <= last;
     blocks.start[j] = inBounds ? static_cast<long long>(offset) : 0;
@@ -675,6 +672,14 @@ EvaluateLineAVX512(const LineTask & task)
   return missed;
 }
 
+// FloatCell on eight lanes.
+inline __attribute__((always_inline)) __m256
+FloatCell(__m256 q)
+{
+  return _mm256_sub_ps(_mm256_add_ps(_mm256_sub_ps(q, _mm256_set1_ps(0.5f)), _mm256_set1_ps(MagicFloat)),
+                       _mm256_set1_ps(MagicFloat));
+}
+
 // The AVX-512 kernel of the float path: the arithmetic of FloatSamples on eight rays at a time, in registers,
 // and BlendSharedRows where the eight share their rows of samples (BlendPairs otherwise).
 void
@@ -693,20 +698,26 @@ EvaluateFloatAVX512(const LineTask & task)
     for (int j = 0, first = b; first < e; ++j, first += FloatRays)
     {
       const __m256 g = _mm256_div_ps(d, _mm256_fmadd_ps(_mm256_set1_ps(blocks.rho[j]), d, _mm256_set1_ps(1.0f)));
-      __m256       cell[4];
+      __m256       q[4], cell[4];
       for (int a = 0; a < 4; ++a)
       {
-        const __m256 q = _mm256_fmadd_ps(_mm256_set1_ps(blocks.step[a][j]), g, _mm256_set1_ps(blocks.frac[a][j]));
-        cell[a] = _mm256_sub_ps(_mm256_add_ps(_mm256_sub_ps(q, _mm256_set1_ps(0.5f)), _mm256_set1_ps(MagicFloat)),
-                                _mm256_set1_ps(MagicFloat));
-        _mm256_store_ps(f[a], _mm256_sub_ps(q, cell[a]));
+        q[a] = _mm256_fmadd_ps(_mm256_set1_ps(blocks.step[a][j]), g, _mm256_set1_ps(blocks.frac[a][j]));
       }
       __m256    value;
       const int kind = blocks.kind[j];
       if (kind != 0)
       {
+        // The rays' u and v cells are the block's; s and t vary.
+        cell[0] = _mm256_set1_ps(blocks.low[0][j]);
+        cell[1] = _mm256_set1_ps(blocks.low[1][j]);
+        cell[2] = FloatCell(q[2]);
+        cell[3] = FloatCell(q[3]);
+        for (int a = 0; a < 4; ++a)
+        {
+          _mm256_store_ps(f[a], _mm256_sub_ps(q[a], cell[a]));
+        }
         const long long start = blocks.start[j];
-        const __m256i   rel = _mm256_cvttps_epi32(_mm256_sub_ps(cell[2], _mm256_set1_ps(blocks.sLow[j])));
+        const __m256i   rel = _mm256_cvttps_epi32(_mm256_sub_ps(cell[2], _mm256_set1_ps(blocks.low[2][j])));
         // The next two detector rows read the rows one and two further along t, that nothing has read yet;
         // every other block, as the rays advance some eight samples, half a cache line, a block.
         if (j % 2 == 0)
@@ -717,7 +728,7 @@ EvaluateFloatAVX512(const LineTask & task)
             Prefetch(base[k], start + 3 * ns + 16);
           }
         }
-        const __mmask8 upper = _mm256_cmp_ps_mask(cell[3], _mm256_set1_ps(blocks.tSplit[j]), _CMP_EQ_OQ);
+        const __mmask8 upper = _mm256_cmp_ps_mask(cell[3], _mm256_set1_ps(blocks.low[3][j] + 1.0f), _CMP_EQ_OQ);
         value = kind == 3 ? BlendSharedRows<true>(base, ns, start, rel, upper, f, 0)
                           : BlendSharedRows<false>(base, ns, start, rel, 0, f, 0);
       }
@@ -726,6 +737,8 @@ EvaluateFloatAVX512(const LineTask & task)
         __m256i offset = _mm256_setzero_si256();
         for (int a = 0; a < 4; ++a)
         {
+          cell[a] = FloatCell(q[a]);
+          _mm256_store_ps(f[a], _mm256_sub_ps(q[a], cell[a]));
           const __m256i c = _mm256_add_epi32(_mm256_set1_epi32(blocks.cell[a][j]), _mm256_cvttps_epi32(cell[a]));
           const int     stride = a == 0 ? su : a == 1 ? sv : a == 2 ? 1 : ns;
           offset = _mm256_add_epi32(offset, _mm256_mullo_epi32(c, _mm256_set1_epi32(stride)));
