@@ -8,6 +8,7 @@ target_compile_definitions(lfdrrBenchmark PRIVATE LFDRR_DEFAULT_DATA_DIR="${CMAK
 
 # Registration of simulated detector images (plastimatch's exact DRR + test/lfdrrDetectorSimulator.h): two views
 # and each alone, MI/CC/GC, light field and ray cast; run_detector_benchmarks.sh runs it.
-add_executable(lfdrrDetectorBenchmark lfdrrDetectorBenchmark.cxx)
-target_link_libraries(lfdrrDetectorBenchmark PRIVATE LightFieldDRR)
+find_package(CLI11 REQUIRED)
+add_executable(lfdrrDetectorBenchmark lfdrrDetectorBenchmark.cxx lfdrrDetectorBenchmarkRuns.cxx)
+target_link_libraries(lfdrrDetectorBenchmark PRIVATE LightFieldDRR CLI11::CLI11)
 target_compile_definitions(lfdrrDetectorBenchmark PRIVATE LFDRR_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")

@@ -139,15 +139,15 @@ public:
     Record
   };
 
-  /** Chooses how a case renders and compares: `method` "lf" (the light field) keeps the views' slabs and no CT,
-   * "rc" (the ray cast) drops the slabs and casts through `ct`, "lfc" keeps both (the light field corrected by ray
-   * casts; RadiographRegistrationEnums::FromShortName); `metric` "mi", "cc", "gc" or two joined by '+'
-   * (RadiographRegistration::ParseMetricName) sets the settings' similarities. Throws for other names. */
   /** A comma-separated list of metric names (RadiographRegistration::ParseMetricName: a registered measure, or two
    * joined by '+'); throws "'<name>' is not one of the choices (...)" for one that is not. */
   static std::vector<std::string>
   ParseMetricList(const std::string & list);
 
+  /** Chooses how a case renders and compares: `method` "lf" (the light field) keeps the views' slabs and no CT,
+   * "rc" (the ray cast) drops the slabs and casts through `ct`, "lfc" keeps both (the light field corrected by ray
+   * casts; RadiographRegistrationEnums::FromShortName); `metric` "mi", "cc", "gc" or two joined by '+'
+   * (RadiographRegistration::ParseMetricName) sets the settings' similarities. Throws for other names. */
   static void
   SetMethodAndMetric(Case & experimentCase, const std::string & method, const std::string & metric,
                      const CTImageType * ct);
@@ -177,6 +177,18 @@ public:
   RegisterPlan(const Plan & plan, const std::vector<RadiographRegistration::View> & views, const Record & labels,
                const std::vector<Start> & starts, const std::function<void(const Record &)> & done = {},
                Refusals refusals = Refusals::Throw);
+
+  /** A registration's outcome in one line, for progress: "initial mTRE 4.00 mm, xi 0.53 %, mTRE 0.412 mm, 1.23 s,
+   * 812 DRRs" (the initial mTRE only for a start's record), or "failed: " and its error. */
+  static std::string
+  Summary(const Record & record);
+
+  /** The light field's fidelity: the PSNR (dB, the peak the exact DRR's maximum) of `slab`'s DRRs against exact
+   * ray casts of `ct` (in HU, converted to attenuation as the slab's samples) through `geometry` at each of `poses`,
+   * `threads` threads (0: all); the lowest and the mean. */
+  static std::pair<double, double>
+  LightFieldPSNR(const CTImageType * ct, const ProjectionGeometry * geometry, const LightSlab * slab,
+                 const std::vector<PoseType> & poses, int threads);
 
   /** The protocol's trials of the records: initial and final mTRE, seconds, DRRs; a refused registration has an
    * infinite final mTRE (it failed). */
@@ -242,6 +254,11 @@ public:
   /** One Markdown table: the headers, the separator line, a row per group. */
   static void
   WriteMarkdown(std::ostream & out, const std::vector<Group> & groups, const std::vector<TableColumn> & columns);
+
+  /** The capture range of each group: a heading "### radiographs, views, metric, method: n starts (k refused),
+   * median time t s" and the protocol's table of the bins of its trials (MakeTrials: a refused start failed). */
+  static void
+  WriteCaptureRange(std::ostream & out, const CaptureRangeProtocol & protocol, const std::vector<Group> & groups);
 
   /** What a CSV column holds of a record. Exact and Found are six columns, whose headers are the column's header
    * followed by tx, ty, tz, rx, ry, rz; Similarity, I0, Borders and Error are quoted. Numbers are written with 9

@@ -19,6 +19,7 @@
 #include "itkSimilarityMeasure.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkPoseErrorMeasures.h"
+#include "itkLightFieldImageFilter.h"
 #include "itkRayCastDRRImageFilter.h"
 
 #include <algorithm>
@@ -370,6 +371,55 @@ RegistrationExperiment::RenderRadiographs(const CTImageType *                   
   return radiographs;
 }
 
+std::pair<double, double>
+RegistrationExperiment::LightFieldPSNR(const CTImageType * ct, const ProjectionGeometry * geometry,
+                                       const LightSlab * slab, const std::vector<PoseType> & poses, int threads)
+{
+  using RadiographType = RadiographRegistration::RadiographType;
+  auto rayCast = RayCastDRRImageFilter<CTImageType, RadiographType>::New();
+  rayCast->SetInput(ct);
+  rayCast->SetGeometry(geometry);
+  rayCast->ConvertHUToAttenuationOn(); // as the slab's samples
+  rayCast->SetNumberOfThreads(threads);
+  auto field = LightFieldImageFilter<RadiographType>::New();
+  field->SetInput(slab);
+  field->SetGeometry(geometry);
+  field->SetNumberOfThreads(threads);
+  double lowest = std::numeric_limits<double>::infinity(), sum = 0.0;
+  for (const auto & pose : poses)
+  {
+    rayCast->SetPose(pose);
+    field->SetPose(pose);
+    rayCast->Update();
+    field->Update();
+    const float * a = rayCast->GetOutput()->GetBufferPointer();
+    const float * b = field->GetOutput()->GetBufferPointer();
+    const auto    n = rayCast->GetOutput()->GetBufferedRegion().GetNumberOfPixels();
+    double        squares = 0.0, peak = 0.0;
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      squares += (double(a[p]) - b[p]) * (double(a[p]) - b[p]);
+      peak = std::max(peak, double(a[p]));
+    }
+    const double psnr = 20.0 * std::log10(peak / std::sqrt(squares / n));
+    lowest = std::min(lowest, psnr);
+    sum += psnr;
+  }
+  return { lowest, poses.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / poses.size() };
+}
+
+std::string
+RegistrationExperiment::Summary(const Record & r)
+{
+  if (!r.error.empty())
+  {
+    return "failed: " + r.error;
+  }
+  return (std::isnan(r.initialMTRE) ? std::string() : "initial mTRE " + FormatFixed(r.initialMTRE, 2) + " mm, ") +
+         "xi " + FormatFixed(r.xi, 2) + " %, mTRE " + FormatFixed(r.mtre, 3) + " mm, " + FormatFixed(r.seconds, 2) +
+         " s, " + std::to_string(r.evaluations) + " DRRs";
+}
+
 void
 RegistrationExperiment::AddNoise(RadiographRegistration::RadiographType * image, double fraction,
                                  std::mt19937 & generator, std::normal_distribution<double> & normal)
@@ -433,6 +483,25 @@ RegistrationExperiment::Aggregate(const std::vector<Record> & records, GroupOrde
     std::sort(groups.begin(), groups.end(), [](const Group & a, const Group & b) { return a.key < b.key; });
   }
   return groups;
+}
+
+void
+RegistrationExperiment::WriteCaptureRange(std::ostream & out, const CaptureRangeProtocol & protocol,
+                                          const std::vector<Group> & groups)
+{
+  for (const auto & g : groups)
+  {
+    const auto          trials = MakeTrials(g.records);
+    std::vector<double> seconds;
+    for (const auto & t : trials)
+    {
+      seconds.push_back(t.seconds);
+    }
+    out << "\n### " << g.radiographs << ", " << g.views << ", " << g.metric << ", " << g.method << ": "
+        << g.records.size() << " starts" << (g.failed ? " (" + std::to_string(g.failed) + " refused)" : "")
+        << ", median time " << FormatFixed(LightFieldDRRMedian(seconds), 2) << " s\n\n"
+        << protocol.ToMarkdown(protocol.MakeBins(trials));
+  }
 }
 
 void

@@ -20,6 +20,9 @@
 // worked out by hand, and the Markdown and CSV it writes.
 #include "itkRegistrationExperiment.h"
 
+#include "itkAnthropomorphicPhantomImageSource.h"
+#include "itkLightSlabImageFilter.h"
+
 #include "gtest/gtest.h"
 
 #include <algorithm>
@@ -390,4 +393,39 @@ TEST(RegistrationExperiment, RadiographsAndNoise)
   EXPECT_EQ(std::vector<float>(p, p + region.GetNumberOfPixels()),
             std::vector<float>(q, q + region.GetNumberOfPixels()));
   EXPECT_NE(std::vector<float>(p, p + region.GetNumberOfPixels()), before);
+}
+
+TEST(RegistrationExperiment, SummaryIsOneLine)
+{
+  Record r = MakeRecord("lf", "mi", 0.531, 0.4123, 1.234, 812);
+  EXPECT_EQ(Experiment::Summary(r), "xi 0.53 %, mTRE 0.412 mm, 1.23 s, 812 DRRs");
+  r.initialMTRE = 4.0;
+  EXPECT_EQ(Experiment::Summary(r), "initial mTRE 4.00 mm, xi 0.53 %, mTRE 0.412 mm, 1.23 s, 812 DRRs");
+  r.error = "the pose lies outside the slab";
+  EXPECT_EQ(Experiment::Summary(r), "failed: the pose lies outside the slab");
+}
+
+// The light field's PSNR against the exact ray cast: high for a fine slab at poses inside its range, the lowest
+// no more than the mean, and lower for a coarser slab of the same range.
+TEST(RegistrationExperiment, LightFieldPSNRMeasuresTheSlabAgainstTheRayCast)
+{
+  auto phantom = itk::AnthropomorphicPhantomImageSource<Experiment::CTImageType>::New();
+  phantom->SetSize(32);
+  phantom->Update();
+  const auto geometry = MakeGeometry(0);
+  const auto poses = Experiment::SamplePoses(3, 4, { { 4, 4, 4, 2, 2, 2 } });
+  auto       psnr = [&](unsigned int focal, unsigned int image) {
+    auto slabGeometry = itk::LightSlabGeometry::New();
+    slabGeometry->Fit(*geometry, phantom->GetOutput(), { { 5, 5, 5, 3, 3, 3 } }, focal, focal, image, image);
+    auto filter = itk::LightSlabImageFilter<Experiment::CTImageType>::New();
+    filter->SetInput(phantom->GetOutput());
+    filter->SetSlabGeometry(slabGeometry);
+    filter->Update();
+    return Experiment::LightFieldPSNR(phantom->GetOutput(), geometry, filter->GetSlab(), poses, 1);
+  };
+  const auto fine = psnr(16, 64);
+  const auto coarse = psnr(2, 16);
+  EXPECT_LE(fine.first, fine.second);
+  EXPECT_GT(fine.first, 25.0) << "dB";
+  EXPECT_LT(coarse.second, fine.second) << "dB";
 }

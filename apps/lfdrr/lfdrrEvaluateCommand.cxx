@@ -277,12 +277,9 @@ AddEvaluateCommand(CLI::App & app)
     plan.common.settings.numberOfCorrections = o->corrections;
     plan.common.poseGeometry = geometries[0];
     plan.common.targets = points;
-    auto progress = [&o, &poses](const Experiment::Record & row) {
+    auto progress = [&poses](const Experiment::Record & row) {
       std::cout << "pose " << row.pose + 1 << "/" << poses.size() << " " << row.radiographs << " " << row.views << " "
-                << row.metric << " " << row.method << ": "
-                << (o->starts ? "initial mTRE " + Experiment::FormatFixed(row.initialMTRE, 2) + " mm, " : "") << "xi "
-                << std::fixed << std::setprecision(2) << row.xi << " %, mTRE " << row.mtre << " mm, " << row.seconds
-                << " s" << std::endl;
+                << row.metric << " " << row.method << ": " << Experiment::Summary(row) << std::endl;
     };
     std::normal_distribution<double> gauss(0.0, 1.0);
     std::vector<Experiment::Record>  records;
@@ -347,11 +344,11 @@ AddEvaluateCommand(CLI::App & app)
       md << std::fixed << std::setprecision(0) << "\n## Capture range (van de Kraats et al. 2005): " << o->starts
          << " starts, initial mTRE " << interval[0] << " to " << interval[1] << " mm, around " << poses.size()
          << " true poses\n";
+      Experiment::WriteCaptureRange(md, *protocol, groups);
       for (const auto & g : groups)
       {
-        const auto bins = protocol->MakeBins(Experiment::MakeTrials(g.records));
-        const auto name = g.radiographs + ", " + g.views + ", " + g.metric + ", " + g.method;
-        md << "\n### " << name << "\n\n" << protocol->ToMarkdown(bins);
+        const auto        bins = protocol->MakeBins(Experiment::MakeTrials(g.records));
+        const std::string name = g.radiographs + ", " + g.views + ", " + g.metric + ", " + g.method;
         CaptureRangeCurve curve{ name, {}, {}, {} };
         for (const auto & bin : bins)
         {
