@@ -19,6 +19,7 @@
 #define itkRTImageFile_h
 
 #include "LightFieldDRRExport.h"
+#include "itkDICOMFileCheck.h"
 #include "itkImage.h"
 #include "itkProjectionGeometry.h"
 
@@ -97,6 +98,19 @@ public:
   static Radiograph
   ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry = nullptr,
                  const ProjectionGeometry::PointType * isocenter = nullptr);
+
+  /** The values of the one-frame grey-level DICOM image at `path`, the Modality LUT applied (stored value x Rescale
+   * Slope + Rescale Intercept, PS3.3 C.11.1), after DICOMFileCheck::Check(), read with plain C++ and not with GDCM.
+   * MONOCHROME1 and MONOCHROME2 give the same values: the Photometric Interpretation says how a display shows the
+   * values (MONOCHROME1: larger values darker), not what they are, so the values are not inverted (ITK's
+   * GDCMImageIO inverts MONOCHROME1's stored values before the rescale). Spacing 1, origin 0: the geometry is
+   * elsewhere. Throws one line naming the file and the element. */
+  static Image<float, 2>::Pointer
+  ReadPixels(const std::string & path);
+
+  /** As ReadPixels(path), for a file DICOMFileCheck::Check() has just described as `info`. */
+  static Image<float, 2>::Pointer
+  ReadPixels(const std::string & path, const DICOMFileCheck::Info & info);
 
   /** The one radiograph type of several DICOM views: `given` where it is not empty (the user's choice wins), else
    * the views' own, which must agree (throws, naming the view, where they do not). */

@@ -4,6 +4,7 @@ set(LightFieldDRR_SRCS
     itkAtomicFileWriter.cxx
     itkRTImageFile.cxx
     itkCTVolumeReader.cxx
+    itkDICOMFileCheck.cxx
     itkRadiographReader.cxx
     itkProjectionGeometry.cxx
     itkPlastimatchProjector.cxx

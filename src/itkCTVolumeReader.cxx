@@ -16,20 +16,52 @@
  *
  *=========================================================================*/
 #include "itkCTVolumeReader.h"
+#include "itkDICOMFileCheck.h"
 #include "itkGDCMImageIO.h"
 #include "itkGDCMSeriesFileNames.h"
 #include "itkImageFileChecks.h"
 #include "itkImageFileReader.h"
 #include "itkImageSeriesReader.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itkRTImageFile.h"
 
 #include <itksys/SystemTools.hxx>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <map>
 
 namespace itk
 {
+namespace
+{
+// The file name of a path, its folder removed.
+std::string
+BaseName(const std::string & path)
+{
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// Slice k of `image` replaced by the values of the MONOCHROME1 file `path` as the module reads them (the Modality
+// LUT of the stored values, not inverted: RTImageFile::ReadPixels()), where ITK's GDCMImageIO inverted them.
+void
+ReplaceSlice(CTVolumeReader::ImageType * image, std::size_t k, const std::string & path,
+             const DICOMFileCheck::Info & info)
+{
+  const auto   slice = RTImageFile::ReadPixels(path, info);
+  const auto & size = image->GetBufferedRegion().GetSize();
+  const auto   n = slice->GetBufferedRegion().GetNumberOfPixels();
+  if (k >= size[2] || n != size[0] * size[1])
+  {
+    lfdrrExceptionMacro(path << ": the slice is " << info.columns << "x" << info.rows << " pixels but the CT's slices "
+                             << size[0] << "x" << size[1]);
+  }
+  std::memcpy(image->GetBufferPointer() + k * n, slice->GetBufferPointer(), n * sizeof(float));
+}
+} // namespace
+
 CTVolumeReader::ImageType::Pointer
 CTVolumeReader::Read(const std::string & path)
 {
@@ -43,21 +75,56 @@ CTVolumeReader::Read(const std::string & path)
     if (itksys::SystemTools::FileIsDirectory(path))
     {
       auto names = GDCMSeriesFileNames::New();
+      // Every file is checked before GDCM's scanner parses it (a cut slice made GDCM assert and end the process).
+      std::map<std::string, DICOMFileCheck::Info> checked;
+      for (const auto & file : DICOMFileCheck::CheckFolder(path))
+      {
+        checked[BaseName(file.first)] = file.second;
+      }
+      DICOMFileCheck::QuietGDCM quiet;
       names->SetDirectory(path);
       const auto & uids = names->GetSeriesUIDs();
       if (uids.empty())
       {
         lfdrrExceptionMacro(path << ": no DICOM series in this folder");
       }
+      const auto files = names->GetFileNames(uids.front());
+      for (const auto & file : files)
+      {
+        const auto found = checked.find(BaseName(file));
+        if (found == checked.end())
+        {
+          lfdrrExceptionMacro(file << ": a file of the series that was not checked (the folder changed?)");
+        }
+        if (!found->second.hasPixelData)
+        {
+          lfdrrExceptionMacro(file << ": Pixel Data (7fe0,0010) is missing: the DICOM file holds no image");
+        }
+      }
       auto reader = ImageSeriesReader<ImageType>::New();
       reader->SetImageIO(GDCMImageIO::New());
-      reader->SetFileNames(names->GetFileNames(uids.front()));
+      reader->SetFileNames(files);
       reader->Update();
       image = reader->GetOutput();
+      for (std::size_t k = 0; k < files.size(); ++k)
+      {
+        const auto & info = checked[BaseName(files[k])];
+        if (info.photometric == "MONOCHROME1")
+        {
+          ReplaceSlice(image, k, files[k], info);
+        }
+      }
     }
     else
     {
       ImageFileChecks::CheckReadableFile(path, "file or folder");
+      DICOMFileCheck::Info      dicom;
+      const bool                isDICOM = RTImageFile::IsDICOM(path);
+      DICOMFileCheck::QuietGDCM quiet;
+      if (isDICOM)
+      {
+        dicom = DICOMFileCheck::Check(path); // before GDCM parses it
+      }
       const auto io = ImageFileChecks::CreateReadImageIO(path);
       if (io->GetNumberOfDimensions() != 3)
       {
@@ -81,6 +148,10 @@ CTVolumeReader::Read(const std::string & path)
       reader->SetFileName(path);
       reader->Update();
       image = reader->GetOutput();
+      if (isDICOM && dicom.photometric == "MONOCHROME1")
+      {
+        ReplaceSlice(image, 0, path, dicom);
+      }
     }
   }
   catch (const ExceptionObject & e)

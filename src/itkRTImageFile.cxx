@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkRTImageFile.h"
+#include "itkDICOMFileCheck.h"
 #include "itkLightFieldDRRCommon.h"
 
 #include "itkGDCMSeriesFileNames.h"
@@ -35,6 +36,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <vector>
 
 namespace itk
@@ -147,10 +149,12 @@ const IdentityTag IdentityTags[] = {
 RTImageFile::Identity
 RTImageFile::ReadIdentity(const std::string & ctPath)
 {
-  Identity    id;
-  std::string file = ctPath;
+  Identity                  id;
+  std::string               file = ctPath;
+  DICOMFileCheck::QuietGDCM quiet;
   if (itksys::SystemTools::FileIsDirectory(ctPath))
   {
+    DICOMFileCheck::CheckFolder(ctPath); // GDCM's scanner parses every file of the folder
     auto names = GDCMSeriesFileNames::New();
     names->SetUseSeriesDetails(false);
     names->SetDirectory(ctPath);
@@ -166,11 +170,16 @@ RTImageFile::ReadIdentity(const std::string & ctPath)
     }
     file = files.front();
   }
+  if (!IsDICOM(file))
+  {
+    return id; // not DICOM: a CT in another format has no identity to carry over
+  }
+  DICOMFileCheck::Check(file, false);
   gdcm::Reader reader;
   reader.SetFileName(file.c_str());
   if (!reader.Read())
   {
-    return id; // not DICOM: a CT in another format has no identity to carry over
+    lfdrrExceptionMacro(file << ": GDCM cannot read this DICOM file");
   }
   const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
   for (const auto & field : IdentityTags)
@@ -239,14 +248,26 @@ UnsignedShort(const gdcm::DataSet & ds, const gdcm::Tag & tag)
   return value;
 }
 
+// The data set of a DICOM image file, checked by DICOMFileCheck before GDCM parses it (GDCM asserts on a cut or
+// damaged file and so ends the process); `info` gets what the check found.
 gdcm::DataSet
-ReadDataSet(const std::string & path)
+ReadDataSet(const std::string & path, DICOMFileCheck::Info * info = nullptr)
 {
-  gdcm::Reader reader;
-  reader.SetFileName(path.c_str());
-  if (!RTImageFile::IsDICOM(path) || !reader.Read())
+  if (!RTImageFile::IsDICOM(path))
   {
     lfdrrExceptionMacro(path << ": not a DICOM file");
+  }
+  const DICOMFileCheck::Info found = DICOMFileCheck::Check(path);
+  if (info)
+  {
+    *info = found;
+  }
+  DICOMFileCheck::QuietGDCM quiet;
+  gdcm::Reader              reader;
+  reader.SetFileName(path.c_str());
+  if (!reader.Read())
+  {
+    lfdrrExceptionMacro(path << ": GDCM cannot read this DICOM file");
   }
   return reader.GetFile().GetDataSet();
 }
@@ -380,8 +401,9 @@ RTImageFile::Radiograph
 RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry * geometry,
                             const ProjectionGeometry::PointType * isocenter)
 {
-  Radiograph          out;
-  const gdcm::DataSet ds = ReadDataSet(path);
+  Radiograph           out;
+  DICOMFileCheck::Info info;
+  const gdcm::DataSet  ds = ReadDataSet(path, &info);
   CheckOneImage(ds, path);
   if (geometry)
   {
@@ -403,12 +425,17 @@ RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry *
     }
     sign = value < 0 ? -1 : 1;
   }
+  if (relationship.empty() && sign < 0)
+  {
+    lfdrrExceptionMacro(path << ": Pixel Intensity Relationship (0028,1040) is missing but its Sign (0028,1041) is "
+                                "-1; without LIN or LOG the values' meaning is unknown");
+  }
   if (relationship == "LIN" || relationship.empty())
   {
     if (sign < 0)
     {
-      lfdrrExceptionMacro(path << ": Pixel Intensity Relationship LIN with sign -1 (inverted intensities) is not "
-                                  "handled");
+      lfdrrExceptionMacro(path << ": Pixel Intensity Relationship (0028,1040) LIN with sign -1 (inverted "
+                                  "intensities) is not handled");
     }
     out.type = "intensity";
   }
@@ -421,14 +448,81 @@ RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry *
     lfdrrExceptionMacro(path << ": Pixel Intensity Relationship (0028,1040) " << relationship
                              << " is neither LIN nor LOG");
   }
-  // ITK's GDCM reader applies the Modality LUT (Rescale Slope and Intercept).
-  out.image = itk::ReadImage<Image<float, 2>>(path);
+  // The Modality LUT's values, read without GDCM (MONOCHROME1 as MONOCHROME2: see ReadPixels()).
+  out.image = ReadPixels(path, info);
+  out.image->SetSpacing(out.geometry->GetDetectorSpacing());
   if (out.type == "line-integral" && sign > 0)
   {
     float * v = out.image->GetBufferPointer();
     std::transform(v, v + out.image->GetBufferedRegion().GetNumberOfPixels(), v, [](float x) { return -x; });
   }
   return out;
+}
+
+Image<float, 2>::Pointer
+RTImageFile::ReadPixels(const std::string & path)
+{
+  if (!IsDICOM(path))
+  {
+    lfdrrExceptionMacro(path << ": not a DICOM file");
+  }
+  return ReadPixels(path, DICOMFileCheck::Check(path));
+}
+
+Image<float, 2>::Pointer
+RTImageFile::ReadPixels(const std::string & path, const DICOMFileCheck::Info & info)
+{
+  using ImageType = Image<float, 2>;
+  const std::size_t bytesPerSample = info.bitsAllocated / 8;
+  const std::size_t n = static_cast<std::size_t>(info.rows) * info.columns;
+  if (!info.hasPixelData || info.samplesPerPixel != 1 || info.frames != 1 ||
+      (bytesPerSample != 1 && bytesPerSample != 2 && bytesPerSample != 4) ||
+      info.pixelDataLength < n * bytesPerSample || info.pixelDataOffset + n * bytesPerSample > info.fileSize)
+  {
+    lfdrrExceptionMacro(path << ": not a one-frame grey-level image as DICOMFileCheck describes it");
+  }
+  std::vector<unsigned char> bytes(n * bytesPerSample);
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(static_cast<std::streamoff>(info.pixelDataOffset));
+    if (!in.read(reinterpret_cast<char *>(bytes.data()), static_cast<std::streamsize>(bytes.size())))
+    {
+      lfdrrExceptionMacro(path << ": Pixel Data (7fe0,0010) cannot be read (the file changed while being read?)");
+    }
+  }
+  auto                  image = ImageType::New();
+  ImageType::SizeType   size = { { info.columns, info.rows } };
+  ImageType::RegionType region(size);
+  image->SetRegions(region);
+  image->Allocate();
+  float *             out = image->GetBufferPointer();
+  const unsigned int  bits = info.bitsStored;
+  const std::uint64_t mask = bits >= 32 ? 0xFFFFFFFFull : ((std::uint64_t{ 1 } << bits) - 1);
+  const bool          isSigned = info.pixelRepresentation == 1;
+  const double        slope = info.rescaleSlope;
+  const double        intercept = info.rescaleIntercept;
+  constexpr double    largest = std::numeric_limits<float>::max();
+  bool                finite = true;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    std::uint64_t raw = 0;
+    for (std::size_t b = 0; b < bytesPerSample; ++b)
+    {
+      raw |= static_cast<std::uint64_t>(bytes[k * bytesPerSample + b]) << (8 * b); // little endian
+    }
+    raw &= mask; // the bits above High Bit are not the pixel's (PS3.5 8.1.1)
+    const double stored = isSigned && ((raw >> (bits - 1)) & 1u) ? static_cast<double>(raw) - std::ldexp(1.0, bits)
+                                                                 : static_cast<double>(raw);
+    const double value = stored * slope + intercept;
+    finite = finite && std::abs(value) <= largest;
+    out[k] = static_cast<float>(value);
+  }
+  if (!finite)
+  {
+    lfdrrExceptionMacro(path << ": Rescale Slope (0028,1053) " << slope << " and Rescale Intercept (0028,1052) "
+                             << intercept << " give values beyond the range of a float");
+  }
+  return image;
 }
 
 std::string

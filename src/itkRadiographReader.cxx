@@ -62,6 +62,10 @@ RadiographReader::ReadImage2D(const std::string & path, const std::string & what
   ImageFileChecks::CheckReadableFile(path, what + " file");
   try
   {
+    if (RTImageFile::IsDICOM(path))
+    {
+      return RTImageFile::ReadPixels(path); // checked before GDCM could assert, read without it
+    }
     const auto io = ImageFileChecks::CreateReadImageIO(path);
     const bool flat3D = io->GetNumberOfDimensions() == 3 && io->GetDimensions(2) == 1;
     if (io->GetNumberOfDimensions() != 2 && !flat3D)

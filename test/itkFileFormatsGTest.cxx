@@ -19,6 +19,8 @@
 // what ITK's GDCMImageIO reads of them, memory-mapped files (MappedFile) against the bytes written and a cut
 // made with truncate(2), and radiographs (RadiographReader) written by ITK's own writers, good and bad.
 #include "itkAtomicFileWriter.h"
+#include "itkCTVolumeReader.h"
+#include "itkDICOMFileCheck.h"
 #include "itkGDCMImageIO.h"
 #include "itkImageFileReader.h"
 #include "itkImageFileWriter.h"
@@ -31,6 +33,7 @@
 #include "../src/itkMappedFile.h"
 
 #include "gdcmReader.h"
+#include "gdcmTrace.h"
 #include "gdcmWriter.h"
 
 #include <algorithm>
@@ -615,7 +618,9 @@ TEST(RTImageFile, FilesThatAreNotRTImagesItReadsAreRefusedInOneLineNamingThem)
     { "receptor.dcm",
       "X-Ray Image Receptor Angle",
       [](gdcm::DataSet & ds) { SetText(ds, 0x3002, 0x000E, gdcm::VR::DS, "5"); } },
-    { "word.dcm", "is not a number", [](gdcm::DataSet & ds) { SetText(ds, 0x3002, 0x0026, gdcm::VR::DS, "far"); } },
+    { "word.dcm",
+      "RT Image SID (3002,0026) holds 'far', not a DS value",
+      [](gdcm::DataSet & ds) { SetText(ds, 0x3002, 0x0026, gdcm::VR::DS, "far"); } },
     { "inside.dcm", "impossible", [](gdcm::DataSet & ds) { SetText(ds, 0x3002, 0x0026, gdcm::VR::DS, "800"); } },
   };
   std::vector<std::string> made = { text, secondary, good };
@@ -644,9 +649,9 @@ TEST(RTImageFile, FilesThatAreNotRTImagesItReadsAreRefusedInOneLineNamingThem)
   }
 }
 
-// Disabled until damaged DICOM files are refused before GDCM parses them: today GDCM's own assertion ends the
-// process on a file cut in its data set, and a file cut in its Pixel Data reads without an error.
-TEST(RTImageFile, DISABLED_ACutFileIsRefusedInOneLineAndTheProcessGoesOn)
+// DICOMFileCheck refuses a damaged file before GDCM parses it: GDCM's own assertion ended the process on a file cut
+// in its data set, and a file cut in its Pixel Data read without an error.
+TEST(RTImageFile, ACutFileIsRefusedInOneLineAndTheProcessGoesOn)
 {
   // A file cut short (a copy interrupted, a full disk): in its File Meta Information, in its data set, in its
   // Pixel Data. Each read runs in a child process (a death test's), which must end normally with a refusal that
@@ -695,6 +700,509 @@ TEST(RTImageFile, CommonTypeIsTheUsersElseTheViewsOwnWhichMustAgree)
   const std::string message = Refusal([&] { RTImageFile::CommonType({ lineIntegral, lineIntegral, intensity }, ""); });
   EXPECT_NE(message.find("view 3 holds intensity values but an earlier view line-integral values"), std::string::npos)
     << message;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// DICOMFileCheck
+
+namespace
+{
+using itk::DICOMFileCheck;
+
+// A DICOM Part-10 file written byte by byte, so that it can be anything: the preamble, the File Meta Information
+// (explicit VR little endian, its group length right) and the data set in the transfer syntax given.
+class RawDICOM
+{
+public:
+  explicit RawDICOM(bool explicitVR = true, std::string ts = "")
+    : m_Explicit(explicitVR)
+    , m_TS(ts.empty() ? (explicitVR ? "1.2.840.10008.1.2.1" : "1.2.840.10008.1.2") : ts)
+  {}
+
+  // An element; `vr` is written in explicit VR only; `length` overrides the value's length (0xFFFFFFFF: undefined).
+  RawDICOM &
+  Add(uint16_t group, uint16_t element, const std::string & vr, const std::string & value, int64_t length = -1)
+  {
+    Tag(m_Data, group, element);
+    const uint32_t n = length >= 0 ? static_cast<uint32_t>(length) : static_cast<uint32_t>(value.size());
+    if (m_Explicit)
+    {
+      m_Data += vr;
+      if (IsLong(vr))
+      {
+        m_Data += std::string(2, '\0');
+        U32(m_Data, n);
+      }
+      else
+      {
+        U16(m_Data, static_cast<uint16_t>(n));
+      }
+    }
+    else
+    {
+      U32(m_Data, n);
+    }
+    m_Data += value;
+    return *this;
+  }
+  // Raw bytes (items, delimiters) as they are.
+  RawDICOM &
+  Bytes(const std::string & bytes)
+  {
+    m_Data += bytes;
+    return *this;
+  }
+  static std::string
+  US(uint16_t v)
+  {
+    std::string s;
+    U16(s, v);
+    return s;
+  }
+  static std::string
+  Item(uint32_t length = 0xFFFFFFFFu)
+  {
+    std::string s;
+    Tag(s, 0xFFFE, 0xE000);
+    U32(s, length);
+    return s;
+  }
+  static std::string
+  Delimiter(uint16_t element) // 0xE00D: item, 0xE0DD: sequence
+  {
+    std::string s;
+    Tag(s, 0xFFFE, element);
+    U32(s, 0);
+    return s;
+  }
+  // A minimal image: Rows x Columns 16-bit unsigned MONOCHROME2, its pixels `pixelBytes` long (the right length
+  // when negative), with the descriptive elements changed by `spp`, `photometric`, `frames`.
+  static RawDICOM
+  Image(bool explicitVR, uint16_t rows, uint16_t columns, int64_t pixelBytes = -1, uint16_t spp = 1,
+        const std::string & photometric = "MONOCHROME2", const std::string & frames = "",
+        const std::string & slope = "", const std::string & rowsVR = "US")
+  {
+    RawDICOM d(explicitVR);
+    d.Add(0x0008, 0x0016, "UI", std::string("1.2.840.10008.5.1.4.1.1.7") + '\0'); // Secondary Capture
+    d.Add(0x0028, 0x0002, "US", US(spp));
+    d.Add(0x0028, 0x0004, "CS", photometric.size() % 2 ? photometric + ' ' : photometric);
+    if (!frames.empty())
+    {
+      d.Add(0x0028, 0x0008, "IS", frames.size() % 2 ? frames + ' ' : frames);
+    }
+    if (rowsVR == "US")
+    {
+      d.Add(0x0028, 0x0010, "US", US(rows));
+    }
+    else
+    {
+      const std::string text = std::to_string(rows);
+      d.Add(0x0028, 0x0010, rowsVR, text.size() % 2 ? text + ' ' : text);
+    }
+    d.Add(0x0028, 0x0011, "US", US(columns));
+    d.Add(0x0028, 0x0100, "US", US(16));
+    d.Add(0x0028, 0x0101, "US", US(16));
+    d.Add(0x0028, 0x0102, "US", US(15));
+    d.Add(0x0028, 0x0103, "US", US(0));
+    if (!slope.empty())
+    {
+      d.Add(0x0028, 0x1052, "DS", "0 ");
+      d.Add(0x0028, 0x1053, "DS", slope.size() % 2 ? slope + ' ' : slope);
+    }
+    const int64_t n =
+      pixelBytes >= 0 ? pixelBytes : int64_t{ 2 } * rows * columns * spp * (frames.empty() ? 1 : std::stoi(frames));
+    std::string pixels(static_cast<std::size_t>(n), '\0');
+    for (std::size_t k = 0; k < pixels.size(); ++k)
+    {
+      pixels[k] = static_cast<char>(k * 7 % 251);
+    }
+    d.Add(0x7FE0, 0x0010, "OW", pixels);
+    return d;
+  }
+
+  std::vector<char>
+  File() const
+  {
+    std::string meta;
+    Tag(meta, 0x0002, 0x0001);
+    meta += "OB";
+    meta += std::string(2, '\0');
+    U32(meta, 2);
+    meta += std::string("\0\1", 2);
+    std::string ts = m_TS.size() % 2 ? m_TS + '\0' : m_TS;
+    Tag(meta, 0x0002, 0x0010);
+    meta += "UI";
+    U16(meta, static_cast<uint16_t>(ts.size()));
+    meta += ts;
+    std::string out(128, '\0');
+    out += "DICM";
+    Tag(out, 0x0002, 0x0000);
+    out += "UL";
+    U16(out, 4);
+    U32(out, static_cast<uint32_t>(meta.size()));
+    out += meta + m_Data;
+    return std::vector<char>(out.begin(), out.end());
+  }
+
+  void
+  Write(const std::string & path) const
+  {
+    WriteBytes(path, File());
+  }
+
+private:
+  static bool
+  IsLong(const std::string & vr)
+  {
+    return vr == "OB" || vr == "OW" || vr == "SQ" || vr == "UN" || vr == "UT" || vr == "OF" || vr == "OD";
+  }
+  static void
+  U16(std::string & s, uint16_t v)
+  {
+    s += static_cast<char>(v & 0xFF);
+    s += static_cast<char>(v >> 8);
+  }
+  static void
+  U32(std::string & s, uint32_t v)
+  {
+    U16(s, static_cast<uint16_t>(v & 0xFFFF));
+    U16(s, static_cast<uint16_t>(v >> 16));
+  }
+  static void
+  Tag(std::string & s, uint16_t group, uint16_t element)
+  {
+    U16(s, group);
+    U16(s, element);
+  }
+
+  bool        m_Explicit;
+  std::string m_TS;
+  std::string m_Data;
+};
+
+std::vector<char>
+FileBytes(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<char>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// What Check() says of a file: empty when it passes.
+std::string
+CheckRefusal(const std::string & path)
+{
+  return Refusal([&] { DICOMFileCheck::Check(path); });
+}
+} // namespace
+
+TEST(DICOMFileCheck, ARTImageOfTheModuleAndHandWrittenImagesAreDescribed)
+{
+  const std::string path = Fresh("check_good.dcm");
+  RTImageFile::Write(MakeDRR(), *MakeGeometry(33.5), path, RTImageFile::Identity{});
+  const auto info = DICOMFileCheck::Check(path);
+  EXPECT_EQ(info.transferSyntax, "1.2.840.10008.1.2.1");
+  EXPECT_TRUE(info.explicitVR);
+  EXPECT_EQ(info.sopClassUID, "1.2.840.10008.5.1.4.1.1.481.1");
+  EXPECT_EQ(info.rows, Rows);
+  EXPECT_EQ(info.columns, Columns);
+  EXPECT_EQ(info.bitsAllocated, 16u);
+  EXPECT_EQ(info.bitsStored, 16u);
+  EXPECT_EQ(info.samplesPerPixel, 1u);
+  EXPECT_EQ(info.frames, 1u);
+  EXPECT_EQ(info.photometric, "MONOCHROME2");
+  EXPECT_TRUE(info.hasPixelData);
+  EXPECT_EQ(info.pixelDataLength, 2u * Rows * Columns);
+  EXPECT_EQ(info.pixelDataOffset + info.pixelDataLength, info.fileSize); // Pixel Data is the last element
+  const auto   itkImage = ReadWithITK(path);
+  const auto & d = itkImage->GetMetaDataDictionary();
+  EXPECT_EQ(info.rescaleSlope, std::stod(TagOf(d, "0028|1053")));
+  EXPECT_EQ(info.rescaleIntercept, std::stod(TagOf(d, "0028|1052")));
+
+  // Hand-written files in both syntaxes, with sequences of defined and undefined length, nested, in the data set.
+  for (const bool explicitVR : { true, false })
+  {
+    RawDICOM          d2 = RawDICOM::Image(explicitVR, 3, 5);
+    const std::string file = Fresh(explicitVR ? "check_explicit.dcm" : "check_implicit.dcm");
+    d2.Write(file);
+    const auto raw = DICOMFileCheck::Check(file);
+    EXPECT_EQ(raw.explicitVR, explicitVR);
+    EXPECT_EQ(raw.rows, 3u);
+    EXPECT_EQ(raw.columns, 5u);
+    EXPECT_EQ(raw.pixelDataLength, 30u);
+    EXPECT_EQ(raw.rescaleSlope, 1.0);
+    EXPECT_EQ(raw.rescaleIntercept, 0.0);
+    std::remove(file.c_str());
+  }
+  RawDICOM    nested(true);
+  std::string inner = RawDICOM::Item();
+  nested.Add(0x0008, 0x1140, "SQ", "", 0xFFFFFFFF)
+    .Bytes(RawDICOM::Item())
+    .Add(0x0008, 0x1150, "UI", "1.2 ")
+    .Add(0x0008, 0x1199, "SQ", "", 0xFFFFFFFF)
+    .Bytes(RawDICOM::Item(10))
+    .Add(0x0008, 0x1155, "UI", "12")
+    .Bytes(RawDICOM::Delimiter(0xE0DD))
+    .Bytes(RawDICOM::Delimiter(0xE00D))
+    .Bytes(RawDICOM::Delimiter(0xE0DD));
+  const std::string nestedFile = Fresh("check_nested.dcm");
+  nested.Write(nestedFile);
+  EXPECT_FALSE(DICOMFileCheck::Check(nestedFile, false).hasPixelData);
+  ExpectRefusedNaming(CheckRefusal(nestedFile), nestedFile, "Pixel Data (7fe0,0010) is missing");
+  std::remove(nestedFile.c_str());
+  std::remove(path.c_str());
+}
+
+TEST(DICOMFileCheck, AFileCutAnywhereIsRefusedInOneLineNamingTheFile)
+{
+  const std::string good = Fresh("check_cut_source.dcm");
+  RTImageFile::Write(MakeDRR(), *MakeGeometry(0), good, RTImageFile::Identity{});
+  const std::vector<char> bytes = FileBytes(good);
+  ASSERT_GT(bytes.size(), 4000u);
+  const std::string cut = Fresh("check_cut.dcm");
+  // Every length from 0 to 1200 bytes (the preamble, the File Meta Information, the data set's headers and
+  // values), then every 13th and the last three (the Pixel Data).
+  std::size_t refused = 0, tried = 0;
+  for (std::size_t length = 0; length < bytes.size(); length += (length < 1200 || length + 3 >= bytes.size()) ? 1 : 13)
+  {
+    ++tried;
+    WriteBytes(cut, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(length)));
+    const std::string message = CheckRefusal(cut);
+    ASSERT_FALSE(message.empty()) << "cut to " << length << " of " << bytes.size() << " bytes: accepted";
+    ASSERT_EQ(message.rfind(cut + ": ", 0), 0u) << message;
+    ASSERT_EQ(message.find('\n'), std::string::npos) << message;
+    ++refused;
+  }
+  EXPECT_EQ(refused, tried);
+  EXPECT_GT(tried, 1400u);
+  // The messages name what is cut.
+  auto at = [&](std::size_t length) {
+    WriteBytes(cut, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(length)));
+    return CheckRefusal(cut);
+  };
+  ExpectRefusedNaming(at(100), cut, "not a DICOM file");
+  ExpectRefusedNaming(at(132), cut, "File Meta Information Group Length (0002,0000) is cut");
+  ExpectRefusedNaming(at(200), cut, "File Meta Information Group Length (0002,0000) is");
+  ExpectRefusedNaming(at(400), cut, "(cut?)");
+  ExpectRefusedNaming(
+    at(bytes.size() - 1000), cut, "Pixel Data (7fe0,0010) is 3840 bytes long but the file holds only");
+  ExpectRefusedNaming(at(bytes.size() - 1), cut, "Pixel Data (7fe0,0010)");
+  std::remove(cut.c_str());
+  std::remove(good.c_str());
+}
+
+TEST(DICOMFileCheck, ImagesTheModuleCannotReadAsTheyClaimAreRefusedNamingTheElement)
+{
+  struct Case
+  {
+    std::string name, problem;
+    RawDICOM    file;
+  };
+  RawDICOM fd(true);
+  fd.Add(0x3002, 0x0022, "FD", std::string("\0\0\0\0\0\x40\x8f\x40", 8)); // 1000.0 as a binary double
+  RawDICOM implicitFD(false);
+  implicitFD.Add(0x3002, 0x0022, "", std::string("\0\0\0\0\0\x40\x8f\x40", 8));
+  RawDICOM deep(true);
+  for (int k = 0; k < 20; ++k)
+  {
+    deep.Add(0x0008, 0x1140, "SQ", "", 0xFFFFFFFF).Bytes(RawDICOM::Item());
+  }
+  RawDICOM open(true);
+  open.Add(0x0008, 0x1140, "SQ", "", 0xFFFFFFFF).Bytes(RawDICOM::Item()).Add(0x0008, 0x1150, "UI", "12");
+  RawDICOM unordered(true);
+  unordered.Add(0x0028, 0x0010, "US", RawDICOM::US(2)).Add(0x0028, 0x0002, "US", RawDICOM::US(1));
+  RawDICOM badVR(true);
+  badVR.Add(0x0008, 0x0008, "zz", "AB");
+  RawDICOM longInItem(true);
+  longInItem.Add(0x0008, 0x1140, "SQ", "", 0xFFFFFFFF)
+    .Bytes(RawDICOM::Item(12))
+    .Add(0x0008, 0x1150, "UI", "12", 400)
+    .Bytes(RawDICOM::Delimiter(0xE0DD));
+  const std::vector<Case> cases = {
+    { "short", "Pixel Data (7fe0,0010) holds 28 bytes, but Rows x Columns", RawDICOM::Image(true, 3, 5, 28) },
+    { "long", "Pixel Data (7fe0,0010) holds 32 bytes", RawDICOM::Image(true, 3, 5, 32) },
+    { "short_implicit", "Pixel Data (7fe0,0010) holds 20 bytes", RawDICOM::Image(false, 3, 5, 20) },
+    { "rgb", "Samples per Pixel (0028,0002) is 3: a colour image", RawDICOM::Image(true, 3, 5, -1, 3, "RGB") },
+    { "palette",
+      "Photometric Interpretation (0028,0004) is 'PALETTE COLOR'",
+      RawDICOM::Image(true, 3, 5, -1, 1, "PALETTE COLOR") },
+    { "frames",
+      "Number of Frames (0028,0008) is 2: a multi-frame image",
+      RawDICOM::Image(true, 3, 5, -1, 1, "MONOCHROME2", "2") },
+    { "rows_ds",
+      "Rows (0028,0010) is stored as DS; the standard's VR is US",
+      RawDICOM::Image(true, 64, 5, 640, 1, "MONOCHROME2", "", "", "DS") },
+    { "rows_ds_implicit",
+      "Pixel Data (7fe0,0010) holds 640 bytes, but Rows x Columns x Samples per Pixel x Bits "
+      "Allocated / 8 = 13366 x 5",
+      RawDICOM::Image(false, 64, 5, 640, 1, "MONOCHROME2", "", "", "DS") },
+    { "slope_zero",
+      "Rescale Slope (0028,1053) is '0'; a finite, non-zero slope is needed",
+      RawDICOM::Image(true, 3, 5, -1, 1, "MONOCHROME2", "", "0") },
+    { "slope_nan",
+      "Rescale Slope (0028,1053) holds 'NaN",
+      RawDICOM::Image(true, 3, 5, -1, 1, "MONOCHROME2", "", "NaN") },
+    { "slope_inf",
+      "Rescale Slope (0028,1053) holds 'inf",
+      RawDICOM::Image(true, 3, 5, -1, 1, "MONOCHROME2", "", "inf") },
+    { "slope_overflow",
+      "Rescale Slope (0028,1053) is '1e999'",
+      RawDICOM::Image(true, 3, 5, -1, 1, "MONOCHROME2", "", "1e999") },
+    { "huge",
+      "Pixel Data (7fe0,0010) holds 9000 bytes, but Rows x Columns x Samples per Pixel x Bits Allocated / 8 = "
+      "16384 x 16384 x 1 x 2 = 536870912 bytes (cut?)",
+      RawDICOM::Image(true, 16384, 16384, 9000) },
+    { "sad_fd", "Radiation Machine SAD (3002,0022) is stored as FD; the standard's VR is DS", fd },
+    { "sad_binary_implicit", "Radiation Machine SAD (3002,0022) holds '", implicitFD },
+    { "compressed",
+      "Transfer Syntax UID (0002,0010) is 1.2.840.10008.1.2.4.70, compressed",
+      RawDICOM(true, "1.2.840.10008.1.2.4.70") },
+    { "big_endian",
+      "Transfer Syntax UID (0002,0010) is 1.2.840.10008.1.2.2, explicit VR big endian",
+      RawDICOM(true, "1.2.840.10008.1.2.2") },
+    { "deep", "nests sequences more than 16 deep", deep },
+    { "open_sequence", "is not closed", open },
+    { "unordered", "Samples per Pixel (0028,0002) follows (0028,0010): elements out of order", unordered },
+    { "bad_vr", "Image Type (0008,0008) has the VR 'zz', which is not a DICOM VR", badVR },
+    { "long_in_item", "Referenced SOP Class UID (0008,1150) is 400 bytes long but its item holds only 4", longInItem },
+  };
+  for (const auto & c : cases)
+  {
+    const std::string path = Fresh("check_" + c.name + ".dcm");
+    c.file.Write(path);
+    ExpectRefusedNaming(CheckRefusal(path), path, c.problem);
+    std::remove(path.c_str());
+  }
+}
+
+TEST(DICOMFileCheck, RTImagesDamagedInTheirPixelsAreRefusedWithoutAWordFromGDCM)
+{
+  const std::string good = Fresh("check_quiet_source.dcm");
+  RTImageFile::Write(MakeDRR(), *MakeGeometry(0), good, RTImageFile::Identity{});
+  // One pixel row short: the Pixel Data length made 2 x Columns smaller (the element's length field and the file).
+  std::vector<char> bytes = FileBytes(good);
+  const auto        info = DICOMFileCheck::Check(good);
+  const uint32_t    shorter = static_cast<uint32_t>(info.pixelDataLength - 2 * Columns);
+  std::memcpy(bytes.data() + info.pixelDataOffset - 4, &shorter, 4);
+  bytes.resize(bytes.size() - 2 * Columns);
+  const std::string damaged = Fresh("check_quiet.dcm");
+  WriteBytes(damaged, bytes);
+  const bool warnings = gdcm::Trace::GetWarningFlag();
+  ::testing::internal::CaptureStderr();
+  const std::string view = Refusal([&] { RadiographReader::ReadView(damaged, nullptr); });
+  const std::string geometry = Refusal([&] { RTImageFile::ReadGeometry(damaged); });
+  const std::string radiograph = Refusal([&] { RadiographReader::Read(damaged); });
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  for (const auto & message : { view, geometry, radiograph })
+  {
+    ExpectRefusedNaming(message, damaged, "Pixel Data (7fe0,0010) holds 3744 bytes, but Rows x Columns");
+  }
+  EXPECT_EQ(printed, "");
+  EXPECT_EQ(gdcm::Trace::GetWarningFlag(), warnings);
+  // While a good one is read, GDCM and ITK are quiet, and both are as before afterwards.
+  {
+    const bool itkWarnings = itk::Object::GetGlobalWarningDisplay();
+    {
+      DICOMFileCheck::QuietGDCM quiet;
+      EXPECT_FALSE(gdcm::Trace::GetWarningFlag());
+      EXPECT_FALSE(gdcm::Trace::GetErrorFlag());
+      EXPECT_FALSE(itk::Object::GetGlobalWarningDisplay());
+    }
+    EXPECT_EQ(gdcm::Trace::GetWarningFlag(), warnings);
+    EXPECT_EQ(itk::Object::GetGlobalWarningDisplay(), itkWarnings);
+  }
+  std::remove(damaged.c_str());
+  std::remove(good.c_str());
+}
+
+TEST(DICOMFileCheck, MONOCHROME1ReadsAsTheStandardSaysTheSameValuesAsMONOCHROME2)
+{
+  // PS3.3 C.7.6.3.1.2: MONOCHROME1 says how a display shows the values (larger values darker), not what they are;
+  // the values are the Modality LUT's (stored x slope + intercept) in either interpretation. ITK's GDCMImageIO
+  // inverts MONOCHROME1's stored values before the rescale, which the module does not follow.
+  const std::string mono2 = Fresh("check_mono2.dcm");
+  RTImageFile::Write(MakeDRR(), *MakeGeometry(0), mono2, RTImageFile::Identity{});
+  const std::string mono1 = Fresh("check_mono1.dcm");
+  EditDICOM(mono2, mono1, [](gdcm::DataSet & ds) { SetText(ds, 0x0028, 0x0004, gdcm::VR::CS, "MONOCHROME1"); });
+  EXPECT_EQ(DICOMFileCheck::Check(mono1).photometric, "MONOCHROME1");
+  const auto a = RTImageFile::ReadRadiograph(mono2);
+  const auto b = RTImageFile::ReadRadiograph(mono1);
+  const auto n = a.image->GetBufferedRegion().GetNumberOfPixels();
+  ASSERT_EQ(b.image->GetBufferedRegion().GetNumberOfPixels(), n);
+  EXPECT_TRUE(std::equal(a.image->GetBufferPointer(), a.image->GetBufferPointer() + n, b.image->GetBufferPointer()));
+  EXPECT_EQ(a.type, b.type);
+  ExpectSameGeometry(*a.geometry, *b.geometry, "MONOCHROME1");
+  // The values are ITK's for MONOCHROME2 (the oracle), within float rounding; and ITK's MONOCHROME1 differs.
+  const auto itk2 = ReadWithITK(mono2);
+  const auto itk1 = ReadWithITK(mono1);
+  double     worst2 = 0.0, worst1 = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    worst2 =
+      std::max(worst2, std::abs(static_cast<double>(itk2->GetBufferPointer()[k]) - a.image->GetBufferPointer()[k]));
+    worst1 =
+      std::max(worst1, std::abs(static_cast<double>(itk1->GetBufferPointer()[k]) - b.image->GetBufferPointer()[k]));
+  }
+  EXPECT_LE(worst2, 1e-6);
+  EXPECT_GT(worst1, 1.0) << "ITK no longer inverts MONOCHROME1: revisit the note in docs/CONVENTIONS.md";
+  // A radiograph read without its geometry (RadiographReader::Read, `--mask`): the same values.
+  const auto plain = RadiographReader::Read(mono1);
+  EXPECT_TRUE(std::equal(plain->GetBufferPointer(), plain->GetBufferPointer() + n, a.image->GetBufferPointer()));
+  std::remove(mono1.c_str());
+  std::remove(mono2.c_str());
+}
+
+TEST(DICOMFileCheck, ASeriesFolderWithACutSliceIsRefusedNamingTheSlice)
+{
+  // A series of three slices hand-written in implicit VR (as the test CT series is), read by CTVolumeReader; then
+  // the middle slice cut in its Pixel Data, and a file that is not DICOM among them.
+  const std::string folder = OutputDir() + "/fileformats_series";
+  std::system(("rm -rf '" + folder + "' && mkdir -p '" + folder + "'").c_str());
+  for (int k = 0; k < 3; ++k)
+  {
+    RawDICOM          slice(false);
+    const std::string z = std::to_string(2 * k) + ".0";
+    slice.Add(0x0008, 0x0016, "UI", std::string("1.2.840.10008.5.1.4.1.1.2") + '\0')
+      .Add(0x0008, 0x0018, "UI", "1.2.3." + std::to_string(k + 10))
+      .Add(0x0008, 0x0060, "CS", "CT")
+      .Add(0x0020, 0x000D, "UI", "1.2.4" + std::string(1, '\0'))
+      .Add(0x0020, 0x000E, "UI", "1.2.5" + std::string(1, '\0'))
+      .Add(0x0020, 0x0013, "IS", std::to_string(k + 1) + " ")
+      .Add(0x0020, 0x0032, "DS", "0\\0\\" + z + (z.size() % 2 ? "" : " "))
+      .Add(0x0020, 0x0037, "DS", "1\\0\\0\\0\\1\\0 ")
+      .Add(0x0028, 0x0002, "", RawDICOM::US(1))
+      .Add(0x0028, 0x0004, "", "MONOCHROME2 ")
+      .Add(0x0028, 0x0010, "", RawDICOM::US(4))
+      .Add(0x0028, 0x0011, "", RawDICOM::US(6))
+      .Add(0x0028, 0x0030, "", "1\\1 ")
+      .Add(0x0028, 0x0100, "", RawDICOM::US(16))
+      .Add(0x0028, 0x0101, "", RawDICOM::US(12))
+      .Add(0x0028, 0x0102, "", RawDICOM::US(11))
+      .Add(0x0028, 0x0103, "", RawDICOM::US(0))
+      .Add(0x0028, 0x1052, "", "-1024 ")
+      .Add(0x0028, 0x1053, "", "1 ")
+      .Add(0x7FE0, 0x0010, "", std::string(48, '\x04'));
+    slice.Write(folder + "/slice" + std::to_string(k) + ".dcm");
+  }
+  const auto ct = itk::CTVolumeReader::Read(folder);
+  EXPECT_EQ(ct->GetLargestPossibleRegion().GetSize()[2], 3u);
+  EXPECT_EQ(ct->GetBufferPointer()[0], 0x0404 - 1024.0f);
+  const std::string middle = folder + "/slice1.dcm";
+  std::vector<char> bytes = FileBytes(middle);
+  bytes.resize(bytes.size() - 24); // half the slice's pixels
+  WriteBytes(middle, bytes);
+  // The CT reader names the folder, then the slice.
+  const std::string cutSlice = Refusal([&] { itk::CTVolumeReader::Read(folder); });
+  ExpectRefusedNaming(
+    cutSlice, folder, middle + ": Pixel Data (7fe0,0010) is 48 bytes long but the file holds only 24");
+  ExpectRefusedNaming(Refusal([&] { RTImageFile::ReadIdentity(folder); }), middle, "Pixel Data (7fe0,0010)");
+  std::remove(middle.c_str());
+  const std::string notes = folder + "/notes.txt";
+  WriteBytes(notes, std::vector<char>(200, 'x'));
+  ExpectRefusedNaming(Refusal([&] { itk::CTVolumeReader::Read(folder); }),
+                      folder,
+                      notes + ": not a DICOM file (no \"DICM\" after the 128-byte preamble, PS3.10); a DICOM series "
+                              "folder must hold DICOM files only");
+  std::system(("rm -rf '" + folder + "'").c_str());
 }
 
 // ---------------------------------------------------------------------------------------------------------------
