@@ -64,10 +64,19 @@ public:
   itkGetConstObjectMacro(Geometry, GeometryType);
 
   /** The motion of the CT (the pose); the identity if none is set. Must be invertible. Clears a pose given by
-   * SetPose(). */
+   * SetPose() or SetRayTransform(). */
   void
   SetTransform(const TransformType * transform);
   itkGetConstObjectMacro(Transform, TransformType);
+
+  /** The pose as the inverse of the motion: the transform that moves the rays (source and detector) into the CT,
+   * which is what a registration's transform is (ProjectionGeometry::MakeRegistrationParameters). Rendering uses
+   * it as it is, so that a registration does not invert its transform twice per DRR. GetTransform() then returns
+   * it, and GetTransformMovesTheRays() is true. Clears a transform given by SetTransform() and a pose given by
+   * SetPose(). */
+  void
+  SetRayTransform(const TransformType * transform);
+  itkGetConstMacro(TransformMovesTheRays, bool);
 
   /** The pose as a vector (docs/CONVENTIONS.md §2): the motion MakePoseTransform(pose) of the geometry. Clears a
    * transform given by SetTransform(). */
@@ -154,6 +163,7 @@ protected:
 private:
   typename GeometryType::ConstPointer  m_Geometry;
   typename TransformType::ConstPointer m_Transform;
+  bool                                 m_TransformMovesTheRays{ false }; //!< SetRayTransform: m_Transform is G^-1
   PoseType                             m_Pose{ { 0, 0, 0, 0, 0, 0 } };
   bool                                 m_PoseIsSet{ false };
   int                                  m_NumberOfThreads{ 0 };

@@ -32,9 +32,23 @@ template <typename TOutputImage>
 void
 DRRImageSource<TOutputImage>::SetTransform(const TransformType * transform)
 {
-  if (transform != m_Transform || m_PoseIsSet)
+  if (transform != m_Transform || m_PoseIsSet || m_TransformMovesTheRays)
   {
     m_Transform = transform;
+    m_TransformMovesTheRays = false;
+    m_PoseIsSet = false;
+    this->Modified();
+  }
+}
+
+template <typename TOutputImage>
+void
+DRRImageSource<TOutputImage>::SetRayTransform(const TransformType * transform)
+{
+  if (transform != m_Transform || m_PoseIsSet || !m_TransformMovesTheRays)
+  {
+    m_Transform = transform;
+    m_TransformMovesTheRays = true;
     m_PoseIsSet = false;
     this->Modified();
   }
@@ -49,6 +63,7 @@ DRRImageSource<TOutputImage>::SetPose(const PoseType & pose)
     m_Pose = pose;
     m_PoseIsSet = true;
     m_Transform = nullptr;
+    m_TransformMovesTheRays = false;
     this->Modified();
   }
 }
@@ -101,9 +116,9 @@ DRRImageSource<TOutputImage>::GetInverseMotion() const -> typename TransformType
     return this->GetInverseMotion(m_Pose);
   }
   typename TransformType::ConstPointer motion = m_Transform;
-  if (!motion)
+  if (!motion || m_TransformMovesTheRays)
   {
-    return nullptr;
+    return motion;
   }
   typename TransformType::ConstPointer inverse = motion->GetInverseTransform().GetPointer();
   if (!inverse)
@@ -147,6 +162,7 @@ DRRImageSource<TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
   {
     os << "(none: the transform)" << std::endl;
   }
+  os << indent << "TransformMovesTheRays: " << (m_TransformMovesTheRays ? "On" : "Off") << std::endl;
   os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
   os << indent << "Serial: " << (m_Serial ? "On" : "Off") << std::endl;
 }

@@ -108,13 +108,8 @@ auto
 DRRImageToImageMetric<TFixedImage, TMovingImage>::Render(const ParametersType & parameters) const -> const DRRType *
 {
   this->m_Transform->SetParameters(parameters);
-  // The transform maps the detector into the CT (G^-1); the filters take the motion G of the CT.
-  const auto motion = this->m_Transform->GetInverseTransform();
-  if (!motion)
-  {
-    lfdrrExceptionMacro("the transform is not invertible");
-  }
-  m_Projector->SetTransform(motion);
+  // The transform maps the detector into the CT (G^-1): the rays' transform, used as it is.
+  m_Projector->SetRayTransform(this->m_Transform);
   m_Projector->Update();
   ++m_NumberOfEvaluations;
   m_LastDRR = m_Projector->GetOutput();

@@ -62,7 +62,7 @@ RayCastCorrection::Run(RegistrationMethodType * registration, MultiViewMetricTyp
     {
       auto * view = similarity->GetViewMetric(k);
       auto & rayCast = rayCasts[k];
-      rayCast->SetTransform(transform->GetInverseTransform());
+      rayCast->SetRayTransform(transform); // the registration's transform moves the rays
       rayCast->Update();
       view->SetCorrection(nullptr);
       view->GetValue(parameters);

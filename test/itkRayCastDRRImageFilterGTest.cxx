@@ -142,6 +142,42 @@ TEST(RayCastDRRImageFilter, PoseEqualsTheDRROfTheMovedCT)
   EXPECT_LT(sumDiff / sum, 0.01);
 }
 
+// The rays' transform (a registration's, G^-1) is used as it is: the DRR of the motion G, to within the rounding
+// of one matrix inversion; SetTransform and SetPose clear it.
+TEST(RayCastDRRImageFilter, RayTransformIsTheInverseMotion)
+{
+  auto       ct = Phantom(64);
+  auto       g = Geometry(0, 48, 8.0);
+  const auto motion = g->MakePoseTransform({ 4, -3, 5, 3, -4, 5 });
+  const auto rays = motion->GetInverseTransform();
+  auto       filter = FilterType::New();
+  filter->SetInput(ct);
+  filter->SetGeometry(g);
+  filter->ConvertHUToAttenuationOn();
+  filter->SetRayTransform(rays);
+  EXPECT_TRUE(filter->GetTransformMovesTheRays());
+  filter->Update();
+  DRRType::Pointer byRays = filter->GetOutput();
+  byRays->DisconnectPipeline();
+  filter->SetTransform(motion);
+  EXPECT_FALSE(filter->GetTransformMovesTheRays());
+  filter->Update();
+  const DRRType * byMotion = filter->GetOutput();
+  const size_t    n = byMotion->GetBufferedRegion().GetNumberOfPixels();
+  double          worst = 0.0, peak = 0.0;
+  for (size_t k = 0; k < n; ++k)
+  {
+    worst = std::max(worst, double(std::abs(byRays->GetBufferPointer()[k] - byMotion->GetBufferPointer()[k])));
+    peak = std::max(peak, double(byMotion->GetBufferPointer()[k]));
+  }
+  EXPECT_GT(peak, 1.0);
+  EXPECT_LE(worst, 1e-5 * peak) << "the same DRR but for the last bits of the inversion";
+  filter->SetRayTransform(rays);
+  filter->SetPose({ 0, 0, 0, 0, 0, 0 });
+  EXPECT_FALSE(filter->GetTransformMovesTheRays());
+  EXPECT_EQ(filter->GetTransform(), nullptr);
+}
+
 TEST(RayCastDRRImageFilter, SourceInsideTheCTIsRefused)
 {
   auto                          ct = Phantom(32);
