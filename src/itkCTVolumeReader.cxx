@@ -75,6 +75,7 @@ CTVolumeReader::Read(const std::string & path)
     if (itksys::SystemTools::FileIsDirectory(path))
     {
       auto names = GDCMSeriesFileNames::New();
+      ImageFileChecks::CheckFolderEntries(path); // a FIFO or device among the slices would block or never end
       // Every file is checked before GDCM's scanner parses it (a cut slice made GDCM assert and end the process).
       std::map<std::string, DICOMFileCheck::Info> checked;
       for (const auto & file : DICOMFileCheck::CheckFolder(path))

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkDRRBatchImageSource.h"
+#include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkLightFieldDRRMemory.h"
 #include "itkLightFieldImageFilter.h"
@@ -34,6 +35,7 @@
 #include <vector>
 
 #include <omp.h>
+#include <sys/stat.h>
 
 namespace itk
 {
@@ -51,18 +53,30 @@ ThrowAborted()
 std::vector<DRRBatchImageSource::PoseType>
 DRRBatchImageSource::ReadPoses(const std::string & fileName)
 {
-  std::ifstream in(fileName);
-  if (!in)
+  // stat, not open, first (a FIFO would block the open); then at most MaximumPoseFileBytes are read.
+  struct stat st;
+  if (::stat(fileName.c_str(), &st) != 0)
   {
     lfdrrExceptionMacro(fileName << ": cannot read the poses (no such file, or not readable)");
   }
+  ImageFileChecks::CheckRegularFile(fileName, "pose file");
+  std::istringstream    in(ImageFileChecks::ReadTextFile(fileName, "pose file", ImageFileChecks::MaximumPoseFileBytes));
   std::vector<PoseType> poses;
   std::string           line;
   for (std::size_t number = 1; std::getline(in, line); ++number)
   {
+    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0)
+    {
+      line.erase(0, 3); // a UTF-8 byte-order mark, which spreadsheets write
+    }
     if (!line.empty() && line.back() == '\r')
     {
       line.pop_back();
+    }
+    if (line.size() > ImageFileChecks::MaximumPoseLineBytes)
+    {
+      lfdrrExceptionMacro(fileName << ": line " << number << " is longer than " << ImageFileChecks::MaximumPoseLineBytes
+                                   << " characters: \"" << ImageFileChecks::Excerpt(line) << "\"");
     }
     if (line.find_first_not_of(" \t") == std::string::npos)
     {
@@ -87,8 +101,8 @@ DRRBatchImageSource::ReadPoses(const std::string & fileName)
     }
     if (!numbers || values.size() != 6)
     {
-      lfdrrExceptionMacro(fileName << ": line " << number << ": expected six numbers tx,ty,tz,rx,ry,rz, not \"" << line
-                                   << "\"");
+      lfdrrExceptionMacro(fileName << ": line " << number << ": expected six numbers tx,ty,tz,rx,ry,rz, not \""
+                                   << ImageFileChecks::Excerpt(line) << "\"");
     }
     PoseType pose;
     for (int k = 0; k < 6; ++k)
@@ -98,6 +112,10 @@ DRRBatchImageSource::ReadPoses(const std::string & fileName)
         lfdrrExceptionMacro(fileName << ": line " << number << ": the values must be finite");
       }
       pose[k] = values[k];
+    }
+    if (poses.size() == ImageFileChecks::MaximumNumberOfPoses)
+    {
+      lfdrrExceptionMacro(fileName << ": more than " << ImageFileChecks::MaximumNumberOfPoses << " poses");
     }
     poses.push_back(pose);
   }

@@ -27,6 +27,11 @@
 #include <fstream>
 #include <regex>
 
+#include <dirent.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 namespace itk
 {
 namespace
@@ -39,7 +44,179 @@ IsReadable(const std::string & path)
   std::ifstream in(path, std::ios::binary);
   return static_cast<bool>(in);
 }
+
+// What a file that is not a regular file is, for the message; empty for a regular file.
+const char *
+KindOfFile(mode_t mode)
+{
+  if (S_ISREG(mode))
+  {
+    return "";
+  }
+  if (S_ISDIR(mode))
+  {
+    return "a folder";
+  }
+  if (S_ISFIFO(mode))
+  {
+    return "a FIFO";
+  }
+  if (S_ISCHR(mode))
+  {
+    return "a character device";
+  }
+  if (S_ISBLK(mode))
+  {
+    return "a block device";
+  }
+  if (S_ISSOCK(mode))
+  {
+    return "a socket";
+  }
+  return "not a file";
+}
+
+std::string
+Mebibytes(std::size_t bytes)
+{
+  return bytes >= (std::size_t{ 1 } << 20) ? std::to_string(bytes >> 20) + " MiB"
+                                           : std::to_string(bytes >> 10) + " KiB";
+}
 } // namespace
+
+void
+ImageFileChecks::CheckRegularFile(const std::string & path, const std::string & what)
+{
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+  {
+    if (errno == ENOENT || errno == ENOTDIR)
+    {
+      lfdrrExceptionMacro(path << ": no such " << what);
+    }
+    lfdrrExceptionMacro(path << ": cannot read (" << std::strerror(errno) << ")");
+  }
+  const char * kind = KindOfFile(st.st_mode);
+  if (*kind)
+  {
+    lfdrrExceptionMacro(path << ": not a regular file (" << kind << ")");
+  }
+}
+
+void
+ImageFileChecks::CheckFolderEntries(const std::string & path)
+{
+  DIR * folder = ::opendir(path.c_str());
+  if (!folder)
+  {
+    return; // the reader says what is wrong with the folder itself
+  }
+  std::string bad;
+  std::string kind;
+  while (const dirent * entry = ::readdir(folder))
+  {
+    const std::string name = entry->d_name;
+    if (name == "." || name == "..")
+    {
+      continue;
+    }
+    const std::string full = path + (path.empty() || path.back() == '/' ? "" : "/") + name;
+    struct stat       st;
+    if (::stat(full.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode))
+    {
+      bad = full;
+      kind = KindOfFile(st.st_mode);
+      break;
+    }
+  }
+  ::closedir(folder);
+  if (!bad.empty())
+  {
+    lfdrrExceptionMacro(bad << ": not a regular file (" << kind << ") in the folder " << path);
+  }
+}
+
+std::string
+ImageFileChecks::ReadTextFile(const std::string & path, const std::string & what, std::size_t maximumBytes)
+{
+  CheckRegularFile(path, what);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
+  {
+    lfdrrExceptionMacro(path << ": cannot read (" << std::strerror(errno) << ")");
+  }
+  struct stat st;
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
+  {
+    ::close(fd);
+    lfdrrExceptionMacro(path << ": not a regular file");
+  }
+  if (static_cast<unsigned long long>(st.st_size) > maximumBytes)
+  {
+    ::close(fd);
+    lfdrrExceptionMacro(path << ": the " << what << " is larger than " << Mebibytes(maximumBytes) << " ("
+                             << st.st_size << " bytes)");
+  }
+  std::string text(static_cast<std::size_t>(st.st_size) + 1, '\0');
+  std::size_t length = 0;
+  for (;;)
+  {
+    if (length == text.size())
+    {
+      if (length > maximumBytes)
+      {
+        break;
+      }
+      text.resize(std::min(maximumBytes + 1, std::max<std::size_t>(2 * length, 4096)));
+    }
+    const ssize_t got = ::read(fd, &text[length], text.size() - length);
+    if (got < 0 && errno == EINTR)
+    {
+      continue;
+    }
+    if (got < 0)
+    {
+      const int error = errno;
+      ::close(fd);
+      lfdrrExceptionMacro(path << ": cannot read (" << std::strerror(error) << ")");
+    }
+    if (got == 0)
+    {
+      break;
+    }
+    length += static_cast<std::size_t>(got);
+  }
+  ::close(fd);
+  if (length > maximumBytes)
+  {
+    lfdrrExceptionMacro(path << ": the " << what << " is larger than " << Mebibytes(maximumBytes)
+                             << " (it grew while it was read)");
+  }
+  text.resize(length);
+  return text;
+}
+
+std::string
+ImageFileChecks::Excerpt(const std::string & text, std::size_t maximumCharacters)
+{
+  std::string out;
+  std::size_t characters = 0;
+  for (std::size_t k = 0; k < text.size(); ++k)
+  {
+    const auto c = static_cast<unsigned char>(text[k]);
+    const bool continuation = (c & 0xC0) == 0x80;
+    if (!continuation)
+    {
+      if (characters == maximumCharacters)
+      {
+        return out + "\u2026";
+      }
+      ++characters;
+    }
+    out += c < 0x20 || c == 0x7F ? '?' : static_cast<char>(c);
+  }
+  return out;
+}
 
 std::string
 ImageFileChecks::Extension(const std::string & path)
@@ -62,6 +239,7 @@ ImageFileChecks::CheckReadableFile(const std::string & path, const std::string &
   {
     lfdrrExceptionMacro(path << ": no such " << what);
   }
+  CheckRegularFile(path, what); // before the open below: a FIFO with no writer would block it
   if (!IsReadable(path))
   {
     lfdrrExceptionMacro(path << ": cannot read (" << std::strerror(errno) << ")");
@@ -125,6 +303,7 @@ ImageFileChecks::CheckMetaImageComplete(const std::string & path, const ImageIOB
   {
     lfdrrExceptionMacro(path << ": its data file '" << data << "' is missing");
   }
+  CheckRegularFile(data, "data file");
   const std::uintmax_t length = itksys::SystemTools::FileLength(data);
   if (length < offset + expected)
   {

@@ -18,6 +18,7 @@
 #include "itkProjectionGeometry.h"
 #include "itkContinuousIndex.h"
 #include "itkAtomicFileWriter.h"
+#include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkMath.h"
 
@@ -30,6 +31,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace itk
@@ -292,14 +294,19 @@ ProjectionGeometry::Read(const std::string & fileName)
 void
 ProjectionGeometry::ReadJSON(const std::string & fileName)
 {
-  std::ifstream in(fileName, std::ios::binary);
-  if (!in)
+  // stat, not open, first: a FIFO with no writer would block the open, a device would be read without end.
+  struct stat st;
+  if (::stat(fileName.c_str(), &st) != 0)
   {
     lfdrrExceptionMacro(fileName + ": cannot open geometry file (" + std::strerror(errno) + ")");
   }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  this->FromJSONString(buffer.str(), fileName);
+  ImageFileChecks::CheckRegularFile(fileName, "geometry file");
+  if (!std::ifstream(fileName, std::ios::binary))
+  {
+    lfdrrExceptionMacro(fileName + ": cannot open geometry file (" + std::strerror(errno) + ")");
+  }
+  this->FromJSONString(
+    ImageFileChecks::ReadTextFile(fileName, "geometry file", ImageFileChecks::MaximumGeometryFileBytes), fileName);
 }
 
 void

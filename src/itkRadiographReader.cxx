@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sys/stat.h>
 
 namespace itk
 {
@@ -94,11 +95,27 @@ RadiographReader::ReadImage2D(const std::string & path, const std::string & what
   }
 }
 
+namespace
+{
+// A FIFO, device or socket is refused before RTImageFile::IsDICOM opens it (a FIFO with no writer would block the
+// open); a missing file or a folder is left to the readers' own messages.
+void
+RefuseSpecialFile(const std::string & path, const std::string & what)
+{
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+  {
+    ImageFileChecks::CheckRegularFile(path, what);
+  }
+}
+} // namespace
+
 RadiographReader::View
 RadiographReader::ReadView(const std::string & path, const ProjectionGeometry * given,
                            const ProjectionGeometry::PointType * isocenter)
 {
   View view;
+  RefuseSpecialFile(path, "radiograph file");
   if (RTImageFile::IsDICOM(path))
   {
     view = RTImageFile::ReadRadiograph(path, given, isocenter);
@@ -131,6 +148,7 @@ RadiographReader::CheckForGeometry(const ImageType * radiograph, const Projectio
 ProjectionGeometry::Pointer
 RadiographReader::ReadGeometry(const std::string & path)
 {
+  RefuseSpecialFile(path, "geometry file");
   return RTImageFile::IsDICOM(path) ? RTImageFile::ReadGeometry(path) : ProjectionGeometry::Read(path);
 }
 } // namespace itk

@@ -208,6 +208,10 @@ AddRegisterCommand(CLI::App & app)
                   std::to_string(itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews) +
                   " views, not " + std::to_string(views));
     }
+    for (const auto & x : options->xrays)
+    {
+      itk::ImageFileChecks::CheckRegularFile(x, "radiograph file"); // before IsDICOM opens it: a FIFO would block
+    }
     // DICOM RT Images carry their geometry: --geometry is then optional (given, it overrides the file's).
     const bool allDICOM = std::all_of(options->xrays.begin(), options->xrays.end(), itk::RTImageFile::IsDICOM);
     paired(options->geometries.size(), "--geometry", allDICOM);
