@@ -62,7 +62,7 @@ LightFieldImageFilter<TOutputImage>::GenerateData()
   output->Allocate();
   m_NumberOfRaysOutside = this->RenderRows(
     this->GetInverseMotion(), output->GetBufferPointer(), this->GetSerial() ? 1 : this->GetThreadsToUse());
-  slab->VerifyMapping();
+  slab->VerifyFile();
   this->UpdateProgress(1.0f);
 }
 
@@ -73,7 +73,7 @@ LightFieldImageFilter<TOutputImage>::RenderPose(const PoseType & pose, OutputPix
   this->VerifyPose(pose);
   const LightSlab *   slab = this->GetInput();
   const SizeValueType outside = this->RenderRows(this->GetInverseMotion(pose), buffer, 1);
-  slab->VerifyMapping();
+  slab->VerifyFile();
   return outside;
 }
 

@@ -169,6 +169,12 @@ public:
    * Does nothing for samples in memory. */
   void
   VerifyMapping() const;
+  /** VerifyMapping(), and throws, naming the file, if the mapped slab file changed since it was read (its size,
+   * modification time, header, or first or last samples: MappedFile::HasChanged(), O(1) in the slab's size): a
+   * DRR rendered from it may mix two slabs. LightFieldImageFilter calls it after each DRR and each pose of a
+   * batch, so that such a DRR is refused. Does nothing for samples in memory. */
+  void
+  VerifyFile() const;
 
   /** Bytes of memory the system can give now (MemAvailable), or 0 if unknown. A one-line forwarder to
    * AvailableSystemMemory() (itkLightFieldDRRMemory.h). */

@@ -35,9 +35,24 @@ namespace itk
  * (LightSlabGeometry::ToJSONString()).
  *
  * Write() is atomic (AtomicFileWriter: a temporary file beside the target, then a rename). Read() refuses a
- * missing file, a file that is not a 4-D float NRRD image, a header without the geometry field, a geometry
- * that does not validate, sizes that disagree with the image, a raw file shorter than its header says, and
- * non-finite samples. Errors are one line that begins with the file's name (lfdrrExceptionMacro).
+ * missing file, a file that is not a regular file (a FIFO, a device, a folder: refused from stat(2), unopened),
+ * an unreadable one ("cannot read (Permission denied)"), a file that is not a 4-D float NRRD image, a header
+ * without the geometry field, a geometry that does not validate, sizes that disagree with the image, a raw file
+ * shorter than its header says, non-finite samples, and a file that changed while it was read.
+ *
+ * The NRRD header (at most ImageFileChecks::MaximumSlabHeaderBytes, 64 KiB) is parsed here before ITK's reader
+ * sees the file, and every field NRRD defines is honoured or refused with a line naming it: `encoding` raw
+ * (mapped where the byte order is this machine's and the samples are float-aligned, read otherwise), ascii/text/
+ * txt and gzip/gz (read by ITK) are honoured, hex and bzip2 refused; `endian` is honoured (the other byte order
+ * is swapped); `byte skip`/`byteskip` (-1 included) and `line skip`/`lineskip` are honoured with raw data;
+ * `data file`/`datafile` naming one file (relative to the header's folder) is honoured with raw data, a LIST or
+ * a numbered sequence refused ("detached data is not supported"); `block size` is refused; the fields that
+ * describe the grid or the values (sizes, spacings, space directions, space origin, kinds, units, ...) are read by
+ * ITK; a field NRRD does not define is refused; key/value pairs ("key:=value") are kept.
+ *
+ * A mapped file's size, modification time (ns), header and first and last 4 KiB of samples are kept when it is
+ * read: LightSlab::VerifyFile() refuses the DRRs rendered from it once any changed (MappedFile::HasChanged()).
+ * Errors are one line that begins with the file's name (lfdrrExceptionMacro).
  *
  * LightSlab itself knows no files: this class is the only one that reads or writes them.
  *

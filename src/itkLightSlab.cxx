@@ -96,6 +96,18 @@ LightSlab::VerifyMapping() const
   }
 }
 
+void
+LightSlab::VerifyFile() const
+{
+  this->VerifyMapping();
+  if (m_Mapping && m_Mapping->HasChanged())
+  {
+    lfdrrExceptionMacro(m_Mapping->GetFileName()
+                        << ": the light slab file changed while it was read; the DRRs are not written (read the slab "
+                           "again once it is written)");
+  }
+}
+
 double
 LightSlab::EvaluateRay(const PointType & p0, const PointType & p1, bool & inside) const
 {

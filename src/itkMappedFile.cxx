@@ -18,6 +18,7 @@
 #include "itkMappedFile.h"
 #include "itkLightFieldDRRCommon.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstdint>
@@ -117,12 +118,18 @@ std::shared_ptr<MappedFile>
 MappedFile::Open(const std::string & fileName)
 {
 #ifdef LFDRR_HAVE_MMAP
-  const int fd = ::open(fileName.c_str(), O_RDONLY | O_CLOEXEC);
+  // Non-blocking, and checked before anything is read: a FIFO with no writer would block a plain open.
+  const int fd = ::open(fileName.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0)
   {
     lfdrrExceptionMacro(fileName << ": cannot open the file: " << std::strerror(errno));
   }
   struct stat st;
+  if (::fstat(fd, &st) == 0 && !S_ISREG(st.st_mode))
+  {
+    ::close(fd);
+    lfdrrExceptionMacro(fileName << ": not a regular file");
+  }
   if (::fstat(fd, &st) != 0 || st.st_size <= 0)
   {
     ::close(fd);
@@ -152,9 +159,9 @@ MappedFile::Open(const std::string & fileName)
   }
   void *    data = ::mmap(nullptr, static_cast<std::size_t>(size), PROT_READ, MAP_SHARED, fd, 0);
   const int error = errno;
-  ::close(fd); // the mapping keeps the file
   if (data == MAP_FAILED)
   {
+    ::close(fd);
     std::lock_guard<std::mutex> lock(GuardMutex);
     Guard[file->m_Slot].begin.store(0);
     file->m_Slot = -1;
@@ -163,6 +170,9 @@ MappedFile::Open(const std::string & fileName)
   file->m_FileName = fileName;
   file->m_Data = static_cast<const char *>(data);
   file->m_Size = size;
+  file->m_Descriptor = fd; // kept for HasChanged(): the file mapped, whatever its path names later
+  file->m_ModifiedSeconds = static_cast<long long>(st.st_mtim.tv_sec);
+  file->m_ModifiedNanoseconds = static_cast<long long>(st.st_mtim.tv_nsec);
   GuardSlot & slot = Guard[file->m_Slot];
   slot.damaged.store(false);
   slot.begin.store(reinterpret_cast<std::uintptr_t>(data), std::memory_order_release);
@@ -187,7 +197,49 @@ MappedFile::~MappedFile()
   {
     ::munmap(const_cast<char *>(m_Data), static_cast<std::size_t>(m_Size));
   }
+  if (m_Descriptor >= 0)
+  {
+    ::close(m_Descriptor);
+  }
 #endif
+}
+
+void
+MappedFile::KeepFingerprint(unsigned long long offset, unsigned long long bytes)
+{
+  constexpr unsigned long long most = 1ULL << 16;
+  if (offset >= m_Size || IsDamaged())
+  {
+    return;
+  }
+  const unsigned long long n = std::min({ bytes, m_Size - offset, most });
+  m_Fingerprint.push_back({ offset, std::string(m_Data + offset, static_cast<std::size_t>(n)) });
+}
+
+bool
+MappedFile::HasChanged() const
+{
+#ifdef LFDRR_HAVE_MMAP
+  struct stat st;
+  if (m_Descriptor < 0 || ::fstat(m_Descriptor, &st) != 0)
+  {
+    return false;
+  }
+  if (static_cast<unsigned long long>(st.st_size) != m_Size ||
+      static_cast<long long>(st.st_mtim.tv_sec) != m_ModifiedSeconds ||
+      static_cast<long long>(st.st_mtim.tv_nsec) != m_ModifiedNanoseconds)
+  {
+    return true;
+  }
+  for (const KeptBytes & kept : m_Fingerprint)
+  {
+    if (std::memcmp(m_Data + kept.offset, kept.bytes.data(), kept.bytes.size()) != 0)
+    {
+      return true;
+    }
+  }
+#endif
+  return false;
 }
 
 bool

@@ -24,6 +24,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace itk
 {
@@ -51,7 +52,9 @@ public:
   ~MappedFile();
 
   /** Maps the whole file read-only, or returns nullptr where mapping is not available; throws (naming the file)
-   * when the file cannot be opened or mapped. */
+   * when the file cannot be opened or mapped, or is not a regular file (it is opened non-blocking and checked
+   * with fstat before anything is read, so a FIFO cannot block it). The file stays open (close-on-exec) while
+   * mapped, so that HasChanged() asks the file that is mapped, not whatever the path names later. */
   static std::shared_ptr<MappedFile>
   Open(const std::string & fileName);
 
@@ -74,6 +77,18 @@ public:
   /** Whether a page of the file went missing while mapped (the file was cut): it now reads as zeros. */
   bool
   IsDamaged() const;
+
+  /** Keeps a copy of the bytes [offset, offset + bytes) of the mapping (clipped to the file; 64 KiB at most per
+   * range), compared by HasChanged(): the slab's header and the first and last samples. */
+  void
+  KeepFingerprint(unsigned long long offset, unsigned long long bytes);
+
+  /** Whether the mapped file was changed since it was opened: its size or modification time (st_mtim, in
+   * nanoseconds) differ, or a byte kept by KeepFingerprint() does (a rewrite within the file system's clock
+   * tick). O(1) in the file's size: one fstat and a compare of the kept bytes. Samples read from a file changed
+   * while mapped may mix two files. */
+  bool
+  HasChanged() const;
 
   /** Asks the system to read [offset, offset + bytes) ahead, in the background (madvise MADV_WILLNEED). */
   void
@@ -114,6 +129,15 @@ private:
   const char *       m_Data{ nullptr };
   unsigned long long m_Size{ 0 };
   int                m_Slot{ -1 }; // the guard's table entry
+  int                m_Descriptor{ -1 };
+  long long          m_ModifiedSeconds{ 0 };
+  long long          m_ModifiedNanoseconds{ 0 };
+  struct KeptBytes
+  {
+    unsigned long long offset;
+    std::string        bytes;
+  };
+  std::vector<KeptBytes> m_Fingerprint;
 };
 } // namespace itk
 
