@@ -5,6 +5,7 @@ set(LFDRR_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of 
 # The lfdrr command line: exit codes, messages, files.
 set(LightFieldDRRCommandLine_TEST_LABEL CLI)
 set(LightFieldDRRCommandLineGTests lfdrrCommandLineGTest.cxx lfdrrBadInputGTest.cxx lfdrrInterruptionGTest.cxx)
+list(APPEND LightFieldDRRCommandLineGTests lfdrrHostileDICOMGTest.cxx)
 list(APPEND LightFieldDRRCommandLineGTests lfdrrHostileFilesGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRCommandLine "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRCommandLineGTests}")
 target_include_directories(LightFieldDRRCommandLineGTestDriver PRIVATE ${PROJECT_SOURCE_DIR}/test)
