@@ -110,14 +110,7 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
   c.exact = truth;
   c.targets = targets;
   Record r = Experiment::Register(c, Experiment::Refusals::Record);
-  r.volume = labels.volume;
-  r.pair = labels.pair;
-  r.radiographs = labels.radiographs;
-  r.views = labels.views;
-  r.metric = labels.metric;
-  r.method = labels.method;
-  r.pose = labels.pose;
-  r.initialMTRE = labels.initialMTRE;
+  r.CopyLabelsFrom(labels);
   std::cerr << "[" << where << "] " << r.radiographs << " " << r.views << " " << r.metric << " " << r.method << ": "
             << Experiment::Summary(r) << " (" << Fixed(Seconds(), 0) << " s)" << std::endl;
   if (csv.is_open())

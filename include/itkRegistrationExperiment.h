@@ -115,6 +115,20 @@ public:
     //! per view, separated by spaces: similarity at the found pose, I0, collimated borders (left/right/top/bottom)
     std::string similarity, i0, borders;
     std::string error; //!< the refusal's description (Refusals::Record); empty: registered
+
+    /** Takes `labels`' labels, pose number and initial mTRE; the results stay. */
+    void
+    CopyLabelsFrom(const Record & labels)
+    {
+      volume = labels.volume;
+      pair = labels.pair;
+      radiographs = labels.radiographs;
+      views = labels.views;
+      metric = labels.metric;
+      method = labels.method;
+      pose = labels.pose;
+      initialMTRE = labels.initialMTRE;
+    }
   };
 
   /** What one registration needs: its views, the CT (ray casts for views without a slab, the correction of the

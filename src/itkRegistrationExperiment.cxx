@@ -284,10 +284,7 @@ RegistrationExperiment::RegisterPlan(const Plan & plan, const std::vector<Radiog
           c.exact = labels.exact;
           Record record = Register(c, refusals);
           // The caller's labels, then what this combination adds; the results are Register()'s.
-          record.volume = labels.volume;
-          record.pair = labels.pair;
-          record.radiographs = labels.radiographs;
-          record.pose = labels.pose;
+          record.CopyLabelsFrom(labels);
           record.views = setName;
           record.metric = metric;
           record.method = method;
