@@ -278,36 +278,55 @@ public:
     {
       LFDRR_DICOM_FAIL(0x00020000u, "is cut: the file ends at byte " << size << ", inside the File Meta Information");
     }
-    if (m_Bytes.U16(132) != 0x0002 || m_Bytes.U16(134) != 0x0000 || m_Bytes.Text(136, 2) != "UL" ||
-        m_Bytes.U16(138) != 4)
+    // The group length comes first (PS3.10 7.1); files written without it (pydicom's, by default) end their
+    // File Meta Information at the first element of another group, as GDCM reads them.
+    const bool    hasLength = m_Bytes.U16(132) == 0x0002 && m_Bytes.U16(134) == 0x0000;
+    std::uint64_t end = size;
+    std::uint64_t offset = 132;
+    std::uint32_t last = 0;
+    if (hasLength)
     {
-      LFDRR_DICOM_FAIL(0x00020000u,
-                       "is missing: the File Meta Information must begin with its group length, in explicit VR "
-                       "little endian");
+      if (m_Bytes.Text(136, 2) != "UL" || m_Bytes.U16(138) != 4)
+      {
+        LFDRR_DICOM_FAIL(0x00020000u, "is not a UL of 4 bytes in explicit VR little endian");
+      }
+      end = 144 + static_cast<std::uint64_t>(m_Bytes.U32(140));
+      if (end > size)
+      {
+        LFDRR_DICOM_FAIL(0x00020000u,
+                         "is " << end - 144 << " bytes but the file holds only " << size - 144 << " after it (cut?)");
+      }
+      offset = 144;
+      last = 0x00020000u;
     }
-    const std::uint64_t end = 144 + static_cast<std::uint64_t>(m_Bytes.U32(140));
-    if (end > size)
-    {
-      LFDRR_DICOM_FAIL(0x00020000u,
-                       "is " << end - 144 << " bytes but the file holds only " << size - 144 << " after it (cut?)");
-    }
-    std::uint64_t offset = 144;
-    std::uint32_t last = 0x00020000u;
     while (offset < end)
     {
       if (end - offset < 8)
       {
+        if (!hasLength)
+        {
+          lfdrrExceptionMacro(m_Path << ": the file is cut at byte " << end << ", inside the File Meta Information");
+        }
         LFDRR_DICOM_FAIL(0x00020000u,
                          "is wrong: an element of the File Meta Information crosses its end at byte " << end);
       }
       const std::uint32_t tag = Tag(offset);
       const std::string   vr = m_Bytes.Text(offset + 4, 2);
+      if (!hasLength && tag >> 16 != 0x0002 && last != 0)
+      {
+        end = offset; // the data set begins
+        break;
+      }
+      if (!hasLength && tag >> 16 != 0x0002)
+      {
+        lfdrrExceptionMacro(m_Path << ": the File Meta Information (group 0002) is missing after \"DICM\"");
+      }
       if (tag >> 16 != 0x0002)
       {
         LFDRR_DICOM_FAIL(tag,
                          "lies inside the File Meta Information Group Length (0002,0000), which holds group 0002 only");
       }
-      if (tag <= last)
+      if (last != 0 && tag <= last)
       {
         LFDRR_DICOM_FAIL(tag, "follows " << TagText(last) << ": elements out of order or repeated");
       }

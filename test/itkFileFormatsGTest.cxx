@@ -820,8 +820,9 @@ public:
     return d;
   }
 
+  // `groupLength` false: without File Meta Information Group Length (as pydicom writes by default).
   std::vector<char>
-  File() const
+  File(bool groupLength = true) const
   {
     std::string meta;
     Tag(meta, 0x0002, 0x0001);
@@ -836,10 +837,13 @@ public:
     meta += ts;
     std::string out(128, '\0');
     out += "DICM";
-    Tag(out, 0x0002, 0x0000);
-    out += "UL";
-    U16(out, 4);
-    U32(out, static_cast<uint32_t>(meta.size()));
+    if (groupLength)
+    {
+      Tag(out, 0x0002, 0x0000);
+      out += "UL";
+      U16(out, 4);
+      U32(out, static_cast<uint32_t>(meta.size()));
+    }
     out += meta + m_Data;
     return std::vector<char>(out.begin(), out.end());
   }
@@ -931,6 +935,8 @@ TEST(DICOMFileCheck, ARTImageOfTheModuleAndHandWrittenImagesAreDescribed)
     EXPECT_EQ(raw.pixelDataLength, 30u);
     EXPECT_EQ(raw.rescaleSlope, 1.0);
     EXPECT_EQ(raw.rescaleIntercept, 0.0);
+    WriteBytes(file, d2.File(false));
+    EXPECT_EQ(DICOMFileCheck::Check(file).pixelDataLength, 30u) << "without a group length";
     std::remove(file.c_str());
   }
   RawDICOM    nested(true);

@@ -31,7 +31,8 @@ target_link_libraries(lightfielddrr PRIVATE LightFieldDRR)
 
 # Each test file is one ctest case; they compare with files written by the lfdrr tool.
 if(BUILD_TESTING AND TARGET lfdrr)
-  set(_python_tests test_geometry_ct test_drr test_slab test_register test_errors test_readme test_rtimage test_interrupt)
+  set(_python_tests test_geometry_ct test_drr test_slab test_register test_errors test_readme test_rtimage test_interrupt
+                    test_hostile_dicom)
   foreach(_test ${_python_tests})
     add_test(NAME LightFieldDRRPython.${_test}
              COMMAND ${Python_EXECUTABLE} -m unittest -v ${_test}
