@@ -1,6 +1,7 @@
-# libFuzzer targets (clang only): the geometry JSON reader, the light slab reader and the lfdrr option
-# parsers, with AddressSanitizer and UndefinedBehaviorSanitizer; the library is instrumented through
-# CMAKE_CXX_FLAGS (see test/CMakeLists.txt and .ci/run). Seeds are in corpus/<target>/.
+# libFuzzer targets (clang only): the geometry JSON reader, the light slab reader, the lfdrr option
+# parsers and the DICOM readers (RT Image, radiograph, CT file and series folder), with AddressSanitizer and
+# UndefinedBehaviorSanitizer; the library is instrumented through CMAKE_CXX_FLAGS (see test/CMakeLists.txt and
+# .ci/run). Seeds are in corpus/<target>/.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "LightFieldDRR_BUILD_FUZZERS needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
 endif()
@@ -16,7 +17,10 @@ add_executable(lfdrrFuzzOptions lfdrrFuzzOptions.cxx ${PROJECT_SOURCE_DIR}/apps/
 target_include_directories(lfdrrFuzzOptions PRIVATE ${PROJECT_SOURCE_DIR}/apps/lfdrr)
 target_link_libraries(lfdrrFuzzOptions PRIVATE LightFieldDRR CLI11::CLI11 nlohmann_json::nlohmann_json)
 
-foreach(_target lfdrrFuzzGeometryJSON lfdrrFuzzSlabReader lfdrrFuzzOptions)
+add_executable(lfdrrFuzzDICOM lfdrrFuzzDICOM.cxx)
+target_link_libraries(lfdrrFuzzDICOM PRIVATE LightFieldDRR)
+
+foreach(_target lfdrrFuzzGeometryJSON lfdrrFuzzSlabReader lfdrrFuzzOptions lfdrrFuzzDICOM)
   target_compile_options(${_target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${_target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
