@@ -154,8 +154,8 @@ ImageFileChecks::ReadTextFile(const std::string & path, const std::string & what
   if (static_cast<unsigned long long>(st.st_size) > maximumBytes)
   {
     ::close(fd);
-    lfdrrExceptionMacro(path << ": the " << what << " is larger than " << Mebibytes(maximumBytes) << " ("
-                             << st.st_size << " bytes)");
+    lfdrrExceptionMacro(path << ": the " << what << " is larger than " << Mebibytes(maximumBytes) << " (" << st.st_size
+                             << " bytes)");
   }
   std::string text(static_cast<std::size_t>(st.st_size) + 1, '\0');
   std::size_t length = 0;
