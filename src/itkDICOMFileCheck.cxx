@@ -201,17 +201,28 @@ public:
     return m_Size;
   }
 
-  // Reads n bytes at offset (the caller has checked that they lie inside the file).
+  // Reads n bytes at offset (the caller has checked that they lie inside the file), through a window of 64 KiB
+  // so that the walk's small reads cost no system call each.
   void
   Read(std::uint64_t offset, void * out, std::size_t n)
   {
-    m_In.clear();
-    m_In.seekg(static_cast<std::streamoff>(offset));
-    if (!m_In.read(static_cast<char *>(out), static_cast<std::streamsize>(n)))
+    if (n > Window / 2)
     {
-      lfdrrExceptionMacro(m_Path << ": cannot read the DICOM file at byte " << offset
-                                 << " (it changed while being read?)");
+      Load(offset, n, static_cast<char *>(out));
+      return;
     }
+    if (offset < m_WindowStart || offset + n > m_WindowStart + m_Window.size())
+    {
+      m_Window.resize(static_cast<std::size_t>(std::min<std::uint64_t>(Window, m_Size - offset)));
+      if (m_Window.size() < n)
+      {
+        lfdrrExceptionMacro(m_Path << ": cannot read the DICOM file at byte " << offset
+                                   << " (it changed while being read?)");
+      }
+      Load(offset, m_Window.size(), m_Window.data());
+      m_WindowStart = offset;
+    }
+    std::memcpy(out, m_Window.data() + (offset - m_WindowStart), n);
   }
   std::uint16_t
   U16(std::uint64_t offset)
@@ -240,9 +251,25 @@ public:
   }
 
 private:
-  std::string   m_Path;
-  std::uint64_t m_Size;
-  std::ifstream m_In;
+  static constexpr std::size_t Window = std::size_t{ 1 } << 16;
+
+  void
+  Load(std::uint64_t offset, std::size_t n, char * out)
+  {
+    m_In.clear();
+    m_In.seekg(static_cast<std::streamoff>(offset));
+    if (!m_In.read(out, static_cast<std::streamsize>(n)))
+    {
+      lfdrrExceptionMacro(m_Path << ": cannot read the DICOM file at byte " << offset
+                                 << " (it changed while being read?)");
+    }
+  }
+
+  std::string       m_Path;
+  std::uint64_t     m_Size;
+  std::ifstream     m_In;
+  std::vector<char> m_Window;
+  std::uint64_t     m_WindowStart = 0;
 };
 
 // The values found at the top level of the data set, for the image checks at its end.
