@@ -1157,6 +1157,20 @@ TEST(DICOMFileCheck, MONOCHROME1ReadsAsTheStandardSaysTheSameValuesAsMONOCHROME2
   std::remove(mono2.c_str());
 }
 
+TEST(RTImageFile, AMissingPixelIntensityRelationshipIsReportedAsMissing)
+{
+  // Written with its sign (-1) but without the relationship: once reported as "LIN with sign -1".
+  const std::string good = Fresh("norelationship_source.dcm");
+  RTImageFile::Write(MakeDRR(), *MakeGeometry(0), good, RTImageFile::Identity{});
+  const std::string path = Fresh("norelationship.dcm");
+  EditDICOM(good, path, [](gdcm::DataSet & ds) { ds.Remove(gdcm::Tag(0x0028, 0x1040)); });
+  ExpectRefusedNaming(Refusal([&] { RTImageFile::ReadRadiograph(path); }),
+                      path,
+                      "Pixel Intensity Relationship (0028,1040) is missing but its Sign (0028,1041) is -1");
+  std::remove(path.c_str());
+  std::remove(good.c_str());
+}
+
 TEST(DICOMFileCheck, ASeriesFolderWithACutSliceIsRefusedNamingTheSlice)
 {
   // A series of three slices hand-written in implicit VR (as the test CT series is), read by CTVolumeReader; then
