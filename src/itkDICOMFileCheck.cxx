@@ -299,7 +299,9 @@ public:
     const std::uint64_t size = m_Bytes.Size();
     if (size < 132 || m_Bytes.Text(128, 4) != "DICM")
     {
-      lfdrrExceptionMacro(m_Path << ": not a DICOM file (no \"DICM\" after the 128-byte preamble, PS3.10)");
+      lfdrrExceptionMacro(
+        m_Path << ": not a DICOM Part-10 file (no \"DICM\" after the 128-byte preamble, PS3.10); the module "
+                  "reads DICOM only as Part-10 files");
     }
     if (size < 144)
     {
@@ -962,7 +964,8 @@ DICOMFileCheck::CheckFolder(const std::string & folder)
     catch (const ExceptionObject & e)
     {
       const std::string what = e.GetDescription();
-      if (what.find("not a DICOM file") != std::string::npos || what.find("not a regular file") != std::string::npos)
+      if (what.find("not a DICOM Part-10 file") != std::string::npos ||
+          what.find("not a regular file") != std::string::npos)
       {
         lfdrrExceptionMacro(what << "; a DICOM series folder must hold DICOM files only");
       }

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkImageFileChecks.h"
+#include "itkDICOMFileCheck.h"
 #include "itkImageIOFactory.h"
 #include "itkLightFieldDRRCommon.h"
 
@@ -259,6 +260,10 @@ ImageFileChecks::CreateReadImageIO(const std::string & path)
     lfdrrExceptionMacro(path << ": not an image in a format ITK reads");
   }
   io->SetFileName(path);
+  if (std::string(io->GetNameOfClass()) == "GDCMImageIO")
+  {
+    DICOMFileCheck::Check(path); // GDCM asserts on a damaged file; one without the Part-10 header is refused
+  }
   io->ReadImageInformation();
   return io;
 }

@@ -985,7 +985,7 @@ TEST(DICOMFileCheck, AFileCutAnywhereIsRefusedInOneLineNamingTheFile)
     WriteBytes(cut, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(length)));
     return CheckRefusal(cut);
   };
-  ExpectRefusedNaming(at(100), cut, "not a DICOM file");
+  ExpectRefusedNaming(at(100), cut, "not a DICOM Part-10 file");
   ExpectRefusedNaming(at(132), cut, "File Meta Information Group Length (0002,0000) is cut");
   ExpectRefusedNaming(at(200), cut, "File Meta Information Group Length (0002,0000) is");
   ExpectRefusedNaming(at(400), cut, "(cut?)");
@@ -1157,6 +1157,32 @@ TEST(DICOMFileCheck, MONOCHROME1ReadsAsTheStandardSaysTheSameValuesAsMONOCHROME2
   std::remove(mono2.c_str());
 }
 
+TEST(DICOMFileCheck, ADataSetWithoutThePart10HeaderIsRefusedBeforeGDCMReadsIt)
+{
+  // The data set alone (no preamble, no File Meta Information), as old ACR-NEMA files are: ITK's GDCMImageIO
+  // reads it, and read it unchecked, with half its pixels missing too.
+  const std::string good = Fresh("nopart10_source.dcm");
+  RTImageFile::Write(MakeDRR(), *MakeGeometry(0), good, RTImageFile::Identity{});
+  const std::vector<char> bytes = FileBytes(good);
+  uint32_t                groupLength = 0;
+  std::memcpy(&groupLength, bytes.data() + 140, 4);
+  const std::vector<char> dataSet(bytes.begin() + 144 + groupLength, bytes.end());
+  const std::string       whole = Fresh("nopart10.dcm");
+  const std::string       cut = Fresh("nopart10_cut.dcm");
+  WriteBytes(whole, dataSet);
+  WriteBytes(cut, std::vector<char>(dataSet.begin(), dataSet.end() - 2 * Columns * Rows / 2));
+  EXPECT_FALSE(RTImageFile::IsDICOM(whole));
+  for (const auto & path : { whole, cut })
+  {
+    ExpectRefusedNaming(Refusal([&] { RadiographReader::Read(path); }), path, "not a DICOM Part-10 file");
+    ExpectRefusedNaming(Refusal([&] { itk::CTVolumeReader::Read(path); }), path, "not a DICOM Part-10 file");
+  }
+  for (const auto & f : { good, whole, cut })
+  {
+    std::remove(f.c_str());
+  }
+}
+
 TEST(RTImageFile, AMissingPixelIntensityRelationshipIsReportedAsMissing)
 {
   // Written with its sign (-1) but without the relationship: once reported as "LIN with sign -1".
@@ -1220,8 +1246,9 @@ TEST(DICOMFileCheck, ASeriesFolderWithACutSliceIsRefusedNamingTheSlice)
   WriteBytes(notes, std::vector<char>(200, 'x'));
   ExpectRefusedNaming(Refusal([&] { itk::CTVolumeReader::Read(folder); }),
                       folder,
-                      notes + ": not a DICOM file (no \"DICM\" after the 128-byte preamble, PS3.10); a DICOM series "
-                              "folder must hold DICOM files only");
+                      notes + ": not a DICOM Part-10 file (no \"DICM\" after the 128-byte preamble, PS3.10); the "
+                              "module reads DICOM only as Part-10 files; a DICOM series folder must hold DICOM files "
+                              "only");
   std::system(("rm -rf '" + folder + "'").c_str());
 }
 
