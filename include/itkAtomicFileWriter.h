@@ -23,6 +23,7 @@
 #include "itkProjectionGeometry.h"
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,48 @@ public:
   /** The number of temporaries being written at this moment (for tests). */
   static unsigned int
   GetNumberOfTemporaries() noexcept;
+
+  /** \class Transaction
+   * \brief All outputs or none: while a transaction lives on a thread, Write() on that thread leaves each file as
+   * its checked temporary; Commit() renames them all onto their targets, and a transaction ended without Commit()
+   * (an exception, a stop) removes them. A command with several outputs (two views' DRRs, a result and its
+   * pictures) so writes all of them or none. The temporaries stay known to RemoveTemporaries() until the rename.
+   * A transaction begun inside another joins it: only the outermost commits. A target written twice keeps the
+   * last. */
+  class LightFieldDRR_EXPORT Transaction
+  {
+  public:
+    Transaction();
+    ~Transaction();
+    Transaction(const Transaction &) = delete;
+    Transaction &
+    operator=(const Transaction &) = delete;
+
+    /** Renames every temporary onto its target, in the order written; throws naming the file whose rename
+     * failed (the later ones are removed). A no-op in a joined transaction. */
+    void
+    Commit();
+
+    /** The targets written so far and not yet committed. */
+    std::vector<std::string>
+    GetPendingFiles() const;
+
+    /** Whether a transaction lives on this thread (Write() then defers its renames). */
+    static bool
+    IsActive();
+
+  private:
+    struct Pending;
+    friend class AtomicFileWriter;
+    void
+    Keep(std::unique_ptr<Pending> pending);
+    void
+    Discard() noexcept;
+
+    std::vector<std::unique_ptr<Pending>> m_Pending;
+    Transaction *                         m_Outer{ nullptr };
+    bool                                  m_Joined{ false };
+  };
 };
 } // namespace itk
 

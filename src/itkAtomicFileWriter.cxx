@@ -93,6 +93,9 @@ private:
   int m_Slot{ -1 };
 };
 
+// The transaction that lives on this thread, if any.
+thread_local AtomicFileWriter::Transaction * t_Transaction = nullptr;
+
 long
 ProcessId()
 {
@@ -128,6 +131,13 @@ CheckWritten(const TImage * image, const std::string & temporary, const std::str
   }
 }
 } // namespace
+
+struct AtomicFileWriter::Transaction::Pending
+{
+  std::string                          temporary;
+  std::string                          target;
+  std::unique_ptr<RegisteredTemporary> registered;
+};
 
 void
 AtomicFileWriter::SetWriteGuard(WriteGuard guard)
@@ -180,13 +190,13 @@ AtomicFileWriter::VolumeExtensions()
 void
 AtomicFileWriter::Write(const std::string & path, const WriteFunction & write)
 {
-  const auto                slash = path.find_last_of('/');
-  const std::string         folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  const std::string         name = slash == std::string::npos ? path : path.substr(slash + 1);
-  const std::string         ext = ImageFileChecks::Extension(name);
-  const std::string         stem = name.substr(0, name.size() - ext.size());
-  const std::string         temporary = folder + "." + stem + ".tmp" + std::to_string(ProcessId()) + ext;
-  const RegisteredTemporary registered(temporary);
+  const auto        slash = path.find_last_of('/');
+  const std::string folder = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  const std::string ext = ImageFileChecks::Extension(name);
+  const std::string stem = name.substr(0, name.size() - ext.size());
+  const std::string temporary = folder + "." + stem + ".tmp" + std::to_string(ProcessId()) + ext;
+  auto              registered = std::make_unique<RegisteredTemporary>(temporary);
   try
   {
     const std::function<void()> call = [&]() { write(temporary); };
@@ -198,6 +208,13 @@ AtomicFileWriter::Write(const std::string & path, const WriteFunction & write)
     else
     {
       call();
+    }
+    if (t_Transaction)
+    {
+      // Renamed at the transaction's commit, with the command's other outputs.
+      t_Transaction->Keep(
+        std::make_unique<Transaction::Pending>(Transaction::Pending{ temporary, path, std::move(registered) }));
+      return;
     }
     if (std::rename(temporary.c_str(), path.c_str()) != 0)
     {
@@ -218,6 +235,86 @@ AtomicFileWriter::Write(const std::string & path, const WriteFunction & write)
   {
     std::remove(temporary.c_str());
     throw;
+  }
+}
+
+AtomicFileWriter::Transaction::Transaction()
+  : m_Outer(t_Transaction)
+  , m_Joined(t_Transaction != nullptr)
+{
+  if (!m_Joined)
+  {
+    t_Transaction = this;
+  }
+}
+
+AtomicFileWriter::Transaction::~Transaction()
+{
+  if (!m_Joined)
+  {
+    this->Discard();
+    t_Transaction = m_Outer;
+  }
+}
+
+bool
+AtomicFileWriter::Transaction::IsActive()
+{
+  return t_Transaction != nullptr;
+}
+
+void
+AtomicFileWriter::Transaction::Keep(std::unique_ptr<Pending> pending)
+{
+  for (auto & p : m_Pending)
+  {
+    if (p->target == pending->target)
+    {
+      // The same temporary name, written over: the slot already held keeps it.
+      return;
+    }
+  }
+  m_Pending.push_back(std::move(pending));
+}
+
+void
+AtomicFileWriter::Transaction::Discard() noexcept
+{
+  for (auto & p : m_Pending)
+  {
+    std::remove(p->temporary.c_str());
+  }
+  m_Pending.clear();
+}
+
+std::vector<std::string>
+AtomicFileWriter::Transaction::GetPendingFiles() const
+{
+  std::vector<std::string> files;
+  for (const auto & p : m_Pending)
+  {
+    files.push_back(p->target);
+  }
+  return files;
+}
+
+void
+AtomicFileWriter::Transaction::Commit()
+{
+  if (m_Joined)
+  {
+    return;
+  }
+  while (!m_Pending.empty())
+  {
+    const Pending & p = *m_Pending.front();
+    if (std::rename(p.temporary.c_str(), p.target.c_str()) != 0)
+    {
+      const std::string target = p.target, reason = std::strerror(errno);
+      this->Discard();
+      lfdrrExceptionMacro(target << ": cannot write (" << reason << ")");
+    }
+    m_Pending.erase(m_Pending.begin());
   }
 }
 

@@ -29,6 +29,8 @@
 #include <csignal>
 #include <cstdio>
 #include <dirent.h>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -80,6 +82,13 @@ OwnFolder(const std::string & name)
   return folder;
 }
 
+std::string
+ReadText(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 bool
 Exists(const std::string & path)
 {
@@ -114,6 +123,7 @@ TEST(AtomicFileWriter, LeavesTheHostsSignalHandlersAsTheyAre)
   struct sigaction host
   {};
   host.sa_handler = HostHandler;
+  host.sa_flags = SA_ONSTACK; // as Python's: its flags must come back as they were (no SA_RESTART added)
   sigemptyset(&host.sa_mask);
   struct sigaction savedInt
   {
@@ -136,6 +146,10 @@ TEST(AtomicFileWriter, LeavesTheHostsSignalHandlersAsTheyAre)
   EXPECT_EQ(Disposition(SIGINT).sa_handler, HostHandler);
   EXPECT_EQ(Disposition(SIGTERM).sa_handler, HostHandler);
   EXPECT_EQ(Disposition(SIGXFSZ).sa_handler, HostHandler);
+  for (const int signal : { SIGINT, SIGTERM, SIGXFSZ })
+  {
+    EXPECT_EQ(Disposition(signal).sa_flags & (SA_ONSTACK | SA_RESTART), SA_ONSTACK) << "signal " << signal;
+  }
   EXPECT_TRUE(Exists(path));
   sigaction(SIGINT, &savedInt, nullptr);
   sigaction(SIGTERM, &savedTerm, nullptr);
@@ -207,6 +221,55 @@ TEST(AtomicFileWriter, AHostsSignalHandlerCanRemoveTheTemporaries)
   EXPECT_FALSE(Exists(seen));
   EXPECT_FALSE(Exists(path));
   EXPECT_EQ(itk::AtomicFileWriter::GetNumberOfTemporaries(), 0u);
+}
+
+// All outputs or none: in a transaction the files stay temporaries until Commit(); one ended without a commit
+// leaves nothing; a nested one joins the outer.
+TEST(AtomicFileWriter, ATransactionWritesAllOutputsOrNone)
+{
+  const std::string folder = OwnFolder("guest_transaction");
+  const std::string a = folder + "/a.json", b = folder + "/b.csv";
+  std::remove(a.c_str());
+  std::remove(b.c_str());
+  EXPECT_FALSE(itk::AtomicFileWriter::Transaction::IsActive());
+  {
+    itk::AtomicFileWriter::Transaction outputs;
+    EXPECT_TRUE(itk::AtomicFileWriter::Transaction::IsActive());
+    itk::AtomicFileWriter::WriteText(a, "{}\n");
+    {
+      itk::AtomicFileWriter::Transaction inner; // joins: its end neither commits nor removes
+      itk::AtomicFileWriter::WriteText(b, "x\n");
+      inner.Commit();
+    }
+    EXPECT_FALSE(Exists(a));
+    EXPECT_FALSE(Exists(b));
+    EXPECT_EQ(Temporaries(folder).size(), 2u);
+    EXPECT_EQ(itk::AtomicFileWriter::GetNumberOfTemporaries(), 2u) << "a signal handler still finds them";
+    EXPECT_EQ(outputs.GetPendingFiles(), (std::vector<std::string>{ a, b }));
+    // The third output fails: the command throws, and the transaction's end removes the first two.
+    EXPECT_THROW(itk::AtomicFileWriter::Write(
+                   folder + "/c.json", [](const std::string &) { itkGenericExceptionMacro("the disk is full"); }),
+                 itk::ExceptionObject);
+  }
+  EXPECT_FALSE(itk::AtomicFileWriter::Transaction::IsActive());
+  EXPECT_FALSE(Exists(a));
+  EXPECT_FALSE(Exists(b));
+  EXPECT_TRUE(Temporaries(folder).empty());
+  EXPECT_EQ(itk::AtomicFileWriter::GetNumberOfTemporaries(), 0u);
+  {
+    itk::AtomicFileWriter::Transaction outputs;
+    itk::AtomicFileWriter::WriteText(a, "first\n");
+    itk::AtomicFileWriter::WriteText(a, "{}\n"); // written twice: the last is kept
+    itk::AtomicFileWriter::WriteText(b, "x\n");
+    outputs.Commit();
+    EXPECT_TRUE(outputs.GetPendingFiles().empty());
+  }
+  EXPECT_EQ(ReadText(a), "{}\n");
+  EXPECT_EQ(ReadText(b), "x\n");
+  EXPECT_TRUE(Temporaries(folder).empty());
+  EXPECT_EQ(itk::AtomicFileWriter::GetNumberOfTemporaries(), 0u);
+  std::remove(a.c_str());
+  std::remove(b.c_str());
 }
 
 TEST(AtomicFileWriter, TheFormatsItWritesAreAskedFromIt)

@@ -110,7 +110,10 @@ main(int argc, char * argv[])
   };
   try
   {
+    // A command's outputs are renamed onto their names only when all of them are written: all or none.
+    itk::AtomicFileWriter::Transaction outputs;
     app.parse(argc, argv);
+    outputs.Commit();
   }
   catch (const CLI::CallForHelp & e)
   {

@@ -82,6 +82,30 @@ class InterruptTest(unittest.TestCase):
             self.assertEqual(os.listdir(folder), ["slab.nrrd"])
             self.assertEqual(lf.Slab.read(target).samples.tobytes(), slab.samples.tobytes())
 
+    def test_after_writes_ctrl_c_still_interrupts_a_blocking_read(self):
+        # Python installs SIGINT without SA_RESTART, so that a blocking read returns EINTR and KeyboardInterrupt is
+        # raised; a library that put back the handler with std::signal would add SA_RESTART and the read would go
+        # on blocking. A writer answers after 5 s, so that such a failure is a failed test, not a hang.
+        slab = lf.compute_slab(self.ct, self.geometry, focal_size=(2, 2), image_size=(16, 16), threads=fx.THREADS)
+        with tempfile.TemporaryDirectory() as folder:
+            slab.write(os.path.join(folder, "slab.nrrd"))
+            self.geometry.write(os.path.join(folder, "geometry.json"))
+        reader, writer = os.pipe()
+        timer = threading.Timer(0.3, interrupt_main_thread)
+        rescue = threading.Timer(5.0, lambda: os.write(writer, b"x"))
+        timer.start()
+        rescue.start()
+        start = time.monotonic()
+        try:
+            with self.assertRaises(KeyboardInterrupt):
+                os.read(reader, 1)
+        finally:
+            timer.join()
+            rescue.cancel()
+            os.close(reader)
+            os.close(writer)
+        self.assertLess(time.monotonic() - start, 3.0)
+
 
 if __name__ == "__main__":
     unittest.main()

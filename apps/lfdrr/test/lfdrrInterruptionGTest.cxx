@@ -169,5 +169,13 @@ TEST_F(Interruption, WritesBeyondAFileSizeLimitAreReported)
   {
     ExpectRefused(std::string("drr --ct ct.mha --geometry big.json -o ") + out, out, "cannot write", limit);
   }
+  // All outputs or none: the first view's DRR (3 KiB) fits, the second's (256 KiB) does not, and neither is left.
+  ExpectRefused("drr --ct ct.mha --geometry g.json --geometry big.json -o small.mha -o large.mha",
+                "large.mha",
+                "cannot write",
+                limit);
+  ExpectRefused("drr --ct ct.mha --geometry g.json -o small.mha --geometry big.json -o large.mha -o x.mha",
+                "--output",
+                "given 3 times for 2 --geometry");
 }
 } // namespace
