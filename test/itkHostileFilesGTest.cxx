@@ -572,6 +572,59 @@ TEST(HostileFiles, ASlabChangedWhileMappedIsRefused)
     batch->AddObserver(itk::StartEvent(), hook);
     ExpectRefused([&] { batch->Update(); }, path, "changed while it was read");
   }
+  // From another thread while a batch of 2000 poses runs: refused, or (had the batch ended first) every slice the
+  // DRR of the slab as it was; never a stack that mixes the two.
+  {
+    const std::string path = dir + "/t.nrrd";
+    itk::LightSlabFileIO::Write(*TheCase().slab, path);
+    auto slab = itk::LightSlabFileIO::Read(path);
+    auto lf = itk::LightFieldImageFilter<DRRType>::New();
+    lf->SetInput(slab);
+    lf->SetGeometry(TheCase().geometry);
+    lf->SetNumberOfThreads(2);
+    std::vector<PoseType> poses;
+    for (int k = 0; k < 2000; ++k)
+    {
+      poses.push_back({ { 0.002 * k - 2, 0, 0, 0, 0.001 * k - 1, 0 } });
+    }
+    auto batch = itk::DRRBatchImageSource::New();
+    batch->SetProjector(lf);
+    batch->SetPoses(poses);
+    std::atomic<bool> started{ false };
+    auto              start = itk::CStyleCommand::New();
+    start->SetClientData(&started);
+    start->SetCallback([](itk::Object *, const itk::EventObject &, void * data) {
+      static_cast<std::atomic<bool> *>(data)->store(true);
+    });
+    batch->AddObserver(itk::StartEvent(), start);
+    std::thread       writer([&] {
+      while (!started)
+      {
+        std::this_thread::yield();
+      }
+      RewriteInPlace(path, false, false);
+    });
+    const std::string m = Refusal([&] { batch->Update(); });
+    writer.join();
+    if (m.empty())
+    {
+      auto reference = itk::LightFieldImageFilter<DRRType>::New();
+      reference->SetInput(TheCase().slab);
+      reference->SetGeometry(TheCase().geometry);
+      const std::size_t pixels = 40 * 28;
+      for (std::size_t k = 0; k < poses.size(); k += 97)
+      {
+        reference->SetPose(poses[k]);
+        reference->Update();
+        const float * single = reference->GetOutput()->GetBufferPointer();
+        EXPECT_TRUE(std::equal(single, single + pixels, batch->GetOutput()->GetBufferPointer() + k * pixels)) << k;
+      }
+    }
+    else
+    {
+      EXPECT_NE(m.find(path + ": the light slab file changed while it was read"), std::string::npos) << m;
+    }
+  }
 }
 
 // register --slab --ct: a slab computed with another mu_water (or without the HU conversion) than the CT's ray
