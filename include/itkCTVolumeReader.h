@@ -51,6 +51,11 @@ public:
   static void
   Check(const ImageType * image, const std::string & name);
 
+  /** Throws unless every spacing is positive and finite and the origin finite: what Check() asks of an image,
+   * for a caller to ask before it gives the values to one (ITK's matrices abort on a NaN spacing). */
+  static void
+  CheckGrid(const ImageType::SpacingType & spacing, const ImageType::PointType & origin, const std::string & name);
+
   /** Throws unless the direction matrix is orthonormal (to 1e-4); ITK refuses only singular ones. */
   static void
   CheckDirection(const ImageType::DirectionType & direction, const std::string & name);

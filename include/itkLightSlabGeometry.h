@@ -88,10 +88,13 @@ public:
    * more for wider ranges, where the source moves farther (the interpolation blur grows with the spacing). */
   static constexpr double       AutomaticFocalSpacing = 12.0;
   static constexpr unsigned int MaximumAutomaticFocalSize = 64;
+  /** The farthest a virtual image plane may lie from the source (mm), as the geometry's own bound on distances. */
+  static constexpr double MaximumPlaneDistance = 1e6;
 
   /** Fits the planes to a projection geometry, the 8 corners of the CT's bounding box (world, mm) and a pose
    * range (+/- per axis: mm, mm, mm, degrees, degrees, degrees); a focal size of 0 is chosen (AutomaticFocalSpacing).
-   * Throws if the CT reaches the focal plane. */
+   * `virtualPlaneDistance` (mm from the source, at most MaximumPlaneDistance) moves the virtual image plane; 0
+   * puts it through the isocenter. Throws if the CT reaches the focal plane or for another distance. */
   void
   Fit(const ProjectionGeometry & geometry, const std::array<PointType, 8> & ctCorners, const RangeType & range,
       unsigned int focalSizeU, unsigned int focalSizeV, unsigned int imageSizeS, unsigned int imageSizeT,

@@ -163,7 +163,14 @@ public:
   void
   VerifySourceOutside(const ImageBase<3> * ct) const;
 
-  /** Builds the geometry of a gantry-mounted source and detector; see the class description. */
+  /** The gantry angles FromConventional() takes (degrees): one turn either way and a second forward, as treatment
+   * machines report them; beyond, a number is a typing error (1e20 degrees is no angle anyone meant). */
+  static constexpr double MinimumGantryAngle = -360.0;
+  static constexpr double MaximumGantryAngle = 720.0;
+
+  /** Builds the geometry of a gantry-mounted source and detector; see the class description. Throws for a SAD
+   * that is not positive, an SID not beyond it, or a gantry angle outside [MinimumGantryAngle,
+   * MaximumGantryAngle]. */
   static Pointer
   FromConventional(double sad, double sid, double gantryDegrees, const PointType & isocenter, const SizeType & size,
                    const SpacingType & spacing);
@@ -175,7 +182,8 @@ public:
    * maps the detector into the CT (the moving image). */
   TransformType::ParametersType
   MakeRegistrationParameters(const PoseType & pose) const;
-  /** The pose whose motion's inverse is `transform` (a registration's transform): MakeRegistrationParameters() undone. */
+  /** The pose whose motion's inverse is `transform` (a registration's transform): MakeRegistrationParameters() undone.
+   */
   static PoseType
   PoseFromRegistrationTransform(const TransformType * transform);
 

@@ -171,17 +171,7 @@ CTVolumeReader::Check(const ImageType * image, const std::string & name)
   {
     lfdrrExceptionMacro(name << ": the CT holds no voxels");
   }
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    if (!(image->GetSpacing()[d] > 0.0) || !std::isfinite(image->GetSpacing()[d]))
-    {
-      lfdrrExceptionMacro(name << ": the voxel spacing must be positive and finite");
-    }
-    if (!std::isfinite(image->GetOrigin()[d]))
-    {
-      lfdrrExceptionMacro(name << ": the origin must be finite");
-    }
-  }
+  CheckGrid(image->GetSpacing(), image->GetOrigin(), name);
   CheckDirection(image->GetDirection(), name);
   const float * p = image->GetBufferPointer();
   const auto    n = image->GetBufferedRegion().GetNumberOfPixels();
@@ -189,6 +179,23 @@ CTVolumeReader::Check(const ImageType * image, const std::string & name)
   if (bad > 0)
   {
     lfdrrExceptionMacro(name << ": " << bad << " voxels are NaN or infinite");
+  }
+}
+
+void
+CTVolumeReader::CheckGrid(const ImageType::SpacingType & spacing, const ImageType::PointType & origin,
+                          const std::string & name)
+{
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    if (!(spacing[d] > 0.0) || !std::isfinite(spacing[d]))
+    {
+      lfdrrExceptionMacro(name << ": the voxel spacing must be positive and finite");
+    }
+    if (!std::isfinite(origin[d]))
+    {
+      lfdrrExceptionMacro(name << ": the origin must be finite");
+    }
   }
 }
 

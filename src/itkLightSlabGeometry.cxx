@@ -87,6 +87,12 @@ LightSlabGeometry::Fit(const ProjectionGeometry & geometry, const std::array<Poi
     lfdrrExceptionMacro(
       "the CT reaches the focal plane (it must lie beyond the source by more than the largest pose shift)");
   }
+  // 0 asks for the default; anything else must be a distance the slab's arithmetic can use.
+  if (virtualPlaneDistance != 0.0 && !(virtualPlaneDistance > 0.0 && virtualPlaneDistance <= MaximumPlaneDistance))
+  {
+    lfdrrExceptionMacro("the virtual image plane distance must be above 0 and at most "
+                        << MaximumPlaneDistance << " mm (0: through the isocenter), not " << virtualPlaneDistance);
+  }
   m_VirtualPlaneDistance = virtualPlaneDistance > 0.0 ? virtualPlaneDistance : isoDepth;
   m_EffectivePlaneDistance = farthest + sourceShift;
 

@@ -221,6 +221,11 @@ ProjectionGeometry::FromConventional(double sad, double sid, double gantryDegree
   {
     lfdrrExceptionMacro("SID must be larger than SAD (the detector lies beyond the isocenter)");
   }
+  if (!(gantryDegrees >= MinimumGantryAngle && gantryDegrees <= MaximumGantryAngle))
+  {
+    lfdrrExceptionMacro("the gantry angle must be within [" << MinimumGantryAngle << ", " << MaximumGantryAngle
+                                                            << "] degrees, not " << gantryDegrees);
+  }
   const double theta = gantryDegrees * Math::pi / 180.0;
   VectorType   towardSource;
   towardSource[0] = std::sin(theta);

@@ -54,6 +54,7 @@ CTFromArray(const py::array & input, const std::vector<double> & spacing, const 
   CTImageType::PointType   o;
   std::copy(spacing.begin(), spacing.end(), sp.Begin());
   std::copy(origin.begin(), origin.end(), o.Begin());
+  itk::CTVolumeReader::CheckGrid(sp, o, "CT"); // before ITK's matrices see a NaN
   image->SetSpacing(sp);
   image->SetOrigin(o);
   CTImageType::DirectionType m;

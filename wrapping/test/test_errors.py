@@ -61,6 +61,9 @@ class ErrorTest(unittest.TestCase):
         self.assertError("1 voxels are NaN", lf.CT, nan)
         self.assertError("spacing", lf.CT, np.zeros((4, 4, 4)), spacing=(0, 1, 1))
         self.assertError("spacing and origin", lf.CT, np.zeros((4, 4, 4)), spacing=(1, 1))
+        # A NaN spacing or origin is refused before ITK's matrices see it (they abort the interpreter).
+        self.assertError("spacing must be positive and finite", lf.CT, np.zeros((4, 4, 4)), spacing=(np.nan, 1, 1))
+        self.assertError("origin must be finite", lf.CT, np.zeros((4, 4, 4)), origin=(0, np.inf, 0))
         self.assertError("orthonormal", lf.CT, np.zeros((4, 4, 4)), direction=[[1, 0, 0], [1, 0, 0], [0, 0, 1]])
         self.assertError("3x3", lf.CT, np.zeros((4, 4, 4)), direction=[[1, 0], [0, 1]])
 
@@ -80,6 +83,11 @@ class ErrorTest(unittest.TestCase):
         self.assertError("spacing: expected a sequence of numbers", lf.Geometry.from_conventional,
                          isocenter=(0, 0, 0), spacing="0.8")
         self.assertError("SID", lf.Geometry.from_conventional, sad=1000, sid=500, isocenter=(0, 0, 0))
+        self.assertError("gantry angle must be within [-360, 720]", lf.Geometry.from_conventional, gantry=1e20,
+                         isocenter=(0, 0, 0))
+        for plane in (-5, np.nan, 1e308):  # not replaced by the default without a word
+            self.assertError("virtual image plane distance", lf.compute_slab, self.ct, self.geometry,
+                             virtual_plane=plane)
         self.assertError("size", lf.phantom, size=4)
         with self.assertRaises(TypeError):
             lf.drr("ct.mha", self.geometry)

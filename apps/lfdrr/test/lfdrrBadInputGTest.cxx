@@ -333,6 +333,29 @@ Matrix()
                    "evaluate --ct ct.mha --geometry g.json --poses 1 --plastimatch off --noise nan -o out.md",
                    "--noise",
                    "not in range" });
+  // Numbers beyond what they can mean, refused where they enter rather than wrapped or replaced.
+  for (const std::string gantry : { "1e20", "-400", "nan" })
+  {
+    rows.push_back({ "geometry_gantry_" + std::string(gantry == "-400"  ? "negative"
+                                                      : gantry == "nan" ? "nan"
+                                                                        : "huge"),
+                     "geometry --sad 1000 --sid 1500 --detector 8x8 --spacing 1 --isocenter 0,0,0 -o out.json "
+                     "--gantry " +
+                       gantry,
+                     "gantry angle",
+                     gantry == "nan" ? "finite" : "within [-360, 720]" });
+  }
+  for (const std::string plane : { "1e308", "nan", "-5" })
+  {
+    rows.push_back({ "slab_virtualplane_" + std::string(plane == "-5"    ? "negative"
+                                                        : plane == "nan" ? "nan"
+                                                                         : "huge"),
+                     "slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 16x16 -o out.nrrd "
+                     "--virtual-plane " +
+                       plane,
+                     "virtual image plane distance",
+                     "must be above 0" });
+  }
   rows.push_back({ "phantom_output_nofolder", "phantom -o nofolder/out.mha", "--output", "does not exist" });
   rows.push_back({ "phantom_output_extension", "phantom -o out.png", "--output", "must end in one of" });
   // Thread counts.
