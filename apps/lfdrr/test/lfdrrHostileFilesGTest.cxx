@@ -33,7 +33,7 @@ using lfdrr_test::ReadText;
 // A hung run is killed after this (exit 137), so that the row fails instead of hanging the test.
 const std::string Watchdog = "timeout -s KILL 20 ";
 
-class HostileFiles : public CommandLine
+class HostileFilesCommandLine : public CommandLine
 {
 protected:
   void
@@ -68,7 +68,7 @@ protected:
   }
 };
 
-TEST_F(HostileFiles, AFIFOIsRefusedAtOnceWhereverAFileIsRead)
+TEST_F(HostileFilesCommandLine, AFIFOIsRefusedAtOnceWhereverAFileIsRead)
 {
   MakeSlab("s.nrrd");
   ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o pr.mha").status, 0);
@@ -86,7 +86,7 @@ TEST_F(HostileFiles, AFIFOIsRefusedAtOnceWhereverAFileIsRead)
     "register --xray pr.mha --geometry g.json --slab s.nrrd --mask fifo -o out.json", "fifo", problem);
 }
 
-TEST_F(HostileFiles, ADeviceOrAFolderIsRefused)
+TEST_F(HostileFilesCommandLine, ADeviceOrAFolderIsRefused)
 {
   MakeSlab("s.nrrd");
   ::mkdir((dir + "/folder").c_str(), 0755);
@@ -100,7 +100,7 @@ TEST_F(HostileFiles, ADeviceOrAFolderIsRefused)
     "drr --slab s.nrrd --geometry g.json --poses folder -o out.mha", "folder", "not a regular file (a folder)");
 }
 
-TEST_F(HostileFiles, TextFilesBeyondTheirBoundAreRefused)
+TEST_F(HostileFilesCommandLine, TextFilesBeyondTheirBoundAreRefused)
 {
   MakeSlab("s.nrrd");
   WriteFile("big.json", "{");
@@ -122,7 +122,7 @@ TEST_F(HostileFiles, TextFilesBeyondTheirBoundAreRefused)
 }
 
 // A byte-order mark before the first line: the first pose is kept (three poses, slice k is pose k).
-TEST_F(HostileFiles, AByteOrderMarkKeepsTheFirstPose)
+TEST_F(HostileFilesCommandLine, AByteOrderMarkKeepsTheFirstPose)
 {
   MakeSlab("s.nrrd");
   const std::string poses = "1,-2,0.5,2,-1,3\n0,0,0,0,0,0\n-3,1,2,-1,4,-2\n";
@@ -138,7 +138,7 @@ TEST_F(HostileFiles, AByteOrderMarkKeepsTheFirstPose)
 
 // Slabs whose headers use byteskip, lineskip, a detached data file or the other byte order give the DRR of the
 // plain slab; encodings and fields NRRD defines but the reader does not honour are refused, naming the field.
-TEST_F(HostileFiles, SlabHeadersAreReadAsWritten)
+TEST_F(HostileFilesCommandLine, SlabHeadersAreReadAsWritten)
 {
   MakeSlab("s.nrrd");
   ASSERT_EQ(Run("drr --slab s.nrrd --geometry g.json --pose 1,2,-1,2,-1,1 -o plain.mha").status, 0);
@@ -178,7 +178,7 @@ TEST_F(HostileFiles, SlabHeadersAreReadAsWritten)
 }
 
 // An unreadable slab says "cannot read" (as root, run as nobody).
-TEST_F(HostileFiles, AnUnreadableSlabSaysCannotRead)
+TEST_F(HostileFilesCommandLine, AnUnreadableSlabSaysCannotRead)
 {
   MakeSlab("unreadable.nrrd");
   ASSERT_EQ(::chmod((dir + "/unreadable.nrrd").c_str(), 0), 0);
@@ -199,7 +199,7 @@ TEST_F(HostileFiles, AnUnreadableSlabSaysCannotRead)
 }
 
 // register --slab --ct with a slab computed with another mu_water than the CT's ray casts use: refused, naming both.
-TEST_F(HostileFiles, ASlabOfAnotherCTScaleIsRefused)
+TEST_F(HostileFilesCommandLine, ASlabOfAnotherCTScaleIsRefused)
 {
   MakeSlab("s03.nrrd", "--mu-water 0.03");
   ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o pr.mha").status, 0);
