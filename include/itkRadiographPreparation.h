@@ -110,8 +110,13 @@ public:
   itkGetConstMacro(Collimator, bool);
   itkBooleanMacro(Collimator);
 
+  /** The fewest pixels a view may register with, after its mask and collimated borders: below, six degrees of
+   * freedom rest on a handful of numbers and any pose fits them (a 1-pixel mask returned a pose). */
+  static constexpr SizeValueType MinimumUsedPixels = 64;
+
   /** Runs the chain; throws with a one-line reason: no radiograph or geometry, a radiograph or mask off the
-   * detector grid, a conversion or collimator search that fails, no pixel left. */
+   * detector grid, a conversion or collimator search that fails, fewer than MinimumUsedPixels left, or line
+   * integrals that are the same over every pixel used (an all-zero or constant radiograph holds no pose). */
   void
   Update();
   /** The last Update()'s view. */

@@ -21,6 +21,7 @@
 #include "itkRadiographToLineIntegralImageFilter.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace itk
 {
@@ -94,9 +95,25 @@ RadiographPreparation::Update()
   }
   prepared.usedPixels =
     static_cast<SizeValueType>(std::count_if(use.begin(), use.end(), [](unsigned char v) { return v != 0; }));
-  if (prepared.usedPixels == 0)
+  if (prepared.usedPixels < MinimumUsedPixels)
   {
-    lfdrrExceptionMacro(this->Label() << ": the mask and the collimated borders leave no pixel");
+    lfdrrExceptionMacro(this->Label() << ": the mask and the collimated borders leave " << prepared.usedPixels
+                                      << " pixels; at least " << MinimumUsedPixels << " are needed to register");
+  }
+  const float * p = lineIntegrals->GetBufferPointer();
+  float         low = std::numeric_limits<float>::infinity(), high = -low;
+  for (std::size_t k = 0; k < pixels; ++k)
+  {
+    if (use[k])
+    {
+      low = std::min(low, p[k]);
+      high = std::max(high, p[k]);
+    }
+  }
+  if (!(high > low))
+  {
+    lfdrrExceptionMacro(this->Label() << ": the radiograph's line integrals are " << low
+                                      << " at every pixel used: a constant image holds no pose");
   }
   prepared.geometry = m_Geometry;
   prepared.lineIntegrals = lineIntegrals;

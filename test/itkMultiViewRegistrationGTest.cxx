@@ -580,3 +580,63 @@ TEST(RadiographPreparation, MasksAndBins)
   preparation->SetRadiograph(nullptr);
   EXPECT_THROW(preparation->Update(), itk::ExceptionObject);
 }
+
+// What holds no pose is refused before registering: a mask of fewer pixels than MinimumUsedPixels, a constant or
+// all-zero radiograph; the registration says so, naming the view.
+TEST(RadiographPreparation, DegenerateImagesAreRefused)
+{
+  const Case & c = TheCase();
+  auto         mask = RegistrationType::MaskImageType::New();
+  mask->CopyInformation(c.radiographs[0]);
+  mask->SetRegions(c.radiographs[0]->GetLargestPossibleRegion());
+  mask->Allocate();
+  auto preparation = itk::RadiographPreparation::New();
+  preparation->SetRadiograph(c.radiographs[0]);
+  preparation->SetGeometry(c.geometries[0]);
+  preparation->SetName("ap.mha");
+  preparation->CollimatorOff();
+  auto refusal = [&preparation]() -> std::string {
+    try
+    {
+      preparation->Update();
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      return e.GetDescription();
+    }
+    return "";
+  };
+  for (const unsigned int used : { 1u, 63u, 64u })
+  {
+    mask->FillBuffer(0);
+    for (unsigned int k = 0; k < used; ++k)
+    {
+      mask->GetBufferPointer()[20 * 64 + 10 + k] = 1;
+    }
+    preparation->SetMask(mask);
+    if (used < itk::RadiographPreparation::MinimumUsedPixels)
+    {
+      EXPECT_EQ(refusal(),
+                "ap.mha: the mask and the collimated borders leave " + std::to_string(used) +
+                  " pixels; at least 64 are needed to register");
+    }
+    else
+    {
+      EXPECT_EQ(refusal(), "");
+    }
+  }
+  preparation->SetMask(nullptr);
+  for (const float value : { 0.0f, 2.5f })
+  {
+    auto flat = RegistrationType::RadiographType::New();
+    flat->CopyInformation(c.radiographs[0]);
+    flat->SetRegions(c.radiographs[0]->GetLargestPossibleRegion());
+    flat->Allocate();
+    flat->FillBuffer(value);
+    preparation->SetRadiograph(flat);
+    EXPECT_NE(refusal().find("ap.mha: the radiograph's line integrals are " + std::string(value == 0 ? "0" : "2.5") +
+                             " at every pixel used"),
+              std::string::npos)
+      << value;
+  }
+}

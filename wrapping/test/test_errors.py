@@ -110,6 +110,13 @@ class ErrorTest(unittest.TestCase):
         bad = xray.copy()
         bad[3, 4] = np.nan
         self.assertError("NaN", lf.register, bad, self.geometry, slab=self.slab)
+        # What holds no pose: an all-zero radiograph, a mask of one pixel.
+        self.assertError("a constant image holds no pose", lf.register, np.zeros_like(xray), self.geometry,
+                         slab=self.slab)
+        mask = np.zeros(xray.shape, dtype=np.uint8)
+        mask[10, 10] = 1
+        self.assertError("leave 1 pixels; at least 64", lf.register,
+                         views=[{"radiograph": xray, "geometry": self.geometry, "slab": self.slab, "mask": mask}])
 
 
 if __name__ == "__main__":

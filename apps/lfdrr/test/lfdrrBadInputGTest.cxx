@@ -227,6 +227,14 @@ Matrix()
                    "xsmall.mha",
                    "16x16 pixels but the radiograph is 32x24" });
   rows.push_back({ "register_mask_empty", regSlab + "--mask mzero.mha", "mzero.mha", "the mask is empty" });
+  rows.push_back({ "register_mask_onepixel",
+                   regSlab + "--range 4,4,4,4,4,4 --mask mpixel.mha",
+                   "pr.mha",
+                   "leave 1 pixels; at least 64" });
+  rows.push_back({ "register_xray_allzero",
+                   "register --xray xzero.mha --geometry g.json --slab s.nrrd --range 4,4,4,4,4,4 -o out.json",
+                   "xzero.mha",
+                   "a constant image holds no pose" });
   rows.push_back({ "register_mask_missing", regSlab + "--mask nosuch.mha", "nosuch.mha", "no such" });
   rows.push_back({ "register_mask_3d", regSlab + "--mask ct.mha", "ct.mha", "must be 2-D" });
   rows.push_back({ "register_xraytype_word", regSlab + "--xray-type counts", "--xray-type", "counts" });
@@ -473,6 +481,13 @@ protected:
         } },
       { "mone.mha", [&] { WriteMHA("mone.mha", kHeader2D, std::vector<float>(32 * 24, 1.0f)); } },
       { "mzero.mha", [&] { WriteMHA("mzero.mha", kHeader2D, std::vector<float>(32 * 24, 0.0f)); } },
+      { "mpixel.mha",
+        [&] {
+          std::vector<float> v(32 * 24, 0.0f);
+          v[12 * 32 + 16] = 1.0f;
+          WriteMHA("mpixel.mha", kHeader2D, v);
+        } },
+      { "xzero.mha", [&] { WriteMHA("xzero.mha", kHeader2D, std::vector<float>(32 * 24, 0.0f)); } },
       { "ct2.mha", [&] { ASSERT_EQ(Run("phantom --size 48 --fov 380 -o ct2.mha").status, 0); } },
       { "ct3.mha", [&] { ASSERT_EQ(Run("phantom --size 40 -o ct3.mha").status, 0); } },
       { "unreadable.json",
