@@ -17,6 +17,7 @@
  *=========================================================================*/
 #include "itkRTImageFile.h"
 #include "itkDICOMFileCheck.h"
+#include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
 
 #include "itkGDCMSeriesFileNames.h"
@@ -36,6 +37,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <sys/stat.h>
 #include <limits>
 #include <vector>
 
@@ -192,6 +194,11 @@ RTImageFile::ReadIdentity(const std::string & ctPath)
 bool
 RTImageFile::IsDICOM(const std::string & path)
 {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
+  {
+    return false; // not opened: a FIFO with no writer would block
+  }
   std::ifstream in(path, std::ios::binary);
   char          head[132];
   return in.read(head, sizeof(head)) && std::string(head + 128, 4) == "DICM";
@@ -253,6 +260,7 @@ UnsignedShort(const gdcm::DataSet & ds, const gdcm::Tag & tag)
 gdcm::DataSet
 ReadDataSet(const std::string & path, DICOMFileCheck::Info * info = nullptr)
 {
+  ImageFileChecks::CheckReadableFile(path, "DICOM file"); // missing, unreadable, a FIFO or a folder: say which
   if (!RTImageFile::IsDICOM(path))
   {
     lfdrrExceptionMacro(path << ": not a DICOM file");

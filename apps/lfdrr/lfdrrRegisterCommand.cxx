@@ -210,7 +210,7 @@ AddRegisterCommand(CLI::App & app)
     }
     for (const auto & x : options->xrays)
     {
-      itk::ImageFileChecks::CheckRegularFile(x, "radiograph file"); // before IsDICOM opens it: a FIFO would block
+      itk::ImageFileChecks::CheckReadableFile(x, "radiograph file"); // before IsDICOM asks what it holds
     }
     // DICOM RT Images carry their geometry: --geometry is then optional (given, it overrides the file's).
     const bool allDICOM = std::all_of(options->xrays.begin(), options->xrays.end(), itk::RTImageFile::IsDICOM);

@@ -84,6 +84,7 @@ TEST_F(HostileFilesCommandLine, AFIFOIsRefusedAtOnceWhereverAFileIsRead)
   ExpectRefusedQuickly("register --xray pr.mha --geometry g.json --ct fifo -o out.json", "fifo", problem);
   ExpectRefusedQuickly(
     "register --xray pr.mha --geometry g.json --slab s.nrrd --mask fifo -o out.json", "fifo", problem);
+  ExpectRefusedQuickly("geometry --from-dicom fifo -o out.json", "fifo", problem);
 }
 
 TEST_F(HostileFilesCommandLine, ADeviceOrAFolderIsRefused)
