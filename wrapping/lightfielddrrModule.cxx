@@ -28,6 +28,12 @@ PYBIND11_MODULE(lightfielddrr, m)
 
   static py::exception<itk::ExceptionObject> error(m, "Error", PyExc_ValueError);
   error.doc() = "Bad input: the message names the file or argument and what is wrong with it.";
+  // A message may quote bytes of a damaged file that are not UTF-8: they are shown escaped (\xNN), not lost.
+  static const auto raise = [](const std::string & message) {
+    PyObject * text = PyUnicode_DecodeUTF8(message.data(), static_cast<Py_ssize_t>(message.size()), "backslashreplace");
+    PyErr_SetObject(error.ptr(), text);
+    Py_XDECREF(text);
+  };
   py::register_exception_translator([](std::exception_ptr p) {
     try
     {
@@ -38,11 +44,11 @@ PYBIND11_MODULE(lightfielddrr, m)
     }
     catch (const lightfielddrr::Error & e)
     {
-      error(e.what());
+      raise(e.what());
     }
     catch (const itk::ExceptionObject & e)
     {
-      error(itk::OneLineDescription(e.GetDescription()).c_str());
+      raise(itk::OneLineDescription(e.GetDescription()));
     }
   });
 

@@ -53,6 +53,15 @@ class ErrorTest(unittest.TestCase):
         self.assertError("another geometry", lf.Slab.read, fx.path("slab.nrrd"), other)
         self.assertError("another geometry", lf.drr, self.slab, other)
 
+    def test_a_message_quoting_bytes_that_are_not_utf8_keeps_them(self):
+        # A slab header whose geometry holds the byte 0xce: the JSON parser's message quotes it.
+        path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "test", "fuzz", "corpus",
+                            "lfdrrFuzzSlabReader", "ascii_bad_sample.nrrd")
+        with self.assertRaises(lf.Error) as caught:
+            lf.Slab.read(path)
+        self.assertIn("ascii_bad_sample.nrrd: the light slab geometry is missing or invalid", str(caught.exception))
+        self.assertIn("\\xce", str(caught.exception))
+
     def test_bad_ct_arrays(self):
         self.assertError("3-D", lf.CT, np.zeros((4, 4), dtype=np.float32))
         self.assertError("no voxels", lf.CT, np.zeros((0, 4, 4), dtype=np.float32))
