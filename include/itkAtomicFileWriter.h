@@ -73,6 +73,9 @@ public:
   WriteDRR(const Image<float, 2> * image, const std::string & path, const ProjectionGeometry & geometry,
            const std::string & ctPath);
 
+  /** How many copies of an image the writes hold beside it at once: the file, read back whole to check it. */
+  static constexpr unsigned int ReadBackCopies = 1;
+
   /** Writes a volume of 16-bit integers (compressed where the format allows). */
   static void
   WriteVolume(const Image<short, 3> * image, const std::string & path);

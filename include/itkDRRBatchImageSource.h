@@ -35,7 +35,8 @@ namespace itk
  * and thread count set) renders every pose. One that CanRenderPosesConcurrently() (the light field) renders one
  * pose per thread (DRRImageSource::RenderPose, each DRR serially, so the thread count changes no pixel), straight
  * into the stack, in its GetRenderOrderKey() order: no pipeline update, no copy; other projectors render the poses
- * one after another, each in parallel. The stack's memory is checked before it is allocated; every pose is checked
+ * one after another, each in parallel. The memory of the peak (the stack and the copies its
+ * caller holds: GetRequiredBytes) is checked before anything is allocated; every pose is checked
  * before any is rendered (DRRImageSource::VerifyPose: a light field's against its slab's range).
  * Slices have the detector's grid (spacing su, sv; the third axis 1, the pose index). ProgressEvents per pose.
  *
@@ -77,6 +78,20 @@ public:
     return m_Poses;
   }
 
+  /** How many copies of the whole stack the caller will hold beside it at once: 0 (the default) for one that
+   * reads the output in place (Python's array does); AtomicFileWriter::ReadBackCopies for one that writes it to a
+   * file (the file is read back whole to check it). Counted by the memory check. */
+  itkSetMacro(StackCopies, unsigned int);
+  itkGetConstMacro(StackCopies, unsigned int);
+  /** The memory the check allows (bytes); 0 (the default): what the system can give now (MemAvailable). */
+  itkSetMacro(MemoryLimit, double);
+  itkGetConstMacro(MemoryLimit, double);
+  /** The bytes the batch needs at its peak: the stack, StackCopies more, the projector's one DRR and the pose
+   * order (per pose: the pose and its place in the order). Update() refuses, before allocating anything, when
+   * this exceeds the limit. */
+  double
+  GetRequiredBytes() const;
+
   /** The last Update()'s rendering alone (s), without the allocation and the checks. */
   itkGetConstMacro(RenderSeconds, double);
   /** The last Update()'s allocation of the stack (s), its pages faulted in (in parallel, on huge pages where the
@@ -107,6 +122,8 @@ private:
   double                 m_RenderSeconds{ 0.0 };
   double                 m_AllocationSeconds{ 0.0 };
   SizeValueType          m_NumberOfRaysOutside{ 0 };
+  unsigned int           m_StackCopies{ 0 };
+  double                 m_MemoryLimit{ 0.0 };
 };
 } // namespace itk
 

@@ -157,18 +157,35 @@ DRRBatchImageSource::GenerateOutputInformation()
   output->SetOrigin(origin);
 }
 
+double
+DRRBatchImageSource::GetRequiredBytes() const
+{
+  if (!m_Projector || !m_Projector->GetGeometry())
+  {
+    return 0.0;
+  }
+  const auto & detector = m_Projector->GetGeometry()->GetDetectorSize();
+  const double drr = sizeof(float) * static_cast<double>(detector[0]) * static_cast<double>(detector[1]);
+  const double perPose = sizeof(PoseType) + sizeof(std::pair<std::array<double, 2>, long long>);
+  const double poses = static_cast<double>(m_Poses.size());
+  return drr * poses * (1.0 + m_StackCopies) + drr + perPose * poses;
+}
+
 void
 DRRBatchImageSource::GenerateData()
 {
   const ProjectionGeometry & g = *m_Projector->GetGeometry();
   const SizeValueType        pixels = g.GetDetectorSize()[0] * g.GetDetectorSize()[1];
-  const double               bytes = 4.0 * static_cast<double>(pixels) * static_cast<double>(m_Poses.size());
-  const auto                 available = LightSlab::AvailableMemory();
-  if (available > 0 && bytes > static_cast<double>(available))
+  const double               bytes = this->GetRequiredBytes();
+  const double available = m_MemoryLimit > 0.0 ? m_MemoryLimit : static_cast<double>(LightSlab::AvailableMemory());
+  if (available > 0.0 && bytes > available)
   {
-    lfdrrExceptionMacro("the stack of " << m_Poses.size() << " DRRs of " << g.GetDetectorSize()[0] << "x"
-                                        << g.GetDetectorSize()[1] << " needs " << std::llround(bytes / 1048576.0)
-                                        << " MiB, more than the " << available / 1048576 << " MiB available");
+    lfdrrExceptionMacro(
+      "the stack of " << m_Poses.size() << " DRRs of " << g.GetDetectorSize()[0] << "x" << g.GetDetectorSize()[1]
+                      << " needs " << std::llround(bytes / 1048576.0) << " MiB at its peak"
+                      << (m_StackCopies ? " (with " + std::to_string(m_StackCopies) + " copy to write and check it)"
+                                        : std::string())
+                      << ", more than the " << std::llround(available / 1048576.0) << " MiB available");
   }
   const ProjectorType * projector = m_Projector;
   for (std::size_t k = 0; k < m_Poses.size(); ++k)
@@ -284,5 +301,7 @@ DRRBatchImageSource::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "AllocationSeconds: " << m_AllocationSeconds << std::endl;
   os << indent << "RenderSeconds: " << m_RenderSeconds << std::endl;
   os << indent << "NumberOfRaysOutside: " << m_NumberOfRaysOutside << std::endl;
+  os << indent << "StackCopies: " << m_StackCopies << std::endl;
+  os << indent << "MemoryLimit: " << m_MemoryLimit << std::endl;
 }
 } // namespace itk

@@ -20,6 +20,7 @@
 #include "itkAnthropomorphicPhantomImageSource.h"
 #include "itkCTVolumeReader.h"
 #include "itkDRRBatchImageSource.h"
+#include "itkAtomicFileWriter.h"
 #include "itkLightFieldImageFilter.h"
 #include "itkLightSlabImageFilter.h"
 #include "itkRayCastDRRImageFilter.h"
@@ -172,6 +173,40 @@ TEST(DRRBatchImageSource, RefusesWhatItCannotRender)
   {
     EXPECT_NE(std::string(e.GetDescription()).find("pose 2: "), std::string::npos) << e.GetDescription();
   }
+}
+
+// The memory check counts the peak, the copies the caller holds included, and refuses before allocating.
+TEST(DRRBatchImageSource, TheMemoryCheckCountsThePeak)
+{
+  const Case & c = TheCase();
+  auto         lf = itk::LightFieldImageFilter<DRRType>::New();
+  lf->SetInput(c.slab);
+  lf->SetGeometry(c.geometry);
+  auto batch = itk::DRRBatchImageSource::New();
+  batch->SetProjector(lf);
+  batch->SetPoses(std::vector<PoseType>(1000, Poses[1]));
+  const double drr = 4.0 * 40 * 28, stack = 1000 * drr;
+  const double alone = batch->GetRequiredBytes();
+  EXPECT_GE(alone, stack + drr);
+  EXPECT_LT(alone, 1.1 * stack) << "the stack and a little";
+  batch->SetStackCopies(itk::AtomicFileWriter::ReadBackCopies);
+  EXPECT_DOUBLE_EQ(batch->GetRequiredBytes(), alone + stack);
+  batch->SetMemoryLimit(1.5 * stack); // the stack fits, the stack and its copy do not
+  try
+  {
+    batch->Update();
+    ADD_FAILURE() << "a batch beyond the memory limit was rendered";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("MiB at its peak (with 1 copy to write and check it)"),
+              std::string::npos)
+      << e.GetDescription();
+  }
+  EXPECT_EQ(batch->GetOutput()->GetBufferPointer(), nullptr) << "refused before allocating";
+  batch->SetStackCopies(0);
+  batch->Update();
+  EXPECT_NE(batch->GetOutput()->GetBufferPointer(), nullptr);
 }
 
 TEST(DRRBatchImageSource, ReadsThePosesCSV)

@@ -62,11 +62,20 @@ Batch(itk::DRRBatchImageSource::ProjectorType * projector, const py::array & pos
   Interruptible interruptible;
   interruptible.Observe(batch);
   interruptible.Run([&]() { batch->Update(); });
-  const auto &       size = batch->GetOutput()->GetLargestPossibleRegion().GetSize();
-  py::array_t<float> out(
-    { static_cast<py::ssize_t>(size[2]), static_cast<py::ssize_t>(size[1]), static_cast<py::ssize_t>(size[0]) });
-  std::memcpy(out.mutable_data(), batch->GetOutput()->GetBufferPointer(), size[0] * size[1] * size[2] * sizeof(float));
-  return std::move(out);
+  // The array holds the stack itself, not a copy: the batch's memory check (StackCopies 0) is the peak.
+  using StackType = itk::DRRBatchImageSource::OutputImageType;
+  StackType::Pointer stack = batch->GetOutput();
+  stack->DisconnectPipeline();
+  const auto & size = stack->GetLargestPossibleRegion().GetSize();
+  auto *       holder = new StackType::Pointer(stack);
+  py::capsule  base(holder, [](void * p) { delete static_cast<StackType::Pointer *>(p); });
+  const auto   row = static_cast<py::ssize_t>(size[0] * sizeof(float));
+  return py::array(
+    py::dtype::of<float>(),
+    { static_cast<py::ssize_t>(size[2]), static_cast<py::ssize_t>(size[1]), static_cast<py::ssize_t>(size[0]) },
+    { row * static_cast<py::ssize_t>(size[1]), row, static_cast<py::ssize_t>(sizeof(float)) },
+    stack->GetBufferPointer(),
+    base);
 }
 
 // Several views at one pose: the geometries must share the isocenter (ProjectionGeometry::VerifyViews).

@@ -78,6 +78,7 @@ RenderBatch(itk::DRRBatchImageSource::ProjectorType * projector, const std::stri
   auto batch = itk::DRRBatchImageSource::New();
   batch->SetProjector(projector);
   batch->SetPoses(itk::DRRBatchImageSource::ReadPoses(posesFile));
+  batch->SetStackCopies(itk::AtomicFileWriter::ReadBackCopies); // the stack is written and read back
   ShowProgress(batch, "rendering " + std::to_string(batch->GetPoses().size()) + " DRRs");
   batch->Update();
   WarnRaysOutside(batch->GetNumberOfRaysOutside());
