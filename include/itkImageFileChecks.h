@@ -70,6 +70,11 @@ public:
   static std::string
   ReadTextFile(const std::string & path, const std::string & what, std::size_t maximumBytes);
 
+  /** The first `most` bytes of the file `path` (fewer if it is shorter), opened non-blocking and checked to be
+   * a regular file after open: "cannot read (...)" names the reason (Permission denied). */
+  static std::string
+  ReadHead(const std::string & path, std::size_t most);
+
   /** `text` made fit for a one-line message: control characters shown as '?', cut after `maximumCharacters`
    * (UTF-8 characters) with "…" added. */
   static std::string

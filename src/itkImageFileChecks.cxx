@@ -138,9 +138,8 @@ ImageFileChecks::CheckFolderEntries(const std::string & path)
 }
 
 std::string
-ImageFileChecks::ReadTextFile(const std::string & path, const std::string & what, std::size_t maximumBytes)
+ImageFileChecks::ReadHead(const std::string & path, std::size_t most)
 {
-  CheckRegularFile(path, what);
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0)
   {
@@ -152,48 +151,53 @@ ImageFileChecks::ReadTextFile(const std::string & path, const std::string & what
     ::close(fd);
     lfdrrExceptionMacro(path << ": not a regular file");
   }
-  if (static_cast<unsigned long long>(st.st_size) > maximumBytes)
+  std::string head(std::min<std::size_t>(most, static_cast<std::size_t>(st.st_size) + 1), '\0');
+  std::size_t got = 0;
+  while (got < most)
   {
-    ::close(fd);
-    lfdrrExceptionMacro(path << ": the " << what << " is larger than " << Mebibytes(maximumBytes) << " (" << st.st_size
-                             << " bytes)");
-  }
-  std::string text(static_cast<std::size_t>(st.st_size) + 1, '\0');
-  std::size_t length = 0;
-  for (;;)
-  {
-    if (length == text.size())
+    if (got == head.size())
     {
-      if (length > maximumBytes)
-      {
-        break;
-      }
-      text.resize(std::min(maximumBytes + 1, std::max<std::size_t>(2 * length, 4096)));
+      head.resize(std::min(most, std::max<std::size_t>(2 * got, 4096))); // the file grew since fstat
     }
-    const ssize_t got = ::read(fd, &text[length], text.size() - length);
-    if (got < 0 && errno == EINTR)
+    const ssize_t r = ::read(fd, &head[got], head.size() - got);
+    if (r < 0 && errno == EINTR)
     {
       continue;
     }
-    if (got < 0)
+    if (r < 0)
     {
       const int error = errno;
       ::close(fd);
       lfdrrExceptionMacro(path << ": cannot read (" << std::strerror(error) << ")");
     }
-    if (got == 0)
+    if (r == 0)
     {
       break;
     }
-    length += static_cast<std::size_t>(got);
+    got += static_cast<std::size_t>(r);
   }
   ::close(fd);
-  if (length > maximumBytes)
+  head.resize(got);
+  return head;
+}
+
+std::string
+ImageFileChecks::ReadTextFile(const std::string & path, const std::string & what, std::size_t maximumBytes)
+{
+  CheckRegularFile(path, what);
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && static_cast<unsigned long long>(st.st_size) > maximumBytes)
+  {
+    lfdrrExceptionMacro(path << ": the " << what << " is larger than " << Mebibytes(maximumBytes) << " (" << st.st_size
+                             << " bytes)");
+  }
+  // Reading stops one byte beyond the bound: a file that grows while it is read cannot exhaust memory.
+  std::string text = ReadHead(path, maximumBytes + 1);
+  if (text.size() > maximumBytes)
   {
     lfdrrExceptionMacro(path << ": the " << what << " is larger than " << Mebibytes(maximumBytes)
                              << " (it grew while it was read)");
   }
-  text.resize(length);
   return text;
 }
 

@@ -102,41 +102,6 @@ AllFinite(const float * p, SizeValueType n)
   return bad == 0;
 }
 
-// The first `most` bytes of a file (fewer if it is shorter), opened non-blocking: "cannot read (...)" names the
-// reason (permission denied), not "not a light slab".
-std::string
-ReadHead(const std::string & fileName, std::size_t most)
-{
-  const int fd = ::open(fileName.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0)
-  {
-    lfdrrExceptionMacro(fileName << ": cannot read (" << std::strerror(errno) << ")");
-  }
-  std::string head(most, '\0');
-  std::size_t got = 0;
-  while (got < most)
-  {
-    const ssize_t r = ::pread(fd, &head[got], most - got, static_cast<off_t>(got));
-    if (r < 0 && errno == EINTR)
-    {
-      continue;
-    }
-    if (r < 0)
-    {
-      const int error = errno;
-      ::close(fd);
-      lfdrrExceptionMacro(fileName << ": cannot read (" << std::strerror(error) << ")");
-    }
-    if (r == 0)
-    {
-      break;
-    }
-    got += static_cast<std::size_t>(r);
-  }
-  ::close(fd);
-  head.resize(got);
-  return head;
-}
 
 // `bytes` bytes at `offset` of a file, read into `out`.
 void
@@ -497,7 +462,7 @@ LightSlabFileIO::Read(const std::string & fileName)
   ImageFileChecks::CheckRegularFile(fileName, "light slab file"); // stat only: a FIFO is refused unopened
   // The header, read by this class before ITK's reader sees the file: at most MaximumSlabHeaderBytes, every field
   // honoured or refused.
-  const std::string head = ReadHead(fileName, ImageFileChecks::MaximumSlabHeaderBytes + 1);
+  const std::string head = ImageFileChecks::ReadHead(fileName, ImageFileChecks::MaximumSlabHeaderBytes + 1);
   if (head.compare(0, 7, "NRRD000") != 0)
   {
     lfdrrExceptionMacro(fileName + ": not a light slab (a NRRD file written by lfdrr slab)");

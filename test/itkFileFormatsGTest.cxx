@@ -170,21 +170,6 @@ Fresh(const std::string & name)
   return path;
 }
 
-// The description of what `f` throws; empty when it throws nothing (which the caller reports as a failure).
-std::string
-Refusal(const std::function<void()> & f)
-{
-  try
-  {
-    f();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    return e.GetDescription();
-  }
-  return {};
-}
-
 // The refusal is one line that begins with the file's path and says `problem`.
 void
 ExpectRefusedNaming(const std::string & message, const std::string & path, const std::string & problem)
@@ -572,7 +557,7 @@ TEST(RTImageFile, FilesThatAreNotRTImagesItReadsAreRefusedInOneLineNamingThem)
 {
   const std::string missing = Fresh("missing.dcm");
   EXPECT_FALSE(RTImageFile::IsDICOM(missing));
-  ExpectRefusedNaming(Refusal([&] { RTImageFile::ReadGeometry(missing); }), missing, "not a DICOM file");
+  ExpectRefusedNaming(Refusal([&] { RTImageFile::ReadGeometry(missing); }), missing, "no such DICOM file");
   const std::string text = Fresh("text.dcm");
   WriteBytes(text, std::vector<char>(300, 'x'));
   EXPECT_FALSE(RTImageFile::IsDICOM(text));

@@ -57,6 +57,7 @@ using CTType = itk::Image<float, 3>;
 using DRRType = itk::Image<float, 2>;
 using PoseType = itk::DRRBatchImageSource::PoseType;
 using Checks = itk::ImageFileChecks;
+using lfdrr_test::Refusal;
 
 // A fresh folder per test.
 std::string
@@ -66,21 +67,6 @@ Folder()
   const std::string dir = lfdrr_test::OutputDir() + "/hostile_" + info->name();
   std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
   return dir;
-}
-
-// The message of what `f` throws ("" if it does not throw).
-std::string
-Refusal(const std::function<void()> & f)
-{
-  try
-  {
-    f();
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    return e.GetDescription();
-  }
-  return "";
 }
 
 // `f` is refused with one line that begins with `path` and contains `problem`.

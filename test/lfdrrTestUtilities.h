@@ -28,6 +28,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <random>
 #include <string>
@@ -36,6 +37,21 @@
 
 namespace lfdrr_test
 {
+// The description of what `f` throws; empty when it throws nothing (which the caller reports as a failure).
+inline std::string
+Refusal(const std::function<void()> & f)
+{
+  try
+  {
+    f();
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    return e.GetDescription();
+  }
+  return {};
+}
+
 using VolumeType = itk::Image<float, 3>;
 using DRRType = itk::Image<float, 2>;
 using PointType = itk::Point<double, 3>;
