@@ -109,7 +109,11 @@ AddOptions(CLI::App & app, Options & o)
         std::vector<unsigned int> factors;
         std::stringstream         items(item == "auto" ? "" : item);
         for (std::string f; std::getline(items, f, ',');)
+        {
+          if (f.empty() || f.size() > 3 || f.find_first_not_of("0123456789") != std::string::npos)
+            throw CLI::ValidationError("--shrink", "not factors F,F,... or auto separated by '/': " + v);
           factors.push_back(static_cast<unsigned int>(std::stoul(f)));
+        }
         o.schedules.push_back(factors);
       }
     },
