@@ -18,11 +18,13 @@
 #ifndef itkRegistrationResult_h
 #define itkRegistrationResult_h
 
+#include "LightFieldDRRExport.h"
 #include "itkImage.h"
 #include "itkProjectionGeometry.h"
 #include "itkRadiographRegistrationEnums.h"
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,7 +42,7 @@ namespace itk
  * \sa RadiographRegistration, RegistrationResultJSON
  * \ingroup LightFieldDRR
  */
-struct RegistrationResult
+struct LightFieldDRR_EXPORT RegistrationResult
 {
   using PoseType = ProjectionGeometry::PoseType;
   using RangeType = ProjectionGeometry::PoseType; //!< +/- per axis (mm, degrees)
@@ -62,13 +64,34 @@ struct RegistrationResult
     double                      weight{ 1.0 };
   };
 
-  PoseType      pose{ { 0, 0, 0, 0, 0, 0 } };
-  double        cost{ 0.0 };
-  SizeValueType evaluations{ 0 }; //!< DRRs rendered, all views and runs
-  SizeValueType iterations{ 0 };  //!< Powell iterations, all runs
-  double        seconds{ 0.0 };
-  MethodEnum    method{ MethodEnum::RayCast };
-  std::string   metric; //!< RadiographRegistration::GetMetricName(): "mi", "mi+gc", ...
+  /** Whether the answer may be acted on as it is: Ok, or AtRangeLimit when a component of the pose lies within
+   * 1 - RangeLimitFraction of its range's bound or beyond it (the penalty holds the search there: the patient may
+   * be further off than the range lets the registration find). */
+  enum class Status : uint8_t
+  {
+    Ok,
+    AtRangeLimit
+  };
+  static constexpr double RangeLimitFraction = 0.99;
+  /** "ok", "at-range-limit": RESULT.json's words. */
+  static const char *
+  ToName(Status status)
+  {
+    return status == Status::AtRangeLimit ? "at-range-limit" : "ok";
+  }
+  /** Sets status and statusReasons from pose and range (RadiographRegistration does, at its answer). */
+  void
+  AssessRange();
+
+  PoseType                 pose{ { 0, 0, 0, 0, 0, 0 } };
+  Status                   status{ Status::Ok };
+  std::vector<std::string> statusReasons; //!< one line per reason, naming the axis
+  double                   cost{ 0.0 };
+  SizeValueType            evaluations{ 0 }; //!< DRRs rendered, all views and runs
+  SizeValueType            iterations{ 0 };  //!< Powell iterations, all runs
+  double                   seconds{ 0.0 };
+  MethodEnum               method{ MethodEnum::RayCast };
+  std::string              metric; //!< RadiographRegistration::GetMetricName(): "mi", "mi+gc", ...
   //! the ray-cast correction rounds made; none without both slabs and the CT (nothing to correct by)
   std::optional<unsigned int> correctionRounds;
   std::vector<ViewResult>     views;

@@ -25,6 +25,7 @@ set(LightFieldDRR_SRCS
     itkRadiographPreparation.cxx
     itkRegistrationPyramid.cxx
     itkRegistrationSettings.cxx
+    itkRegistrationResult.cxx
     itkRegistrationResultJSON.cxx
     itkRayCastCorrection.cxx
     itkRadiographRegistration.cxx

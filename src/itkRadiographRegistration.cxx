@@ -620,6 +620,7 @@ RadiographRegistration::Update()
   const auto found = stage.registration->GetLastTransformParameters();
   transform->SetParameters(found);
   m_Result.pose = ProjectionGeometry::PoseFromRegistrationTransform(transform);
+  m_Result.AssessRange();
   m_Result.cost = m_Optimizer->GetCurrentCost();
   // The DRRs and similarities at the result (one more render per view, not counted).
   stage.similarity->GetValue(found);

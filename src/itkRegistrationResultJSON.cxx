@@ -27,6 +27,8 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
 {
   nlohmann::json result;
   result["pose"] = r.pose;
+  result["status"] = RegistrationResult::ToName(r.status);
+  result["status_reasons"] = r.statusReasons;
   result["metric"] = r.metric;
   result["method"] = RadiographRegistrationEnums::ToName(r.method);
   if (r.correctionRounds)

@@ -429,3 +429,22 @@ TEST(RegistrationExperiment, LightFieldPSNRMeasuresTheSlabAgainstTheRayCast)
   EXPECT_GT(fine.first, 25.0) << "dB";
   EXPECT_LT(coarse.second, fine.second) << "dB";
 }
+
+// The answer's status: a component within 1 % of its range's bound, or beyond it, is at the range limit.
+TEST(RegistrationResult, AtTheRangeLimitIsSaidPerAxis)
+{
+  itk::RegistrationResult r;
+  r.range = { { 5, 5, 5, 4, 4, 4 } };
+  r.pose = { { 4.9, -3, 0, 0, 0, 3.9 } };
+  r.AssessRange();
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::Ok);
+  EXPECT_TRUE(r.statusReasons.empty());
+  r.pose = { { 4.96, -3, 0, 0, 0, -4.2 } };
+  r.AssessRange();
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::AtRangeLimit);
+  ASSERT_EQ(r.statusReasons.size(), 2u);
+  EXPECT_EQ(r.statusReasons[0].rfind("tx = 4.96 mm lies at the search range's bound +/-5", 0), 0u)
+    << r.statusReasons[0];
+  EXPECT_EQ(r.statusReasons[1].rfind("rz = -4.2 degrees", 0), 0u) << r.statusReasons[1];
+  EXPECT_STREQ(itk::RegistrationResult::ToName(r.status), "at-range-limit");
+}

@@ -152,5 +152,5 @@ main(int argc, char * argv[])
     std::cerr << name() << ": error: " << e.what() << std::endl;
     return 1;
   }
-  return 0;
+  return lfdrr::ExitStatus();
 }

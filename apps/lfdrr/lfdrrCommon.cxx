@@ -76,6 +76,13 @@ ParseNumbers(const std::string & text, std::size_t count, const std::string & op
   return values;
 }
 
+int &
+ExitStatus()
+{
+  static int status = 0;
+  return status;
+}
+
 PoseType
 ParsePose(const std::string & text, const std::string & option)
 {

@@ -53,6 +53,11 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+/** The exit status of a command that succeeded, its outputs written: 0, or a status that tells a script the
+ * answer must not be acted on as it is (3: a registration at its search range's limit). Set by the command. */
+int &
+ExitStatus();
+
 /** "tx,ty,tz,rx,ry,rz" (mm, degrees); `option` names the option in errors. */
 PoseType
 ParsePose(const std::string & text, const std::string & option);

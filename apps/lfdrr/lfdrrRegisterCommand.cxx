@@ -344,6 +344,17 @@ AddRegisterCommand(CLI::App & app)
                   << std::setprecision(4) << r.similarity << ", " << r.usedPixels << " pixels compared" << std::endl;
       }
     }
+    // An answer at the search range's limit is written, said on stderr and in the exit status: not silently.
+    const auto & result = registration->GetResult();
+    for (const auto & reason : result.statusReasons)
+    {
+      std::cerr << "lfdrr register: " << itk::RegistrationResult::ToName(result.status) << ": " << reason
+                << "; widen --range (and the slabs' range) and register again" << std::endl;
+    }
+    if (result.status == itk::RegistrationResult::Status::AtRangeLimit)
+    {
+      ExitStatus() = 3;
+    }
     if (known)
     {
       std::cout << std::setprecision(3) << "true pose " << truth[0] << "," << truth[1] << "," << truth[2] << ","

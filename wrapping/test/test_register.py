@@ -31,6 +31,8 @@ class RegisterTest(unittest.TestCase):
         self.assertEqual(python["method"], cli["method"])
         self.assertEqual(list(python["initial_pose"]), cli["initial_pose"])
         self.assertEqual(list(python["range"]), cli["range"])
+        self.assertEqual(python["status"], cli["status"])  # "ok", or "at-range-limit" with its reasons
+        self.assertEqual(list(python["status_reasons"]), cli["status_reasons"])
         self.assertEqual(lf.total_error(fx.POSE, python["pose"], python["range"]), cli["xi_percent"])
         self.assertEqual(python["drr"].shape, (fx.DETECTOR[1], fx.DETECTOR[0]))
         self.assertEqual(python["drr"].tobytes(), cli_drr.tobytes())
@@ -81,6 +83,13 @@ class RegisterTest(unittest.TestCase):
         a = lf.register(xray.astype(np.float64), self.geometry, slab=self.slab, threads=fx.THREADS)
         b = lf.register(self.xray, self.geometry, slab=self.slab, threads=fx.THREADS)
         self.assertEqual(a["pose"], b["pose"])
+
+    def test_an_answer_at_the_range_limit_says_so(self):
+        far = lf.drr(self.ct, self.geometry, (0, 0, 8, 0, 0, 0), threads=fx.THREADS)
+        result = lf.register(far, self.geometry, ct=self.ct, metric="cc", threads=fx.THREADS)
+        self.assertEqual(result["status"], "at-range-limit")
+        self.assertTrue(any(reason.startswith("tz = ") for reason in result["status_reasons"]),
+                        result["status_reasons"])
 
 
 class TwoViewsTest(unittest.TestCase):

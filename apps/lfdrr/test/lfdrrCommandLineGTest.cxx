@@ -274,6 +274,25 @@ TEST_F(CommandLine, BadSlabUseIsRefused)
   ExpectRefused("slab --ct ct.mha --geometry g.json --threads 0 -o t.nrrd", "--threads", "from 1 to 1024");
 }
 
+// No silent wrong answer: a patient 8 mm off registered within +/-5 mm lands at the range's bound; the result is
+// written with status at-range-limit, stderr says which axis and what to do, and the exit status is 3.
+TEST_F(CommandLine, RegisterAtTheRangeLimitSaysSo)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json --pose 0,0,8,0,0,0 -o far.mha").status, 0);
+  auto r = Run("register --xray far.mha --geometry g.json --ct ct.mha --metric cc -o far.json");
+  EXPECT_EQ(r.status, 3) << r.err;
+  const auto json = ReadText(dir + "/far.json");
+  EXPECT_NE(json.find("\"status\": \"at-range-limit\""), std::string::npos) << json;
+  EXPECT_NE(r.err.find("lfdrr register: at-range-limit: tz = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("widen --range"), std::string::npos) << r.err;
+  // Within the range the answer is ok, exit 0.
+  ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json --pose 0,0,2,0,0,0 -o near.mha").status, 0);
+  r = Run("register --xray near.mha --geometry g.json --ct ct.mha --metric cc -o near.json");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(ReadText(dir + "/near.json").find("\"status\": \"ok\""), std::string::npos);
+}
+
 TEST_F(CommandLine, RegisterARadiograph)
 {
   MakePhantomAndGeometry();
