@@ -126,6 +126,12 @@ public:
   void
   VerifyRange(const RangeType & range) const;
 
+  /** Throws unless the slab was computed at the CT scale a ray caster of its CT uses (the HU conversion `convert`
+   * and mu_water `waterAttenuation`): a ray-cast correction of the light field at another scale corrects towards
+   * other values. The message names the slab and the CT (`ctName`; empty: "the CT"). */
+  void
+  VerifyCTScale(bool convert, double waterAttenuation, const std::string & slabName, const std::string & ctName) const;
+
   /** Throws unless the slab was fitted to this geometry's source and beam axis: the sources within
    * SourceTolerance (mm), the unit beam axes (source to detector centre) within NormalTolerance. Geometry files
    * written with fewer digits (3 decimals of a mm) pass; another gantry angle or source does not.

@@ -31,7 +31,6 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
-#include <iterator>
 #include <sstream>
 #include <dirent.h>
 #include <sys/stat.h>

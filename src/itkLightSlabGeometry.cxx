@@ -222,6 +222,25 @@ LightSlabGeometry::VerifyPoseInRange(const PoseType & pose, const RangeType & ra
 }
 
 void
+LightSlabGeometry::VerifyCTScale(bool convert, double waterAttenuation, const std::string & slabName,
+                                 const std::string & ctName) const
+{
+  const std::string ct = ctName.empty() || ctName == "the CT" ? std::string("the CT") : "the CT " + ctName;
+  if (m_ConvertHUToAttenuation != convert)
+  {
+    lfdrrExceptionMacro(slabName << ": the light slab was computed " << (m_ConvertHUToAttenuation ? "with" : "without")
+                                 << " the HU to attenuation conversion, but " << ct << " is ray cast "
+                                 << (convert ? "with" : "without") << " it");
+  }
+  const double mu = m_WaterAttenuation;
+  if (convert && std::abs(mu - waterAttenuation) > 1e-9 * std::max(std::abs(mu), std::abs(waterAttenuation)))
+  {
+    lfdrrExceptionMacro(slabName << ": the light slab was computed with mu_water " << mu << " /mm, but " << ct
+                                 << " is ray cast with mu_water " << waterAttenuation << " /mm: the CT scales differ");
+  }
+}
+
+void
 LightSlabGeometry::VerifyRange(const RangeType & range) const
 {
   for (int k = 0; k < 6; ++k)

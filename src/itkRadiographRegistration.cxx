@@ -188,31 +188,6 @@ RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
   return RegistrationResultJSON::Format(m_Result, truePose);
 }
 
-namespace
-{
-// A slab and the CT that corrects it must share the CT's scale (the HU conversion and mu_water): the correction
-// ray-casts the CT at the registration's scale, and a slab of another scale is then corrected towards other values.
-void
-VerifyCTScale(const LightSlabGeometry & slab, const std::string & slabName, const std::string & ctName, bool convert,
-              double waterAttenuation)
-{
-  const std::string ct = ctName.empty() || ctName == "the CT" ? std::string("the CT") : "the CT " + ctName;
-  if (slab.GetConvertHUToAttenuation() != convert)
-  {
-    lfdrrExceptionMacro(slabName << ": the light slab was computed "
-                                 << (slab.GetConvertHUToAttenuation() ? "with" : "without")
-                                 << " the HU to attenuation conversion, but " << ct << " is ray cast "
-                                 << (convert ? "with" : "without") << " it");
-  }
-  const double mu = slab.GetWaterAttenuation();
-  if (convert && std::abs(mu - waterAttenuation) > 1e-9 * std::max(std::abs(mu), std::abs(waterAttenuation)))
-  {
-    lfdrrExceptionMacro(slabName << ": the light slab was computed with mu_water " << mu << " /mm, but " << ct
-                                 << " is ray cast with mu_water " << waterAttenuation << " /mm: the CT scales differ");
-  }
-}
-} // namespace
-
 void
 RadiographRegistration::VerifyInputs() const
 {
@@ -292,7 +267,7 @@ RadiographRegistration::VerifyInputs() const
       if (view.slab)
       {
         view.slab->VerifyCT(m_CT.GetPointer(), slabName, m_CTName);
-        VerifyCTScale(*view.slab->GetGeometry(), slabName, m_CTName, m_ConvertHUToAttenuation, m_WaterAttenuation);
+        view.slab->GetGeometry()->VerifyCTScale(m_ConvertHUToAttenuation, m_WaterAttenuation, slabName, m_CTName);
       }
     }
   }
