@@ -310,7 +310,8 @@ public:
   itkGetModifiableObjectMacro(Optimizer, PowellOptimizer);
 
   /** The result of the last Update() as one JSON object (RegistrationResultJSON::Format), with a true pose
-   * also true_pose and xi_percent. What the front ends write and return. */
+   * also true_pose, xi_percent, error_per_axis, isocenter_error_mm (the first view's isocenter) and, with the CT,
+   * mtre_mm over its target points. What the front ends write and return. */
   std::string
   GetResultAsJSON(const PoseType * truePose = nullptr) const;
 

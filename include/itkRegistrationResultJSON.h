@@ -22,6 +22,7 @@
 #include "itkRegistrationResult.h"
 
 #include <string>
+#include <vector>
 
 namespace itk
 {
@@ -32,8 +33,10 @@ namespace itk
  * Keys: pose, metric, method, correction_rounds (with slabs and the CT), cost, evaluations (DRRs, all views),
  * iterations, seconds, initial_pose, range, pyramid (the levels' factors), radiograph_type and views (per view:
  * radiograph, weight, similarity at the pose, pixels_used, collimator_borders, i0 for intensities); with a true
- * pose also true_pose and xi_percent (PoseErrorMeasures::TotalError over the result's range). Two-space
- * indentation and a final newline.
+ * pose also true_pose, xi_percent (PoseErrorMeasures::TotalError over the result's range), error_per_axis (found
+ * less true: mm, mm, mm, degrees, degrees, degrees), and with the mTRE's geometry isocenter_error_mm (how far the
+ * found pose puts the isocenter from where the true pose does) and, with target points, mtre_mm. status and
+ * status_reasons say whether the answer lies at its range's limit. Two-space indentation and a final newline.
  *
  * \sa RegistrationResult, RadiographRegistration::GetResultAsJSON
  * \ingroup LightFieldDRR
@@ -43,8 +46,11 @@ class LightFieldDRR_EXPORT RegistrationResultJSON
 public:
   using PoseType = RegistrationResult::PoseType;
 
+  using PointType = ProjectionGeometry::PointType;
+
   static std::string
-  Format(const RegistrationResult & result, const PoseType * truePose = nullptr);
+  Format(const RegistrationResult & result, const PoseType * truePose = nullptr,
+         const ProjectionGeometry * poseGeometry = nullptr, const std::vector<PointType> & targets = {});
 };
 } // namespace itk
 

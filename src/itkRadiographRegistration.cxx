@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkRadiographRegistration.h"
+#include "itkPoseErrorMeasures.h"
 #include "itkExactRayCastInterpolateImageFunction.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkLightFieldInterpolateImageFunction.h"
@@ -185,7 +186,16 @@ RadiographRegistration::ParseMetricName(const std::string & name, std::string & 
 std::string
 RadiographRegistration::GetResultAsJSON(const PoseType * truePose) const
 {
-  return RegistrationResultJSON::Format(m_Result, truePose);
+  if (!truePose || m_Views.empty())
+  {
+    return RegistrationResultJSON::Format(m_Result, truePose);
+  }
+  // The errors a physicist reads: per axis, at the isocenter, and over the CT's target points where the CT is here.
+  return RegistrationResultJSON::Format(m_Result,
+                                        truePose,
+                                        m_Views.front().geometry,
+                                        m_CT ? PoseErrorMeasures::TargetPoints(m_CT)
+                                             : std::vector<ProjectionGeometry::PointType>{});
 }
 
 void

@@ -23,7 +23,8 @@
 namespace itk
 {
 std::string
-RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * truePose)
+RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * truePose,
+                               const ProjectionGeometry * poseGeometry, const std::vector<PointType> & targets)
 {
   nlohmann::json result;
   result["pose"] = r.pose;
@@ -63,6 +64,21 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
   {
     result["true_pose"] = *truePose;
     result["xi_percent"] = PoseErrorMeasures::TotalError(*truePose, r.pose, r.range);
+    PoseType error;
+    for (int a = 0; a < 6; ++a)
+    {
+      error[a] = r.pose[a] - (*truePose)[a];
+    }
+    result["error_per_axis"] = error;
+    if (poseGeometry)
+    {
+      result["isocenter_error_mm"] = PoseErrorMeasures::MeanTargetRegistrationError(
+        *poseGeometry, *truePose, r.pose, { poseGeometry->GetIsocenter() });
+      if (!targets.empty())
+      {
+        result["mtre_mm"] = PoseErrorMeasures::MeanTargetRegistrationError(*poseGeometry, *truePose, r.pose, targets);
+      }
+    }
   }
   return result.dump(2) + "\n";
 }

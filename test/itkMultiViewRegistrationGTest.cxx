@@ -532,7 +532,21 @@ TEST(RadiographRegistration, InterpolatorFactoryChoosesTheProjector)
   ASSERT_EQ(result.views.size(), 2u);
   EXPECT_EQ(result.views[1].name, "lateral");
   EXPECT_EQ(result.views[1].weight, 1.0);
-  EXPECT_EQ(counted->GetResultAsJSON(&TheCase().pose), itk::RegistrationResultJSON::Format(result, &TheCase().pose));
+  const auto & truth = TheCase().pose;
+  EXPECT_EQ(counted->GetResultAsJSON(&truth),
+            itk::RegistrationResultJSON::Format(result, &truth, counted->GetView(0).geometry));
+  // The errors a physicist reads: per axis, and how far the isocenter lands from where it belongs.
+  const auto known = nlohmann::json::parse(counted->GetResultAsJSON(&truth));
+  for (int a = 0; a < 6; ++a)
+  {
+    EXPECT_EQ(known["error_per_axis"][a].get<double>(), result.pose[a] - truth[a]) << a;
+  }
+  EXPECT_DOUBLE_EQ(
+    known["isocenter_error_mm"].get<double>(),
+    itk::PoseErrorMeasures::MeanTargetRegistrationError(
+      *counted->GetView(0).geometry, truth, result.pose, { counted->GetView(0).geometry->GetIsocenter() }));
+  EXPECT_FALSE(known.contains("mtre_mm")) << "no CT: no target points";
+  EXPECT_EQ(known["status"], "ok");
   const auto json = nlohmann::json::parse(counted->GetResultAsJSON());
   EXPECT_FALSE(json.contains("correction_rounds"));
   EXPECT_EQ(json["pose"][0].get<double>(), result.pose[0]);

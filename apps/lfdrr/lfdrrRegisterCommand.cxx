@@ -357,9 +357,15 @@ AddRegisterCommand(CLI::App & app)
     }
     if (known)
     {
-      std::cout << std::setprecision(3) << "true pose " << truth[0] << "," << truth[1] << "," << truth[2] << ","
-                << truth[3] << "," << truth[4] << "," << truth[5]
-                << "; total error xi = " << itk::PoseErrorMeasures::TotalError(truth, pose, range) << " %" << std::endl;
+      std::cout
+        << std::setprecision(3) << "true pose " << truth[0] << "," << truth[1] << "," << truth[2] << "," << truth[3]
+        << "," << truth[4] << "," << truth[5]
+        << "; total error xi = " << itk::PoseErrorMeasures::TotalError(truth, pose, range) << " %; error "
+        << pose[0] - truth[0] << "," << pose[1] - truth[1] << "," << pose[2] - truth[2] << " mm, " << pose[3] - truth[3]
+        << "," << pose[4] - truth[4] << "," << pose[5] - truth[5] << " degrees; isocenter moved "
+        << itk::PoseErrorMeasures::MeanTargetRegistrationError(
+             *registration->GetView(0).geometry, truth, pose, { registration->GetView(0).geometry->GetIsocenter() })
+        << " mm from where it belongs" << std::endl;
     }
   });
 }

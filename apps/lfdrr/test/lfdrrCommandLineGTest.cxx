@@ -310,7 +310,10 @@ TEST_F(CommandLine, RegisterARadiograph)
                             "\"evaluations\"",
                             "\"iterations\"",
                             "\"seconds\"",
-                            "\"xi_percent\"" })
+                            "\"xi_percent\"",
+                            "\"error_per_axis\"",
+                            "\"isocenter_error_mm\"",
+                            "\"status\"" })
   {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
@@ -324,6 +327,7 @@ TEST_F(CommandLine, RegisterARadiograph)
           "-o corrected.json");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto corrected = ReadText(dir + "/corrected.json");
+  EXPECT_NE(corrected.find("\"mtre_mm\""), std::string::npos) << "with the CT: the mTRE over its target points";
   EXPECT_NE(corrected.find("\"method\": \"light field + RC correction\""), std::string::npos) << corrected;
   EXPECT_NE(corrected.find("\"correction_rounds\": "), std::string::npos) << corrected;
   EXPECT_EQ(corrected.find("\"correction_rounds\": 0"), std::string::npos) << corrected;
