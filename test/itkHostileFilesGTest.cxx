@@ -373,8 +373,9 @@ TEST(HostileFiles, NRRDFieldsAreHonouredOrRefused)
     { "key/value",
       write("kv.nrrd", file.header + "note:=a: b\nspace units: \"mm\" \"mm\" \"mm\" \"mm\"\n", file.samples) },
   };
-  for (const auto & [what, path] : honoured)
+  for (const auto & [what, honouredPath] : honoured)
   {
+    const std::string &     path = honouredPath; // a lambda may not capture a structured binding (clang before C++20)
     itk::LightSlab::Pointer slab;
     ASSERT_NO_THROW(slab = itk::LightSlabFileIO::Read(path))
       << what << ": " << Refusal([&] { itk::LightSlabFileIO::Read(path); });
@@ -417,12 +418,13 @@ TEST(HostileFiles, NRRDFieldsAreHonouredOrRefused)
       "the NRRD line skip of 1 lines" },
   };
   WriteText(dir + "/short.raw", file.samples.substr(0, 100));
-  for (const auto & [path, problem] : refused)
+  for (const auto & [refusedPath, problem] : refused)
   {
-    const std::string want = path.find("shortdata") != std::string::npos
-                               ? "its data file " + dir + "/short.raw is truncated (100 of"
-                               : problem;
-    const std::string m = Refusal([&] { itk::LightSlabFileIO::Read(path); });
+    const std::string & path = refusedPath; // a lambda may not capture a structured binding (clang before C++20)
+    const std::string   want = path.find("shortdata") != std::string::npos
+                                 ? "its data file " + dir + "/short.raw is truncated (100 of"
+                                 : problem;
+    const std::string   m = Refusal([&] { itk::LightSlabFileIO::Read(path); });
     EXPECT_NE(m.find(want), std::string::npos) << path << ": " << m;
     EXPECT_NE(m.find(path.find("missingdata") != std::string::npos ? dir + "/none.raw" : path), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
