@@ -3,6 +3,7 @@ set(LightFieldDRR_SRCS
     itkImageFileChecks.cxx
     itkAtomicFileWriter.cxx
     itkRTImageFile.cxx
+    itkSpatialRegistrationFile.cxx
     itkCTVolumeReader.cxx
     itkDICOMFileCheck.cxx
     itkRadiographReader.cxx

@@ -20,6 +20,7 @@
 
 #include "itkPoseErrorMeasures.h"
 #include "itkRTImageFile.h"
+#include "itkSpatialRegistrationFile.h"
 
 #include "itkCommand.h"
 #include "itkRadiographRegistration.h"
@@ -77,6 +78,7 @@ AddRegisterCommand(CLI::App & app)
     double                   i0 = 0.0;
     std::string              collimator = "on";
     std::string              init = "0,0,0,0,0,0";
+    std::string              initFrom, regOut;
     std::string              range = "5,5,5,5,5,5";
     std::string              pyramid = "auto";
     int                      threads = 0;
@@ -156,8 +158,15 @@ AddRegisterCommand(CLI::App & app)
         "; or two joined by '+', the first run's and the refinement's: mi+gc finds the pose with MI's wide basin "
         "and refines it with GC, which ignores what the CT lacks")
     ->capture_default_str();
-  cmd->add_option("--init", options->init, "Initial pose tx,ty,tz,rx,ry,rz (mm, degrees), inside the range")
-    ->capture_default_str();
+  auto * initOption =
+    cmd->add_option("--init", options->init, "Initial pose tx,ty,tz,rx,ry,rz (mm, degrees), inside the range")
+      ->capture_default_str();
+  cmd
+    ->add_option("--init-from",
+                 options->initFrom,
+                 "The initial pose from a DICOM Spatial Registration (REG.dcm, as --reg-out writes) of the CT's frame, "
+                 "about the views' isocenter, inside the range (instead of --init)")
+    ->excludes(initOption);
   cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slabs'")
     ->capture_default_str();
   cmd
@@ -179,8 +188,15 @@ AddRegisterCommand(CLI::App & app)
                  options->output,
                  "Result (.json): pose, metric, method, cost, evaluations, iterations, seconds, views")
     ->required();
-  cmd->add_option("--drr-out", options->drrOuts, "Write each view's DRR at the found pose (.png, .mha, ...)")
+  cmd
+    ->add_option("--drr-out",
+                 options->drrOuts,
+                 "Write each view's DRR at the found pose (.png, .mha, ...; .dcm: an RT Image of the CT's study)")
     ->take_all();
+  cmd->add_option("--reg-out",
+                  options->regOut,
+                  "Write the found pose as a DICOM Spatial Registration (.dcm) in the CT's study and frame: the matrix "
+                  "from the radiographs' frame to the CT's");
   cmd->add_option("--overlay", options->overlays, "Write each view's radiograph and final DRR as a checkerboard (.png)")
     ->take_all();
   cmd->add_option("--true-pose",
@@ -221,7 +237,7 @@ AddRegisterCommand(CLI::App & app)
     paired(options->drrOuts.size(), "--drr-out", true);
     paired(options->overlays.size(), "--overlay", true);
     CheckOutputPath(options->output, { ".json" }, "--output");
-    const std::vector<std::string> & images = itk::AtomicFileWriter::DRRExtensions(false);
+    const std::vector<std::string> & images = itk::AtomicFileWriter::DRRExtensions(true);
     for (const auto & path : options->drrOuts)
     {
       CheckOutputPath(path, images, "--drr-out");
@@ -236,7 +252,11 @@ AddRegisterCommand(CLI::App & app)
     {
       throw Error("--i0: only with --xray-type intensity");
     }
-    const auto init = ParsePose(options->init, "--init");
+    if (!options->regOut.empty())
+    {
+      CheckOutputPath(options->regOut, itk::SpatialRegistrationFile::Extensions(), "--reg-out");
+    }
+    auto       init = ParsePose(options->init, "--init");
     const auto range = ParseRange(options->range, "--range");
     ForOption("--init", [&]() { itk::LightSlabGeometry::VerifyPoseInRange(init, range); });
     auto settings = options->settings;
@@ -298,6 +318,26 @@ AddRegisterCommand(CLI::App & app)
       registration->SetCT(itk::CTVolumeReader::Read(options->ct));
       registration->SetCTName(options->ct);
     }
+    for (std::size_t k = 0; k < options->drrOuts.size(); ++k)
+    {
+      if (itk::ImageFileChecks::Extension(options->drrOuts[k]) == ".dcm") // refused now, not after the work
+      {
+        ForOption("--drr-out", [&]() { itk::RTImageFile::Express(*registration->GetView(k).geometry); });
+      }
+    }
+    const auto isocenterOfViews = registration->GetView(0).geometry->GetIsocenter();
+    if (!options->initFrom.empty())
+    {
+      init = ForOption("--init-from", [&]() {
+        const auto reg = itk::SpatialRegistrationFile::Read(options->initFrom);
+        if (!options->ct.empty())
+        {
+          reg.VerifyRegisteredFrame(itk::RTImageFile::ReadIdentity(options->ct).frameOfReferenceUID, "the CT");
+        }
+        return reg.Pose(isocenterOfViews);
+      });
+      ForOption("--init-from", [&]() { itk::LightSlabGeometry::VerifyPoseInRange(init, range); });
+    }
     settings.initialPose = init;
     settings.range = range;
     settings.numberOfThreads = nThreads;
@@ -323,7 +363,13 @@ AddRegisterCommand(CLI::App & app)
     itk::AtomicFileWriter::WriteText(options->output, registration->GetResultAsJSON(known ? &truth : nullptr));
     for (std::size_t k = 0; k < options->drrOuts.size(); ++k)
     {
-      itk::AtomicFileWriter::WriteDRR(registration->GetViewResult(k).finalDRR, options->drrOuts[k]);
+      itk::AtomicFileWriter::WriteDRR(
+        registration->GetViewResult(k).finalDRR, options->drrOuts[k], *registration->GetView(k).geometry, options->ct);
+    }
+    if (!options->regOut.empty())
+    {
+      itk::SpatialRegistrationFile::WriteForFiles(
+        options->regOut, pose, isocenterOfViews, options->ct, options->xrays, "lfdrr register");
     }
     for (std::size_t k = 0; k < options->overlays.size(); ++k)
     {
