@@ -20,6 +20,7 @@
 
 #include "LightFieldDRRExport.h"
 #include "itkImageBase.h"
+#include "itkPatientPosition.h"
 
 #include "itkObject.h"
 #include "itkObjectFactory.h"
@@ -41,19 +42,26 @@ namespace itk
  * \f$D_0 + i\,s_u\,\mathbf{u} + j\,s_v\,\mathbf{v}\f$, with \f$D_0\f$ the centre of pixel (0, 0) and
  * \f$\mathbf{u}, \mathbf{v}\f$ orthonormal. The ray of a pixel runs from the source to that centre.
  *
- * FromConventional() builds the geometry from SAD, SID and a gantry angle \f$\theta\f$ about the patient's
- * long (z) axis through the isocenter \f$c\f$ (LPS coordinates, IEC 61217 for a head-first supine patient):
- * source \f$S = c + \mathrm{SAD}\,(\sin\theta, -\cos\theta, 0)\f$ (gantry 0: anterior; 90: patient's left),
- * detector centre \f$c - (\mathrm{SID}-\mathrm{SAD})\,(\sin\theta, -\cos\theta, 0)\f$,
+ * FromConventional() builds the geometry from SAD, SID and a gantry angle \f$\theta\f$ about the isocenter
+ * \f$c\f$, for a patient lying in a given position with the couch at a given angle (IEC 61217, docs/CONVENTIONS.md
+ * §3.1): in the fixed frame f the source is at \f$c + \mathrm{SAD}\,(\sin\theta, 0, \cos\theta)_f\f$, the
+ * detector centre at \f$c - (\mathrm{SID}-\mathrm{SAD})\,(\sin\theta, 0, \cos\theta)_f\f$, \f$\mathbf{u} =
+ * X_R = (\cos\theta, 0, -\sin\theta)_f\f$ and \f$\mathbf{v} = -Y_R = (0, -1, 0)_f\f$, each turned into LPS by
+ * PatientPosition::FixedToPatient(). Head first supine at couch 0 (the defaults) this is
+ * \f$S = c + \mathrm{SAD}\,(\sin\theta, -\cos\theta, 0)\f$ (gantry 0: anterior; 90: patient's left),
  * \f$\mathbf{u} = (\cos\theta, \sin\theta, 0)\f$ and \f$\mathbf{v} = (0, 0, -1)\f$ (head at the top row), so that
  * an AP view is seen as a radiograph is read, patient's right on the viewer's left.
+ *
+ * The geometry records the patient position and the couch angle it was made for (GetPatientPosition(),
+ * GetCouchAngle(); HFS and 0 unless set): an RT Image writes them, and the couch correction is expressed in the
+ * table top's axes of that position (PatientPosition::CorrectionOf()).
  *
  * A pose \f$v = (\delta x, \delta y, \delta z, \theta_x, \theta_y, \theta_z)\f$ (mm, degrees) moves a CT point
  * \f$p\f$ to \f$R(p - c) + c + t\f$ with \f$R = R_z R_y R_x\f$; MakePoseTransform() returns that motion.
  *
  * The JSON form (ReadJSON(), WriteJSON()) is
  * `{"source": [x,y,z], "detector": {"origin": [..], "u": [..], "v": [..], "spacing": [su,sv], "size": [nu,nv]},
- *   "isocenter": [x,y,z]}`.
+ *   "isocenter": [x,y,z], "patient_position": "HFS", "couch_deg": 0}`, the last two optional on reading (HFS, 0).
  *
  * \ingroup LightFieldDRR
  */
@@ -102,6 +110,15 @@ public:
   itkGetConstReferenceMacro(DetectorSize, SizeType);
   itkSetMacro(Isocenter, PointType);
   itkGetConstReferenceMacro(Isocenter, PointType);
+  using PatientPositionEnum = PatientPosition::Position;
+  /** How the patient lies on the table (DICOM Patient Position); HFS by default. Informative: the source and
+   * detector above are what DRRs use. */
+  itkSetEnumMacro(PatientPosition, PatientPositionEnum);
+  itkGetEnumMacro(PatientPosition, PatientPositionEnum);
+  /** The patient support (couch) angle, degrees (IEC 61217, counter-clockwise seen from above); 0 by default.
+   * Validate() refuses one outside PatientPosition's bounds. */
+  itkSetMacro(CouchAngle, double);
+  itkGetConstMacro(CouchAngle, double);
 
   /** World position of the centre of pixel (i, j); fractional indices give points between centres. */
   PointType
@@ -153,9 +170,9 @@ public:
   /** The distance (mm) within which two views' isocenters, sources or detector origins count as the same. */
   static constexpr double ViewTolerance = 1e-3;
 
-  /** Throws unless the views can share one pose: the same isocenter (the centre of the pose's rotation), and no
-   * two of them the same source and detector (a second view must look from elsewhere). Views are named by their
-   * position, from 1. */
+  /** Throws unless the views can share one pose: the same isocenter (the centre of the pose's rotation), the same
+   * patient position (one patient, lying one way), and no two of them the same source and detector (a second view
+   * must look from elsewhere). Views are named by their position, from 1. */
   static void
   VerifyViews(const std::vector<const ProjectionGeometry *> & views);
 
@@ -168,12 +185,14 @@ public:
   static constexpr double MinimumGantryAngle = -360.0;
   static constexpr double MaximumGantryAngle = 720.0;
 
-  /** Builds the geometry of a gantry-mounted source and detector; see the class description. Throws for a SAD
-   * that is not positive, an SID not beyond it, or a gantry angle outside [MinimumGantryAngle,
-   * MaximumGantryAngle]. */
+  /** Builds the geometry of a gantry-mounted source and detector for a patient lying in `position`, the couch at
+   * `couchDegrees`; see the class description. Throws for a SAD that is not positive, an SID not beyond it, a
+   * gantry angle outside [MinimumGantryAngle, MaximumGantryAngle], or a couch angle that is not finite or outside
+   * PatientPosition's bounds. HFS at couch 0 gives the very bits it gave before positions existed. */
   static Pointer
   FromConventional(double sad, double sid, double gantryDegrees, const PointType & isocenter, const SizeType & size,
-                   const SpacingType & spacing);
+                   const SpacingType & spacing, PatientPositionEnum position = PatientPositionEnum::HFS,
+                   double couchDegrees = 0.0);
 
   /** The motion of the CT for pose v: Euler3DTransform, ZYX order, centred on the isocenter, degrees in. */
   TransformType::Pointer
@@ -221,6 +240,9 @@ private:
   SpacingType m_DetectorSpacing;
   SizeType    m_DetectorSize;
   PointType   m_Isocenter;
+
+  PatientPositionEnum m_PatientPosition{ PatientPositionEnum::HFS };
+  double              m_CouchAngle{ 0.0 };
 };
 } // namespace itk
 

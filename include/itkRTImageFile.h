@@ -31,10 +31,13 @@ namespace itk
 /** \class RTImageFile
  * \brief DRRs as DICOM RT Images (the RT Image IOD, PS3.3 A.17), written with GDCM.
  *
- * The geometry goes into the RT Image module (PS3.3 C.8.8.2) in the IEC 61217 conventions for a head-first supine
- * patient in LPS coordinates: at gantry angle g the source is at iso + SAD (sin g, -cos g, 0); the receptor's axes
- * are X_R = (cos g, sin g, 0) and Y_R = (0, 0, 1), columns run along +X_R and rows along -Y_R (a ProjectionGeometry
- * with u = X_R and v = -Y_R, as `lfdrr geometry --gantry` makes). Written: Radiation Machine SAD (3002,0022), RT Image
+ * The geometry goes into the RT Image module (PS3.3 C.8.8.2) in the IEC 61217 conventions (docs/CONVENTIONS.md
+ * §3.1): at gantry angle g the source is at iso + SAD (sin g, 0, cos g)_f in the fixed frame; the receptor's axes
+ * are X_R = (cos g, 0, -sin g)_f and Y_R = (0, 1, 0)_f, columns run along +X_R and rows along -Y_R (a
+ * ProjectionGeometry with u = X_R and v = -Y_R, as `lfdrr geometry --gantry` makes), each turned into the patient's
+ * LPS coordinates for the Patient Position (0018,5100) and the Patient Support Angle (300A,0122), both written from
+ * the geometry's own (head first supine at couch 0: source iso + SAD (sin g, -cos g, 0), X_R = (cos g, sin g, 0),
+ * Y_R = (0, 0, 1)). Written: Radiation Machine SAD (3002,0022), RT Image
  * SID (3002,0026), Gantry Angle (300A,011E), Image Plane Pixel Spacing (3002,0011, row then column spacing on the
  * receptor), RT Image Position (3002,0012, the first pixel's centre in X_R, Y_R), X-Ray Image Receptor Angle
  * (3002,000E) 0, RT Image Plane (3002,000C) NORMAL, Isocenter Position (300A,012C). A geometry the module cannot
@@ -86,9 +89,10 @@ public:
   /** The projection geometry of the DICOM RT Image at `path` (the inverse of Express()), its isocenter from
    * Isocenter Position (300A,012C) or else `isocenter`; throws one line naming the file and the tag for what the
    * file lacks or what this reading does not handle: not an RT Image with SAD and SID, a multi-frame file, an RT
-   * Image Plane other than NORMAL, a patient position other than HFS, a patient support or receptor angle other
-   * than 0. X-Ray Image Receptor Translation (3002,000D) moves the receptor in its plane (x, y); its z is ignored,
-   * the RT Image SID giving the plane's distance. */
+   * Image Plane other than NORMAL, a Patient Position that is none of the eight (none given: HFS), a Patient
+   * Support Angle out of bounds, a receptor angle or table-top pitch or roll (300A,0140), (300A,0144) other than 0;
+   * the geometry records the position and the couch angle. X-Ray Image Receptor Translation (3002,000D) moves the
+   * receptor in its plane (x, y); its z is ignored, the RT Image SID giving the plane's distance. */
   static ProjectionGeometry::Pointer
   ReadGeometry(const std::string & path, const ProjectionGeometry::PointType * isocenter = nullptr);
 

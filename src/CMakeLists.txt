@@ -7,6 +7,7 @@ set(LightFieldDRR_SRCS
     itkCTVolumeReader.cxx
     itkDICOMFileCheck.cxx
     itkRadiographReader.cxx
+    itkPatientPosition.cxx
     itkProjectionGeometry.cxx
     itkPlastimatchProjector.cxx
     itkLightSlabGeometry.cxx

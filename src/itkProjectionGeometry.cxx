@@ -116,6 +116,8 @@ ProjectionGeometry::MakeBinned(unsigned int factor) const
   binned->SetDetectorU(m_DetectorU);
   binned->SetDetectorV(m_DetectorV);
   binned->SetIsocenter(m_Isocenter);
+  binned->SetPatientPosition(m_PatientPosition);
+  binned->SetCouchAngle(m_CouchAngle);
   binned->SetDetectorSize({ { m_DetectorSize[0] / factor, m_DetectorSize[1] / factor } });
   SpacingType spacing = m_DetectorSpacing;
   spacing[0] *= factor;
@@ -154,6 +156,7 @@ ProjectionGeometry::Validate() const
   {
     lfdrrExceptionMacro("geometry holds a value that is not finite");
   }
+  PatientPosition::VerifyCouchAngle(m_CouchAngle, "the couch angle");
   // Coordinates beyond a kilometre are no radiograph geometry, and distances between them could overflow.
   auto within = [](const double * v, unsigned int n) {
     return std::all_of(v, v + n, [](double x) { return std::abs(x) <= 1e6; });
@@ -211,8 +214,10 @@ ProjectionGeometry::Validate() const
 
 ProjectionGeometry::Pointer
 ProjectionGeometry::FromConventional(double sad, double sid, double gantryDegrees, const PointType & isocenter,
-                                     const SizeType & size, const SpacingType & spacing)
+                                     const SizeType & size, const SpacingType & spacing, PatientPositionEnum position,
+                                     double couchDegrees)
 {
+  PatientPosition::VerifyCouchAngle(couchDegrees, "the couch angle");
   if (!std::isfinite(sad) || !std::isfinite(sid) || !std::isfinite(gantryDegrees) || !(sad > 0.0))
   {
     lfdrrExceptionMacro("SAD must be a positive number and SID and the gantry angle finite");
@@ -226,20 +231,26 @@ ProjectionGeometry::FromConventional(double sad, double sid, double gantryDegree
     lfdrrExceptionMacro("the gantry angle must be within [" << MinimumGantryAngle << ", " << MaximumGantryAngle
                                                             << "] degrees, not " << gantryDegrees);
   }
+  // In the fixed frame f (IEC 61217): the source at SAD (sin, 0, cos), the receptor's X_R = (cos, 0, -sin) and
+  // Y_R = (0, 1, 0), the rows running down (-Y_R); then into the patient's LPS coordinates. HFS at couch 0 is a
+  // signed permutation, so these are the bits of (sin, -cos, 0), (cos, sin, 0), (0, 0, -1).
   const double theta = gantryDegrees * Math::pi / 180.0;
-  VectorType   towardSource;
-  towardSource[0] = std::sin(theta);
-  towardSource[1] = -std::cos(theta);
-  towardSource[2] = 0.0;
+  auto         lps = [&](double x, double y, double z) {
+    VectorType f;
+    f[0] = x;
+    f[1] = y;
+    f[2] = z;
+    return PatientPosition::PatientDirection(position, couchDegrees, f);
+  };
+  const VectorType towardSource = lps(std::sin(theta), 0.0, std::cos(theta));
 
   Pointer g = Self::New();
+  g->m_PatientPosition = position;
+  g->m_CouchAngle = couchDegrees;
   g->m_Isocenter = isocenter;
   g->m_SourcePoint = isocenter + towardSource * sad;
-  g->m_DetectorU[0] = std::cos(theta);
-  g->m_DetectorU[1] = std::sin(theta);
-  g->m_DetectorU[2] = 0.0;
-  g->m_DetectorV.Fill(0.0);
-  g->m_DetectorV[2] = -1.0;
+  g->m_DetectorU = lps(std::cos(theta), 0.0, -std::sin(theta));
+  g->m_DetectorV = lps(0.0, -1.0, 0.0);
   g->m_DetectorSpacing = spacing;
   g->m_DetectorSize = size;
   const PointType center = isocenter - towardSource * (sid - sad);
@@ -366,6 +377,27 @@ ProjectionGeometry::FromJSONString(const std::string & text, const std::string &
   m_DetectorSpacing[1] = sp[1];
   m_DetectorSize[0] = static_cast<SizeValueType>(sz[0]);
   m_DetectorSize[1] = static_cast<SizeValueType>(sz[1]);
+  // Optional: files written before positions were recorded are head first supine at couch 0.
+  m_PatientPosition = PatientPositionEnum::HFS;
+  m_CouchAngle = 0.0;
+  if (doc.contains("patient_position"))
+  {
+    if (!doc.at("patient_position").is_string())
+    {
+      lfdrrExceptionMacro(src + ": 'patient_position' must be a string (HFS, FFS, HFP, FFP, HFDR, HFDL, FFDR, FFDL)");
+    }
+    m_PatientPosition =
+      PatientPosition::FromName(doc.at("patient_position").get<std::string>(), src + ": 'patient_position'");
+  }
+  if (doc.contains("couch_deg"))
+  {
+    if (!doc.at("couch_deg").is_number())
+    {
+      lfdrrExceptionMacro(src + ": 'couch_deg' must be a number (degrees)");
+    }
+    m_CouchAngle = doc.at("couch_deg").get<double>();
+    PatientPosition::VerifyCouchAngle(m_CouchAngle, src + ": 'couch_deg'");
+  }
   this->Modified();
   try
   {
@@ -396,6 +428,8 @@ ProjectionGeometry::ToJSONString() const
   doc["detector"]["spacing"] = arr(m_DetectorSpacing.GetDataPointer(), 2);
   doc["detector"]["size"] = json::array({ m_DetectorSize[0], m_DetectorSize[1] });
   doc["isocenter"] = arr(m_Isocenter.GetDataPointer(), 3);
+  doc["patient_position"] = PatientPosition::ToName(m_PatientPosition);
+  doc["couch_deg"] = m_CouchAngle;
   return doc.dump(2) + "\n";
 }
 
@@ -434,6 +468,8 @@ ProjectionGeometry::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "DetectorSpacing: " << m_DetectorSpacing << std::endl;
   os << indent << "DetectorSize: " << m_DetectorSize << std::endl;
   os << indent << "Isocenter: " << m_Isocenter << std::endl;
+  os << indent << "PatientPosition: " << m_PatientPosition << std::endl;
+  os << indent << "CouchAngle: " << m_CouchAngle << std::endl;
 }
 void
 ProjectionGeometry::VerifyViews(const std::vector<const ProjectionGeometry *> & views)
@@ -444,7 +480,13 @@ ProjectionGeometry::VerifyViews(const std::vector<const ProjectionGeometry *> & 
     {
       const ProjectionGeometry & a = *views[j];
       const ProjectionGeometry & b = *views[k];
-      const double               apart = a.GetIsocenter().EuclideanDistanceTo(b.GetIsocenter());
+      if (a.GetPatientPosition() != b.GetPatientPosition())
+      {
+        lfdrrExceptionMacro("views " << j + 1 << " and " << k + 1 << " have different patient positions ("
+                                     << a.GetPatientPosition() << ", " << b.GetPatientPosition()
+                                     << "): one pose needs one patient, lying one way");
+      }
+      const double apart = a.GetIsocenter().EuclideanDistanceTo(b.GetIsocenter());
       if (apart > ViewTolerance)
       {
         lfdrrExceptionMacro("the isocenters of views " << j + 1 << " and " << k + 1 << " differ by " << apart

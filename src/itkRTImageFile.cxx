@@ -295,6 +295,37 @@ CheckOneImage(const gdcm::DataSet & ds, const std::string & path)
 }
 ProjectionGeometry::Pointer
 GeometryOf(const gdcm::DataSet & ds, const std::string & path, const ProjectionGeometry::PointType * isocenter);
+// The LPS direction of the fixed-frame vector (x, y, z) for a patient lying in `position`, the couch at `couch`.
+ProjectionGeometry::VectorType
+FixedToLPS(PatientPosition::Position position, double couch, double x, double y, double z)
+{
+  ProjectionGeometry::VectorType f;
+  f[0] = x;
+  f[1] = y;
+  f[2] = z;
+  return PatientPosition::PatientDirection(position, couch, f);
+}
+// A single-precision (FL) angle of the data set, binary little endian; 0 where it is absent or empty.
+double
+FloatAngle(const gdcm::DataSet & ds, const gdcm::Tag & tag, const std::string & path, const char * name)
+{
+  if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
+  {
+    return 0.0;
+  }
+  const gdcm::ByteValue * bytes = ds.GetDataElement(tag).GetByteValue();
+  float                   value = 0.0f;
+  if (!bytes || bytes->GetLength() != sizeof(value))
+  {
+    lfdrrExceptionMacro(path << ": " << name << " " << tag << " is not one FL value");
+  }
+  std::memcpy(&value, bytes->GetPointer(), sizeof(value));
+  if (!std::isfinite(value))
+  {
+    lfdrrExceptionMacro(path << ": " << name << " " << tag << " is not a finite number");
+  }
+  return value;
+}
 } // namespace
 
 ProjectionGeometry::Pointer
@@ -322,19 +353,24 @@ GeometryOf(const gdcm::DataSet & ds, const std::string & path, const ProjectionG
   {
     lfdrrExceptionMacro(path << ": RT Image Plane (3002,000c) is " << plane << "; only NORMAL is handled");
   }
-  const std::string position = Text(ds, gdcm::Tag(0x0018, 0x5100));
-  if (!position.empty() && position != "HFS")
-  {
-    lfdrrExceptionMacro(path << ": Patient Position (0018,5100) is " << position
-                             << "; only HFS (head first supine) is handled");
-  }
+  // Patient Position (type 1C, given with the Isocenter Position): none is head first supine.
+  const std::string               positionText = Text(ds, gdcm::Tag(0x0018, 0x5100));
+  const PatientPosition::Position position =
+    positionText.empty() ? PatientPosition::Position::HFS
+                         : PatientPosition::FromName(positionText, path + ": Patient Position (0018,5100)");
   auto optional = [&](uint16_t group, uint16_t element, std::size_t count, const char * name) {
     const gdcm::Tag tag(group, element);
     return Text(ds, tag).empty() ? std::vector<double>(count, 0.0) : Numbers(ds, tag, count, path, name);
   };
-  if (optional(0x300A, 0x0122, 1, "Patient Support Angle")[0] != 0.0)
+  const double couch = optional(0x300A, 0x0122, 1, "Patient Support Angle")[0];
+  PatientPosition::VerifyCouchAngle(couch, path + ": Patient Support Angle (300a,0122)");
+  if (FloatAngle(ds, gdcm::Tag(0x300A, 0x0140), path, "Table Top Pitch Angle") != 0.0)
   {
-    lfdrrExceptionMacro(path << ": Patient Support Angle (300a,0122) is not 0; a rotated couch is not handled");
+    lfdrrExceptionMacro(path << ": Table Top Pitch Angle (300a,0140) is not 0; a pitched table top is not handled");
+  }
+  if (FloatAngle(ds, gdcm::Tag(0x300A, 0x0144), path, "Table Top Roll Angle") != 0.0)
+  {
+    lfdrrExceptionMacro(path << ": Table Top Roll Angle (300a,0144) is not 0; a rolled table top is not handled");
   }
   if (optional(0x3002, 0x000E, 1, "X-Ray Image Receptor Angle")[0] != 0.0)
   {
@@ -368,18 +404,14 @@ GeometryOf(const gdcm::DataSet & ds, const std::string & path, const ProjectionG
   {
     first = Numbers(ds, gdcm::Tag(0x3002, 0x0012), 2, path, "RT Image Position");
   }
-  const double                   r = gantry * Pi / 180.0;
-  ProjectionGeometry::VectorType xr, yr, towardsSource;
-  xr[0] = std::cos(r);
-  xr[1] = std::sin(r);
-  xr[2] = 0.0;
-  yr[0] = 0.0;
-  yr[1] = 0.0;
-  yr[2] = 1.0;
-  towardsSource[0] = std::sin(r);
-  towardsSource[1] = -std::cos(r);
-  towardsSource[2] = 0.0;
-  auto       geometry = ProjectionGeometry::New();
+  // The receptor's axes and the source in the fixed frame (IEC 61217), in LPS for the position and the couch.
+  const double r = gantry * Pi / 180.0;
+  const auto   xr = FixedToLPS(position, couch, std::cos(r), 0.0, -std::sin(r));
+  const auto   yr = FixedToLPS(position, couch, 0.0, 1.0, 0.0);
+  const auto   towardsSource = FixedToLPS(position, couch, std::sin(r), 0.0, std::cos(r));
+  auto         geometry = ProjectionGeometry::New();
+  geometry->SetPatientPosition(position);
+  geometry->SetCouchAngle(couch);
   const auto source = iso + towardsSource * sad;
   const auto centre = source - towardsSource * sid;
   geometry->SetSourcePoint(source);
@@ -561,29 +593,26 @@ RTImageFile::Express(const ProjectionGeometry & geometry)
   const auto   d = source - iso;
   Placement    p;
   p.sad = d.GetNorm();
-  if (!(p.sad > 0.0) || std::abs(d[2]) > PlacementTolerance)
+  // The source in the fixed frame f: LPS = A f with A = M R_z(couch)^T orthonormal, so f = A^T LPS.
+  const auto                           position = geometry.GetPatientPosition();
+  const auto                           couch = geometry.GetCouchAngle();
+  const PatientPosition::MatrixType    toFixed(PatientPosition::FixedToPatient(position, couch).GetTranspose());
+  const ProjectionGeometry::VectorType df = toFixed * d;
+  if (!(p.sad > 0.0) || std::abs(df[1]) > PlacementTolerance)
   {
     lfdrrExceptionMacro("an RT Image cannot express this geometry: the source is "
-                        << d[2] << " mm off the gantry's plane through the isocenter (z = iso); it must lie on it");
+                        << df[1] << " mm off the gantry's plane through the isocenter (along the gantry axis Y_F of "
+                        << position << " at couch " << couch << " degrees); it must lie on it");
   }
-  double g = std::atan2(d[0], -d[1]) * 180.0 / Pi;
+  double g = std::atan2(df[0], df[2]) * 180.0 / Pi;
   if (g < 0.0)
   {
     g += 360.0;
   }
   p.gantry = g >= 360.0 ? 0.0 : g;
-  const double                         r = p.gantry * Pi / 180.0;
-  const ProjectionGeometry::VectorType xr = [&] {
-    ProjectionGeometry::VectorType v;
-    v[0] = std::cos(r);
-    v[1] = std::sin(r);
-    v[2] = 0.0;
-    return v;
-  }();
-  ProjectionGeometry::VectorType yr;
-  yr[0] = 0.0;
-  yr[1] = 0.0;
-  yr[2] = 1.0;
+  const double r = p.gantry * Pi / 180.0;
+  const auto   xr = FixedToLPS(position, couch, std::cos(r), 0.0, -std::sin(r));
+  const auto   yr = FixedToLPS(position, couch, 0.0, 1.0, 0.0);
   if ((geometry.GetDetectorU() - xr).GetNorm() > 1e-6 || (geometry.GetDetectorV() + yr).GetNorm() > 1e-6)
   {
     lfdrrExceptionMacro("an RT Image cannot express this geometry: its detector rows and columns are not the "
@@ -700,9 +729,11 @@ RTImageFile::Write(const Image<float, 2> * drr, const ProjectionGeometry & geome
   put(0x300A, 0x011E, Decimal(p.gantry));
   const auto & iso = geometry.GetIsocenter();
   put(0x300A, 0x012C, Decimals({ iso[0], iso[1], iso[2] }));
-  put(0x3002, 0x0020, "");    // Radiation Machine Name, type 2: no machine made a DRR
-  put(0x300A, 0x00B3, "");    // Primary Dosimeter Unit, type 2
-  put(0x0018, 0x5100, "HFS"); // Patient Position, required with the Isocenter Position: the convention above
+  put(0x3002, 0x0020, ""); // Radiation Machine Name, type 2: no machine made a DRR
+  put(0x300A, 0x00B3, ""); // Primary Dosimeter Unit, type 2
+  // Patient Position, required with the Isocenter Position, and the couch: how the geometry was made.
+  put(0x0018, 0x5100, PatientPosition::ToName(geometry.GetPatientPosition()));
+  put(0x300A, 0x0122, Decimal(geometry.GetCouchAngle()));
   put(0x0028, 0x1040, "LOG");
   {
     // Pixel Intensity Relationship Sign (SS): -1, larger values mean less intensity.

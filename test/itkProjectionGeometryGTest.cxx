@@ -17,9 +17,15 @@
  *=========================================================================*/
 #include "itkProjectionGeometry.h"
 #include "itkMath.h"
+#include "itkPatientPosition.h"
+#include "itkRTImageFile.h"
 #include "lfdrrTestUtilities.h"
+#include "vnl/vnl_det.h"
 
+#include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <random>
 
 namespace
 {
@@ -237,4 +243,390 @@ TEST(ProjectionGeometry, PoseTransformIsZYXAboutTheIsocenter)
       EXPECT_NEAR(t->GetMatrix()[i][j], r[i][j], 1e-12);
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Patient positions and the couch (docs/CONVENTIONS.md §3.1)
+
+namespace
+{
+using itk::PatientPosition;
+using Position = PatientPosition::Position;
+
+PatientPosition::VectorType
+Vec(double x, double y, double z)
+{
+  PatientPosition::VectorType v;
+  v[0] = x;
+  v[1] = y;
+  v[2] = z;
+  return v;
+}
+
+// Anatomy stated in words, independently of the matrices: where the table top's up (+Z_t) and the direction
+// towards the gantry (+Y_t) point on the patient, in LPS (x the patient's left, y posterior, z the head).
+struct Anatomy
+{
+  Position                    position;
+  PatientPosition::VectorType up, towardsGantry;
+};
+const std::vector<Anatomy> &
+Anatomies()
+{
+  static const std::vector<Anatomy> all = {
+    { Position::HFS, Vec(0, -1, 0), Vec(0, 0, 1) },  // supine: the front up; the head to the gantry
+    { Position::FFS, Vec(0, -1, 0), Vec(0, 0, -1) }, // the feet to the gantry
+    { Position::HFP, Vec(0, 1, 0), Vec(0, 0, 1) },   // prone: the back up
+    { Position::FFP, Vec(0, 1, 0), Vec(0, 0, -1) },
+    { Position::HFDR, Vec(1, 0, 0), Vec(0, 0, 1) },  // decubitus right: the right side down, the left up
+    { Position::HFDL, Vec(-1, 0, 0), Vec(0, 0, 1) }, // decubitus left: the left side down, the right up
+    { Position::FFDR, Vec(1, 0, 0), Vec(0, 0, -1) },
+    { Position::FFDL, Vec(-1, 0, 0), Vec(0, 0, -1) },
+  };
+  return all;
+}
+
+PatientPosition::MatrixType
+RotationZ(double degrees)
+{
+  const double                a = degrees * itk::Math::pi / 180.0;
+  PatientPosition::MatrixType r;
+  r.SetIdentity();
+  r[0][0] = std::cos(a);
+  r[0][1] = -std::sin(a);
+  r[1][0] = std::sin(a);
+  r[1][1] = std::cos(a);
+  return r;
+}
+
+ProjectionGeometry::PointType
+Iso()
+{
+  ProjectionGeometry::PointType iso;
+  iso[0] = 10;
+  iso[1] = -20;
+  iso[2] = 30;
+  return iso;
+}
+
+ProjectionGeometry::SpacingType
+Spacing(double su, double sv)
+{
+  ProjectionGeometry::SpacingType s;
+  s[0] = su;
+  s[1] = sv;
+  return s;
+}
+} // namespace
+
+TEST(PatientPosition, EachMatrixIsAProperRotationWithTheAnatomyOfItsName)
+{
+  ASSERT_EQ(Anatomies().size(), PatientPosition::AllPositions.size());
+  for (const auto & a : Anatomies())
+  {
+    const std::string what = PatientPosition::ToName(a.position);
+    const auto        m = PatientPosition::TableTopToPatient(a.position);
+    // A signed permutation with determinant +1 (a rotation, no mirror).
+    const auto mtm = PatientPosition::MatrixType(m.GetTranspose()) * m;
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      for (unsigned int j = 0; j < 3; ++j)
+      {
+        EXPECT_TRUE(m[i][j] == 0.0 || m[i][j] == 1.0 || m[i][j] == -1.0) << what;
+        EXPECT_EQ(mtm[i][j], i == j ? 1.0 : 0.0) << what;
+      }
+    }
+    EXPECT_EQ(vnl_det(m.GetVnlMatrix()), 1.0) << what;
+    // Up and towards the gantry as the name says; with det +1 these fix the matrix.
+    EXPECT_EQ(m * Vec(0, 0, 1), a.up) << what;
+    EXPECT_EQ(m * Vec(0, 1, 0), a.towardsGantry) << what;
+    EXPECT_EQ(PatientPosition::FromName(what, "test"), a.position);
+  }
+  // The issue's statements, entry by entry: HFS x = X_t, y = -Z_t, z = Y_t; HFDL x = -Z_t, y = -X_t, z = Y_t.
+  const auto hfs = PatientPosition::TableTopToPatient(Position::HFS);
+  EXPECT_EQ(hfs * Vec(1, 2, 3), Vec(1, -3, 2));
+  EXPECT_EQ(PatientPosition::TableTopToPatient(Position::FFS) * Vec(1, 2, 3), Vec(-1, -3, -2));
+  EXPECT_EQ(PatientPosition::TableTopToPatient(Position::HFP) * Vec(1, 2, 3), Vec(-1, 3, 2));
+  EXPECT_EQ(PatientPosition::TableTopToPatient(Position::FFP) * Vec(1, 2, 3), Vec(1, 3, -2));
+  EXPECT_EQ(PatientPosition::TableTopToPatient(Position::HFDL) * Vec(1, 2, 3), Vec(-3, -1, 2));
+  EXPECT_EQ(PatientPosition::TableTopToPatient(Position::HFDR) * Vec(1, 2, 3), Vec(3, 1, 2));
+  EXPECT_EQ(PatientPosition::TableTopToPatient(Position::FFDL) * Vec(1, 2, 3), Vec(-3, 1, -2));
+  EXPECT_EQ(PatientPosition::TableTopToPatient(Position::FFDR) * Vec(1, 2, 3), Vec(3, -1, -2));
+  // A supine patient head first, seen from the couch foot: the patient's left is on the observer's right (+X).
+  EXPECT_EQ(hfs * Vec(1, 0, 0), Vec(1, 0, 0));
+
+  // Words of the table-top axes.
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::HFS, 0, true), "the patient's left");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::HFS, 0, false), "the patient's right");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::FFS, 0, true), "the patient's right");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::HFS, 1, true), "the head");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::FFP, 1, true), "the feet");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::HFS, 2, true), "the patient's front");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::HFP, 2, true), "the patient's back");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::HFDL, 2, true), "the patient's right");
+  EXPECT_STREQ(PatientPosition::TableTopDirection(Position::HFDR, 2, false), "the patient's right");
+}
+
+TEST(PatientPosition, NamesAreDICOMsAndOthersAreRefusedInOneLine)
+{
+  for (const char * bad : { "hfs", "HF S", "", "SUPINE", "HFS\\FFS" })
+  {
+    const std::string message = lfdrr_test::Refusal([&] { PatientPosition::FromName(bad, "file.dcm: tag"); });
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+    EXPECT_EQ(message,
+              std::string("file.dcm: tag: '") + bad +
+                "' is not a patient position (HFS, FFS, HFP, FFP, HFDR, HFDL, FFDR or FFDL)");
+  }
+  EXPECT_STREQ(PatientPosition::ToWords(Position::FFDL), "feet first decubitus left");
+}
+
+TEST(PatientPosition, TheCouchTurnsTheTableTopCounterClockwiseSeenFromAbove)
+{
+  for (const auto & a : Anatomies())
+  {
+    const auto m = PatientPosition::TableTopToPatient(a.position);
+    for (const double couch : { 0.0, 10.0, 90.0, -45.0, 270.0 })
+    {
+      // LPS = M R_z(phi)^T f, against a product of matrices built here.
+      const auto expected = m * PatientPosition::MatrixType(RotationZ(couch).GetTranspose());
+      const auto a2p = PatientPosition::FixedToPatient(a.position, couch);
+      for (unsigned int i = 0; i < 3; ++i)
+      {
+        for (unsigned int j = 0; j < 3; ++j)
+        {
+          EXPECT_NEAR(a2p[i][j], expected[i][j], 1e-15);
+        }
+      }
+    }
+    EXPECT_EQ(PatientPosition::FixedToPatient(a.position, 0.0), m); // exactly M at couch 0
+  }
+  // Couch 90: the couch foot (-Y_t), which faced the observer (-Y_F), has turned to +X_F; so for HFS the room's +X
+  // points to the feet and the room's +Y (towards the gantry) to the patient's left. Up stays anterior.
+  const auto x = PatientPosition::PatientDirection(Position::HFS, 90.0, Vec(1, 0, 0));
+  const auto y = PatientPosition::PatientDirection(Position::HFS, 90.0, Vec(0, 1, 0));
+  EXPECT_LT((x - Vec(0, 0, -1)).GetNorm(), 1e-15);
+  EXPECT_LT((y - Vec(1, 0, 0)).GetNorm(), 1e-15);
+  EXPECT_EQ(PatientPosition::PatientDirection(Position::HFS, 90.0, Vec(0, 0, 1)), Vec(0, -1, 0));
+  for (const double bad : { std::nan(""), std::numeric_limits<double>::infinity(), 721.0, -361.0 })
+  {
+    const std::string message = lfdrr_test::Refusal([&] { PatientPosition::VerifyCouchAngle(bad, "--couch"); });
+    EXPECT_EQ(message.find("--couch must be a number within [-360, 720] degrees"), 0u) << message;
+  }
+}
+
+TEST(ProjectionGeometry, ConventionalHeadFirstSupineAtCouch0IsBitIdenticalToTheFormerFormulas)
+{
+  const auto size = ProjectionGeometry::SizeType{ { 7, 5 } };
+  for (double gantry = -360.0; gantry <= 720.0; gantry += 7.25)
+  {
+    const auto g = ProjectionGeometry::FromConventional(1000, 1500, gantry, Iso(), size, Spacing(0.8, 1.1));
+    const auto h =
+      ProjectionGeometry::FromConventional(1000, 1500, gantry, Iso(), size, Spacing(0.8, 1.1), Position::HFS, 0.0);
+    // The formulas before positions existed, copied: S = c + SAD (sin, -cos, 0), u = (cos, sin, 0), v = (0, 0, -1).
+    const double                        theta = gantry * itk::Math::pi / 180.0;
+    ProjectionGeometry::VectorType      toward = Vec(std::sin(theta), -std::cos(theta), 0.0);
+    ProjectionGeometry::VectorType      u = Vec(std::cos(theta), std::sin(theta), 0.0);
+    ProjectionGeometry::VectorType      v = Vec(0.0, 0.0, -1.0);
+    const ProjectionGeometry::PointType centre = Iso() - toward * 500.0;
+    const auto                          origin = centre - u * (0.5 * (7.0 - 1.0) * 0.8) - v * (0.5 * (5.0 - 1.0) * 1.1);
+    for (const auto * geometry : { g.GetPointer(), h.GetPointer() })
+    {
+      for (unsigned int k = 0; k < 3; ++k)
+      {
+        // Bits, signs of zero included.
+        EXPECT_EQ(std::memcmp(&geometry->GetSourcePoint()[k], &(Iso() + toward * 1000.0)[k], sizeof(double)), 0);
+        EXPECT_EQ(std::memcmp(&geometry->GetDetectorU()[k], &u[k], sizeof(double)), 0) << gantry;
+        EXPECT_EQ(std::memcmp(&geometry->GetDetectorV()[k], &v[k], sizeof(double)), 0) << gantry;
+        EXPECT_EQ(std::memcmp(&geometry->GetDetectorOrigin()[k], &origin[k], sizeof(double)), 0) << gantry;
+      }
+      EXPECT_EQ(geometry->GetPatientPosition(), Position::HFS);
+      EXPECT_EQ(geometry->GetCouchAngle(), 0.0);
+    }
+    EXPECT_EQ(g->ToJSONString(), h->ToJSONString());
+  }
+}
+
+TEST(ProjectionGeometry, ConventionalFollowsThePatientPositionAndTheCouch)
+{
+  const auto size = ProjectionGeometry::SizeType{ { 6, 4 } };
+  for (const auto & a : Anatomies())
+  {
+    for (const double couch : { 0.0, 10.0, -30.0, 90.0 })
+    {
+      for (const double gantry : { 0.0, 90.0, 33.5, 270.0 })
+      {
+        const std::string what = std::string(PatientPosition::ToName(a.position)) + " couch " + std::to_string(couch) +
+                                 " gantry " + std::to_string(gantry);
+        const auto g =
+          ProjectionGeometry::FromConventional(1000, 1400, gantry, Iso(), size, Spacing(1, 1), a.position, couch);
+        EXPECT_EQ(g->GetPatientPosition(), a.position) << what;
+        EXPECT_EQ(g->GetCouchAngle(), couch) << what;
+        // In the fixed frame, from the IEC formulas and LPS = M R_z(phi)^T f built here.
+        const auto toLPS =
+          PatientPosition::TableTopToPatient(a.position) * PatientPosition::MatrixType(RotationZ(couch).GetTranspose());
+        const double r = gantry * itk::Math::pi / 180.0;
+        const auto   source = Iso() + toLPS * Vec(std::sin(r), 0, std::cos(r)) * 1000.0;
+        EXPECT_LT(g->GetSourcePoint().EuclideanDistanceTo(source), 1e-9) << what;
+        EXPECT_LT((g->GetDetectorU() - toLPS * Vec(std::cos(r), 0, -std::sin(r))).GetNorm(), 1e-12) << what;
+        EXPECT_LT((g->GetDetectorV() - toLPS * Vec(0, -1, 0)).GetNorm(), 1e-12) << what;
+        EXPECT_LT(g->GetDetectorCenter().EuclideanDistanceTo(Iso() + (Iso() - source) * 0.4), 1e-9) << what;
+      }
+    }
+  }
+  // Anatomy at gantry 90 (source on the room's +X, the right seen from the couch foot): FFS the patient's right;
+  // HFDL (left side down) gantry 0 (source above): the patient's right; HFP gantry 0: posterior.
+  auto at = [&](Position p, double gantry, double couch) {
+    const auto g = ProjectionGeometry::FromConventional(1000, 1400, gantry, Iso(), size, Spacing(1, 1), p, couch);
+    return ProjectionGeometry::VectorType((g->GetSourcePoint() - Iso()) / 1000.0);
+  };
+  EXPECT_LT((at(Position::FFS, 90, 0) - Vec(-1, 0, 0)).GetNorm(), 1e-12);
+  EXPECT_LT((at(Position::HFDL, 0, 0) - Vec(-1, 0, 0)).GetNorm(), 1e-12);
+  EXPECT_LT((at(Position::HFP, 0, 0) - Vec(0, 1, 0)).GetNorm(), 1e-12);
+  EXPECT_LT((at(Position::HFS, 90, 90) - Vec(0, 0, -1)).GetNorm(), 1e-12); // the couch turned: towards the feet
+  for (const double bad : { std::nan(""), std::numeric_limits<double>::infinity() })
+  {
+    const std::string message = lfdrr_test::Refusal(
+      [&] { ProjectionGeometry::FromConventional(1000, 1400, 0, Iso(), size, Spacing(1, 1), Position::HFS, bad); });
+    EXPECT_EQ(message.find("the couch angle must be a number within"), 0u) << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos);
+  }
+}
+
+TEST(ProjectionGeometry, PositionAndCouchGoThroughJSONAndBinning)
+{
+  const auto g =
+    ProjectionGeometry::FromConventional(1000, 1400, 30, Iso(), { { 8, 6 } }, Spacing(1, 1), Position::FFDL, 12.5);
+  const auto h = ProjectionGeometry::New();
+  h->FromJSONString(g->ToJSONString(), "g.json");
+  EXPECT_EQ(h->GetPatientPosition(), Position::FFDL);
+  EXPECT_EQ(h->GetCouchAngle(), 12.5);
+  EXPECT_EQ(g->ToJSONString(), h->ToJSONString());
+  EXPECT_NE(g->ToJSONString().find("\"patient_position\": \"FFDL\""), std::string::npos);
+  EXPECT_NE(g->ToJSONString().find("\"couch_deg\": 12.5"), std::string::npos);
+  EXPECT_EQ(g->MakeBinned(2)->GetPatientPosition(), Position::FFDL);
+  EXPECT_EQ(g->MakeBinned(2)->GetCouchAngle(), 12.5);
+  // A file without the keys is head first supine at couch 0.
+  const std::string bare =
+    R"({"source": [0, -1000, 0], "isocenter": [0, 0, 0], "detector": {"origin": [-1.5, 500, 1.5], "u": [1, 0, 0],
+        "v": [0, 0, -1], "spacing": [1, 1], "size": [4, 4]}})";
+  h->FromJSONString(bare, "bare.json");
+  EXPECT_EQ(h->GetPatientPosition(), Position::HFS);
+  EXPECT_EQ(h->GetCouchAngle(), 0.0);
+  auto withKey = [&](const std::string & key) { return bare.substr(0, bare.size() - 1) + ", " + key + "}"; };
+  EXPECT_EQ(lfdrr_test::Refusal([&] { h->FromJSONString(withKey(R"("patient_position": "XYZ")"), "p.json"); }),
+            "p.json: 'patient_position': 'XYZ' is not a patient position (HFS, FFS, HFP, FFP, HFDR, HFDL, FFDR or "
+            "FFDL)");
+  EXPECT_EQ(lfdrr_test::Refusal([&] { h->FromJSONString(withKey(R"("patient_position": 3)"), "p.json"); }),
+            "p.json: 'patient_position' must be a string (HFS, FFS, HFP, FFP, HFDR, HFDL, FFDR, FFDL)");
+  EXPECT_EQ(lfdrr_test::Refusal([&] { h->FromJSONString(withKey(R"("couch_deg": "ten")"), "p.json"); }),
+            "p.json: 'couch_deg' must be a number (degrees)");
+  EXPECT_EQ(lfdrr_test::Refusal([&] { h->FromJSONString(withKey(R"("couch_deg": 1000)"), "p.json"); }),
+            "p.json: 'couch_deg' must be a number within [-360, 720] degrees, not 1000");
+}
+
+TEST(ProjectionGeometry, ViewsOfDifferentPatientPositionsAreRefused)
+{
+  const auto a = ProjectionGeometry::FromConventional(1000, 1400, 0, Iso(), { { 4, 4 } }, Spacing(1, 1));
+  const auto b =
+    ProjectionGeometry::FromConventional(1000, 1400, 90, Iso(), { { 4, 4 } }, Spacing(1, 1), Position::HFS, 10);
+  const auto c =
+    ProjectionGeometry::FromConventional(1000, 1400, 90, Iso(), { { 4, 4 } }, Spacing(1, 1), Position::FFS, 0);
+  EXPECT_NO_THROW(ProjectionGeometry::VerifyViews({ a.GetPointer(), b.GetPointer() })); // couches may differ
+  EXPECT_EQ(lfdrr_test::Refusal([&] {
+              ProjectionGeometry::VerifyViews({ a.GetPointer(), b.GetPointer(), c.GetPointer() });
+            }),
+            "views 1 and 3 have different patient positions (HFS, FFS): one pose needs one patient, lying one way");
+}
+
+TEST(RTImageFile, PatientPositionAndCouchRoundTrip)
+{
+  auto drr = itk::Image<float, 2>::New();
+  drr->SetRegions(itk::Image<float, 2>::SizeType{ { 6, 4 } });
+  drr->Allocate();
+  drr->FillBuffer(1.5f);
+  const std::string path = lfdrr_test::OutputDir() + "/position_round_trip.dcm";
+  for (const auto & a : Anatomies())
+  {
+    for (const double couch : { 0.0, 10.0, -30.0, 270.0 })
+    {
+      for (const double gantry : { 0.0, 90.0, 33.5 })
+      {
+        const std::string what = std::string(PatientPosition::ToName(a.position)) + " couch " + std::to_string(couch) +
+                                 " gantry " + std::to_string(gantry);
+        const auto written = ProjectionGeometry::FromConventional(
+          1000, 1500, gantry, Iso(), { { 6, 4 } }, Spacing(0.8, 1.2), a.position, couch);
+        itk::RTImageFile::Write(drr, *written, path, itk::RTImageFile::Identity{});
+        const auto back = itk::RTImageFile::ReadGeometry(path);
+        EXPECT_EQ(back->GetPatientPosition(), a.position) << what;
+        EXPECT_EQ(back->GetCouchAngle(), couch) << what;
+        EXPECT_LT(back->GetSourcePoint().EuclideanDistanceTo(written->GetSourcePoint()), 1e-6) << what;
+        EXPECT_LT(back->GetDetectorOrigin().EuclideanDistanceTo(written->GetDetectorOrigin()), 1e-6) << what;
+        EXPECT_LT((back->GetDetectorU() - written->GetDetectorU()).GetNorm(), 1e-9) << what;
+        EXPECT_LT((back->GetDetectorV() - written->GetDetectorV()).GetNorm(), 1e-9) << what;
+      }
+    }
+  }
+  std::remove(path.c_str());
+}
+
+TEST(PatientPosition, TheCouchCorrectionUndoesThePose)
+{
+  // The worked example: a patient found 5 mm to his left (pose +5 mm along LPS x). Head first supine the couch moves
+  // 5 mm towards the patient's right, which is -X_t: lateral -5; feet first supine -X_t is his left: lateral +5.
+  const PatientPosition::PoseType left{ { 5, 0, 0, 0, 0, 0 } };
+  const auto                      hfs = PatientPosition::CorrectionOf(left, Position::HFS, 0.0);
+  EXPECT_NEAR(hfs.lateral, -5.0, 1e-12);
+  EXPECT_NEAR(hfs.longitudinal, 0.0, 1e-12);
+  EXPECT_NEAR(hfs.vertical, 0.0, 1e-12);
+  EXPECT_FALSE(hfs.withinTolerance);
+  EXPECT_EQ(hfs.Describe(),
+            "lateral -5.0 mm (towards the patient's right), longitudinal 0.0 mm, vertical 0.0 mm; "
+            "pitch 0.00 deg, roll 0.00 deg, yaw 0.00 deg; beyond tolerance (2 mm, 1 deg)");
+  const auto ffs = PatientPosition::CorrectionOf(left, Position::FFS, 0.0);
+  EXPECT_NEAR(ffs.lateral, 5.0, 1e-12);
+  EXPECT_EQ(ffs.Describe().substr(0, 44), "lateral +5.0 mm (towards the patient's right");
+  // Found 3 mm towards the head, HFS: the couch moves 3 mm towards the feet, out of the gantry (-Y_t).
+  const auto head = PatientPosition::CorrectionOf({ { 0, 0, 3, 0, 0, 0 } }, Position::HFS, 0.0, 5.0, 1.0);
+  EXPECT_NEAR(head.longitudinal, -3.0, 1e-12);
+  EXPECT_TRUE(head.withinTolerance);
+
+  // Any pose and position: the pose's motion G (ITK's Euler3DTransform about the isocenter) followed by the
+  // correction, applied as a motion in table-top axes about the isocenter, is the identity.
+  const auto   geometry = ProjectionGeometry::FromConventional(1000, 1400, 0, Iso(), { { 4, 4 } }, Spacing(1, 1));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (const auto & a : Anatomies())
+  {
+    for (int trial = 0; trial < 20; ++trial)
+    {
+      PatientPosition::PoseType pose;
+      for (int k = 0; k < 6; ++k)
+      {
+        pose[k] = (k < 3 ? 10.0 : 8.0) * unit(rng);
+      }
+      const auto c = PatientPosition::CorrectionOf(pose, a.position, 15.0);
+      EXPECT_EQ(c.position, a.position);
+      EXPECT_EQ(c.couchDegrees, 15.0);
+      // The correction's rotation R_z(yaw) R_y(roll) R_x(pitch) in table-top axes, built by an Euler3DTransform.
+      auto q = itk::Euler3DTransform<double>::New();
+      q->SetComputeZYX(true);
+      q->SetRotation(c.pitch * itk::Math::pi / 180.0, c.roll * itk::Math::pi / 180.0, c.yaw * itk::Math::pi / 180.0);
+      const auto m = PatientPosition::TableTopToPatient(a.position);
+      const auto motion = geometry->MakePoseTransform(pose);
+      for (const auto & p : { Iso(), Iso() + Vec(100, -50, 80), Iso() + Vec(-70, 30, -120) })
+      {
+        const auto moved = motion->TransformPoint(p);
+        const auto local = PatientPosition::MatrixType(m.GetTranspose()) * (moved - Iso());
+        const auto back = Iso() + m * (q->GetMatrix() * local + Vec(c.lateral, c.longitudinal, c.vertical));
+        EXPECT_LT(back.EuclideanDistanceTo(p), 1e-9) << PatientPosition::ToName(a.position);
+      }
+    }
+  }
+  // Rotations alone: a yaw of the table top about Z_t; HFS Z_t is anterior (-y), so a pose rotated +2 degrees about
+  // LPS y is corrected by a yaw of +2 degrees (about -y, undoing it).
+  const auto yaw = PatientPosition::CorrectionOf({ { 0, 0, 0, 0, 2, 0 } }, Position::HFS, 0.0);
+  EXPECT_NEAR(yaw.yaw, 2.0, 1e-12);
+  EXPECT_NEAR(yaw.pitch, 0.0, 1e-12);
+  EXPECT_NEAR(yaw.roll, 0.0, 1e-12);
+  EXPECT_FALSE(yaw.withinTolerance);
 }

@@ -35,6 +35,8 @@ AddGeometryCommand(CLI::App & app)
     std::string detector = "512x512";
     std::string spacing = "0.8";
     std::string isocenter;
+    std::string position = "HFS";
+    double      couch = 0.0;
     std::string ct;
     std::string dicom;
     std::string output;
@@ -42,9 +44,10 @@ AddGeometryCommand(CLI::App & app)
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
     "geometry",
-    "Write a projection geometry (JSON) for a gantry-mounted source and flat detector. Gantry 0 puts the source "
-    "anterior of a head-first supine patient (LPS -y), 90 at the patient's left (+x); detector columns run "
-    "along (cos g, sin g, 0), rows towards the feet (-z).");
+    "Write a projection geometry (JSON) for a gantry-mounted source and flat detector (IEC 61217). Gantry 0 puts "
+    "the source above the couch, 90 to the right seen from the couch foot: for a head-first supine patient at couch "
+    "0, anterior (LPS -y) and the patient's left (+x), detector columns along (cos g, sin g, 0), rows towards the "
+    "feet (-z). --patient-position and --couch turn this for the patient's position and the couch angle.");
   cmd->add_option("--sad", options->sad, "Source to isocenter distance, mm")->capture_default_str();
   cmd->add_option("--sid", options->sid, "Source to detector (image) distance, mm; larger than SAD")
     ->capture_default_str();
@@ -52,12 +55,26 @@ AddGeometryCommand(CLI::App & app)
   cmd->add_option("--detector", options->detector, "Detector pixels NUxNV (columns x rows)")->capture_default_str();
   cmd->add_option("--spacing", options->spacing, "Detector pixel spacing SU[,SV] in mm")->capture_default_str();
   auto * iso = cmd->add_option("--isocenter", options->isocenter, "Isocenter X,Y,Z in CT world coordinates, mm");
+  auto * position = cmd
+                      ->add_option("--patient-position",
+                                   options->position,
+                                   "How the patient lies (DICOM Patient Position): HFS, FFS, HFP, FFP, HFDR, HFDL, "
+                                   "FFDR or FFDL; recorded in the file")
+                      ->capture_default_str();
+  auto * couch = cmd
+                   ->add_option("--couch",
+                                options->couch,
+                                "Patient support (couch) angle, degrees, counter-clockwise seen from above (IEC "
+                                "61217); recorded in the file")
+                   ->capture_default_str();
   auto * ct = cmd->add_option("--ct", options->ct, "Put the isocenter at the centre of this CT (file or DICOM folder)");
   iso->excludes(ct);
   auto * dicom = cmd->add_option("--from-dicom",
                                  options->dicom,
                                  "The geometry a DICOM RT Image implies (its SAD, SID, gantry angle, spacing, receptor "
                                  "position, isocenter; --isocenter where it has none), instead of --sad ... --spacing");
+  dicom->excludes(position);
+  dicom->excludes(couch);
   cmd->add_option("-o,--output", options->output, "Output geometry file (.json)")->required();
   cmd->callback([options, iso, ct, dicom]() {
     CheckOutputPath(options->output, { ".json" }, "--output");
@@ -105,8 +122,18 @@ AddGeometryCommand(CLI::App & app)
     {
       centre = itk::CTVolumeReader::Center(itk::CTVolumeReader::Read(options->ct));
     }
-    const auto geometry = itk::ProjectionGeometry::FromConventional(
-      options->sad, options->sid, options->gantry, centre, { { size[0], size[1] } }, spacing);
+    const auto patientPosition = ForOption("--patient-position", [&]() {
+      return itk::PatientPosition::FromName(options->position, "the patient position");
+    });
+    ForOption("--couch", [&]() { itk::PatientPosition::VerifyCouchAngle(options->couch, "the couch angle"); });
+    const auto geometry = itk::ProjectionGeometry::FromConventional(options->sad,
+                                                                    options->sid,
+                                                                    options->gantry,
+                                                                    centre,
+                                                                    { { size[0], size[1] } },
+                                                                    spacing,
+                                                                    patientPosition,
+                                                                    options->couch);
     geometry->WriteJSON(options->output);
     std::cout << "geometry written to " << options->output << ": isocenter (" << centre[0] << ", " << centre[1] << ", "
               << centre[2] << ") mm, " << size[0] << "x" << size[1] << " pixels" << std::endl;

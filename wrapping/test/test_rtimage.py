@@ -310,9 +310,9 @@ class RTImageReadTest(InAFolder):
             "nosid.dcm": (dict(RTImageSID=None), "RT Image SID"),
             "nosad.dcm": (dict(RadiationMachineSAD=None), "Radiation Machine SAD"),
             "plane.dcm": (dict(RTImagePlane="NON_NORMAL"), "RT Image Plane"),
-            "prone.dcm": (dict(PatientPosition="HFP"), "only HFS"),
+            "position.dcm": (dict(PatientPosition="HFX"), "'HFX' is not a patient position"),
             "frames.dcm": (dict(NumberOfFrames=3), "multi-frame"),
-            "couch.dcm": (dict(PatientSupportAngle=10), "Patient Support Angle"),
+            "couch.dcm": (dict(PatientSupportAngle=1000), "Patient Support Angle"),
         }
         for file, (extra, message) in cases.items():
             write_rt_image(self.name(file), values, 0, iso, **extra)
