@@ -69,14 +69,15 @@ public:
     std::string studyInstanceUID, seriesInstanceUID, sopClassUID, sopInstanceUID;
   };
 
-  /** One item of the Registration Sequence: its frame (empty where the item names images only), the product of its
-   * Matrix Sequence's matrices (applied in their order) and their types (RIGID, RIGID_SCALE, AFFINE; the first
-   * item's where several differ). */
+  /** One item of the Registration Sequence: its frame (empty where the item names images only), the SOP Instance
+   * UIDs of its Referenced Image Sequence (0008,1140), the product of its Matrix Sequence's matrices (applied in
+   * their order) and their type (RIGID, RIGID_SCALE or AFFINE: the most general where several differ). */
   struct Registration
   {
-    std::string frameOfReferenceUID;
-    MatrixType  matrix;
-    std::string matrixType;
+    std::string              frameOfReferenceUID;
+    std::vector<std::string> images;
+    MatrixType               matrix;
+    std::string              matrixType;
   };
 
   /** What Read() finds in a REG. */
@@ -127,13 +128,14 @@ public:
   /** Writes the REG of `pose` about `isocenter` to `path` (a .dcm in a folder that exists: checked before anything
    * is made), atomically. `ct` gives the patient, study and the registered frame; `views` each radiograph's
    * identity (their Frames of Reference, empty where not DICOM, must agree where they are not the CT's);
-   * `referenced` the instances named in the Common Instance Reference; `description` the Series Description
+   * `ctInstances` and `viewInstances` the images of each frame (its item's Referenced Image Sequence, and the
+   * Common Instance Reference); `description` the Series Description
    * (at most 64 characters; the Content Description too where no new frame is made). Returns the Frame of
    * Reference UID of the radiographs' item. */
   static std::string
   Write(const std::string & path, const PoseType & pose, const PointType & isocenter, const Identity & ct,
-        const std::vector<Identity> & views, const std::vector<Instance> & referenced,
-        const std::string & description = "");
+        const std::vector<Identity> & views, const std::vector<Instance> & ctInstances,
+        const std::vector<Instance> & viewInstances, const std::string & description = "");
 
   /** Write() with what the files say: the CT at `ctPath` (a DICOM series or file; empty or another format: none)
    * and the radiographs at `viewPaths` (DICOM files give their identity and instance; others nothing). */

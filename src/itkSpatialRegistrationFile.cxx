@@ -145,10 +145,10 @@ Code(const char * value, const char * meaning)
   return code;
 }
 
-// One Registration Sequence item: a frame and its RIGID matrix into the REG's frame.
+// One Registration Sequence item: a frame, its images and its RIGID matrix into the REG's frame.
 gdcm::DataSet
-RegistrationItem(const std::string & frame, const SpatialRegistrationFile::MatrixType & m, const gdcm::DataSet & code,
-                 const std::string & comment)
+RegistrationItem(const std::string & frame, const std::vector<SpatialRegistrationFile::Instance> & images,
+                 const SpatialRegistrationFile::MatrixType & m, const gdcm::DataSet & code, const std::string & comment)
 {
   std::string values;
   for (unsigned int r = 0; r < 4; ++r)
@@ -167,6 +167,18 @@ RegistrationItem(const std::string & frame, const SpatialRegistrationFile::Matri
   PutSequence(registration, gdcm::Tag(0x0070, 0x030A), { matrix });
   gdcm::DataSet item;
   Put(item, gdcm::Tag(0x0020, 0x0052), frame);
+  if (!images.empty())
+  {
+    std::vector<gdcm::DataSet> references;
+    for (const auto & image : images)
+    {
+      gdcm::DataSet reference;
+      Put(reference, gdcm::Tag(0x0008, 0x1150), image.sopClassUID);
+      Put(reference, gdcm::Tag(0x0008, 0x1155), image.sopInstanceUID);
+      references.push_back(reference);
+    }
+    PutSequence(item, gdcm::Tag(0x0008, 0x1140), references);
+  }
   PutSequence(item, gdcm::Tag(0x0070, 0x0309), { registration });
   return item;
 }
@@ -520,7 +532,8 @@ SpatialRegistrationFile::Extensions()
 std::string
 SpatialRegistrationFile::Write(const std::string & path, const PoseType & pose, const PointType & isocenter,
                                const Identity & ct, const std::vector<Identity> & views,
-                               const std::vector<Instance> & referenced, const std::string & description)
+                               const std::vector<Instance> & ctInstances, const std::vector<Instance> & viewInstances,
+                               const std::string & description)
 {
   ImageFileChecks::CheckOutputPath(path, Extensions());
   if (description.size() > LongStringLength)
@@ -621,15 +634,20 @@ SpatialRegistrationFile::Write(const std::string & path, const PoseType & pose, 
     put(0x0070, 0x0084, "");
     put(0x0008, 0x0023, date);
     put(0x0008, 0x0033, time);
-    PutSequence(
-      ds,
-      gdcm::Tag(0x0070, 0x0308),
-      { RegistrationItem(fields.frameOfReferenceUID,
-                         identity,
-                         Code("125021", "Frame of Reference Identity"),
-                         "the CT's frame: identity"),
-        RegistrationItem(
-          moving, matrix, Code("125024", "Image Content-based Alignment"), "radiographs to CT: the pose's inverse") });
+    PutSequence(ds,
+                gdcm::Tag(0x0070, 0x0308),
+                { RegistrationItem(fields.frameOfReferenceUID,
+                                   ctInstances,
+                                   identity,
+                                   Code("125021", "Frame of Reference Identity"),
+                                   "the CT's frame: identity"),
+                  RegistrationItem(moving,
+                                   viewInstances,
+                                   matrix,
+                                   Code("125024", "Image Content-based Alignment"),
+                                   "radiographs to CT: the pose's inverse") });
+    std::vector<Instance> referenced = ctInstances;
+    referenced.insert(referenced.end(), viewInstances.begin(), viewInstances.end());
     PutReferences(ds, fields.studyInstanceUID, referenced);
     writer.SetFileName(temporary.c_str());
     if (!writer.Write())
@@ -660,11 +678,11 @@ SpatialRegistrationFile::WriteForFiles(const std::string & path, const PoseType 
 {
   ImageFileChecks::CheckOutputPath(path, Extensions()); // before the files are read
   Identity              ct;
-  std::vector<Instance> referenced;
+  std::vector<Instance> ctInstances, viewInstances;
   if (!ctPath.empty())
   {
     ct = RTImageFile::ReadIdentity(ctPath);
-    referenced = ReadInstances(ctPath);
+    ctInstances = ReadInstances(ctPath);
   }
   std::vector<Identity> views;
   for (const auto & view : viewPaths)
@@ -673,14 +691,14 @@ SpatialRegistrationFile::WriteForFiles(const std::string & path, const PoseType 
     {
       views.push_back(RTImageFile::ReadIdentity(view));
       const auto instances = ReadInstances(view);
-      referenced.insert(referenced.end(), instances.begin(), instances.end());
+      viewInstances.insert(viewInstances.end(), instances.begin(), instances.end());
     }
     else
     {
       views.emplace_back();
     }
   }
-  return Write(path, pose, isocenter, ct, views, referenced, description);
+  return Write(path, pose, isocenter, ct, views, ctInstances, viewInstances, description);
 }
 
 SpatialRegistrationFile::Contents
@@ -727,6 +745,10 @@ SpatialRegistrationFile::Read(const std::string & path)
     const std::string where = path + ": item " + std::to_string(k + 1) + " of the Registration Sequence (0070,0308)";
     Registration      r;
     r.frameOfReferenceUID = Text(items[k], gdcm::Tag(0x0020, 0x0052));
+    for (const auto & image : Items(items[k], gdcm::Tag(0x0008, 0x1140)))
+    {
+      r.images.push_back(Text(image, gdcm::Tag(0x0008, 0x1155)));
+    }
     const auto registrations = Items(items[k], gdcm::Tag(0x0070, 0x0309));
     if (registrations.empty())
     {

@@ -19,6 +19,7 @@ set(LightFieldDRRGTests
     itkDRRBatchGTest.cxx
     itkAtomicFileWriterGTest.cxx
     itkFileFormatsGTest.cxx
+    itkSpatialRegistrationFileGTest.cxx
     itkHostileFilesGTest.cxx
     itkRegistrationExperimentGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
