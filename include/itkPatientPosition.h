@@ -132,7 +132,8 @@ public:
   /** The tolerance accepted (mm, degrees): positive and finite, at most these. */
   static constexpr double MaximumToleranceMm = 100.0;
   static constexpr double MaximumToleranceDegrees = 90.0;
-  /** Throws one line, naming `where`, for a tolerance that is not positive, finite and within the bounds above. */
+  /** Throws one line, "`where` must be positive, at most ..", for a tolerance that is not positive, finite and
+   * within the bounds above. */
   static void
   VerifyTolerance(double toleranceMm, double toleranceDegrees, const std::string & where);
 

@@ -20,6 +20,7 @@
 
 #include "LightFieldDRRExport.h"
 #include "itkImage.h"
+#include "itkPatientPosition.h"
 #include "itkProjectionGeometry.h"
 #include "itkRadiographRegistrationEnums.h"
 
@@ -99,6 +100,9 @@ struct LightFieldDRR_EXPORT RegistrationResult
   RangeType                   range{ { 5, 5, 5, 5, 5, 5 } };
   std::vector<unsigned int>   levels; //!< the pyramid's shrink factors, coarse to fine
   RadiographEnum              radiograph{ RadiographEnum::LineIntegral };
+  //! the couch move that undoes the pose, in the table top's axes of view 0's patient position, and whether it is
+  //! within the settings' tolerance (PatientPosition::CorrectionOf)
+  PatientPosition::CouchCorrection couch;
 };
 } // namespace itk
 

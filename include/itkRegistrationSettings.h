@@ -64,6 +64,9 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   RadiographEnum radiograph{ RadiographEnum::LineIntegral };
   double         i0{ 0.0 };          //!< the unattenuated intensity of Intensity radiographs; 0: estimated
   bool           collimator{ true }; //!< find collimated borders and leave them out
+  //! the couch correction's tolerance (RegistrationResult::couch): mm per translation, degrees per rotation
+  double couchToleranceMm{ 2.0 };
+  double couchToleranceDegrees{ 1.0 };
   //! the similarity of the refinement run and the corrections; none: `similarity` throughout. A measure with a
   //! wide basin (MI) finds the pose, a precise one that ignores what the CT lacks (GC) refines it.
   std::optional<std::string> refinementSimilarity;
@@ -76,7 +79,8 @@ struct LightFieldDRR_EXPORT RegistrationSettings
    * LightFieldDRRMaximumNumberOfThreads), stepTolerance (MinimumStepTolerance to MaximumStepTolerance),
    * maximumIterations (1 to MaximumIterationsLimit), numberOfCorrections (at most MaximumNumberOfCorrections),
    * i0 (finite, 0 or more), shrinkFactors (none, or falling to 1: RegistrationPyramid::VerifyShrinkFactors),
-   * similarity and refinementSimilarity (registered measures). */
+   * similarity and refinementSimilarity (registered measures), couchToleranceMm and couchToleranceDegrees
+   * (PatientPosition::VerifyTolerance). */
   void
   Verify() const;
 };

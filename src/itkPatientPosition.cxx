@@ -134,7 +134,7 @@ PatientPosition::VerifyTolerance(double toleranceMm, double toleranceDegrees, co
   if (!(toleranceMm > 0.0 && toleranceMm <= MaximumToleranceMm) ||
       !(toleranceDegrees > 0.0 && toleranceDegrees <= MaximumToleranceDegrees))
   {
-    lfdrrExceptionMacro(where << ": the tolerance must be positive, at most " << MaximumToleranceMm << " mm and "
+    lfdrrExceptionMacro(where << " must be positive, at most " << MaximumToleranceMm << " mm and "
                               << MaximumToleranceDegrees << " degrees, not " << toleranceMm << " mm, "
                               << toleranceDegrees << " degrees");
   }

@@ -606,6 +606,12 @@ RadiographRegistration::Update()
   transform->SetParameters(found);
   m_Result.pose = ProjectionGeometry::PoseFromRegistrationTransform(transform);
   m_Result.AssessRange();
+  // The couch move that undoes the pose, for view 0's patient position (VerifyViews: every view's).
+  m_Result.couch = PatientPosition::CorrectionOf(m_Result.pose,
+                                                 m_Views[0].geometry->GetPatientPosition(),
+                                                 m_Views[0].geometry->GetCouchAngle(),
+                                                 m_Settings.couchToleranceMm,
+                                                 m_Settings.couchToleranceDegrees);
   m_Result.cost = m_Optimizer->GetCurrentCost();
   // The DRRs and similarities at the result (one more render per view, not counted).
   stage.similarity->GetValue(found);

@@ -60,6 +60,18 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
     views.push_back(view);
   }
   result["views"] = views;
+  const auto & c = r.couch;
+  result["couch"] = { { "patient_position", PatientPosition::ToName(c.position) },
+                      { "couch_deg", c.couchDegrees },
+                      { "lateral_mm", c.lateral },
+                      { "longitudinal_mm", c.longitudinal },
+                      { "vertical_mm", c.vertical },
+                      { "pitch_deg", c.pitch },
+                      { "roll_deg", c.roll },
+                      { "yaw_deg", c.yaw },
+                      { "within_tolerance", c.withinTolerance },
+                      { "tolerance_mm", c.toleranceMm },
+                      { "tolerance_deg", c.toleranceDegrees } };
   if (truePose)
   {
     result["true_pose"] = *truePose;

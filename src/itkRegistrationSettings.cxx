@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkRegistrationSettings.h"
+#include "itkPatientPosition.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkLightSlabGeometry.h"
 #include "itkRegistrationPyramid.h"
@@ -62,6 +63,7 @@ RegistrationSettings::Verify() const
   {
     lfdrrExceptionMacro("i0 must be positive (or 0: estimated), not " << i0);
   }
+  PatientPosition::VerifyTolerance(couchToleranceMm, couchToleranceDegrees, "couchToleranceMm, couchToleranceDegrees");
   for (const std::string * name : { &similarity, refinementSimilarity ? &*refinementSimilarity : nullptr })
   {
     if (name && !SimilarityMeasure::IsRegistered(*name))

@@ -85,8 +85,20 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::vector<double> & initialPose, const std::vector<double> & range, const std::optional<int> & threads,
          double stepTolerance, unsigned int maximumIterations, unsigned int corrections,
          const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator,
-         const std::string & pyramid)
+         const std::string & pyramid, const std::vector<double> & tolerance)
 {
+  if (tolerance.size() != 2)
+  {
+    throw Error("tolerance: give (mm, degrees), two numbers");
+  }
+  try
+  {
+    itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "tolerance");
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(e.GetDescription());
+  }
   std::string                similarity;
   std::optional<std::string> refinementSimilarity;
   itk::RadiographRegistration::ParseMetricName(metric, similarity, refinementSimilarity);
@@ -200,6 +212,8 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.i0 = i0;
   settings.collimator = collimator;
   settings.refinementSimilarity = refinementSimilarity;
+  settings.couchToleranceMm = tolerance[0];
+  settings.couchToleranceDegrees = tolerance[1];
   try
   {
     settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(pyramid);
@@ -249,6 +263,7 @@ AddRegistration(py::module_ & m)
         "i0"_a = 0.0,
         "collimator"_a = true,
         "pyramid"_a = "auto",
+        "tolerance"_a = std::vector<double>{ 2.0, 1.0 },
         "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
         "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
         "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
@@ -259,7 +274,8 @@ AddRegistration(py::module_ & m)
         "Returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, iterations, seconds, "
         "initial_pose, range, pyramid, radiograph_type, views with each view's similarity and drr, and "
         "correction_rounds with "
-        "both) and drr, view 0's final DRR.");
+        "both, couch: the couch correction in table-top axes with within_tolerance judged against tolerance=(mm, "
+        "degrees)) and drr, view 0's final DRR.");
   m.def(
     "total_error",
     [](const std::vector<double> & exact, const std::vector<double> & found, const std::vector<double> & range) {

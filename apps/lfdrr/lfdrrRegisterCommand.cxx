@@ -80,6 +80,7 @@ AddRegisterCommand(CLI::App & app)
     std::string              init = "0,0,0,0,0,0";
     std::string              initFrom, regOut;
     std::string              range = "5,5,5,5,5,5";
+    std::string              tolerance = "2,1";
     std::string              pyramid = "auto";
     int                      threads = 0;
     // The Powell settings and correction rounds, bound to their options; metric, poses and threads are parsed in.
@@ -167,6 +168,12 @@ AddRegisterCommand(CLI::App & app)
                  "The initial pose from a DICOM Spatial Registration (REG.dcm, as --reg-out writes) of the CT's frame, "
                  "about the views' isocenter, inside the range (instead of --init)")
     ->excludes(initOption);
+  cmd
+    ->add_option("--tolerance",
+                 options->tolerance,
+                 "Couch correction tolerance MM,DEGREES: the correction is within it when every translation and "
+                 "rotation is (reported, not acted on)")
+    ->capture_default_str();
   cmd->add_option("--range", options->range, "Pose range +/- per axis (mm, degrees); at most the slabs'")
     ->capture_default_str();
   cmd
@@ -259,7 +266,12 @@ AddRegisterCommand(CLI::App & app)
     auto       init = ParsePose(options->init, "--init");
     const auto range = ParseRange(options->range, "--range");
     ForOption("--init", [&]() { itk::LightSlabGeometry::VerifyPoseInRange(init, range); });
-    auto settings = options->settings;
+    auto       settings = options->settings;
+    const auto tolerance = ParseNumbers(options->tolerance, 2, "--tolerance");
+    ForOption("--tolerance",
+              [&]() { itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "the tolerance"); });
+    settings.couchToleranceMm = tolerance[0];
+    settings.couchToleranceDegrees = tolerance[1];
     ForOption("--metric", [&]() {
       itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
     });
@@ -390,8 +402,11 @@ AddRegisterCommand(CLI::App & app)
                   << std::setprecision(4) << r.similarity << ", " << r.usedPixels << " pixels compared" << std::endl;
       }
     }
-    // An answer at the search range's limit is written, said on stderr and in the exit status: not silently.
     const auto & result = registration->GetResult();
+    // The couch move as a therapist reads it (the words are the library's).
+    std::cout << "couch (" << itk::PatientPosition::ToName(result.couch.position) << "): " << result.couch.Describe()
+              << std::endl;
+    // An answer at the search range's limit is written, said on stderr and in the exit status: not silently.
     for (const auto & reason : result.statusReasons)
     {
       std::cerr << "lfdrr register: " << itk::RegistrationResult::ToName(result.status) << ": " << reason

@@ -27,6 +27,7 @@
 #include "itkImageFileReader.h"
 #include <nlohmann/json.hpp>
 #include "itkImageFileWriter.h"
+#include "itkPatientPosition.h"
 #include "itkPlastimatchProjector.h"
 
 #include <climits>
@@ -672,4 +673,62 @@ TEST_F(CommandLine, EvaluateRunsPlastimatchWithoutAShell)
       EXPECT_FALSE(Exists(dir + "/" + made)) << name << " ran a command: " << made;
     }
   }
+}
+
+TEST_F(CommandLine, GeometryPositionsAndTheCouchCorrection)
+{
+  ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
+  auto r = Run("geometry --sad 1000 --sid 1500 --detector 32x24 --spacing 8 --ct ct.mha --patient-position FFS "
+               "--couch 10 -o g.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto geometry = nlohmann::json::parse(ReadText(dir + "/g.json"));
+  EXPECT_EQ(geometry["patient_position"], "FFS");
+  EXPECT_EQ(geometry["couch_deg"], 10.0);
+  ExpectRefused("geometry --ct ct.mha --patient-position SUPINE -o x.json",
+                "--patient-position",
+                "'SUPINE' is not a patient position");
+  ExpectRefused("geometry --ct ct.mha --couch nan -o x.json", "--couch", "must be a number within [-360, 720]");
+  ExpectRefused("geometry --ct ct.mha --couch 1e9 -o x.json", "--couch", "must be a number within [-360, 720]");
+
+  // Two views (gantry 0 and 90), ray cast through the CT: every axis seen.
+  ASSERT_EQ(Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 32x24 --spacing 8 --ct ct.mha "
+                "--patient-position FFS --couch 10 -o g90.json")
+              .status,
+            0);
+  ASSERT_EQ(
+    Run("drr --ct ct.mha --geometry g.json --geometry g90.json --pose 2,-1,1.5,1,-2,2 -o pr.mha -o pr90.mha").status,
+    0);
+  const std::string views = "register --xray pr.mha --geometry g.json --xray pr90.mha --geometry g90.json --ct ct.mha ";
+  r = Run(views + "--tolerance 3,2.5 -o result.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto            result = nlohmann::json::parse(ReadText(dir + "/result.json"));
+  const auto            couch = result["couch"];
+  std::array<double, 6> pose;
+  for (int k = 0; k < 6; ++k)
+  {
+    pose[k] = result["pose"][k];
+  }
+  // The library's correction of the pose found, for the geometry's position (FFS: the patient's left is -X_t).
+  const auto expected = itk::PatientPosition::CorrectionOf(pose, itk::PatientPosition::Position::FFS, 10.0, 3, 2.5);
+  EXPECT_EQ(couch["patient_position"], "FFS");
+  EXPECT_EQ(couch["couch_deg"], 10.0);
+  EXPECT_NEAR(couch["lateral_mm"].get<double>(), expected.lateral, 1e-9);
+  EXPECT_NEAR(couch["longitudinal_mm"].get<double>(), expected.longitudinal, 1e-9);
+  EXPECT_NEAR(couch["vertical_mm"].get<double>(), expected.vertical, 1e-9);
+  EXPECT_NEAR(couch["pitch_deg"].get<double>(), expected.pitch, 1e-9);
+  EXPECT_NEAR(couch["roll_deg"].get<double>(), expected.roll, 1e-9);
+  EXPECT_NEAR(couch["yaw_deg"].get<double>(), expected.yaw, 1e-9);
+  EXPECT_EQ(couch["within_tolerance"], expected.withinTolerance);
+  EXPECT_EQ(couch["tolerance_mm"], 3.0);
+  EXPECT_EQ(couch["tolerance_deg"], 2.5);
+  // Found about 2 mm to his left, feet first: the couch goes about 2 mm along +X_t, towards the patient's right.
+  EXPECT_NEAR(expected.lateral, 2.0, 0.5);
+  EXPECT_NE(r.out.find("couch (FFS): " + expected.Describe() + "\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(towards the patient's right)"), std::string::npos) << r.out;
+
+  const std::string reg = views + "-o out.json ";
+  ExpectRefused(reg + "--tolerance 0,1", "--tolerance", "the tolerance must be positive");
+  ExpectRefused(reg + "--tolerance 2,-1", "--tolerance", "the tolerance must be positive");
+  ExpectRefused(reg + "--tolerance 2", "--tolerance", "");
+  ExpectRefused(reg + "--tolerance nan,1", "--tolerance", "");
 }
