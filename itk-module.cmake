@@ -13,6 +13,9 @@ itk_module(
   ITKCommon
   ITKImageFunction
   ITKImageIntensity
+  ITKImageFeature
+  ITKImageGradient
+  ITKSmoothing
   ITKTransform
   ITKSpatialObjects
   ITKRegistrationCommon
@@ -30,7 +33,7 @@ itk_module(
   ITKTestKernel
   ITKGoogleTest
   ITKImageGrid
-  ITKSmoothing
+  ITKImageCompare
   DESCRIPTION "${DOCUMENTATION}"
   EXCLUDE_FROM_DEFAULT
   ENABLE_SHARED)

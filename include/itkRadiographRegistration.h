@@ -306,6 +306,15 @@ public:
   {
     return m_Result.views.empty() ? nullptr : m_Result.views[0].finalDRR.GetPointer();
   }
+  /** View `view`'s radiograph as the similarity compares it, at full resolution: what Update() prepares from it
+   * with the settings (RadiographPreparation: line integrals, the pixels used). Throws as Update() would. */
+  RadiographPreparation::PreparedView
+  PrepareView(unsigned int view) const;
+  /** The DRR of view `view` at `pose` (docs/CONVENTIONS.md §2) on its detector's grid, rendered by the projector the
+   * registration renders that view with (the interpolator factory's: the light field of its slab, uncorrected, or
+   * the exact ray caster through the CT): the review sheet's DRR at the initial pose. */
+  RadiographType::Pointer
+  RenderDRR(unsigned int view, const PoseType & pose) const;
   /** The optimiser, to observe its IterationEvent. */
   itkGetModifiableObjectMacro(Optimizer, PowellOptimizer);
 

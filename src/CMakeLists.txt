@@ -29,6 +29,7 @@ set(LightFieldDRR_SRCS
     itkRegistrationSettings.cxx
     itkRegistrationResult.cxx
     itkRegistrationResultJSON.cxx
+    itkRegistrationReview.cxx
     itkRayCastCorrection.cxx
     itkRadiographRegistration.cxx
     itkCaptureRangeProtocol.cxx

@@ -283,23 +283,29 @@ RadiographRegistration::VerifyInputs() const
   }
 }
 
-std::vector<RadiographRegistration::PreparedView>
-RadiographRegistration::PrepareViews()
+RadiographRegistration::PreparedView
+RadiographRegistration::PrepareView(unsigned int k) const
 {
-  auto preparation = RadiographPreparation::New();
+  const View & view = this->GetView(k);
+  auto         preparation = RadiographPreparation::New();
   preparation->SetRadiographType(m_Settings.radiograph);
   preparation->SetI0(m_Settings.i0);
   preparation->SetCollimator(m_Settings.collimator);
+  preparation->SetRadiograph(view.radiograph);
+  preparation->SetGeometry(view.geometry);
+  preparation->SetMask(view.mask);
+  preparation->SetName(view.name);
+  preparation->Update();
+  return preparation->GetOutput();
+}
+
+std::vector<RadiographRegistration::PreparedView>
+RadiographRegistration::PrepareViews()
+{
   std::vector<PreparedView> prepared;
   for (unsigned int k = 0; k < m_Views.size(); ++k)
   {
-    const View & view = m_Views[k];
-    preparation->SetRadiograph(view.radiograph);
-    preparation->SetGeometry(view.geometry);
-    preparation->SetMask(view.mask);
-    preparation->SetName(view.name);
-    preparation->Update();
-    prepared.push_back(preparation->GetOutput());
+    prepared.push_back(this->PrepareView(k));
     ViewResult & result = m_Result.views[k];
     result.i0 = prepared.back().i0;
     result.usedPixels = prepared.back().usedPixels;
@@ -363,6 +369,30 @@ RadiographRegistration::MakeDefaultInterpolatorFactory(bool convertHUToAttenuati
     rc->SetFocalPoint(view.geometry->GetSourcePoint());
     return rc;
   };
+}
+
+RadiographRegistration::RadiographType::Pointer
+RadiographRegistration::RenderDRR(unsigned int view, const PoseType & pose) const
+{
+  const View &              v = this->GetView(view);
+  const InterpolatorFactory factory = m_InterpolatorFactory
+                                        ? m_InterpolatorFactory
+                                        : MakeDefaultInterpolatorFactory(m_ConvertHUToAttenuation, m_WaterAttenuation);
+  const auto                interpolator = factory(v);
+  const auto *              projectors = dynamic_cast<const DRRProjectorFactory *>(interpolator.GetPointer());
+  if (!projectors || (!v.slab && !m_CT))
+  {
+    lfdrrExceptionMacro("view " << view + 1 << ": no DRR renderer (a light slab or the CT) for this view");
+  }
+  auto projector = projectors->CreateDRRProjector(this->MakeMovingImage());
+  projector->SetGeometry(v.geometry);
+  projector->SetNumberOfThreads(m_Settings.numberOfThreads);
+  projector->VerifyPose(pose);
+  projector->SetPose(pose);
+  projector->Update();
+  RadiographType::Pointer drr = projector->GetOutput();
+  drr->DisconnectPipeline();
+  return drr;
 }
 
 void

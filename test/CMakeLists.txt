@@ -21,7 +21,8 @@ set(LightFieldDRRGTests
     itkFileFormatsGTest.cxx
     itkSpatialRegistrationFileGTest.cxx
     itkHostileFilesGTest.cxx
-    itkRegistrationExperimentGTest.cxx)
+    itkRegistrationExperimentGTest.cxx
+    itkRegistrationReviewGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build

@@ -25,6 +25,8 @@
 #include "itkMultiViewDRRImageToImageMetric.h"
 #include "itkRadiographPreparation.h"
 #include "itkRadiographRegistration.h"
+#include "itkRegistrationReview.h"
+#include "lfdrrTestUtilities.h"
 #include "itkRayCastDRRImageFilter.h"
 #include "itkRegistrationResultJSON.h"
 
@@ -653,4 +655,70 @@ TEST(RadiographPreparation, DegenerateImagesAreRefused)
               std::string::npos)
       << value;
   }
+}
+
+// RenderDRR: a view's DRR at any pose by the registration's own projector: the ray caster's is the radiograph's
+// (rendered by RayCastDRRImageFilter at that pose), the light field's at the answer is the answer's DRR; the review's
+// view holds the radiograph as compared, normalised over the pixels used.
+TEST(RadiographRegistration, RenderDRRUsesTheViewsProjector)
+{
+  const Case & c = TheCase();
+  auto         rayCast = MakeRegistration({ MakeView(0, false) });
+  rayCast->SetCT(c.ct);
+  const auto exact = rayCast->RenderDRR(0, c.pose);
+  const auto size = exact->GetLargestPossibleRegion().GetSize();
+  ASSERT_EQ(size[0], 64u);
+  ASSERT_EQ(size[1], 48u);
+  for (std::size_t k = 0; k < 64 * 48; ++k)
+  {
+    ASSERT_FLOAT_EQ(exact->GetBufferPointer()[k], c.radiographs[0]->GetBufferPointer()[k]) << k;
+  }
+  auto lightField = MakeRegistration({ MakeView(0), MakeView(1) });
+  lightField->Update();
+  for (unsigned int v = 0; v < 2; ++v)
+  {
+    const auto   drr = lightField->RenderDRR(v, lightField->GetPose());
+    const auto * answer = lightField->GetViewResult(v).finalDRR->GetBufferPointer();
+    const float  peak = *std::max_element(answer, answer + 64 * 48);
+    for (std::size_t k = 0; k < 64 * 48; ++k)
+    {
+      ASSERT_NEAR(drr->GetBufferPointer()[k], answer[k], 1e-5 * peak) << v << " " << k;
+    }
+  }
+  EXPECT_NE(lfdrr_test::Refusal([&] { lightField->RenderDRR(2, lightField->GetPose()); }).find("no view 3"),
+            std::string::npos);
+  // Outside the slab's range the light field cannot render.
+  EXPECT_FALSE(lfdrr_test::Refusal([&] { lightField->RenderDRR(0, { { 50, 0, 0, 0, 0, 0 } }); }).empty());
+
+  const auto row = itk::RegistrationReview::Make(*lightField, 1, 0);
+  EXPECT_EQ(row.name, "lateral");
+  EXPECT_NEAR(row.gantry, 90.0, 1e-9);
+  EXPECT_EQ(row.square, 8u); // 64 / 8
+  EXPECT_EQ(row.orientation.right, "P");
+  EXPECT_NEAR(row.scaleBarPixels, 10.0 * 1.5 / 6.0, 1e-9);
+  EXPECT_NEAR(row.similarity, lightField->GetViewResult(1).similarity, 0.0);
+  double sum = 0.0, squares = 0.0, used = 0.0;
+  for (std::size_t k = 0; k < row.use.size(); ++k)
+  {
+    if (row.use[k])
+    {
+      sum += row.radiograph->GetBufferPointer()[k];
+      squares += row.radiograph->GetBufferPointer()[k] * row.radiograph->GetBufferPointer()[k];
+      used += 1.0;
+    }
+  }
+  EXPECT_EQ(used, lightField->GetViewResult(1).usedPixels);
+  EXPECT_NEAR(sum / used, 0.0, 1e-5);
+  EXPECT_NEAR(squares / used, 1.0, 1e-5);
+  // At the answer the registered DRR matches the radiograph far better than at the start (the nominal pose).
+  double start = 0.0, answer = 0.0;
+  for (std::size_t k = 0; k < row.use.size(); ++k)
+  {
+    const double r = row.radiograph->GetBufferPointer()[k];
+    start += (r - row.startDRR->GetBufferPointer()[k]) * (r - row.startDRR->GetBufferPointer()[k]);
+    answer += row.difference->GetBufferPointer()[k] * row.difference->GetBufferPointer()[k];
+  }
+  // (by about 3.5 times: the coarse light field's DRR differs from the ray-cast radiograph even at the pose).
+  EXPECT_LT(answer, 0.5 * start) << answer << " " << start;
+  EXPECT_GT(std::count(row.edges->GetBufferPointer(), row.edges->GetBufferPointer() + 64 * 48, 1), 30);
 }
