@@ -17,7 +17,8 @@
  *=========================================================================*/
 // DICOM Spatial Registrations (SpatialRegistrationFile) against what the module did not write: the pose's motion
 // written out here from docs/CONVENTIONS.md §2 (R = Rz Ry Rx about the isocenter), dciodvfy (dicom3tools) on every
-// file written, GDCM's own reading of a CT slice's UIDs, and files damaged with GDCM.
+// file written, and files damaged with GDCM. (The DICOM chest CT's frame, study and series: the command-line and
+// Python tests.)
 #include "itkAtomicFileWriter.h"
 #include "itkDICOMFileCheck.h"
 #include "itkRTImageFile.h"
@@ -594,47 +595,4 @@ TEST(SpatialRegistrationFile, FilesThatAreNoUsableREGAreRefusedInOneLineNamingTh
   EXPECT_EQ(Refusal([&]() { reg.VerifyRegisteredFrame("1.2.3", "the CT"); }),
             good + ": the REG registers to the Frame of Reference (0020,0052) " + DICOMCT().frameOfReferenceUID +
               ", not the CT's 1.2.3");
-}
-
-TEST(SpatialRegistrationFile, ADICOMCTGivesItsFrameStudyPatientAndSeries)
-{
-  LFDRR_REQUIRE_DATA(chest, "chest_ct_dicom");
-  // The oracle: GDCM's own reading of one slice (every slice of the series shares these).
-  gdcm::Reader      slice;
-  const std::string first = chest + "/00-slice000.dcm";
-  slice.SetFileName(first.c_str());
-  ASSERT_TRUE(slice.Read());
-  auto text = [&](uint16_t group, uint16_t element) {
-    const auto * bytes = slice.GetFile().GetDataSet().GetDataElement(gdcm::Tag(group, element)).GetByteValue();
-    std::string  s = bytes ? std::string(bytes->GetPointer(), bytes->GetLength()) : "";
-    while (!s.empty() && (s.back() == '\0' || s.back() == ' '))
-    {
-      s.pop_back();
-    }
-    return s;
-  };
-  const PoseType    pose{ { -3, 4.5, 2, -2.5, 1, 3.5 } };
-  const std::string path = Fresh("chest.dcm");
-  SpatialRegistrationFile::WriteForFiles(path, pose, Isocenter(), chest, { "view.mha" }, "chest");
-  ExpectValidREG(path);
-  const auto reg = SpatialRegistrationFile::Read(path);
-  EXPECT_EQ(reg.frameOfReferenceUID, text(0x0020, 0x0052));
-  EXPECT_EQ(reg.studyInstanceUID, text(0x0020, 0x000D));
-  EXPECT_EQ(reg.patientID, text(0x0010, 0x0020));
-  ASSERT_EQ(reg.instances.size(), 141u);
-  std::set<std::string> instances;
-  for (const auto & i : reg.instances)
-  {
-    EXPECT_EQ(i.seriesInstanceUID, text(0x0020, 0x000E));
-    EXPECT_EQ(i.studyInstanceUID, text(0x0020, 0x000D));
-    EXPECT_EQ(i.sopClassUID, text(0x0008, 0x0016));
-    instances.insert(i.sopInstanceUID);
-  }
-  EXPECT_EQ(instances.size(), 141u);
-  EXPECT_EQ(instances.count(text(0x0008, 0x0018)), 1u);
-  const auto back = reg.Pose(Isocenter());
-  for (int a = 0; a < 6; ++a)
-  {
-    EXPECT_NEAR(back[a], pose[a], 1e-6);
-  }
 }

@@ -5,7 +5,8 @@ set(LFDRR_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Folder of 
 # The lfdrr command line: exit codes, messages, files.
 set(LightFieldDRRCommandLine_TEST_LABEL CLI)
 set(LightFieldDRRCommandLineGTests lfdrrCommandLineGTest.cxx lfdrrBadInputGTest.cxx lfdrrInterruptionGTest.cxx
-                                   lfdrrHostileFilesGTest.cxx lfdrrHostileDICOMGTest.cxx)
+                                   lfdrrHostileFilesGTest.cxx lfdrrHostileDICOMGTest.cxx
+                                   lfdrrSpatialRegistrationGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRCommandLine "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRCommandLineGTests}")
 target_include_directories(LightFieldDRRCommandLineGTestDriver PRIVATE ${PROJECT_SOURCE_DIR}/test)
 target_compile_definitions(LightFieldDRRCommandLineGTestDriver PRIVATE LFDRR_EXECUTABLE="$<TARGET_FILE:lfdrr>"
