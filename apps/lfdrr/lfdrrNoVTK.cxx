@@ -55,6 +55,13 @@ PlotCaptureRange(const std::vector<CaptureRangeCurve> &, const std::string &)
 }
 
 void
+WriteReviewSheet(const std::vector<itk::RegistrationReview::View> &, const std::vector<std::string> &,
+                 const std::string &)
+{
+  NoVTK("--review");
+}
+
+void
 AddShowGeometryCommand(CLI::App & app)
 {
   auto * cmd = app.add_subcommand("show-geometry", "A VTK picture of the case (not available: built without VTK)");

@@ -18,11 +18,14 @@
 #ifndef lfdrrPictures_h
 #define lfdrrPictures_h
 
-// The pictures lfdrr draws with VTK (lfdrr show-geometry, similarity --plot, evaluate --plot). This header has no
-// VTK types, so that the commands that offer a picture build whether or not VTK was found; without VTK the
-// functions fail with one line saying so (lfdrrNoVTK.cxx).
+// The pictures lfdrr draws with VTK (lfdrr show-geometry, similarity --plot, evaluate --plot, register --review). This
+// header has no VTK types, so that the commands that offer a picture build whether or not VTK was found; without VTK
+// the functions fail with one line saying so (lfdrrNoVTK.cxx).
 #include "lfdrrCommon.h"
 
+#include "itkRegistrationReview.h"
+
+#include <array>
 #include <string>
 #include <vector>
 
@@ -65,6 +68,37 @@ PlotCaptureRange(const std::vector<CaptureRangeCurve> & curves, const std::strin
 
 void
 AddShowGeometryCommand(CLI::App & app);
+
+/** The review sheet's layout (pixels): a row per view of six panels (radiograph, DRR at the start, DRR at the answer,
+ * their difference, the DRR's edges on the radiograph, the checkerboard), each detector image scaled so that its
+ * longer side is PanelSide, in columns PanelSide wide with Gap between and around them; above each row a caption
+ * (CaptionHeight) and the panels' titles (TitleHeight); under the rows a LineHeight per line of text. The sheet is
+ * 6 PanelSide + 7 Gap wide and Gap + the rows' (CaptionHeight + TitleHeight + panel height + Gap) + lines LineHeight +
+ * Gap high. */
+struct ReviewSheetLayout
+{
+  static constexpr int PanelSide = 256;
+  static constexpr int Gap = 12;
+  static constexpr int CaptionHeight = 26;
+  static constexpr int TitleHeight = 20;
+  static constexpr int LineHeight = 18;
+  //! a line of text longer than this is wrapped at a space (and counts as two or more)
+  static constexpr std::size_t CharactersPerLine = 240;
+  int                          width{ 0 }, height{ 0 };
+  std::vector<int>             panelHeights; //!< per view
+  /** The layout of views with these detector sizes (columns, rows) and `lines` lines of text. */
+  static ReviewSheetLayout
+  Of(const std::vector<std::array<unsigned int, 2>> & detectors, std::size_t lines);
+};
+
+/** `lfdrr register --review`: the review sheet of RegistrationReview's views, a row each, and under them `lines` (the
+ * pose, the status, ...), written as a PNG (atomically). Grey panels show the normalised values from -3 to 3 standard
+ * deviations, the difference blue (the DRR brighter) through white to red (the radiograph brighter) from -2 to 2, its
+ * pixels left out of the similarity in dark grey; each panel carries the orientation letters at its borders and a bar
+ * of RegistrationReview::ScaleBarLength at the isocenter. */
+void
+WriteReviewSheet(const std::vector<itk::RegistrationReview::View> & views, const std::vector<std::string> & lines,
+                 const std::string & path);
 } // namespace lfdrr
 
 #endif

@@ -17,9 +17,11 @@
  *=========================================================================*/
 // lfdrr register: finds the pose of the CT from one radiograph (2D-3D registration).
 #include "lfdrrCommon.h"
+#include "lfdrrPictures.h"
 
 #include "itkPoseErrorMeasures.h"
 #include "itkRTImageFile.h"
+#include "itkRegistrationReview.h"
 #include "itkSpatialRegistrationFile.h"
 
 #include "itkCommand.h"
@@ -31,37 +33,31 @@
 #include <iomanip>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 namespace lfdrr
 {
 namespace
 {
-// PR and DRR side by side in a checkerboard of 16-pixel squares, each rescaled to 8 bits.
-DRRImageType::Pointer
-Checkerboard(const DRRImageType * a, const DRRImageType * b)
+// The review sheet's lines under its rows: what the registration answered and whether it may be acted on.
+std::vector<std::string>
+ReviewLines(const itk::RadiographRegistration & registration, const std::string & metric)
 {
-  auto out = DRRImageType::New();
-  out->CopyInformation(a);
-  out->SetRegions(a->GetLargestPossibleRegion());
-  out->Allocate();
-  const auto   size = a->GetLargestPossibleRegion().GetSize();
-  const auto   n = size[0] * size[1];
-  auto         range = [n](const float * p) { return std::minmax_element(p, p + n); };
-  const auto   ra = range(a->GetBufferPointer());
-  const auto   rb = range(b->GetBufferPointer());
-  const double wa = std::max(1e-12, double(*ra.second - *ra.first)),
-               wb = std::max(1e-12, double(*rb.second - *rb.first));
-  for (unsigned int j = 0; j < size[1]; ++j)
+  const auto &       r = registration.GetResult();
+  std::ostringstream pose, status;
+  pose << std::fixed << std::setprecision(2) << "pose " << r.pose[0] << ", " << r.pose[1] << ", " << r.pose[2]
+       << " mm, " << r.pose[3] << ", " << r.pose[4] << ", " << r.pose[5] << " deg (tx, ty, tz, rx, ry, rz) from "
+       << r.initialPose[0] << ", " << r.initialPose[1] << ", " << r.initialPose[2] << ", " << r.initialPose[3] << ", "
+       << r.initialPose[4] << ", " << r.initialPose[5] << "; " << metric << ", "
+       << itk::RadiographRegistrationEnums::ToName(r.method) << ", " << r.evaluations << " DRRs, " << r.seconds << " s";
+  status << "status: " << itk::RegistrationResult::ToName(r.status);
+  std::vector<std::string> lines{ pose.str(), status.str() };
+  for (const auto & reason : r.statusReasons)
   {
-    for (unsigned int i = 0; i < size[0]; ++i)
-    {
-      const std::size_t k = j * size[0] + i;
-      const bool        first = ((i / 16) + (j / 16)) % 2 == 0;
-      out->GetBufferPointer()[k] = static_cast<float>(first ? (a->GetBufferPointer()[k] - *ra.first) / wa
-                                                            : (b->GetBufferPointer()[k] - *rb.first) / wb);
-    }
+    lines.push_back("    " + reason);
   }
-  return out;
+  lines.push_back(std::string("couch (") + itk::PatientPosition::ToName(r.couch.position) + "): " + r.couch.Describe());
+  return lines;
 }
 } // namespace
 
@@ -71,6 +67,8 @@ AddRegisterCommand(CLI::App & app)
   struct Options
   {
     std::vector<std::string> xrays, geometries, slabs, masks, drrOuts, overlays;
+    std::string              review;
+    unsigned int             reviewSquare = 0;
     std::vector<double>      weights;
     std::string              ct;
     std::string              metric = "mi";
@@ -206,13 +204,24 @@ AddRegisterCommand(CLI::App & app)
                   "from the radiographs' frame to the CT's");
   cmd->add_option("--overlay", options->overlays, "Write each view's radiograph and final DRR as a checkerboard (.png)")
     ->take_all();
+  cmd->add_option("--review",
+                  options->review,
+                  "Write the review sheet (.png): per view the radiograph, the DRRs at the start and at the answer, "
+                  "their difference, the DRR's edges on the radiograph and a checkerboard, labelled, with the pose "
+                  "and status under them");
+  auto * reviewSquare = cmd
+                          ->add_option("--review-square",
+                                       options->reviewSquare,
+                                       "The review's checkerboard squares (detector pixels); default the detector's "
+                                       "longer side / 8 (32 on 256x256)")
+                          ->check(CLI::Range(1u, 16384u));
   cmd->add_option("--true-pose",
                   options->truePose,
                   "The known pose of a test radiograph: prints and stores the total error xi (percent of the range)");
   cmd->add_option("--isocenter",
                   options->isocenter,
                   "Isocenter X,Y,Z (CT world coordinates, mm) of DICOM RT Images without an Isocenter Position");
-  cmd->callback([options, threads, ct, slab, xrayTypeOption]() {
+  cmd->callback([options, threads, ct, slab, xrayTypeOption, reviewSquare]() {
     if (ct->count() + slab->count() == 0)
     {
       throw Error("--ct or --slab is required");
@@ -252,6 +261,14 @@ AddRegisterCommand(CLI::App & app)
     for (const auto & path : options->overlays)
     {
       CheckOutputPath(path, { ".png" }, "--overlay");
+    }
+    if (!options->review.empty())
+    {
+      CheckPictureOutput(options->review, "--review");
+    }
+    else if (reviewSquare->count() > 0)
+    {
+      throw Error("--review-square: only with --review");
     }
     // Without DICOM radiographs (whose files say their type) the type is the option's, checked at once.
     const bool anyDICOM = std::any_of(options->xrays.begin(), options->xrays.end(), itk::RTImageFile::IsDICOM);
@@ -385,9 +402,22 @@ AddRegisterCommand(CLI::App & app)
     }
     for (std::size_t k = 0; k < options->overlays.size(); ++k)
     {
+      // Radiograph and DRR, each rescaled to [0, 1], in 16-pixel squares.
+      using Review = itk::RegistrationReview;
       itk::AtomicFileWriter::WriteDRR(
-        Checkerboard(registration->GetView(k).radiograph, registration->GetViewResult(k).finalDRR),
+        Review::Checkerboard(Review::RescaleToUnitRange(registration->GetView(k).radiograph),
+                             Review::RescaleToUnitRange(registration->GetViewResult(k).finalDRR),
+                             16),
         options->overlays[k]);
+    }
+    if (!options->review.empty())
+    {
+      std::vector<itk::RegistrationReview::View> rows;
+      for (unsigned int k = 0; k < views; ++k)
+      {
+        rows.push_back(itk::RegistrationReview::Make(*registration, k, options->reviewSquare));
+      }
+      WriteReviewSheet(rows, ReviewLines(*registration, options->metric), options->review);
     }
     std::cout << std::fixed << std::setprecision(3) << "pose " << pose[0] << "," << pose[1] << "," << pose[2] << ","
               << pose[3] << "," << pose[4] << "," << pose[5] << " (mm, degrees) found in " << registration->GetSeconds()

@@ -15,13 +15,15 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-// The VTK pictures of lfdrr (show-geometry, similarity --plot, evaluate --plot), made on the built-in phantom
-// under xvfb-run (software GL) and read back with ITK: each must show what it says, in the expected regions and
-// colours, and bad input must be refused with one line.
+// The VTK pictures of lfdrr (show-geometry, similarity --plot, evaluate --plot, register --review), made on the
+// built-in phantom under xvfb-run (software GL) and read back with ITK: each must show what it says, in the expected
+// regions and colours, and bad input must be refused with one line.
 #include "lfdrrCommandLineTest.h"
 
 #include "itkImageFileReader.h"
 #include "itkRGBPixel.h"
+
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -284,4 +286,81 @@ TEST_F(Pictures, BadInputIsRefusedWithOneLine)
   ExpectRefused(
     "show-geometry --ct ct.mha --geometry g.json -o s.png", ":12345", "cannot open the X display", ":12345");
   ExpectRefused("similarity --ct ct.mha --geometry g.json -o c.csv --plot c.png", "display", "xvfb-run", "");
+}
+
+// register --review: a row of six panels per view at the documented size, the checkerboard's squares taken from the
+// radiograph's panel and the registered DRR's, the edges in their colour on the edges' panel only, a registered
+// difference mostly white (the centre of its diverging scale).
+TEST_F(Pictures, RegisterWritesTheReviewSheet)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(
+    Run("geometry --sad 1000 --sid 1500 --gantry 90 --detector 48x48 --spacing 6 --ct ct.mha -o lat.json").status, 0);
+  const std::string pose = " --pose 2,0,-3,0,0,1.5";
+  ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json --geometry lat.json" + pose + " -o ap.mha -o lat.mha").status, 0);
+  const auto r = Run("register --xray ap.mha --geometry g.json --xray lat.mha --geometry lat.json --ct ct.mha "
+                     "-o r.json --review sheet.png --review-square 8");
+  ASSERT_TRUE(r.status == 0 || r.status == 4) << r.err; // 4: a weak answer, still written
+  // Lines under the rows: the pose, the status, a line per reason, the couch.
+  const auto        result = nlohmann::json::parse(lfdrr_test::ReadText(dir + "/r.json"));
+  const std::size_t lines = 3 + result["status_reasons"].size();
+  const auto        image = ReadPNG(dir + "/sheet.png");
+  const auto        size = image->GetLargestPossibleRegion().GetSize();
+  // 6 panels of 256 and 7 gaps of 12; 12 + 2 rows of (26 + 20 + 256 + 12) + 18 per line + 12.
+  EXPECT_EQ(size[0], 6u * 256u + 7u * 12u);
+  EXPECT_EQ(size[1], 12u + 2u * (26u + 20u + 256u + 12u) + 18u * lines + 12u);
+  // Panel p of row k starts at x = 12 + p * 268, y = 12 + k * 314 + 46; a detector pixel is 256 / 48 panel pixels.
+  auto at = [&](int row, int panel, double i, double j) {
+    const itk::IndexValueType x = 12 + panel * 268 + static_cast<itk::IndexValueType>((i + 0.5) * 256.0 / 48.0);
+    const itk::IndexValueType y = 12 + row * 314 + 46 + static_cast<itk::IndexValueType>((j + 0.5) * 256.0 / 48.0);
+    return image->GetPixel({ { x, y } });
+  };
+  for (int row = 0; row < 2; ++row)
+  {
+    // Inside 8-pixel squares (away from their edges and the letters): (1, 1) and (3, 1) are the radiograph's, (2, 1)
+    // and (1, 2) the registered DRR's.
+    for (const auto & [i, j] : { std::make_pair(11.0, 11.0), std::make_pair(27.0, 13.0) })
+    {
+      EXPECT_EQ(at(row, 5, i, j), at(row, 0, i, j)) << row << ": " << i << "," << j;
+    }
+    for (const auto & [i, j] : { std::make_pair(19.0, 11.0), std::make_pair(11.0, 20.0) })
+    {
+      EXPECT_EQ(at(row, 5, i, j), at(row, 2, i, j)) << row << ": " << i << "," << j;
+    }
+    // Grey panels are grey; the difference of a registered pair is near its white centre.
+    std::size_t coloured = 0, white = 0, edges = 0, edgesElsewhere = 0;
+    for (double j = 4; j < 44; j += 1.0)
+    {
+      for (double i = 4; i < 44; i += 1.0)
+      {
+        for (int panel : { 0, 1, 2, 5 })
+        {
+          const auto p = at(row, panel, i, j);
+          coloured += !(p[0] == p[1] && p[1] == p[2]);
+          edgesElsewhere += Near({ 40, 255, 40 }, 10)(p);
+        }
+        const auto d = at(row, 3, i, j);
+        white += d[0] > 200 && d[1] > 200 && d[2] > 200;
+        edges += Near({ 40, 255, 40 }, 10)(at(row, 4, i, j));
+      }
+    }
+    EXPECT_LT(coloured, 40u) << row; // the letters' and the scale bar's pixels only
+    EXPECT_EQ(edgesElsewhere, 0u) << row;
+    EXPECT_GT(white, 0.8 * 40 * 40) << row;
+    EXPECT_GT(edges, 40u) << row;
+  }
+}
+
+// A --review that cannot be written is refused before the registration runs, naming the option, and nothing is
+// written (not even RESULT.json).
+TEST_F(Pictures, BadReviewPathIsRefused)
+{
+  MakePhantomAndGeometry();
+  ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o x.mha").status, 0);
+  const std::string args = "register --xray x.mha --geometry g.json --ct ct.mha -o r.json ";
+  ExpectRefused(args + "--review missing/sheet.png", "--review", "missing");
+  ExpectRefused(args + "--review sheet.jpg", "--review", ".png");
+  ExpectRefused(args + "--review-square 8", "--review-square", "only with --review");
+  ExpectRefused(args + "--review sheet.png --review-square 0", "--review-square", "");
+  ExpectRefused(args + "--review sheet.png", "display", "xvfb-run", "");
 }
