@@ -34,6 +34,7 @@ if(BUILD_TESTING AND TARGET lfdrr)
   set(_python_tests test_geometry_ct test_drr test_slab test_register test_errors test_readme test_rtimage test_interrupt
                     test_hostile_dicom)
   list(APPEND _python_tests test_hostile_files)
+  list(APPEND _python_tests test_registration_dicom)
   foreach(_test ${_python_tests})
     add_test(NAME LightFieldDRRPython.${_test}
              COMMAND ${Python_EXECUTABLE} -m unittest -v ${_test}

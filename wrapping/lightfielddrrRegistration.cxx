@@ -19,7 +19,9 @@
 #include "lightfielddrrPython.h"
 
 #include "itkPoseErrorMeasures.h"
+#include "itkRadiographReader.h"
 #include "itkRadiographRegistration.h"
+#include "itkSpatialRegistrationFile.h"
 
 #include <algorithm>
 
@@ -240,6 +242,114 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   result["drr"] = ToArray(registration->GetFinalDRR(), false);
   return result;
 }
+// A 4 x 4 matrix as a NumPy array.
+py::array
+MatrixArray(const itk::SpatialRegistrationFile::MatrixType & m)
+{
+  py::array_t<double> out({ 4, 4 });
+  auto                view = out.mutable_unchecked<2>();
+  for (py::ssize_t r = 0; r < 4; ++r)
+  {
+    for (py::ssize_t c = 0; c < 4; ++c)
+    {
+      view(r, c) = m[r][c];
+    }
+  }
+  return std::move(out);
+}
+
+// The isocenter of a point (3 numbers) or a Geometry.
+itk::ProjectionGeometry::PointType
+IsocenterOf(const py::object & given, const std::string & name)
+{
+  if (py::isinstance<Geometry>(given))
+  {
+    return given.cast<Geometry>().geometry->GetIsocenter();
+  }
+  return ToPoint(given.cast<std::vector<double>>(), name);
+}
+
+// `write_registration`: the pose of `result` (register()'s dict, or six numbers) as a DICOM REG in the CT's study
+// and frame; each view a path (an RT Image or a geometry file), a Geometry or a register() view dict.
+std::string
+WriteRegistration(const std::string & path, const py::object & result, const std::optional<std::string> & ct,
+                  const py::list & views, const std::optional<py::object> & isocenter, const std::string & description)
+{
+  const py::object         pose = py::isinstance<py::dict>(result) ? result.cast<py::dict>()["pose"] : result;
+  const auto               v = ToSix(pose.cast<std::vector<double>>(), "result['pose']");
+  std::vector<std::string> paths;
+  std::optional<itk::ProjectionGeometry::PointType> iso;
+  if (isocenter)
+  {
+    iso = IsocenterOf(*isocenter, "isocenter");
+  }
+  std::size_t k = 0;
+  for (const auto & item : views)
+  {
+    const std::string name = "views[" + std::to_string(k++) + "]";
+    py::object        view = py::reinterpret_borrow<py::object>(item);
+    if (py::isinstance<py::dict>(view) && view.cast<py::dict>().contains("geometry"))
+    {
+      view = view.cast<py::dict>()["geometry"];
+    }
+    if (py::isinstance<py::str>(view))
+    {
+      paths.push_back(view.cast<std::string>());
+      if (!iso)
+      {
+        iso = itk::RadiographReader::ReadGeometry(paths.back())->GetIsocenter();
+      }
+    }
+    else if (py::isinstance<Geometry>(view))
+    {
+      if (!iso)
+      {
+        iso = view.cast<Geometry>().geometry->GetIsocenter();
+      }
+    }
+    else
+    {
+      throw Error(name + ": a view is a path (RT Image or geometry file), a Geometry or a register() view dict");
+    }
+  }
+  if (!iso)
+  {
+    throw Error("write_registration: give views (their isocenter) or isocenter=");
+  }
+  return itk::SpatialRegistrationFile::WriteForFiles(path, v, *iso, ct ? *ct : "", paths, description);
+}
+
+py::dict
+ReadRegistration(const std::string & path, const std::optional<py::object> & isocenter)
+{
+  const auto reg = itk::SpatialRegistrationFile::Read(path);
+  py::dict   out;
+  out["sop_instance_uid"] = reg.sopInstanceUID;
+  out["frame_of_reference_uid"] = reg.frameOfReferenceUID;
+  out["study_instance_uid"] = reg.studyInstanceUID;
+  out["patient_id"] = reg.patientID;
+  out["content_description"] = reg.contentDescription;
+  py::list registrations;
+  for (const auto & r : reg.registrations)
+  {
+    py::dict item;
+    item["frame_of_reference_uid"] = r.frameOfReferenceUID;
+    item["matrix"] = MatrixArray(r.matrix);
+    item["matrix_type"] = r.matrixType;
+    item["images"] = r.images;
+    registrations.append(item);
+  }
+  out["registrations"] = registrations;
+  const auto & moving = reg.Moving();
+  out["moving_frame_of_reference_uid"] = moving.frameOfReferenceUID;
+  out["matrix"] = MatrixArray(moving.matrix);
+  if (isocenter)
+  {
+    const auto pose = reg.Pose(IsocenterOf(*isocenter, "isocenter"));
+    out["pose"] = ToTuple(pose.data(), 6);
+  }
+  return out;
+}
 } // namespace
 
 void
@@ -276,6 +386,28 @@ AddRegistration(py::module_ & m)
         "correction_rounds with "
         "both, couch: the couch correction in table-top axes with within_tolerance judged against tolerance=(mm, "
         "degrees)) and drr, view 0's final DRR.");
+  m.def("write_registration",
+        &WriteRegistration,
+        "path"_a,
+        "result"_a,
+        "ct"_a = py::none(),
+        "views"_a = py::list(),
+        "isocenter"_a = py::none(),
+        "description"_a = "",
+        "Writes the pose of `result` (register()'s dict, or six numbers) as a DICOM Spatial Registration (.dcm), as "
+        "`lfdrr register --reg-out`: in the study and Frame of Reference of the CT at the path `ct` (DICOM; else new "
+        "ones), the matrix G(v)^-1 from the radiographs' frame to the CT's; views: each a path (an RT Image names its "
+        "frame and instance; a geometry file), a Geometry or a register() view dict, the first giving the isocenter "
+        "unless isocenter= (a point or a Geometry) does. Returns the radiographs' Frame of Reference UID (new where "
+        "they name none or share the CT's).");
+  m.def("read_registration",
+        &ReadRegistration,
+        "path"_a,
+        "isocenter"_a = py::none(),
+        "Reads a DICOM Spatial Registration: a dict with frame_of_reference_uid (the registered frame, the CT's), "
+        "study_instance_uid, patient_id, sop_instance_uid, content_description, registrations (each item's "
+        "frame_of_reference_uid, matrix 4x4, matrix_type, images), moving_frame_of_reference_uid and matrix (the item "
+        "of the radiographs' frame) and, given isocenter= (a point or a Geometry), the pose whose G(v)^-1 it is.");
   m.def(
     "total_error",
     [](const std::vector<double> & exact, const std::vector<double> & found, const std::vector<double> & range) {
