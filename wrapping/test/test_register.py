@@ -33,6 +33,7 @@ class RegisterTest(unittest.TestCase):
         self.assertEqual(list(python["range"]), cli["range"])
         self.assertEqual(python["status"], cli["status"])  # "ok", or "at-range-limit" with its reasons
         self.assertEqual(list(python["status_reasons"]), cli["status_reasons"])
+        self.assertEqual(python["couch"], cli["couch"])
         self.assertEqual(lf.total_error(fx.POSE, python["pose"], python["range"]), cli["xi_percent"])
         self.assertEqual(python["drr"].shape, (fx.DETECTOR[1], fx.DETECTOR[0]))
         self.assertEqual(python["drr"].tobytes(), cli_drr.tobytes())
@@ -75,6 +76,40 @@ class RegisterTest(unittest.TestCase):
         with self.assertRaises(lf.Error) as raised:
             lf.register(self.xray, self.geometry, slab=self.slab, pyramid="2,4,1")
         self.assertIn("pyramid: the shrink factors must fall", str(raised.exception))
+
+    def test_the_couch_correction_undoes_the_pose(self):
+        # Head first supine (the fixtures' geometry): LPS = M t with x = X_t, y = -Z_t, z = Y_t; the correction is
+        # M^T (-R^T t) and M^T R^T M = R_z(yaw) R_y(roll) R_x(pitch), computed here with NumPy.
+        result = lf.register(self.xray, self.geometry, slab=self.slab, threads=fx.THREADS, tolerance=(50, 45))
+        couch = result["couch"]
+        t, angles = np.array(result["pose"][:3]), np.radians(result["pose"][3:])
+
+        def rot(axis, a):
+            c, s = np.cos(a), np.sin(a)
+            i, j = [(1, 2), (2, 0), (0, 1)][axis]
+            r = np.eye(3)
+            r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+            return r
+
+        r = rot(2, angles[2]) @ rot(1, angles[1]) @ rot(0, angles[0])
+        m = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], dtype=float)
+        move = m.T @ (-r.T @ t)
+        q = m.T @ r.T @ m
+        np.testing.assert_allclose([couch["lateral_mm"], couch["longitudinal_mm"], couch["vertical_mm"]], move,
+                                   atol=1e-9)
+        np.testing.assert_allclose([couch["pitch_deg"], couch["roll_deg"], couch["yaw_deg"]],
+                                   np.degrees([np.arctan2(q[2, 1], q[2, 2]), -np.arcsin(q[2, 0]),
+                                               np.arctan2(q[1, 0], q[0, 0])]), atol=1e-9)
+        self.assertEqual(couch["patient_position"], "HFS")
+        self.assertEqual(couch["couch_deg"], 0.0)
+        self.assertEqual((couch["tolerance_mm"], couch["tolerance_deg"]), (50.0, 45.0))
+        self.assertTrue(couch["within_tolerance"])
+        tight = lf.register(self.xray, self.geometry, slab=self.slab, threads=fx.THREADS, tolerance=(0.01, 0.01))
+        self.assertFalse(tight["couch"]["within_tolerance"])
+        with self.assertRaisesRegex(lf.Error, "tolerance must be positive"):
+            lf.register(self.xray, self.geometry, slab=self.slab, tolerance=(0, 1))
+        with self.assertRaisesRegex(lf.Error, "tolerance: give"):
+            lf.register(self.xray, self.geometry, slab=self.slab, tolerance=(1,))
 
     def test_radiograph_read_from_the_file(self):
         xray = lf.read_radiograph(fx.path("drr_rc.mha"))

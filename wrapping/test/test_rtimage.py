@@ -302,6 +302,28 @@ class RTImageReadTest(InAFolder):
         self.assertIsNone(xray_type)
         np.testing.assert_array_equal(image, lf.read_radiograph(self.name("plain.mha")))
 
+    def test_patient_position_and_couch_angle_are_written_and_read_back(self):
+        # pydicom reads the tags; dciodvfy accepts them; `geometry --from-dicom` gives the geometry back with them.
+        for position, couch in (("FFS", 10.0), ("HFDL", -30.0), ("HFP", 0.0)):
+            g = self.name("g.json")
+            fx.lfdrr("geometry", "--sad", 1000, "--sid", 1500, "--gantry", 33.5, "--detector", "48x40", "--spacing",
+                     "5,4", "--ct", self.ct, "--patient-position", position, "--couch", couch, "-o", g)
+            fx.lfdrr("drr", "--ct", self.ct, "--geometry", g, "-o", self.name("d.dcm"))
+            report = subprocess.run(["dciodvfy", self.name("d.dcm")], capture_output=True, text=True)
+            self.assertNotIn("Error", report.stdout + report.stderr, position)
+            d = pydicom.dcmread(self.name("d.dcm"))
+            self.assertEqual(d.PatientPosition, position)
+            self.assertEqual(float(d.PatientSupportAngle), couch)
+            self.assertAlmostEqual(float(d.GantryAngle), 33.5, places=6)
+            fx.lfdrr("geometry", "--from-dicom", self.name("d.dcm"), "-o", self.name("back.json"))
+            with open(g) as a, open(self.name("back.json")) as b:
+                written, back = json.load(a), json.load(b)
+            self.assertEqual(back["patient_position"], position)
+            self.assertEqual(back["couch_deg"], couch)
+            np.testing.assert_allclose(back["source"], written["source"], atol=1e-6)
+            for key in ("origin", "u", "v"):
+                np.testing.assert_allclose(back["detector"][key], written["detector"][key], atol=1e-6)
+
     def test_bad_dicom_input_is_refused_in_one_line(self):
         g, dcm = self.view(0, (0, 0, 0, 0, 0, 0))
         values = fx.read_mha(self.name("p.mha")).astype(np.float64)
