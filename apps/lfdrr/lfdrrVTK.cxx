@@ -108,6 +108,7 @@ WriteWindowPNG(vtkRenderWindow * window, const std::string & path)
   itk::AtomicFileWriter::Write(path, [&](const std::string & temporary) {
     auto writer = vtkSmartPointer<vtkPNGWriter>::New();
     writer->SetFileName(temporary.c_str());
+    writer->SetCompressionLevel(9); // the same pixels in fewer bytes (the README's pictures)
     writer->SetInputConnection(grab->GetOutputPort());
     writer->Write();
     if (writer->GetErrorCode() != 0)
