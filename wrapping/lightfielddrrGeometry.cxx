@@ -41,8 +41,19 @@ Numbers(const py::object & object, const std::string & name)
 
 Geometry
 FromConventional(double sad, double sid, double gantry, const py::object & isocenter,
-                 const std::vector<long long> & detector, const py::object & spacing)
+                 const std::vector<long long> & detector, const py::object & spacing,
+                 const std::string & patientPosition, double couch)
 {
+  itk::PatientPosition::Position position;
+  try
+  {
+    position = itk::PatientPosition::FromName(patientPosition, "patient_position");
+    itk::PatientPosition::VerifyCouchAngle(couch, "couch");
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(e.GetDescription());
+  }
   const auto          size = ToSize(detector, "detector", 1, itk::ProjectionGeometry::MaximumDetectorSide);
   std::vector<double> sp;
   if (py::isinstance<py::float_>(spacing) || py::isinstance<py::int_>(spacing))
@@ -75,7 +86,7 @@ FromConventional(double sad, double sid, double gantry, const py::object & isoce
   spacingVector[0] = sp[0];
   spacingVector[1] = sp[1];
   return Geometry{ itk::ProjectionGeometry::FromConventional(
-    sad, sid, gantry, centre, { { size[0], size[1] } }, spacingVector) };
+    sad, sid, gantry, centre, { { size[0], size[1] } }, spacingVector, position, couch) };
 }
 } // namespace
 
@@ -102,8 +113,12 @@ AddGeometry(py::module_ & m)
                 "isocenter"_a,
                 "detector"_a = std::vector<long long>{ 512, 512 },
                 "spacing"_a = 0.8,
+                "patient_position"_a = "HFS",
+                "couch"_a = 0.0,
                 "SAD, SID (mm) and gantry angle (degrees), as `lfdrr geometry`; isocenter: (x, y, z) or a CT "
-                "(its centre); detector: (columns, rows); spacing: one or two numbers (mm).")
+                "(its centre); detector: (columns, rows); spacing: one or two numbers (mm); patient_position: the "
+                "DICOM Patient Position (HFS, FFS, HFP, FFP, HFDR, HFDL, FFDR, FFDL) and couch: the patient support "
+                "angle (degrees), as --patient-position and --couch.")
     .def("to_json", [](const Geometry & g) { return g.geometry->ToJSONString(); })
     .def(
       "write", [](const Geometry & g, const std::string & path) { g.geometry->WriteJSON(path); }, "path"_a)
@@ -125,6 +140,10 @@ AddGeometry(py::module_ & m)
       },
       "(columns, rows) = (nu, nv); a DRR's array has shape (nv, nu).")
     .def_property_readonly("isocenter", [](const Geometry & g) { return Tuple3(g.geometry->GetIsocenter()); })
+    .def_property_readonly(
+      "patient_position",
+      [](const Geometry & g) { return std::string(itk::PatientPosition::ToName(g.geometry->GetPatientPosition())); })
+    .def_property_readonly("couch", [](const Geometry & g) { return g.geometry->GetCouchAngle(); })
     .def_property_readonly("detector_center",
                            [](const Geometry & g) { return Tuple3(g.geometry->GetDetectorCenter()); })
     .def(

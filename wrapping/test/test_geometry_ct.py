@@ -52,6 +52,26 @@ class GeometryAndCTTest(unittest.TestCase):
         self.assertEqual(g.size, (32, 16))
         self.assertAlmostEqual(g.source[0], 1.5 + 1000.0, places=9)
 
+    def test_patient_position_and_couch_equal_the_tool(self):
+        with tempfile.TemporaryDirectory() as folder:
+            name = os.path.join(folder, "g.json")
+            fx.lfdrr("geometry", "--gantry", 90, "--isocenter", "1.5,-2,3", "--detector", "32x16", "--spacing", "1,2",
+                     "--patient-position", "HFDL", "--couch", 15, "-o", name)
+            g = lf.Geometry.from_conventional(gantry=90, isocenter=(1.5, -2, 3), detector=(32, 16), spacing=(1, 2),
+                                              patient_position="HFDL", couch=15)
+            with open(name) as f:
+                self.assertEqual(json.loads(g.to_json()), json.load(f))
+        self.assertEqual((g.patient_position, g.couch), ("HFDL", 15.0))
+        # HFDL, the left side down: the room's up (gantry 0's source) is the patient's right (-x).
+        up = lf.Geometry.from_conventional(isocenter=(0, 0, 0), detector=(8, 8), patient_position="HFDL")
+        np.testing.assert_allclose(up.source, (-1000.0, 0.0, 0.0), atol=1e-9)
+        plain = lf.Geometry.from_conventional(isocenter=(0, 0, 0), detector=(8, 8))
+        self.assertEqual((plain.patient_position, plain.couch), ("HFS", 0.0))
+        with self.assertRaisesRegex(lf.Error, "patient_position: 'supine' is not a patient position"):
+            lf.Geometry.from_conventional(isocenter=(0, 0, 0), patient_position="supine")
+        with self.assertRaisesRegex(lf.Error, "couch must be a number within"):
+            lf.Geometry.from_conventional(isocenter=(0, 0, 0), couch=float("nan"))
+
     def test_pose_matrix(self):
         g = lf.Geometry.read(fx.path("geometry.json"))
         self.assertTrue(np.array_equal(g.pose_matrix((0,) * 6), np.eye(4)))
