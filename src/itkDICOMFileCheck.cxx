@@ -442,6 +442,12 @@ public:
   void
   DataSet()
   {
+    if (m_MetaEnd == m_Bytes.Size())
+    {
+      // GDCM asserts (and so ends the process) reading a file that ends with its File Meta Information.
+      lfdrrExceptionMacro(m_Path << ": the data set is empty: the file ends at byte " << m_MetaEnd
+                                 << " with its File Meta Information (cut?)");
+    }
     Elements(m_MetaEnd, m_Bytes.Size(), m_Info.explicitVR, 0, false);
   }
 

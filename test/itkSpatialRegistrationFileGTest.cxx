@@ -596,3 +596,44 @@ TEST(SpatialRegistrationFile, FilesThatAreNoUsableREGAreRefusedInOneLineNamingTh
             good + ": the REG registers to the Frame of Reference (0020,0052) " + DICOMCT().frameOfReferenceUID +
               ", not the CT's 1.2.3");
 }
+
+TEST(SpatialRegistrationFile, AREGCutAnywhereIsRefusedInOneLineAndTheProcessGoesOn)
+{
+  // GDCM asserts on some cut files and so ends the process: DICOMFileCheck must refuse every cut before it reads.
+  const std::string       good = WriteExample("whole.dcm", { { 1, 2, 3, 1, 2, 3 } });
+  std::ifstream           in(good, std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string       cut = Fresh("cut_at.dcm");
+  unsigned int            refused = 0;
+  for (std::size_t length = 0; length < bytes.size(); length += length < 400 ? 1 : 7)
+  {
+    std::ofstream(cut, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(length));
+    const std::string message = Refusal([&]() { SpatialRegistrationFile::Read(cut).Pose(Isocenter()); });
+    EXPECT_EQ(message.rfind(cut + ": ", 0), 0u) << length << " bytes: " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    refused += !message.empty();
+  }
+  EXPECT_GT(refused, 400u);
+}
+
+TEST(DICOMFileCheck, AFileEndingWithItsFileMetaInformationIsRefusedBeforeGDCMAsserts)
+{
+  // A REG cut right after its File Meta Information: GDCM's reader asserts on it (gdcmFileMetaInformation.cxx:375),
+  // ending the process; in a CT's series folder it ended lfdrr drr --ct FOLDER so (exit 134).
+  const std::string       good = WriteExample("meta_source.dcm", { { 1, 2, 3, 1, 2, 3 } });
+  std::ifstream           in(good, std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t       metaEnd =
+    144 + (static_cast<unsigned char>(bytes[140]) | (static_cast<unsigned char>(bytes[141]) << 8));
+  const std::string folder = OutputDir() + "/spatialregistration_meta_folder";
+  ASSERT_EQ(std::system(("rm -rf '" + folder + "' && mkdir '" + folder + "'").c_str()), 0);
+  const std::string cut = folder + "/meta_only.dcm";
+  std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(metaEnd));
+  const std::string expected = cut + ": the data set is empty: the file ends at byte " + std::to_string(metaEnd) +
+                               " with its File Meta Information (cut?)";
+  EXPECT_EQ(Refusal([&]() { itk::DICOMFileCheck::Check(cut, false); }), expected);
+  EXPECT_EQ(Refusal([&]() { SpatialRegistrationFile::Read(cut); }), expected);
+  EXPECT_EQ(Refusal([&]() { itk::RTImageFile::ReadIdentity(cut); }), expected);
+  EXPECT_EQ(Refusal([&]() { itk::RTImageFile::ReadIdentity(folder); }), expected);
+  EXPECT_EQ(Refusal([&]() { SpatialRegistrationFile::ReadInstances(folder); }), expected);
+}

@@ -1,11 +1,12 @@
 // libFuzzer target: the DICOM readers, on a temporary file holding the input: RTImageFile's RT Image reader
-// (geometry and radiograph), the plain DICOM radiograph reader (RadiographReader::Read, as for --mask) and
-// CTVolumeReader on the file and on a series folder holding it. Each read either succeeds or throws an
-// itk::ExceptionObject of one line that names the file; anything else (an assertion of GDCM's, a signal, a
-// sanitizer report, an allocation past -rss_limit_mb) is a finding.
+// (geometry and radiograph), the Spatial Registration reader (frames, matrix, pose), the plain DICOM radiograph reader
+// (RadiographReader::Read, as for --mask) and CTVolumeReader on the file and on a series folder holding it. Each read
+// either succeeds or throws an itk::ExceptionObject of one line that names the file; anything else (an assertion of
+// GDCM's, a signal, a sanitizer report, an allocation past -rss_limit_mb) is a finding.
 #include "itkCTVolumeReader.h"
 #include "itkRTImageFile.h"
 #include "itkRadiographReader.h"
+#include "itkSpatialRegistrationFile.h"
 
 #include <cerrno>
 #include <cstdint>
@@ -55,6 +56,7 @@ LLVMFuzzerTestOneInput(const std::uint8_t * data, std::size_t size)
   Expect([&] { itk::RTImageFile::ReadRadiograph(path, nullptr, &iso); }, path);
   Expect([&] { itk::RadiographReader::Read(path); }, path);
   Expect([&] { itk::RTImageFile::ReadIdentity(path); }, path);
+  Expect([&] { itk::SpatialRegistrationFile::Read(path).Pose(iso); }, path);
   Expect([&] { itk::CTVolumeReader::Read(path); }, path);
   Expect([&] { itk::CTVolumeReader::Read(folder); }, folder);
   std::remove(path.c_str());
