@@ -19,6 +19,7 @@
 #include "itkMath.h"
 #include "itkPatientPosition.h"
 #include "itkRTImageFile.h"
+#include "itkRegistrationSettings.h"
 #include "lfdrrTestUtilities.h"
 #include "vnl/vnl_det.h"
 
@@ -629,4 +630,26 @@ TEST(PatientPosition, TheCouchCorrectionUndoesThePose)
   EXPECT_NEAR(yaw.pitch, 0.0, 1e-12);
   EXPECT_NEAR(yaw.roll, 0.0, 1e-12);
   EXPECT_FALSE(yaw.withinTolerance);
+}
+
+TEST(PatientPosition, TolerancesOutOfBoundsAreRefusedWhereTheyEnter)
+{
+  for (const auto & bad : std::vector<std::pair<double, double>>{ { 0.0, 1.0 },
+                                                                  { 2.0, -1.0 },
+                                                                  { std::nan(""), 1.0 },
+                                                                  { 2.0, std::numeric_limits<double>::infinity() },
+                                                                  { 101.0, 1.0 } })
+  {
+    const std::string message =
+      lfdrr_test::Refusal([&] { PatientPosition::VerifyTolerance(bad.first, bad.second, "--tolerance"); });
+    EXPECT_EQ(message.find("--tolerance must be positive, at most 100 mm and 90 degrees"), 0u) << message;
+    itk::RegistrationSettings settings;
+    settings.couchToleranceMm = bad.first;
+    settings.couchToleranceDegrees = bad.second;
+    EXPECT_EQ(lfdrr_test::Refusal([&] { settings.Verify(); }).find("couchToleranceMm, couchToleranceDegrees must be "),
+              0u);
+  }
+  EXPECT_NO_THROW(itk::RegistrationSettings{}.Verify()); // the defaults, 2 mm and 1 degree
+  EXPECT_EQ(itk::RegistrationSettings{}.couchToleranceMm, 2.0);
+  EXPECT_EQ(itk::RegistrationSettings{}.couchToleranceDegrees, 1.0);
 }
