@@ -48,6 +48,12 @@ public:
   {
     return 1.0;
   }
+  /** right fits 0.987-0.990, wrong images 0.50-0.78 (docs/RELIABILITY.md). */
+  double
+  GetWeakSimilarity() const override
+  {
+    return 0.9;
+  }
 
 protected:
   CorrelationCoefficientMeasure() = default;

@@ -54,6 +54,12 @@ public:
   {
     return 1.0;
   }
+  /** right fits 0.66-0.78, wrong images 0.10-0.17 (docs/RELIABILITY.md). */
+  double
+  GetWeakSimilarity() const override
+  {
+    return 0.35;
+  }
   SizeValueType
   GetNumberOfComparedPixels() const override
   {

@@ -49,6 +49,13 @@ public:
   {
     return 0.0;
   }
+  /** nats; measured on simulated detector radiographs of the chest: right fits 1.70-1.78, mirrored, upside-down or
+   * the other view 0.38-0.70 (docs/RELIABILITY.md). */
+  double
+  GetWeakSimilarity() const override
+  {
+    return 1.0;
+  }
 
 protected:
   MutualInformationMeasure() = default;

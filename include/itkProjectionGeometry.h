@@ -180,6 +180,11 @@ public:
   void
   VerifySourceOutside(const ImageBase<3> * ct) const;
 
+  /** Throws unless the isocenter lies inside the volume's voxels (their faces): the pose turns about it, and an
+   * isocenter outside the CT is a geometry of another volume or a typing error. `ctName` names the CT. */
+  void
+  VerifyIsocenterInside(const ImageBase<3> * ct, const std::string & ctName = "the CT") const;
+
   /** The gantry angles FromConventional() takes (degrees): one turn either way and a second forward, as treatment
    * machines report them; beyond, a number is a typing error (1e20 degrees is no angle anyone meant). */
   static constexpr double MinimumGantryAngle = -360.0;

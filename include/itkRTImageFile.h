@@ -21,6 +21,7 @@
 #include "LightFieldDRRExport.h"
 #include "itkDICOMFileCheck.h"
 #include "itkImage.h"
+#include "itkPatientIdentity.h"
 #include "itkProjectionGeometry.h"
 
 #include <string>
@@ -52,13 +53,8 @@ namespace itk
 class LightFieldDRR_EXPORT RTImageFile
 {
 public:
-  /** What a DRR inherits from its CT (all empty for a CT that is not DICOM: new UIDs are made). */
-  struct Identity
-  {
-    std::string patientName, patientID, patientBirthDate, patientSex;
-    std::string studyInstanceUID, studyDate, studyTime, studyID, accessionNumber, referringPhysician;
-    std::string frameOfReferenceUID, positionReferenceIndicator;
-  };
+  /** What a DRR inherits from its CT, and who and what a radiograph is of (PatientIdentity). */
+  using Identity = PatientIdentity;
 
   /** The RT Image module's placement of a detector: the gantry angle (degrees, [0, 360)), SAD, SID, the first
    * pixel's centre on the receptor (mm) and the row and column spacing. */
@@ -80,6 +76,7 @@ public:
     Image<float, 2>::Pointer         image;
     ProjectionGeometry::ConstPointer geometry;
     std::string                      type;
+    Identity                         identity; //!< its patient, study, Frame of Reference, series and instance
   };
 
   /** Whether the file is DICOM (the "DICM" preamble, PS3.10). */
@@ -121,7 +118,8 @@ public:
   static std::string
   CommonType(const std::vector<Radiograph> & views, const std::string & given);
 
-  /** The identity of the CT at `ctPath` (a DICOM series folder or file); empty for other formats. */
+  /** The identity of the CT at `ctPath` (a DICOM series folder or file: its first file's series and instance);
+   * empty for other formats. */
   static Identity
   ReadIdentity(const std::string & ctPath);
 

@@ -136,6 +136,7 @@ public:
     std::string                      name;
     std::string                      slabName;
     std::string                      maskName;
+    PatientIdentity                  identity; //!< what its file says of patient, study and frame (DICOM)
   };
 
   /** How far apart (mm) the views' isocenters, sources and detector origins may be and still be "the same". */
@@ -176,6 +177,21 @@ public:
    * own names (View::name, View::slabName). */
   itkSetStringMacro(CTName);
   itkGetStringMacro(CTName);
+
+  /** The CT's patient, study and Frame of Reference (RTImageFile::ReadIdentity; empty: not known). Update()
+   * refuses a view whose identity names another patient (PatientIdentity::SamePatientOrWhy) unless the settings
+   * allow it; the result records both. */
+  void
+  SetCTIdentity(const PatientIdentity & identity)
+  {
+    m_CTIdentity = identity;
+    this->Modified();
+  }
+  const PatientIdentity &
+  GetCTIdentity() const
+  {
+    return m_CTIdentity;
+  }
 
   itkSetConstObjectMacro(CT, CTImageType);
   itkGetConstObjectMacro(CT, CTImageType);
@@ -336,6 +352,10 @@ private:
   // The steps of Update(), in order.
   void
   VerifyInputs() const;
+  /** Why a view's file is of another patient than the CT's or view 1's (PatientIdentity::SamePatientOrWhy);
+   * empty if none is. */
+  std::string
+  OtherPatient() const;
   /** Each view made a fixed image (RadiographPreparation); its I0, used pixels and borders go to the result. */
   std::vector<PreparedView>
   PrepareViews();
@@ -354,6 +374,7 @@ private:
 
   CTImageType::ConstPointer m_CT;
   std::string               m_CTName{ "the CT" };
+  PatientIdentity           m_CTIdentity;
   std::vector<View>         m_Views;
   Settings                  m_Settings;
   bool                      m_ParallelViews{ true };

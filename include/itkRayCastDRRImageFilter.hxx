@@ -78,6 +78,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
     m_InterpolatorTime = input->GetMTime();
   }
 
+  this->GetGeometry()->VerifyIsocenterInside(input); // the geometry of another volume, or a typing error
   const auto inverse = this->GetInverseMotion();
   auto toCT = [&inverse](const ProjectionGeometry::PointType & p) { return inverse ? inverse->TransformPoint(p) : p; };
   const auto source = toCT(this->GetGeometry()->GetSourcePoint());

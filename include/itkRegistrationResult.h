@@ -21,6 +21,7 @@
 #include "LightFieldDRRExport.h"
 #include "itkImage.h"
 #include "itkPatientPosition.h"
+#include "itkPatientIdentity.h"
 #include "itkProjectionGeometry.h"
 #include "itkRadiographRegistrationEnums.h"
 
@@ -63,36 +64,52 @@ struct LightFieldDRR_EXPORT RegistrationResult
     RadiographType::Pointer     finalDRR;
     std::string                 name;
     double                      weight{ 1.0 };
+    PatientIdentity             identity; //!< its file's patient, study, Frame of Reference (DICOM)
   };
 
-  /** Whether the answer may be acted on as it is: Ok, or AtRangeLimit when a component of the pose lies within
-   * 1 - RangeLimitFraction of its range's bound or beyond it (the penalty holds the search there: the patient may
-   * be further off than the range lets the registration find). */
+  /** Whether the answer may be acted on as it is (docs/RELIABILITY.md): Ok; AtRangeLimit when a component of the
+   * pose lies within 1 - RangeLimitFraction of its range's bound or beyond it (the penalty holds the search there:
+   * the patient may be further off than the range lets the registration find); Weak when the images leave an axis
+   * weakly constrained (its cost curvature at the answer below WeakCurvatureFraction of the largest of its kind,
+   * translations or rotations) or a view's similarity at the answer lies below its measure's weak level
+   * (SimilarityMeasure::GetWeakSimilarity). AtRangeLimit wins over Weak; statusReasons gives every reason. */
   enum class Status : uint8_t
   {
     Ok,
-    AtRangeLimit
+    AtRangeLimit,
+    Weak
   };
   static constexpr double RangeLimitFraction = 0.99;
-  /** "ok", "at-range-limit": RESULT.json's words. */
+  static constexpr double WeakCurvatureFraction = 0.05;
+  /** The steps (mm for translations, degrees for rotations) of the curvature's central differences. */
+  static constexpr double CurvatureStep = 1.0;
+  /** "ok", "at-range-limit", "weak": RESULT.json's words. */
   static const char *
   ToName(Status status)
   {
-    return status == Status::AtRangeLimit ? "at-range-limit" : "ok";
+    return status == Status::AtRangeLimit ? "at-range-limit" : status == Status::Weak ? "weak" : "ok";
   }
   /** Sets status and statusReasons from pose and range (RadiographRegistration does, at its answer). */
   void
   AssessRange();
+  /** Adds the Weak reasons of curvature (an axis weakly constrained) and of the views' similarities against
+   * `weakSimilarity` (per view, NaN: no level), and sets Weak unless the status is AtRangeLimit. Call after
+   * AssessRange(). */
+  void
+  AssessConstraint(const std::vector<double> & weakSimilarity);
 
   PoseType                 pose{ { 0, 0, 0, 0, 0, 0 } };
   Status                   status{ Status::Ok };
   std::vector<std::string> statusReasons; //!< one line per reason, naming the axis
-  double                   cost{ 0.0 };
-  SizeValueType            evaluations{ 0 }; //!< DRRs rendered, all views and runs
-  SizeValueType            iterations{ 0 };  //!< Powell iterations, all runs
-  double                   seconds{ 0.0 };
-  MethodEnum               method{ MethodEnum::RayCast };
-  std::string              metric; //!< RadiographRegistration::GetMetricName(): "mi", "mi+gc", ...
+  //! the cost's second derivative at the pose along each axis (per mm^2, per degree^2; central differences of
+  //! CurvatureStep at the finest level): small where the images hardly say where the patient is
+  std::array<double, 6> curvature{ { 0, 0, 0, 0, 0, 0 } };
+  double                cost{ 0.0 };
+  SizeValueType         evaluations{ 0 }; //!< DRRs rendered, all views and runs
+  SizeValueType         iterations{ 0 };  //!< Powell iterations, all runs
+  double                seconds{ 0.0 };
+  MethodEnum            method{ MethodEnum::RayCast };
+  std::string           metric; //!< RadiographRegistration::GetMetricName(): "mi", "mi+gc", ...
   //! the ray-cast correction rounds made; none without both slabs and the CT (nothing to correct by)
   std::optional<unsigned int> correctionRounds;
   std::vector<ViewResult>     views;
@@ -103,6 +120,9 @@ struct LightFieldDRR_EXPORT RegistrationResult
   //! the couch move that undoes the pose, in the table top's axes of view 0's patient position, and whether it is
   //! within the settings' tolerance (PatientPosition::CorrectionOf)
   PatientPosition::CouchCorrection couch;
+  PatientIdentity                  ct; //!< the CT's patient, study and Frame of Reference (DICOM; else empty)
+  //! whether a view's file names another patient than the CT's, registered because the settings allowed it
+  bool otherPatientAllowed{ false };
 };
 } // namespace itk
 

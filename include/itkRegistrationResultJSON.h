@@ -32,11 +32,15 @@ namespace itk
  *
  * Keys: pose, metric, method, correction_rounds (with slabs and the CT), cost, evaluations (DRRs, all views),
  * iterations, seconds, initial_pose, range, pyramid (the levels' factors), radiograph_type and views (per view:
- * radiograph, weight, similarity at the pose, pixels_used, collimator_borders, i0 for intensities); with a true
+ * radiograph, weight, similarity at the pose, pixels_used, collimator_borders, i0 for intensities, dicom: what
+ * its file says of patient_id, patient_name, study_instance_uid, series_instance_uid, sop_instance_uid and
+ * frame_of_reference_uid, empty for other files), ct_dicom (the CT's, the same keys), other_patient_allowed (a
+ * view of another patient registered because the settings allowed it); with a true
  * pose also true_pose, xi_percent (PoseErrorMeasures::TotalError over the result's range), error_per_axis (found
  * less true: mm, mm, mm, degrees, degrees, degrees), and with the mTRE's geometry isocenter_error_mm (how far the
- * found pose puts the isocenter from where the true pose does) and, with target points, mtre_mm. status and
- * status_reasons say whether the answer lies at its range's limit. Two-space indentation and a final newline.
+ * found pose puts the isocenter from where the true pose does) and, with target points, mtre_mm. status ("ok",
+ * "at-range-limit", "weak") and status_reasons say whether the answer may be acted on, curvature how firmly the
+ * images hold each axis (RegistrationResult). Two-space indentation and a final newline.
  *
  * \sa RegistrationResult, RadiographRegistration::GetResultAsJSON
  * \ingroup LightFieldDRR

@@ -67,6 +67,9 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   //! the couch correction's tolerance (RegistrationResult::couch): mm per translation, degrees per rotation
   double couchToleranceMm{ 2.0 };
   double couchToleranceDegrees{ 1.0 };
+  //! register radiographs whose files name another patient than the CT's (PatientIdentity::SamePatientOrWhy);
+  //! refused otherwise
+  bool allowOtherPatient{ false };
   //! the similarity of the refinement run and the corrections; none: `similarity` throughout. A measure with a
   //! wide basin (MI) finds the pose, a precise one that ignores what the CT lacks (GC) refines it.
   std::optional<std::string> refinementSimilarity;

@@ -22,6 +22,7 @@
 #include "itkObject.h"
 #include "itkObjectFactory.h"
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,13 @@ public:
   virtual double
   GetSupremum() const = 0;
 
+  /** The similarity (not negated) below which a registration's fit is weak: the DRR at the answer hardly matches
+   * the radiograph (RegistrationResult::Status::Weak). NaN, no level, unless a measure states one. */
+  virtual double
+  GetWeakSimilarity() const
+  {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
   /** The pixels Evaluate() compares (those used; GC: those whose 3 x 3 neighbourhood is used). */
   virtual SizeValueType
   GetNumberOfComparedPixels() const;

@@ -2,6 +2,7 @@ set(LightFieldDRR_SRCS
     itkLightFieldDRRCommon.cxx
     itkImageFileChecks.cxx
     itkAtomicFileWriter.cxx
+    itkPatientIdentity.cxx
     itkRTImageFile.cxx
     itkSpatialRegistrationFile.cxx
     itkCTVolumeReader.cxx

@@ -187,6 +187,7 @@ LightSlabGeometry::Fit(const ProjectionGeometry & geometry, const ImageBase<3> *
                        unsigned int nu, unsigned int nv, unsigned int ns, unsigned int nt, double virtualPlaneDistance)
 {
   geometry.VerifySourceOutside(ct);
+  geometry.VerifyIsocenterInside(ct);
   this->Fit(geometry, ProjectionGeometry::ImageCorners(ct), range, nu, nv, ns, nt, virtualPlaneDistance);
 }
 

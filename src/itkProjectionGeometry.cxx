@@ -433,21 +433,50 @@ ProjectionGeometry::ToJSONString() const
   return doc.dump(2) + "\n";
 }
 
+namespace
+{
+// How far (mm) the point lies outside the volume's voxels (their faces), 0 inside: per axis the excess beyond the
+// index range times the spacing.
+double
+DistanceOutside(const ImageBase<3> * ct, const ProjectionGeometry::PointType & point)
+{
+  ContinuousIndex<double, 3> index;
+  ct->TransformPhysicalPointToContinuousIndex(point, index);
+  const auto & region = ct->GetLargestPossibleRegion();
+  double       squared = 0.0;
+  for (unsigned int d = 0; d < 3; ++d)
+  {
+    const double low = region.GetIndex()[d] - 0.5;
+    const double high = region.GetIndex()[d] + static_cast<double>(region.GetSize()[d]) - 0.5;
+    const double excess = (index[d] < low    ? low - index[d]
+                           : index[d] > high ? index[d] - high
+                                             : 0.0) *
+                          ct->GetSpacing()[d];
+    squared += excess * excess;
+  }
+  return std::sqrt(squared);
+}
+} // namespace
+
 void
 ProjectionGeometry::VerifySourceOutside(const ImageBase<3> * ct) const
 {
-  ContinuousIndex<double, 3> index;
-  ct->TransformPhysicalPointToContinuousIndex(m_SourcePoint, index);
-  const auto & region = ct->GetLargestPossibleRegion();
-  bool         inside = true;
-  for (unsigned int d = 0; d < 3; ++d)
-  {
-    inside = inside && index[d] >= region.GetIndex()[d] - 0.5 &&
-             index[d] <= region.GetIndex()[d] + static_cast<double>(region.GetSize()[d]) - 0.5;
-  }
-  if (inside)
+  if (DistanceOutside(ct, m_SourcePoint) == 0.0)
   {
     lfdrrExceptionMacro("the source lies inside the CT volume; move it outside the CT");
+  }
+}
+
+void
+ProjectionGeometry::VerifyIsocenterInside(const ImageBase<3> * ct, const std::string & ctName) const
+{
+  const double outside = DistanceOutside(ct, m_Isocenter);
+  if (outside > 0.0)
+  {
+    lfdrrExceptionMacro("the isocenter (" << m_Isocenter[0] << ", " << m_Isocenter[1] << ", " << m_Isocenter[2]
+                                          << ") lies " << outside << " mm outside " << ctName
+                                          << "; the pose turns about it and the views look through it: put it "
+                                             "inside the CT (its world coordinates, mm)");
   }
 }
 

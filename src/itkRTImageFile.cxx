@@ -146,6 +146,20 @@ const IdentityTag IdentityTags[] = {
   { &RTImageFile::Identity::frameOfReferenceUID, gdcm::Tag(0x0020, 0x0052) },
   { &RTImageFile::Identity::positionReferenceIndicator, gdcm::Tag(0x0020, 0x1040) },
 };
+// The identity a data set states: the tags a DRR inherits, and the file's own series and instance.
+RTImageFile::Identity
+IdentityOf(const gdcm::DataSet & ds)
+{
+  RTImageFile::Identity id;
+  for (const auto & field : IdentityTags)
+  {
+    id.*field.member = Text(ds, field.tag);
+  }
+  id.seriesInstanceUID = Text(ds, gdcm::Tag(0x0020, 0x000E));
+  id.sopInstanceUID = Text(ds, gdcm::Tag(0x0008, 0x0018));
+  id.sopClassUID = Text(ds, gdcm::Tag(0x0008, 0x0016));
+  return id;
+}
 } // namespace
 
 RTImageFile::Identity
@@ -183,12 +197,7 @@ RTImageFile::ReadIdentity(const std::string & ctPath)
   {
     lfdrrExceptionMacro(file << ": GDCM cannot read this DICOM file");
   }
-  const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
-  for (const auto & field : IdentityTags)
-  {
-    id.*field.member = Text(ds, field.tag);
-  }
-  return id;
+  return IdentityOf(reader.GetFile().GetDataSet());
 }
 
 bool
@@ -488,6 +497,7 @@ RTImageFile::ReadRadiograph(const std::string & path, const ProjectionGeometry *
     lfdrrExceptionMacro(path << ": Pixel Intensity Relationship (0028,1040) " << relationship
                              << " is neither LIN nor LOG");
   }
+  out.identity = IdentityOf(ds);
   // The Modality LUT's values, read without GDCM (MONOCHROME1 as MONOCHROME2: see ReadPixels()).
   out.image = ReadPixels(path, info);
   out.image->SetSpacing(out.geometry->GetDetectorSpacing());

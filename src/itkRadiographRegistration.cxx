@@ -274,6 +274,7 @@ RadiographRegistration::VerifyInputs() const
     if (m_CT)
     {
       view.geometry->VerifySourceOutside(m_CT);
+      view.geometry->VerifyIsocenterInside(m_CT, m_CTName);
       if (view.slab)
       {
         view.slab->VerifyCT(m_CT.GetPointer(), slabName, m_CTName);
@@ -281,6 +282,32 @@ RadiographRegistration::VerifyInputs() const
       }
     }
   }
+  const std::string other = this->OtherPatient();
+  if (!other.empty() && !m_Settings.allowOtherPatient)
+  {
+    lfdrrExceptionMacro(other << "; if they are of one patient, allow it (--allow-other-patient)");
+  }
+}
+
+std::string
+RadiographRegistration::OtherPatient() const
+{
+  // Each view against the CT, and against view 1 (a slab-only registration may know no CT identity).
+  for (std::size_t k = 0; k < m_Views.size(); ++k)
+  {
+    const std::string name = m_Views[k].name.empty() ? "view " + std::to_string(k + 1) : m_Views[k].name;
+    std::string       why = PatientIdentity::SamePatientOrWhy(m_Views[k].identity, name, m_CTIdentity, m_CTName);
+    if (why.empty() && k > 0)
+    {
+      why = PatientIdentity::SamePatientOrWhy(
+        m_Views[k].identity, name, m_Views[0].identity, m_Views[0].name.empty() ? "view 1" : m_Views[0].name);
+    }
+    if (!why.empty())
+    {
+      return why;
+    }
+  }
+  return {};
 }
 
 RadiographRegistration::PreparedView
@@ -519,7 +546,10 @@ RadiographRegistration::Update()
   {
     m_Result.views[k].name = m_Views[k].name;
     m_Result.views[k].weight = m_Views[k].weight;
+    m_Result.views[k].identity = m_Views[k].identity;
   }
+  m_Result.ct = m_CTIdentity;
+  m_Result.otherPatientAllowed = !this->OtherPatient().empty();
   const std::vector<PreparedView> prepared = this->PrepareViews();
 
   auto transform = TransformType::New();
@@ -643,6 +673,21 @@ RadiographRegistration::Update()
                                                  m_Settings.couchToleranceMm,
                                                  m_Settings.couchToleranceDegrees);
   m_Result.cost = m_Optimizer->GetCurrentCost();
+  // How firmly the images hold each axis: the cost's curvature there, at the finest level, with the final measure
+  // (before the final DRRs, which share the metric's buffers).
+  const double h = RegistrationResult::CurvatureStep;
+  const double atAnswer = stage.similarity->GetValue(found);
+  for (int a = 0; a < 6; ++a)
+  {
+    double sum = 0.0;
+    for (const double sign : { -1.0, 1.0 })
+    {
+      PoseType moved = m_Result.pose;
+      moved[a] += sign * h;
+      sum += stage.similarity->GetValue(m_Views[0].geometry->MakeRegistrationParameters(moved));
+    }
+    m_Result.curvature[a] = (sum - 2.0 * atAnswer) / (h * h);
+  }
   // The DRRs and similarities at the result (one more render per view, not counted).
   stage.similarity->GetValue(found);
   for (unsigned int k = 0; k < m_Views.size(); ++k)
@@ -652,6 +697,12 @@ RadiographRegistration::Update()
     m_Result.views[k].finalDRR = RadiographType::New();
     m_Result.views[k].finalDRR->Graft(const_cast<RadiographType *>(view->GetLastDRR()));
   }
+  std::vector<double> weakSimilarity;
+  for (unsigned int k = 0; k < m_Views.size(); ++k)
+  {
+    weakSimilarity.push_back(stage.similarity->GetViewMetric(k)->GetSimilarityMeasure()->GetWeakSimilarity());
+  }
+  m_Result.AssessConstraint(weakSimilarity);
 }
 
 void

@@ -17,6 +17,7 @@
  *=========================================================================*/
 #include "itkRegistrationResult.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -39,5 +40,49 @@ RegistrationResult::AssessRange()
       statusReasons.push_back(reason.str());
     }
   }
+}
+
+void
+RegistrationResult::AssessConstraint(const std::vector<double> & weakSimilarity)
+{
+  static const char * const axes[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
+  std::vector<std::string>  weak;
+  // Translations against translations, rotations against rotations: a degree and a millimetre are not one unit.
+  for (int group = 0; group < 2; ++group)
+  {
+    double largest = 0.0;
+    for (int a = 3 * group; a < 3 * group + 3; ++a)
+    {
+      largest = std::max(largest, curvature[a]);
+    }
+    for (int a = 3 * group; a < 3 * group + 3; ++a)
+    {
+      if (largest > 0.0 && !(curvature[a] >= WeakCurvatureFraction * largest))
+      {
+        std::ostringstream reason;
+        reason << axes[a] << " is weakly constrained: the cost's curvature along it is " << curvature[a] / largest
+               << " of the largest " << (group == 0 ? "translation's" : "rotation's") << " (below "
+               << WeakCurvatureFraction << "): the images hardly show where the patient is along " << axes[a]
+               << "; add a view that sees it";
+        weak.push_back(reason.str());
+      }
+    }
+  }
+  for (std::size_t k = 0; k < views.size() && k < weakSimilarity.size(); ++k)
+  {
+    if (std::isfinite(weakSimilarity[k]) && !(views[k].similarity >= weakSimilarity[k]))
+    {
+      std::ostringstream reason;
+      reason << (views[k].name.empty() ? "view " + std::to_string(k + 1) : views[k].name) << ": the similarity at "
+             << "the answer, " << views[k].similarity << ", is below the measure's weak level " << weakSimilarity[k]
+             << ": the DRR hardly matches the radiograph (another region, patient or geometry?)";
+      weak.push_back(reason.str());
+    }
+  }
+  if (!weak.empty() && status == Status::Ok)
+  {
+    status = Status::Weak;
+  }
+  statusReasons.insert(statusReasons.end(), weak.begin(), weak.end());
 }
 } // namespace itk

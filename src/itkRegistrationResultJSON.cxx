@@ -22,6 +22,30 @@
 
 namespace itk
 {
+namespace
+{
+// What a file says of its patient, study and frame: the keys a record-and-verify system matches on; none for a
+// file that is not DICOM.
+nlohmann::json
+IdentityJSON(const PatientIdentity & id)
+{
+  nlohmann::json out = nlohmann::json::object();
+  auto           put = [&out](const char * key, const std::string & value) {
+    if (!value.empty())
+    {
+      out[key] = value;
+    }
+  };
+  put("patient_id", id.patientID);
+  put("patient_name", id.patientName);
+  put("study_instance_uid", id.studyInstanceUID);
+  put("series_instance_uid", id.seriesInstanceUID);
+  put("sop_instance_uid", id.sopInstanceUID);
+  put("frame_of_reference_uid", id.frameOfReferenceUID);
+  return out;
+}
+} // namespace
+
 std::string
 RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * truePose,
                                const ProjectionGeometry * poseGeometry, const std::vector<PointType> & targets)
@@ -30,6 +54,7 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
   result["pose"] = r.pose;
   result["status"] = RegistrationResult::ToName(r.status);
   result["status_reasons"] = r.statusReasons;
+  result["curvature"] = r.curvature;
   result["metric"] = r.metric;
   result["method"] = RadiographRegistrationEnums::ToName(r.method);
   if (r.correctionRounds)
@@ -53,6 +78,7 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
     view["similarity"] = v.similarity;
     view["pixels_used"] = v.usedPixels;
     view["collimator_borders"] = v.collimatorBorders;
+    view["dicom"] = IdentityJSON(v.identity);
     if (r.radiograph == RadiographRegistrationEnums::Radiograph::Intensity)
     {
       view["i0"] = v.i0;
@@ -72,6 +98,8 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
                       { "within_tolerance", c.withinTolerance },
                       { "tolerance_mm", c.toleranceMm },
                       { "tolerance_deg", c.toleranceDegrees } };
+  result["ct_dicom"] = IdentityJSON(r.ct);
+  result["other_patient_allowed"] = r.otherPatientAllowed;
   if (truePose)
   {
     result["true_pose"] = *truePose;

@@ -137,21 +137,48 @@ TEST(DetectorRegistration, PlastimatchRenderMatchesOurRayCaster)
 
 namespace
 {
+// The AP and lateral views (gantry 0 and 90) of the chest test, each with a 32^2 x 256^2 light slab for +/-5.
+std::array<RadiographRegistration::View, 2>
+ChestViews(const VolumeType * ct)
+{
+  const double                                gantries[2] = { 0.0, 90.0 };
+  const char *                                names[2] = { "AP", "lateral" };
+  std::array<RadiographRegistration::View, 2> views;
+  for (int v = 0; v < 2; ++v)
+  {
+    const auto g = Geometry(ct, gantries[v]);
+    auto       slabGeometry = itk::LightSlabGeometry::New();
+    slabGeometry->Fit(*g, ct, { { 5, 5, 5, 5, 5, 5 } }, 32, 32, 256, 256);
+    auto slab = itk::LightSlabImageFilter<VolumeType>::New();
+    slab->SetInput(ct);
+    slab->SetSlabGeometry(slabGeometry);
+    slab->Update();
+    views[v].geometry = g;
+    views[v].slab = slab->GetSlab();
+    views[v].name = names[v];
+    views[v].slabName = std::string(names[v]) + " slab";
+  }
+  return views;
+}
+
 struct Outcome
 {
-  double xi;
-  double mtre;
+  double                          xi;
+  double                          mtre;
+  itk::RegistrationResult::Status status;
+  double                          similarity; //!< view 0's at the answer
 };
 
-// One registration of the views with MI and the light field on intensity radiographs (I0 estimated,
-// collimated borders found): xi (%) and mTRE (mm) against the true pose.
+// One registration of the views with MI (or `measure`) and the light field on intensity radiographs (I0
+// estimated, collimated borders found): xi (%) and mTRE (mm) against the true pose, the status and view 0's
+// similarity.
 Outcome
 Register(const std::vector<RadiographRegistration::View> & views, const VolumeType * ct,
-         const ProjectionGeometry::PoseType & truth, const std::string & label)
+         const ProjectionGeometry::PoseType & truth, const std::string & label, const std::string & measure = "mi")
 {
   auto registration = RadiographRegistration::New();
   auto settings = registration->GetSettings();
-  settings.similarity = "mi";
+  settings.similarity = measure;
   settings.radiograph = RadiographRegistration::RadiographEnum::Intensity;
   settings.i0 = 0.0;
   settings.collimator = true;
@@ -184,8 +211,18 @@ Register(const std::vector<RadiographRegistration::View> & views, const VolumeTy
       EXPECT_LE(result.collimatorBorders[side], 20u) << views[v].name << " side " << side;
     }
   }
+  const auto & result = registration->GetResult();
+  std::cout << "; status " << itk::RegistrationResult::ToName(result.status) << ", curvature";
+  for (int a = 0; a < 6; ++a)
+  {
+    std::cout << " " << result.curvature[a];
+  }
+  for (const auto & reason : result.statusReasons)
+  {
+    std::cout << "\n  " << reason;
+  }
   std::cout << std::endl;
-  return { xi, mtre };
+  return { xi, mtre, result.status, result.views[0].similarity };
 }
 } // namespace
 
@@ -202,25 +239,9 @@ TEST(DetectorRegistration, TwoSimulatedDetectorViewsOfTheChest)
   // goes (lfdrrDetectorBenchmark --spr 0).
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
-  WorkFolder                   folder;
-  const auto                   ct = itk::CTVolumeReader::Read(path);
-  const double                 gantries[2] = { 0.0, 90.0 };
-  const char *                 names[2] = { "AP", "lateral" };
-  RadiographRegistration::View views[2];
-  for (int v = 0; v < 2; ++v)
-  {
-    const auto g = Geometry(ct, gantries[v]);
-    auto       slabGeometry = itk::LightSlabGeometry::New();
-    slabGeometry->Fit(*g, ct, { { 5, 5, 5, 5, 5, 5 } }, 32, 32, 256, 256);
-    auto slab = itk::LightSlabImageFilter<VolumeType>::New();
-    slab->SetInput(ct);
-    slab->SetSlabGeometry(slabGeometry);
-    slab->Update();
-    views[v].geometry = g;
-    views[v].slab = slab->GetSlab();
-    views[v].name = names[v];
-    views[v].slabName = std::string(names[v]) + " slab";
-  }
+  WorkFolder                 folder;
+  const auto                 ct = itk::CTVolumeReader::Read(path);
+  auto                       views = ChestViews(ct);
   const lfdrr::DetectorModel model;
   const auto                 poses = RandomPoses(2027, 3, 5.0);
   double                     worst[2] = { 0, 0 };
@@ -235,10 +256,73 @@ TEST(DetectorRegistration, TwoSimulatedDetectorViewsOfTheChest)
     const auto both = Register({ views[0], views[1] }, ct, truth, "pose " + std::to_string(k) + ", AP + lateral");
     EXPECT_LT(both.xi, 2.0) << "pose " << k;
     EXPECT_LT(both.mtre, 0.5) << "pose " << k;
+    EXPECT_EQ(both.status, itk::RegistrationResult::Status::Ok) << "pose " << k;
     const auto one = Register({ views[0] }, ct, truth, "pose " + std::to_string(k) + ", AP alone");
     EXPECT_LT(one.xi, 10.0) << "pose " << k;
+    // One view sees the depth (ty) through magnification only: said, not silent (its curvature ratio measured
+    // 0.0044-0.0048 of tx's, the other axes 0.25 or more, both views 0.69 or more).
+    EXPECT_EQ(one.status, itk::RegistrationResult::Status::Weak) << "pose " << k;
     worst[0] = std::max(worst[0], both.xi);
     worst[1] = std::max(worst[1], one.xi);
   }
   std::cout << "worst xi: AP + lateral " << worst[0] << " %, AP alone " << worst[1] << " %" << std::endl;
+}
+
+TEST(DetectorRegistration, WrongImagesAreNotSilent)
+{
+  // The AP radiograph mirrored left-right, turned upside down, and the lateral radiograph given as the AP view,
+  // registered with each measure: the similarity at the answer lies below the measure's weak level and the status
+  // is not ok (weak, or at the range's limit where the search ran into it), while the right two views stay ok and
+  // above it. Measured (plastimatch 1.9.4, pose 0 of TwoSimulatedDetectorViewsOfTheChest): right MI 1.70-1.76,
+  // CC 0.987-0.990, GC 0.66-0.78; wrong MI 0.38-0.70, CC 0.50-0.78, GC 0.10-0.17.
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
+  WorkFolder                 folder;
+  const auto                 ct = itk::CTVolumeReader::Read(path);
+  auto                       views = ChestViews(ct);
+  const lfdrr::DetectorModel model;
+  const auto                 truth = RandomPoses(2027, 1, 5.0)[0];
+  for (int v = 0; v < 2; ++v)
+  {
+    views[v].radiograph = lfdrr::SimulateRadiograph(path, ct, *views[v].geometry, truth, model, v, folder.path);
+  }
+  // The AP radiograph with its pixel (i, j) taken from (flip i, flip j) as asked.
+  auto turned = [&](bool mirror, bool upsideDown) {
+    const auto * in = views[0].radiograph.GetPointer();
+    auto         out = DRRType::New();
+    out->CopyInformation(in);
+    out->SetRegions(in->GetLargestPossibleRegion());
+    out->Allocate();
+    const auto size = in->GetLargestPossibleRegion().GetSize();
+    for (unsigned int j = 0; j < size[1]; ++j)
+    {
+      for (unsigned int i = 0; i < size[0]; ++i)
+      {
+        const unsigned int si = mirror ? size[0] - 1 - i : i, sj = upsideDown ? size[1] - 1 - j : j;
+        out->GetBufferPointer()[j * size[0] + i] = in->GetBufferPointer()[sj * size[0] + si];
+      }
+    }
+    return out;
+  };
+  for (const char * measure : { "mi", "cc", "gc" })
+  {
+    const double level = itk::SimilarityMeasure::Create(measure)->GetWeakSimilarity();
+    ASSERT_TRUE(std::isfinite(level)) << measure;
+    const auto right = Register({ views[0], views[1] }, ct, truth, std::string(measure) + ", right", measure);
+    EXPECT_EQ(right.status, itk::RegistrationResult::Status::Ok) << measure;
+    EXPECT_GT(right.similarity, level) << measure;
+    std::vector<std::pair<std::string, RadiographRegistration::View>> wrong(3, { "", views[0] });
+    wrong[0].first = "AP mirrored";
+    wrong[0].second.radiograph = turned(true, false);
+    wrong[1].first = "AP upside down";
+    wrong[1].second.radiograph = turned(false, true);
+    wrong[2].first = "lateral as AP";
+    wrong[2].second.radiograph = views[1].radiograph;
+    for (const auto & [label, view] : wrong)
+    {
+      const auto outcome = Register({ view }, ct, truth, std::string(measure) + ", " + label, measure);
+      EXPECT_NE(outcome.status, itk::RegistrationResult::Status::Ok) << measure << ", " << label;
+      EXPECT_LT(outcome.similarity, level) << measure << ", " << label;
+    }
+  }
 }

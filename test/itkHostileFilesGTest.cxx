@@ -645,3 +645,156 @@ TEST(HostileFiles, ASlabOfAnotherCTScaleIsRefused)
   const std::string passed = Refusal([&] { registration->Update(); });
   EXPECT_EQ(passed.find("mu_water"), std::string::npos) << passed;
 }
+
+// The one rule by which a radiograph is of the CT's patient: Patient IDs where both have one, else name and birth
+// date where both have both; files that name nobody pass.
+TEST(HostileFiles, PatientIdentitiesAreComparedByIDThenNameAndBirthDate)
+{
+  itk::PatientIdentity ct, xray;
+  EXPECT_EQ(itk::PatientIdentity::SamePatientOrWhy(xray, "x.dcm", ct, "ct"), "") << "neither names a patient";
+  ct.patientID = "P-001";
+  ct.patientName = "DOE^JOHN";
+  ct.patientBirthDate = "19500101";
+  EXPECT_EQ(itk::PatientIdentity::SamePatientOrWhy(xray, "x.dcm", ct, "ct"), "") << "a PNG says no patient";
+  xray.patientID = "P-001 "; // DICOM's padding
+  EXPECT_EQ(itk::PatientIdentity::SamePatientOrWhy(xray, "x.dcm", ct, "ct"), "");
+  xray.patientID = "P-002";
+  EXPECT_EQ(itk::PatientIdentity::SamePatientOrWhy(xray, "x.dcm", ct, "ct"),
+            "x.dcm: Patient ID (0010,0020) is 'P-002' but ct's is 'P-001': images of another patient");
+  // Without an ID on one side: name and birth date.
+  xray.patientID.clear();
+  xray.patientName = "DOE^JOHN";
+  xray.patientBirthDate = "19500101";
+  EXPECT_EQ(itk::PatientIdentity::SamePatientOrWhy(xray, "x.dcm", ct, "ct"), "");
+  xray.patientBirthDate = "19600101";
+  EXPECT_NE(itk::PatientIdentity::SamePatientOrWhy(xray, "x.dcm", ct, "ct").find("(0010,0030)"), std::string::npos);
+  xray.patientBirthDate.clear(); // a name alone is not compared: names repeat
+  EXPECT_EQ(itk::PatientIdentity::SamePatientOrWhy(xray, "x.dcm", ct, "ct"), "");
+  EXPECT_TRUE(ct.NamesPatient());
+  EXPECT_FALSE(xray.NamesPatient());
+}
+
+// A registration refuses radiographs of another patient than the CT's (or than view 1's), unless allowed, and
+// records the identities it was given.
+TEST(HostileFiles, AnotherPatientsRadiographIsRefusedUnlessAllowed)
+{
+  const Case & c = TheCase();
+  auto         drr = itk::RayCastDRRImageFilter<CTType>::New();
+  drr->SetInput(c.ct);
+  drr->SetGeometry(c.geometry);
+  drr->Update();
+  auto                              registration = itk::RadiographRegistration::New();
+  itk::RadiographRegistration::View view;
+  view.radiograph = drr->GetOutput();
+  view.geometry = c.geometry;
+  view.slab = c.slab;
+  view.name = "x.dcm";
+  view.identity.patientID = "P-002";
+  view.identity.frameOfReferenceUID = "1.2.3.4";
+  registration->AddView(view);
+  itk::PatientIdentity ct;
+  ct.patientID = "P-001";
+  ct.frameOfReferenceUID = "1.2.3";
+  registration->SetCTIdentity(ct);
+  registration->SetCTName("ct.dcm");
+  const std::string m = Refusal([&] { registration->Update(); });
+  EXPECT_EQ(m,
+            "x.dcm: Patient ID (0010,0020) is 'P-002' but ct.dcm's is 'P-001': images of another patient; if they "
+            "are of one patient, allow it (--allow-other-patient)");
+  auto settings = registration->GetSettings();
+  settings.allowOtherPatient = true;
+  registration->SetSettings(settings);
+  ASSERT_EQ(Refusal([&] { registration->Update(); }), "");
+  EXPECT_TRUE(registration->GetResult().otherPatientAllowed);
+  EXPECT_EQ(registration->GetResult().ct.frameOfReferenceUID, "1.2.3");
+  EXPECT_EQ(registration->GetResult().views[0].identity.frameOfReferenceUID, "1.2.3.4");
+  const std::string json = registration->GetResultAsJSON();
+  EXPECT_NE(json.find("\"frame_of_reference_uid\": \"1.2.3.4\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"other_patient_allowed\": true"), std::string::npos) << json;
+  // The same patient passes without the setting.
+  view.identity.patientID = "P-001";
+  registration->RemoveAllViews();
+  registration->AddView(view);
+  settings.allowOtherPatient = false;
+  registration->SetSettings(settings);
+  EXPECT_EQ(Refusal([&] { registration->Update(); }), "");
+  EXPECT_FALSE(registration->GetResult().otherPatientAllowed);
+}
+
+// An isocenter outside the CT is refused where the CT is known: the slab's fit, the ray caster, the registration.
+TEST(HostileFiles, AnIsocenterOutsideTheCTIsRefused)
+{
+  const Case & c = TheCase();
+  auto         corners = itk::ProjectionGeometry::ImageCorners(c.ct);
+  // 340 mm beyond the CT's last voxel face along x, at the centre of the others.
+  itk::ProjectionGeometry::PointType iso = itk::CTVolumeReader::Center(c.ct);
+  iso[0] = corners[7][0] + 340.0;
+  const auto far = itk::ProjectionGeometry::FromConventional(
+    1000, 1500, 0, iso, c.geometry->GetDetectorSize(), c.geometry->GetDetectorSpacing());
+  const std::string m = Refusal([&] { far->VerifyIsocenterInside(c.ct, "ct.mha"); });
+  EXPECT_NE(m.find(") lies 340 mm outside ct.mha"), std::string::npos) << m;
+  EXPECT_EQ(Refusal([&] { c.geometry->VerifyIsocenterInside(c.ct); }), "");
+  auto slab = itk::LightSlabGeometry::New();
+  EXPECT_NE(Refusal([&] {
+              slab->Fit(*far, c.ct, { { 5, 5, 5, 5, 5, 5 } }, 4, 4, 8, 8);
+            }).find("mm outside the CT"),
+            std::string::npos);
+  auto drr = itk::RayCastDRRImageFilter<CTType>::New();
+  drr->SetInput(c.ct);
+  drr->SetGeometry(far);
+  EXPECT_NE(Refusal([&] { drr->Update(); }).find("mm outside the CT"), std::string::npos);
+  auto                              registration = itk::RadiographRegistration::New();
+  itk::RadiographRegistration::View view;
+  auto                              image = itk::Image<float, 2>::New();
+  far->SetDetectorGridOf(image.GetPointer());
+  image->SetBufferedRegion(image->GetLargestPossibleRegion());
+  image->Allocate(true);
+  view.radiograph = image;
+  view.geometry = far;
+  registration->AddView(view);
+  registration->SetCT(c.ct);
+  registration->SetCTName("ct.mha");
+  const std::string r = Refusal([&] { registration->Update(); });
+  EXPECT_NE(r.find("mm outside ct.mha"), std::string::npos) << r;
+}
+
+// The status of an answer from its curvature and similarities: a weak axis is named, translations and rotations
+// each against their own kind; an answer at the range's limit stays so, the weak reasons added.
+TEST(HostileFiles, WeakAxesAndSimilaritiesAreNamed)
+{
+  itk::RegistrationResult r;
+  r.views.resize(2);
+  r.views[0].similarity = 1.5;
+  r.views[1].similarity = 1.5;
+  r.views[1].name = "lateral.dcm";
+  r.curvature = { { 0.2, 0.001, 0.1, 0.06, 0.2, 0.08 } }; // the AP view alone: ty 0.005 of tx
+  r.AssessRange();
+  r.AssessConstraint({ 1.0, 1.0 });
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::Weak);
+  ASSERT_EQ(r.statusReasons.size(), 1u);
+  EXPECT_EQ(r.statusReasons[0].rfind("ty is weakly constrained", 0), 0u) << r.statusReasons[0];
+  // Rotations are compared among themselves: rx at 0.3 of ry is not weak, though 0.06 < 0.05 x 0.2 x 10.
+  r.curvature = { { 0.2, 0.15, 0.1, 0.06, 0.2, 0.08 } };
+  r.AssessRange();
+  r.AssessConstraint({ 1.0, 1.0 });
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::Ok);
+  EXPECT_TRUE(r.statusReasons.empty());
+  r.views[1].similarity = 0.4;
+  r.AssessRange();
+  r.AssessConstraint({ 1.0, 1.0 });
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::Weak);
+  ASSERT_EQ(r.statusReasons.size(), 1u);
+  EXPECT_EQ(r.statusReasons[0].rfind("lateral.dcm: the similarity at the answer, 0.4, is below", 0), 0u)
+    << r.statusReasons[0];
+  // NaN: a measure without a level; a NaN curvature is weak (a cost that says nothing).
+  r.AssessRange();
+  r.AssessConstraint({ std::nan(""), std::nan("") });
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::Ok);
+  r.pose[2] = 5.0; // at the +/-5 range's bound
+  r.curvature[1] = std::nan("");
+  r.AssessRange();
+  r.AssessConstraint({ 1.0, 1.0 });
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::AtRangeLimit);
+  ASSERT_EQ(r.statusReasons.size(), 3u); // tz at the limit, ty weak, view 2's similarity
+  EXPECT_EQ(r.statusReasons[0].rfind("tz = 5", 0), 0u) << r.statusReasons[0];
+}

@@ -81,17 +81,22 @@ AddGeometryCommand(CLI::App & app)
     if (dicom->count() > 0)
     {
       itk::ProjectionGeometry::PointType given;
+      const auto                         volume = ct->count() > 0 ? itk::CTVolumeReader::Read(options->ct) : nullptr;
       if (!options->isocenter.empty())
       {
         given = ParsePoint(options->isocenter, "--isocenter");
       }
-      else if (ct->count() > 0)
+      else if (volume)
       {
-        given = itk::CTVolumeReader::Center(itk::CTVolumeReader::Read(options->ct));
+        given = itk::CTVolumeReader::Center(volume);
       }
       const bool has = iso->count() > 0 || ct->count() > 0;
       const auto geometry = ForOption(
         "--from-dicom", [&]() { return itk::RTImageFile::ReadGeometry(options->dicom, has ? &given : nullptr); });
+      if (volume)
+      {
+        ForOption("--ct", [&]() { geometry->VerifyIsocenterInside(volume, options->ct); });
+      }
       geometry->WriteJSON(options->output);
       const auto & c = geometry->GetIsocenter();
       const auto & n = geometry->GetDetectorSize();

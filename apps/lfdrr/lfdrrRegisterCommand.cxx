@@ -218,6 +218,10 @@ AddRegisterCommand(CLI::App & app)
   cmd->add_option("--true-pose",
                   options->truePose,
                   "The known pose of a test radiograph: prints and stores the total error xi (percent of the range)");
+  cmd->add_flag("--allow-other-patient",
+                options->settings.allowOtherPatient,
+                "Register radiographs whose DICOM files name another patient (Patient ID, or name and birth date) than "
+                "the CT's; refused otherwise");
   cmd->add_option("--isocenter",
                   options->isocenter,
                   "Isocenter X,Y,Z (CT world coordinates, mm) of DICOM RT Images without an Isocenter Position");
@@ -324,6 +328,7 @@ AddRegisterCommand(CLI::App & app)
       view.radiograph = xray.image;
       view.geometry = xray.geometry;
       view.name = options->xrays[k];
+      view.identity = xray.identity;
       if (!options->masks.empty())
       {
         view.mask = itk::RadiographReader::ReadMask(options->masks[k]);
@@ -346,6 +351,7 @@ AddRegisterCommand(CLI::App & app)
     {
       registration->SetCT(itk::CTVolumeReader::Read(options->ct));
       registration->SetCTName(options->ct);
+      registration->SetCTIdentity(itk::RTImageFile::ReadIdentity(options->ct));
     }
     for (std::size_t k = 0; k < options->drrOuts.size(); ++k)
     {
@@ -439,12 +445,17 @@ AddRegisterCommand(CLI::App & app)
     // An answer at the search range's limit is written, said on stderr and in the exit status: not silently.
     for (const auto & reason : result.statusReasons)
     {
-      std::cerr << "lfdrr register: " << itk::RegistrationResult::ToName(result.status) << ": " << reason
-                << "; widen --range (and the slabs' range) and register again" << std::endl;
+      std::cerr << "lfdrr register: " << itk::RegistrationResult::ToName(result.status) << ": " << reason << std::endl;
     }
     if (result.status == itk::RegistrationResult::Status::AtRangeLimit)
     {
+      std::cerr << "lfdrr register: widen --range (and the slabs' range) and register again" << std::endl;
       ExitStatus() = 3;
+    }
+    else if (result.status == itk::RegistrationResult::Status::Weak)
+    {
+      std::cerr << "lfdrr register: check the answer before acting on it: re-image, or add a view" << std::endl;
+      ExitStatus() = 4;
     }
     if (known)
     {

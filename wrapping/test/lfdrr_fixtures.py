@@ -25,12 +25,13 @@ IMAGE_SIZE = (64, 64)
 _folder = None
 
 
-def lfdrr(*args):
-    """Runs the tool; fails the test with its output unless it succeeds."""
+def lfdrr(*args, statuses=(0,)):
+    """Runs the tool; fails the test with its output unless it exits with one of `statuses` (0: succeeded; 3, 4: a
+    registration's answer at its range's limit, or weak, RESULT.json written)."""
     if not LFDRR or not os.access(LFDRR, os.X_OK):
         raise RuntimeError("LFDRR_EXECUTABLE must name the built lfdrr tool (ctest sets it), not %r" % LFDRR)
     run = subprocess.run([LFDRR] + [str(a) for a in args], capture_output=True, text=True)
-    if run.returncode != 0:
+    if run.returncode not in statuses:
         raise RuntimeError("lfdrr %s failed (%d): %s%s" % (" ".join(map(str, args)), run.returncode, run.stdout,
                                                         run.stderr))
     return run.stdout

@@ -19,7 +19,7 @@ class RegisterTest(unittest.TestCase):
     def cli(self, name, *args):
         fx.lfdrr("register", "--xray", fx.path("drr_rc.mha"), "--geometry", fx.path("geometry.json"), "--threads",
                  fx.THREADS, "--true-pose", fx.pose_text(fx.POSE), "-o", fx.path(name + ".json"), "--drr-out",
-                 fx.path(name + "_drr.mha"), *args)
+                 fx.path(name + "_drr.mha"), *args, statuses=(0, 4))  # one view: its depth weak, exit 4
         return fx.read_json(name + ".json"), fx.read_mha(fx.path(name + "_drr.mha"))
 
     def assertSameResult(self, python, cli, cli_drr):

@@ -298,11 +298,16 @@ TEST_F(CommandLine, RegisterAtTheRangeLimitSaysSo)
   EXPECT_NE(json.find("\"status\": \"at-range-limit\""), std::string::npos) << json;
   EXPECT_NE(r.err.find("lfdrr register: at-range-limit: tz = "), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("widen --range"), std::string::npos) << r.err;
-  // Within the range the answer is ok, exit 0.
+  // Within the range the answer is not at the limit, but one view sees the depth (ty) through magnification
+  // only: weak, exit 4, said on stderr and in the file, which is written.
   ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json --pose 0,0,2,0,0,0 -o near.mha").status, 0);
   r = Run("register --xray near.mha --geometry g.json --ct ct.mha --metric cc -o near.json");
-  EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(ReadText(dir + "/near.json").find("\"status\": \"ok\""), std::string::npos);
+  EXPECT_EQ(r.status, 4) << r.err;
+  const auto near = ReadText(dir + "/near.json");
+  EXPECT_NE(near.find("\"status\": \"weak\""), std::string::npos) << near;
+  EXPECT_NE(near.find("ty is weakly constrained"), std::string::npos) << near;
+  EXPECT_EQ(near.find("tx is weakly"), std::string::npos) << near;
+  EXPECT_NE(r.err.find("lfdrr register: weak: ty is weakly constrained"), std::string::npos) << r.err;
 }
 
 TEST_F(CommandLine, RegisterARadiograph)
@@ -312,7 +317,7 @@ TEST_F(CommandLine, RegisterARadiograph)
   ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json --pose 2,-1,1.5,1,-2,2 -o pr.mha").status, 0);
   auto r = Run("register --xray pr.mha --geometry g.json --slab s.nrrd --true-pose 2,-1,1.5,1,-2,2 -o result.json "
                "--drr-out final.png --overlay overlay.png");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.status, 4) << r.err; // one view: its depth is weak, and the answer written all the same
   EXPECT_NE(r.out.find("iteration 1: cost"), std::string::npos) << "a progress line per Powell iteration";
   const auto json = ReadText(dir + "/result.json");
   for (const char * key : { "\"pose\"",
@@ -332,12 +337,12 @@ TEST_F(CommandLine, RegisterARadiograph)
   EXPECT_TRUE(Exists(dir + "/final.png"));
   EXPECT_TRUE(Exists(dir + "/overlay.png"));
   r = Run("register --xray pr.mha --geometry g.json --ct ct.mha --metric cc -o rc.json");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.status, 4) << r.err;
   EXPECT_NE(ReadText(dir + "/rc.json").find("ray cast"), std::string::npos);
   // With the slab and the CT: the light field, corrected by the ray caster.
   r = Run("register --xray pr.mha --geometry g.json --slab s.nrrd --ct ct.mha --true-pose 2,-1,1.5,1,-2,2 "
           "-o corrected.json");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.status, 4) << r.err;
   const auto corrected = ReadText(dir + "/corrected.json");
   EXPECT_NE(corrected.find("\"mtre_mm\""), std::string::npos) << "with the CT: the mTRE over its target points";
   EXPECT_NE(corrected.find("\"method\": \"light field + RC correction\""), std::string::npos) << corrected;
@@ -586,15 +591,17 @@ TEST_F(CommandLine, RegisterTwoViews)
   auto r = Run("register --xray x0.mha --geometry g0.json --slab s0.nrrd --xray x90.mha --geometry g90.json --slab "
                "s90.nrrd --true-pose " +
                pose + " -o two.json --drr-out d0.mha --drr-out d90.mha");
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_EQ(r.status, 0) << r.err; // two views hold every axis: ok
+  EXPECT_NE(ReadText(dir + "/two.json").find("\"status\": \"ok\""), std::string::npos);
   EXPECT_NE(r.out.find("view 2 (x90.mha): mi "), std::string::npos) << r.out;
   const auto json = ReadText(dir + "/two.json");
   EXPECT_NE(json.find("\"views\": ["), std::string::npos) << json;
   EXPECT_NE(json.find("\"radiograph\": \"x90.mha\""), std::string::npos) << json;
   EXPECT_NE(json.find("\"similarity\": "), std::string::npos) << json;
   EXPECT_TRUE(Exists(dir + "/d0.mha") && Exists(dir + "/d90.mha"));
+  // The AP view alone cannot see the depth: weak (exit 4), the answer written.
   ASSERT_EQ(Run("register --xray x0.mha --geometry g0.json --slab s0.nrrd --true-pose " + pose + " -o one.json").status,
-            0);
+            4);
   // Measured on this coarse phantom and slab: two views 1.6 %, the AP view alone 12 % (its depth error).
   EXPECT_LT(xi("two.json"), 2.5);
   EXPECT_LT(xi("two.json"), 0.5 * xi("one.json"));
