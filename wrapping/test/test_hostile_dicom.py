@@ -3,6 +3,7 @@ assertions used to end it): cut files, Pixel Data of the wrong length, a colour 
 NaN or inf, a size claimed far beyond the data, a series folder with one slice cut. MONOCHROME1 reads as the
 same values as MONOCHROME2 (the Modality LUT's values: the photometric interpretation is how a display shows
 them)."""
+import json
 import os
 import subprocess
 import sys
@@ -163,6 +164,49 @@ class HostileDICOMTest(unittest.TestCase):
         message = str(caught.exception)
         self.assertIn(paths[2] + ": Pixel Data (7fe0,0010) is 96 bytes long but the file holds only 48", message)
         self.assertNotIn("\n", message)
+
+    def test_radiographs_of_another_patient_are_refused_unless_allowed(self):
+        # A small CT series of patient P-001; its DRR as an RT Image carries the patient; the same RT Image with
+        # another Patient ID is refused by lfdrr register (one line naming the file and the tag, nothing written),
+        # registered with --allow-other-patient, and RESULT.json records both files' frames.
+        series = self.name("ct_series")
+        os.makedirs(series, exist_ok=True)
+        for z in range(24):
+            ct_slice(os.path.join(series, "s%02d.dcm" % z), z, rows=24, columns=24, PatientID="P-001",
+                     PatientName="DOE^JOHN", FrameOfReferenceUID="1.2.826.0.1.3680043.2.1125.7")
+        geometry = self.name("g_series.json")
+        fx.lfdrr("geometry", "--sad", 1000, "--sid", 1500, "--gantry", 0, "--detector", "24x24", "--spacing", 1,
+                 "--ct", series, "-o", geometry)
+        mine = self.name("mine.dcm")
+        fx.lfdrr("drr", "--ct", series, "--geometry", geometry, "--pose", "1,0,0,0,0,0", "-o", mine)
+        self.assertEqual(pydicom.dcmread(mine).PatientID, "P-001")
+        other = self.name("other.dcm")
+        ds = pydicom.dcmread(mine)
+        ds.PatientID = "P-002"
+        ds.save_as(other)
+        result = self.name("other.json")
+        run = subprocess.run([fx.LFDRR, "register", "--xray", other, "--ct", series, "--metric", "cc", "-o", result],
+                             capture_output=True, text=True)
+        self.assertEqual(run.returncode, 1, run.stderr)
+        self.assertEqual(run.stderr.count("\n"), 1, run.stderr)
+        self.assertIn(other + ": Patient ID (0010,0020) is 'P-002' but " + series + "'s is 'P-001'", run.stderr)
+        self.assertIn("--allow-other-patient", run.stderr)
+        self.assertFalse(os.path.exists(result))
+        # Allowed: registered, and said so in the result with both frames.
+        fx.lfdrr("register", "--xray", other, "--ct", series, "--metric", "cc", "--allow-other-patient", "-o", result,
+                 statuses=(0, 3, 4))
+        with open(result) as f:
+            answer = json.load(f)
+        self.assertTrue(answer["other_patient_allowed"])
+        self.assertEqual(answer["ct_dicom"]["patient_id"], "P-001")
+        self.assertEqual(answer["ct_dicom"]["frame_of_reference_uid"], "1.2.826.0.1.3680043.2.1125.7")
+        self.assertEqual(answer["views"][0]["dicom"]["patient_id"], "P-002")
+        self.assertEqual(answer["views"][0]["dicom"]["sop_instance_uid"], ds.SOPInstanceUID)
+        # The patient's own RT Image needs no option.
+        fx.lfdrr("register", "--xray", mine, "--ct", series, "--metric", "cc", "-o", self.name("mine.json"),
+                 statuses=(0, 3, 4))
+        with open(self.name("mine.json")) as f:
+            self.assertFalse(json.load(f)["other_patient_allowed"])
 
 
 if __name__ == "__main__":
