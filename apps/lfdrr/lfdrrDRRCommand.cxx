@@ -255,6 +255,11 @@ AddDRRCommand(CLI::App & app)
       return;
     }
     const auto ct = itk::CTVolumeReader::Read(options->ct);
+    for (std::size_t k = 0; k < views; ++k)
+    {
+      ForOption("--geometry " + options->geometries[k],
+                [&]() { geometries[k]->VerifyIsocenterInside(ct, options->ct); }); // named here; the filter checks too
+    }
 
     // One filter for every view: the CT's weights are computed once.
     auto filter = itk::RayCastDRRImageFilter<CTImageType, DRRImageType>::New();

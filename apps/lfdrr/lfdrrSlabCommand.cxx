@@ -84,7 +84,9 @@ AddSlabCommand(CLI::App & app)
       itk::LightFieldDRRNumberOfThreads(threads->count() ? CheckThreads(options->threads, "--threads") : 0);
     const auto geometry = itk::RadiographReader::ReadGeometry(options->geometry);
     const auto ct = itk::CTVolumeReader::Read(options->ct);
-    auto       slabGeometry = itk::LightSlabGeometry::New();
+    ForOption("--geometry " + options->geometry,
+              [&]() { geometry->VerifyIsocenterInside(ct, options->ct); }); // named here; Fit checks too
+    auto slabGeometry = itk::LightSlabGeometry::New();
     slabGeometry->Fit(*geometry, ct, range, focal[0], focal[1], image[0], image[1], options->virtualPlane);
     slabGeometry->SetConvertHUToAttenuation(!options->raw);
     slabGeometry->SetWaterAttenuation(options->muWater);

@@ -73,12 +73,19 @@ const std::vector<std::pair<std::string, std::string>> kBadVolumes = {
 
 // The bad geometry files.
 const std::vector<std::pair<std::string, std::string>> kBadGeometries = {
-  { "missing.json", "cannot open" },          { "unreadable.json", "cannot open" },
-  { "empty.json", "invalid JSON" },           { "syntax.json", "invalid JSON" },
-  { "nokey.json", "'isocenter' is missing" }, { "wrongtype.json", "'source' must be an array of 3 numbers" },
-  { "overflow.json", "out of range" },        { "huge.json", "beyond 1e6 mm" },
-  { "inside.json", "inside the CT" },         { "through.json", "passes through the source" },
-  { "zerosize.json", "from 1 to" },           { "bigdetector.json", "from 1 to" },
+  { "missing.json", "cannot open" },
+  { "unreadable.json", "cannot open" },
+  { "empty.json", "invalid JSON" },
+  { "syntax.json", "invalid JSON" },
+  { "nokey.json", "'isocenter' is missing" },
+  { "wrongtype.json", "'source' must be an array of 3 numbers" },
+  { "overflow.json", "out of range" },
+  { "huge.json", "beyond 1e6 mm" },
+  { "inside.json", "inside the CT" },
+  { "outside.json", "mm outside" },
+  { "through.json", "passes through the source" },
+  { "zerosize.json", "from 1 to" },
+  { "bigdetector.json", "from 1 to" },
   { "skewuv.json", "orthonormal" },
 };
 
@@ -116,7 +123,8 @@ Matrix()
     for (const auto & [file, problem] : kBadGeometries)
     {
       // The source inside the CT is found where the CT meets the geometry, and is reported with the source.
-      const std::string subject = file == "inside.json" ? "source" : file;
+      // So is an isocenter outside the CT (200 mm beyond it along the beam).
+      const std::string subject = file == "inside.json" ? "source" : file == "outside.json" ? "isocenter" : file;
       rows.push_back({ command + "_geometry_" + stem(file), line + file, subject, problem });
     }
   }
@@ -507,6 +515,11 @@ protected:
         [&] { std::ofstream(dir + "/huge.json") << Replaced(kGeometry, "[0,-1000,0]", "[1e308,-1e308,1e308]"); } },
       { "inside.json",
         [&] { std::ofstream(dir + "/inside.json") << Replaced(kGeometry, "[0,-1000,0]", "[0,-100,0]"); } },
+      { "outside.json",
+        [&] {
+          std::ofstream(dir + "/outside.json")
+            << Replaced(kGeometry, "\"isocenter\":[0,0,0]", "\"isocenter\":[0,400,0]");
+        } },
       { "through.json",
         [&] { std::ofstream(dir + "/through.json") << Replaced(kGeometry, "[-124,500,92]", "[-124,-1000,92]"); } },
       { "zerosize.json", [&] { std::ofstream(dir + "/zerosize.json") << Replaced(kGeometry, "[32,24]", "[0,24]"); } },
