@@ -20,6 +20,7 @@
 // problem, and leave the folder as it was.
 #include "lfdrrCommandLineTest.h"
 
+#include <filesystem>
 #include <cstdint>
 #include <cstring>
 #include <iterator>
@@ -119,21 +120,24 @@ TEST_F(HostileDICOM, ASeriesFolderWithOneSliceCutIsRefused)
   {
     GTEST_SKIP() << "no test CT series at " << source;
   }
-  ASSERT_EQ(std::system(("mkdir '" + dir + "/series' && cp '" + source + "/00-slice070.dcm' '" + source +
-                         "/00-slice071.dcm' '" + source + "/00-slice072.dcm' '" + dir + "/series/'")
-                          .c_str()),
-            0);
-  const auto r = Run("drr --ct series --geometry g.json -o whole.mha");
+  std::filesystem::create_directory(dir + "/series");
+  for (const char * name : { "00-slice070.dcm", "00-slice071.dcm", "00-slice072.dcm" })
+  {
+    std::filesystem::copy_file(source + "/" + name, dir + "/series/" + name);
+  }
+  // A geometry whose isocenter lies inside these three slices (the folder's centre).
+  ASSERT_EQ(Run("geometry --sad 1000 --sid 1500 --detector 32x24 --spacing 8 --ct series -o gs.json").status, 0);
+  const auto r = Run("drr --ct series --geometry gs.json -o whole.mha");
   ASSERT_EQ(r.status, 0) << r.err;
   std::remove((dir + "/whole.mha").c_str());
   const std::string slice = dir + "/series/00-slice071.dcm";
   ASSERT_EQ(::truncate(slice.c_str(), 300000), 0); // about half of its 512 x 512 x 2 bytes of pixels
-  ExpectRefused("drr --ct series --geometry g.json -o out.mha",
+  ExpectRefused("drr --ct series --geometry gs.json -o out.mha",
                 "series/00-slice071.dcm",
                 "Pixel Data (7fe0,0010) is 524288 bytes long but the file holds only");
-  ExpectRefused("drr --ct series/00-slice071.dcm --geometry g.json -o out.mha",
+  ExpectRefused("drr --ct series/00-slice071.dcm --geometry gs.json -o out.mha",
                 "series/00-slice071.dcm",
                 "Pixel Data (7fe0,0010) is 524288 bytes long but the file holds only");
   ASSERT_EQ(::truncate(slice.c_str(), 200), 0);
-  ExpectRefused("drr --ct series --geometry g.json -o out.mha", "series/00-slice071.dcm", "(cut?)");
+  ExpectRefused("drr --ct series --geometry gs.json -o out.mha", "series/00-slice071.dcm", "(cut?)");
 }
