@@ -19,6 +19,7 @@
 #define itkExactRayCastInterpolateImageFunction_h
 
 #include "itkAttenuationVolume.h"
+#include "itkCTRegion.h"
 #include "itkDRRImageSource.h"
 #include "itkDRRInterpolateImageFunction.h"
 #include "itkLightFieldDRRMemory.h"
@@ -121,6 +122,18 @@ public:
   SetWaterAttenuation(double mu);
   itkGetConstMacro(WaterAttenuation, double);
 
+  /** The part of the CT the rays integrate (CTRegion): voxels whose stored value lies outside the HU window, and
+   * with a box in BoxMode Inside voxels whose centre lies outside the box, weigh 0. Baked into the weights once
+   * (no per-sample test in the walk); default: the whole CT. Throws (CTRegion::Verify) for a bad window or box,
+   * and, once an input image is set, for a box that holds none of its voxels. */
+  void
+  SetCTRegion(const CTRegion & region);
+  const CTRegion &
+  GetCTRegion() const
+  {
+    return m_CTRegion;
+  }
+
   /** Sets the volume and precomputes the voxel weights. */
   void
   SetInputImage(const InputImageType * image) override;
@@ -202,11 +215,12 @@ private:
   void
   ToGrid(const InputPointType & source, const InputPointType & target, double g0[3], double dg[3]) const;
 
-  double m_Threshold{ 0.0 };
-  bool   m_SumStoredValues{ false };
-  bool   m_ConvertHUToAttenuation{ false };
-  double m_WaterAttenuation{ 0.02 };
-  bool   m_Vectorised{ true };
+  double   m_Threshold{ 0.0 };
+  bool     m_SumStoredValues{ false };
+  bool     m_ConvertHUToAttenuation{ false };
+  double   m_WaterAttenuation{ 0.02 };
+  bool     m_Vectorised{ true };
+  CTRegion m_CTRegion;
 
 
   // The weights of the box of non-zero voxels, and the affine map from world points to grid coordinates in
@@ -246,6 +260,7 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::CreateDRRProjector
   projector->SetWaterAttenuation(m_WaterAttenuation);
   projector->SetThreshold(m_Threshold);
   projector->SetSumStoredValues(m_SumStoredValues);
+  projector->SetCTRegion(m_CTRegion);
   return projector.GetPointer();
 }
 } // namespace itk

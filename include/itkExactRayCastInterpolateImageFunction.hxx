@@ -84,6 +84,19 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetWaterAttenuatio
 
 template <typename TInputImage, typename TCoordRep>
 void
+ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetCTRegion(const CTRegion & region)
+{
+  region.Verify(this->GetInputImage());
+  if (region != m_CTRegion)
+  {
+    m_CTRegion = region;
+    this->Initialize();
+    this->Modified();
+  }
+}
+
+template <typename TInputImage, typename TCoordRep>
+void
 ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetVectorised(bool on)
 {
   if (on != m_Vectorised)
@@ -101,6 +114,10 @@ template <typename TInputImage, typename TCoordRep>
 void
 ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::SetInputImage(const InputImageType * image)
 {
+  if (image)
+  {
+    m_CTRegion.Verify(image);
+  }
   Superclass::SetInputImage(image);
   this->Initialize();
 }
@@ -138,12 +155,20 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
     m_GridOffset[r] = offset;
   }
 
-  // The weights, then the box of the non-zero ones (rays are clipped to it), which alone is stored.
-  const double threshold = m_Threshold;
-  const double muWater = m_WaterAttenuation;
-  const bool   convert = m_ConvertHUToAttenuation;
-  const bool   sumAsStored = m_SumStoredValues || threshold == -std::numeric_limits<double>::infinity();
-  auto         weightOf = [=](double v) {
+  // The weights, then the box of the non-zero ones (rays are clipped to it), which alone is stored. The region's
+  // window and box are applied here, once: a voxel outside them weighs 0, and the walk tests nothing per sample.
+  const double   threshold = m_Threshold;
+  const double   muWater = m_WaterAttenuation;
+  const bool     convert = m_ConvertHUToAttenuation;
+  const bool     sumAsStored = m_SumStoredValues || threshold == -std::numeric_limits<double>::infinity();
+  const CTRegion ctRegion = m_CTRegion;
+  const bool     window = ctRegion.HasWindow();
+  const bool     boxed = ctRegion.HasBox && ctRegion.BoxMode == CTRegion::BoxModeEnum::Inside;
+  auto           valueOf = [=](double v) {
+    if (window && !ctRegion.InWindow(v))
+    {
+      return 0.0f;
+    }
     if (convert)
     {
       v = std::max(0.0, muWater * (1.0 + v / 1000.0));
@@ -153,6 +178,35 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
       return static_cast<float>(v);
     }
     return v > threshold ? static_cast<float>(v - threshold) : 0.0f;
+  };
+  // The world centre of voxel (x, y, z) of the buffered region: base + x cx + y cy + z cz.
+  double base[3], column[3][3];
+  {
+    const auto & direction = image->GetDirection();
+    for (unsigned int r = 0; r < 3; ++r)
+    {
+      base[r] = origin[r];
+      for (unsigned int c = 0; c < 3; ++c)
+      {
+        column[c][r] = direction[r][c] * spacing[c];
+        base[r] += column[c][r] * static_cast<double>(start[c]);
+      }
+    }
+  }
+  auto weightOf = [&](double v, int x, int y, int z) {
+    if (boxed)
+    {
+      double p[3];
+      for (unsigned int r = 0; r < 3; ++r)
+      {
+        p[r] = base[r] + column[0][r] * x + column[1][r] * y + column[2][r] * z;
+      }
+      if (!ctRegion.Attenuates(p))
+      {
+        return 0.0f;
+      }
+    }
+    return valueOf(v);
   };
   for (unsigned int d = 0; d < 3; ++d)
   {
@@ -167,7 +221,7 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
       {
         for (int x = 0; x < m_GridSize[0]; ++x, ++it)
         {
-          if (weightOf(static_cast<double>(it.Get())) != 0.0f)
+          if (weightOf(static_cast<double>(it.Get()), x, y, z) != 0.0f)
           {
             const int index[3] = { x, y, z };
             for (unsigned int d = 0; d < 3; ++d)
@@ -204,7 +258,8 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
         float * w = m_Volume->GetRow(y, z);
         for (int x = 0; x < boxSize[0]; ++x, ++it)
         {
-          w[x] = weightOf(static_cast<double>(it.Get()));
+          w[x] =
+            weightOf(static_cast<double>(it.Get()), m_OccupiedLow[0] + x, m_OccupiedLow[1] + y, m_OccupiedLow[2] + z);
         }
       }
     }
@@ -327,6 +382,7 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::PrintSelf(std::ost
   os << indent << "SumStoredValues: " << (m_SumStoredValues ? "On" : "Off") << std::endl;
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
+  os << indent << "CTRegion: " << m_CTRegion.Describe() << std::endl;
   os << indent << "Vectorised: " << (m_Vectorised ? "On" : "Off")
      << (AttenuationVolume::ProcessorHasPacketWalk() ? "" : " (no AVX-512 here: scalar walk)") << std::endl;
   os << indent << "GridSize: [" << m_GridSize[0] << ", " << m_GridSize[1] << ", " << m_GridSize[2] << "]" << std::endl;

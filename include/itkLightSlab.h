@@ -142,18 +142,22 @@ public:
   void
   VerifyGeometry(const ProjectionGeometry & geometry, const std::string & slabName) const;
 
-  /** Throws unless the slab was computed from this CT (slabs that record no CT fingerprint pass). The CT last
-   * found to match is remembered (its address and modification time), so that the many registrations of one
-   * slab and one CT hash the voxels once. Thread-safe. */
+  /** Throws unless the slab was computed from this CT (slabs that record no CT fingerprint pass) and with this
+   * CTRegion (LightSlabGeometry::VerifyCTRegion: its HU window and box; `regionUser` names where `region` comes from).
+   * The CT last found to match is remembered (its address and modification time), so that the many registrations
+   * of one slab and one CT hash the voxels once. Thread-safe. */
   template <typename TImage>
   void
-  VerifyCT(const TImage * ct, const std::string & slabName, const std::string & ctName) const
+  VerifyCT(const TImage * ct, const std::string & slabName, const std::string & ctName,
+           const CTRegion & region = CTRegion(), const std::string & regionUser = "the CT's settings") const
   {
+    m_Geometry->VerifyCTRegion(region, slabName, regionUser);
     if (this->IsVerifiedCT(ct, ct->GetMTime()))
     {
       return;
     }
-    this->VerifyCTFingerprint(GeometryType::ComputeCTFingerprint(ct), slabName, ctName);
+    const std::string suffix = region.IsSet() ? " " + region.ToString() : std::string();
+    this->VerifyCTFingerprint(GeometryType::ComputeCTFingerprint(ct) + suffix, slabName, ctName);
     this->SetVerifiedCT(ct, ct->GetMTime());
   }
   void

@@ -19,6 +19,7 @@
 #define itkLightSlabGeometry_h
 
 #include "LightFieldDRRExport.h"
+#include "itkCTRegion.h"
 #include "itkImageBase.h"
 #include "itkProjectionGeometry.h"
 
@@ -193,6 +194,25 @@ public:
   itkSetStringMacro(CTFingerprint);
   itkGetStringMacro(CTFingerprint);
 
+  /** The part of the CT the samples integrate (CTRegion: HU window and box), recorded in the slab's header
+   * ("ct_region") and at the end of its CT fingerprint. Default: the whole CT. */
+  void
+  SetCTRegion(const CTRegion & region)
+  {
+    m_CTRegion = region;
+    this->Modified();
+  }
+  const CTRegion &
+  GetCTRegion() const
+  {
+    return m_CTRegion;
+  }
+  /** Throws one line unless the slab was computed with this region: a bone-only slab does not serve a registration
+   * of the whole CT, nor a slab of one box another box. `user` says where `region` comes from (e.g. "the
+   * registration's --hu-min/--hu-max/--ct-box"). */
+  void
+  VerifyCTRegion(const CTRegion & region, const std::string & slabName, const std::string & user) const;
+
   /** Throws if a value is non-finite, a size below 2, a spacing not positive or the axes not orthonormal. */
   void
   Validate() const;
@@ -227,6 +247,7 @@ private:
   bool                m_ConvertHUToAttenuation{ true };
   double              m_WaterAttenuation{ 0.02 };
   std::string         m_CTFingerprint;
+  CTRegion            m_CTRegion;
 };
 
 template <typename TImage>

@@ -82,6 +82,25 @@ public:
   itkSetConstObjectMacro(SlabGeometry, GeometryType);
   itkGetConstObjectMacro(SlabGeometry, GeometryType);
 
+  /** The part of the CT the rays integrate (CTRegion: HU window, box; ExactRayCastInterpolateImageFunction::
+   * SetCTRegion), recorded in the slab's geometry and CT fingerprint. Default: the whole CT. Throws for a bad
+   * window or box (CTRegion::Verify); a box outside the CT is refused at Update(), before anything is allocated. */
+  void
+  SetCTRegion(const CTRegion & region)
+  {
+    region.Verify();
+    if (region != m_CTRegion)
+    {
+      m_CTRegion = region;
+      this->Modified();
+    }
+  }
+  const CTRegion &
+  GetCTRegion() const
+  {
+    return m_CTRegion;
+  }
+
   /** Threads; 0 means all processors. */
   itkSetMacro(NumberOfThreads, int);
   itkGetConstMacro(NumberOfThreads, int);
@@ -118,6 +137,7 @@ private:
   typename GeometryType::ConstPointer m_SlabGeometry;
   int                                 m_NumberOfThreads{ 0 };
   unsigned long long                  m_MemoryLimit{ 0 };
+  CTRegion                            m_CTRegion;
 };
 } // namespace itk
 

@@ -122,6 +122,7 @@ template <typename TInputImage>
 void
 LightSlabImageFilter<TInputImage>::GenerateData()
 {
+  m_CTRegion.Verify(this->GetInput()); // a box outside the CT, before anything is allocated
   // Refuse before allocating: the samples plus the caster's float copy of the CT.
   const unsigned long long need =
     m_SlabGeometry->GetNumberOfBytes() + this->GetInput()->GetBufferedRegion().GetNumberOfPixels() * sizeof(float);
@@ -141,6 +142,7 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   auto caster = InterpolatorType::New();
   caster->SetConvertHUToAttenuation(m_SlabGeometry->GetConvertHUToAttenuation());
   caster->SetWaterAttenuation(m_SlabGeometry->GetWaterAttenuation());
+  caster->SetCTRegion(m_CTRegion);
   caster->SetInputImage(this->GetInput());
 
   const auto &           n = m_SlabGeometry->GetSize();
@@ -202,7 +204,9 @@ LightSlabImageFilter<TInputImage>::GenerateData()
   }
   auto recorded = GeometryType::New();
   recorded->FromJSONString(m_SlabGeometry->ToJSONString(), "the slab geometry");
-  recorded->SetCTFingerprint(CTFingerprint(this->GetInput()));
+  recorded->SetCTRegion(m_CTRegion);
+  recorded->SetCTFingerprint(CTFingerprint(this->GetInput()) +
+                             (m_CTRegion.IsSet() ? " " + m_CTRegion.ToString() : std::string()));
   this->GetOutput()->SetGeometryAndData(recorded, data);
   this->UpdateProgress(1.0f);
 }
@@ -222,6 +226,7 @@ LightSlabImageFilter<TInputImage>::PrintSelf(std::ostream & os, Indent indent) c
   itkPrintSelfObjectMacro(SlabGeometry);
   os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
   os << indent << "MemoryLimit: " << m_MemoryLimit << std::endl;
+  os << indent << "CTRegion: " << m_CTRegion.Describe() << std::endl;
 }
 } // namespace itk
 

@@ -19,6 +19,7 @@
 #define itkRadiographPreparation_h
 
 #include "LightFieldDRRExport.h"
+#include "itkCTRegion.h"
 #include "itkImage.h"
 #include "itkImageMaskSpatialObject.h"
 #include "itkProjectionGeometry.h"
@@ -110,6 +111,45 @@ public:
   itkGetConstMacro(Collimator, bool);
   itkBooleanMacro(Collimator);
 
+  /** A region drawn on the radiograph, in pixel coordinates (pixel (i, j) is centred at (i, j)): two points are the
+   * rectangle x0,y0 to x1,y1 (pixels whose centres lie inside, edges included), three or more a polygon (pixels
+   * whose centres lie inside, by the even-odd rule). Empty: every pixel. */
+  using ROIType = std::vector<std::array<double, 2>>;
+  /** "x0,y0,x1,y1" (a rectangle) or "x,y;x,y;x,y[;...]" (a polygon); throws "<what> '<text>': ..." otherwise. */
+  static ROIType
+  ParseROI(const std::string & text, const std::string & what = "--roi");
+  /** Throws "<what>: ..." unless every point of the ROI lies on the detector (-1/2 to n - 1/2 per axis). */
+  static void
+  VerifyROI(const ROIType & roi, const ProjectionGeometry & geometry, const std::string & what = "--roi");
+  /** The ROI's pixels on the detector (1 inside; row-major); every pixel for an empty ROI. */
+  static std::vector<unsigned char>
+  ROIPixels(const ROIType & roi, const ProjectionGeometry & geometry);
+
+  /** The view's region drawn on the radiograph (empty: every pixel); refused at Update() if off the detector. */
+  void
+  SetROI(const ROIType & roi)
+  {
+    m_ROI = roi;
+    this->Modified();
+  }
+  const ROIType &
+  GetROI() const
+  {
+    return m_ROI;
+  }
+  /** The CT region registered: with a box, only its shadow on this view (CTRegion::ShadowOnDetector) is compared. */
+  void
+  SetCTRegion(const CTRegion & region)
+  {
+    m_CTRegion = region;
+    this->Modified();
+  }
+  const CTRegion &
+  GetCTRegion() const
+  {
+    return m_CTRegion;
+  }
+
   /** The fewest pixels a view may register with, after its mask and collimated borders: below, six degrees of
    * freedom rest on a handful of numbers and any pose fits them (a 1-pixel mask returned a pose). */
   static constexpr SizeValueType MinimumUsedPixels = 64;
@@ -158,6 +198,8 @@ private:
   RadiographEnum                   m_RadiographType{ RadiographEnum::LineIntegral };
   double                           m_I0{ 0.0 };
   bool                             m_Collimator{ true };
+  ROIType                          m_ROI;
+  CTRegion                         m_CTRegion;
   PreparedView                     m_Output;
 };
 } // namespace itk

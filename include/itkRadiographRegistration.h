@@ -136,6 +136,7 @@ public:
     std::string                      name;
     std::string                      slabName;
     std::string                      maskName;
+    RadiographPreparation::ROIType   roi;      //!< a region drawn on the radiograph (--roi; empty: every pixel)
     PatientIdentity                  identity; //!< what its file says of patient, study and frame (DICOM)
   };
 
@@ -260,7 +261,8 @@ public:
   }
   /** The light-field interpolator with a slab, the exact ray caster (with this HU conversion) without. */
   static InterpolatorFactory
-  MakeDefaultInterpolatorFactory(bool convertHUToAttenuation, double waterAttenuation);
+  MakeDefaultInterpolatorFactory(bool convertHUToAttenuation, double waterAttenuation,
+                                 const CTRegion & region = CTRegion());
 
   /** The method the inputs make: a slab alone the light field, the CT alone the ray cast, both the light field
    * corrected by ray casts (unless Settings::numberOfCorrections is 0). */

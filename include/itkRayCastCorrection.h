@@ -19,6 +19,7 @@
 #define itkRayCastCorrection_h
 
 #include "LightFieldDRRExport.h"
+#include "itkCTRegion.h"
 #include "itkEuler3DTransform.h"
 #include "itkImageRegistrationMethod.h"
 #include "itkMultiViewDRRImageToImageMetric.h"
@@ -71,6 +72,12 @@ public:
   /** One geometry per view of the metric, in its order. */
   void
   SetGeometries(const std::vector<ProjectionGeometry::ConstPointer> & geometries);
+  /** The part of the CT the ray casts integrate (RegistrationSettings::ctRegion). */
+  void
+  SetCTRegion(const CTRegion & region)
+  {
+    m_CTRegion = region;
+  }
   itkSetMacro(ConvertHUToAttenuation, bool);
   itkGetConstMacro(ConvertHUToAttenuation, bool);
   itkSetMacro(WaterAttenuation, double);
@@ -106,6 +113,7 @@ private:
   CTImageType::ConstPointer                     m_CT;
   std::vector<ProjectionGeometry::ConstPointer> m_Geometries;
   bool                                          m_ConvertHUToAttenuation{ true };
+  CTRegion                                      m_CTRegion;
   double                                        m_WaterAttenuation{ 0.02 };
   int                                           m_NumberOfThreads{ 0 };
   unsigned int                                  m_MaximumNumberOfRounds{ 4 };

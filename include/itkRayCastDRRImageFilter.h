@@ -18,6 +18,7 @@
 #ifndef itkRayCastDRRImageFilter_h
 #define itkRayCastDRRImageFilter_h
 
+#include "itkCTRegion.h"
 #include "itkDRRImageSource.h"
 #include "itkProjectionGeometry.h"
 
@@ -89,6 +90,20 @@ public:
   itkGetConstMacro(SumStoredValues, bool);
   itkBooleanMacro(SumStoredValues);
 
+  /** The part of the CT the rays integrate: HU window and box (ExactRayCastInterpolateImageFunction::SetCTRegion).
+   * Throws (CTRegion::Verify) for a bad window or box; a box outside the CT is refused at Update(). */
+  void
+  SetCTRegion(const CTRegion & region)
+  {
+    region.Verify();
+    if (region != m_CTRegion)
+    {
+      m_CTRegion = region;
+      this->Modified();
+    }
+  }
+  itkGetConstReferenceMacro(CTRegion, CTRegion);
+
   /** The ray caster, once the filter has run. */
   itkGetConstObjectMacro(Interpolator, InterpolatorType);
 
@@ -110,6 +125,7 @@ private:
   double                         m_WaterAttenuation{ 0.02 };
   double                         m_Threshold{ 0.0 };
   bool                           m_SumStoredValues{ false };
+  CTRegion                       m_CTRegion;
   ModifiedTimeType               m_InterpolatorTime{ 0 };
 };
 } // namespace itk

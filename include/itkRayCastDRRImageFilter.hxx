@@ -66,7 +66,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
     !m_Interpolator || m_Interpolator->GetInputImage() != input || input->GetMTime() > m_InterpolatorTime ||
     m_Interpolator->GetConvertHUToAttenuation() != m_ConvertHUToAttenuation ||
     m_Interpolator->GetWaterAttenuation() != m_WaterAttenuation || m_Interpolator->GetThreshold() != m_Threshold ||
-    m_Interpolator->GetSumStoredValues() != m_SumStoredValues;
+    m_Interpolator->GetSumStoredValues() != m_SumStoredValues || m_Interpolator->GetCTRegion() != m_CTRegion;
   if (stale)
   {
     m_Interpolator = InterpolatorType::New();
@@ -74,6 +74,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
     m_Interpolator->SetWaterAttenuation(m_WaterAttenuation);
     m_Interpolator->SetThreshold(m_Threshold);
     m_Interpolator->SetSumStoredValues(m_SumStoredValues);
+    m_Interpolator->SetCTRegion(m_CTRegion);
     m_Interpolator->SetInputImage(input);
     m_InterpolatorTime = input->GetMTime();
   }
@@ -173,6 +174,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::PrintSelf(std::ostream & os, I
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
   os << indent << "Threshold: " << m_Threshold << std::endl;
+  os << indent << "CTRegion: " << m_CTRegion.Describe() << std::endl;
   os << indent << "SumStoredValues: " << (m_SumStoredValues ? "On" : "Off") << std::endl;
 }
 } // namespace itk

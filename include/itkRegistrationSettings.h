@@ -19,6 +19,7 @@
 #define itkRegistrationSettings_h
 
 #include "LightFieldDRRExport.h"
+#include "itkCTRegion.h"
 #include "itkDRRImageToImageMetric.h"
 #include "itkProjectionGeometry.h"
 #include "itkRadiographRegistrationEnums.h"
@@ -76,6 +77,9 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   //! the image pyramid's binning factors, coarse to fine, ending in 1 (RegistrationPyramid); empty: chosen from
   //! the range (RadiographRegistration::GetLevels)
   std::vector<unsigned int> shrinkFactors;
+  //! the part of the CT registered (CTRegion: --hu-min, --hu-max, --ct-box, --box-mode): the ray casts integrate
+  //! it, slabs must have been computed with it, and with a box each view compares only the box's shadow
+  CTRegion ctRegion;
 
   /** Throws a one-line exception that names the field of a value out of its bounds: range (in (0, 90],
    * LightSlabGeometry::VerifyPoseRange), initialPose (inside the range), numberOfThreads (0 to

@@ -17,6 +17,7 @@ set(LightFieldDRR_SRCS
     itkLightSlabFileIO.cxx
     itkMappedFile.cxx
     itkLightFieldDRRMemory.cxx
+    itkCTRegion.cxx
     itkAttenuationVolume.cxx
     itkSimilarityMeasure.cxx
     itkCorrelationCoefficientMeasure.cxx

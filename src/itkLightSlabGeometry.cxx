@@ -268,6 +268,17 @@ LightSlabGeometry::VerifyProjectionGeometry(const ProjectionGeometry & geometry,
 }
 
 void
+LightSlabGeometry::VerifyCTRegion(const CTRegion & region, const std::string & slabName, const std::string & user) const
+{
+  if (region != m_CTRegion)
+  {
+    lfdrrExceptionMacro(slabName << ": the light slab was computed with " << m_CTRegion.Describe() << ", but " << user
+                                 << " give " << region.Describe()
+                                 << "; compute the slab with the same --hu-min, --hu-max and --ct-box");
+  }
+}
+
+void
 LightSlabGeometry::VerifyCTFingerprint(const std::string & actual, const std::string & slabName,
                                        const std::string & ctName) const
 {
@@ -390,6 +401,10 @@ LightSlabGeometry::ToJSONString() const
   {
     doc["ct_fingerprint"] = m_CTFingerprint;
   }
+  if (m_CTRegion.IsSet())
+  {
+    doc["ct_region"] = m_CTRegion.ToString();
+  }
   return doc.dump();
 }
 
@@ -420,6 +435,18 @@ LightSlabGeometry::FromJSONString(const std::string & text, const std::string & 
     m_ConvertHUToAttenuation = doc.at("hu_to_attenuation").get<bool>();
     m_WaterAttenuation = doc.at("mu_water").get<double>();
     m_CTFingerprint = doc.contains("ct_fingerprint") ? doc.at("ct_fingerprint").get<std::string>() : "";
+    m_CTRegion =
+      doc.contains("ct_region") ? CTRegion::FromString(doc.at("ct_region").get<std::string>(), src) : CTRegion();
+    const std::string suffix = m_CTRegion.IsSet() ? " " + m_CTRegion.ToString() : std::string();
+    const bool        tagged =
+      m_CTFingerprint.find(" hu[") != std::string::npos || m_CTFingerprint.find(" box[") != std::string::npos;
+    if (!m_CTFingerprint.empty() &&
+        (m_CTFingerprint.size() < suffix.size() ||
+         m_CTFingerprint.compare(m_CTFingerprint.size() - suffix.size(), suffix.size(), suffix) != 0 ||
+         (suffix.empty() && tagged)))
+    {
+      lfdrrExceptionMacro(src << ": the light slab's ct_region and ct_fingerprint disagree (an edited header)");
+    }
   }
   catch (const json::exception & e)
   {
@@ -473,6 +500,7 @@ LightSlabGeometry::PrintSelf(std::ostream & os, Indent indent) const
      << m_Range[4] << ", " << m_Range[5] << "]" << std::endl;
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;
+  os << indent << "CTRegion: " << m_CTRegion.Describe() << std::endl;
   os << indent << "CTFingerprint: " << (m_CTFingerprint.empty() ? "(none)" : m_CTFingerprint) << std::endl;
 }
 } // namespace itk

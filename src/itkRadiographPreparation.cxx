@@ -21,7 +21,10 @@
 #include "itkRadiographToLineIntegralImageFilter.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <sstream>
 
 namespace itk
 {
@@ -29,6 +32,121 @@ std::string
 RadiographPreparation::Label() const
 {
   return m_Name.empty() ? std::string("the radiograph") : m_Name;
+}
+
+RadiographPreparation::ROIType
+RadiographPreparation::ParseROI(const std::string & text, const std::string & what)
+{
+  auto number = [&](const std::string & word) {
+    char *       end = nullptr;
+    const double x = std::strtod(word.c_str(), &end);
+    if (word.empty() || end != word.c_str() + word.size() || !std::isfinite(x))
+    {
+      lfdrrExceptionMacro(what << " '" << text << "': '" << word << "' is not a finite number");
+    }
+    return x;
+  };
+  auto split = [](const std::string & line, char separator) {
+    std::vector<std::string> parts;
+    std::string              part;
+    std::istringstream       in(line);
+    while (std::getline(in, part, separator))
+    {
+      parts.push_back(part);
+    }
+    if (!line.empty() && line.back() == separator)
+    {
+      parts.emplace_back();
+    }
+    return parts;
+  };
+  ROIType roi;
+  if (text.find(';') == std::string::npos)
+  {
+    const auto parts = split(text, ',');
+    if (parts.size() != 4)
+    {
+      lfdrrExceptionMacro(what << " '" << text
+                               << "': expected a rectangle x0,y0,x1,y1 or a polygon x,y;x,y;x,y (pixels)");
+    }
+    roi = { { { number(parts[0]), number(parts[1]) } }, { { number(parts[2]), number(parts[3]) } } };
+    if (!(roi[0][0] < roi[1][0] && roi[0][1] < roi[1][1]))
+    {
+      lfdrrExceptionMacro(what << " '" << text << "': the rectangle needs x0 < x1 and y0 < y1");
+    }
+    return roi;
+  }
+  for (const auto & point : split(text, ';'))
+  {
+    const auto xy = split(point, ',');
+    if (xy.size() != 2)
+    {
+      lfdrrExceptionMacro(what << " '" << text << "': each polygon point is x,y ('" << point << "' is not)");
+    }
+    roi.push_back({ { number(xy[0]), number(xy[1]) } });
+  }
+  if (roi.size() < 3)
+  {
+    lfdrrExceptionMacro(what << " '" << text << "': a polygon needs at least three points");
+  }
+  return roi;
+}
+
+void
+RadiographPreparation::VerifyROI(const ROIType & roi, const ProjectionGeometry & geometry, const std::string & what)
+{
+  const auto & n = geometry.GetDetectorSize();
+  for (const auto & p : roi)
+  {
+    for (unsigned int d = 0; d < 2; ++d)
+    {
+      if (!std::isfinite(p[d]) || p[d] < -0.5 || p[d] > static_cast<double>(n[d]) - 0.5)
+      {
+        lfdrrExceptionMacro(what << ": the point (" << p[0] << ", " << p[1] << ") lies outside the " << n[0] << "x"
+                                 << n[1] << " detector (pixel coordinates -0.5 to " << n[0] - 0.5 << ", -0.5 to "
+                                 << n[1] - 0.5 << ")");
+      }
+    }
+  }
+}
+
+std::vector<unsigned char>
+RadiographPreparation::ROIPixels(const ROIType & roi, const ProjectionGeometry & geometry)
+{
+  const auto &               n = geometry.GetDetectorSize();
+  std::vector<unsigned char> use(n[0] * n[1], roi.empty() ? 1 : 0);
+  if (roi.empty())
+  {
+    return use;
+  }
+  for (SizeValueType j = 0; j < n[1]; ++j)
+  {
+    const double y = static_cast<double>(j);
+    for (SizeValueType i = 0; i < n[0]; ++i)
+    {
+      const double x = static_cast<double>(i);
+      bool         inside = false;
+      if (roi.size() == 2)
+      {
+        inside = x >= roi[0][0] && x <= roi[1][0] && y >= roi[0][1] && y <= roi[1][1];
+      }
+      else
+      {
+        // Even-odd rule: crossings of the row y by the edges to the right of x.
+        for (std::size_t a = 0, b = roi.size() - 1; a < roi.size(); b = a++)
+        {
+          const auto & p = roi[a];
+          const auto & q = roi[b];
+          if ((p[1] > y) != (q[1] > y) && x < (q[0] - p[0]) * (y - p[1]) / (q[1] - p[1]) + p[0])
+          {
+            inside = !inside;
+          }
+        }
+      }
+      use[j * n[0] + i] = inside ? 1 : 0;
+    }
+  }
+  return use;
 }
 
 void
@@ -67,11 +185,36 @@ RadiographPreparation::Update()
     prepared.i0 = convert->GetUsedI0();
   }
   const auto pixels = detector[0] * detector[1];
-  // The mask: the view's, less the collimated borders.
+  // The mask: the view's, within its ROI and the CT box's shadow, less the collimated borders.
   std::vector<unsigned char> use(pixels, 1);
   if (m_Mask)
   {
     std::copy(m_Mask->GetBufferPointer(), m_Mask->GetBufferPointer() + pixels, use.begin());
+  }
+  if (!m_ROI.empty())
+  {
+    VerifyROI(m_ROI, *m_Geometry, this->Label() + ": the ROI");
+    const auto roi = ROIPixels(m_ROI, *m_Geometry);
+    for (std::size_t p = 0; p < pixels; ++p)
+    {
+      use[p] = use[p] && roi[p];
+    }
+  }
+  if (m_CTRegion.HasBox)
+  {
+    std::vector<unsigned char> shadow;
+    try
+    {
+      shadow = m_CTRegion.ShadowOnDetector(*m_Geometry);
+    }
+    catch (const ExceptionObject & e)
+    {
+      lfdrrExceptionMacro(this->Label() << ": " << e.GetDescription());
+    }
+    for (std::size_t p = 0; p < pixels; ++p)
+    {
+      use[p] = use[p] && shadow[p];
+    }
   }
   if (m_Collimator)
   {
@@ -97,7 +240,9 @@ RadiographPreparation::Update()
     static_cast<SizeValueType>(std::count_if(use.begin(), use.end(), [](unsigned char v) { return v != 0; }));
   if (prepared.usedPixels < MinimumUsedPixels)
   {
-    lfdrrExceptionMacro(this->Label() << ": the mask and the collimated borders leave " << prepared.usedPixels
+    lfdrrExceptionMacro(this->Label() << ": the mask" << (m_ROI.empty() ? "" : ", the ROI")
+                                      << (m_CTRegion.HasBox ? ", the CT box's shadow" : "")
+                                      << " and the collimated borders leave " << prepared.usedPixels
                                       << " pixels; at least " << MinimumUsedPixels << " are needed to register");
   }
   const float * p = lineIntegrals->GetBufferPointer();
@@ -224,6 +369,8 @@ RadiographPreparation::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "RadiographType: " << m_RadiographType << std::endl;
   os << indent << "I0: " << m_I0 << std::endl;
   os << indent << "Collimator: " << (m_Collimator ? "On" : "Off") << std::endl;
+  os << indent << "ROI: " << m_ROI.size() << " points" << std::endl;
+  os << indent << "CTRegion: " << m_CTRegion.Describe() << std::endl;
   os << indent << "Output: " << (m_Output.fixed ? "prepared" : "none") << ", I0 " << m_Output.i0 << ", used pixels "
      << m_Output.usedPixels << ", collimated borders " << m_Output.collimatorBorders[0] << " "
      << m_Output.collimatorBorders[1] << " " << m_Output.collimatorBorders[2] << " " << m_Output.collimatorBorders[3]

@@ -269,15 +269,26 @@ RadiographRegistration::VerifyInputs() const
     if (view.slab)
     {
       view.slab->VerifyGeometry(*view.geometry, slabName);
+      view.slab->GetGeometry()->VerifyCTRegion(
+        m_Settings.ctRegion, slabName, "the registration's --hu-min, --hu-max and --ct-box");
       view.slab->GetGeometry()->VerifyRange(m_Settings.range);
+    }
+    if (!view.roi.empty())
+    {
+      RadiographPreparation::VerifyROI(view.roi, *view.geometry, name + "--roi");
     }
     if (m_CT)
     {
+      m_Settings.ctRegion.Verify(m_CT);
       view.geometry->VerifySourceOutside(m_CT);
       view.geometry->VerifyIsocenterInside(m_CT, m_CTName);
       if (view.slab)
       {
-        view.slab->VerifyCT(m_CT.GetPointer(), slabName, m_CTName);
+        view.slab->VerifyCT(m_CT.GetPointer(),
+                            slabName,
+                            m_CTName,
+                            m_Settings.ctRegion,
+                            "the registration's --hu-min, --hu-max and --ct-box");
         view.slab->GetGeometry()->VerifyCTScale(m_ConvertHUToAttenuation, m_WaterAttenuation, slabName, m_CTName);
       }
     }
@@ -321,6 +332,8 @@ RadiographRegistration::PrepareView(unsigned int k) const
   preparation->SetRadiograph(view.radiograph);
   preparation->SetGeometry(view.geometry);
   preparation->SetMask(view.mask);
+  preparation->SetROI(view.roi);
+  preparation->SetCTRegion(m_Settings.ctRegion);
   preparation->SetName(view.name);
   preparation->Update();
   return preparation->GetOutput();
@@ -380,9 +393,10 @@ RadiographRegistration::MakeMovingImage() const
 }
 
 RadiographRegistration::InterpolatorFactory
-RadiographRegistration::MakeDefaultInterpolatorFactory(bool convertHUToAttenuation, double waterAttenuation)
+RadiographRegistration::MakeDefaultInterpolatorFactory(bool convertHUToAttenuation, double waterAttenuation,
+                                                       const CTRegion & region)
 {
-  return [convertHUToAttenuation, waterAttenuation](const View & view) -> InterpolatorType::Pointer {
+  return [convertHUToAttenuation, waterAttenuation, region](const View & view) -> InterpolatorType::Pointer {
     if (view.slab)
     {
       auto lf = LightFieldInterpolateImageFunction<CTImageType, double>::New();
@@ -393,6 +407,7 @@ RadiographRegistration::MakeDefaultInterpolatorFactory(bool convertHUToAttenuati
     auto rc = ExactRayCastInterpolateImageFunction<CTImageType, double>::New();
     rc->SetConvertHUToAttenuation(convertHUToAttenuation);
     rc->SetWaterAttenuation(waterAttenuation);
+    rc->SetCTRegion(region);
     rc->SetFocalPoint(view.geometry->GetSourcePoint());
     return rc;
   };
@@ -402,11 +417,12 @@ RadiographRegistration::RadiographType::Pointer
 RadiographRegistration::RenderDRR(unsigned int view, const PoseType & pose) const
 {
   const View &              v = this->GetView(view);
-  const InterpolatorFactory factory = m_InterpolatorFactory
-                                        ? m_InterpolatorFactory
-                                        : MakeDefaultInterpolatorFactory(m_ConvertHUToAttenuation, m_WaterAttenuation);
-  const auto                interpolator = factory(v);
-  const auto *              projectors = dynamic_cast<const DRRProjectorFactory *>(interpolator.GetPointer());
+  const InterpolatorFactory factory =
+    m_InterpolatorFactory
+      ? m_InterpolatorFactory
+      : MakeDefaultInterpolatorFactory(m_ConvertHUToAttenuation, m_WaterAttenuation, m_Settings.ctRegion);
+  const auto   interpolator = factory(v);
+  const auto * projectors = dynamic_cast<const DRRProjectorFactory *>(interpolator.GetPointer());
   if (!projectors || (!v.slab && !m_CT))
   {
     lfdrrExceptionMacro("view " << view + 1 << ": no DRR renderer (a light slab or the CT) for this view");
@@ -438,9 +454,10 @@ RadiographRegistration::MakeMultiViewMetric(const std::vector<PreparedView> &   
   // Ray-cast views share the CT's pipeline, which is not thread-safe: they render one after the other.
   multi->SetParallelViews(m_ParallelViews && m_Views.size() > 1 && this->GetMethod() != MethodEnum::RayCast);
   // Read at each Update(), so that the default follows this registration's HU conversion.
-  const InterpolatorFactory factory = m_InterpolatorFactory
-                                        ? m_InterpolatorFactory
-                                        : MakeDefaultInterpolatorFactory(m_ConvertHUToAttenuation, m_WaterAttenuation);
+  const InterpolatorFactory factory =
+    m_InterpolatorFactory
+      ? m_InterpolatorFactory
+      : MakeDefaultInterpolatorFactory(m_ConvertHUToAttenuation, m_WaterAttenuation, m_Settings.ctRegion);
   interpolators.clear();
   for (std::size_t k = 0; k < m_Views.size(); ++k)
   {
@@ -643,6 +660,7 @@ RadiographRegistration::Update()
       correction->SetGeometries(geometries);
       correction->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
       correction->SetWaterAttenuation(m_WaterAttenuation);
+      correction->SetCTRegion(m_Settings.ctRegion);
       correction->SetNumberOfThreads(m_Settings.numberOfThreads);
       correction->SetMaximumNumberOfRounds(m_Settings.numberOfCorrections);
       correction->SetStepTolerance(m_Settings.stepTolerance);

@@ -50,6 +50,7 @@ RayCastCorrection::Run(RegistrationMethodType * registration, MultiViewMetricTyp
     rayCast->SetGeometry(geometry);
     rayCast->SetConvertHUToAttenuation(m_ConvertHUToAttenuation);
     rayCast->SetWaterAttenuation(m_WaterAttenuation);
+    rayCast->SetCTRegion(m_CTRegion);
     rayCast->SetNumberOfThreads(m_NumberOfThreads);
     rayCasts.push_back(rayCast);
   }

@@ -29,6 +29,7 @@ namespace itk
 void
 RegistrationSettings::Verify() const
 {
+  ctRegion.Verify();
   LightSlabGeometry::VerifyPoseRange(range, "range");
   try
   {
