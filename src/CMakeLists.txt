@@ -5,6 +5,7 @@ set(LightFieldDRR_SRCS
     itkPatientIdentity.cxx
     itkRTImageFile.cxx
     itkSpatialRegistrationFile.cxx
+    itkRTStructureSetFile.cxx
     itkCTVolumeReader.cxx
     itkDICOMFileCheck.cxx
     itkRadiographReader.cxx

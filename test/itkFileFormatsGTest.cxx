@@ -27,12 +27,14 @@
 #include "itkMetaDataObject.h"
 #include "itkProjectionGeometry.h"
 #include "itkRTImageFile.h"
+#include "itkRTStructureSetFile.h"
 #include "itkRadiographReader.h"
 #include "lfdrrTestUtilities.h"
 // Private to the library (src/, not installed); its symbols are exported from the shared library.
 #include "../src/itkMappedFile.h"
 
 #include "gdcmReader.h"
+#include "gdcmSequenceOfItems.h"
 #include "gdcmTrace.h"
 #include "gdcmWriter.h"
 
@@ -63,6 +65,7 @@ using itk::MappedFile;
 using itk::ProjectionGeometry;
 using itk::RadiographReader;
 using itk::RTImageFile;
+using itk::RTStructureSetFile;
 
 constexpr double Pi = 3.14159265358979323846;
 constexpr double SAD = 1000.0;
@@ -1566,4 +1569,169 @@ TEST(RadiographReader, AMaskIsItsNonZeroPixelsAndAnEmptyOneIsRefused)
   ExpectRefusedNaming(Refusal([&] { RadiographReader::ReadMask(missing); }), missing, "no such mask");
   std::remove(path.c_str());
   std::remove(zero.c_str());
+}
+
+namespace
+{
+// An RT Structure Set written with GDCM: `rois` gives each structure's number, name, frame and contours (x\y\z
+// triplets as text, one string a contour).
+struct TestROI
+{
+  int                      number;
+  std::string              name, frame;
+  std::vector<std::string> contours;
+};
+
+void
+WriteStructureSet(const std::string & path, const std::vector<TestROI> & rois,
+                  const std::string & sopClass = itk::RTStructureSetFile::SOPClassUID())
+{
+  auto sequence = [](gdcm::DataSet & ds, uint16_t group, uint16_t element, const std::vector<gdcm::DataSet> & items) {
+    gdcm::SmartPointer<gdcm::SequenceOfItems> sq = new gdcm::SequenceOfItems();
+    sq->SetLengthToUndefined();
+    for (const auto & nested : items)
+    {
+      gdcm::Item item;
+      item.SetVLToUndefined();
+      item.SetNestedDataSet(nested);
+      sq->AddItem(item);
+    }
+    gdcm::DataElement e(gdcm::Tag(group, element));
+    e.SetVR(gdcm::VR::SQ);
+    e.SetValue(*sq);
+    e.SetVLToUndefined();
+    ds.Replace(e);
+  };
+  gdcm::Writer writer;
+  writer.GetFile().GetHeader().SetDataSetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
+  gdcm::DataSet & ds = writer.GetFile().GetDataSet();
+  SetText(ds, 0x0008, 0x0016, gdcm::VR::UI, sopClass);
+  SetText(ds, 0x0008, 0x0018, gdcm::VR::UI, "1.2.826.0.1.3680043.2.1125.77.1");
+  SetText(ds, 0x0008, 0x0060, gdcm::VR::CS, "RTSTRUCT");
+  SetText(ds, 0x3006, 0x0002, gdcm::VR::SH, "TEST");
+  std::vector<gdcm::DataSet> roiItems, contourItems;
+  for (const auto & roi : rois)
+  {
+    gdcm::DataSet item;
+    SetText(item, 0x3006, 0x0022, gdcm::VR::IS, std::to_string(roi.number));
+    SetText(item, 0x3006, 0x0024, gdcm::VR::UI, roi.frame);
+    SetText(item, 0x3006, 0x0026, gdcm::VR::LO, roi.name);
+    roiItems.push_back(item);
+    if (roi.contours.empty())
+    {
+      continue;
+    }
+    std::vector<gdcm::DataSet> contours;
+    for (const auto & data : roi.contours)
+    {
+      gdcm::DataSet contour;
+      SetText(contour, 0x3006, 0x0042, gdcm::VR::CS, "CLOSED_PLANAR");
+      SetText(contour, 0x3006, 0x0050, gdcm::VR::DS, data);
+      contours.push_back(contour);
+    }
+    gdcm::DataSet roiContour;
+    sequence(roiContour, 0x3006, 0x0040, contours);
+    SetText(roiContour, 0x3006, 0x0084, gdcm::VR::IS, std::to_string(roi.number));
+    contourItems.push_back(roiContour);
+  }
+  sequence(ds, 0x3006, 0x0020, roiItems);
+  if (!contourItems.empty())
+  {
+    sequence(ds, 0x3006, 0x0039, contourItems);
+  }
+  writer.SetFileName(path.c_str());
+  ASSERT_TRUE(writer.Write()) << path;
+}
+} // namespace
+
+TEST(RTStructureSetFile, TheBoxIsTheContoursBoundsWithTheMarginAndTheNamesComeInTheFilesOrder)
+{
+  const std::string path = Fresh("structures.dcm");
+  // The spine's two contours: x in [-20, 15.5], y in [40, 75.25], z in {-30, 12.5} (exact in binary and in DS).
+  WriteStructureSet(path,
+                    { { 1, "BODY", "1.2.3.4", { "-200\\-150\\0\\200\\-150\\0\\0\\150\\0" } },
+                      { 7,
+                        "SPINE",
+                        "1.2.3.4",
+                        { "-20\\40\\-30\\15.5\\40\\-30\\0\\75.25\\-30", "-5\\45\\12.5\\5\\50\\12.5\\0\\60\\12.5" } },
+                      { 9, "EMPTY", "1.2.3.4", {} } });
+  const auto contents = RTStructureSetFile::Read(path);
+  ASSERT_EQ(contents.rois.size(), 3u);
+  EXPECT_EQ(contents.rois[1].number, 7);
+  EXPECT_EQ(contents.rois[1].name, "SPINE");
+  EXPECT_EQ(contents.rois[1].frameOfReferenceUID, "1.2.3.4");
+  EXPECT_EQ(contents.label, "TEST");
+  const auto contours = RTStructureSetFile::ReadContours(path, "SPINE");
+  ASSERT_EQ(contours.size(), 2u);
+  EXPECT_EQ(contours[0].points.size(), 3u);
+  EXPECT_EQ(contours[0].geometricType, "CLOSED_PLANAR");
+  EXPECT_EQ(contours[1].points[2][1], 60.0);
+  for (const double margin : { 0.0, 10.0, 2.5 })
+  {
+    const auto box = RTStructureSetFile::ReadBox(path, "SPINE", margin, "1.2.3.4");
+    EXPECT_EQ(box.lower[0], -20.0 - margin);
+    EXPECT_EQ(box.upper[0], 15.5 + margin);
+    EXPECT_EQ(box.lower[1], 40.0 - margin);
+    EXPECT_EQ(box.upper[1], 75.25 + margin);
+    EXPECT_EQ(box.lower[2], -30.0 - margin);
+    EXPECT_EQ(box.upper[2], 12.5 + margin);
+  }
+  // A CT that names no frame (an MHA) says nothing against the structure's.
+  EXPECT_EQ(RTStructureSetFile::ReadBox(path, "SPINE", 0.0, "").upper[2], 12.5);
+
+  ExpectRefusedNaming(
+    Refusal([&] { RTStructureSetFile::ReadBox(path, "LIVER", 10.0); }),
+    path,
+    "no structure named 'LIVER' in the Structure Set ROI Sequence (3006,0020); it has 'BODY', 'SPINE', 'EMPTY'");
+  ExpectRefusedNaming(Refusal([&] { RTStructureSetFile::ReadBox(path, "EMPTY", 10.0); }),
+                      path,
+                      "structure 'EMPTY' (ROI Number 9) has no item in the ROI Contour Sequence (3006,0039)");
+  ExpectRefusedNaming(
+    Refusal([&] { RTStructureSetFile::ReadBox(path, "SPINE", 10.0, "1.2.3.5"); }),
+    path,
+    "is of Frame of Reference '1.2.3.4' (Referenced Frame of Reference UID (3006,0024)), not the CT's '1.2.3.5'");
+  ExpectRefusedNaming(Refusal([&] { RTStructureSetFile::ReadBox(path, "SPINE", -1.0); }), path, "not a margin");
+  ExpectRefusedNaming(Refusal([&] { RTStructureSetFile::ReadBox(path, "SPINE", std::nan("")); }), path, "not a margin");
+  ExpectRefusedNaming(
+    Refusal([&] { RTStructureSetFile::ReadBox(path, "SPINE", std::numeric_limits<double>::infinity()); }),
+    path,
+    "not a margin");
+  std::remove(path.c_str());
+}
+
+TEST(RTStructureSetFile, FilesThatAreNotStructureSetsOrHoldBadContoursAreRefusedInOneLine)
+{
+  const std::string reg = Fresh("structures_reg.dcm");
+  WriteStructureSet(reg, { { 1, "SPINE", "1.2.3.4", { "0\\0\\0" } } }, "1.2.840.10008.5.1.4.1.1.66.1");
+  ExpectRefusedNaming(Refusal([&] { RTStructureSetFile::Read(reg); }),
+                      reg,
+                      "SOP Class UID (0008,0016) is '1.2.840.10008.5.1.4.1.1.66.1', not RT Structure Set Storage");
+  const std::string pairs = Fresh("structures_pairs.dcm");
+  WriteStructureSet(pairs, { { 1, "SPINE", "1.2.3.4", { "0\\0\\0\\1\\1" } } });
+  ExpectRefusedNaming(
+    Refusal([&] { RTStructureSetFile::ReadContours(pairs, "SPINE"); }),
+    pairs,
+    "Contour Data (3006,0050) of item 1 of its Contour Sequence (3006,0040) holds 5 numbers, not x\\y\\z triplets");
+  const std::string text = Fresh("structures_text.dcm");
+  WriteStructureSet(text, { { 1, "SPINE", "1.2.3.4", { "0\\0\\0", "1\\nan\\1" } } });
+  ExpectRefusedNaming(Refusal([&] { RTStructureSetFile::ReadContours(text, "SPINE"); }),
+                      text,
+                      "of item 2 of its Contour Sequence (3006,0040) holds 'nan' (value 2), not a number");
+  const std::string missing = Fresh("structures_missing.dcm");
+  ExpectRefusedNaming(Refusal([&] { RTStructureSetFile::Read(missing); }), missing, "no such DICOM file");
+  const std::string bytes = Fresh("structures_bytes.dcm");
+  WriteBytes(bytes, std::vector<char>(300, 'x'));
+  ExpectRefusedNaming(Refusal([&] { RTStructureSetFile::Read(bytes); }), bytes, "not a DICOM file");
+  EXPECT_EQ(RTStructureSetFile::SplitFileAndName("a:b/c.dcm:SPINE", "--structure").second, "SPINE");
+  EXPECT_EQ(RTStructureSetFile::SplitFileAndName("a:b/c.dcm:SPINE", "--structure").first, "a:b/c.dcm");
+  EXPECT_NE(Refusal([] {
+              RTStructureSetFile::SplitFileAndName("c.dcm", "--structure");
+            }).find("--structure: 'c.dcm' is not FILE:NAME"),
+            std::string::npos);
+  EXPECT_NE(Refusal([] { RTStructureSetFile::SplitFileAndName("c.dcm:", "--structure"); }).find("--structure"),
+            std::string::npos);
+  for (const auto & f : { reg, pairs, text, bytes })
+  {
+    std::remove(f.c_str());
+  }
 }

@@ -20,6 +20,7 @@
 
 #include "itkAnthropomorphicPhantomImageSource.h"
 #include "itkCTVolumeReader.h"
+#include "itkRTStructureSetFile.h"
 
 namespace lightfielddrr
 {
@@ -109,8 +110,45 @@ Phantom(unsigned int size, double fov)
 } // namespace
 
 void
+AddStructureSet(py::module_ & m)
+{
+  m.def(
+    "read_structures",
+    [](const std::string & path) {
+      py::list out;
+      for (const auto & roi : itk::RTStructureSetFile::Read(path).rois)
+      {
+        py::dict item;
+        item["number"] = roi.number;
+        item["name"] = roi.name;
+        item["frame_of_reference_uid"] = roi.frameOfReferenceUID;
+        out.append(item);
+      }
+      return out;
+    },
+    "path"_a,
+    "The structures of a DICOM RT Structure Set, in the file's order: a list of dicts with number, name and "
+    "frame_of_reference_uid (the Structure Set ROI Sequence).");
+  m.def(
+    "read_structure_box",
+    [](const std::string & path, const std::string & name, double margin, const std::optional<std::string> & ct) {
+      const auto box = itk::RTStructureSetFile::ReadBoxForCT(path, name, margin, ct ? *ct : std::string());
+      return ToTuple(box.ToArray().data(), 6);
+    },
+    "path"_a,
+    "name"_a,
+    "margin"_a = itk::RTStructureSetFile::DefaultMargin,
+    "ct"_a = py::none(),
+    "The box (x0, y0, z0, x1, y1, z1, world mm) about the contours of the structure `name` of the DICOM RT Structure "
+    "Set at `path`, `margin` mm wider on every side (default 10): the --ct-box of lfdrr --structure FILE:NAME "
+    "--margin MM. Given ct= (the CT's path), the structure must be of the CT's Frame of Reference where both name "
+    "one.");
+}
+
+void
 AddCT(py::module_ & m)
 {
+  AddStructureSet(m);
   py::class_<CT>(m,
                  "CT",
                  "A CT volume in HU (float32). CT(array, spacing, origin, direction) shares the memory of a "
