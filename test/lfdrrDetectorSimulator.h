@@ -35,11 +35,14 @@
 #include "itkImage.h"
 #include "itkImageFileWriter.h"
 #include "itkImageRegionConstIteratorWithIndex.h"
+#include "itkImageRegionIteratorWithIndex.h"
+#include "itkWarpImageFilter.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkPlastimatchProjector.h"
 #include "itkProjectionGeometry.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -470,6 +473,221 @@ SimulateRadiograph(const std::string & ctPath, const CTImageType * ct, const itk
   }
   return SimulateDetector(RenderPlastimatch(ctPath, ct, geometry, pose, workFolder), geometry, placed, seed);
 }
+
+/** A breathing-like deformation of the CT that leaves one bone rigid: the "treatment-day" anatomy whose radiographs
+ * a registration of the planning CT is to match on that bone. Tissue displacement u(p) (mm, LPS):
+ *
+ *   u(p) = w(p) m(p) ( 0, -anterior a(y), -inferior b(z) )
+ *
+ * - a(y) = S((yPost - y) / (yPost - yAnt)): 0 at the CT's posterior face, 1 at its anterior face (the chest wall
+ *   rises, -y is anterior);
+ * - b(z) = S((zSup - z) / (zSup - zInf)): 0 at the CT's superior face, 1 at its inferior face (the diaphragm and
+ *   the lower chest descend, -z is inferior);
+ * - w(p) = S(d(p) / decay), d the distance (mm) from p to the rigid box: exactly 0 inside it (the bone does not
+ *   move), 1 from `decay` mm away;
+ * - m(p) = 1 - modulation (1 + sin(k . p + phi)) / 2 in [1 - modulation, 1], the seeded part: a wave of random
+ *   direction k (wavelength 150 to 300 mm) and phase phi (std::mt19937_64);
+ * - S(t) = 3 t^2 - 2 t^3 on [0, 1] (0 below, 1 above): smooth, so the warp folds nothing.
+ *
+ * The largest anterior displacement is `anterior` mm, the largest inferior one `inferior` mm; neither is exceeded.
+ * The CT's faces are those of its voxel centres' bounding box (world mm; the CT's direction is ignored for them). */
+struct BreathingDeformation
+{
+  double                anterior{ 6.0 };                  //!< mm, at the anterior face
+  double                inferior{ 12.0 };                 //!< mm, at the inferior face
+  std::array<double, 6> rigidBox{ { 0, 0, 0, 0, 0, 0 } }; //!< x0, y0, z0, x1, y1, z1 (world mm): does not move
+  double                decay{ 40.0 };      //!< mm from the box over which the motion rises to its full value
+  double                modulation{ 0.15 }; //!< the seeded wave's depth
+  std::uint64_t         seed{ 1 };
+};
+
+/** The world bounds of the voxel centres of `ct`: x0, y0, z0, x1, y1, z1. */
+inline std::array<double, 6>
+VoxelCentreBounds(const itk::ImageBase<3> * ct)
+{
+  std::array<double, 6> b{ { std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::infinity(),
+                             std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity(),
+                             -std::numeric_limits<double>::infinity() } };
+  const auto &          region = ct->GetLargestPossibleRegion();
+  for (unsigned int corner = 0; corner < 8; ++corner)
+  {
+    itk::ImageBase<3>::IndexType index;
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      index[i] = region.GetIndex()[i] + (((corner >> i) & 1u) ? static_cast<long>(region.GetSize()[i]) - 1 : 0);
+    }
+    itk::ImageBase<3>::PointType p;
+    ct->TransformIndexToPhysicalPoint(index, p);
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      b[i] = std::min(b[i], p[i]);
+      b[i + 3] = std::max(b[i + 3], p[i]);
+    }
+  }
+  return b;
+}
+
+/** The breathing motion of one CT: BreathingDeformation evaluated at points (see there). */
+class BreathingMotion
+{
+public:
+  BreathingMotion(const BreathingDeformation & d, const std::array<double, 6> & ctBounds)
+    : m_D(d)
+    , m_Bounds(ctBounds)
+  {
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      if (!(d.rigidBox[i] <= d.rigidBox[i + 3]))
+      {
+        lfdrrExceptionMacro("rigid box: x0,y0,z0 must not lie above x1,y1,z1");
+      }
+    }
+    if (!(d.decay > 0.0) || !(d.modulation >= 0.0 && d.modulation <= 1.0) || !(d.anterior >= 0.0) ||
+        !(d.inferior >= 0.0))
+    {
+      lfdrrExceptionMacro("breathing deformation: decay > 0, modulation in [0, 1], amplitudes >= 0");
+    }
+    std::mt19937_64                        random(d.seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    // A direction uniform on the sphere, a wavelength in [150, 300] mm, a phase in [0, 2 pi).
+    const double z = 2.0 * unit(random) - 1.0, phi = 2.0 * itk::Math::pi * unit(random);
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double wavelength = 150.0 + 150.0 * unit(random);
+    const double k = 2.0 * itk::Math::pi / wavelength;
+    m_K = { { k * r * std::cos(phi), k * r * std::sin(phi), k * z } };
+    m_Phase = 2.0 * itk::Math::pi * unit(random);
+  }
+
+  static double
+  Smooth(double t)
+  {
+    t = std::min(1.0, std::max(0.0, t));
+    return t * t * (3.0 - 2.0 * t);
+  }
+
+  /** Distance (mm) from p to the rigid box, 0 inside. */
+  double
+  DistanceToRigidBox(const double p[3]) const
+  {
+    double d2 = 0.0;
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      const double out = std::max({ m_D.rigidBox[i] - p[i], 0.0, p[i] - m_D.rigidBox[i + 3] });
+      d2 += out * out;
+    }
+    return std::sqrt(d2);
+  }
+
+  /** The tissue displacement u(p) (mm): where the anatomy at p on the planning day lies on the treatment day,
+   * minus p. */
+  std::array<double, 3>
+  Displacement(const double p[3]) const
+  {
+    const double w = Smooth(this->DistanceToRigidBox(p) / m_D.decay);
+    if (w == 0.0)
+    {
+      return { { 0.0, 0.0, 0.0 } };
+    }
+    const double wave = std::sin(m_K[0] * p[0] + m_K[1] * p[1] + m_K[2] * p[2] + m_Phase);
+    const double m = 1.0 - m_D.modulation * 0.5 * (1.0 + wave);
+    const double yAnt = m_Bounds[1], yPost = m_Bounds[4], zInf = m_Bounds[2], zSup = m_Bounds[5];
+    const double a = yPost > yAnt ? Smooth((yPost - p[1]) / (yPost - yAnt)) : 0.0;
+    const double b = zSup > zInf ? Smooth((zSup - p[2]) / (zSup - zInf)) : 0.0;
+    return { { 0.0, -m_D.anterior * a * w * m, -m_D.inferior * b * w * m } };
+  }
+
+private:
+  BreathingDeformation  m_D;
+  std::array<double, 6> m_Bounds;
+  std::array<double, 3> m_K{ { 0, 0, 0 } };
+  double                m_Phase{ 0.0 };
+};
+
+using DisplacementFieldType = itk::Image<itk::Vector<double, 3>, 3>;
+
+/** The warp field of WarpImageFilter on the CT's grid, D(q) = -u(q): the filter reads the output at q from the
+ * input at q + D(q), so the treatment-day CT at q is the planning CT at q - u(q), the anatomy moved by u to first
+ * order (exactly where u is constant; inside the rigid box, where u = 0, the two CTs are the same voxels). */
+inline DisplacementFieldType::Pointer
+BreathingWarpField(const CTImageType * ct, const BreathingDeformation & d)
+{
+  const BreathingMotion motion(d, VoxelCentreBounds(ct));
+  auto                  field = DisplacementFieldType::New();
+  field->CopyInformation(ct);
+  field->SetRegions(ct->GetLargestPossibleRegion());
+  field->Allocate();
+  itk::ImageRegionIteratorWithIndex<DisplacementFieldType> it(field, field->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    CTImageType::PointType q;
+    field->TransformIndexToPhysicalPoint(it.GetIndex(), q);
+    const auto                       u = motion.Displacement(q.GetDataPointer());
+    DisplacementFieldType::PixelType v;
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      v[i] = -u[i];
+    }
+    it.Set(v);
+  }
+  return field;
+}
+
+/** The treatment-day CT: `ct` warped by the breathing motion with ITK's WarpImageFilter (linear interpolation,
+ * -1000 HU where the field reads outside the CT), on the CT's grid. */
+inline CTImageType::Pointer
+BreathingCT(const CTImageType * ct, const BreathingDeformation & d)
+{
+  auto warp = itk::WarpImageFilter<CTImageType, CTImageType, DisplacementFieldType>::New();
+  warp->SetInput(ct);
+  warp->SetDisplacementField(BreathingWarpField(ct, d));
+  warp->SetOutputParametersFromImage(ct);
+  warp->SetEdgePaddingValue(-1000.0f);
+  warp->Update();
+  CTImageType::Pointer out = warp->GetOutput();
+  out->DisconnectPipeline();
+  return out;
+}
+
+/** BreathingCT() written to `<workFolder>/ct_breathing.mha`, for plastimatch; returns the path. */
+inline std::string
+WriteBreathingCT(const CTImageType * ct, const BreathingDeformation & d, const std::string & workFolder)
+{
+  const std::string path = workFolder + "/ct_breathing.mha";
+  itk::WriteImage(BreathingCT(ct, d), path);
+  return path;
+}
+
+/** The mTRE points of a box (x0, y0, z0, x1, y1, z1, world mm): a 5 x 5 x 5 grid from 10 % to 90 % of each of its
+ * sides, as PoseErrorMeasures::TargetPoints places them over a whole CT. */
+inline std::vector<itk::ProjectionGeometry::PointType>
+BoxTargetPoints(const std::array<double, 6> & box)
+{
+  std::vector<itk::ProjectionGeometry::PointType> points;
+  for (int z = 0; z < 5; ++z)
+  {
+    for (int y = 0; y < 5; ++y)
+    {
+      for (int x = 0; x < 5; ++x)
+      {
+        const int                          q[3] = { x, y, z };
+        itk::ProjectionGeometry::PointType p;
+        for (unsigned int d = 0; d < 3; ++d)
+        {
+          p[d] = box[d] + (box[d + 3] - box[d]) * (0.1 + 0.2 * q[d]);
+        }
+        points.push_back(p);
+      }
+    }
+  }
+  return points;
+}
+
+/** The chest CT of the real-data tests (chest_ct_1p5mm.nii.gz, LPS): a box about its thoracic spine, vertebral
+ * bodies and posterior elements (read off its axial and sagittal slices), the whole height of the CT. */
+constexpr std::array<double, 6> ChestSpineBox{ { -22.0, -135.0, 540.0, 16.0, -66.0, 787.0 } };
 } // namespace lfdrr
 
 #endif

@@ -312,3 +312,190 @@ TEST(DetectorSimulator, IdentityDirectionCopyKeepsEveryVoxelInPlace)
   EXPECT_THROW(lfdrr::IdentityDirectionCopy("oblique.mha", ct, folder), itk::ExceptionObject);
   itk::PlastimatchProjector::RemoveWorkFolder(folder);
 }
+
+namespace
+{
+// A CT of 64^3 voxels of 2.5 mm, voxel centres from -80 to 77.5 mm on each axis, of -1000 HU, with a 10 mm cube
+// of 1000 HU about `cube` (voxel centres within 5 mm of it, per axis) and a posterior "spine" box.
+lfdrr::CTImageType::Pointer
+BreathingTestCT(const std::array<double, 3> & cube)
+{
+  auto                            ct = lfdrr::CTImageType::New();
+  lfdrr::CTImageType::SizeType    size = { { 64, 64, 64 } };
+  lfdrr::CTImageType::PointType   origin;
+  lfdrr::CTImageType::SpacingType spacing(2.5);
+  origin.Fill(-80.0);
+  ct->SetRegions(lfdrr::CTImageType::RegionType(size));
+  ct->SetOrigin(origin);
+  ct->SetSpacing(spacing);
+  ct->Allocate();
+  itk::ImageRegionIteratorWithIndex<lfdrr::CTImageType> it(ct, ct->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    lfdrr::CTImageType::PointType p;
+    ct->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    const bool inCube =
+      std::abs(p[0] - cube[0]) <= 5.0 && std::abs(p[1] - cube[1]) <= 5.0 && std::abs(p[2] - cube[2]) <= 5.0;
+    // The "spine": bone at the posterior side, inside the rigid box below.
+    const bool inSpine = std::abs(p[0]) <= 10.0 && p[1] >= 55.0 && p[1] <= 70.0;
+    it.Set(inCube || inSpine ? 1000.0f : -1000.0f);
+  }
+  return ct;
+}
+
+lfdrr::BreathingDeformation
+TestBreathing(std::uint64_t seed, double modulation)
+{
+  lfdrr::BreathingDeformation d;
+  d.rigidBox = { { -15.0, 50.0, -100.0, 15.0, 100.0, 100.0 } };
+  d.modulation = modulation;
+  d.seed = seed;
+  return d;
+}
+
+// The centroid (mm) of the voxels above 0 HU with |p - near| < 12 mm per axis.
+std::array<double, 3>
+Centroid(const lfdrr::CTImageType * ct, const std::array<double, 3> & near)
+{
+  std::array<double, 3>                                      sum{ { 0, 0, 0 } };
+  double                                                     weight = 0.0;
+  itk::ImageRegionConstIteratorWithIndex<lfdrr::CTImageType> it(ct, ct->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    lfdrr::CTImageType::PointType p;
+    ct->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    const double v = it.Get() + 1000.0; // 0 in air, 2000 in the cube
+    if (std::abs(p[0] - near[0]) < 12.0 && std::abs(p[1] - near[1]) < 12.0 && std::abs(p[2] - near[2]) < 12.0)
+    {
+      for (unsigned int i = 0; i < 3; ++i)
+      {
+        sum[i] += v * p[i];
+      }
+      weight += v;
+    }
+  }
+  return { { sum[0] / weight, sum[1] / weight, sum[2] / weight } };
+}
+} // namespace
+
+TEST(DetectorSimulator, BreathingMotionIsZeroInTheRigidBoxAndReachesItsMaximaAtTheFaces)
+{
+  // Without the seeded wave (modulation 0) the motion is the formula's exactly: (0, -6, -12) mm at the
+  // anterior-inferior corner (y = -80, z = -80: a = b = 1, far from the box), none at the posterior-superior
+  // corner (a = b = 0); never more than 6 mm anterior or 12 mm inferior; nothing along x; exactly 0 at every voxel
+  // centre inside the rigid box, and below 1e-3 mm within 1 mm of it (S(t) ~ 3 t^2). With the wave (0.15), every
+  // value lies between 0.85 and 1 times the wave-free one.
+  const auto ct = BreathingTestCT({ { 0, 0, 0 } });
+  const auto bounds = lfdrr::VoxelCentreBounds(ct);
+  EXPECT_EQ(bounds[0], -80.0);
+  EXPECT_EQ(bounds[5], 77.5);
+  const lfdrr::BreathingMotion plain(TestBreathing(7, 0.0), bounds), waved(TestBreathing(7, 0.15), bounds);
+  const double                 corner[3] = { -80.0, -80.0, -80.0 }, far[3] = { -80.0, 77.5, 77.5 };
+  const auto                   u = plain.Displacement(corner);
+  EXPECT_EQ(u[0], 0.0);
+  EXPECT_DOUBLE_EQ(u[1], -6.0);
+  EXPECT_DOUBLE_EQ(u[2], -12.0);
+  const auto none = plain.Displacement(far);
+  EXPECT_EQ(none[1], 0.0);
+  EXPECT_EQ(none[2], 0.0);
+  double                                                     largest[3] = { 0, 0, 0 };
+  unsigned                                                   inside = 0;
+  itk::ImageRegionConstIteratorWithIndex<lfdrr::CTImageType> it(ct, ct->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    lfdrr::CTImageType::PointType p;
+    ct->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    const auto a = plain.Displacement(p.GetDataPointer());
+    const auto b = waved.Displacement(p.GetDataPointer());
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      largest[i] = std::max(largest[i], std::abs(a[i]));
+      EXPECT_LE(std::abs(b[i]), std::abs(a[i]) + 1e-12);
+      EXPECT_GE(std::abs(b[i]), 0.85 * std::abs(a[i]) - 1e-12);
+    }
+    const double d = plain.DistanceToRigidBox(p.GetDataPointer());
+    if (d == 0.0)
+    {
+      ++inside;
+      ASSERT_EQ(a[1], 0.0) << p;
+      ASSERT_EQ(a[2], 0.0) << p;
+      ASSERT_EQ(b[2], 0.0) << p;
+    }
+    else if (d < 1.0)
+    {
+      EXPECT_LT(std::abs(a[2]), 1e-2) << p;
+    }
+  }
+  EXPECT_GT(inside, 1000u);
+  EXPECT_EQ(largest[0], 0.0);
+  EXPECT_DOUBLE_EQ(largest[1], 6.0);
+  EXPECT_DOUBLE_EQ(largest[2], 12.0);
+}
+
+TEST(DetectorSimulator, BreathingWaveIsSeeded)
+{
+  // The same seed gives the same motion at every point; another seed another (the wave's direction, wavelength
+  // and phase), by more than 0.1 mm somewhere.
+  const auto                   bounds = lfdrr::VoxelCentreBounds(BreathingTestCT({ { 0, 0, 0 } }));
+  const lfdrr::BreathingMotion a(TestBreathing(11, 0.15), bounds), b(TestBreathing(11, 0.15), bounds),
+    c(TestBreathing(12, 0.15), bounds);
+  double                                 differs = 0.0;
+  std::mt19937                           random(3);
+  std::uniform_real_distribution<double> coordinate(-80.0, 77.5);
+  for (int k = 0; k < 2000; ++k)
+  {
+    const double p[3] = { coordinate(random), coordinate(random), coordinate(random) };
+    const auto   ua = a.Displacement(p), ub = b.Displacement(p), uc = c.Displacement(p);
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      ASSERT_EQ(ua[i], ub[i]);
+      differs = std::max(differs, std::abs(ua[i] - uc[i]));
+    }
+  }
+  EXPECT_GT(differs, 0.1);
+}
+
+TEST(DetectorSimulator, BreathingCTMovesTheAnatomyAndLeavesTheRigidBoxAsItWas)
+{
+  // ITK's WarpImageFilter with the field D = -u: a 10 mm cube at the centre (a = b = 0.5, far from the box) moves
+  // by u there, (0, -3, -6) mm without the wave: its centroid to 0.15 mm (to first order; the motion's gradient,
+  // 0.06-0.11 /mm there, makes the second-order shift about u . grad u ~ 0.6 mm, so the expected place is the
+  // fixed point q = c + u(q), found by iteration). Every voxel inside the rigid box keeps its value exactly.
+  const std::array<double, 3>  centre{ { 0, 0, 0 } };
+  const auto                   ct = BreathingTestCT(centre);
+  const auto                   d = TestBreathing(5, 0.0);
+  const auto                   warped = lfdrr::BreathingCT(ct, d);
+  const lfdrr::BreathingMotion motion(d, lfdrr::VoxelCentreBounds(ct));
+  double                       q[3] = { centre[0], centre[1], centre[2] };
+  for (int k = 0; k < 50; ++k)
+  {
+    const auto u = motion.Displacement(q);
+    for (unsigned int i = 0; i < 3; ++i)
+    {
+      q[i] = centre[i] + u[i];
+    }
+  }
+  const auto moved = Centroid(warped, { { q[0], q[1], q[2] } });
+  const auto before = Centroid(ct, centre);
+  std::cout << "cube centroid " << before[0] << " " << before[1] << " " << before[2] << " -> " << moved[0] << " "
+            << moved[1] << " " << moved[2] << "; fixed point " << q[0] << " " << q[1] << " " << q[2] << std::endl;
+  for (unsigned int i = 0; i < 3; ++i)
+  {
+    EXPECT_NEAR(moved[i], q[i], 0.15) << i;
+  }
+  EXPECT_NEAR(moved[1] - before[1], -3.0, 0.7);
+  EXPECT_NEAR(moved[2] - before[2], -6.0, 0.7);
+  unsigned int                                               inside = 0;
+  itk::ImageRegionConstIteratorWithIndex<lfdrr::CTImageType> it(ct, ct->GetLargestPossibleRegion());
+  for (; !it.IsAtEnd(); ++it)
+  {
+    lfdrr::CTImageType::PointType p;
+    ct->TransformIndexToPhysicalPoint(it.GetIndex(), p);
+    if (motion.DistanceToRigidBox(p.GetDataPointer()) == 0.0)
+    {
+      ++inside;
+      ASSERT_EQ(warped->GetPixel(it.GetIndex()), it.Get()) << p;
+    }
+  }
+  EXPECT_GT(inside, 1000u);
+}
