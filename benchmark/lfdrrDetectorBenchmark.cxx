@@ -119,6 +119,33 @@ AddOptions(CLI::App & app, Options & o)
     },
     "The pyramid's factors, coarse to fine, or auto (the default); several separated by '/' are compared, light "
     "field only");
+  app
+    .add_option("--deform",
+                o.deform,
+                "breathing: radiographs of the CT deformed as by breathing (chest wall up to --anterior mm "
+                "anterior, the lower chest up to --inferior mm inferior, none inside --rigid-box), registered "
+                "with the CT as it is")
+    ->check(CLI::IsMember({ "breathing" }));
+  app
+    .add_option_function<std::vector<double>>(
+      "--rigid-box",
+      [&o](const std::vector<double> & b) {
+        if (b.size() != 6)
+          throw CLI::ValidationError("--rigid-box", "six numbers X0,Y0,Z0,X1,Y1,Z1 (world mm)");
+        for (int i = 0; i < 3; ++i)
+          if (!(b[i] < b[i + 3]))
+            throw CLI::ValidationError("--rigid-box", "X0,Y0,Z0 must lie below X1,Y1,Z1");
+        std::copy(b.begin(), b.end(), o.breathing.rigidBox.begin());
+        o.hasRigidBox = true;
+      },
+      "The box (world mm) the deformation leaves rigid (a bone); the mTRE is then measured over its points")
+    ->delimiter(',');
+  app.add_option("--anterior", o.breathing.anterior, "Breathing: the largest anterior motion, mm")
+    ->capture_default_str()
+    ->check(CLI::Range(0.0, 50.0));
+  app.add_option("--inferior", o.breathing.inferior, "Breathing: the largest inferior motion, mm")
+    ->capture_default_str()
+    ->check(CLI::Range(0.0, 50.0));
   auto & m = o.model; // the detector model (defaults: test/lfdrrDetectorSimulator.h), to see what each effect costs
   app.add_option("--i0", m.i0, "Photons per unattenuated pixel")->capture_default_str()->check(CLI::Range(1.0, 1e9));
   app.add_option("--spr", m.scatterToPrimary, "Scatter-to-primary ratio")
@@ -156,6 +183,17 @@ Describe(std::ostream & out, const Options & o)
       << (m.couch ? "" : " (off)") << ", collimated borders " << 100 * m.collimatorFraction << " % (transmission "
       << m.collimatorTransmission << ")" << (m.noise ? ", Poisson noise" : ", no noise")
       << ". Radiographs start from plastimatch `drr -i exact`. ";
+  if (!o.deform.empty())
+  {
+    const auto & b = o.breathing.rigidBox;
+    out << "They are of the CT deformed by breathing (lfdrr::BreathingCT, seed " << o.seed << "): up to "
+        << o.breathing.anterior << " mm anterior at the anterior face, " << o.breathing.inferior
+        << " mm inferior at the inferior face, none in the rigid box [" << b[0] << ", " << b[3] << "] × [" << b[1]
+        << ", " << b[4] << "] × [" << b[2] << ", " << b[5] << "] mm, rising over " << o.breathing.decay
+        << " mm; the registration uses the CT as it is. ";
+  }
+  if (o.hasRigidBox)
+    out << "mTRE over a 5×5×5 grid of the rigid box. ";
   const std::string range = "±" + Fixed(o.range[0], 0) + " mm / ±" + Fixed(o.range[3], 0) + "°";
   if (o.starts)
   {
@@ -195,6 +233,9 @@ main(int argc, char * argv[])
   try
   {
     app.parse(argc, argv);
+    if (!options.deform.empty() && !options.hasRigidBox)
+      throw CLI::ValidationError("--deform", "needs --rigid-box, the bone that does not move");
+    options.breathing.seed = options.seed;
   }
   catch (const CLI::ParseError & e)
   {
@@ -242,7 +283,8 @@ main(int argc, char * argv[])
       const std::string path = options.data + "/" + labels.volume;
       std::cerr << "reading " << path << std::endl;
       const auto ct = itk::CTVolumeReader::Read(path);
-      const auto targets = itk::PoseErrorMeasures::TargetPoints(ct);
+      const auto targets = options.hasRigidBox ? lfdrr::BoxTargetPoints(options.breathing.rigidBox)
+                                               : itk::PoseErrorMeasures::TargetPoints(ct);
       // The radiographs' poses: random in the range, or (capture range) the true poses, in half of it.
       auto half = options.range;
       for (auto & h : half)

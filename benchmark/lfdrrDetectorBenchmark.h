@@ -57,6 +57,12 @@ struct Options
   std::array<double, 6> range{ { 5, 5, 5, 5, 5, 5 } };
   // The image pyramids compared: each a list of factors; empty: the registration's choice.
   std::vector<std::vector<unsigned int>> schedules{ {} };
+  // --deform breathing: the radiographs are rendered from the CT deformed by lfdrr::BreathingCT (seeded with
+  // --seed), the registration uses the CT as it is; --rigid-box: the box (world mm) that the deformation leaves
+  // rigid, whose 5 x 5 x 5 grid (lfdrr::BoxTargetPoints) is then the mTRE's points.
+  std::string                 deform;
+  bool                        hasRigidBox{ false };
+  lfdrr::BreathingDeformation breathing;
 };
 
 struct ViewData

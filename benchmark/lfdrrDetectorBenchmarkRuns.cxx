@@ -242,6 +242,16 @@ SimulateViews(Run & run, ViewData (&views)[2], const double (&gantries)[2], cons
   lfdrr::DetectorModel placed = o.model;
   placed.couchTop = lfdrr::CouchTopBelow(ct);
   std::string slabs;
+  // The radiographs' CT: the deformed one (--deform), written for plastimatch, else the CT itself.
+  std::string     renderPath = path;
+  CTType::Pointer deformed;
+  if (o.deform == "breathing")
+  {
+    deformed = lfdrr::BreathingCT(ct, o.breathing);
+    renderPath = work + "/ct_breathing.mha";
+    itk::WriteImage(deformed, renderPath);
+  }
+  const CTType * renderCT = deformed ? deformed.GetPointer() : ct;
   for (int v = 0; v < 2; ++v)
   {
     views[v].geometry = ProjectionGeometry::FromConventional(
@@ -272,7 +282,7 @@ SimulateViews(Run & run, ViewData (&views)[2], const double (&gantries)[2], cons
     }
     for (unsigned int k = 0; k < poses.size(); ++k)
     {
-      views[v].clean.push_back(lfdrr::RenderPlastimatch(path, ct, *views[v].geometry, poses[k], work));
+      views[v].clean.push_back(lfdrr::RenderPlastimatch(renderPath, renderCT, *views[v].geometry, poses[k], work));
       const auto seed = NoiseSeed(o.seed, volume, k, static_cast<std::size_t>(std::lround(gantries[v] + 360.0)));
       views[v].detector.push_back(lfdrr::SimulateDetector(views[v].clean.back(), *views[v].geometry, placed, seed));
     }
