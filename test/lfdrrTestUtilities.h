@@ -18,7 +18,7 @@
 #ifndef lfdrrTestUtilities_h
 #define lfdrrTestUtilities_h
 
-// Helpers shared by the tests: small volumes, the analytic chord of a box, image comparison.
+// Helpers shared by the tests: small volumes, the analytic chord of a box, image comparison, running a program.
 #include "itkImage.h"
 #include "itkImageRegionIteratorWithIndex.h"
 
@@ -26,14 +26,27 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <fcntl.h>
+#include <filesystem>
 #include <functional>
+#include <grp.h>
 #include <limits>
 #include <random>
 #include <string>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <utility>
 #include <vector>
+
+extern char ** environ;
 
 namespace lfdrr_test
 {
@@ -281,6 +294,172 @@ OutputDir()
 {
   const char * dir = std::getenv("ITK_TEST_OUTPUT_DIR");
   return dir ? dir : ".";
+}
+
+/** How RunProgram runs a program, beyond its argument vector. */
+struct RunOptions
+{
+  /** The program's working folder ("": this process's). */
+  std::string directory;
+  /** Files that take its standard output and error (opened in `directory`; "": /dev/null). Its input is /dev/null. */
+  std::string stdoutPath;
+  std::string stderrPath;
+  /** Variables set (or replaced) in its environment, the rest being this process's. */
+  std::vector<std::pair<std::string, std::string>> environment;
+  /** A program and its options that run the argument vector (e.g. { "xvfb-run", "-a" }): they come before it. */
+  std::vector<std::string> launcher;
+  /** Its file-size limit in bytes (RLIMIT_FSIZE), with SIGXFSZ at its default action; negative: unchanged. */
+  long long fileSizeLimitBytes = -1;
+  /** Run as this user and group, with no supplementary groups (needs root); negative: as this process. */
+  int asUser = -1;
+  /** Killed with SIGKILL (status 137) after this many seconds; 0: never. */
+  int timeoutSeconds = 0;
+};
+
+/** Where a program is found as execvp would find it: `name` itself if it holds a '/', else the first executable
+ * file of that name in PATH; "" if there is none. */
+inline std::string
+FindProgram(const std::string & name)
+{
+  if (name.find('/') != std::string::npos)
+  {
+    return name;
+  }
+  const char *      path = std::getenv("PATH");
+  const std::string folders = path != nullptr ? path : "/usr/local/bin:/usr/bin:/bin";
+  std::size_t       begin = 0;
+  for (;;)
+  {
+    const std::size_t end = std::min(folders.find(':', begin), folders.size());
+    const std::string folder = end > begin ? folders.substr(begin, end - begin) : ".";
+    const std::string candidate = folder + "/" + name;
+    struct stat       info;
+    if (::stat(candidate.c_str(), &info) == 0 && S_ISREG(info.st_mode) && ::access(candidate.c_str(), X_OK) == 0)
+    {
+      return candidate;
+    }
+    if (end == folders.size())
+    {
+      return {};
+    }
+    begin = end + 1;
+  }
+}
+
+/** Runs `argv` (argv[0] found by FindProgram) with no shell between: fork and execve of the vector, so that no
+ * word is ever parsed. Returns its exit status, 128 + the signal that ended it, or 127 when it cannot be found or
+ * started (as a shell would say), 126 when its folder, files, limit or user cannot be set up. */
+inline int
+RunProgram(const std::vector<std::string> & argv, const RunOptions & options = {})
+{
+  std::vector<std::string> words = options.launcher;
+  words.insert(words.end(), argv.begin(), argv.end());
+  if (words.empty())
+  {
+    return 127;
+  }
+  const std::string program = FindProgram(words[0]);
+  if (program.empty())
+  {
+    return 127;
+  }
+  // Everything the child needs is made here: between fork and exec it makes system calls only.
+  std::vector<char *> args;
+  for (auto & w : words)
+  {
+    args.push_back(const_cast<char *>(w.c_str()));
+  }
+  args.push_back(nullptr);
+  std::vector<std::string> variables;
+  for (char ** e = environ; e != nullptr && *e != nullptr; ++e)
+  {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('='));
+    if (std::none_of(
+          options.environment.begin(), options.environment.end(), [&name](const auto & v) { return v.first == name; }))
+    {
+      variables.push_back(entry);
+    }
+  }
+  for (const auto & v : options.environment)
+  {
+    variables.push_back(v.first + "=" + v.second);
+  }
+  std::vector<char *> env;
+  for (auto & v : variables)
+  {
+    env.push_back(const_cast<char *>(v.c_str()));
+  }
+  env.push_back(nullptr);
+  const std::string out = options.stdoutPath.empty() ? "/dev/null" : options.stdoutPath;
+  const std::string err = options.stderrPath.empty() ? "/dev/null" : options.stderrPath;
+
+  const pid_t pid = ::fork();
+  if (pid < 0)
+  {
+    return 127;
+  }
+  if (pid == 0)
+  {
+    sigset_t none;
+    sigemptyset(&none);
+    ::sigprocmask(SIG_SETMASK, &none, nullptr);
+    // The default action, so that a program that must ignore SIGXFSZ is seen to do so itself.
+    ::signal(SIGXFSZ, SIG_DFL);
+    if (!options.directory.empty() && ::chdir(options.directory.c_str()) != 0)
+    {
+      ::_exit(126);
+    }
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    if (in < 0 || o < 0 || e < 0 || ::dup2(in, 0) < 0 || ::dup2(o, 1) < 0 || ::dup2(e, 2) < 0)
+    {
+      ::_exit(126);
+    }
+    if (options.fileSizeLimitBytes >= 0)
+    {
+      const rlimit limit{ static_cast<rlim_t>(options.fileSizeLimitBytes),
+                          static_cast<rlim_t>(options.fileSizeLimitBytes) };
+      if (::setrlimit(RLIMIT_FSIZE, &limit) != 0)
+      {
+        ::_exit(126);
+      }
+    }
+    if (options.asUser >= 0 && (::setgroups(0, nullptr) != 0 || ::setgid(static_cast<gid_t>(options.asUser)) != 0 ||
+                                ::setuid(static_cast<uid_t>(options.asUser)) != 0))
+    {
+      ::_exit(126);
+    }
+    ::execve(program.c_str(), args.data(), env.data());
+    ::_exit(127);
+  }
+  int        status = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(options.timeoutSeconds);
+  for (;;)
+  {
+    const pid_t done = ::waitpid(pid, &status, options.timeoutSeconds > 0 ? WNOHANG : 0);
+    if (done == pid)
+    {
+      break;
+    }
+    if (done < 0 && errno != EINTR)
+    {
+      return 127;
+    }
+    if (done == 0)
+    {
+      if (std::chrono::steady_clock::now() >= deadline)
+      {
+        ::kill(pid, SIGKILL);
+        while (::waitpid(pid, &status, 0) < 0 && errno == EINTR)
+        {}
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 } // namespace lfdrr_test
 

@@ -587,18 +587,17 @@ TEST_P(BadInput, IsRefused)
   const Row & row = GetParam();
   MakeInputs(row.args);
   // Permissions do not stop root: run the unreadable rows as nobody, in a folder nobody may write.
-  std::string prefix;
+  lfdrr_test::RunOptions options;
   if (row.args.find("unreadable") != std::string::npos && ::geteuid() == 0)
   {
     ::chmod(dir.c_str(), 0777);
-    prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
-    const std::string reach = prefix + "test -x '" + LFDRR_EXECUTABLE + "' -a -r '" + dir + "/ct.mha'";
-    if (std::system(reach.c_str()) != 0)
+    options.asUser = 65534;
+    if (lfdrr_test::RunProgram({ "test", "-x", LFDRR_EXECUTABLE, "-a", "-r", dir + "/ct.mha" }, options) != 0)
     {
       GTEST_SKIP() << "running as root, and nobody cannot reach lfdrr or this folder to be refused a file";
     }
   }
-  ExpectRefused(row.args, row.subject, row.problem, prefix);
+  ExpectRefused(row.args, row.subject, row.problem, options);
 }
 
 INSTANTIATE_TEST_SUITE_P(Matrix, BadInput, ::testing::ValuesIn(Matrix()),

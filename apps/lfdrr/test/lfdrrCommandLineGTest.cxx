@@ -160,7 +160,7 @@ TEST_F(CommandLine, BadCTFilesAreRefused)
     std::ofstream(dir + "/garbage.xyz") << "garbage\n";
   }
   ExpectRefused(drr + "garbage.xyz", "garbage.xyz", "not an image");
-  std::system(("mkdir -p '" + dir + "/nodicom'").c_str());
+  ASSERT_TRUE(std::filesystem::create_directories(dir + "/nodicom"));
   ExpectRefused(drr + "nodicom", "nodicom", "no DICOM series");
   WriteMHA("flat.mha", "ObjectType = Image\nNDims = 2\nDimSize = 4 4\nElementSpacing = 1 1\n", std::vector<float>(16));
   ExpectRefused(drr + "flat.mha", "flat.mha", "3-D CT is needed");
@@ -673,16 +673,22 @@ TEST_F(CommandLine, EvaluateRunsPlastimatchWithoutAShell)
   for (const auto & name : names)
   {
     std::filesystem::copy_file(dir + "/ct.mha", dir + "/" + name);
-    // Single-quoted for the test harness's own shell ('\'' closes, escapes and reopens the quote).
-    std::string quoted = "'";
-    for (char c : name)
-    {
-      quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    }
-    quoted += "'";
-    const auto r = Run("evaluate --ct=" + quoted +
-                       " --geometry g.json --slab s.nrrd --poses 1 --methods lf "
-                       "--metrics mi --plastimatch on -o table.md");
+    const auto r = RunWords({ "evaluate",
+                              "--ct=" + name,
+                              "--geometry",
+                              "g.json",
+                              "--slab",
+                              "s.nrrd",
+                              "--poses",
+                              "1",
+                              "--methods",
+                              "lf",
+                              "--metrics",
+                              "mi",
+                              "--plastimatch",
+                              "on",
+                              "-o",
+                              "table.md" });
     ASSERT_EQ(r.status, 0) << name << ": " << r.err;
     const auto md = ReadText(dir + "/table.md");
     EXPECT_NE(md.find("| plastimatch | one | MI | light field |"), std::string::npos) << name << ": " << md;

@@ -26,11 +26,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <dirent.h>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 namespace lfdrr_test
@@ -77,6 +77,63 @@ Listing(const std::string & dir)
   return names;
 }
 
+// Splits the arguments of a test's command line into words, as a POSIX shell would, for the few forms the tests
+// use: blanks separate words, '...' and "..." quote (and '' is an empty word). Anything else a shell would
+// interpret (; | & < > ( ) $ ` \ * ? [, # or ~ starting a word) is refused with `problem`, so that no call
+// site can mean more than its words.
+inline bool
+SplitArguments(const std::string & args, std::vector<std::string> & words, std::string & problem)
+{
+  std::string word;
+  bool        inWord = false;
+  for (std::size_t k = 0; k < args.size(); ++k)
+  {
+    const char c = args[k];
+    if (c == ' ' || c == '\t' || c == '\n')
+    {
+      if (inWord)
+      {
+        words.push_back(word);
+        word.clear();
+        inWord = false;
+      }
+    }
+    else if (c == '\'' || c == '"')
+    {
+      const std::size_t end = args.find(c, k + 1);
+      if (end == std::string::npos)
+      {
+        problem = std::string("unterminated ") + c + " quote";
+        return false;
+      }
+      const std::string quoted = args.substr(k + 1, end - k - 1);
+      if (c == '"' && quoted.find_first_of("$`\\") != std::string::npos)
+      {
+        problem = "$, ` or \\ inside double quotes is shell syntax";
+        return false;
+      }
+      word += quoted;
+      inWord = true;
+      k = end;
+    }
+    else if (std::string(";|&<>()$`\\*?[").find(c) != std::string::npos || (!inWord && (c == '#' || c == '~')))
+    {
+      problem = std::string("'") + c + "' is shell syntax; pass plain words";
+      return false;
+    }
+    else
+    {
+      word += c;
+      inWord = true;
+    }
+  }
+  if (inWord)
+  {
+    words.push_back(word);
+  }
+  return true;
+}
+
 // A fresh folder per test, with the phantom and a geometry that fit each other.
 class CommandLine : public ::testing::Test
 {
@@ -90,26 +147,45 @@ protected:
     std::string  name = std::string(info->test_suite_name()) + "_" + info->name();
     std::replace(name.begin(), name.end(), '/', '_');
     dir = OutputDir() + "/cli_" + name;
-    std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+    std::error_code error;
+    std::filesystem::remove_all(dir, error);
+    std::filesystem::create_directories(dir, error);
     char absolute[4096];
     ASSERT_NE(realpath(dir.c_str(), absolute), nullptr);
     dir = absolute;
   }
 
-  // Runs lfdrr in the folder; `prefix` goes before the executable (e.g. "ulimit -f 64;").
+  // Runs lfdrr in the folder with `args`, split into words by SplitArguments (no shell), and `options` (a file-size
+  // limit, another user, a watchdog, environment variables, a launcher such as xvfb-run); its input is /dev/null.
   Result
-  Run(const std::string & args, const std::string & prefix = "") const
+  Run(const std::string & args, const RunOptions & options = {}) const
   {
-    Result            r;
-    const std::string out = dir + "/.stdout", err = dir + "/.stderr";
-    const std::string cmd = std::string("cd '") + dir + "' && " + prefix + LFDRR_EXECUTABLE + " " + args + " >'" + out +
-                            "' 2>'" + err + "' </dev/null";
-    const int raw = std::system(cmd.c_str());
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-    r.out = ReadText(out);
-    r.err = ReadText(err);
-    std::remove(out.c_str());
-    std::remove(err.c_str());
+    std::vector<std::string> words;
+    std::string              problem;
+    if (!SplitArguments(args, words, problem))
+    {
+      ADD_FAILURE() << "Run(\"" << args << "\"): " << problem;
+      return {};
+    }
+    return RunWords(words, options);
+  }
+
+  // Runs lfdrr in the folder with these arguments, each one word whatever it holds (spaces, quotes, newlines).
+  Result
+  RunWords(const std::vector<std::string> & words, const RunOptions & options = {}) const
+  {
+    Result                   r;
+    std::vector<std::string> argv{ LFDRR_EXECUTABLE };
+    argv.insert(argv.end(), words.begin(), words.end());
+    RunOptions how = options;
+    how.directory = dir;
+    how.stdoutPath = dir + "/.stdout";
+    how.stderrPath = dir + "/.stderr";
+    r.status = RunProgram(argv, how);
+    r.out = ReadText(how.stdoutPath);
+    r.err = ReadText(how.stderrPath);
+    std::remove(how.stdoutPath.c_str());
+    std::remove(how.stderrPath.c_str());
     return r;
   }
 
@@ -125,10 +201,10 @@ protected:
   // folder as it was.
   void
   ExpectRefused(const std::string & args, const std::string & subject, const std::string & problem,
-                const std::string & prefix = "") const
+                const RunOptions & options = {}) const
   {
     const auto before = Listing(dir);
-    const auto r = Run(args, prefix);
+    const auto r = Run(args, options);
     EXPECT_TRUE(r.status == 1 || r.status == 2) << args << " exited " << r.status;
     EXPECT_NE(r.err.find(subject), std::string::npos) << args << " -> " << r.err;
     EXPECT_NE(r.err.find(problem), std::string::npos) << args << " -> " << r.err;

@@ -30,8 +30,14 @@ namespace
 using lfdrr_test::CommandLine;
 using lfdrr_test::ReadText;
 
-// A hung run is killed after this (exit 137), so that the row fails instead of hanging the test.
-const std::string Watchdog = "timeout -s KILL 20 ";
+// A hung run is killed after 20 s (exit 137), so that the row fails instead of hanging the test.
+lfdrr_test::RunOptions
+Watchdog()
+{
+  lfdrr_test::RunOptions options;
+  options.timeoutSeconds = 20;
+  return options;
+}
 
 class HostileFilesCommandLine : public CommandLine
 {
@@ -57,7 +63,7 @@ protected:
   ExpectRefusedQuickly(const std::string & args, const std::string & subject, const std::string & problem) const
   {
     const auto start = std::chrono::steady_clock::now();
-    ExpectRefused(args, subject, problem, Watchdog);
+    ExpectRefused(args, subject, problem, Watchdog());
     EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 10.0) << args;
   }
 
@@ -183,12 +189,12 @@ TEST_F(HostileFilesCommandLine, AnUnreadableSlabSaysCannotRead)
 {
   MakeSlab("unreadable.nrrd");
   ASSERT_EQ(::chmod((dir + "/unreadable.nrrd").c_str(), 0), 0);
-  std::string prefix = Watchdog;
+  auto options = Watchdog();
   if (::geteuid() == 0)
   {
     ::chmod(dir.c_str(), 0777);
-    prefix += "setpriv --reuid=65534 --regid=65534 --clear-groups ";
-    if (std::system((prefix + "test -x '" + LFDRR_EXECUTABLE + "' -a -r '" + dir + "/g.json'").c_str()) != 0)
+    options.asUser = 65534;
+    if (lfdrr_test::RunProgram({ "test", "-x", LFDRR_EXECUTABLE, "-a", "-r", dir + "/g.json" }, options) != 0)
     {
       GTEST_SKIP() << "running as root, and nobody cannot reach lfdrr or this folder to be refused a file";
     }
@@ -196,7 +202,7 @@ TEST_F(HostileFilesCommandLine, AnUnreadableSlabSaysCannotRead)
   ExpectRefused("drr --slab unreadable.nrrd --geometry g.json -o out.mha",
                 "unreadable.nrrd",
                 "cannot read (Permission denied)",
-                prefix);
+                options);
 }
 
 // register --slab --ct with a slab computed with another mu_water than the CT's ray casts use: refused, naming both.

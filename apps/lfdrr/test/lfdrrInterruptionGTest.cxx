@@ -155,9 +155,9 @@ TEST_F(Interruption, WritesBeyondAFileSizeLimitAreReported)
 {
   MakePhantomAndGeometry();
   ASSERT_EQ(Run("drr --ct ct.mha --geometry g.json -o pr.mha").status, 0);
-  // ulimit -f counts 512-byte blocks in dash (std::system's shell), 1024-byte blocks in bash: 8 blocks are at
-  // most 8 KiB, less than every output below.
-  const std::string limit = "ulimit -f 8 && ";
+  // A 4 KiB limit (RLIMIT_FSIZE, SIGXFSZ at its default action in lfdrr's process): less than every output below.
+  lfdrr_test::RunOptions limit;
+  limit.fileSizeLimitBytes = 4096;
   ExpectRefused("slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 32x32 -o s.nrrd",
                 "s.nrrd",
                 "cannot write",

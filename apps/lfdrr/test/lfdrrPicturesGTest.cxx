@@ -122,22 +122,26 @@ BoneCentroidX(const RGBImageType * image)
 class Pictures : public lfdrr_test::CommandLine
 {
 protected:
-  static std::string
-  DisplayPrefix(const char * display)
+  static lfdrr_test::RunOptions
+  Display(const char * display)
   {
+    lfdrr_test::RunOptions options;
+    const char *           current = std::getenv("DISPLAY");
     if (display != nullptr)
     {
-      return std::string("DISPLAY='") + display + "' ";
+      options.environment = { { "DISPLAY", display } };
     }
-    const char * current = std::getenv("DISPLAY");
-    return current == nullptr || *current == '\0' ? std::string(LFDRR_XVFB_RUN) + " -a -s '-screen 0 1280x1024x24' "
-                                                  : std::string();
+    else if (current == nullptr || *current == '\0')
+    {
+      options.launcher = { LFDRR_XVFB_RUN, "-a", "-s", "-screen 0 1280x1024x24" };
+    }
+    return options;
   }
 
   lfdrr_test::Result
   Run(const std::string & args, const char * display = nullptr) const
   {
-    return CommandLine::Run(args, DisplayPrefix(display));
+    return CommandLine::Run(args, Display(display));
   }
 
   void
@@ -152,7 +156,7 @@ protected:
   ExpectRefused(const std::string & args, const std::string & subject, const std::string & problem,
                 const char * display = nullptr) const
   {
-    CommandLine::ExpectRefused(args, subject, problem, DisplayPrefix(display));
+    CommandLine::ExpectRefused(args, subject, problem, Display(display));
   }
 };
 } // namespace

@@ -184,12 +184,12 @@ TEST_F(SpatialRegistrationCLI, ADICOMCTGivesTheREGAndTheRTImagesItsFrameAndStudy
   }
   // 16 slices of the series (a 32 mm slab of the chest) keep the test short; their frame, study and patient are the
   // series'.
-  std::string copy = "mkdir '" + dir + "/chest'";
+  ASSERT_TRUE(std::filesystem::create_directory(dir + "/chest"));
   for (int k = 60; k < 76; ++k)
   {
-    copy += " && cp '" + chest + "/00-slice0" + std::to_string(k) + ".dcm' '" + dir + "/chest/'";
+    const std::string name = "00-slice0" + std::to_string(k) + ".dcm";
+    ASSERT_TRUE(std::filesystem::copy_file(chest + "/" + name, dir + "/chest/" + name)) << name;
   }
-  ASSERT_EQ(std::system(copy.c_str()), 0);
   const std::string slice = chest + "/00-slice000.dcm";
   MakeViews("chest", "1.5,-2,1,-1,1.5,2");
   auto r = Run(std::string("register --ct chest ") + Views +
