@@ -35,10 +35,13 @@ namespace itk
  * - The window [HUMin, HUMax] (stored values, HU for a CT; both ends included): voxels outside it do not attenuate
  *   (a bone-only DRR with HUMin 200, say). Default: every value.
  * - The box [Box[0], Box[3]] x [Box[1], Box[4]] x [Box[2], Box[5]] (world mm, the CT's frame): the part of the CT
- *   that is registered. A voxel belongs to it when its centre lies inside (faces included). With BoxMode Inside
- *   (the default) the rays integrate only the voxels in the box: the voxels outside attenuate nothing. With
- *   BoxMode Shadow the rays integrate the whole (windowed) CT and the box only chooses the pixels compared (its
- *   shadow, ShadowOnDetector()).
+ *   that is registered. A voxel belongs to it when its centre lies inside (faces included). With BoxMode Shadow
+ *   (the default) the rays integrate the whole (windowed) CT and the box chooses the pixels compared (its shadow,
+ *   ShadowOnDetector()): the radiograph holds what lies in front of and behind the box too, and so does such a
+ *   DRR. With BoxMode Inside the rays integrate only the voxels in the box (the voxels outside attenuate nothing):
+ *   a DRR of the box alone. Measured on the phantom, two views, a rigid pose (docs/BENCHMARKS.md): Shadow found
+ *   the pose to 0.01 mm, Inside stopped 6 mm off (at the range limit), as its DRRs lack the anatomy along the
+ *   rays that the radiographs hold.
  *
  * Both are baked into the attenuation volume once, when a ray caster builds it
  * (ExactRayCastInterpolateImageFunction::Initialize): the ray walk has no per-sample test. A light slab records
@@ -62,7 +65,7 @@ struct LightFieldDRR_EXPORT CTRegion
   double                HUMax{ std::numeric_limits<double>::infinity() };
   bool                  HasBox{ false };
   std::array<double, 6> Box{ { 0, 0, 0, 0, 0, 0 } }; //!< x0, y0, z0, x1, y1, z1 (world mm)
-  BoxModeEnum           BoxMode{ BoxModeEnum::Inside };
+  BoxModeEnum           BoxMode{ BoxModeEnum::Shadow };
 
   /** The margin (detector pixels) added on each side of the box shadow's bounding rectangle: the box moves with
    * the pose during a registration (a few mm at most), and its edge should not cut the structures it holds. */

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 // lightfielddrr.drr() (from a CT or from a light slab), read_radiograph() and read_xray().
+#include "lightfielddrrCTRegion.h"
 #include "lightfielddrrPython.h"
 
 #include "itkDRRBatchImageSource.h"
@@ -105,9 +106,12 @@ VerifyViews(const std::vector<Geometry> & geometries)
 py::list
 DRRFromCTViews(const CT & ct, const std::vector<Geometry> & geometries, const std::vector<double> & pose,
                const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
-               double muWater)
+               double muWater, const std::optional<double> & huMin, const std::optional<double> & huMax,
+               const std::optional<std::vector<double>> & ctBox, const std::string & boxMode)
 {
   VerifyViews(geometries);
+  const auto region = MakeCTRegion(huMin, huMax, ctBox, boxMode);
+  region.Verify(ct.image);
   const auto v = ToSix(pose, "pose");
   const int  n = Threads(threads);
   CheckRange(muWater, itk::LightFieldDRRMinimumWaterAttenuation, itk::LightFieldDRRMaximumWaterAttenuation, "mu_water");
@@ -119,6 +123,7 @@ DRRFromCTViews(const CT & ct, const std::vector<Geometry> & geometries, const st
   filter->SetConvertHUToAttenuation(!raw);
   filter->SetWaterAttenuation(muWater);
   filter->SetSumStoredValues(raw);
+  filter->SetCTRegion(region);
   py::list out;
   for (const auto & geometry : geometries)
   {
@@ -141,9 +146,11 @@ DRRFromCTViews(const CT & ct, const std::vector<Geometry> & geometries, const st
 py::array
 DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & pose,
           const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
-          double muWater)
+          double muWater, const std::optional<double> & huMin, const std::optional<double> & huMax,
+          const std::optional<std::vector<double>> & ctBox, const std::string & boxMode)
 {
-  return DRRFromCTViews(ct, { geometry }, pose, threads, serial, poses, raw, muWater)[0].cast<py::array>();
+  return DRRFromCTViews(ct, { geometry }, pose, threads, serial, poses, raw, muWater, huMin, huMax, ctBox, boxMode)[0]
+    .cast<py::array>();
 }
 
 py::array
@@ -227,14 +234,24 @@ AddDRR(py::module_ & m)
             "ct",
             "raw"_a = false,
             "mu_water"_a = 0.02,
+            "hu_min"_a = py::none(),
+            "hu_max"_a = py::none(),
+            "ct_box"_a = py::none(),
+            "box_mode"_a = "shadow",
             "Exact ray-cast DRR (Siddon-Jacobs) of the CT at a pose, as `lfdrr drr --ct`: float32, shape (rows, "
             "columns); with poses= an (N, 6) array, the N DRRs as (N, rows, columns), each as its pose alone "
-            "(`lfdrr drr --poses`). raw sums the stored values instead of converting HU to attenuation.");
+            "(`lfdrr drr --poses`). raw sums the stored values instead of converting HU to attenuation. hu_min, "
+            "hu_max: voxels outside the HU window do not attenuate; ct_box (x0, y0, z0, x1, y1, z1 mm) with "
+            "box_mode 'inside': only the voxels in the box attenuate (--hu-min, --hu-max, --ct-box, --box-mode).");
   DefineDRR(m,
             &DRRFromCTViews,
             "ct",
             "raw"_a = false,
             "mu_water"_a = 0.02,
+            "hu_min"_a = py::none(),
+            "hu_max"_a = py::none(),
+            "ct_box"_a = py::none(),
+            "box_mode"_a = "shadow",
             "Several views of the CT at one pose (geometry= a list sharing the isocenter, as `lfdrr drr` with "
             "--geometry repeated): a list of DRRs, one per geometry, the CT's weights computed once.");
   DefineDRR(m,

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 // lightfielddrr.register() and total_error().
+#include "lightfielddrrCTRegion.h"
 #include "lightfielddrrPython.h"
 
 #include "itkPoseErrorMeasures.h"
@@ -87,8 +88,11 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::vector<double> & initialPose, const std::vector<double> & range, const std::optional<int> & threads,
          double stepTolerance, unsigned int maximumIterations, unsigned int corrections,
          const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator,
-         const std::string & pyramid, const std::vector<double> & tolerance)
+         const std::string & pyramid, const std::vector<double> & tolerance, const std::optional<double> & huMin,
+         const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
+         const std::string & boxMode, const std::optional<std::string> & roi)
 {
+  const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode);
   if (tolerance.size() != 2)
   {
     throw Error("tolerance: give (mm, degrees), two numbers");
@@ -142,9 +146,10 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
       for (const auto & key : view)
       {
         const auto text = key.first.cast<std::string>();
-        if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight")
+        if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight" &&
+            text != "roi")
         {
-          throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, mask, weight)");
+          throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, mask, roi, weight)");
         }
       }
       if (!view.contains("radiograph") || !view.contains("geometry"))
@@ -166,6 +171,10 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
       {
         v.mask = MaskImage(view["mask"].cast<py::array>(), g, name + "['mask']");
         v.maskName = name + "['mask']";
+      }
+      if (view.contains("roi") && !view["roi"].is_none())
+      {
+        v.roi = itk::RadiographPreparation::ParseROI(view["roi"].cast<std::string>(), name + "['roi']");
       }
       if (view.contains("weight"))
       {
@@ -189,6 +198,10 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
     {
       v.slab = slab->slab;
       v.slabName = "slab";
+    }
+    if (roi)
+    {
+      v.roi = itk::RadiographPreparation::ParseROI(*roi, "roi");
     }
     registration->AddView(v);
   }
@@ -216,6 +229,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.refinementSimilarity = refinementSimilarity;
   settings.couchToleranceMm = tolerance[0];
   settings.couchToleranceDegrees = tolerance[1];
+  settings.ctRegion = ctRegion;
   try
   {
     settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(pyramid);
@@ -374,6 +388,11 @@ AddRegistration(py::module_ & m)
         "collimator"_a = true,
         "pyramid"_a = "auto",
         "tolerance"_a = std::vector<double>{ 2.0, 1.0 },
+        "hu_min"_a = py::none(),
+        "hu_max"_a = py::none(),
+        "ct_box"_a = py::none(),
+        "box_mode"_a = "shadow",
+        "roi"_a = py::none(),
         "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
         "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
         "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
@@ -385,7 +404,10 @@ AddRegistration(py::module_ & m)
         "initial_pose, range, pyramid, radiograph_type, views with each view's similarity and drr, and "
         "correction_rounds with "
         "both, couch: the couch correction in table-top axes with within_tolerance judged against tolerance=(mm, "
-        "degrees)) and drr, view 0's final DRR.");
+        "degrees)) and drr, view 0's final DRR. hu_min, hu_max, ct_box (x0, y0, z0, x1, y1, z1 mm), box_mode: the "
+        "part of the CT registered, as --hu-min, --hu-max, --ct-box, --box-mode (slabs must have been computed "
+        "with the same; with a box each view compares only its shadow); roi= (one view) or a view's 'roi': "
+        "'x0,y0,x1,y1' or 'x,y;x,y;x,y' in pixels, as --roi.");
   m.def("write_registration",
         &WriteRegistration,
         "path"_a,

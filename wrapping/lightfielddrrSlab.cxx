@@ -18,6 +18,7 @@
 // lightfielddrr.Slab and compute_slab().
 #include "lightfielddrrPython.h"
 
+#include "lightfielddrrCTRegion.h"
 #include "itkLightSlabFileIO.h"
 #include "itkLightSlabImageFilter.h"
 
@@ -29,8 +30,12 @@ namespace
 Slab
 ComputeSlab(const CT & ct, const Geometry & geometry, const std::vector<double> & range,
             const std::vector<long long> & focalSize, const std::vector<long long> & imageSize, double virtualPlane,
-            const std::optional<int> & threads, bool raw, double muWater)
+            const std::optional<int> & threads, bool raw, double muWater, const std::optional<double> & huMin,
+            const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
+            const std::string & boxMode)
 {
+  const auto region = MakeCTRegion(huMin, huMax, ctBox, boxMode);
+  region.Verify(ct.image);
   const auto r = ToSix(range, "range");
   itk::LightSlabGeometry::VerifyPoseRange(r, "range");
   const auto focal = ToSize(focalSize, "focal_size", 2, 4096);
@@ -44,6 +49,7 @@ ComputeSlab(const CT & ct, const Geometry & geometry, const std::vector<double> 
   auto filter = itk::LightSlabImageFilter<CTImageType>::New();
   filter->SetInput(ct.image);
   filter->SetSlabGeometry(slabGeometry);
+  filter->SetCTRegion(region);
   filter->SetNumberOfThreads(n);
   Interruptible interruptible;
   interruptible.Observe(filter);
@@ -100,6 +106,7 @@ AddSlab(py::module_ & m)
       "(nu, nv, ns, nt)")
     .def_property_readonly("range", [](const Slab & s) { return ToTuple(s.slab->GetGeometry()->GetRange().data(), 6); })
     .def_property_readonly("nbytes", [](const Slab & s) { return s.slab->GetGeometry()->GetNumberOfBytes(); })
+    .def_property_readonly("ct_region", [](const Slab & s) { return s.slab->GetGeometry()->GetCTRegion().ToString(); })
     .def_property_readonly("geometry_json", [](const Slab & s) { return s.slab->GetGeometry()->ToJSONString(); })
     .def("describe", [](const Slab & s) { return s.slab->GetGeometry()->Describe(); })
     .def("__repr__", [](const Slab & s) {
@@ -118,7 +125,13 @@ AddSlab(py::module_ & m)
         "threads"_a = py::none(),
         "raw"_a = false,
         "mu_water"_a = 0.02,
+        "hu_min"_a = py::none(),
+        "hu_max"_a = py::none(),
+        "ct_box"_a = py::none(),
+        "box_mode"_a = "shadow",
         "Computes a light slab, as `lfdrr slab`: focal (nu, nv) and image-plane (ns, nt) samples, covering every "
-        "pose within +/- range (mm, degrees).");
+        "pose within +/- range (mm, degrees). hu_min/hu_max (HU window: voxels outside do not attenuate) and ct_box "
+        "(x0, y0, z0, x1, y1, z1 mm; with box_mode 'inside' the rays integrate the box only) are recorded in the "
+        "slab (ct_region), as --hu-min, --hu-max, --ct-box and --box-mode.");
 }
 } // namespace lightfielddrr

@@ -17,6 +17,7 @@
  *=========================================================================*/
 // lfdrr drr: renders a DRR from a CT by exact ray casting.
 #include "lfdrrCommon.h"
+#include "lfdrrCTRegionOptions.h"
 
 #include "itkDRRBatchImageSource.h"
 #include "itkLightFieldImageFilter.h"
@@ -95,9 +96,10 @@ RenderBatch(itk::DRRBatchImageSource::ProjectorType * projector, const std::stri
 
 void
 RenderFromSlab(const std::string & path, const itk::ProjectionGeometry::Pointer & geometry, const PoseType & pose,
-               int threads, bool serial, int repeat, const std::string & output)
+               int threads, bool serial, int repeat, const std::string & output, const itk::CTRegion & region)
 {
   const auto slab = itk::LightSlabFileIO::Read(path, *geometry);
+  slab->GetGeometry()->VerifyCTRegion(region, path, "--hu-min, --hu-max and --ct-box");
   ForOption("--pose", [&]() { slab->GetGeometry()->VerifyPose(pose); });
   auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
   filter->SetInput(slab);
@@ -160,6 +162,8 @@ AddDRRCommand(CLI::App & app)
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--serial", options->serial, "Render on one thread without OpenMP (the paper's RC)");
   cmd->add_flag("--raw", options->raw, "Sum the stored voxel values instead of converting HU to attenuation");
+  auto region = std::make_shared<CTRegionOptions>();
+  region->Add(cmd);
   cmd->add_option("--mu-water", options->muWater, "Attenuation of water, 1/mm, for mu = mu_water (1 + HU/1000)")
     ->capture_default_str()
     ->check(FiniteRange(itk::LightFieldDRRMinimumWaterAttenuation, itk::LightFieldDRRMaximumWaterAttenuation));
@@ -175,7 +179,8 @@ AddDRRCommand(CLI::App & app)
                  "(16-bit with rescale slope and intercept, the geometry in its tags); .png/.tif a rescaled view; one "
                  "per --geometry")
     ->required();
-  cmd->callback([options, threads, ctOption, slabOption, posesOption, poseOption]() {
+  cmd->callback([options, threads, ctOption, slabOption, posesOption, poseOption, region]() {
+    const auto ctRegion = region->Region();
     if ((ctOption->count() > 0) == (slabOption->count() > 0))
     {
       throw Error("--ct or --slab is required");
@@ -240,21 +245,30 @@ AddDRRCommand(CLI::App & app)
       {
         if (batch)
         {
-          auto filter = itk::LightFieldImageFilter<DRRImageType>::New();
-          filter->SetInput(itk::LightSlabFileIO::Read(options->slabs[k], *geometries[k]));
+          auto       filter = itk::LightFieldImageFilter<DRRImageType>::New();
+          const auto slab = itk::LightSlabFileIO::Read(options->slabs[k], *geometries[k]);
+          slab->GetGeometry()->VerifyCTRegion(ctRegion, options->slabs[k], "--hu-min, --hu-max and --ct-box");
+          filter->SetInput(slab);
           filter->SetGeometry(geometries[k]);
           filter->SetNumberOfThreads(nThreads);
           RenderBatch(filter, options->poses, options->outputs[k]);
         }
         else
         {
-          RenderFromSlab(
-            options->slabs[k], geometries[k], pose, nThreads, options->serial, options->repeat, options->outputs[k]);
+          RenderFromSlab(options->slabs[k],
+                         geometries[k],
+                         pose,
+                         nThreads,
+                         options->serial,
+                         options->repeat,
+                         options->outputs[k],
+                         ctRegion);
         }
       }
       return;
     }
     const auto ct = itk::CTVolumeReader::Read(options->ct);
+    ctRegion.Verify(ct);
     for (std::size_t k = 0; k < views; ++k)
     {
       ForOption("--geometry " + options->geometries[k],
@@ -270,6 +284,7 @@ AddDRRCommand(CLI::App & app)
     filter->SetConvertHUToAttenuation(!options->raw);
     filter->SetWaterAttenuation(options->muWater);
     filter->SetSumStoredValues(options->raw);
+    filter->SetCTRegion(ctRegion);
     for (std::size_t k = 0; k < views; ++k)
     {
       filter->SetGeometry(geometries[k]);

@@ -17,6 +17,7 @@
  *=========================================================================*/
 // lfdrr register: finds the pose of the CT from one radiograph (2D-3D registration).
 #include "lfdrrCommon.h"
+#include "lfdrrCTRegionOptions.h"
 #include "lfdrrPictures.h"
 
 #include "itkPoseErrorMeasures.h"
@@ -66,7 +67,8 @@ AddRegisterCommand(CLI::App & app)
 {
   struct Options
   {
-    std::vector<std::string> xrays, geometries, slabs, masks, drrOuts, overlays;
+    std::vector<std::string> xrays, geometries, slabs, masks, drrOuts, overlays, rois;
+    CTRegionOptions          region;
     std::string              review;
     unsigned int             reviewSquare = 0;
     std::vector<double>      weights;
@@ -119,6 +121,12 @@ AddRegisterCommand(CLI::App & app)
       options->masks,
       "Mask of each view (a 2-D image on its detector grid): non-zero pixels are compared, zero ones left out")
     ->take_all();
+  cmd
+    ->add_option("--roi",
+                 options->rois,
+                 "Region of each view compared, in pixels: a rectangle x0,y0,x1,y1 or a polygon x,y;x,y;x,y")
+    ->take_all();
+  options->region.Add(cmd);
   cmd->add_option("--weight", options->weights, "Weight of each view in the mean of the similarities (default 1)")
     ->take_all()
     ->check(FiniteRange(1e-6, 1e6));
@@ -253,6 +261,7 @@ AddRegisterCommand(CLI::App & app)
     paired(options->geometries.size(), "--geometry", allDICOM);
     paired(options->slabs.size(), "--slab", true);
     paired(options->masks.size(), "--mask", true);
+    paired(options->rois.size(), "--roi", true);
     paired(options->weights.size(), "--weight", true);
     paired(options->drrOuts.size(), "--drr-out", true);
     paired(options->overlays.size(), "--overlay", true);
@@ -293,6 +302,7 @@ AddRegisterCommand(CLI::App & app)
               [&]() { itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "the tolerance"); });
     settings.couchToleranceMm = tolerance[0];
     settings.couchToleranceDegrees = tolerance[1];
+    settings.ctRegion = options->region.Region();
     ForOption("--metric", [&]() {
       itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
     });
@@ -333,6 +343,10 @@ AddRegisterCommand(CLI::App & app)
       {
         view.mask = itk::RadiographReader::ReadMask(options->masks[k]);
         view.maskName = options->masks[k];
+      }
+      if (!options->rois.empty())
+      {
+        view.roi = itk::RadiographPreparation::ParseROI(options->rois[k], "--roi");
       }
       if (!options->weights.empty())
       {

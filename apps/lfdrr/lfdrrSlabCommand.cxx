@@ -17,6 +17,7 @@
  *=========================================================================*/
 // lfdrr slab: computes a light slab from a CT for a projection geometry and a pose range.
 #include "lfdrrCommon.h"
+#include "lfdrrCTRegionOptions.h"
 
 #include "itkLightSlabImageFilter.h"
 
@@ -67,10 +68,13 @@ AddSlabCommand(CLI::App & app)
   cmd->add_option("--mu-water", options->muWater, "Attenuation of water, 1/mm")
     ->capture_default_str()
     ->check(FiniteRange(itk::LightFieldDRRMinimumWaterAttenuation, itk::LightFieldDRRMaximumWaterAttenuation));
+  auto region = std::make_shared<CTRegionOptions>();
+  region->Add(cmd);
   cmd->add_flag("--dry-run", options->dryRun, "Print the planes, sample spacings and memory; compute nothing");
   cmd->add_option("-o,--output", options->output, "Output slab (.nrrd)")->required();
-  cmd->callback([options, threads]() {
+  cmd->callback([options, threads, region]() {
     CheckOutputPath(options->output, { ".nrrd" }, "--output");
+    const auto ctRegion = region->Region();
     const auto range = ParseRange(options->range, "--range");
     const bool autoFocal = options->focalSize == "auto";
     const auto focal =
@@ -86,6 +90,7 @@ AddSlabCommand(CLI::App & app)
     const auto ct = itk::CTVolumeReader::Read(options->ct);
     ForOption("--geometry " + options->geometry,
               [&]() { geometry->VerifyIsocenterInside(ct, options->ct); }); // named here; Fit checks too
+    ctRegion.Verify(ct);
     auto slabGeometry = itk::LightSlabGeometry::New();
     slabGeometry->Fit(*geometry, ct, range, focal[0], focal[1], image[0], image[1], options->virtualPlane);
     slabGeometry->SetConvertHUToAttenuation(!options->raw);
@@ -100,6 +105,7 @@ AddSlabCommand(CLI::App & app)
     auto filter = itk::LightSlabImageFilter<CTImageType>::New();
     filter->SetInput(ct);
     filter->SetSlabGeometry(slabGeometry);
+    filter->SetCTRegion(ctRegion);
     filter->SetNumberOfThreads(nThreads);
     ShowProgress(filter, "computing the light slab");
     const auto start = std::chrono::steady_clock::now();

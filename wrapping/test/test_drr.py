@@ -152,6 +152,60 @@ class DRRTest(unittest.TestCase):
         self.assertIn("rays left the light slab", str(caught[0].message))
         self.assertEqual(float(drr[0, 0]), 0.0)
 
+    def test_hu_window_and_ct_box_equal_the_tool(self):
+        # A bone-only DRR of the box's voxels (box_mode 'inside'), bit for bit the tool's; less than the whole.
+        box = (-60.0, -60.0, -60.0, 60.0, 60.0, 60.0)
+        out = fx.path("drr_bone_box.mha")
+        fx.lfdrr("drr", "--ct", fx.path("ct.mha"), "--geometry", fx.path("geometry.json"), "--pose",
+                 fx.pose_text(fx.POSE), "--threads", fx.THREADS, "--hu-min", 200, "--ct-box",
+                 ",".join("%g" % b for b in box), "--box-mode", "inside", "-o", out)
+        drr = lf.drr(self.ct, self.geometry, fx.POSE, threads=fx.THREADS, hu_min=200, ct_box=box, box_mode="inside")
+        self.assertEqual(drr.tobytes(), fx.read_mha(out).tobytes())
+        self.assertEqual(drr.tobytes(), lf.drr(self.ct, self.geometry, fx.POSE, serial=True, hu_min=200, ct_box=box,
+                                               box_mode="inside").tobytes())
+        full = fx.read_mha(fx.path("drr_rc.mha"))
+        self.assertGreater(float(drr.max()), 0.5)
+        self.assertLess(float(drr.sum()), 0.5 * float(full.sum()))
+        self.assertTrue(np.all(drr <= full + 1e-6))
+        # In shadow mode (the default) the box does not change the DRR, the window does.
+        self.assertEqual(lf.drr(self.ct, self.geometry, fx.POSE, threads=fx.THREADS, ct_box=box).tobytes(),
+                         full.tobytes())
+        # Bad windows and boxes: lightfielddrr.Error naming the option, as the tool.
+        for kwargs, text in (({"hu_min": 300, "hu_max": 200}, "the HU window is empty"),
+                             ({"hu_min": float("nan")}, "--hu-min: not a number"),
+                             ({"ct_box": (500, 500, 500, 600, 600, 600)}, "lies outside the CT"),
+                             ({"ct_box": (0, 0, 0, 0, 10, 10)}, "zero size"),
+                             ({"ct_box": (0, 0, 0)}, "ct_box: expected 6 numbers"),
+                             ({"ct_box": box, "box_mode": "around"}, "box_mode 'around'")):
+            with self.assertRaises(lf.Error) as caught:
+                lf.drr(self.ct, self.geometry, fx.POSE, **kwargs)
+            self.assertIn(text, str(caught.exception))
+
+    def test_bone_slab_records_its_region_and_registration_compares_the_shadow_and_roi(self):
+        slab = lf.compute_slab(self.ct, self.geometry, focal_size=(4, 4), image_size=(16, 16), threads=fx.THREADS,
+                               hu_min=200, ct_box=(-30, -30, -30, 30, 30, 30))
+        self.assertEqual(slab.ct_region, "hu[200,inf] box[-30,-30,-30,30,30,30] shadow")
+        self.assertIn('"ct_region"', slab.geometry_json)
+        radiograph = fx.read_mha(fx.path("drr_rc.mha"))
+        # The whole CT against the bone slab: refused, naming the slab.
+        with self.assertRaises(lf.Error) as caught:
+            lf.register(radiograph=radiograph, geometry=self.geometry, slab=slab, max_iterations=1)
+        self.assertIn("slab: the light slab was computed with the HU window [200, inf]", str(caught.exception))
+        # The pixels compared: the ROI (columns 10 to 40, rows 5 to 60) within the box's shadow.
+        result = lf.register(radiograph=radiograph, geometry=self.geometry, slab=slab, hu_min=200,
+                             ct_box=(-30, -30, -30, 30, 30, 30), roi="10,5,40,60", max_iterations=1)
+        shadow = lf.register(radiograph=radiograph, geometry=self.geometry, slab=slab, hu_min=200,
+                             ct_box=(-30, -30, -30, 30, 30, 30), max_iterations=1)
+        used_shadow = shadow["views"][0]["pixels_used"]
+        used = result["views"][0]["pixels_used"]
+        self.assertLess(used_shadow, fx.DETECTOR[0] * fx.DETECTOR[1])
+        self.assertLess(used, used_shadow)
+        self.assertLessEqual(used, 31 * 56)
+        with self.assertRaises(lf.Error) as caught:
+            lf.register(radiograph=radiograph, geometry=self.geometry, slab=slab, hu_min=200,
+                        ct_box=(-30, -30, -30, 30, 30, 30), roi="0,0,70,10", max_iterations=1)
+        self.assertIn("lies outside the 64x64 detector", str(caught.exception))
+
 
 if __name__ == "__main__":
     unittest.main()
