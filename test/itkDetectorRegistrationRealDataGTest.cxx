@@ -326,3 +326,135 @@ TEST(DetectorRegistration, WrongImagesAreNotSilent)
     }
   }
 }
+
+namespace
+{
+// The AP and lateral views of ChestViews() with slabs of the CT region `region` (the whole CT by default).
+std::array<RadiographRegistration::View, 2>
+ChestViewsOf(const VolumeType * ct, const itk::CTRegion & region)
+{
+  auto views = ChestViews(ct);
+  if (!region.IsSet())
+  {
+    return views;
+  }
+  for (auto & view : views)
+  {
+    auto slabGeometry = itk::LightSlabGeometry::New();
+    slabGeometry->Fit(*view.geometry, ct, { { 5, 5, 5, 5, 5, 5 } }, 32, 32, 256, 256);
+    auto slab = itk::LightSlabImageFilter<VolumeType>::New();
+    slab->SetInput(ct);
+    slab->SetSlabGeometry(slabGeometry);
+    slab->SetCTRegion(region);
+    slab->Update();
+    view.slab = slab->GetSlab();
+  }
+  return views;
+}
+
+// One two-view registration (MI, light field, intensities as Register() above) of `views` with the CT region
+// `region`: the found pose.
+ProjectionGeometry::PoseType
+RegisterPose(const std::vector<RadiographRegistration::View> & views, const itk::CTRegion & region)
+{
+  auto registration = RadiographRegistration::New();
+  auto settings = registration->GetSettings();
+  settings.similarity = "mi";
+  settings.radiograph = RadiographRegistration::RadiographEnum::Intensity;
+  settings.i0 = 0.0;
+  settings.collimator = true;
+  settings.ctRegion = region;
+  registration->SetSettings(settings);
+  for (const auto & view : views)
+  {
+    registration->AddView(view);
+  }
+  registration->Update();
+  return registration->GetPose();
+}
+} // namespace
+
+TEST(DetectorRegistration, TheSpineOfABreathingChest)
+{
+  // "Treatment day": the radiographs (AP and lateral, the default detector model) are simulated from the chest CT
+  // deformed by lfdrr::BreathingCT (chest wall up to 6 mm anterior, lower chest up to 12 mm inferior, nothing
+  // inside lfdrr::ChestSpineBox, rising over 40 mm from it); the registration uses the CT as it is, the planning
+  // CT. The spine did not move: its mTRE (a 5 x 5 x 5 grid of the spine box) is measured, for the same 2 seeded
+  // poses and noise seeds, on the radiographs as planned and on the breathing ones, registered with the whole CT
+  // (no HU window, no CT box) and with the bone (HU window from 150) of the spine box (CTRegion, both box modes).
+  // Required: as planned, spine mTRE < 0.5 mm (TwoSimulatedDetectorViewsOfTheChest's); breathing, with the whole
+  // CT, worse than as planned (the bench moves what the registration sees). The table is in docs/BENCHMARKS.md
+  // ("A breathing chest").
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
+  WorkFolder                  folder;
+  const auto                  ct = itk::CTVolumeReader::Read(path);
+  const lfdrr::DetectorModel  model;
+  lfdrr::BreathingDeformation breathing;
+  breathing.rigidBox = lfdrr::ChestSpineBox;
+  breathing.seed = 2027;
+  const std::string treatmentDay = lfdrr::WriteBreathingCT(ct, breathing, folder.path);
+  const auto        deformed = itk::CTVolumeReader::Read(treatmentDay);
+  const auto        spine = lfdrr::BoxTargetPoints(lfdrr::ChestSpineBox);
+  const auto        poses = RandomPoses(2027, 2, 5.0);
+  struct Condition
+  {
+    std::string   name;
+    bool          warped;
+    itk::CTRegion region;
+  };
+  itk::CTRegion bone;
+  bone.HUMin = 150.0;
+  itk::CTRegion inside = bone, shadow = bone;
+  inside.HasBox = shadow.HasBox = true;
+  inside.Box = shadow.Box = lfdrr::ChestSpineBox;
+  inside.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  shadow.BoxMode = itk::CTRegion::BoxModeEnum::Shadow;
+  const std::vector<Condition>                             conditions = { { "as planned, whole CT", false, {} },
+                                                                          { "breathing, whole CT", true, {} },
+                                                                          { "breathing, bone >= 150 HU", true, bone },
+                                                                          { "breathing, bone >= 150 HU, spine box inside", true, inside },
+                                                                          { "breathing, bone >= 150 HU, spine box shadow", true, shadow } };
+  std::vector<std::array<RadiographRegistration::View, 2>> views;
+  for (const auto & condition : conditions)
+  {
+    views.push_back(ChestViewsOf(ct, condition.region));
+  }
+  std::vector<std::vector<double>> mtre(conditions.size());
+  for (int k = 0; k < 2; ++k)
+  {
+    const auto &                    truth = poses[k];
+    std::array<DRRType::Pointer, 2> radiographs[2];
+    for (int warped = 0; warped < 2; ++warped)
+    {
+      for (int v = 0; v < 2; ++v)
+      {
+        radiographs[warped][v] = lfdrr::SimulateRadiograph(warped ? treatmentDay : path,
+                                                           warped ? deformed.GetPointer() : ct.GetPointer(),
+                                                           *views[0][v].geometry,
+                                                           truth,
+                                                           model,
+                                                           100 * k + v,
+                                                           folder.path);
+      }
+    }
+    for (std::size_t c = 0; c < conditions.size(); ++c)
+    {
+      auto & pair = views[c];
+      for (int v = 0; v < 2; ++v)
+      {
+        pair[v].radiograph = radiographs[conditions[c].warped ? 1 : 0][v];
+      }
+      const auto found = RegisterPose({ pair[0], pair[1] }, conditions[c].region);
+      mtre[c].push_back(PoseErrorMeasures::MeanTargetRegistrationError(*pair[0].geometry, truth, found, spine));
+      std::cout << "pose " << k << ", " << conditions[c].name << ": spine mTRE " << mtre[c].back() << " mm; errors";
+      for (int a = 0; a < 6; ++a)
+      {
+        std::cout << " " << truth[a] - found[a];
+      }
+      std::cout << std::endl;
+    }
+    EXPECT_LT(mtre[0][k], 0.5) << "pose " << k;
+    EXPECT_GT(mtre[1][k], mtre[0][k]) << "pose " << k;
+  }
+}
