@@ -1198,7 +1198,8 @@ TEST(DICOMFileCheck, ASeriesFolderWithACutSliceIsRefusedNamingTheSlice)
   // A series of three slices hand-written in implicit VR (as the test CT series is), read by CTVolumeReader; then
   // the middle slice cut in its Pixel Data, and a file that is not DICOM among them.
   const std::string folder = OutputDir() + "/fileformats_series";
-  std::system(("rm -rf '" + folder + "' && mkdir -p '" + folder + "'").c_str());
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
   for (int k = 0; k < 3; ++k)
   {
     RawDICOM          slice(false);
@@ -1245,7 +1246,7 @@ TEST(DICOMFileCheck, ASeriesFolderWithACutSliceIsRefusedNamingTheSlice)
                       notes + ": not a DICOM Part-10 file (no \"DICM\" after the 128-byte preamble, PS3.10); the "
                               "module reads DICOM only as Part-10 files; a DICOM series folder must hold DICOM files "
                               "only");
-  std::system(("rm -rf '" + folder + "'").c_str());
+  std::filesystem::remove_all(folder);
 }
 
 // ---------------------------------------------------------------------------------------------------------------

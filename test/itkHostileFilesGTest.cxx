@@ -65,7 +65,8 @@ Folder()
 {
   const auto *      info = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string dir = lfdrr_test::OutputDir() + "/hostile_" + info->name();
-  std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
   return dir;
 }
 

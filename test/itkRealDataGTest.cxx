@@ -177,12 +177,11 @@ TEST(RealData, PoseEqualsTheDRROfTheMovedChest)
 
 namespace
 {
-// Runs a shell command quietly; returns its exit status.
+// Runs a program quietly, from its argument vector (no shell); returns its exit status.
 int
-Shell(const std::string & command)
+Quietly(const std::vector<std::string> & argv)
 {
-  const int raw = std::system((command + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return lfdrr_test::RunProgram(argv);
 }
 
 // plastimatch drr writes <prefix>0000.raw: columns x rows little-endian float32, row 0 first; its (row r,
@@ -202,7 +201,7 @@ ReadPlastimatchRaw(const std::string & file, unsigned int nu, unsigned int nv)
 
 // Fails under CI, skips elsewhere, when plastimatch is not installed.
 #define LFDRR_REQUIRE_PLASTIMATCH()                                                                                    \
-  if (Shell("command -v plastimatch") != 0)                                                                            \
+  if (lfdrr_test::FindProgram("plastimatch").empty())                                                                  \
   {                                                                                                                    \
     if (UnderCI())                                                                                                     \
     {                                                                                                                  \
@@ -225,9 +224,10 @@ TEST(RealData, AgreesWithPlastimatchExact)
   LFDRR_REQUIRE_PLASTIMATCH();
   const std::string dir = OutputDir();
   const std::string mu = dir + "/chest_mu10.mha";
-  ASSERT_EQ(Shell("plastimatch adjust --input '" + path + "' --output '" + mu +
-                  "' --pw-linear '-inf,0,-1000,0,0,0.2,inf,0.0002'"),
-            0);
+  ASSERT_EQ(
+    Quietly(
+      { "plastimatch", "adjust", "--input", path, "--output", mu, "--pw-linear", "-inf,0,-1000,0,0,0.2,inf,0.0002" }),
+    0);
   const auto ct = Read(path);
   const auto iso = itk::CTVolumeReader::Center(ct);
   char       isoText[128];
@@ -241,10 +241,11 @@ TEST(RealData, AgreesWithPlastimatchExact)
     char         nrm[128];
     std::snprintf(nrm, sizeof(nrm), "%.12f %.12f 0", std::sin(t), -std::cos(t));
     const std::string prefix = dir + "/plastimatch_g" + std::to_string(int(gantry)) + "_";
-    ASSERT_EQ(Shell("plastimatch drr -i exact -P none -t raw -r '" + std::to_string(nu) + " " + std::to_string(nv) +
-                    "' -z '" + std::to_string(nu) + " " + std::to_string(nv) + "' --sad 1000 --sid 1500 --nrm '" + nrm +
-                    "' -o '" + isoText + "' -O '" + prefix + "' '" + mu + "'"),
-              0);
+    const std::string size = std::to_string(nu) + " " + std::to_string(nv);
+    ASSERT_EQ(
+      Quietly({ "plastimatch", "drr",  "-i",    "exact", "-P",    "none", "-t", "raw",   "-r", size,   "-z", size,
+                "--sad",       "1000", "--sid", "1500",  "--nrm", nrm,    "-o", isoText, "-O", prefix, mu }),
+      0);
     const auto   theirs = ReadPlastimatchRaw(prefix + "0000.raw", nu, nv);
     const auto   ours = Render(ct, g);
     double       peak;
@@ -289,10 +290,10 @@ TEST(RealData, UniformVolumeOursIsExactPlastimatchLosesAVoxel)
   char isoText[128];
   std::snprintf(isoText, sizeof(isoText), "%.6f %.6f %.6f", iso[0], iso[1], iso[2]);
   const std::string prefix = OutputDir() + "/plastimatch_uniform_";
-  ASSERT_EQ(Shell("plastimatch drr -i exact -P none -t raw -r '65 65' -z '65 65' --sad 1000 --sid 1500 --nrm '0 -1 0' "
-                  "-o '" +
-                  std::string(isoText) + "' -O '" + prefix + "' '" + uniform + "'"),
-            0);
+  ASSERT_EQ(
+    Quietly({ "plastimatch", "drr",  "-i",    "exact", "-P",    "none",   "-t", "raw",   "-r", "65 65", "-z",   "65 65",
+              "--sad",       "1000", "--sid", "1500",  "--nrm", "0 -1 0", "-o", isoText, "-O", prefix,  uniform }),
+    0);
   const double theirs = 10.0 * ReadPlastimatchRaw(prefix + "0000.raw", 65, 65)->GetPixel({ { 32, 32 } });
   std::cout << "central ray: exact " << 0.2 * 189 << ", ours " << ours << ", plastimatch " << theirs << std::endl;
   EXPECT_NEAR(theirs, 0.2 * 125 * 1.5, 1e-3);
@@ -438,22 +439,14 @@ TEST(RealData, RegistrationOfAPlastimatchRadiograph)
   const auto                         iso = inverse->TransformPoint(g->GetIsocenter());
   const auto                         nrm = inverse->TransformVector(g->GetSourcePoint() - g->GetIsocenter()) / 1000.0;
   const auto                         up = inverse->TransformVector(-g->GetDetectorV());
-  char                               args[512];
-  std::snprintf(args,
-                sizeof(args),
-                "-o '%.6f %.6f %.6f' --nrm '%.9f %.9f %.9f' --vup '%.9f %.9f %.9f'",
-                iso[0],
-                iso[1],
-                iso[2],
-                nrm[0],
-                nrm[1],
-                nrm[2],
-                up[0],
-                up[1],
-                up[2]);
+  char                               isoText[128], nrmText[128], upText[128];
+  std::snprintf(isoText, sizeof(isoText), "%.6f %.6f %.6f", iso[0], iso[1], iso[2]);
+  std::snprintf(nrmText, sizeof(nrmText), "%.9f %.9f %.9f", nrm[0], nrm[1], nrm[2]);
+  std::snprintf(upText, sizeof(upText), "%.9f %.9f %.9f", up[0], up[1], up[2]);
   const std::string prefix = OutputDir() + "/plastimatch_pose_";
-  ASSERT_EQ(Shell("plastimatch drr -i exact -t raw -r '128 128' -z '256 256' --sad 1000 --sid 1500 " +
-                  std::string(args) + " -O '" + prefix + "' '" + path + "'"),
+  ASSERT_EQ(Quietly({ "plastimatch", "drr",     "-i",    "exact", "-t",    "raw",  "-r", "128 128",
+                      "-z",          "256 256", "--sad", "1000",  "--sid", "1500", "-o", isoText,
+                      "--nrm",       nrmText,   "--vup", upText,  "-O",    prefix, path }),
             0);
   const auto radiograph = ReadPlastimatchRaw(prefix + "0000.raw", 128, 128);
   // Sanity: plastimatch's image is ours at that pose.

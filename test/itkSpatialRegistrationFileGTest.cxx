@@ -626,7 +626,8 @@ TEST(DICOMFileCheck, AFileEndingWithItsFileMetaInformationIsRefusedBeforeGDCMAss
   const std::size_t       metaEnd =
     144 + (static_cast<unsigned char>(bytes[140]) | (static_cast<unsigned char>(bytes[141]) << 8));
   const std::string folder = OutputDir() + "/spatialregistration_meta_folder";
-  ASSERT_EQ(std::system(("rm -rf '" + folder + "' && mkdir '" + folder + "'").c_str()), 0);
+  std::filesystem::remove_all(folder);
+  ASSERT_TRUE(std::filesystem::create_directory(folder));
   const std::string cut = folder + "/meta_only.dcm";
   std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(metaEnd));
   const std::string expected = cut + ": the data set is empty: the file ends at byte " + std::to_string(metaEnd) +
