@@ -8,6 +8,7 @@ set(LightFieldDRR_SRCS
     itkRTStructureSetFile.cxx
     itkCTVolumeReader.cxx
     itkDICOMFileCheck.cxx
+    itkDICOMElements.cxx
     itkRadiographReader.cxx
     itkPatientPosition.cxx
     itkProjectionGeometry.cxx

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkRTImageFile.h"
+#include "itkDICOMElements.h"
 #include "itkDICOMFileCheck.h"
 #include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
@@ -48,84 +49,13 @@ namespace
 constexpr double       Pi = 3.14159265358979323846;
 constexpr double       PlacementTolerance = 1e-3; // mm
 constexpr const char * RTImageStorage = "1.2.840.10008.5.1.4.1.1.481.1";
+using Elements = DICOMElements;
+const auto & Decimal = Elements::Decimal;
+const auto & Decimals = Elements::Decimals;
+const auto & Now = Elements::Now;
+const auto & Put = Elements::Put;
+const auto & Text = Elements::Text;
 
-// A decimal string of at most 16 characters (DICOM's DS), as precise as that allows.
-std::string
-Decimal(double v)
-{
-  if (std::abs(v) < 1e-12)
-  {
-    v = 0.0;
-  }
-  char text[64];
-  for (int digits = 15; digits > 0; --digits)
-  {
-    std::snprintf(text, sizeof(text), "%.*g", digits, v);
-    if (std::string(text).size() <= 16)
-    {
-      break;
-    }
-  }
-  return text;
-}
-
-std::string
-Decimals(std::initializer_list<double> values)
-{
-  std::string out;
-  for (double v : values)
-  {
-    out += (out.empty() ? "" : "\\") + Decimal(v);
-  }
-  return out;
-}
-
-// Puts `value` as the element `tag`, with the VR of DICOM's dictionary, padded to even length as PS3.5 asks.
-void
-Put(gdcm::DataSet & ds, const gdcm::Tag & tag, std::string value)
-{
-  const gdcm::DictEntry & entry = gdcm::Global::GetInstance().GetDicts().GetDictEntry(tag);
-  gdcm::DataElement       element(tag);
-  element.SetVR(entry.GetVR());
-  if (value.size() % 2 != 0)
-  {
-    value += entry.GetVR() == gdcm::VR::UI ? '\0' : ' ';
-  }
-  element.SetByteValue(value.data(), static_cast<uint32_t>(value.size()));
-  ds.Replace(element);
-}
-
-std::string
-Now(const char * format)
-{
-  char              text[32];
-  const std::time_t t = std::time(nullptr);
-  std::tm           parts{};
-  gmtime_r(&t, &parts);
-  std::strftime(text, sizeof(text), format, &parts);
-  return text;
-}
-
-// The value of `tag` in a DICOM file as text, trailing padding removed; empty if absent.
-std::string
-Text(const gdcm::DataSet & ds, const gdcm::Tag & tag)
-{
-  if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
-  {
-    return {};
-  }
-  const gdcm::ByteValue * bytes = ds.GetDataElement(tag).GetByteValue();
-  if (!bytes)
-  {
-    return {};
-  }
-  std::string s(bytes->GetPointer(), bytes->GetLength());
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
-  {
-    s.pop_back();
-  }
-  return s;
-}
 // What an RT Image takes over from its CT, field by field (Patient, General Study, Frame of Reference).
 struct IdentityTag
 {

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkSpatialRegistrationFile.h"
+#include "itkDICOMElements.h"
 #include "itkAtomicFileWriter.h"
 #include "itkDICOMFileCheck.h"
 #include "itkImageFileChecks.h"
@@ -45,37 +46,12 @@ namespace itk
 namespace
 {
 constexpr unsigned int LongStringLength = 64; // LO and UI: at most 64 characters (PS3.5 6.2)
-
-// A decimal string of at most 16 characters (DICOM's DS), as precise as that allows.
-std::string
-Decimal(double v)
-{
-  if (std::abs(v) < 1e-14)
-  {
-    v = 0.0;
-  }
-  char text[64];
-  for (int digits = 15; digits > 0; --digits)
-  {
-    std::snprintf(text, sizeof(text), "%.*g", digits, v);
-    if (std::string(text).size() <= 16)
-    {
-      break;
-    }
-  }
-  return text;
-}
-
-std::string
-Now(const char * format)
-{
-  char              text[32];
-  const std::time_t t = std::time(nullptr);
-  std::tm           parts{};
-  gmtime_r(&t, &parts);
-  std::strftime(text, sizeof(text), format, &parts);
-  return text;
-}
+const auto &           Decimal = DICOMElements::Decimal;
+const auto &           Now = DICOMElements::Now;
+const auto &           Put = DICOMElements::Put;
+const auto &           PutSequence = DICOMElements::PutSequence;
+const auto &           Text = DICOMElements::Text;
+const auto &           Items = DICOMElements::Items;
 
 // A UID derived from a random (version 4) UUID, PS3.5 B.2: "2.25." and the UUID as a decimal integer, at most 44
 // characters, so that a Content Description can name it.
@@ -98,40 +74,6 @@ NewShortUID()
     v /= 10;
   } while (v != 0);
   return "2.25." + digits;
-}
-
-// Puts `value` as the element `tag`, with the VR of DICOM's dictionary, padded to even length as PS3.5 asks.
-void
-Put(gdcm::DataSet & ds, const gdcm::Tag & tag, std::string value)
-{
-  const gdcm::DictEntry & entry = gdcm::Global::GetInstance().GetDicts().GetDictEntry(tag);
-  gdcm::DataElement       element(tag);
-  element.SetVR(entry.GetVR());
-  if (value.size() % 2 != 0)
-  {
-    value += entry.GetVR() == gdcm::VR::UI ? '\0' : ' ';
-  }
-  element.SetByteValue(value.data(), static_cast<uint32_t>(value.size()));
-  ds.Replace(element);
-}
-
-void
-PutSequence(gdcm::DataSet & ds, const gdcm::Tag & tag, const std::vector<gdcm::DataSet> & items)
-{
-  gdcm::SmartPointer<gdcm::SequenceOfItems> sequence = new gdcm::SequenceOfItems();
-  sequence->SetLengthToUndefined();
-  for (const auto & nested : items)
-  {
-    gdcm::Item item;
-    item.SetVLToUndefined();
-    item.SetNestedDataSet(nested);
-    sequence->AddItem(item);
-  }
-  gdcm::DataElement element(tag);
-  element.SetVR(gdcm::VR::SQ);
-  element.SetValue(*sequence);
-  element.SetVLToUndefined();
-  ds.Replace(element);
 }
 
 // A code of the Registration Method context group (CID 7100).
@@ -234,47 +176,6 @@ PutReferences(gdcm::DataSet & ds, const std::string & study, const std::vector<S
   {
     PutSequence(ds, gdcm::Tag(0x0008, 0x1200), others);
   }
-}
-
-// The value of `tag` as text, trailing padding removed; empty if absent.
-std::string
-Text(const gdcm::DataSet & ds, const gdcm::Tag & tag)
-{
-  if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
-  {
-    return {};
-  }
-  const gdcm::ByteValue * bytes = ds.GetDataElement(tag).GetByteValue();
-  if (!bytes)
-  {
-    return {};
-  }
-  std::string s(bytes->GetPointer(), bytes->GetLength());
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
-  {
-    s.pop_back();
-  }
-  return s;
-}
-
-// The items of the sequence `tag`; none where it is absent.
-std::vector<gdcm::DataSet>
-Items(const gdcm::DataSet & ds, const gdcm::Tag & tag)
-{
-  std::vector<gdcm::DataSet> items;
-  if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
-  {
-    return items;
-  }
-  const gdcm::SmartPointer<gdcm::SequenceOfItems> sequence = ds.GetDataElement(tag).GetValueAsSQ();
-  if (sequence)
-  {
-    for (gdcm::SequenceOfItems::SizeType k = 1; k <= sequence->GetNumberOfItems(); ++k)
-    {
-      items.push_back(sequence->GetItem(k).GetNestedDataSet());
-    }
-  }
-  return items;
 }
 
 SpatialRegistrationFile::MatrixType
