@@ -19,6 +19,7 @@
 #define lfdrrCTRegionOptions_h
 
 #include "itkCTRegion.h"
+#include "itkRTStructureSetFile.h"
 
 #include <CLI/CLI.hpp>
 #include <limits>
@@ -35,14 +36,26 @@ struct CTRegionOptions
   double      huMax{ std::numeric_limits<double>::infinity() };
   std::string box;
   std::string boxMode{ "shadow" };
+  std::string structure; //!< RTSTRUCT.dcm:NAME, the box about the structure's contours instead of --ct-box
+  double      margin{ itk::RTStructureSetFile::DefaultMargin };
 
   void
   Add(CLI::App * cmd)
   {
     cmd->add_option("--hu-min", huMin, "Voxels below this value (HU) do not attenuate (e.g. 200: bone only)");
     cmd->add_option("--hu-max", huMax, "Voxels above this value (HU) do not attenuate");
-    cmd->add_option(
+    auto * boxOption = cmd->add_option(
       "--ct-box", box, "X0,Y0,Z0,X1,Y1,Z1: the part of the CT used (world mm, the CT's frame; voxel centres inside)");
+    auto * structureOption =
+      cmd
+        ->add_option("--structure",
+                     structure,
+                     "RTSTRUCT.dcm:NAME: the --ct-box about the contours of the structure NAME of a DICOM RT Structure "
+                     "Set (of the CT's Frame of Reference where both name one), --margin mm wider on every side")
+        ->excludes(boxOption);
+    cmd->add_option("--margin", margin, "mm added on every side of --structure's box")
+      ->capture_default_str()
+      ->needs(structureOption);
     cmd
       ->add_option("--box-mode",
                    boxMode,
@@ -51,9 +64,11 @@ struct CTRegionOptions
       ->capture_default_str();
   }
 
-  /** The region the options give; throws one line naming the option (CTRegion::Verify). */
+  /** The region the options give, --structure's box read with the Frame of Reference of the CT at `ctPath` (none
+   * checked where empty or not DICOM); throws one line naming the option or the file (CTRegion::Verify,
+   * RTStructureSetFile::ReadBoxForCT). */
   itk::CTRegion
-  Region() const
+  Region(const std::string & ctPath = "") const
   {
     itk::CTRegion region;
     region.HUMin = huMin;
@@ -62,6 +77,12 @@ struct CTRegionOptions
     {
       region.HasBox = true;
       region.Box = itk::CTRegion::ParseBox(box, "--ct-box");
+    }
+    if (!structure.empty())
+    {
+      const auto [file, name] = itk::RTStructureSetFile::SplitFileAndName(structure, "--structure");
+      region.HasBox = true;
+      region.Box = itk::RTStructureSetFile::ReadBoxForCT(file, name, margin, ctPath).ToArray();
     }
     region.BoxMode = itk::CTRegion::ParseBoxMode(boxMode, "--box-mode");
     region.Verify();

@@ -180,7 +180,7 @@ AddDRRCommand(CLI::App & app)
                  "per --geometry")
     ->required();
   cmd->callback([options, threads, ctOption, slabOption, posesOption, poseOption, region]() {
-    const auto ctRegion = region->Region();
+    const auto ctRegion = region->Region(options->ct);
     if ((ctOption->count() > 0) == (slabOption->count() > 0))
     {
       throw Error("--ct or --slab is required");

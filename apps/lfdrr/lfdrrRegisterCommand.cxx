@@ -302,7 +302,7 @@ AddRegisterCommand(CLI::App & app)
               [&]() { itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "the tolerance"); });
     settings.couchToleranceMm = tolerance[0];
     settings.couchToleranceDegrees = tolerance[1];
-    settings.ctRegion = options->region.Region();
+    settings.ctRegion = options->region.Region(options->ct);
     ForOption("--metric", [&]() {
       itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
     });

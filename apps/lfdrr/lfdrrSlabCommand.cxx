@@ -74,7 +74,7 @@ AddSlabCommand(CLI::App & app)
   cmd->add_option("-o,--output", options->output, "Output slab (.nrrd)")->required();
   cmd->callback([options, threads, region]() {
     CheckOutputPath(options->output, { ".nrrd" }, "--output");
-    const auto ctRegion = region->Region();
+    const auto ctRegion = region->Region(options->ct);
     const auto range = ParseRange(options->range, "--range");
     const bool autoFocal = options->focalSize == "auto";
     const auto focal =

@@ -1,10 +1,13 @@
 """DICOM RT Structure Sets read by read_structures and read_structure_box: files written with pydicom (accepted by
 dciodvfy, dicom3tools) with known contours, whose box must be the contours' bounds widened by the margin exactly;
-bad files and arguments refused in one line naming the file and the tag or the name."""
+bad files and arguments refused in one line naming the file and the tag or the name; `lfdrr drr --structure
+FILE:NAME --margin MM` renders what `--ct-box` of that box renders."""
 import os
 import subprocess
 import tempfile
 import unittest
+
+import numpy as np
 
 import pydicom
 from pydicom.dataset import Dataset, FileMetaDataset
@@ -12,6 +15,7 @@ from pydicom.sequence import Sequence
 from pydicom.uid import ExplicitVRLittleEndian, generate_uid
 
 import lightfielddrr as lf
+import lfdrr_fixtures as fx
 
 RTSTRUCT_STORAGE = "1.2.840.10008.5.1.4.1.1.481.3"
 DATA = os.environ.get("LFDRR_DATA_DIR",
@@ -184,6 +188,60 @@ class StructureSetTest(unittest.TestCase):
         m = self.refused("not the CT's '%s'" % chest, lf.read_structure_box, self.path, "SPINE", 5.0, ct=folder)
         self.assertTrue(m.startswith(self.path + ":"), m)
         self.assertIn(self.frame, m)
+
+
+class StructureOptionTest(unittest.TestCase):
+    """lfdrr drr, slab and register --structure RTSTRUCT.dcm:NAME --margin MM: the --ct-box of the structure's box."""
+
+    def setUp(self):
+        self.folder = tempfile.TemporaryDirectory()
+        self.rtss = os.path.join(self.folder.name, "rtss.dcm")
+        write_structure_set(self.rtss, generate_uid())
+        self.ct, self.geometry = fx.path("ct.mha"), fx.path("geometry.json")
+
+    def tearDown(self):
+        self.folder.cleanup()
+
+    def drr(self, out, *region):
+        return subprocess.run([fx.LFDRR, "drr", "--ct", self.ct, "--geometry", self.geometry, "--box-mode", "inside",
+                               "-o", out] + [str(a) for a in region], capture_output=True, text=True)
+
+    def test_the_structure_renders_as_its_box(self):
+        box = lf.read_structure_box(self.rtss, "SPINE", 5.0)
+        a, b = os.path.join(self.folder.name, "a.mha"), os.path.join(self.folder.name, "b.mha")
+        self.assertEqual(self.drr(a, "--structure", self.rtss + ":SPINE", "--margin", 5).returncode, 0)
+        self.assertEqual(self.drr(b, "--ct-box", ",".join(repr(v) for v in box)).returncode, 0)
+        np.testing.assert_array_equal(fx.read_mha(a), fx.read_mha(b))
+        self.assertGreater(float(fx.read_mha(a).max()), 0.0)  # the box holds part of the phantom
+        # The default margin is 10 mm.
+        c = os.path.join(self.folder.name, "c.mha")
+        self.assertEqual(self.drr(c, "--structure", self.rtss + ":SPINE").returncode, 0)
+        d = os.path.join(self.folder.name, "d.mha")
+        box10 = lf.read_structure_box(self.rtss, "SPINE")
+        self.assertEqual(self.drr(d, "--ct-box", ",".join(repr(v) for v in box10)).returncode, 0)
+        np.testing.assert_array_equal(fx.read_mha(c), fx.read_mha(d))
+
+    def test_refusals_are_one_line_and_write_nothing(self):
+        out = os.path.join(self.folder.name, "out.mha")
+        cases = [(["--structure", self.rtss + ":LIVER"], "no structure named 'LIVER'"),
+                 (["--structure", self.rtss + ":SPINE", "--margin", -1], "not a margin"),
+                 (["--structure", self.rtss + ":SPINE", "--ct-box", "0,0,0,1,1,1"], "--structure"),
+                 (["--margin", 5], "--margin"),
+                 (["--structure", self.rtss], "--structure")]
+        for args, problem in cases:
+            run = self.drr(out, *args)
+            self.assertNotEqual(run.returncode, 0, args)
+            self.assertIn(problem, run.stderr, args)
+            self.assertEqual(len(run.stderr.strip().splitlines()), 1, run.stderr)
+            self.assertFalse(os.path.exists(out), args)
+        for command in (["slab", "--ct", self.ct, "--geometry", self.geometry, "-o",
+                         os.path.join(self.folder.name, "s.nrrd")],
+                        ["register", "--slab", fx.path("slab.nrrd"), "--geometry", self.geometry, "--xray",
+                         fx.path("drr_rc.mha"), "-o", os.path.join(self.folder.name, "r.json")]):
+            run = subprocess.run([fx.LFDRR] + command + ["--structure", self.rtss + ":LIVER"], capture_output=True,
+                                 text=True)
+            self.assertNotEqual(run.returncode, 0, command)
+            self.assertIn("no structure named 'LIVER'", run.stderr, command)
 
 
 if __name__ == "__main__":
