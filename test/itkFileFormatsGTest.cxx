@@ -1736,3 +1736,28 @@ TEST(RTStructureSetFile, FilesThatAreNotStructureSetsOrHoldBadContoursAreRefused
     std::remove(f.c_str());
   }
 }
+
+TEST(RTStructureSetFile, AStructureSetCutAnywhereIsRefusedInOneLineNamingTheFile)
+{
+  // Every length from 0 to the whole file but one, in steps of 3 and at each of the last 16: one line beginning
+  // with the path (DICOMFileCheck or the reader), never GDCM's assertion.
+  const std::string whole = Fresh("structures_whole.dcm");
+  WriteStructureSet(whole, { { 1, "SPINE", "1.2.3.4", { "-20\\40\\-30\\15.5\\40\\-30", "0\\0\\12.5" } } });
+  const auto bytes = FileBytes(whole);
+  ASSERT_GT(bytes.size(), 300u);
+  EXPECT_EQ(RTStructureSetFile::ReadBox(whole, "SPINE", 0.0).upper[2], 12.5);
+  const std::string cut = Fresh("structures_cut.dcm");
+  unsigned int      refused = 0;
+  for (std::size_t n = 0; n + 1 < bytes.size(); n += (n + 16 < bytes.size() ? 3 : 1))
+  {
+    WriteBytes(cut, std::vector<char>(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n)));
+    const std::string message = Refusal([&] { RTStructureSetFile::ReadBox(cut, "SPINE", 0.0); });
+    ASSERT_FALSE(message.empty()) << n << " of " << bytes.size() << " bytes read";
+    EXPECT_EQ(message.rfind(cut + ":", 0), 0u) << n << ": " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << n << ": " << message;
+    ++refused;
+  }
+  EXPECT_GT(refused, 100u);
+  std::remove(whole.c_str());
+  std::remove(cut.c_str());
+}
