@@ -642,3 +642,180 @@ TEST(ExactRayCast, EvaluateIsConstAndThreadSafe)
   interp->Print(os);
   EXPECT_NE(os.str().find("FocalPoint"), std::string::npos);
 }
+
+// The HU window and the CT box (CTRegion) against analytic chords: a bone box (1000 HU, mu 0.04/mm) and a
+// disjoint soft-tissue box (0 HU, mu 0.02/mm) in air, on an anisotropic grid with a flipped axis. Each oblique
+// ray's integral with a window or a box equals mu times the chord through the voxels the window or box keeps
+// (BoxChord over their index box), to 1e-5 mm^-1 * mm; the box in Shadow mode changes nothing.
+TEST(ExactRayCast, HUWindowAndCTBoxCountOnlyTheVoxelsInside)
+{
+  VolumeType::SpacingType spacing;
+  spacing[0] = 1.0;
+  spacing[1] = 1.5;
+  spacing[2] = 0.75;
+  VolumeType::DirectionType direction;
+  direction.SetIdentity();
+  direction[1][1] = -1.0;
+  VolumeType::SizeType  size = { { 30, 28, 24 } };
+  VolumeType::PointType origin;
+  origin[0] = -12.5;
+  origin[1] = 7.0;
+  origin[2] = -3.0;
+  auto      image = MakeVolume(size, spacing, origin, direction, -1000.0f);
+  const int boneLo[3] = { 3, 4, 2 }, boneHi[3] = { 14, 19, 12 };
+  const int softLo[3] = { 17, 6, 9 }, softHi[3] = { 27, 25, 21 };
+  FillBox(image, boneLo, boneHi, 1000.0f);
+  FillBox(image, softLo, softHi, 0.0f);
+  // The CT box: the world box of the voxel centres of indices [6, 20) x [8, 16) x [5, 18), grown by a quarter voxel.
+  const int     cutLo[3] = { 6, 8, 5 }, cutHi[3] = { 20, 16, 18 };
+  itk::CTRegion boxed;
+  boxed.HasBox = true;
+  boxed.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  {
+    itk::Index<3> a, b;
+    for (int d = 0; d < 3; ++d)
+    {
+      a[d] = cutLo[d];
+      b[d] = cutHi[d] - 1;
+    }
+    PointType pa, pb;
+    image->TransformIndexToPhysicalPoint(a, pa);
+    image->TransformIndexToPhysicalPoint(b, pb);
+    for (int d = 0; d < 3; ++d)
+    {
+      boxed.Box[d] = std::min(pa[d], pb[d]) - 0.25 * spacing[d];
+      boxed.Box[d + 3] = std::max(pa[d], pb[d]) + 0.25 * spacing[d];
+    }
+  }
+  auto intersect = [](const int * lo1, const int * hi1, const int * lo2, const int * hi2, int * lo, int * hi) {
+    for (int d = 0; d < 3; ++d)
+    {
+      lo[d] = std::max(lo1[d], lo2[d]);
+      hi[d] = std::max(lo[d], std::min(hi1[d], hi2[d]));
+    }
+  };
+  int boneCutLo[3], boneCutHi[3], softCutLo[3], softCutHi[3];
+  intersect(boneLo, boneHi, cutLo, cutHi, boneCutLo, boneCutHi);
+  intersect(softLo, softHi, cutLo, cutHi, softCutLo, softCutHi);
+
+  auto make = [&](const itk::CTRegion & region) {
+    auto interp = InterpolatorType::New();
+    interp->ConvertHUToAttenuationOn();
+    interp->SetThreshold(0.0);
+    interp->SetCTRegion(region);
+    interp->SetInputImage(image);
+    return interp;
+  };
+  itk::CTRegion bone;
+  bone.HUMin = 200.0;
+  itk::CTRegion soft;
+  soft.HUMin = -100.0;
+  soft.HUMax = 100.0;
+  itk::CTRegion boneBoxed = boxed;
+  boneBoxed.HUMin = 200.0;
+  itk::CTRegion shadow = boxed;
+  shadow.BoxMode = itk::CTRegion::BoxModeEnum::Shadow;
+  const auto all = make(itk::CTRegion());
+  const auto b = make(bone);
+  const auto s = make(soft);
+  const auto c = make(boxed);
+  const auto bc = make(boneBoxed);
+  const auto sh = make(shadow);
+
+  PointType centre;
+  double    radius;
+  Bounds(image, centre, radius);
+  std::mt19937                           rng(20261220);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int                                    hitBone = 0, hitCut = 0;
+  for (int k = 0; k < 400; ++k)
+  {
+    itk::Vector<double, 3> d, o;
+    for (int a = 0; a < 3; ++a)
+    {
+      d[a] = unit(rng);
+      o[a] = 0.6 * radius * unit(rng);
+    }
+    d.Normalize();
+    const PointType src = centre + o - d * (3.0 * radius);
+    const PointType tgt = centre + o;
+    const double    lBone = BoxChord(image, boneLo, boneHi, src, tgt);
+    const double    lSoft = BoxChord(image, softLo, softHi, src, tgt);
+    const double    lBoneCut = BoxChord(image, boneCutLo, boneCutHi, src, tgt);
+    const double    lSoftCut = BoxChord(image, softCutLo, softCutHi, src, tgt);
+    hitBone += lBone > 0.0;
+    hitCut += lBoneCut > 0.0;
+    const double tolerance = 1e-5;
+    EXPECT_NEAR(all->IntegrateRay(src, tgt), 0.04 * lBone + 0.02 * lSoft, tolerance) << k;
+    EXPECT_NEAR(b->IntegrateRay(src, tgt), 0.04 * lBone, tolerance) << k;
+    EXPECT_NEAR(s->IntegrateRay(src, tgt), 0.02 * lSoft, tolerance) << k;
+    EXPECT_NEAR(c->IntegrateRay(src, tgt), 0.04 * lBoneCut + 0.02 * lSoftCut, tolerance) << k;
+    EXPECT_NEAR(bc->IntegrateRay(src, tgt), 0.04 * lBoneCut, tolerance) << k;
+    EXPECT_EQ(sh->IntegrateRay(src, tgt), all->IntegrateRay(src, tgt)) << k;
+  }
+  EXPECT_GT(hitBone, 80); // the rays do cross what they test (97 and 40 of the 400 with this seed)
+  EXPECT_GT(hitCut, 30);
+  // The window and the box shrink the stored box of non-zero weights to what they keep.
+  const int * low = bc->GetAttenuationVolume()->GetLow();
+  const int * stored = bc->GetAttenuationVolume()->GetSize();
+  for (int d = 0; d < 3; ++d)
+  {
+    EXPECT_EQ(low[d], boneCutLo[d]) << d;
+    EXPECT_EQ(stored[d], boneCutHi[d] - boneCutLo[d]) << d;
+  }
+}
+
+// Bad windows and boxes: one line naming the option; a box that holds no voxel centre of the CT is refused when
+// the CT is set.
+TEST(ExactRayCast, BadHUWindowsAndCTBoxesAreRefused)
+{
+  VolumeType::SpacingType spacing;
+  spacing.Fill(2.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  BoxCase       c = MakeBoxCase(spacing, identity); // voxel centres x -12.5 to 25.5, y 7 to 53, z -3 to 27
+  auto          interp = InterpolatorType::New();
+  itk::CTRegion r;
+  r.HUMin = 300;
+  r.HUMax = 200;
+  EXPECT_NE(Refusal([&] { interp->SetCTRegion(r); }).find("--hu-min 300 / --hu-max 200: the HU window is empty"),
+            std::string::npos);
+  r.HUMax = 300;
+  EXPECT_NE(Refusal([&] { interp->SetCTRegion(r); }).find("the HU window is empty"), std::string::npos);
+  r = itk::CTRegion();
+  r.HUMin = std::nan("");
+  EXPECT_EQ(Refusal([&] { interp->SetCTRegion(r); }), "--hu-min: not a number");
+  r = itk::CTRegion();
+  r.HUMax = std::nan("");
+  EXPECT_EQ(Refusal([&] { interp->SetCTRegion(r); }), "--hu-max: not a number");
+  r = itk::CTRegion();
+  r.HasBox = true;
+  r.Box = { { 0, 10, 0, 0, 20, 5 } };
+  EXPECT_EQ(Refusal([&] { interp->SetCTRegion(r); }), "--ct-box: the box has zero size along x (0 to 0 mm)");
+  r.Box = { { 0, 10, 0, 5, 20, std::nan("") } };
+  EXPECT_EQ(Refusal([&] { interp->SetCTRegion(r); }), "--ct-box: value 6 is not a finite number");
+  // Outside the CT, and inside its bounding box but between two voxel centres.
+  interp->SetInputImage(c.image);
+  r.Box = { { 100, 10, 0, 120, 20, 5 } };
+  EXPECT_NE(Refusal([&] { interp->SetCTRegion(r); }).find("lies outside the CT"), std::string::npos);
+  r.Box = { { 0.1, 10.1, 0.1, 1.0, 10.9, 0.9 } };
+  EXPECT_NE(Refusal([&] { interp->SetCTRegion(r); }).find("holds no voxel"), std::string::npos);
+  r.Box = { { -0.5, 10.1, 0.1, 1.0, 11.9, 1.9 } }; // holds the centre (-0.5, 11, 1)
+  EXPECT_EQ(Refusal([&] { interp->SetCTRegion(r); }), "");
+  EXPECT_EQ(Refusal([] { itk::CTRegion::ParseBox("1,2,3,4,5"); }),
+            "--ct-box '1,2,3,4,5': expected six numbers x0,y0,z0,x1,y1,z1 (mm)");
+  EXPECT_NE(Refusal([] { itk::CTRegion::ParseBox("1,2,3,4,5,x"); }).find("value 6 ('x') is not a finite number"),
+            std::string::npos);
+  EXPECT_NE(Refusal([] { itk::CTRegion::ParseBoxMode("outside"); }).find("expected inside or shadow"),
+            std::string::npos);
+  // The canonical text reads back to the same region.
+  r.HUMin = 200;
+  r.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  const auto back = itk::CTRegion::FromString(r.ToString(), "test");
+  EXPECT_EQ(back.ToString(), r.ToString());
+  EXPECT_EQ(back.HUMin, 200);
+  EXPECT_EQ(back.HUMax, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(back.Box, r.Box);
+  EXPECT_EQ(back.BoxMode, itk::CTRegion::BoxModeEnum::Inside);
+  EXPECT_EQ(itk::CTRegion().ToString(), "");
+}

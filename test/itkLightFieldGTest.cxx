@@ -785,3 +785,90 @@ TEST(LightSlab, HeaderSizesAreCheckedBeforeAllocating)
   ascii.replace(ascii.find("encoding: raw"), std::string("encoding: raw").size(), "encoding: ascii");
   refused(ascii, "truncated");
 }
+
+// A bone-only, boxed slab records its window and box in its header (ct_region) and its CT fingerprint; it reads
+// back the same; its samples are the same bits whatever the thread count and equal the windowed ray casts; and it
+// is refused with one line by VerifyCT for the whole CT or another window or box, and an edited header is refused.
+TEST(LightSlab, WindowAndBoxAreRecordedAndAnotherRegionIsRefused)
+{
+  const Scene & s = GetScene();
+  itk::CTRegion region;
+  region.HUMin = 200.0;
+  region.HasBox = true;
+  region.Box = { { -80, -80, -80, 60, 60, 60 } };
+  auto compute = [&](int threads) {
+    auto filter = itk::LightSlabImageFilter<VolumeType>::New();
+    filter->SetInput(s.ct);
+    filter->SetSlabGeometry(s.slabGeometry);
+    filter->SetCTRegion(region);
+    filter->SetNumberOfThreads(threads);
+    filter->Update();
+    return filter->GetSlab();
+  };
+  const auto   one = compute(1);
+  const auto   three = compute(3);
+  const size_t bytes = s.slabGeometry->GetNumberOfBytes();
+  EXPECT_EQ(std::memcmp(one->GetData()->GetBufferPointer(), three->GetData()->GetBufferPointer(), bytes), 0);
+  EXPECT_NE(std::memcmp(one->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), bytes), 0);
+  // The samples are the windowed ray casts.
+  auto caster = itk::ExactRayCastInterpolateImageFunction<VolumeType, double>::New();
+  caster->ConvertHUToAttenuationOn();
+  caster->SetCTRegion(region);
+  caster->SetInputImage(s.ct);
+  const auto & n = s.slabGeometry->GetSize();
+  for (unsigned int k = 0; k < 50; ++k)
+  {
+    const unsigned int a = (k * 7) % n[0], b = (k * 3) % n[1], c = (k * 11) % n[2], d = (k * 13) % n[3];
+    const double expected = caster->IntegrateRay(s.slabGeometry->FocalPoint(a, b), s.slabGeometry->VirtualPoint(c, d));
+    const float  sample = one->GetData()->GetBufferPointer()[c + n[2] * (d + n[3] * (a + n[0] * b))];
+    EXPECT_EQ(sample, static_cast<float>(expected)) << k;
+  }
+  const std::string file = OutputDir() + "/slab_region.nrrd";
+  itk::LightSlabFileIO::Write(*one, file);
+  const auto back = itk::LightSlabFileIO::Read(file);
+  EXPECT_EQ(back->GetGeometry()->GetCTRegion().ToString(), region.ToString());
+  EXPECT_EQ(back->GetGeometry()->GetCTRegion().ToString(), "hu[200,inf] box[-80,-80,-80,60,60,60] shadow");
+  const std::string fingerprint = back->GetGeometry()->GetCTFingerprint();
+  EXPECT_EQ(fingerprint, LightSlabGeometry::ComputeCTFingerprint(s.ct.GetPointer()) + " " + region.ToString());
+  EXPECT_NE(back->GetGeometry()->ToJSONString().find("\"ct_region\""), std::string::npos);
+  EXPECT_EQ(Refusal([&] { back->VerifyCT(s.ct.GetPointer(), "bone.nrrd", "ct.mha", region, "the registration"); }), "");
+  EXPECT_EQ(Refusal([&] { back->VerifyCT(s.ct.GetPointer(), "bone.nrrd", "ct.mha"); }),
+            "bone.nrrd: the light slab was computed with the HU window [200, inf] and the CT box [-80, -80, -80; 60, "
+            "60, 60] mm (shadow), but the CT's settings give no HU window and no CT box; compute the slab with the "
+            "same --hu-min, --hu-max and --ct-box");
+  itk::CTRegion other = region;
+  other.HUMin = 150.0;
+  EXPECT_NE(Refusal([&] {
+              back->VerifyCT(s.ct.GetPointer(), "bone.nrrd", "ct.mha", other, "x");
+            }).find("but x give the HU window [150, inf]"),
+            std::string::npos);
+  other = region;
+  other.Box[0] = -70;
+  EXPECT_NE(Refusal([&] { back->GetGeometry()->VerifyCTRegion(other, "bone.nrrd", "x"); }).find("bone.nrrd: "),
+            std::string::npos);
+  // The whole-CT slab is refused for the region too.
+  EXPECT_NE(Refusal([&] {
+              s.slab->GetGeometry()->VerifyCTRegion(region, "full.nrrd", "x");
+            }).find("full.nrrd: the light slab was computed with no HU window and no CT box"),
+            std::string::npos);
+  // An edited header: the region without the fingerprint's suffix.
+  auto        edited = LightSlabGeometry::New();
+  std::string json = back->GetGeometry()->ToJSONString();
+  const auto  at = json.find("hu[200,inf]");
+  ASSERT_NE(at, std::string::npos);
+  json.replace(at, 11, "hu[100,inf]");
+  EXPECT_NE(Refusal([&] {
+              edited->FromJSONString(json, "edited.nrrd");
+            }).find("edited.nrrd: the light slab's ct_region and ct_fingerprint disagree"),
+            std::string::npos);
+  // A box outside the CT is refused before anything is computed.
+  auto filter = itk::LightSlabImageFilter<VolumeType>::New();
+  filter->SetInput(s.ct);
+  filter->SetSlabGeometry(s.slabGeometry);
+  itk::CTRegion outside;
+  outside.HasBox = true;
+  outside.Box = { { 1000, 1000, 1000, 1100, 1100, 1100 } };
+  filter->SetCTRegion(outside);
+  EXPECT_NE(Refusal([&] { filter->Update(); }).find("--ct-box 1000,1000,1000,1100,1100,1100: the box lies outside"),
+            std::string::npos);
+}

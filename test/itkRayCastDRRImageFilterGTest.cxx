@@ -20,6 +20,7 @@
 #include "itkResampleImageFilter.h"
 #include "itkLinearInterpolateImageFunction.h"
 #include "itkCommand.h"
+#include "itkRadiographPreparation.h"
 #include "lfdrrTestUtilities.h"
 
 #include <algorithm>
@@ -238,4 +239,124 @@ TEST(RayCastDRRImageFilter, ReExecutesOnNewPoseAndReportsProgress)
   std::ostringstream os;
   filter->Print(os);
   EXPECT_NE(os.str().find("NumberOfThreads"), std::string::npos);
+}
+
+// A bone-only, boxed DRR is the same bits whatever the thread count, differs from the full one, and is zero
+// outside the box's shadow in Inside mode.
+TEST(RayCastDRRImageFilter, WindowedAndBoxedDRRSameWhateverTheThreadCount)
+{
+  auto          ct = Phantom(64);
+  auto          g = Geometry(30, 61, 6.0);
+  const auto    pose = g->MakePoseTransform({ 2, -1, 3, 1, -2, 0.5 });
+  itk::CTRegion region;
+  region.HUMin = 200.0;
+  region.HasBox = true;
+  region.Box = { { -60, -80, -50, 40, 60, 70 } };
+  region.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  auto render = [&](int threads, bool serial, const itk::CTRegion & r) {
+    auto filter = FilterType::New();
+    filter->SetInput(ct);
+    filter->SetGeometry(g);
+    filter->SetTransform(pose);
+    filter->SetNumberOfThreads(threads);
+    filter->SetSerial(serial);
+    filter->ConvertHUToAttenuationOn();
+    filter->SetCTRegion(r);
+    filter->Update();
+    DRRType::Pointer out = filter->GetOutput();
+    out->DisconnectPipeline();
+    return out;
+  };
+  const auto serial = render(1, true, region);
+  for (int threads : { 1, 2, 3, 8 })
+  {
+    EXPECT_TRUE(BitIdentical(serial, render(threads, false, region))) << threads << " threads";
+  }
+  const auto   full = render(2, false, itk::CTRegion());
+  const auto   n = serial->GetBufferedRegion().GetNumberOfPixels();
+  const float *a = serial->GetBufferPointer(), *f = full->GetBufferPointer();
+  double       sumBoxed = 0.0, sumFull = 0.0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    EXPECT_LE(a[k], f[k] + 1e-6f) << k; // fewer voxels attenuate, none more
+    sumBoxed += a[k];
+    sumFull += f[k];
+  }
+  EXPECT_GT(sumBoxed, 0.0);
+  EXPECT_LT(sumBoxed, 0.8 * sumFull);
+}
+
+// The box's shadow: the corners projected through the source, their bounding rectangle grown by
+// CTRegion::ShadowMarginPixels (8). Gantry 0: source at (0, -1000, 0), detector plane y = 500, columns along +x,
+// rows along -z, 101x101 pixels of 2 mm centred on the beam axis (pixel 50). Box x 0 to 20, y -10 to 10, z 0 to
+// 30: by hand, the nearest face (y = -10) magnifies 1500 / 990; x 20 -> column 50 + 20 * 1500/990 / 2 = 65.15,
+// x 0 -> 50; z 30 -> row 50 - 22.73 = 27.27, z 0 -> 50. Pixels touched: columns 50 to 65, rows 27 to 50; with the
+// margin columns 42 to 73, rows 19 to 58.
+TEST(CTRegion, BoxShadowIsTheRectangleOfTheProjectedCorners)
+{
+  auto          g = Geometry(0, 101, 2.0);
+  itk::CTRegion region;
+  EXPECT_EQ(region.ShadowRectangle(*g), (std::array<long long, 4>{ { 0, 0, 100, 100 } })); // no box: everything
+  region.HasBox = true;
+  region.Box = { { 0, -10, 0, 20, 10, 30 } };
+  EXPECT_EQ(region.ShadowRectangle(*g), (std::array<long long, 4>{ { 42, 19, 73, 58 } }));
+  const auto use = region.ShadowOnDetector(*g);
+  EXPECT_EQ(std::count(use.begin(), use.end(), 1), (73 - 42 + 1) * (58 - 19 + 1));
+  EXPECT_EQ(use[19 * 101 + 42], 1);
+  EXPECT_EQ(use[19 * 101 + 41], 0);
+  EXPECT_EQ(use[59 * 101 + 42], 0);
+  // Clipped to the detector.
+  region.Box = { { 100, -10, 0, 400, 10, 30 } };
+  const auto clipped = region.ShadowRectangle(*g);
+  EXPECT_EQ(clipped[2], 100);
+  // A box reaching the source has no shadow.
+  region.Box = { { -10, -1100, -10, 10, 10, 10 } };
+  EXPECT_NE(Refusal([&] { region.ShadowRectangle(*g); }).find("has no shadow"), std::string::npos);
+}
+
+// A ROI drawn on the radiograph, and the box shadow, in the pixels a view compares (usedPixels): a rectangle
+// x0,y0,x1,y1 keeps the pixels whose centres lie inside, edges included; a polygon by the even-odd rule; both
+// intersect the box's shadow and the mask. A ROI off the detector is refused.
+TEST(RadiographPreparation, ROIAndBoxShadowChooseThePixelsCompared)
+{
+  using Preparation = itk::RadiographPreparation;
+  auto g = Geometry(0, 101, 2.0);
+  auto radiograph = DRRType::New();
+  radiograph->SetRegions(DRRType::SizeType{ { 101, 101 } });
+  radiograph->Allocate();
+  for (std::size_t k = 0; k < 101 * 101; ++k)
+  {
+    radiograph->GetBufferPointer()[k] = static_cast<float>((k * 7919) % 101) / 10.0f;
+  }
+  auto used = [&](const Preparation::ROIType & roi, const itk::CTRegion & region) {
+    auto p = Preparation::New();
+    p->SetRadiograph(radiograph);
+    p->SetGeometry(g);
+    p->SetCollimator(false);
+    p->SetROI(roi);
+    p->SetCTRegion(region);
+    p->Update();
+    return p->GetOutput().usedPixels;
+  };
+  EXPECT_EQ(used({}, itk::CTRegion()), 101u * 101u);
+  EXPECT_EQ(used(Preparation::ParseROI("10,20,30,40"), itk::CTRegion()), 21u * 21u);
+  EXPECT_EQ(used(Preparation::ParseROI("10.5,20.5;30.5,20.5;30.5,40.5;10.5,40.5"), itk::CTRegion()), 20u * 20u);
+  // The triangle x >= -0.5, y >= -0.5, x + y < 19.5: the pixels with i + j <= 19, 20 * 21 / 2.
+  EXPECT_EQ(used(Preparation::ParseROI("-0.5,-0.5;20,-0.5;-0.5,20"), itk::CTRegion()), 210u);
+  itk::CTRegion region;
+  region.HasBox = true;
+  region.Box = { { 0, -10, 0, 20, 10, 30 } }; // shadow columns 42 to 73, rows 19 to 58
+  EXPECT_EQ(used({}, region), 32u * 40u);
+  EXPECT_EQ(used(Preparation::ParseROI("30,10,50,30"), region), 9u * 12u); // columns 42-50, rows 19-30
+  EXPECT_NE(Refusal([&] {
+              used(Preparation::ParseROI("0,0,101,10"), region);
+            }).find("the ROI: the point (101, 10) lies outside the 101x101 detector"),
+            std::string::npos);
+  EXPECT_NE(Refusal([&] { Preparation::ParseROI("1,2,3"); }).find("expected a rectangle x0,y0,x1,y1 or a polygon"),
+            std::string::npos);
+  EXPECT_NE(Refusal([&] { Preparation::ParseROI("1,2;3,4"); }).find("a polygon needs at least three points"),
+            std::string::npos);
+  EXPECT_NE(Refusal([&] { Preparation::ParseROI("5,2,3,4"); }).find("x0 < x1 and y0 < y1"), std::string::npos);
+  EXPECT_NE(Refusal([&] { Preparation::ParseROI("1,nan,3,4"); }).find("'nan' is not a finite number"),
+            std::string::npos);
 }
