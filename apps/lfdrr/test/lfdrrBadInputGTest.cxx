@@ -25,6 +25,7 @@
 #include <functional>
 #include <map>
 #include <sys/stat.h>
+#include <array>
 #include <unistd.h>
 
 namespace
@@ -391,6 +392,42 @@ Matrix()
       rows.push_back({ command + "_threads_" + label, line + "--threads " + count, "--threads", problem });
     }
   }
+  // The CT region (HU window, CT box) and the region drawn on the radiograph (--roi).
+  const std::vector<std::pair<std::string, std::string>> regionCommands = {
+    { "drr", drr },
+    { "slab", "slab --ct ct.mha --geometry g.json --focal-size 4x4 --image-size 8x8 -o out.nrrd " },
+    { "register", "register --xray pr.mha --geometry g.json -o out.json --ct ct.mha " },
+  };
+  for (const auto & [command, line] : regionCommands)
+  {
+    for (const auto & [label, args, subject, problem] : std::vector<std::array<std::string, 4>>{
+           { "humin_above", "--hu-min 300 --hu-max 200", "--hu-min 300 / --hu-max 200", "the HU window is empty" },
+           { "humin_equal", "--hu-min 200 --hu-max 200", "--hu-min 200", "the HU window is empty" },
+           { "humin_nan", "--hu-min nan", "--hu-min", "not a number" },
+           { "humax_nan", "--hu-max nan", "--hu-max", "not a number" },
+           { "ctbox_outside", "--ct-box 500,500,500,600,600,600", "--ct-box", "the box lies outside the CT" },
+           { "ctbox_zero", "--ct-box 0,0,0,0,10,10", "--ct-box", "zero size along x" },
+           { "ctbox_inverted", "--ct-box 0,0,10,10,10,0", "--ct-box", "minimum above its maximum along z" },
+           { "ctbox_count", "--ct-box 1,2,3", "--ct-box", "expected six numbers" },
+           { "ctbox_nan", "--ct-box 0,0,0,10,10,nan", "--ct-box", "not a finite number" },
+           { "boxmode_word", "--ct-box 0,0,0,10,10,10 --box-mode outside", "--box-mode", "expected inside or shadow" },
+         })
+    {
+      rows.push_back({ command + "_" + label, line + args, subject, problem });
+    }
+  }
+  const std::string regCT = "register --xray pr.mha --geometry g.json -o out.json --ct ct.mha ";
+  rows.push_back({ "register_roi_outside", regCT + "--roi 0,0,100,10", "--roi", "lies outside the 32x24 detector" });
+  rows.push_back({ "register_roi_polygonoutside", regCT + "--roi '0,0;40,0;0,10'", "--roi", "lies outside" });
+  rows.push_back({ "register_roi_words", regCT + "--roi 1,2,3", "--roi", "expected a rectangle x0,y0,x1,y1" });
+  rows.push_back({ "register_roi_count", regCT + "--roi 0,0,10,10 --roi 0,0,5,5", "--roi", "given 2 times" });
+  rows.push_back({ "register_roi_empty", regCT + "--roi 0.2,0.2,0.8,0.8", "pr.mha", "leave 0 pixels" });
+  rows.push_back({ "register_slab_otherregion",
+                   regSlab + "--range 4,4,4,4,4,4 --hu-min 200",
+                   "s.nrrd",
+                   "computed with no HU window" });
+  rows.push_back(
+    { "drr_slab_otherregion", "drr --slab s.nrrd --geometry g.json -o out.mha --hu-min 200", "s.nrrd", "no CT box" });
   return rows;
 }
 

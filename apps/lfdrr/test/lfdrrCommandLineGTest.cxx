@@ -27,7 +27,9 @@
 #include "itkImageFileReader.h"
 #include <nlohmann/json.hpp>
 #include "itkImageFileWriter.h"
+#include "itkCTRegion.h"
 #include "itkPatientPosition.h"
+#include "itkRadiographReader.h"
 #include "itkPlastimatchProjector.h"
 
 #include <climits>
@@ -755,4 +757,49 @@ TEST_F(CommandLine, GeometryPositionsAndTheCouchCorrection)
   ExpectRefused(reg + "--tolerance 2,-1", "--tolerance", "the tolerance must be positive");
   ExpectRefused(reg + "--tolerance 2", "--tolerance", "");
   ExpectRefused(reg + "--tolerance nan,1", "--tolerance", "");
+}
+
+// The bone in a box: two ray-cast views registered with --hu-min 200 and a --ct-box about the isocenter find the
+// pose (status ok), each view comparing only the box's shadow (pixels_used = CTRegion::ShadowOnDetector's count,
+// under the whole detector); a bone-only slab is recorded and refused for the whole CT.
+TEST_F(CommandLine, RegisterTheBoneInACTBox)
+{
+  ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
+  const std::string pose = "2,-1.5,1,1,-2,1.5";
+  const std::string box = "-40,-40,-40,40,40,40";
+  std::string       views;
+  for (const char * g : { "0", "90" })
+  {
+    const std::string n = g;
+    ASSERT_EQ(Run("geometry --gantry " + n + " --detector 64x48 --spacing 4 --ct ct.mha -o g" + n + ".json").status, 0);
+    ASSERT_EQ(Run("drr --ct ct.mha --geometry g" + n + ".json --pose " + pose + " -o x" + n + ".mha").status, 0);
+    views += " --xray x" + n + ".mha --geometry g" + n + ".json";
+  }
+  auto r =
+    Run("register" + views + " --ct ct.mha --hu-min 200 --ct-box " + box + " --true-pose " + pose + " -o bone.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto json = nlohmann::json::parse(ReadText(dir + "/bone.json"));
+  EXPECT_EQ(json.at("status"), "ok");
+  EXPECT_LT(json.at("xi_percent").get<double>(), 2.0) << json.dump();
+  itk::CTRegion region;
+  region.HasBox = true;
+  region.Box = { { -40, -40, -40, 40, 40, 40 } };
+  for (int k = 0; k < 2; ++k)
+  {
+    const auto geometry = itk::RadiographReader::ReadGeometry(dir + (k == 0 ? "/g0.json" : "/g90.json"));
+    const auto shadow = region.ShadowOnDetector(*geometry);
+    const auto expected = std::count(shadow.begin(), shadow.end(), 1);
+    EXPECT_EQ(json.at("views").at(k).at("pixels_used").get<long long>(), expected) << k;
+    EXPECT_LT(expected, 64 * 48);
+  }
+  // A bone-only slab: its header records the window and the box; registering it without them is refused.
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g0.json --focal-size 4x4 --image-size 16x16 --hu-min 200 --ct-box " + box +
+                " -o bone.nrrd")
+              .status,
+            0);
+  EXPECT_NE(ReadText(dir + "/bone.nrrd").find("\"ct_region\":\"hu[200,inf] box[-40,-40,-40,40,40,40] shadow\""),
+            std::string::npos);
+  ExpectRefused("register --xray x0.mha --geometry g0.json --slab bone.nrrd --ct ct.mha -o whole.json",
+                "bone.nrrd",
+                "the light slab was computed with the HU window [200, inf] and the CT box");
 }
