@@ -146,6 +146,21 @@ AddOptions(CLI::App & app, Options & o)
   app.add_option("--inferior", o.breathing.inferior, "Breathing: the largest inferior motion, mm")
     ->capture_default_str()
     ->check(CLI::Range(0.0, 50.0));
+  o.region.BoxMode = itk::CTRegion::BoxModeEnum::Shadow; // lfdrr's default
+  app.add_option("--hu-min", o.region.HUMin, "The part of the CT registered: voxels below this HU do not attenuate");
+  app.add_option("--hu-max", o.region.HUMax, "The part of the CT registered: voxels above this HU do not attenuate");
+  app.add_option_function<std::string>(
+    "--ct-box",
+    [&o](const std::string & v) {
+      o.region.Box = itk::CTRegion::ParseBox(v, "--ct-box");
+      o.region.HasBox = true;
+    },
+    "X0,Y0,Z0,X1,Y1,Z1: the part of the CT registered (world mm; itk::CTRegion)");
+  app.add_option_function<std::string>(
+    "--box-mode",
+    [&o](const std::string & v) { o.region.BoxMode = itk::CTRegion::ParseBoxMode(v, "--box-mode"); },
+    "shadow: the rays integrate the whole (windowed) CT, the box chooses the pixels compared; inside: the box "
+    "only (default: shadow, as lfdrr's)");
   auto & m = o.model; // the detector model (defaults: test/lfdrrDetectorSimulator.h), to see what each effect costs
   app.add_option("--i0", m.i0, "Photons per unattenuated pixel")->capture_default_str()->check(CLI::Range(1.0, 1e9));
   app.add_option("--spr", m.scatterToPrimary, "Scatter-to-primary ratio")
@@ -194,6 +209,8 @@ Describe(std::ostream & out, const Options & o)
   }
   if (o.hasRigidBox)
     out << "mTRE over a 5×5×5 grid of the rigid box. ";
+  if (o.region.IsSet())
+    out << "Registered: " << o.region.Describe() << ". ";
   const std::string range = "±" + Fixed(o.range[0], 0) + " mm / ±" + Fixed(o.range[3], 0) + "°";
   if (o.starts)
   {
@@ -236,6 +253,7 @@ main(int argc, char * argv[])
     if (!options.deform.empty() && !options.hasRigidBox)
       throw CLI::ValidationError("--deform", "needs --rigid-box, the bone that does not move");
     options.breathing.seed = options.seed;
+    options.region.Verify();
   }
   catch (const CLI::ParseError & e)
   {

@@ -63,6 +63,8 @@ struct Options
   std::string                 deform;
   bool                        hasRigidBox{ false };
   lfdrr::BreathingDeformation breathing;
+  // --hu-min, --hu-max, --ct-box, --box-mode: the part of the CT registered (slabs and ray casts; itk::CTRegion).
+  itk::CTRegion region;
 };
 
 struct ViewData

@@ -96,6 +96,7 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
   c.settings.range = options.range;
   c.settings.initialPose = initial;
   c.settings.shrinkFactors = shrink;
+  c.settings.ctRegion = options.region;
   for (const auto * v : set)
   {
     RadiographRegistration::View view;
@@ -264,6 +265,7 @@ SimulateViews(Run & run, ViewData (&views)[2], const double (&gantries)[2], cons
       auto filter = itk::LightSlabImageFilter<CTType>::New();
       filter->SetInput(ct);
       filter->SetSlabGeometry(geometry);
+      filter->SetCTRegion(o.region);
       filter->SetNumberOfThreads(o.threads);
       filter->Update();
       views[v].slab = filter->GetSlab();
