@@ -54,6 +54,12 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   static constexpr unsigned int MaximumIterationsLimit = 10000;
   static constexpr unsigned int MaximumNumberOfCorrections = 20;
 
+  /** The measure the front ends (`lfdrr register`, Python's register()) use when the user names none:
+   * RadiographRegistration::ParseMetricName's "mi+gc", MI's wide basin then GC's precision, the best measured on
+   * radiographs the project did not render (docs/BENCHMARKS.md: every two-view detector image within xi 2 %, where
+   * MI alone is biased by scatter; on clean line integrals as good as MI). */
+  static constexpr const char * DefaultMetricName = "mi+gc";
+
   //! the similarity measure by its registered name (SimilarityMeasure: "cc", "mi", "gc", or one a program adds)
   std::string    similarity{ "mi" };
   PoseType       initialPose{ { 0, 0, 0, 0, 0, 0 } }; //!< the first run's start, inside the range

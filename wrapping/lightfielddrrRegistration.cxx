@@ -375,7 +375,7 @@ AddRegistration(py::module_ & m)
         "geometry"_a = py::none(),
         "ct"_a = py::none(),
         "slab"_a = py::none(),
-        "metric"_a = "mi",
+        "metric"_a = itk::RegistrationSettings::DefaultMetricName,
         "init"_a = std::vector<double>(6, 0.0),
         "range"_a = std::vector<double>(6, 5.0),
         "threads"_a = py::none(),

@@ -73,7 +73,7 @@ AddRegisterCommand(CLI::App & app)
     unsigned int             reviewSquare = 0;
     std::vector<double>      weights;
     std::string              ct;
-    std::string              metric = "mi";
+    std::string              metric = itk::RegistrationSettings::DefaultMetricName;
     std::string              xrayType = "line-integral";
     double                   i0 = 0.0;
     std::string              collimator = "on";
