@@ -140,6 +140,13 @@ public:
     PatientIdentity                  identity; //!< what its file says of patient, study and frame (DICOM)
   };
 
+  /** A radiograph's polarity from its correlation with the DRR at the initial pose (over the pixels used): at
+   * InvertedCorrelation or below it is stored bone-dark and is registered inverted (its line integrals negated;
+   * ViewResult::inverted); between that and UnclearCorrelation the decision is not clear and Update() refuses the
+   * view; above, it is as a DRR (docs/RELIABILITY.md has the measurements). */
+  static constexpr double InvertedCorrelation = -0.3;
+  static constexpr double UnclearCorrelation = -0.1;
+
   /** How far apart (mm) the views' isocenters, sources and detector origins may be and still be "the same". */
   static constexpr double IsocenterTolerance = ProjectionGeometry::ViewTolerance;
 
@@ -358,6 +365,10 @@ private:
    * empty if none is. */
   std::string
   OtherPatient() const;
+  /** Each view's polarity against the DRR at the initial pose: records it, inverts a bone-dark radiograph, refuses
+   * one whose polarity is not clear (InvertedCorrelation, UnclearCorrelation). */
+  void
+  AssessPolarity(std::vector<PreparedView> & prepared);
   /** Each view made a fixed image (RadiographPreparation); its I0, used pixels and borders go to the result. */
   std::vector<PreparedView>
   PrepareViews();

@@ -65,6 +65,9 @@ struct LightFieldDRR_EXPORT RegistrationResult
     std::string                 name;
     double                      weight{ 1.0 };
     PatientIdentity             identity; //!< its file's patient, study, Frame of Reference (DICOM)
+    //! the correlation of its line integrals with the DRR at the initial pose, over the pixels used: its polarity
+    double startCorrelation{ 0.0 };
+    bool   inverted{ false }; //!< stored bone-dark: registered inverted (RadiographRegistration::InvertedCorrelation)
   };
 
   /** Whether the answer may be acted on as it is (docs/RELIABILITY.md): Ok; AtRangeLimit when a component of the

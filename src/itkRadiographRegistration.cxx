@@ -354,6 +354,55 @@ RadiographRegistration::PrepareViews()
   return prepared;
 }
 
+void
+RadiographRegistration::AssessPolarity(std::vector<PreparedView> & prepared)
+{
+  for (unsigned int k = 0; k < prepared.size(); ++k)
+  {
+    PreparedView &    view = prepared[k];
+    const auto        drr = this->RenderDRR(k, m_Settings.initialPose);
+    const float *     a = view.lineIntegrals->GetBufferPointer();
+    const float *     b = drr->GetBufferPointer();
+    const std::size_t n = view.use.size();
+    double            sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0, count = 0;
+    for (std::size_t p = 0; p < n; ++p)
+    {
+      if (view.use[p])
+      {
+        sa += a[p];
+        sb += b[p];
+        saa += double(a[p]) * a[p];
+        sbb += double(b[p]) * b[p];
+        sab += double(a[p]) * b[p];
+        ++count;
+      }
+    }
+    const double va = saa - sa * sa / count, vb = sbb - sb * sb / count;
+    const double cc = va > 0.0 && vb > 0.0 ? (sab - sa * sb / count) / std::sqrt(va * vb) : 0.0;
+    m_Result.views[k].startCorrelation = cc;
+    const std::string name = m_Views[k].name.empty() ? "view " + std::to_string(k + 1) : m_Views[k].name;
+    if (cc > UnclearCorrelation)
+    {
+      continue;
+    }
+    if (cc > InvertedCorrelation)
+    {
+      lfdrrExceptionMacro(name << ": its correlation with the DRR at the initial pose is " << cc
+                               << ": whether it is stored bone-dark (inverted) is not clear; check the radiograph "
+                                  "and its --xray-type, or start nearer (--init)");
+    }
+    // Bone-dark: the line integrals negated, so that bone is bright as in a DRR.
+    auto inverted = RadiographType::New();
+    inverted->CopyInformation(view.lineIntegrals);
+    inverted->SetRegions(view.lineIntegrals->GetLargestPossibleRegion());
+    inverted->Allocate();
+    std::transform(a, a + n, inverted->GetBufferPointer(), [](float v) { return -v; });
+    view.lineIntegrals = inverted;
+    RadiographPreparation::MakeFixedImageAndMask(view);
+    m_Result.views[k].inverted = true;
+  }
+}
+
 std::vector<unsigned int>
 RadiographRegistration::GetLevels() const
 {
@@ -567,7 +616,8 @@ RadiographRegistration::Update()
   }
   m_Result.ct = m_CTIdentity;
   m_Result.otherPatientAllowed = !this->OtherPatient().empty();
-  const std::vector<PreparedView> prepared = this->PrepareViews();
+  std::vector<PreparedView> prepared = this->PrepareViews();
+  this->AssessPolarity(prepared);
 
   auto transform = TransformType::New();
   transform->SetComputeZYX(true);

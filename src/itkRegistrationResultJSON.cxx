@@ -79,6 +79,8 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
     view["pixels_used"] = v.usedPixels;
     view["collimator_borders"] = v.collimatorBorders;
     view["dicom"] = IdentityJSON(v.identity);
+    view["start_correlation"] = v.startCorrelation;
+    view["inverted"] = v.inverted;
     if (r.radiograph == RadiographRegistrationEnums::Radiograph::Intensity)
     {
       view["i0"] = v.i0;

@@ -43,6 +43,7 @@
 #include <fcntl.h>
 #include <fstream>
 #include <functional>
+#include <random>
 #include <sstream>
 #include <string>
 #include <sys/stat.h>
@@ -798,4 +799,70 @@ TEST(HostileFiles, WeakAxesAndSimilaritiesAreNamed)
   EXPECT_EQ(r.status, itk::RegistrationResult::Status::AtRangeLimit);
   ASSERT_EQ(r.statusReasons.size(), 3u); // tz at the limit, ty weak, view 2's similarity
   EXPECT_EQ(r.statusReasons[0].rfind("tz = 5", 0), 0u) << r.statusReasons[0];
+}
+
+// A radiograph stored bone-dark (its line integrals negated) is found against the DRR at the initial pose,
+// registered inverted and said so; one whose polarity is not clear (a correlation of -0.2) is refused.
+TEST(HostileFiles, ABoneDarkRadiographIsInvertedAndAnUnclearOneRefused)
+{
+  const Case & c = TheCase();
+  auto         drr = itk::RayCastDRRImageFilter<CTType>::New();
+  drr->SetInput(c.ct);
+  drr->SetGeometry(c.geometry);
+  drr->SetPose({ { 1, -1, 1, 1, 0, -1 } });
+  drr->SetConvertHUToAttenuation(true);
+  drr->Update();
+  const auto *      truth = drr->GetOutput();
+  const std::size_t n = truth->GetBufferedRegion().GetNumberOfPixels();
+  auto              make = [&](const std::function<float(float, std::size_t)> & value) {
+    auto image = itk::Image<float, 2>::New();
+    image->CopyInformation(truth);
+    image->SetRegions(truth->GetLargestPossibleRegion());
+    image->Allocate();
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      image->GetBufferPointer()[k] = value(truth->GetBufferPointer()[k], k);
+    }
+    return image;
+  };
+  auto registration = itk::RadiographRegistration::New();
+  auto settings = registration->GetSettings();
+  settings.similarity = "cc";
+  registration->SetSettings(settings);
+  itk::RadiographRegistration::View view;
+  view.geometry = c.geometry;
+  view.slab = c.slab;
+  view.name = "dark.mha";
+  view.radiograph = make([](float v, std::size_t) { return 10.0f - v; });
+  registration->AddView(view);
+  ASSERT_EQ(Refusal([&] { registration->Update(); }), "");
+  const auto & result = registration->GetResult();
+  EXPECT_TRUE(result.views[0].inverted);
+  EXPECT_LT(result.views[0].startCorrelation, -0.5);
+  EXPECT_GT(result.views[0].similarity, 0.9) << "CC of the inverted radiograph with the DRR at the answer";
+  EXPECT_NE(registration->GetResultAsJSON().find("\"inverted\": true"), std::string::npos);
+  // As stored, the same radiograph is not inverted.
+  registration->RemoveAllViews();
+  view.radiograph = truth;
+  registration->AddView(view);
+  ASSERT_EQ(Refusal([&] { registration->Update(); }), "");
+  EXPECT_FALSE(registration->GetResult().views[0].inverted);
+  EXPECT_GT(registration->GetResult().views[0].startCorrelation, 0.5);
+  // Noise less a fifth of the standardised DRR: a correlation about -0.2, neither clearly inverted nor not.
+  double mean = 0, squares = 0;
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    mean += truth->GetBufferPointer()[k];
+    squares += double(truth->GetBufferPointer()[k]) * truth->GetBufferPointer()[k];
+  }
+  mean /= n;
+  const double                    sd = std::sqrt(squares / n - mean * mean);
+  std::mt19937                    random(7);
+  std::normal_distribution<float> noise;
+  registration->RemoveAllViews();
+  view.radiograph = make([&](float v, std::size_t) { return noise(random) - 0.2f * float((v - mean) / sd); });
+  registration->AddView(view);
+  const std::string m = Refusal([&] { registration->Update(); });
+  EXPECT_NE(m.find("dark.mha: its correlation with the DRR at the initial pose is -0."), std::string::npos) << m;
+  EXPECT_NE(m.find("is not clear"), std::string::npos) << m;
 }
