@@ -595,7 +595,7 @@ TEST_F(CommandLine, RegisterTwoViews)
                pose + " -o two.json --drr-out d0.mha --drr-out d90.mha");
   ASSERT_EQ(r.status, 0) << r.err; // two views hold every axis: ok
   EXPECT_NE(ReadText(dir + "/two.json").find("\"status\": \"ok\""), std::string::npos);
-  EXPECT_NE(r.out.find("view 2 (x90.mha): mi "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("view 2 (x90.mha): mi+gc "), std::string::npos) << r.out;
   const auto json = ReadText(dir + "/two.json");
   EXPECT_NE(json.find("\"views\": ["), std::string::npos) << json;
   EXPECT_NE(json.find("\"radiograph\": \"x90.mha\""), std::string::npos) << json;
