@@ -471,6 +471,10 @@ RadiographRegistration::RenderDRR(unsigned int view, const PoseType & pose) cons
       ? m_InterpolatorFactory
       : MakeDefaultInterpolatorFactory(m_ConvertHUToAttenuation, m_WaterAttenuation, m_Settings.ctRegion);
   const auto   interpolator = factory(v);
+  if (!interpolator)
+  {
+    lfdrrExceptionMacro("view " << view + 1 << ": the interpolator factory made no interpolator");
+  }
   const auto * projectors = dynamic_cast<const DRRProjectorFactory *>(interpolator.GetPointer());
   if (!projectors || (!v.slab && !m_CT))
   {

@@ -501,7 +501,8 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
 }
 
 // The projector comes from the factory: the default renders the light field with a slab and ray casts without;
-// a factory of the caller's is asked once per view and level and gives the default's registration to the bit.
+// a factory of the caller's is asked once per view and level, and once per view for the polarity's DRR at the start,
+// and gives the default's registration to the bit.
 TEST(RadiographRegistration, InterpolatorFactoryChoosesTheProjector)
 {
   using LightFieldType = itk::LightFieldInterpolateImageFunction<CTType, double>;
@@ -520,7 +521,7 @@ TEST(RadiographRegistration, InterpolatorFactoryChoosesTheProjector)
     return defaults(view);
   });
   counted->Update();
-  EXPECT_EQ(calls, 2u) << "two views, one level";
+  EXPECT_EQ(calls, 4u) << "two views, one level: each view's DRR at the start (its polarity) and its metric's";
   EXPECT_EQ(counted->GetPose(), reference->GetPose());
   EXPECT_EQ(counted->GetCost(), reference->GetCost());
   EXPECT_EQ(counted->GetNumberOfEvaluations(), reference->GetNumberOfEvaluations());

@@ -216,8 +216,9 @@ class RTImageReadTest(InAFolder):
 
     def register(self, *args):
         out = self.name("r.json")
-        fx.lfdrr("register", "--ct", self.ct, *args, "-o", out)
-        return json.load(open(out))
+        fx.lfdrr("register", "--ct", self.ct, *args, "-o", out, statuses=(0, 4))  # one view: its depth is weak
+        with open(out) as f:
+            return json.load(f)
 
     def test_pydicom_rt_images_register_without_a_geometry(self):
         pose = (2.0, -1.5, 1.0, 1.5, -1.0, 2.0)
