@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkRTStructureSetFile.h"
+#include "itkDICOMElements.h"
 #include "itkDICOMFileCheck.h"
 #include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
@@ -33,46 +34,8 @@ namespace itk
 {
 namespace
 {
-// The value of `tag` as text, trailing padding removed; empty if absent.
-std::string
-Text(const gdcm::DataSet & ds, const gdcm::Tag & tag)
-{
-  if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
-  {
-    return {};
-  }
-  const gdcm::ByteValue * bytes = ds.GetDataElement(tag).GetByteValue();
-  if (!bytes)
-  {
-    return {};
-  }
-  std::string s(bytes->GetPointer(), bytes->GetLength());
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\0'))
-  {
-    s.pop_back();
-  }
-  return s;
-}
-
-// The items of the sequence `tag`; none where it is absent.
-std::vector<gdcm::DataSet>
-Items(const gdcm::DataSet & ds, const gdcm::Tag & tag)
-{
-  std::vector<gdcm::DataSet> items;
-  if (!ds.FindDataElement(tag) || ds.GetDataElement(tag).IsEmpty())
-  {
-    return items;
-  }
-  const gdcm::SmartPointer<gdcm::SequenceOfItems> sequence = ds.GetDataElement(tag).GetValueAsSQ();
-  if (sequence)
-  {
-    for (gdcm::SequenceOfItems::SizeType k = 1; k <= sequence->GetNumberOfItems(); ++k)
-    {
-      items.push_back(sequence->GetItem(k).GetNestedDataSet());
-    }
-  }
-  return items;
-}
+const auto & Text = DICOMElements::Text;
+const auto & Items = DICOMElements::Items;
 
 std::string
 Stripped(const std::string & s)
