@@ -381,7 +381,7 @@ AddRegisterCommand(CLI::App & app)
         const auto reg = itk::SpatialRegistrationFile::Read(options->initFrom);
         if (!options->ct.empty())
         {
-          reg.VerifyRegisteredFrame(itk::RTImageFile::ReadIdentity(options->ct).frameOfReferenceUID, "the CT");
+          reg.VerifyRegisteredFrame(registration->GetCTIdentity().frameOfReferenceUID, "the CT"); // read above
         }
         return reg.Pose(isocenterOfViews);
       });
