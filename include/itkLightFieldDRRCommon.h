@@ -27,12 +27,14 @@
 
 /** Throws an itk::ExceptionObject carrying the caller's file and line whose description is the message
  * alone: one line, no class name and object address (itkExceptionMacro's "ITK ERROR: Class(0x...)"), so that a
- * front end can show it to a user as it is. Usable in member and free functions. */
+ * front end can show it to a user as it is, even where it quotes a file's bytes (control characters are escaped).
+ * Usable in member and free functions. */
 #define lfdrrExceptionMacro(x)                                                                                         \
   {                                                                                                                    \
     std::ostringstream lfdrrMessage;                                                                                   \
     lfdrrMessage << x;                                                                                                 \
-    throw ::itk::ExceptionObject(__FILE__, __LINE__, lfdrrMessage.str(), ITK_LOCATION);                                \
+    throw ::itk::ExceptionObject(                                                                                      \
+      __FILE__, __LINE__, ::itk::EscapeControlCharacters(lfdrrMessage.str()), ITK_LOCATION);                           \
   }
 
 namespace itk
@@ -65,6 +67,11 @@ LightFieldDRRVerifyThreadCount(int threads);
  * with "<path>:" (the module's own checks), else as "<path>: <what>: <its first line>" (ITK's IO). */
 [[noreturn]] LightFieldDRR_EXPORT void
 RethrowNamingFile(const ExceptionObject & e, const std::string & path, const std::string & what);
+
+/** `text` with each control character (a line break, a tab, a NUL, DEL) written as a C escape (\n, \x01), so
+ * that a message quoting a file's bytes stays one printable line. */
+LightFieldDRR_EXPORT std::string
+                     EscapeControlCharacters(const std::string & text);
 
 /** `text` without leading and trailing white space. */
 LightFieldDRR_EXPORT std::string

@@ -83,6 +83,41 @@ LightFieldDRRMedian(std::vector<double> values)
 }
 
 std::string
+EscapeControlCharacters(const std::string & text)
+{
+  static const char hex[] = "0123456789abcdef";
+  std::string       out;
+  out.reserve(text.size());
+  for (const char c : text)
+  {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f)
+    {
+      out += c;
+    }
+    else if (c == '\n')
+    {
+      out += "\\n";
+    }
+    else if (c == '\r')
+    {
+      out += "\\r";
+    }
+    else if (c == '\t')
+    {
+      out += "\\t";
+    }
+    else
+    {
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 0xf];
+    }
+  }
+  return out;
+}
+
+std::string
 TrimWhitespace(const std::string & s)
 {
   const auto b = s.find_first_not_of(" \t\r\n");

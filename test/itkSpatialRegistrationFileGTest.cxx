@@ -542,6 +542,18 @@ TEST(SpatialRegistrationFile, FilesThatAreNoUsableREGAreRefusedInOneLineNamingTh
       },
       "Registration Sequence (0070,0308) holds 0 items of another Frame of Reference than the REG's own",
       true },
+    { "broken_uid.dcm",
+      [](gdcm::DataSet & ds) {
+        // The REG's own frame with a line break and a NUL in it (found by the fuzzer): quoted, the message stays
+        // one line.
+        auto              items = ds.GetDataElement(gdcm::Tag(0x0070, 0x0308)).GetValueAsSQ();
+        const std::string broken = std::string("1.2\n3") + '\0' + "4";
+        SetText(ds, 0x0020, 0x0052, gdcm::VR::UI, broken);
+        SetText(items->GetItem(1).GetNestedDataSet(), 0x0020, 0x0052, gdcm::VR::UI, broken);
+        SetText(items->GetItem(2).GetNestedDataSet(), 0x0020, 0x0052, gdcm::VR::UI, broken);
+      },
+      "holds 0 items of another Frame of Reference than the REG's own (1.2\\n3\\x004)",
+      true },
     { "other_class.dcm",
       [](gdcm::DataSet & ds) { SetText(ds, 0x0008, 0x0016, gdcm::VR::UI, "1.2.840.10008.5.1.4.1.1.66.3"); },
       "SOP Class UID (0008,0016) is '1.2.840.10008.5.1.4.1.1.66.3', not Spatial Registration Storage",
