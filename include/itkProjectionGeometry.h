@@ -124,6 +124,12 @@ public:
   PointType
   GetPixelCenter(double i, double j) const;
 
+  /** The inverse of GetPixelCenter() along a ray: the fractional pixel indices (i, j) where the ray from the source
+   * through world point `p` meets the detector plane; false (and `ij` untouched) where it does not, for a point
+   * level with or behind the source. The projection of a point, as the markers' pose is solved on. */
+  bool
+  ProjectToPixel(const PointType & p, std::array<double, 2> & ij) const;
+
   /** Centre of the detector (the middle of its pixel grid). */
   PointType
   GetDetectorCenter() const;

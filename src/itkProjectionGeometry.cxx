@@ -104,6 +104,24 @@ ProjectionGeometry::GetPixelCenter(double i, double j) const
   return m_DetectorOrigin + m_DetectorU * (i * m_DetectorSpacing[0]) + m_DetectorV * (j * m_DetectorSpacing[1]);
 }
 
+bool
+ProjectionGeometry::ProjectToPixel(const PointType & p, std::array<double, 2> & ij) const
+{
+  // The detector plane: points x with n.(x - D0) = 0, n = u x v; the ray S + t (p - S) meets it at t.
+  const VectorType n = CrossProduct(m_DetectorU, m_DetectorV);
+  const VectorType d = p - m_SourcePoint;
+  const double     along = n * d;
+  const double     toPlane = n * (m_DetectorOrigin - m_SourcePoint);
+  if (along == 0.0 || toPlane / along <= 0.0)
+  {
+    return false;
+  }
+  const VectorType onPlane = m_SourcePoint + d * (toPlane / along) - m_DetectorOrigin;
+  ij[0] = (onPlane * m_DetectorU) / m_DetectorSpacing[0];
+  ij[1] = (onPlane * m_DetectorV) / m_DetectorSpacing[1];
+  return true;
+}
+
 ProjectionGeometry::Pointer
 ProjectionGeometry::MakeBinned(unsigned int factor) const
 {

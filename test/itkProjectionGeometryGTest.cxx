@@ -93,6 +93,41 @@ TEST(ProjectionGeometry, ConventionalAPAndLateral)
   EXPECT_NO_THROW(lat->Validate());
 }
 
+TEST(ProjectionGeometry, APointProjectsOntoThePixelWhoseRayCrossesIt)
+{
+  // Magnification by hand: gantry 0, SAD 1000, SID 1500; a point 10 mm to the patient's left (+x) and 20 mm
+  // superior of the isocenter, 100 mm anterior of it (nearer the source), lands at 10 * 1500 / 900 mm along u and
+  // -20 * 1500 / 900 along v from the detector centre.
+  ProjectionGeometry::PointType iso;
+  iso[0] = 5.0;
+  iso[1] = -7.0;
+  iso[2] = 11.0;
+  auto g =
+    ProjectionGeometry::FromConventional(1000, 1500, 0, iso, { { 64, 48 } }, ProjectionGeometry::SpacingType(0.5));
+  ProjectionGeometry::PointType p = iso;
+  p[0] += 10.0;
+  p[1] -= 100.0;
+  p[2] += 20.0;
+  std::array<double, 2> ij{};
+  ASSERT_TRUE(g->ProjectToPixel(p, ij));
+  EXPECT_NEAR(ij[0], 31.5 + 10.0 * 1500.0 / 900.0 / 0.5, 1e-9);
+  EXPECT_NEAR(ij[1], 23.5 - 20.0 * 1500.0 / 900.0 / 0.5, 1e-9);
+  // Every point of a pixel's ray projects onto that pixel, on an oblique view too.
+  auto oblique =
+    ProjectionGeometry::FromConventional(900, 1400, 37, iso, { { 32, 32 } }, ProjectionGeometry::SpacingType(1.25));
+  for (const double t : { 0.2, 0.5, 0.9, 1.0 })
+  {
+    const auto on = oblique->GetSourcePoint() + (oblique->GetPixelCenter(3.25, 27.5) - oblique->GetSourcePoint()) * t;
+    ASSERT_TRUE(oblique->ProjectToPixel(on, ij));
+    EXPECT_NEAR(ij[0], 3.25, 1e-9);
+    EXPECT_NEAR(ij[1], 27.5, 1e-9);
+  }
+  // Behind the source, or level with it: no projection.
+  const auto behind = oblique->GetSourcePoint() - (oblique->GetPixelCenter(3, 3) - oblique->GetSourcePoint());
+  EXPECT_FALSE(oblique->ProjectToPixel(behind, ij));
+  EXPECT_FALSE(oblique->ProjectToPixel(oblique->GetSourcePoint(), ij));
+}
+
 TEST(ProjectionGeometry, JSONRoundTripIsExact)
 {
   auto              g = MakeAP();
