@@ -38,6 +38,7 @@ set(LightFieldDRR_SRCS
     itkRadiographRegistration.cxx
     itkCaptureRangeProtocol.cxx
     itkRegistrationExperiment.cxx
+    itkMarkerRegistration.cxx
     itkDRRBatchImageSource.cxx)
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})
 # ITK's own itk_module_add_library links ITK modules only.

@@ -22,7 +22,8 @@ set(LightFieldDRRGTests
     itkSpatialRegistrationFileGTest.cxx
     itkHostileFilesGTest.cxx
     itkRegistrationExperimentGTest.cxx
-    itkRegistrationReviewGTest.cxx)
+    itkRegistrationReviewGTest.cxx
+    itkMarkerRegistrationGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build
