@@ -113,6 +113,18 @@ public:
   static std::vector<Contour>
   ReadContours(const std::string & path, const std::string & name);
 
+  /** One ROI with its contours (an empty list where it has none). */
+  struct Structure
+  {
+    ROI                  roi;
+    std::vector<Contour> contours;
+  };
+
+  /** Every ROI of the file at `path` with its contours, in the order of the Structure Set ROI Sequence, from one
+   * read: what CTMarkerDetector::ReadStructureSetPoints takes its points of interest (POINT contours) from. */
+  static std::vector<Structure>
+  ReadStructures(const std::string & path);
+
   /** The bounds of the contours' points, `margin` mm wider on every side (margin >= 0 and finite; `what` names the
    * margin in the refusal). */
   static Box

@@ -69,6 +69,14 @@ public:
   static constexpr double       DefaultMarkerSizeMm = 3.0;
   static constexpr double       DefaultNoiseFactor = 4.0;
   static constexpr unsigned int DefaultMaximumCount = 32;
+  /** The inner Gaussian's sigma: this fraction of the projected marker size, at least MinimumSigmaPixels. */
+  static constexpr double InnerSigmaFraction = 0.2;
+  static constexpr double MinimumSigmaPixels = 0.7;
+  /** The outer Gaussian's sigma over the inner one's. */
+  static constexpr double OuterSigmaRatio = 2.0;
+  /** The smallest ratio of the response's Hessian eigenvalues (weaker over stronger curvature) of a marker: a
+   * ridge (a bone edge, the collimator) has about 0. */
+  static constexpr double MinimumBlobRatio = 0.2;
 
   /** The markers of `radiograph` (pixels (i, j) of `geometry`'s detector), strongest first. */
   static std::vector<RadiographMarker>

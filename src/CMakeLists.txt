@@ -6,6 +6,8 @@ set(LightFieldDRR_SRCS
     itkRTImageFile.cxx
     itkSpatialRegistrationFile.cxx
     itkRTStructureSetFile.cxx
+    itkCTMarkerDetector.cxx
+    itkRadiographMarkerDetector.cxx
     itkCTVolumeReader.cxx
     itkDICOMFileCheck.cxx
     itkDICOMElements.cxx

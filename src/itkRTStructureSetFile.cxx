@@ -176,18 +176,17 @@ RTStructureSetFile::Read(const std::string & path)
   return ReadContents(path, reader.GetFile().GetDataSet());
 }
 
-std::vector<RTStructureSetFile::Contour>
-RTStructureSetFile::ReadContours(const std::string & path, const std::string & name)
+namespace
 {
-  gdcm::Reader reader;
-  ReadFile(path, reader);
-  const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
-  const Contents        contents = ReadContents(path, ds);
-  const ROI &           roi = contents.Find(name);
+// The contours of `roi` in the data set `ds` of the file at `path`; `found` tells whether the ROI Contour Sequence
+// has an item for it.
+std::vector<RTStructureSetFile::Contour>
+ContoursOf(const std::string & path, const gdcm::DataSet & ds, const RTStructureSetFile::ROI & roi, bool & found)
+{
   const std::string structure = path + ": structure '" + roi.name + "' (ROI Number " + std::to_string(roi.number) + ")";
-  std::vector<Contour> contours;
-  bool                 found = false;
-  const auto           items = Items(ds, gdcm::Tag(0x3006, 0x0039));
+  std::vector<RTStructureSetFile::Contour> contours;
+  found = false;
+  const auto items = Items(ds, gdcm::Tag(0x3006, 0x0039));
   for (std::size_t k = 0; k < items.size(); ++k)
   {
     const std::string where = path + ": item " + std::to_string(k + 1) + " of the ROI Contour Sequence (3006,0039)";
@@ -206,11 +205,11 @@ RTStructureSetFile::ReadContours(const std::string & path, const std::string & n
       {
         lfdrrExceptionMacro(at << " holds " << values.size() << " numbers, not x\\y\\z triplets");
       }
-      Contour contour;
+      RTStructureSetFile::Contour contour;
       contour.geometricType = Stripped(Text(sequence[j], gdcm::Tag(0x3006, 0x0042)));
       for (std::size_t i = 0; i < values.size(); i += 3)
       {
-        contour.points.push_back(PointType{ { values[i], values[i + 1], values[i + 2] } });
+        contour.points.push_back(RTStructureSetFile::PointType{ { values[i], values[i + 1], values[i + 2] } });
       }
       if (!contour.points.empty())
       {
@@ -218,6 +217,21 @@ RTStructureSetFile::ReadContours(const std::string & path, const std::string & n
       }
     }
   }
+  return contours;
+}
+} // namespace
+
+std::vector<RTStructureSetFile::Contour>
+RTStructureSetFile::ReadContours(const std::string & path, const std::string & name)
+{
+  gdcm::Reader reader;
+  ReadFile(path, reader);
+  const gdcm::DataSet & ds = reader.GetFile().GetDataSet();
+  const Contents        contents = ReadContents(path, ds);
+  const ROI &           roi = contents.Find(name);
+  const std::string structure = path + ": structure '" + roi.name + "' (ROI Number " + std::to_string(roi.number) + ")";
+  bool              found = false;
+  const auto        contours = ContoursOf(path, ds, roi, found);
   if (!found)
   {
     lfdrrExceptionMacro(structure << " has no item in the ROI Contour Sequence (3006,0039): no contours");
@@ -228,6 +242,21 @@ RTStructureSetFile::ReadContours(const std::string & path, const std::string & n
       structure << " has no Contour Data (3006,0050) in its Contour Sequence (3006,0040): no contours");
   }
   return contours;
+}
+
+std::vector<RTStructureSetFile::Structure>
+RTStructureSetFile::ReadStructures(const std::string & path)
+{
+  gdcm::Reader reader;
+  ReadFile(path, reader);
+  const gdcm::DataSet &  ds = reader.GetFile().GetDataSet();
+  std::vector<Structure> structures;
+  for (const auto & roi : ReadContents(path, ds).rois)
+  {
+    bool found = false;
+    structures.push_back(Structure{ roi, ContoursOf(path, ds, roi, found) });
+  }
+  return structures;
 }
 
 RTStructureSetFile::Box

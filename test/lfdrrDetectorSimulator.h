@@ -688,6 +688,213 @@ BoxTargetPoints(const std::array<double, 6> & box)
 /** The chest CT of the real-data tests (chest_ct_1p5mm.nii.gz, LPS): a box about its thoracic spine, vertebral
  * bodies and posterior elements (read off its axial and sagittal slices), the whole height of the CT. */
 constexpr std::array<double, 6> ChestSpineBox{ { -22.0, -135.0, 540.0, 16.0, -66.0, 787.0 } };
+// Gold seeds: the test bench of marker detection and registration. A seed is a gold cylinder (1 mm x 3 mm by
+// default) implanted into two copies of a CT: the planning CT, as a scanner shows it, and the anatomy the
+// radiographs are rendered from, where it attenuates as a dense metal does. Voxels take the seed's volume fraction
+// f (5 x 5 x 5 samples a voxel): the partial volume at its edges.
+
+/** What the planning CT's reconstruction gives a voxel full of gold before the scanner's 12-bit range clips it to
+ * GoldScannerMaximumHU; the seed is seen through the scanner's blur (GoldScannerBlurMm): its core saturates, as
+ * seeds do on a CT (their blooming), and its edges keep partial values, f x 8000 HU above the tissue with f the
+ * blurred seed fraction. */
+constexpr double GoldScannerHU = 8000.0;
+/** The Gaussian sigma (mm) of the planning scanner's point spread (a FWHM of 1.2 mm, a body CT's resolution). */
+constexpr double GoldScannerBlurMm = 0.5;
+/** The largest value a 12-bit CT stores (HU): a seed saturates at it. */
+constexpr double GoldScannerMaximumHU = 3071.0;
+/** Gold in the radiographs' anatomy (HU equivalent): mu = 0.02 (1 + 30000/1000) = 0.62 /mm with the ray caster's
+ * water (0.68 /mm with plastimatch's), about a fourteenth of gold's 8.7 /mm at 60 keV (19.3 g/cm^3 x 4.5 cm^2/g):
+ * deliberately faint, so that detection is tested at less contrast than a real seed gives once the detector's blur
+ * and scatter have softened it. It fits a 16-bit signed CT (plastimatch reads either). */
+constexpr double GoldRadiographHU = 30000.0;
+
+/** One seed: its centre (world mm), the direction of its length (any length, not zero), its size (mm). */
+struct GoldSeed
+{
+  itk::Point<double, 3>  centre;
+  itk::Vector<double, 3> axis{ 1.0 };
+  double                 length{ 3.0 };
+  double                 diameter{ 1.0 };
+};
+
+/** `count` seeds about `centre`, seeded: each centre uniform in a cube of side 2 `spread` mm about it (at least
+ * `separation` mm from the others), each axis uniform on the sphere; 1 mm x 3 mm. Throws after 10000 draws where
+ * they do not fit. */
+inline std::vector<GoldSeed>
+PlaceSeeds(const itk::Point<double, 3> & centre, unsigned int count, double spread, double separation,
+           std::uint64_t seed)
+{
+  std::mt19937_64                        random(seed);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  std::normal_distribution<double>       normal;
+  std::vector<GoldSeed>                  seeds;
+  for (int draw = 0; seeds.size() < count; ++draw)
+  {
+    if (draw > 10000)
+    {
+      lfdrrExceptionMacro("PlaceSeeds: " << count << " seeds " << separation << " mm apart do not fit " << 2 * spread
+                                         << " mm");
+    }
+    GoldSeed s;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      s.centre[d] = centre[d] + spread * uniform(random);
+    }
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      s.axis[d] = normal(random);
+    }
+    bool apart = s.axis.GetNorm() > 1e-6;
+    for (const auto & other : seeds)
+    {
+      apart = apart && s.centre.EuclideanDistanceTo(other.centre) >= separation;
+    }
+    if (apart)
+    {
+      s.axis.Normalize();
+      seeds.push_back(s);
+    }
+  }
+  return seeds;
+}
+
+/** The fraction of the voxel at `index` of `image` inside the cylinder `s`, by 5 x 5 x 5 samples; with `blur` > 0
+ * (mm) the cylinder seen through a Gaussian of that sigma: at each sample the product of the Gaussian's mass within
+ * the seed's length and within its diameter (the radial part as across a slab of that width, an approximation good
+ * to a few percent of the peak). */
+inline double
+SeedFraction(const itk::ImageBase<3> * image, const itk::Index<3> & index, const GoldSeed & s, double blur = 0.0)
+{
+  constexpr int          n = 5;
+  itk::Vector<double, 3> axis = s.axis;
+  axis.Normalize();
+  const double radius = 0.5 * s.diameter, half = 0.5 * s.length;
+  auto         within = [blur](double x, double h) { // the mass of N(x, blur^2) in [-h, h]
+    if (blur <= 0.0)
+    {
+              return std::abs(x) <= h ? 1.0 : 0.0;
+    }
+    const double k = 1.0 / (blur * std::sqrt(2.0));
+    return 0.5 * (std::erf((h - x) * k) + std::erf((h + x) * k));
+  };
+  double sum = 0.0;
+  for (int a = 0; a < n; ++a)
+  {
+    for (int b = 0; b < n; ++b)
+    {
+      for (int c = 0; c < n; ++c)
+      {
+        itk::ContinuousIndex<double, 3> q;
+        q[0] = index[0] - 0.5 + (a + 0.5) / n;
+        q[1] = index[1] - 0.5 + (b + 0.5) / n;
+        q[2] = index[2] - 0.5 + (c + 0.5) / n;
+        itk::Point<double, 3> p;
+        image->TransformContinuousIndexToPhysicalPoint(q, p);
+        const itk::Vector<double, 3> r = p - s.centre;
+        const double                 t = r * axis;
+        const double                 radial = std::sqrt(std::max(0.0, r.GetSquaredNorm() - t * t));
+        sum +=
+          blur > 0.0 ? within(t, half) * within(radial, radius) : (std::abs(t) <= half && radial <= radius ? 1.0 : 0.0);
+      }
+    }
+  }
+  return sum / (n * n * n);
+}
+
+/** Implants `seeds` into `ct` in place: each voxel v becomes min(maximum, v + f (hu - v)), f its seed fraction
+ * (SeedFraction, blurred by `blur` mm). GoldScannerHU, GoldScannerMaximumHU and GoldScannerBlurMm give the planning
+ * CT; GoldRadiographHU, no maximum (infinity) and no blur the radiographs' anatomy (the detector model blurs). */
+inline void
+ImplantSeeds(CTImageType * ct, const std::vector<GoldSeed> & seeds, double hu,
+             double maximum = std::numeric_limits<double>::infinity(), double blur = 0.0)
+{
+  const auto region = ct->GetLargestPossibleRegion();
+  for (const auto & s : seeds)
+  {
+    // The voxels about the seed's bounding sphere.
+    const double  reach = 0.5 * std::hypot(s.length, s.diameter) + 1e-9;
+    itk::Index<3> lo, hi;
+    for (int corner = 0; corner < 8; ++corner)
+    {
+      itk::Point<double, 3> p;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        p[d] = s.centre[d] + ((corner >> d) & 1 ? reach : -reach);
+      }
+      itk::ContinuousIndex<double, 3> q;
+      ct->TransformPhysicalPointToContinuousIndex(p, q);
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        const auto l = static_cast<itk::IndexValueType>(std::floor(q[d])) - 1;
+        const auto h = static_cast<itk::IndexValueType>(std::ceil(q[d])) + 1;
+        lo[d] = corner == 0 ? l : std::min(lo[d], l);
+        hi[d] = corner == 0 ? h : std::max(hi[d], h);
+      }
+    }
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      lo[d] = std::max(lo[d], region.GetIndex(d));
+      hi[d] = std::min(hi[d], region.GetIndex(d) + static_cast<itk::IndexValueType>(region.GetSize(d)) - 1);
+    }
+    itk::Index<3> index;
+    for (index[2] = lo[2]; index[2] <= hi[2]; ++index[2])
+    {
+      for (index[1] = lo[1]; index[1] <= hi[1]; ++index[1])
+      {
+        for (index[0] = lo[0]; index[0] <= hi[0]; ++index[0])
+        {
+          const double f = SeedFraction(ct, index, s, blur);
+          if (f > 1e-4)
+          {
+            const double v = ct->GetPixel(index);
+            ct->SetPixel(index, static_cast<float>(std::min(maximum, v + f * (hu - v))));
+          }
+        }
+      }
+    }
+  }
+}
+
+/** A CT with seeds: the planning CT (GoldScannerHU through GoldScannerBlurMm, saturated at GoldScannerMaximumHU) and
+ * the radiographs' anatomy (GoldRadiographHU), the seeds where each has them. */
+struct SeededCT
+{
+  CTImageType::Pointer  planning;
+  CTImageType::Pointer  anatomy;
+  std::vector<GoldSeed> planningSeeds;
+  std::vector<GoldSeed> anatomySeeds; //!< the planning seeds, the migrated one moved
+};
+
+/** Implants `seeds` into copies of `ct`; seed number `migrated` (none where out of range, -1 say) lies `shift` mm
+ * away in the anatomy: the seed that migrated between planning and treatment. */
+inline SeededCT
+SeedCT(const CTImageType * ct, const std::vector<GoldSeed> & seeds, int migrated = -1,
+       const itk::Vector<double, 3> & shift = itk::Vector<double, 3>(0.0))
+{
+  auto copy = [ct]() {
+    auto image = CTImageType::New();
+    image->CopyInformation(ct);
+    image->SetRegions(ct->GetLargestPossibleRegion());
+    image->Allocate();
+    std::copy(ct->GetBufferPointer(),
+              ct->GetBufferPointer() + ct->GetBufferedRegion().GetNumberOfPixels(),
+              image->GetBufferPointer());
+    return image;
+  };
+  SeededCT result;
+  result.planningSeeds = seeds;
+  result.anatomySeeds = seeds;
+  if (migrated >= 0 && migrated < static_cast<int>(seeds.size()))
+  {
+    result.anatomySeeds[migrated].centre += shift;
+  }
+  result.planning = copy();
+  ImplantSeeds(result.planning, result.planningSeeds, GoldScannerHU, GoldScannerMaximumHU, GoldScannerBlurMm);
+  result.anatomy = copy();
+  ImplantSeeds(result.anatomy, result.anatomySeeds, GoldRadiographHU);
+  return result;
+}
+
 } // namespace lfdrr
 
 #endif

@@ -1,0 +1,401 @@
+/*=========================================================================
+ *
+ *  Copyright LightFieldDRR contributors
+ *
+ *  Licensed under the Apache License, Version 2.0 (the "License");
+ *  you may not use this file except in compliance with the License.
+ *  You may obtain a copy of the License at
+ *
+ *         http://www.apache.org/licenses/LICENSE-2.0.txt
+ *
+ *  Unless required by applicable law or agreed to in writing, software
+ *  distributed under the License is distributed on an "AS IS" BASIS,
+ *  WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+ *  See the License for the specific language governing permissions and
+ *  limitations under the License.
+ *
+ *=========================================================================*/
+#include "itkCTMarkerDetector.h"
+#include "itkBinaryThresholdImageFilter.h"
+#include "itkConnectedComponentImageFilter.h"
+#include "itkImageFileChecks.h"
+#include "itkImageRegionConstIteratorWithIndex.h"
+#include "itkLightFieldDRRCommon.h"
+#include "itkRTStructureSetFile.h"
+#include "itkSymmetricEigenAnalysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace itk
+{
+namespace
+{
+// The markers in a deterministic order: by z, then y, then x of their positions.
+void
+SortByZYX(std::vector<CTMarker> & markers)
+{
+  std::stable_sort(markers.begin(), markers.end(), [](const CTMarker & a, const CTMarker & b) {
+    for (int d = 2; d >= 0; --d)
+    {
+      if (a.position[d] != b.position[d])
+      {
+        return a.position[d] < b.position[d];
+      }
+    }
+    return false;
+  });
+}
+
+std::string
+Describe(const Point<double, 3> & p)
+{
+  std::ostringstream s;
+  s << "(" << p[0] << ", " << p[1] << ", " << p[2] << ")";
+  return s.str();
+}
+
+std::string
+Trimmed(const std::string & s)
+{
+  const std::size_t first = s.find_first_not_of(" \t\r");
+  const std::size_t last = s.find_last_not_of(" \t\r");
+  return first == std::string::npos ? std::string() : s.substr(first, last - first + 1);
+}
+
+// Whether `text` is one number (strtod's whole text); its value in `v`.
+bool
+ParseNumber(const std::string & text, double & v)
+{
+  const std::string s = Trimmed(text);
+  if (s.empty())
+  {
+    return false;
+  }
+  char * stop = nullptr;
+  v = std::strtod(s.c_str(), &stop);
+  return *stop == '\0';
+}
+
+// What one component accumulates, in index order.
+struct Component
+{
+  std::size_t         count{ 0 };
+  double              weight{ 0.0 };
+  double              weighted[3]{ 0.0, 0.0, 0.0 };
+  std::vector<double> centres; // x, y, z of each voxel centre (world mm)
+};
+} // namespace
+
+std::vector<CTMarker>
+CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, double thresholdHU, double minVolumeMm3,
+                         double maxVolumeMm3)
+{
+  if (ct == nullptr || ct->GetBufferedRegion().GetNumberOfPixels() == 0)
+  {
+    lfdrrExceptionMacro(ctName << ": no CT to find markers in");
+  }
+  if (!std::isfinite(thresholdHU))
+  {
+    lfdrrExceptionMacro(ctName << ": marker threshold " << thresholdHU << " HU is not a finite number");
+  }
+  if (!std::isfinite(minVolumeMm3) || !std::isfinite(maxVolumeMm3) || minVolumeMm3 < 0.0 || maxVolumeMm3 < minVolumeMm3)
+  {
+    lfdrrExceptionMacro(ctName << ": marker volumes [" << minVolumeMm3 << ", " << maxVolumeMm3
+                               << "] mm^3 are not a range (finite, 0 <= min <= max)");
+  }
+  using MaskType = Image<unsigned char, 3>;
+  using LabelType = Image<unsigned int, 3>;
+  auto threshold = BinaryThresholdImageFilter<ImageType, MaskType>::New();
+  threshold->SetInput(ct);
+  threshold->SetLowerThreshold(static_cast<float>(thresholdHU));
+  threshold->SetUpperThreshold(std::numeric_limits<float>::max());
+  threshold->SetInsideValue(1);
+  threshold->SetOutsideValue(0);
+  auto components = ConnectedComponentImageFilter<MaskType, LabelType>::New();
+  components->SetInput(threshold->GetOutput());
+  components->SetFullyConnected(true); // 26-connected: a thin oblique seed stays one component
+  components->SetBackgroundValue(0);
+  components->Update();
+  const LabelType * labels = components->GetOutput();
+  const std::size_t n = components->GetObjectCount();
+  if (n == 0)
+  {
+    lfdrrExceptionMacro(ctName << ": no marker: no voxel at or above " << thresholdHU << " HU");
+  }
+
+  // Sums in index order (one thread): the same bits on every machine.
+  std::vector<Component>                       parts(n + 1);
+  ImageRegionConstIteratorWithIndex<LabelType> it(labels, labels->GetBufferedRegion());
+  const float *                                hu = ct->GetBufferPointer();
+  for (; !it.IsAtEnd(); ++it)
+  {
+    const unsigned int label = it.Get();
+    if (label == 0)
+    {
+      continue;
+    }
+    const auto &     index = it.GetIndex();
+    const double     value = hu[ct->ComputeOffset(index)];
+    const double     w = value - thresholdHU + 1.0;
+    Component &      c = parts[label];
+    Point<double, 3> p;
+    ct->TransformIndexToPhysicalPoint(index, p);
+    ++c.count;
+    c.weight += w;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      c.weighted[d] += w * p[d];
+      c.centres.push_back(p[d]);
+    }
+  }
+
+  const auto &          spacing = ct->GetSpacing();
+  const auto &          direction = ct->GetDirection();
+  const double          voxelVolume = spacing[0] * spacing[1] * spacing[2];
+  std::vector<CTMarker> markers;
+  double                smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
+  for (std::size_t label = 1; label <= n; ++label)
+  {
+    const Component & c = parts[label];
+    const double      volume = c.count * voxelVolume;
+    smallest = std::min(smallest, volume);
+    largest = std::max(largest, volume);
+    if (c.count == 0 || volume < minVolumeMm3 || volume > maxVolumeMm3)
+    {
+      continue;
+    }
+    CTMarker marker;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      marker.position[d] = c.weighted[d] / c.weight;
+    }
+    marker.volumeMm3 = volume;
+    // The size: the extent of the voxels along the principal axis of their centres, each voxel counting its own
+    // extent along that axis (so that a single voxel measures its own width).
+    Matrix<double, 3, 3> covariance;
+    covariance.Fill(0.0);
+    double mean[3] = { 0.0, 0.0, 0.0 };
+    for (std::size_t k = 0; k < c.count; ++k)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        mean[d] += c.centres[3 * k + d] / c.count;
+      }
+    }
+    for (std::size_t k = 0; k < c.count; ++k)
+    {
+      for (unsigned int a = 0; a < 3; ++a)
+      {
+        for (unsigned int b = 0; b < 3; ++b)
+        {
+          covariance[a][b] += (c.centres[3 * k + a] - mean[a]) * (c.centres[3 * k + b] - mean[b]);
+        }
+      }
+    }
+    Vector<double, 3>                                                                     eigenvalues(0.0);
+    Matrix<double, 3, 3>                                                                  eigenvectors;
+    SymmetricEigenAnalysis<Matrix<double, 3, 3>, Vector<double, 3>, Matrix<double, 3, 3>> eigen(3);
+    eigen.SetOrderEigenValues(true);
+    eigen.ComputeEigenValuesAndVectors(covariance, eigenvalues, eigenvectors);
+    double axis[3] = { eigenvectors[2][0], eigenvectors[2][1], eigenvectors[2][2] }; // the largest eigenvalue's
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t k = 0; k < c.count; ++k)
+    {
+      double t = 0.0;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        t += axis[d] * c.centres[3 * k + d];
+      }
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    double voxelExtent = 0.0; // a voxel's width along the axis: sum over its edges of |axis . edge|
+    for (unsigned int e = 0; e < 3; ++e)
+    {
+      double along = 0.0;
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        along += axis[d] * direction[d][e] * spacing[e];
+      }
+      voxelExtent += std::abs(along);
+    }
+    marker.sizeMm = hi - lo + voxelExtent;
+    markers.push_back(marker);
+  }
+  if (markers.empty())
+  {
+    lfdrrExceptionMacro(ctName << ": no marker: " << n << " component" << (n == 1 ? "" : "s") << " at or above "
+                               << thresholdHU << " HU, of " << smallest << " to " << largest << " mm^3, none within ["
+                               << minVolumeMm3 << ", " << maxVolumeMm3 << "] mm^3");
+  }
+  SortByZYX(markers);
+  CheckSeparation(markers, ctName);
+  return markers;
+}
+
+void
+CTMarkerDetector::CheckSeparation(const std::vector<CTMarker> & markers, const std::string & what)
+{
+  for (std::size_t a = 0; a < markers.size(); ++a)
+  {
+    for (std::size_t b = a + 1; b < markers.size(); ++b)
+    {
+      const double distance = markers[a].position.EuclideanDistanceTo(markers[b].position);
+      if (markers[a].sizeMm <= 0.0 && markers[b].sizeMm <= 0.0)
+      {
+        if (distance < SamePlaceMm)
+        {
+          lfdrrExceptionMacro(what << ": markers " << a + 1 << " and " << b + 1 << " are at the same place "
+                                   << Describe(markers[a].position));
+        }
+        continue;
+      }
+      const double sa = markers[a].sizeMm > 0.0 ? markers[a].sizeMm : DefaultMarkerSizeMm;
+      const double sb = markers[b].sizeMm > 0.0 ? markers[b].sizeMm : DefaultMarkerSizeMm;
+      if (distance < 0.5 * (sa + sb))
+      {
+        lfdrrExceptionMacro(what << ": markers at " << Describe(markers[a].position) << " and "
+                                 << Describe(markers[b].position) << " are " << distance
+                                 << " mm apart, closer than their sizes (" << sa << " and " << sb
+                                 << " mm): they cannot be told apart");
+      }
+    }
+  }
+}
+
+std::vector<CTMarker>
+CTMarkerDetector::ReadList(const std::string & csvPath)
+{
+  ImageFileChecks::CheckReadableFile(csvPath, "marker list");
+  std::ifstream in(csvPath, std::ios::binary);
+  if (!in)
+  {
+    lfdrrExceptionMacro(csvPath << ": cannot open the marker list");
+  }
+  std::vector<CTMarker> markers;
+  std::vector<int>      lineOf;
+  std::string           line;
+  int                   number = 0;
+  bool                  headerAllowed = true;
+  while (std::getline(in, line))
+  {
+    ++number;
+    const std::string where = csvPath + ":" + std::to_string(number);
+    const std::size_t hash = line.find('#');
+    const std::string text = Trimmed(hash == std::string::npos ? line : line.substr(0, hash));
+    if (text.empty())
+    {
+      continue;
+    }
+    std::vector<std::string> fields;
+    std::size_t              start = 0;
+    while (true)
+    {
+      const std::size_t comma = text.find(',', start);
+      fields.push_back(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+      if (comma == std::string::npos)
+      {
+        break;
+      }
+      start = comma + 1;
+    }
+    double v[3] = { 0.0, 0.0, 0.0 };
+    bool   numbers = fields.size() == 3;
+    bool   anyNumber = false;
+    for (std::size_t k = 0; k < fields.size(); ++k)
+    {
+      double     value = 0.0;
+      const bool parsed = ParseNumber(fields[k], value);
+      anyNumber = anyNumber || parsed;
+      if (k < 3)
+      {
+        v[k] = value;
+      }
+      numbers = numbers && parsed;
+    }
+    if (headerAllowed && !anyNumber && markers.empty())
+    {
+      headerAllowed = false; // one header line, before the first marker
+      continue;
+    }
+    headerAllowed = false;
+    if (!numbers)
+    {
+      lfdrrExceptionMacro(where << ": '" << text << "' is not x,y,z (three numbers, CT world mm)");
+    }
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!std::isfinite(v[d]))
+      {
+        lfdrrExceptionMacro(where << ": '" << text << "': "
+                                  << "xyz"[d] << " is not a finite number");
+      }
+    }
+    for (std::size_t k = 0; k < markers.size(); ++k)
+    {
+      const Point<double, 3> p{ { v[0], v[1], v[2] } };
+      if (markers[k].position.EuclideanDistanceTo(p) < SamePlaceMm)
+      {
+        lfdrrExceptionMacro(where << ": marker " << Describe(p) << " is at the same place as line " << lineOf[k]
+                                  << "'s");
+      }
+    }
+    CTMarker marker;
+    marker.position = Point<double, 3>{ { v[0], v[1], v[2] } };
+    markers.push_back(marker);
+    lineOf.push_back(number);
+  }
+  if (in.bad())
+  {
+    lfdrrExceptionMacro(csvPath << ": read error in the marker list");
+  }
+  if (markers.empty())
+  {
+    lfdrrExceptionMacro(csvPath << ": no marker in the list (x,y,z lines, CT world mm)");
+  }
+  return markers;
+}
+
+std::vector<CTMarker>
+CTMarkerDetector::ReadStructureSetPoints(const std::string & path, const std::string & ctFrameOfReferenceUID)
+{
+  std::vector<CTMarker> markers;
+  for (const auto & structure : RTStructureSetFile::ReadStructures(path))
+  {
+    bool any = false;
+    for (const auto & contour : structure.contours)
+    {
+      if (contour.geometricType != "POINT")
+      {
+        continue;
+      }
+      if (!any && !ctFrameOfReferenceUID.empty() && !structure.roi.frameOfReferenceUID.empty() &&
+          structure.roi.frameOfReferenceUID != ctFrameOfReferenceUID)
+      {
+        lfdrrExceptionMacro(path << ": point of interest '" << structure.roi.name << "' is of Frame of Reference '"
+                                 << structure.roi.frameOfReferenceUID
+                                 << "' (Referenced Frame of Reference UID (3006,0024)), not the CT's '"
+                                 << ctFrameOfReferenceUID << "' (0020,0052)");
+      }
+      any = true;
+      for (const auto & p : contour.points)
+      {
+        CTMarker marker;
+        marker.position = p;
+        markers.push_back(marker);
+      }
+    }
+  }
+  if (markers.empty())
+  {
+    lfdrrExceptionMacro(path << ": no point of interest (a contour whose Contour Geometric Type (3006,0042) is POINT)");
+  }
+  CheckSeparation(markers, path);
+  return markers;
+}
+} // namespace itk
