@@ -702,11 +702,11 @@ constexpr double GoldScannerHU = 8000.0;
 constexpr double GoldScannerBlurMm = 0.5;
 /** The largest value a 12-bit CT stores (HU): a seed saturates at it. */
 constexpr double GoldScannerMaximumHU = 3071.0;
-/** Gold in the radiographs' anatomy (HU equivalent): mu = 0.02 (1 + 30000/1000) = 0.62 /mm with the ray caster's
- * water (0.68 /mm with plastimatch's), about a fourteenth of gold's 8.7 /mm at 60 keV (19.3 g/cm^3 x 4.5 cm^2/g):
- * deliberately faint, so that detection is tested at less contrast than a real seed gives once the detector's blur
- * and scatter have softened it. It fits a 16-bit signed CT (plastimatch reads either). */
-constexpr double GoldRadiographHU = 30000.0;
+/** Gold in the radiographs' anatomy (HU equivalent): mu = 0.02 (1 + 80000/1000) = 1.6 /mm with the ray caster's
+ * water (1.8 /mm with plastimatch's), a fifth of gold's 8.7 /mm at 60 keV (19.3 g/cm^3 x 4.5 cm^2/g): deliberately
+ * fainter than gold (a seed's line integral across its 1 mm is about 1.3, not 7), so that detection is tested at
+ * less contrast than a real seed gives. Float CTs hold it (a 16-bit CT would not). */
+constexpr double GoldRadiographHU = 80000.0;
 
 /** One seed: its centre (world mm), the direction of its length (any length, not zero), its size (mm). */
 struct GoldSeed
