@@ -19,6 +19,7 @@
 #include "itkDICOMFileCheck.h"
 #include "itkImageIOFactory.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itkRTImageFile.h"
 
 #include <itksys/SystemTools.hxx>
 
@@ -258,16 +259,32 @@ ImageFileChecks::CheckReadableFile(const std::string & path, const std::string &
 ImageIOBase::Pointer
 ImageFileChecks::CreateReadImageIO(const std::string & path)
 {
-  auto io = ImageIOFactory::CreateImageIO(path.c_str(), ImageIOFactory::IOFileModeEnum::ReadMode);
+  // GDCM parses a file to say whether it can read it, and asserts (ending the process) on a damaged one: a
+  // Part-10 file is checked before GDCM sees it, and any other file is offered to every image IO but GDCM's (the
+  // module reads DICOM only as Part-10 files).
+  ImageIOBase::Pointer io;
+  if (RTImageFile::IsDICOM(path))
+  {
+    DICOMFileCheck::Check(path);
+    io = ImageIOFactory::CreateImageIO(path.c_str(), ImageIOFactory::IOFileModeEnum::ReadMode);
+  }
+  else
+  {
+    for (auto & candidate : ObjectFactoryBase::CreateAllInstance("itkImageIOBase"))
+    {
+      auto * imageIO = dynamic_cast<ImageIOBase *>(candidate.GetPointer());
+      if (imageIO && std::string(imageIO->GetNameOfClass()) != "GDCMImageIO" && imageIO->CanReadFile(path.c_str()))
+      {
+        io = imageIO;
+        break;
+      }
+    }
+  }
   if (!io)
   {
     lfdrrExceptionMacro(path << ": not an image in a format ITK reads");
   }
   io->SetFileName(path);
-  if (std::string(io->GetNameOfClass()) == "GDCMImageIO")
-  {
-    DICOMFileCheck::Check(path); // GDCM asserts on a damaged file; one without the Part-10 header is refused
-  }
   io->ReadImageInformation();
   return io;
 }
