@@ -256,6 +256,19 @@ ImageFileChecks::CheckReadableFile(const std::string & path, const std::string &
   }
 }
 
+namespace
+{
+// Whether the file begins as a DICOM data set without the Part-10 header does (an old ACR-NEMA file): its first
+// element of group 0008 or 0002, little endian.
+bool
+StartsLikeADataSet(const std::string & path)
+{
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[2] = { 0, 0 };
+  return in.read(reinterpret_cast<char *>(head), 2) && head[1] == 0 && (head[0] == 0x08 || head[0] == 0x02);
+}
+} // namespace
+
 ImageIOBase::Pointer
 ImageFileChecks::CreateReadImageIO(const std::string & path)
 {
@@ -282,6 +295,11 @@ ImageFileChecks::CreateReadImageIO(const std::string & path)
   }
   if (!io)
   {
+    const std::string ext = Extension(path);
+    if (ext.empty() || ext == ".dcm" || ext == ".dicom" || ext == ".ima" || StartsLikeADataSet(path))
+    {
+      DICOMFileCheck::Check(path); // says what a DICOM file without the Part-10 header lacks
+    }
     lfdrrExceptionMacro(path << ": not an image in a format ITK reads");
   }
   io->SetFileName(path);
