@@ -27,6 +27,7 @@ set(LightFieldDRR_SRCS
     itkCorrelationCoefficientMeasure.cxx
     itkMutualInformationMeasure.cxx
     itkGradientCorrelationMeasure.cxx
+    itkPatchGradientCorrelationMeasure.cxx
     itkDRRImageToImageMetric.cxx
     itkPoseErrorMeasures.cxx
     itkRadiographRegistrationEnums.cxx

@@ -20,6 +20,7 @@
 #include "itkGradientCorrelationMeasure.h"
 #include "itkLightFieldDRRCommon.h"
 #include "itkMutualInformationMeasure.h"
+#include "itkPatchGradientCorrelationMeasure.h"
 
 #include <mutex>
 #include <utility>
@@ -50,6 +51,8 @@ Registry()
     { "cc", "correlation coefficient", &Make<CorrelationCoefficientMeasure> },
     { "mi", "mutual information", &Make<MutualInformationMeasure> },
     { "gc", "gradient correlation", &Make<GradientCorrelationMeasure> },
+    { "pgc", "gradient correlation per patch, trimmed mean (a bone through moved tissue)",
+      &Make<PatchGradientCorrelationMeasure> },
   };
   return entries;
 }

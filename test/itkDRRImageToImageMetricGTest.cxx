@@ -20,6 +20,8 @@
 // half, an empty one is refused, an all-ones one changes no bit), and the unmasked values bit for bit those of
 // the arithmetic before masks.
 #include "itkDRRImageToImageMetric.h"
+#include "itkGradientCorrelationMeasure.h"
+#include "itkPatchGradientCorrelationMeasure.h"
 #include "itkAnthropomorphicPhantomImageSource.h"
 #include "itkCTVolumeReader.h"
 #include "itkExactRayCastInterpolateImageFunction.h"
@@ -601,4 +603,165 @@ TEST(SimilarityMeasure, ARegistrationTakesTheAddedMeasureByItsName)
   {
     EXPECT_EQ(std::string(e.GetDescription()).rfind("similarity: ", 0), 0u) << e.GetDescription();
   }
+}
+
+namespace
+{
+// A seeded image of smooth blobs (Gaussians of 2 to 4 pixels at random places), w x h pixels; shift moves it by
+// (dx, 0) pixels: the same blobs, drawn dx pixels to the right.
+std::vector<float>
+Blobs(std::uint64_t seed, std::size_t w, std::size_t h, double dx, double amplitude)
+{
+  std::mt19937_64                        random(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<float>                     image(w * h, 0.0f);
+  for (int k = 0; k < 60; ++k)
+  {
+    const double cx = unit(random) * w, cy = unit(random) * h, sigma = 2.0 + 2.0 * unit(random);
+    const double a = amplitude * (0.5 + unit(random));
+    for (std::size_t j = 0; j < h; ++j)
+    {
+      for (std::size_t i = 0; i < w; ++i)
+      {
+        const double x = i - cx - dx, y = j - cy;
+        image[i + j * w] += static_cast<float>(a * std::exp(-(x * x + y * y) / (2 * sigma * sigma)));
+      }
+    }
+  }
+  return image;
+}
+
+itk::PatchGradientCorrelationMeasure::Pointer
+MakePatchGC(unsigned int patch, double sigma, double trim)
+{
+  auto m = itk::PatchGradientCorrelationMeasure::New();
+  m->SetPatchSize(patch);
+  m->SetSigma(sigma);
+  m->SetTrimFraction(trim);
+  return m;
+}
+} // namespace
+
+TEST(PatchGradientCorrelation, OnePatchUnsmoothedUntrimmedIsGradientCorrelation)
+{
+  // The oracle: GradientCorrelationMeasure on the same pixels. One patch covering the image, no smoothing and no
+  // trimming make the same sums (to rounding: 1e-12), with and without a mask.
+  const std::size_t          w = 40, h = 30;
+  const auto                 a = Blobs(1, w, h, 0.0, 1.0), b = Blobs(2, w, h, 0.0, 1.0);
+  std::vector<unsigned char> mask(w * h, 0);
+  for (std::size_t j = 3; j < 25; ++j)
+    for (std::size_t i = 5; i < 37; ++i)
+      mask[i + j * w] = 1;
+  for (const unsigned char * used :
+       { static_cast<const unsigned char *>(nullptr), static_cast<const unsigned char *>(mask.data()) })
+  {
+    auto gc = itk::GradientCorrelationMeasure::New();
+    gc->SetRadiograph(a.data(), w, h, used);
+    auto pgc = MakePatchGC(40, 0.0, 0.0); // one patch: the box is 40 x 30 at most, a quarter of 40² is 400
+    pgc->SetRadiograph(a.data(), w, h, used);
+    ASSERT_EQ(pgc->GetNumberOfPatches(), 1u);
+    EXPECT_EQ(pgc->GetNumberOfComparedPixels(), gc->GetNumberOfComparedPixels());
+    EXPECT_NEAR(pgc->Evaluate(b.data(), 0, 1), gc->Evaluate(b.data(), 0, 1), 1e-12);
+    EXPECT_NEAR(pgc->Evaluate(a.data(), 0, 1), -1.0, 1e-12);
+  }
+  EXPECT_STREQ(itk::SimilarityMeasure::Create("pgc")->GetNameOfClass(), "PatchGradientCorrelationMeasure");
+}
+
+TEST(PatchGradientCorrelation, PatchesWhereSomethingMovedAreOutvoted)
+{
+  // The radiograph: a "bone" B everywhere and, over a band of an eighth of the image, a stronger "organ" C that
+  // moved 3 pixels to the right. The DRRs at shifts s move both (the CT holds both where they were planned):
+  // B(x - s) + C(x - s). Over all pixels GC follows the organ (its best shift is not 0); the patches' trimmed
+  // mean follows the bone: its best shift is 0, where every patch outside the band correlates to 1.
+  const std::size_t w = 96, h = 96, band = 12; // rows 0..11: in the first row of patches (6 of 36)
+  auto              radiograph = Blobs(3, w, h, 0.0, 1.0);
+  const auto        organMoved = Blobs(4, w, h, 3.0, 6.0);
+  for (std::size_t k = 0; k < band * w; ++k)
+    radiograph[k] += organMoved[k];
+  auto gc = itk::GradientCorrelationMeasure::New();
+  gc->SetRadiograph(radiograph.data(), w, h, nullptr);
+  auto pgc = MakePatchGC(16, 1.0, 0.25);
+  pgc->SetRadiograph(radiograph.data(), w, h, nullptr);
+  EXPECT_EQ(pgc->GetNumberOfPatches(), 36u);
+  int    bestGC = 99, bestPGC = 99;
+  double valueGC = 1, valuePGC = 1;
+  for (int s = -5; s <= 5; ++s)
+  {
+    auto       drr = Blobs(3, w, h, s, 1.0);
+    const auto organ = Blobs(4, w, h, s, 6.0);
+    for (std::size_t k = 0; k < band * w; ++k)
+      drr[k] += organ[k];
+    const double g = gc->Evaluate(drr.data(), 0, 1), p = pgc->Evaluate(drr.data(), 0, 1);
+    if (g < valueGC)
+    {
+      valueGC = g;
+      bestGC = s;
+    }
+    if (p < valuePGC)
+    {
+      valuePGC = p;
+      bestPGC = s;
+    }
+  }
+  EXPECT_NE(bestGC, 0) << "the organ does not pull GC: the test cannot tell the two apart";
+  EXPECT_EQ(bestPGC, 0);
+  // At shift 0 the patches outside the band are the radiograph's own: 1 to rounding; the trimmed mean too.
+  auto       drr = Blobs(3, w, h, 0.0, 1.0);
+  const auto organ = Blobs(4, w, h, 0.0, 6.0);
+  for (std::size_t k = 0; k < band * w; ++k)
+    drr[k] += organ[k];
+  const auto patches = pgc->EvaluatePatches(drr.data());
+  ASSERT_EQ(patches.size(), 36u);
+  for (std::size_t p = 6; p < 36; ++p) // patch rows 1 to 5: below the band and its smoothing
+    EXPECT_NEAR(patches[p], 1.0, 1e-6) << "patch " << p;
+  EXPECT_NEAR(valuePGC, -1.0, 1e-6);
+}
+
+TEST(PatchGradientCorrelation, PixelsNotUsedChangeNothingAndTooFewAreOnePatch)
+{
+  // The smoothing is restricted to the pixels used: what lies outside the mask (a collimated border) does not
+  // leak in; the value is the same to the bit whatever the pixels outside hold.
+  const std::size_t          w = 64, h = 48;
+  const auto                 a = Blobs(5, w, h, 0.0, 1.0), b = Blobs(5, w, h, 1.0, 1.0);
+  std::vector<unsigned char> mask(w * h, 0);
+  for (std::size_t j = 6; j < 42; ++j)
+    for (std::size_t i = 8; i < 56; ++i)
+      mask[i + j * w] = 1;
+  auto pgc = MakePatchGC(16, 1.5, 0.25);
+  pgc->SetRadiograph(a.data(), w, h, mask.data());
+  const double value = pgc->Evaluate(b.data(), 0, 1);
+  EXPECT_LT(value, -0.5);
+  EXPECT_GT(value, -0.999);
+  auto aBorder = a, bBorder = b;
+  for (std::size_t k = 0; k < w * h; ++k)
+  {
+    if (!mask[k])
+    {
+      aBorder[k] = 1000.0f + k;
+      bBorder[k] = -500.0f;
+    }
+  }
+  auto other = MakePatchGC(16, 1.5, 0.25);
+  other->SetRadiograph(aBorder.data(), w, h, mask.data());
+  EXPECT_EQ(other->Evaluate(bBorder.data(), 0, 1), value);
+  // A mask of 6 x 6 pixels leaves 16 pixels whose 3 x 3 neighbourhood is used, fewer than a quarter of a 16 x 16
+  // patch (64): they are one patch, the gradient correlation of the smoothed images (the oracle: the measure with
+  // one patch covering the image and no trimming, 1e-12).
+  std::vector<unsigned char> small(w * h, 0);
+  for (std::size_t j = 10; j < 16; ++j)
+    for (std::size_t i = 10; i < 16; ++i)
+      small[i + j * w] = 1;
+  auto few = MakePatchGC(16, 1.0, 0.25);
+  few->SetRadiograph(a.data(), w, h, small.data());
+  EXPECT_EQ(few->GetNumberOfPatches(), 1u);
+  EXPECT_EQ(few->GetNumberOfComparedPixels(), 16u);
+  auto whole = MakePatchGC(64, 1.0, 0.0);
+  whole->SetRadiograph(a.data(), w, h, small.data());
+  EXPECT_NEAR(few->Evaluate(b.data(), 0, 1), whole->Evaluate(b.data(), 0, 1), 1e-12);
+  // No pixel with its 3 x 3 neighbourhood used: refused, as GC refuses.
+  std::vector<unsigned char> line(w * h, 0);
+  for (std::size_t i = 0; i < w; ++i)
+    line[i + 20 * w] = 1;
+  auto refused = MakePatchGC(16, 1.0, 0.25);
+  EXPECT_THROW(refused->SetRadiograph(a.data(), w, h, line.data()), itk::ExceptionObject);
 }
