@@ -396,7 +396,7 @@ AddRegistration(py::module_ & m)
         "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
         "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
         "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
-        "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc' or 'gc', or two joined by '+' (the "
+        "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc', 'gc' or 'pgc', or two joined by '+' (the "
         "first run's and the refinement's, 'mi+gc'); xray_type 'intensity' "
         "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out; "
         "pyramid 'auto' (none within +/-5 mm / 5 deg, '4,2,1' beyond) or binning factors '4,2,1' ending in 1. "

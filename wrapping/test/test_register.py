@@ -198,7 +198,7 @@ class TwoViewsTest(unittest.TestCase):
              "views[0]['mask']: the mask is empty"),
             (dict(views=[dict(self.views[0], weight=-1.0)]), "the weight must be a positive number"),
             (dict(views=self.views, xray_type="counts"), "'line-integral' or 'intensity'"),
-            (dict(views=self.views, metric="gd"), "'cc', 'mi' or 'gc'"),
+            (dict(views=self.views, metric="gd"), "'cc', 'mi', 'gc' or 'pgc'"),
         ]
         for kwargs, message in cases:
             with self.assertRaises(lf.Error) as raised:
