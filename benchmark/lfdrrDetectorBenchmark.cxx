@@ -161,6 +161,10 @@ AddOptions(CLI::App & app, Options & o)
     [&o](const std::string & v) { o.region.BoxMode = itk::CTRegion::ParseBoxMode(v, "--box-mode"); },
     "shadow: the rays integrate the whole (windowed) CT, the box chooses the pixels compared; inside: the box "
     "only (default: shadow, as lfdrr's)");
+  app.add_option("--save-images",
+                 o.saveImages,
+                 "A folder (existing) for each view's radiographs (detector and clean .mha), geometry (.json) and "
+                 "the poses (poses.txt)");
   auto & m = o.model; // the detector model (defaults: test/lfdrrDetectorSimulator.h), to see what each effect costs
   app.add_option("--i0", m.i0, "Photons per unattenuated pixel")->capture_default_str()->check(CLI::Range(1.0, 1e9));
   app.add_option("--spr", m.scatterToPrimary, "Scatter-to-primary ratio")

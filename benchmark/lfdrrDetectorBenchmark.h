@@ -65,6 +65,9 @@ struct Options
   lfdrr::BreathingDeformation breathing;
   // --hu-min, --hu-max, --ct-box, --box-mode: the part of the CT registered (slabs and ray casts; itk::CTRegion).
   itk::CTRegion region;
+  // --save-images DIR: each view's radiographs (detector and clean, .mha), its geometry (.json) and the poses
+  // (poses.txt), to look at what is registered.
+  std::string saveImages;
 };
 
 struct ViewData

@@ -215,13 +215,26 @@ RunPoses(Run & run, Record labels, const std::vector<ViewSet> & sets, const CTTy
           if (!Contains(o.methods, method) || (rc && (radiographs == "clean" || !Contains(o.rcMetrics, metric))) ||
               (radiographs == "clean" && !o.clean))
             continue;
-          labels.method = rc ? "ray cast" : "light field";
-          const unsigned int count = rc ? std::min(o.rcPoses, o.poses) : o.poses;
-          for (labels.pose = 0; labels.pose < count; ++labels.pose)
+          for (const auto & schedule : o.schedules) // --shrink: the light field with each pyramid
           {
-            const std::string where = labels.volume + " " + labels.pair + " pose " + std::to_string(labels.pose + 1) +
-                                      "/" + std::to_string(count);
-            records.push_back(run.Register(labels, set, ct, targets, poses[labels.pose], rc, where));
+            if (&schedule != &o.schedules.front() && rc)
+              continue;
+            labels.method = rc ? "ray cast" : "light field";
+            if (o.schedules.size() > 1 || !schedule.empty())
+            {
+              std::string pyramid = schedule.empty() ? " (pyramid auto" : " (pyramid";
+              for (unsigned f : schedule)
+                pyramid += (pyramid == " (pyramid" ? " " : "-") + std::to_string(f);
+              labels.method += pyramid + ")";
+            }
+            const unsigned int count = rc ? std::min(o.rcPoses, o.poses) : o.poses;
+            for (labels.pose = 0; labels.pose < count; ++labels.pose)
+            {
+              const std::string where = labels.volume + " " + labels.pair + " pose " + std::to_string(labels.pose + 1) +
+                                        "/" + std::to_string(count);
+              records.push_back(
+                run.Register(labels, set, ct, targets, poses[labels.pose], rc, where, PoseType{}, schedule));
+            }
           }
         }
       }
@@ -287,6 +300,22 @@ SimulateViews(Run & run, ViewData (&views)[2], const double (&gantries)[2], cons
       views[v].clean.push_back(lfdrr::RenderPlastimatch(renderPath, renderCT, *views[v].geometry, poses[k], work));
       const auto seed = NoiseSeed(o.seed, volume, k, static_cast<std::size_t>(std::lround(gantries[v] + 360.0)));
       views[v].detector.push_back(lfdrr::SimulateDetector(views[v].clean.back(), *views[v].geometry, placed, seed));
+      if (!o.saveImages.empty())
+      {
+        const std::string stem = o.saveImages + "/" + views[v].name + "_" + std::to_string(k);
+        itk::WriteImage(views[v].detector.back(), stem + "_detector.mha");
+        itk::WriteImage(views[v].clean.back(), stem + "_clean.mha");
+      }
+    }
+    if (!o.saveImages.empty())
+    {
+      views[v].geometry->WriteJSON(o.saveImages + "/" + views[v].name + ".json");
+      std::ofstream posesFile(o.saveImages + "/poses.txt");
+      for (const auto & p : poses)
+      {
+        for (unsigned int a = 0; a < 6; ++a)
+          posesFile << p[a] << (a < 5 ? "," : "\n");
+      }
     }
     std::cerr << path << " " << views[v].name << ": " << poses.size() << " radiographs simulated" << std::endl;
   }
