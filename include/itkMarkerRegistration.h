@@ -19,6 +19,7 @@
 #define itkMarkerRegistration_h
 
 #include "LightFieldDRRExport.h"
+#include "itkCTMarkerDetector.h"
 #include "itkImageBase.h"
 #include "itkObject.h"
 #include "itkObjectFactory.h"
@@ -40,12 +41,15 @@ namespace itk
  * pair (marker, view) is its projection less the detection, in mm at the isocenter: pixels times spacing divided
  * by the view's magnification at the isocenter (SID/SAD for FromConventional()).
  *
- * Pairing (docs/CONVENTIONS.md §12): per view, the CT markers are projected at the start pose; every (marker,
- * detection) pair proposes the in-plane shift that puts one on the other, scored by how many projected markers
- * then lie within LayoutTolerance mm of a detection (ties: the smaller sum of those distances, then the earlier
- * pair). After the best shift each marker takes its nearest detection within ProximityTolerance mm, nearest pairs
- * first, one detection per marker. The pose is then solved, the markers paired again by proximity at the pose, and
- * the two repeated until the pairs stay the same.
+ * Pairing (docs/CONVENTIONS.md, "Markers: pairing and pose"): detections are taken strongest first, at most
+ * MaximumDetectionsPerMarker per CT marker plus 4. With two or more views, every (CT marker, detection in view 1,
+ * detection in view 2) proposes the translation that moves the marker (at the start pose) to the point nearest
+ * the two detections' rays; it is scored by how many projected markers, in all views, then lie within
+ * LayoutTolerance mm of a detection (ties: the smaller sum of those distances, then the earlier hypothesis). With
+ * one view, every (marker, detection) pair proposes the in-plane shift that puts one on the other, scored alike. After
+ * the best shift each marker takes its nearest detection within ProximityTolerance mm, nearest pairs first, one
+ * detection per marker. The pose is then solved, the markers paired again by proximity at the pose, and the two
+ * repeated until the pairs stay the same.
  *
  * The pose: Levenberg-Marquardt with the analytic Jacobian of the projection (ComputeJacobian()), each pair
  * weighted by Huber's weight of its residual's length (HuberK mm). Three or more non-collinear markers (paired,
@@ -84,6 +88,9 @@ public:
   static constexpr double LayoutTolerance = 4.0;
   /** Proximity pairing: a marker takes a detection within this distance (mm at the isocenter). */
   static constexpr double ProximityTolerance = 15.0;
+  /** Detections used per CT marker (plus 4), the first given: the strongest, as RadiographMarkerDetector orders
+   * them. */
+  static constexpr size_t MaximumDetectionsPerMarker = 2;
   /** Huber's k (mm at the isocenter): residuals up to it weigh 1, longer ones k/|r| (seeds are found to a fraction
    * of a millimetre; a migrated one is millimetres off). */
   static constexpr double HuberK = 1.0;
@@ -91,6 +98,9 @@ public:
    * the others' median, has moved. */
   static constexpr double MovedDistance = 2.0;
   static constexpr double MovedRatio = 3.0;
+  /** A fit whose root mean square residual (mm at the isocenter) exceeds this is weak (RegistrationResult::Weak):
+   * seeds are found to a fraction of a millimetre. */
+  static constexpr double WeakResidual = 1.0;
   /** Markers within this distance (mm) of the line through the two farthest apart count as collinear. */
   static constexpr double CollinearTolerance = 1.0;
 
@@ -176,6 +186,14 @@ public:
   static void
   VerifyMarkersInside(const std::vector<PointType> & markers, const ImageBase<3> * ct, const std::string & source,
                       double margin = 0.0);
+
+  /** The CT's markers as a front end names them: "auto" detects them in `ct` (CTMarkerDetector::Detect, its
+   * defaults), a name ending in .csv reads the list (CTMarkerDetector::ReadList), any other file the points of an
+   * RT Structure Set of the CT's frame `ctFrameOfReferenceUID` (ReadStructureSetPoints). Listed markers must lie
+   * inside the CT (VerifyMarkersInside, 5 mm of slack): a list of another frame is refused in one line. */
+  static std::vector<CTMarker>
+  ReadCTMarkers(const std::string & what, const Image<float, 3> * ct, const std::string & ctName,
+                const std::string & ctFrameOfReferenceUID);
 
   /** The projection of CT point `p` at pose `pose` on `geometry` (fractional pixels) and, when `jacobian` is not
    * null, its derivatives d(i, j)/d(pose) (per mm, per degree; row 0: i, row 1: j), analytic. False where the point

@@ -19,6 +19,7 @@
 #define itkRadiographRegistration_h
 
 #include "LightFieldDRRExport.h"
+#include "itkCTMarkerDetector.h"
 #include "itkDRRImageToImageMetric.h"
 #include "itkImageRegistrationMethod.h"
 #include "itkPenalisedImageToImageMetric.h"
@@ -203,6 +204,29 @@ public:
 
   itkSetConstObjectMacro(CT, CTImageType);
   itkGetConstObjectMacro(CT, CTImageType);
+
+  /** The CT's markers (CTMarkerDetector: detected in the CT, or read from a list or a Structure Set; world mm). With
+   * them, Update() registers by markers (Settings::registrationMethod, GetRegistrationMethod()): each view's
+   * radiograph is searched for markers at their size (RadiographMarkerDetector, inside the view's mask), the
+   * pose solved from them (MarkerRegistration, from Settings::initialPose); "markers" ends there (no DRR, no slab
+   * or CT image needed), "markers+intensity" starts the intensity registration from the markers' pose (refused to
+   * start outside the range: the result is then the markers' pose, at-range-limit). A moved marker is a reason
+   * of the status, not a change of it; a markers' fit whose root mean square residual exceeds
+   * MarkerRegistration::WeakResidual, or from one view, is Weak. */
+  void
+  SetCTMarkers(const std::vector<CTMarker> & markers)
+  {
+    m_CTMarkers = markers;
+    this->Modified();
+  }
+  const std::vector<CTMarker> &
+  GetCTMarkers() const
+  {
+    return m_CTMarkers;
+  }
+  /** Settings::registrationMethod, or where it is empty markers+intensity with CT markers and intensity without. */
+  std::string
+  GetRegistrationMethod() const;
   /** The one-view shorthand: view 0's slab, radiograph, geometry and slab name (view 0 is made if need be). */
   void
   SetSlab(const LightSlab * slab);
@@ -361,6 +385,12 @@ private:
   // The steps of Update(), in order.
   void
   VerifyInputs() const;
+  /** The markers' pose (SetCTMarkers), their size in `size`; throws as MarkerRegistration does. */
+  MarkerRegistration::Result
+  RegisterByMarkers(double & size) const;
+  /** The intensity registration from Settings::initialPose (what Update() did before markers). */
+  void
+  UpdateByIntensity();
   /** Why a view's file is of another patient than the CT's or view 1's (PatientIdentity::SamePatientOrWhy);
    * empty if none is. */
   std::string
@@ -386,6 +416,7 @@ private:
   ConfigureOptimizer();
 
   CTImageType::ConstPointer m_CT;
+  std::vector<CTMarker>     m_CTMarkers;
   std::string               m_CTName{ "the CT" };
   PatientIdentity           m_CTIdentity;
   std::vector<View>         m_Views;

@@ -20,6 +20,7 @@
 
 #include "LightFieldDRRExport.h"
 #include "itkImage.h"
+#include "itkMarkerRegistration.h"
 #include "itkPatientPosition.h"
 #include "itkPatientIdentity.h"
 #include "itkProjectionGeometry.h"
@@ -126,6 +127,14 @@ struct LightFieldDRR_EXPORT RegistrationResult
   PatientIdentity                  ct; //!< the CT's patient, study and Frame of Reference (DICOM; else empty)
   //! whether a view's file names another patient than the CT's, registered because the settings allowed it
   bool otherPatientAllowed{ false };
+  //! what the pose was found from (RegistrationSettings::registrationMethod, resolved): "intensity", "markers" or
+  //! "markers+intensity"
+  std::string registrationMethod{ "intensity" };
+  //! the markers' registration (MarkerRegistration::Result: its pose, degrees of freedom, one entry per CT marker
+  //! with the points found and predicted per view, residual, offset, moved); none for an intensity registration
+  std::optional<MarkerRegistration::Result> markers;
+  //! the size (mm) the radiographs were searched for markers at
+  double markerSizeMm{ 0.0 };
 };
 } // namespace itk
 

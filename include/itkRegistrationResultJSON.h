@@ -40,7 +40,14 @@ namespace itk
  * less true: mm, mm, mm, degrees, degrees, degrees), and with the mTRE's geometry isocenter_error_mm (how far the
  * found pose puts the isocenter from where the true pose does) and, with target points, mtre_mm. status ("ok",
  * "at-range-limit", "weak") and status_reasons say whether the answer may be acted on, curvature how firmly the
- * images hold each axis (RegistrationResult). Two-space indentation and a final newline.
+ * images hold each axis (RegistrationResult). registration_method says what the pose was found from
+ * ("intensity", "markers", "markers+intensity"); a markers registration's method is "markers" (no DRR rendered).
+ * With markers: degrees_of_freedom (6, or 3: translations only), markers (one entry per CT marker: ct [x, y, z]
+ * world mm, views [[i, j] or null per view: the pixel where it was found], predicted (its projection at the pose,
+ * per view), residual_mm (mm at the isocenter; null where found in no view), offset_mm (triangulated against the
+ * pose; null where found in fewer than two views), moved) and marker_registration (pose, initial_pose,
+ * degrees_of_freedom, pairs, rms_residual_mm, iterations, seconds, detections per view, marker_size_mm, notes).
+ * Two-space indentation and a final newline.
  *
  * \sa RegistrationResult, RadiographRegistration::GetResultAsJSON
  * \ingroup LightFieldDRR

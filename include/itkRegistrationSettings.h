@@ -86,6 +86,14 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   //! the part of the CT registered (CTRegion: --hu-min, --hu-max, --ct-box, --box-mode): the ray casts integrate
   //! it, slabs must have been computed with it, and with a box each view compares only the box's shadow
   CTRegion ctRegion;
+  //! what the pose is found from: "intensity" (the DRRs), "markers" (RadiographRegistration::SetCTMarkers and the
+  //! markers found on the radiographs, MarkerRegistration: no DRR), "markers+intensity" (the markers' pose starts
+  //! the intensity registration); empty (the default): markers+intensity where the registration has CT markers,
+  //! intensity where it has none
+  std::string registrationMethod;
+  //! the markers' size (mm, their longest extent) the radiographs are searched at; 0: a gold seed's
+  //! (RadiographMarkerDetector::DefaultMarkerSizeMm, 3 mm), or the CT markers' largest where larger
+  double markerSizeMm{ 0.0 };
 
   /** Throws a one-line exception that names the field of a value out of its bounds: range (in (0, 90],
    * LightSlabGeometry::VerifyPoseRange), initialPose (inside the range), numberOfThreads (0 to
@@ -93,7 +101,8 @@ struct LightFieldDRR_EXPORT RegistrationSettings
    * maximumIterations (1 to MaximumIterationsLimit), numberOfCorrections (at most MaximumNumberOfCorrections),
    * i0 (finite, 0 or more), shrinkFactors (none, or falling to 1: RegistrationPyramid::VerifyShrinkFactors),
    * similarity and refinementSimilarity (registered measures), couchToleranceMm and couchToleranceDegrees
-   * (PatientPosition::VerifyTolerance). */
+   * (PatientPosition::VerifyTolerance), registrationMethod (empty, intensity, markers or markers+intensity),
+   * markerSizeMm (0 or a positive size up to 50 mm). */
   void
   Verify() const;
 };

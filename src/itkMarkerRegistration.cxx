@@ -629,6 +629,32 @@ MarkerRegistration::VerifyMarkersInside(const std::vector<PointType> & markers, 
   }
 }
 
+std::vector<CTMarker>
+MarkerRegistration::ReadCTMarkers(const std::string & what, const Image<float, 3> * ct, const std::string & ctName,
+                                  const std::string & ctFrameOfReferenceUID)
+{
+  if (!ct)
+  {
+    lfdrrExceptionMacro("markers need the CT (" << what << ")");
+  }
+  if (what == "auto")
+  {
+    return CTMarkerDetector::Detect(ct, ctName);
+  }
+  std::vector<CTMarker> markers;
+  const bool            csv = what.size() >= 4 &&
+                   (what.compare(what.size() - 4, 4, ".csv") == 0 || what.compare(what.size() - 4, 4, ".CSV") == 0);
+  markers =
+    csv ? CTMarkerDetector::ReadList(what) : CTMarkerDetector::ReadStructureSetPoints(what, ctFrameOfReferenceUID);
+  std::vector<PointType> points;
+  for (const auto & m : markers)
+  {
+    points.push_back(m.position);
+  }
+  VerifyMarkersInside(points, ct, what, 5.0);
+  return markers;
+}
+
 void
 MarkerRegistration::Update()
 {
@@ -690,6 +716,8 @@ MarkerRegistration::Update()
       }
       data.detections.push_back({ ij[0] * data.scaleI, ij[1] * data.scaleJ });
     }
+    // The strongest first (RadiographMarkerDetector's order): the rest are anatomy more often than markers.
+    data.detections.resize(std::min(data.detections.size(), MaximumDetectionsPerMarker * M + 4));
     totalFound += static_cast<unsigned int>(view.detections.size());
     views.push_back(std::move(data));
   }
@@ -716,11 +744,76 @@ MarkerRegistration::Update()
 
   // Pairing: the layout's shift at the start pose, then proximity; then pose and proximity until stable.
   Pairing pairs(V);
-  for (size_t v = 0; v < V; ++v)
+  if (V >= 2)
   {
-    const auto projected = ProjectAll(views[v], m_InitialPose, m_CTMarkers);
-    pairs[v] = PairByProximity(
-      projected, BestLayoutShift(projected, views[v].detections), views[v].detections, ProximityTolerance);
+    // A translation per (marker, detection in view 1, detection in view 2): the one that puts the marker on the
+    // point the two detections' rays meet nearest, scored over every view.
+    PoseType     best = m_InitialPose;
+    unsigned int bestCount = 0;
+    double       bestSum = std::numeric_limits<double>::infinity();
+    for (size_t m = 0; m < M; ++m)
+    {
+      const PointType at = Moved(*geometries[0], m_InitialPose, m_CTMarkers[m]);
+      for (size_t a = 0; a < views[0].detections.size(); ++a)
+      {
+        for (size_t b = 0; b < views[1].detections.size(); ++b)
+        {
+          PointType x;
+          try
+          {
+            x = Triangulate({ geometries[0], geometries[1] }, { m_Views[0].detections[a], m_Views[1].detections[b] });
+          }
+          catch (const ExceptionObject &)
+          {
+            continue; // parallel rays
+          }
+          PoseType hypothesis = m_InitialPose;
+          for (unsigned int d = 0; d < 3; ++d)
+          {
+            hypothesis[d] += x[d] - at[d];
+          }
+          unsigned int count = 0;
+          double       sum = 0.0;
+          for (size_t v = 0; v < V; ++v)
+          {
+            for (const auto & q : ProjectAll(views[v], hypothesis, m_CTMarkers))
+            {
+              if (!q)
+              {
+                continue;
+              }
+              double nearest = std::numeric_limits<double>::infinity();
+              for (const auto & f : views[v].detections)
+              {
+                nearest = std::min(nearest, Distance2D(*q, f));
+              }
+              if (nearest <= LayoutTolerance)
+              {
+                ++count;
+                sum += nearest;
+              }
+            }
+          }
+          if (count > bestCount || (count == bestCount && sum < bestSum))
+          {
+            bestCount = count;
+            bestSum = sum;
+            best = hypothesis;
+          }
+        }
+      }
+    }
+    for (size_t v = 0; v < V; ++v)
+    {
+      pairs[v] =
+        PairByProximity(ProjectAll(views[v], best, m_CTMarkers), { 0.0, 0.0 }, views[v].detections, ProximityTolerance);
+    }
+  }
+  else
+  {
+    const auto projected = ProjectAll(views[0], m_InitialPose, m_CTMarkers);
+    pairs[0] = PairByProximity(
+      projected, BestLayoutShift(projected, views[0].detections), views[0].detections, ProximityTolerance);
   }
   const auto pairedMarkers = [&](const std::vector<bool> & use) {
     unsigned int count = 0;

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkRadiographRegistration.h"
+#include "itkRadiographMarkerDetector.h"
 #include "itkPoseErrorMeasures.h"
 #include "itkExactRayCastInterpolateImageFunction.h"
 #include "itkLightFieldDRRCommon.h"
@@ -470,7 +471,7 @@ RadiographRegistration::RenderDRR(unsigned int view, const PoseType & pose) cons
     m_InterpolatorFactory
       ? m_InterpolatorFactory
       : MakeDefaultInterpolatorFactory(m_ConvertHUToAttenuation, m_WaterAttenuation, m_Settings.ctRegion);
-  const auto   interpolator = factory(v);
+  const auto interpolator = factory(v);
   if (!interpolator)
   {
     lfdrrExceptionMacro("view " << view + 1 << ": the interpolator factory made no interpolator");
@@ -593,10 +594,198 @@ RadiographRegistration::RequestAbort()
   m_Optimizer->StopOptimization();
 }
 
+std::string
+RadiographRegistration::GetRegistrationMethod() const
+{
+  if (!m_Settings.registrationMethod.empty())
+  {
+    return m_Settings.registrationMethod;
+  }
+  return m_CTMarkers.empty() ? "intensity" : "markers+intensity";
+}
+
+MarkerRegistration::Result
+RadiographRegistration::RegisterByMarkers(double & size) const
+{
+  if (m_Views.empty())
+  {
+    lfdrrExceptionMacro("registration by markers needs a radiograph and its geometry");
+  }
+  m_Settings.Verify();
+  if (m_CTMarkers.empty())
+  {
+    lfdrrExceptionMacro("registration by markers needs the CT's markers: none given");
+  }
+  // The size searched for: the settings', else a gold seed's or the CT markers' largest where larger (a CT's blur
+  // and clipping make a seed's measured extent smaller than its 3 mm, so only a larger fiducial changes it).
+  size = m_Settings.markerSizeMm > 0.0 ? m_Settings.markerSizeMm : RadiographMarkerDetector::DefaultMarkerSizeMm;
+  double smallest = 0.0;
+  for (const auto & m : m_CTMarkers)
+  {
+    if (m.sizeMm > 0.0)
+    {
+      smallest = smallest > 0.0 ? std::min(smallest, m.sizeMm) : m.sizeMm;
+      size = m_Settings.markerSizeMm > 0.0 ? size : std::max(size, m.sizeMm);
+    }
+  }
+  auto                                       solver = MarkerRegistration::New();
+  std::vector<MarkerRegistration::PointType> positions;
+  for (const auto & m : m_CTMarkers)
+  {
+    positions.push_back(m.position);
+  }
+  solver->SetCTMarkers(positions);
+  solver->SetMarkerSize(smallest > 0.0 ? smallest : CTMarkerDetector::DefaultMarkerSizeMm);
+  solver->SetInitialPose(m_Settings.initialPose);
+  std::vector<const ProjectionGeometry *> geometries;
+  for (std::size_t k = 0; k < m_Views.size(); ++k)
+  {
+    const View &      view = m_Views[k];
+    const std::string name = m_Views.size() > 1 ? "view " + std::to_string(k + 1) + ": " : std::string();
+    if (!view.geometry || !view.radiograph)
+    {
+      lfdrrExceptionMacro(name << "registration needs a radiograph and its geometry");
+    }
+    view.geometry->Validate();
+    geometries.push_back(view.geometry.GetPointer());
+    ProjectionGeometry::VerifyViews(geometries);
+    std::vector<RadiographMarker> found;
+    try
+    {
+      found = RadiographMarkerDetector::Detect(
+        view.radiograph, *view.geometry, size, m_Settings.radiograph == RadiographEnum::LineIntegral, view.mask);
+    }
+    catch (const ExceptionObject & e)
+    {
+      lfdrrExceptionMacro(name << (view.name.empty() ? std::string() : view.name + ": ") << e.GetDescription());
+    }
+    std::vector<MarkerRegistration::PixelType> points;
+    for (const auto & f : found)
+    {
+      points.push_back({ f.i, f.j });
+    }
+    solver->AddView(view.geometry, points);
+  }
+  try
+  {
+    solver->Update();
+  }
+  catch (const ExceptionObject & e)
+  {
+    lfdrrExceptionMacro("markers: " << e.GetDescription());
+  }
+  return solver->GetResult();
+}
+
 void
 RadiographRegistration::Update()
 {
   m_AbortRequested = false;
+  const std::string how = this->GetRegistrationMethod();
+  if (how == "intensity")
+  {
+    this->UpdateByIntensity();
+    return;
+  }
+  double     size = 0.0;
+  const auto markers = this->RegisterByMarkers(size);
+  // What a user reads of the markers: moved ones and translations only (reasons, not a change of status), and a
+  // weak fit.
+  std::vector<std::string> reasons;
+  for (const auto & note : markers.notes)
+  {
+    reasons.push_back("markers: " + note);
+  }
+  std::vector<std::string> weak;
+  if (markers.rmsResidual > MarkerRegistration::WeakResidual)
+  {
+    std::ostringstream s;
+    s << "markers: the root mean square residual is " << markers.rmsResidual << " mm (above "
+      << MarkerRegistration::WeakResidual << " mm): markers found where none is, or the pose is not rigid";
+    weak.push_back(s.str());
+  }
+  if (m_Views.size() == 1)
+  {
+    weak.push_back("markers: one view: the depth along its beam is held by magnification alone");
+  }
+  const auto finish = [&]() {
+    m_Result.registrationMethod = how;
+    m_Result.markers = markers;
+    m_Result.markerSizeMm = size;
+    m_Result.statusReasons.insert(m_Result.statusReasons.end(), weak.begin(), weak.end());
+    if (!weak.empty() && m_Result.status == RegistrationResult::Status::Ok)
+    {
+      m_Result.status = RegistrationResult::Status::Weak;
+    }
+    m_Result.statusReasons.insert(m_Result.statusReasons.end(), reasons.begin(), reasons.end());
+  };
+  bool inRange = true;
+  try
+  {
+    LightSlabGeometry::VerifyPoseInRange(markers.pose, m_Settings.range, "the range");
+  }
+  catch (const ExceptionObject &)
+  {
+    inRange = false;
+  }
+  if (how == "markers" || !inRange)
+  {
+    m_Result = RegistrationResult{};
+    m_Result.method = this->GetMethod();
+    m_Result.metric = how == "markers" ? "none" : this->GetMetricName();
+    m_Result.pose = markers.pose;
+    m_Result.initialPose = m_Settings.initialPose;
+    m_Result.range = m_Settings.range;
+    m_Result.radiograph = m_Settings.radiograph;
+    m_Result.seconds = markers.seconds;
+    m_Result.iterations = markers.iterations;
+    m_Result.views.resize(m_Views.size());
+    for (std::size_t k = 0; k < m_Views.size(); ++k)
+    {
+      m_Result.views[k].name = m_Views[k].name;
+      m_Result.views[k].weight = m_Views[k].weight;
+      m_Result.views[k].identity = m_Views[k].identity;
+    }
+    m_Result.ct = m_CTIdentity;
+    m_Result.otherPatientAllowed = !this->OtherPatient().empty();
+    m_Result.couch = PatientPosition::CorrectionOf(m_Result.pose,
+                                                   m_Views[0].geometry->GetPatientPosition(),
+                                                   m_Views[0].geometry->GetCouchAngle(),
+                                                   m_Settings.couchToleranceMm,
+                                                   m_Settings.couchToleranceDegrees);
+    if (how != "markers")
+    {
+      m_Result.status = RegistrationResult::Status::AtRangeLimit;
+      m_Result.statusReasons.push_back(
+        "the markers' pose lies outside the range: not refined by intensity (widen the range and the slabs')");
+    }
+    finish();
+    if (how != "markers")
+    {
+      m_Result.registrationMethod = "markers";
+    }
+    return;
+  }
+  // Markers, then intensity: the markers' pose is the intensity registration's start.
+  const Settings given = m_Settings;
+  m_Settings.initialPose = markers.pose;
+  try
+  {
+    this->UpdateByIntensity();
+  }
+  catch (...)
+  {
+    m_Settings = given;
+    throw;
+  }
+  m_Settings = given;
+  m_Result.seconds += markers.seconds;
+  finish();
+}
+
+void
+RadiographRegistration::UpdateByIntensity()
+{
   this->VerifyInputs();
   const auto levels = this->GetLevels();
   // The result afresh: first what this run is, at the end what it found.

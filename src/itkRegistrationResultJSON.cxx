@@ -20,6 +20,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+
 namespace itk
 {
 namespace
@@ -100,6 +102,42 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
                       { "within_tolerance", c.withinTolerance },
                       { "tolerance_mm", c.toleranceMm },
                       { "tolerance_deg", c.toleranceDegrees } };
+  result["registration_method"] = r.registrationMethod;
+  if (r.registrationMethod == "markers")
+  {
+    result["method"] = "markers";
+  }
+  if (r.markers)
+  {
+    const auto & mr = *r.markers;
+    const auto   pixels = [](const std::vector<std::optional<MarkerRegistration::PixelType>> & list) {
+      nlohmann::json out = nlohmann::json::array();
+      for (const auto & p : list)
+      {
+        out.push_back(p ? nlohmann::json{ (*p)[0], (*p)[1] } : nlohmann::json());
+      }
+      return out;
+    };
+    const auto     number = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(); };
+    nlohmann::json markers = nlohmann::json::array();
+    for (const auto & m : mr.markers)
+    {
+      markers.push_back({ { "ct", { m.ct[0], m.ct[1], m.ct[2] } },
+                          { "views", pixels(m.found) },
+                          { "predicted", pixels(m.predicted) },
+                          { "residual_mm", number(m.residual) },
+                          { "offset_mm", number(m.offset) },
+                          { "moved", m.moved } });
+    }
+    result["markers"] = markers;
+    result["degrees_of_freedom"] = mr.degreesOfFreedom;
+    result["marker_registration"] = {
+      { "pose", mr.pose },       { "initial_pose", mr.initialPose },    { "degrees_of_freedom", mr.degreesOfFreedom },
+      { "pairs", mr.pairs },     { "rms_residual_mm", mr.rmsResidual }, { "iterations", mr.iterations },
+      { "seconds", mr.seconds }, { "detections", mr.detections },       { "marker_size_mm", r.markerSizeMm },
+      { "notes", mr.notes }
+    };
+  }
   result["ct_dicom"] = IdentityJSON(r.ct);
   result["other_patient_allowed"] = r.otherPatientAllowed;
   if (truePose)

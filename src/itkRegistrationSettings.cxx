@@ -64,6 +64,16 @@ RegistrationSettings::Verify() const
   {
     lfdrrExceptionMacro("i0 must be positive (or 0: estimated), not " << i0);
   }
+  if (!registrationMethod.empty() && registrationMethod != "intensity" && registrationMethod != "markers" &&
+      registrationMethod != "markers+intensity")
+  {
+    lfdrrExceptionMacro("registrationMethod must be intensity, markers or markers+intensity, not \""
+                        << registrationMethod << "\"");
+  }
+  if (!(markerSizeMm >= 0.0 && markerSizeMm <= 50.0))
+  {
+    lfdrrExceptionMacro("markerSizeMm must be from 0 (the CT markers') to 50 mm, not " << markerSizeMm);
+  }
   PatientPosition::VerifyTolerance(couchToleranceMm, couchToleranceDegrees, "couchToleranceMm, couchToleranceDegrees");
   for (const std::string * name : { &similarity, refinementSimilarity ? &*refinementSimilarity : nullptr })
   {

@@ -20,6 +20,7 @@
 #include "lfdrrCTRegionOptions.h"
 #include "lfdrrPictures.h"
 
+#include "itkMarkerRegistration.h"
 #include "itkPoseErrorMeasures.h"
 #include "itkRTImageFile.h"
 #include "itkRegistrationReview.h"
@@ -88,6 +89,9 @@ AddRegisterCommand(CLI::App & app)
     std::string                           output;
     std::string                           truePose;
     std::string                           isocenter;
+    std::string                           markers; // auto, a CSV or an RT Structure Set
+    std::string                           method;  // intensity, markers, markers+intensity; empty: the default
+    double                                markerSize = 0.0;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -233,10 +237,49 @@ AddRegisterCommand(CLI::App & app)
   cmd->add_option("--isocenter",
                   options->isocenter,
                   "Isocenter X,Y,Z (CT world coordinates, mm) of DICOM RT Images without an Isocenter Position");
+  cmd->add_option("--markers",
+                  options->markers,
+                  "The CT's markers (gold seeds, fiducials): auto (found in the CT: voxels of 1800 HU or more, 1-150 "
+                  "mm^3 components), a CSV of x,y,z (CT world mm, one a line) or an RT Structure Set's points; found "
+                  "on each radiograph at their size, paired and solved (with --ct)");
+  cmd
+    ->add_option("--method",
+                 options->method,
+                 "What the pose is found from: markers (alone: no slab needed), intensity (DRRs; --markers ignored) "
+                 "or markers+intensity (the markers' pose starts the intensity registration: the default with "
+                 "--markers)")
+    ->check(CLI::IsMember({ "markers", "intensity", "markers+intensity" }));
+  cmd
+    ->add_option("--marker-size",
+                 options->markerSize,
+                 "With --markers: the markers' longest extent (mm) searched for on the radiographs; default the CT "
+                 "markers' largest where above 3 mm (a gold seed), else 3 mm")
+    ->check(FiniteRange(0.1, 50.0));
   cmd->callback([options, threads, ct, slab, xrayTypeOption, reviewSquare]() {
+    const bool byMarkers = !options->markers.empty() && options->method != "intensity";
+    if ((options->method == "markers" || options->method == "markers+intensity") && options->markers.empty())
+    {
+      throw Error("--method " + options->method + ": needs --markers (auto or a file)");
+    }
+    if (!options->markers.empty() && ct->count() == 0)
+    {
+      throw Error("--markers: needs --ct (the markers are the CT's)");
+    }
     if (ct->count() + slab->count() == 0)
     {
       throw Error("--ct or --slab is required");
+    }
+    if (options->method == "markers" && !options->drrOuts.empty())
+    {
+      throw Error("--drr-out: a markers registration (--method markers) renders no DRR");
+    }
+    if (options->method == "markers" && !options->review.empty())
+    {
+      throw Error("--review: a markers registration (--method markers) renders no DRR to review");
+    }
+    if (options->method == "markers" && !options->overlays.empty())
+    {
+      throw Error("--overlay: a markers registration (--method markers) renders no DRR");
     }
     const std::size_t views = options->xrays.size();
     auto              paired = [views](std::size_t given, const std::string & option, bool optional) {
@@ -303,6 +346,8 @@ AddRegisterCommand(CLI::App & app)
     settings.couchToleranceMm = tolerance[0];
     settings.couchToleranceDegrees = tolerance[1];
     settings.ctRegion = options->region.Region(options->ct);
+    settings.registrationMethod = options->method;
+    settings.markerSizeMm = options->markerSize;
     ForOption("--metric", [&]() {
       itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
     });
@@ -366,6 +411,13 @@ AddRegisterCommand(CLI::App & app)
       registration->SetCT(itk::CTVolumeReader::Read(options->ct));
       registration->SetCTName(options->ct);
       registration->SetCTIdentity(itk::RTImageFile::ReadIdentity(options->ct));
+      if (byMarkers)
+      {
+        registration->SetCTMarkers(ForOption("--markers", [&]() {
+          return itk::MarkerRegistration::ReadCTMarkers(
+            options->markers, registration->GetCT(), options->ct, registration->GetCTIdentity().frameOfReferenceUID);
+        }));
+      }
     }
     for (std::size_t k = 0; k < options->drrOuts.size(); ++k)
     {
@@ -453,6 +505,30 @@ AddRegisterCommand(CLI::App & app)
       }
     }
     const auto & result = registration->GetResult();
+    if (result.markers)
+    {
+      // What the markers said: how many were paired in each view, the degrees of freedom, the moved ones.
+      const auto & m = *result.markers;
+      std::cout << std::setprecision(3) << result.registrationMethod << ": " << m.markers.size() << " CT markers";
+      for (std::size_t k = 0; k < m.detections.size(); ++k)
+      {
+        const auto paired = std::count_if(m.markers.begin(),
+                                          m.markers.end(),
+                                          [k](const itk::MarkerRegistration::Marker & x) { return bool(x.found[k]); });
+        std::cout << ", view " << k + 1 << ": " << m.detections[k] << " found, " << paired << " paired";
+      }
+      std::cout << "; " << m.degreesOfFreedom << " degrees of freedom"
+                << (m.degreesOfFreedom == 3 ? " (translations only)" : "") << ", residual " << m.rmsResidual
+                << " mm (rms)";
+      for (std::size_t k = 0; k < m.markers.size(); ++k)
+      {
+        if (m.markers[k].moved)
+        {
+          std::cout << "; marker " << k + 1 << " moved " << m.markers[k].offset << " mm, left out";
+        }
+      }
+      std::cout << std::endl;
+    }
     // The couch move as a therapist reads it (the words are the library's).
     std::cout << "couch (" << itk::PatientPosition::ToName(result.couch.position) << "): " << result.couch.Describe()
               << std::endl;

@@ -19,6 +19,7 @@
 // checked for a non-zero exit, a one-line message naming the file or option and the problem, and no output
 // file (nor a temporary one) left behind.
 #include "lfdrrCommandLineTest.h"
+#include "lfdrrDetectorSimulator.h"
 
 #include <algorithm>
 #include <fstream>
@@ -802,4 +803,121 @@ TEST_F(CommandLine, RegisterTheBoneInACTBox)
   ExpectRefused("register --xray x0.mha --geometry g0.json --slab bone.nrrd --ct ct.mha -o whole.json",
                 "bone.nrrd",
                 "the light slab was computed with the HU window [200, inf] and the CT box");
+}
+
+// Markers: four gold seeds (1 mm x 3 mm, lfdrrDetectorSimulator.h: saturated in the planning CT, gold-like in the
+// anatomy the radiographs are rendered from) in the phantom, two DRRs at a pose 14 mm away, found by the markers
+// alone (no slab; auto-detected in the CT or listed), by markers then intensity within the range, and the refusals.
+TEST_F(CommandLine, RegisterByMarkers)
+{
+  ASSERT_EQ(Run("phantom --size 128 --fov 128 -o body.mha").status, 0);
+  const auto                   body = itk::ReadImage<lfdrr::CTImageType>(dir + "/body.mha");
+  const double                 centres[4][3] = { { 12, -8, -10 }, { -13, 6, 8 }, { 6, 14, -14 }, { -8, -11, 15 } };
+  std::vector<lfdrr::GoldSeed> seeds(4);
+  std::ostringstream           csv;
+  csv << "x,y,z\n";
+  for (int k = 0; k < 4; ++k)
+  {
+    for (int d = 0; d < 3; ++d)
+    {
+      seeds[k].centre[d] = centres[k][d];
+      seeds[k].axis[d] = d == k % 3 ? 1.0 : 0.3;
+    }
+    csv << centres[k][0] << "," << centres[k][1] << "," << centres[k][2] << "\n";
+  }
+  const auto seeded = lfdrr::SeedCT(body, seeds);
+  itk::WriteImage(seeded.planning, dir + "/seeds.mha");
+  itk::WriteImage(seeded.anatomy, dir + "/anatomy.mha");
+  {
+    std::ofstream(dir + "/seeds.csv") << csv.str();
+  }
+  const std::string far = "9,-8,7,2,-1.5,1";      // 14 mm at the isocenter, outside the default range
+  const std::string near = "2,-1.5,1.5,1,-1,0.5"; // inside it
+  std::string       views, nearViews;
+  for (const char * g : { "0", "90" })
+  {
+    const std::string n = g;
+    ASSERT_EQ(
+      Run("geometry --gantry " + n + " --detector 160x160 --spacing 0.8 --ct seeds.mha -o m" + n + ".json").status, 0);
+    ASSERT_EQ(Run("drr --ct anatomy.mha --geometry m" + n + ".json --pose " + far + " -o f" + n + ".mha").status, 0);
+    ASSERT_EQ(Run("drr --ct anatomy.mha --geometry m" + n + ".json --pose " + near + " -o n" + n + ".mha").status, 0);
+    views += " --xray f" + n + ".mha --geometry m" + n + ".json";
+    nearViews += " --xray n" + n + ".mha --geometry m" + n + ".json";
+  }
+  const auto expectPose = [](const nlohmann::json & json, double mm, double degrees) {
+    const auto error = json.at("error_per_axis").get<std::vector<double>>();
+    for (int a = 0; a < 6; ++a)
+    {
+      EXPECT_LT(std::abs(error[a]), a < 3 ? mm : degrees) << "axis " << a << ": " << json.dump();
+    }
+  };
+  for (const std::string markers : { "auto", "seeds.csv" })
+  {
+    auto r = Run("register" + views + " --ct seeds.mha --markers " + markers + " --method markers --true-pose " + far +
+                 " -o markers.json");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("markers: 4 CT markers, view 1: 4 found, 4 paired, view 2: 4 found, 4 paired; 6 degrees of "
+                         "freedom"),
+              std::string::npos)
+      << r.out;
+    const auto json = nlohmann::json::parse(ReadText(dir + "/markers.json"));
+    EXPECT_EQ(json.at("method"), "markers");
+    EXPECT_EQ(json.at("registration_method"), "markers");
+    EXPECT_EQ(json.at("status"), "ok") << json.dump();
+    EXPECT_EQ(json.at("degrees_of_freedom"), 6);
+    ASSERT_EQ(json.at("markers").size(), 4u);
+    for (const auto & m : json.at("markers"))
+    {
+      EXPECT_FALSE(m.at("moved").get<bool>());
+      ASSERT_EQ(m.at("views").size(), 2u);
+      EXPECT_FALSE(m.at("views").at(0).is_null());
+      EXPECT_FALSE(m.at("views").at(1).is_null());
+      EXPECT_LT(m.at("residual_mm").get<double>(), 0.6);
+    }
+    // The seeds are found to about half a pixel (0.3 mm at the isocenter), 25 mm apart: the pose to 0.3 mm and
+    // 1.5 degrees, the isocenter to 0.3 mm.
+    expectPose(json, 0.3, 1.5);
+    EXPECT_LT(json.at("isocenter_error_mm").get<double>(), 0.3);
+  }
+  // Markers, then intensity (the default with --markers and the CT), within the range.
+  auto both = Run("register" + nearViews + " --ct seeds.mha --markers seeds.csv --true-pose " + near + " -o both.json");
+  ASSERT_EQ(both.status, 0) << both.err;
+  const auto json = nlohmann::json::parse(ReadText(dir + "/both.json"));
+  EXPECT_EQ(json.at("registration_method"), "markers+intensity");
+  EXPECT_EQ(json.at("method"), "ray cast");
+  EXPECT_LT(json.at("xi_percent").get<double>(), 2.0) << json.dump();
+  EXPECT_EQ(json.at("markers").size(), 4u);
+  // --method intensity ignores the markers.
+  auto intensity =
+    Run("register" + nearViews +
+        " --ct seeds.mha --markers seeds.csv --method intensity --metric cc --max-iterations 1 -o i.json");
+  const auto ignored = nlohmann::json::parse(ReadText(dir + "/i.json"));
+  EXPECT_EQ(ignored.count("markers"), 0u);
+  EXPECT_EQ(ignored.at("registration_method"), "intensity");
+
+  // Refusals: one line, nothing written.
+  {
+    std::ofstream(dir + "/other.csv") << "500,500,500\n510,500,500\n";
+  }
+  ExpectRefused("register" + views + " --ct seeds.mha --markers other.csv --method markers -o r.json",
+                "--markers: other.csv: marker 1 at",
+                "lies outside the CT");
+  ExpectRefused("register" + views + " --ct body.mha --markers auto --method markers -o r.json", "body.mha", "marker");
+  ExpectRefused("register" + views + " --ct seeds.mha --method markers -o r.json", "--method markers", "--markers");
+  ExpectRefused("register" + views + " --markers auto --slab s.nrrd --slab t.nrrd -o r.json", "--markers", "--ct");
+  ExpectRefused("register" + views +
+                  " --ct seeds.mha --markers auto --method markers --drr-out a.mha --drr-out b.mha "
+                  "-o r.json",
+                "--drr-out",
+                "renders no DRR");
+  // Radiographs with no seed on them (the body alone): fewer than two found.
+  std::string plain;
+  for (const char * g : { "0", "90" })
+  {
+    const std::string n = g;
+    ASSERT_EQ(Run("drr --ct body.mha --geometry m" + n + ".json -o b" + n + ".mha").status, 0);
+    plain += " --xray b" + n + ".mha --geometry m" + n + ".json";
+  }
+  ExpectRefused(
+    "register" + plain + " --ct seeds.mha --markers auto --method markers -o r.json", "markers", "fewer than two");
 }
