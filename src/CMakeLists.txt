@@ -39,6 +39,7 @@ set(LightFieldDRR_SRCS
     itkRegistrationReview.cxx
     itkRayCastCorrection.cxx
     itkRadiographRegistration.cxx
+    itkRegistrationTracker.cxx
     itkCaptureRangeProtocol.cxx
     itkRegistrationExperiment.cxx
     itkMarkerRegistration.cxx

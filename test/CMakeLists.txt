@@ -23,7 +23,8 @@ set(LightFieldDRRGTests
     itkHostileFilesGTest.cxx
     itkRegistrationExperimentGTest.cxx
     itkRegistrationReviewGTest.cxx
-    itkMarkerRegistrationGTest.cxx)
+    itkMarkerRegistrationGTest.cxx
+    itkRegistrationTrackerGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build
