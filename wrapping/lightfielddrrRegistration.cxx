@@ -90,7 +90,8 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator,
          const std::string & pyramid, const std::vector<double> & tolerance, const std::optional<double> & huMin,
          const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
-         const std::string & boxMode, const std::optional<std::string> & roi)
+         const std::string & boxMode, const std::optional<std::string> & roi, const std::optional<py::object> & markers,
+         const std::optional<std::string> & method)
 {
   const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode);
   if (tolerance.size() != 2)
@@ -215,6 +216,43 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
     registration->SetCT(ct->image);
     registration->SetCTName("ct");
   }
+  if (method && *method != "markers" && *method != "intensity" && *method != "markers+intensity")
+  {
+    throw Error("method: 'markers', 'intensity' or 'markers+intensity', not '" + *method + "'");
+  }
+  if (method && *method != "intensity" && !markers)
+  {
+    throw Error("method: '" + *method + "' needs markers= ('auto', a CSV or RT Structure Set path, or points)");
+  }
+  if (markers && !(method && *method == "intensity"))
+  {
+    if (!ct)
+    {
+      throw Error("markers: needs ct= (the markers are the CT's)");
+    }
+    // 'auto', a file, or points (CT world mm): the library reads, detects and checks them.
+    std::vector<itk::CTMarker> list;
+    if (py::isinstance<py::str>(*markers))
+    {
+      list = itk::MarkerRegistration::ReadCTMarkers(markers->cast<std::string>(), ct->image, "ct", "");
+    }
+    else
+    {
+      std::vector<itk::MarkerRegistration::PointType> points;
+      for (const auto & item : markers->cast<py::list>())
+      {
+        points.push_back(ToPoint(item.cast<std::vector<double>>(), "markers"));
+        list.push_back(itk::CTMarker{ points.back(), 0.0, 0.0 });
+      }
+      if (list.empty())
+      {
+        throw Error("markers: the list is empty");
+      }
+      itk::MarkerRegistration::VerifyMarkersInside(points, ct->image, "markers", 5.0);
+      itk::CTMarkerDetector::CheckSeparation(list, "markers");
+    }
+    registration->SetCTMarkers(list);
+  }
   itk::RadiographRegistration::Settings settings;
   settings.similarity = similarity;
   settings.initialPose = init;
@@ -230,6 +268,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.couchToleranceMm = tolerance[0];
   settings.couchToleranceDegrees = tolerance[1];
   settings.ctRegion = ctRegion;
+  settings.registrationMethod = method.value_or("");
   try
   {
     settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(pyramid);
@@ -251,9 +290,10 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   py::list resultViews = result["views"];
   for (unsigned int k = 0; k < registration->GetNumberOfViews(); ++k)
   {
-    resultViews[k]["drr"] = ToArray(registration->GetViewResult(k).finalDRR, false);
+    const auto & drr = registration->GetViewResult(k).finalDRR;
+    resultViews[k]["drr"] = drr ? py::object(ToArray(drr, false)) : py::none(); // none by markers alone
   }
-  result["drr"] = ToArray(registration->GetFinalDRR(), false);
+  result["drr"] = registration->GetFinalDRR() ? py::object(ToArray(registration->GetFinalDRR(), false)) : py::none();
   return result;
 }
 // A 4 x 4 matrix as a NumPy array.
@@ -369,45 +409,52 @@ ReadRegistration(const std::string & path, const std::optional<py::object> & iso
 void
 AddRegistration(py::module_ & m)
 {
-  m.def("register",
-        &Register,
-        "radiograph"_a = py::none(),
-        "geometry"_a = py::none(),
-        "ct"_a = py::none(),
-        "slab"_a = py::none(),
-        "metric"_a = itk::RegistrationSettings::DefaultMetricName,
-        "init"_a = std::vector<double>(6, 0.0),
-        "range"_a = std::vector<double>(6, 5.0),
-        "threads"_a = py::none(),
-        "step_tolerance"_a = 0.1,
-        "max_iterations"_a = 100,
-        "corrections"_a = 4,
-        "views"_a = py::none(),
-        "xray_type"_a = "line-integral",
-        "i0"_a = 0.0,
-        "collimator"_a = true,
-        "pyramid"_a = "auto",
-        "tolerance"_a = std::vector<double>{ 2.0, 1.0 },
-        "hu_min"_a = py::none(),
-        "hu_max"_a = py::none(),
-        "ct_box"_a = py::none(),
-        "box_mode"_a = "shadow",
-        "roi"_a = py::none(),
-        "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
-        "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
-        "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
-        "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc', 'gc' or 'pgc', or two joined by '+' (the "
-        "first run's and the refinement's, 'mi+gc'); xray_type 'intensity' "
-        "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out; "
-        "pyramid 'auto' (none within +/-5 mm / 5 deg, '4,2,1' beyond) or binning factors '4,2,1' ending in 1. "
-        "Returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, iterations, seconds, "
-        "initial_pose, range, pyramid, radiograph_type, views with each view's similarity and drr, and "
-        "correction_rounds with "
-        "both, couch: the couch correction in table-top axes with within_tolerance judged against tolerance=(mm, "
-        "degrees)) and drr, view 0's final DRR. hu_min, hu_max, ct_box (x0, y0, z0, x1, y1, z1 mm), box_mode: the "
-        "part of the CT registered, as --hu-min, --hu-max, --ct-box, --box-mode (slabs must have been computed "
-        "with the same; with a box each view compares only its shadow); roi= (one view) or a view's 'roi': "
-        "'x0,y0,x1,y1' or 'x,y;x,y;x,y' in pixels, as --roi.");
+  m.def(
+    "register",
+    &Register,
+    "radiograph"_a = py::none(),
+    "geometry"_a = py::none(),
+    "ct"_a = py::none(),
+    "slab"_a = py::none(),
+    "metric"_a = itk::RegistrationSettings::DefaultMetricName,
+    "init"_a = std::vector<double>(6, 0.0),
+    "range"_a = std::vector<double>(6, 5.0),
+    "threads"_a = py::none(),
+    "step_tolerance"_a = 0.1,
+    "max_iterations"_a = 100,
+    "corrections"_a = 4,
+    "views"_a = py::none(),
+    "xray_type"_a = "line-integral",
+    "i0"_a = 0.0,
+    "collimator"_a = true,
+    "pyramid"_a = "auto",
+    "tolerance"_a = std::vector<double>{ 2.0, 1.0 },
+    "hu_min"_a = py::none(),
+    "hu_max"_a = py::none(),
+    "ct_box"_a = py::none(),
+    "box_mode"_a = "shadow",
+    "roi"_a = py::none(),
+    "markers"_a = py::none(),
+    "method"_a = py::none(),
+    "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
+    "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
+    "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
+    "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc', 'gc' or 'pgc', or two joined by '+' (the "
+    "first run's and the refinement's, 'mi+gc'); xray_type 'intensity' "
+    "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out; "
+    "pyramid 'auto' (none within +/-5 mm / 5 deg, '4,2,1' beyond) or binning factors '4,2,1' ending in 1. "
+    "Returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, iterations, seconds, "
+    "initial_pose, range, pyramid, radiograph_type, views with each view's similarity and drr, and "
+    "correction_rounds with "
+    "both, couch: the couch correction in table-top axes with within_tolerance judged against tolerance=(mm, "
+    "degrees)) and drr, view 0's final DRR. hu_min, hu_max, ct_box (x0, y0, z0, x1, y1, z1 mm), box_mode: the "
+    "part of the CT registered, as --hu-min, --hu-max, --ct-box, --box-mode (slabs must have been computed "
+    "with the same; with a box each view compares only its shadow); roi= (one view) or a view's 'roi': "
+    "'x0,y0,x1,y1' or 'x,y;x,y;x,y' in pixels, as --roi. markers= (with ct=): 'auto' (found in the CT), a CSV "
+    "or RT Structure Set path, or a list of (x, y, z) CT world mm, as --markers; method= 'markers' (the pose from "
+    "the markers alone: no slab needed, no DRR: drr None), 'markers+intensity' (the default with markers: the "
+    "markers' pose starts the intensity registration) or 'intensity' (markers ignored); the dict then has "
+    "registration_method, markers, degrees_of_freedom and marker_registration as RESULT.json.");
   m.def("write_registration",
         &WriteRegistration,
         "path"_a,

@@ -1,5 +1,6 @@
 """2D-3D registration from Python against `lfdrr register` on the same inputs."""
 import unittest
+import zlib
 
 import numpy as np
 
@@ -209,3 +210,90 @@ class TwoViewsTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+def write_mha(file_name, volume, spacing, origin):
+    """A (z, y, x) float32 volume as an uncompressed MetaImage, identity direction."""
+    header = ("ObjectType = Image\nNDims = 3\nBinaryData = True\nBinaryDataByteOrderMSB = False\n"
+              "TransformMatrix = 1 0 0 0 1 0 0 0 1\nOffset = %g %g %g\nElementSpacing = %g %g %g\n"
+              "DimSize = %d %d %d\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n"
+              % (origin[0], origin[1], origin[2], spacing, spacing, spacing,
+                 volume.shape[2], volume.shape[1], volume.shape[0]))
+    with open(file_name, "wb") as f:
+        f.write(header.encode())
+        f.write(volume.astype("<f4").tobytes())
+
+
+class MarkersTest(unittest.TestCase):
+    """register(markers=..., method=...) against `lfdrr register --markers --method` on the same files."""
+
+    POSE = (6.0, -5.0, 4.0, 1.5, -1.0, 1.0)
+
+    @classmethod
+    def setUpClass(cls):
+        fx.lfdrr("phantom", "--size", "96", "--fov", "96", "-o", fx.path("mk_body.mha"))
+        # The phantom's voxels (compressed 16-bit MetaImage): 1 mm, centred on the origin; markers of
+        # 2 x 2 x 2 voxels (8 mm^3) about the centre, saturated in the planning CT, gold-like (80000 HU) in the
+        # anatomy the radiographs show.
+        with open(fx.path("mk_body.mha"), "rb") as f:
+            data = f.read()
+        raw = data[data.index(b"ElementDataFile = LOCAL\n") + len(b"ElementDataFile = LOCAL\n"):]
+        volume = np.frombuffer(zlib.decompress(raw), dtype="<i2").reshape(96, 96, 96).astype(np.float32)
+        cls.seeds = [(60, 40, 38), (35, 55, 58), (55, 62, 33), (40, 37, 62)]  # (x, y, z) indices
+        planning, anatomy = volume.copy(), volume.copy()
+        cls.points = []
+        for x, y, z in cls.seeds:
+            planning[z:z + 2, y:y + 2, x:x + 2] = 3071.0
+            anatomy[z:z + 2, y:y + 2, x:x + 2] = 80000.0
+            cls.points.append((x + 0.5 - 47.5, y + 0.5 - 47.5, z + 0.5 - 47.5))
+        write_mha(fx.path("mk_planning.mha"), planning, 1.0, (-47.5, -47.5, -47.5))
+        write_mha(fx.path("mk_anatomy.mha"), anatomy, 1.0, (-47.5, -47.5, -47.5))
+        cls.views = []
+        cls.args = []
+        for gantry in ("0", "90"):
+            g, x = fx.path("mk_g%s.json" % gantry), fx.path("mk_x%s.mha" % gantry)
+            fx.lfdrr("geometry", "--gantry", gantry, "--detector", "160x160", "--spacing", "0.8", "--ct",
+                     fx.path("mk_planning.mha"), "-o", g)
+            fx.lfdrr("drr", "--ct", fx.path("mk_anatomy.mha"), "--geometry", g, "--pose", fx.pose_text(cls.POSE),
+                     "-o", x)
+            cls.views.append({"radiograph": fx.read_mha(x), "geometry": lf.Geometry.read(g)})
+            cls.args += ["--xray", x, "--geometry", g]
+        cls.planning = lf.read_ct(fx.path("mk_planning.mha"))
+
+    def test_markers_alone_as_the_tool(self):
+        python = lf.register(views=self.views, ct=self.planning, markers="auto", method="markers")
+        fx.lfdrr("register", *self.args, "--ct", fx.path("mk_planning.mha"), "--markers", "auto", "--method",
+                 "markers", "-o", fx.path("mk_markers.json"))
+        cli = fx.read_json("mk_markers.json")
+        self.assertEqual(python["registration_method"], "markers")
+        self.assertEqual(python["method"], "markers")
+        self.assertEqual(list(python["pose"]), cli["pose"])
+        self.assertEqual(python["markers"], cli["markers"])
+        self.assertEqual(python["degrees_of_freedom"], 6)
+        self.assertIsNone(python["drr"])
+        self.assertEqual(len(python["markers"]), 4)
+        for m in python["markers"]:
+            self.assertFalse(m["moved"])
+            self.assertIsNotNone(m["views"][0])
+            self.assertIsNotNone(m["views"][1])
+        # Found to about half a pixel (0.3 mm at the isocenter): translations to 0.3 mm.
+        for a in range(3):
+            self.assertLess(abs(python["pose"][a] - self.POSE[a]), 0.3)
+        # The points as a list: the same markers, the same pose.
+        listed = lf.register(views=self.views, ct=self.planning, markers=self.points, method="markers")
+        self.assertEqual(len(listed["markers"]), 4)
+        for a in range(3):
+            self.assertLess(abs(listed["pose"][a] - self.POSE[a]), 0.3)
+
+    def test_markers_refused_in_one_line(self):
+        with self.assertRaises(Exception) as e:
+            lf.register(views=self.views, ct=self.planning, method="markers")
+        self.assertIn("needs markers=", str(e.exception))
+        with self.assertRaises(Exception) as e:
+            lf.register(views=self.views, ct=self.planning, markers=[(500, 500, 500), (510, 500, 500)],
+                        method="markers")
+        self.assertIn("lies outside the CT", str(e.exception))
+        self.assertNotIn("\n", str(e.exception))
+        with self.assertRaises(Exception) as e:
+            lf.register(views=self.views, markers="auto", method="markers")
+        self.assertIn("ct=", str(e.exception))
