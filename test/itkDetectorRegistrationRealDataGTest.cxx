@@ -352,18 +352,21 @@ ChestViewsOf(const VolumeType * ct, const itk::CTRegion & region)
   return views;
 }
 
-// One two-view registration (MI, light field, intensities as Register() above) of `views` with the CT region
-// `region`: the found pose.
+// One two-view registration (light field, intensities as Register() above) of `views` with the CT region
+// `region`, the metric `metric` (a name or two joined by '+', as --metric) and the pyramid `shrink` (empty: the
+// registration's choice): the found pose.
 ProjectionGeometry::PoseType
-RegisterPose(const std::vector<RadiographRegistration::View> & views, const itk::CTRegion & region)
+RegisterPose(const std::vector<RadiographRegistration::View> & views, const itk::CTRegion & region,
+             const std::string & metric = "mi", const std::vector<unsigned int> & shrink = {})
 {
   auto registration = RadiographRegistration::New();
   auto settings = registration->GetSettings();
-  settings.similarity = "mi";
+  RadiographRegistration::ParseMetricName(metric, settings.similarity, settings.refinementSimilarity);
   settings.radiograph = RadiographRegistration::RadiographEnum::Intensity;
   settings.i0 = 0.0;
   settings.collimator = true;
   settings.ctRegion = region;
+  settings.shrinkFactors = shrink;
   registration->SetSettings(settings);
   for (const auto & view : views)
   {
@@ -381,10 +384,13 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
   // inside lfdrr::ChestSpineBox, rising over 40 mm from it); the registration uses the CT as it is, the planning
   // CT. The spine did not move: its mTRE (a 5 x 5 x 5 grid of the spine box) is measured, for the same 2 seeded
   // poses and noise seeds, on the radiographs as planned and on the breathing ones, registered with the whole CT
-  // (no HU window, no CT box) and with the bone (HU window from 150) of the spine box (CTRegion, both box modes).
-  // Required: as planned, spine mTRE < 0.5 mm (TwoSimulatedDetectorViewsOfTheChest's); breathing, with the whole
-  // CT, worse than as planned (the bench moves what the registration sees). The table is in docs/BENCHMARKS.md
-  // ("A breathing chest").
+  // (MI; MI + GC) and with the bone: the voxels from 100 HU of the vertebrae box (lfdrr::ChestVertebraeBox, the
+  // rays inside it), GC then the patches' gradient correlation (gc+pgc), pyramid 4-2-1.
+  // Required: as planned, whole CT, spine mTRE < 0.5 mm (TwoSimulatedDetectorViewsOfTheChest's); breathing, with
+  // the whole CT, worse than as planned (the bench moves what the registration sees); breathing, the bone: better
+  // than the whole CT with MI at each pose and below 1.2 mm (measured 0.89 and 1.02 mm; the whole CT with MI 4.56
+  // and 1.13 mm, with MI + GC 2.95 and 0.86 mm), and its sum over the poses below 0.7 times MI + GC's (measured
+  // 0.52 times). The table is in docs/BENCHMARKS.md ("A breathing chest").
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
   WorkFolder                  folder;
@@ -397,30 +403,28 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
   const auto        deformed = itk::CTVolumeReader::Read(treatmentDay);
   const auto        spine = lfdrr::BoxTargetPoints(lfdrr::ChestSpineBox);
   const auto        poses = RandomPoses(2027, 2, 5.0);
+  itk::CTRegion     bone;
+  bone.HUMin = 100.0;
+  bone.HasBox = true;
+  bone.Box = lfdrr::ChestVertebraeBox;
+  bone.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
   struct Condition
   {
-    std::string   name;
-    bool          warped;
-    itk::CTRegion region;
+    std::string               name;
+    bool                      warped;
+    bool                      bone;
+    std::string               metric;
+    std::vector<unsigned int> shrink;
   };
-  itk::CTRegion bone;
-  bone.HUMin = 150.0;
-  itk::CTRegion inside = bone, shadow = bone;
-  inside.HasBox = shadow.HasBox = true;
-  inside.Box = shadow.Box = lfdrr::ChestSpineBox;
-  inside.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
-  shadow.BoxMode = itk::CTRegion::BoxModeEnum::Shadow;
-  const std::vector<Condition>                             conditions = { { "as planned, whole CT", false, {} },
-                                                                          { "breathing, whole CT", true, {} },
-                                                                          { "breathing, bone >= 150 HU", true, bone },
-                                                                          { "breathing, bone >= 150 HU, spine box inside", true, inside },
-                                                                          { "breathing, bone >= 150 HU, spine box shadow", true, shadow } };
-  std::vector<std::array<RadiographRegistration::View, 2>> views;
-  for (const auto & condition : conditions)
-  {
-    views.push_back(ChestViewsOf(ct, condition.region));
-  }
-  std::vector<std::vector<double>> mtre(conditions.size());
+  const std::vector<Condition> conditions = {
+    { "as planned, whole CT, mi", false, false, "mi", {} },
+    { "breathing, whole CT, mi", true, false, "mi", {} },
+    { "breathing, whole CT, mi+gc", true, false, "mi+gc", {} },
+    { "as planned, vertebrae >= 100 HU inside, gc+pgc", false, true, "gc+pgc", { 4, 2, 1 } },
+    { "breathing, vertebrae >= 100 HU inside, gc+pgc", true, true, "gc+pgc", { 4, 2, 1 } }
+  };
+  const std::array<RadiographRegistration::View, 2> slabViews[2] = { ChestViewsOf(ct, {}), ChestViewsOf(ct, bone) };
+  std::vector<std::vector<double>>                  mtre(conditions.size());
   for (int k = 0; k < 2; ++k)
   {
     const auto &                    truth = poses[k];
@@ -431,7 +435,7 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
       {
         radiographs[warped][v] = lfdrr::SimulateRadiograph(warped ? treatmentDay : path,
                                                            warped ? deformed.GetPointer() : ct.GetPointer(),
-                                                           *views[0][v].geometry,
+                                                           *slabViews[0][v].geometry,
                                                            truth,
                                                            model,
                                                            100 * k + v,
@@ -440,12 +444,13 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
     }
     for (std::size_t c = 0; c < conditions.size(); ++c)
     {
-      auto & pair = views[c];
+      auto pair = slabViews[conditions[c].bone ? 1 : 0];
       for (int v = 0; v < 2; ++v)
       {
         pair[v].radiograph = radiographs[conditions[c].warped ? 1 : 0][v];
       }
-      const auto found = RegisterPose({ pair[0], pair[1] }, conditions[c].region);
+      const auto found = RegisterPose(
+        { pair[0], pair[1] }, conditions[c].bone ? bone : itk::CTRegion{}, conditions[c].metric, conditions[c].shrink);
       mtre[c].push_back(PoseErrorMeasures::MeanTargetRegistrationError(*pair[0].geometry, truth, found, spine));
       std::cout << "pose " << k << ", " << conditions[c].name << ": spine mTRE " << mtre[c].back() << " mm; errors";
       for (int a = 0; a < 6; ++a)
@@ -456,5 +461,11 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
     }
     EXPECT_LT(mtre[0][k], 0.5) << "pose " << k;
     EXPECT_GT(mtre[1][k], mtre[0][k]) << "pose " << k;
+    EXPECT_LT(mtre[4][k], mtre[1][k]) << "pose " << k;
+    EXPECT_LT(mtre[4][k], 1.2) << "pose " << k;
   }
+  // On average over the poses the bone beats the whole CT with MI + GC too (at pose 1, where the breathing moved
+  // little in front of the spine, MI + GC's 0.86 mm is below the bone's 1.02 mm: the bone's error is the
+  // detector noise in its narrow shadow, about 1 mm as planned too, not the motion).
+  EXPECT_LT(mtre[4][0] + mtre[4][1], 0.7 * (mtre[2][0] + mtre[2][1]));
 }

@@ -688,6 +688,10 @@ BoxTargetPoints(const std::array<double, 6> & box)
 /** The chest CT of the real-data tests (chest_ct_1p5mm.nii.gz, LPS): a box about its thoracic spine, vertebral
  * bodies and posterior elements (read off its axial and sagittal slices), the whole height of the CT. */
 constexpr std::array<double, 6> ChestSpineBox{ { -22.0, -135.0, 540.0, 16.0, -66.0, 787.0 } };
+/** The vertebrae of ChestSpineBox alone, the box that registers them: its anterior face 16 mm further back, behind
+ * the vertebral bodies' front (y about -117 mm), so that it holds none of the contrast-filled left atrium (about
+ * 490 HU, reaching y = -122 mm at z = 665 mm), which ChestSpineBox cuts. */
+constexpr std::array<double, 6> ChestVertebraeBox{ { -22.0, -119.0, 540.0, 16.0, -66.0, 787.0 } };
 // Gold seeds: the test bench of marker detection and registration. A seed is a gold cylinder (1 mm x 3 mm by
 // default) implanted into two copies of a CT: the planning CT, as a scanner shows it, and the anatomy the
 // radiographs are rendered from, where it attenuates as a dense metal does. Voxels take the seed's volume fraction
@@ -702,11 +706,11 @@ constexpr double GoldScannerHU = 8000.0;
 constexpr double GoldScannerBlurMm = 0.5;
 /** The largest value a 12-bit CT stores (HU): a seed saturates at it. */
 constexpr double GoldScannerMaximumHU = 3071.0;
-/** Gold in the radiographs' anatomy (HU equivalent): mu = 0.02 (1 + 80000/1000) = 1.6 /mm with the ray caster's
- * water (1.8 /mm with plastimatch's), a fifth of gold's 8.7 /mm at 60 keV (19.3 g/cm^3 x 4.5 cm^2/g): deliberately
- * fainter than gold (a seed's line integral across its 1 mm is about 1.3, not 7), so that detection is tested at
- * less contrast than a real seed gives. Float CTs hold it (a 16-bit CT would not). */
-constexpr double GoldRadiographHU = 80000.0;
+/** Gold in the radiographs' anatomy (HU equivalent): mu = 0.02 (1 + 200000/1000) = 4.0 /mm with the ray caster's
+ * water (4.4 /mm with plastimatch's), under half of gold's 8.7 /mm at 60 keV (19.3 g/cm^3 x 4.5 cm^2/g): a seed's
+ * line integral across its 1 mm is about 3, not 7, fainter than gold so that detection is not tested at a contrast
+ * easier than a real seed's. Float CTs hold it (a 16-bit CT would not). */
+constexpr double GoldRadiographHU = 200000.0;
 
 /** One seed: its centre (world mm), the direction of its length (any length, not zero), its size (mm). */
 struct GoldSeed
