@@ -10,7 +10,8 @@ add_executable(lfdrr
   lfdrrSlabCommand.cxx
   lfdrrRegisterCommand.cxx
   lfdrrEvaluateCommand.cxx
-  lfdrrSimilarityCommand.cxx)
+  lfdrrSimilarityCommand.cxx
+  lfdrrTrackCommand.cxx)
 target_link_libraries(lfdrr PRIVATE LightFieldDRR CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # The VTK pictures (lfdrr show-geometry, similarity --plot, evaluate --plot, register --review), off-screen through X/OpenGL; without

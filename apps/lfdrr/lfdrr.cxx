@@ -102,6 +102,7 @@ main(int argc, char * argv[])
   lfdrr::AddRegisterCommand(app);
   lfdrr::AddEvaluateCommand(app);
   lfdrr::AddSimilarityCommand(app);
+  lfdrr::AddTrackCommand(app);
   lfdrr::AddShowGeometryCommand(app);
 
   auto name = [&app]() {

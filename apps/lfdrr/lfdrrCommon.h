@@ -157,6 +157,8 @@ void
 AddEvaluateCommand(CLI::App & app);
 void
 AddSimilarityCommand(CLI::App & app);
+void
+AddTrackCommand(CLI::App & app);
 } // namespace lfdrr
 
 #endif

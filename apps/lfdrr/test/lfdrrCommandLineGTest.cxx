@@ -921,3 +921,103 @@ TEST_F(CommandLine, RegisterByMarkers)
   ExpectRefused(
     "register" + plain + " --ct seeds.mha --markers auto --method markers -o r.json", "markers", "fewer than two");
 }
+
+// lfdrr track: two folders of frames of a short motion (superior-inferior and a drift), tracked from the last pose;
+// the CSV's rows; folders that do not pair refused; a bad frame in the middle ends the track, the rows before kept.
+TEST_F(CommandLine, TrackACine)
+{
+  ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
+  const std::vector<std::string> poses{ "0,0,0,0,0,0", "0.2,0,0.8,0,0,0", "0.4,0,1.5,0,0,0", "0.6,0,0.8,0,0,0" };
+  for (const char * g : { "0", "90" })
+  {
+    const std::string n = g;
+    ASSERT_EQ(Run("geometry --gantry " + n + " --detector 64x48 --spacing 4 --ct ct.mha -o g" + n + ".json").status, 0);
+    ASSERT_EQ(
+      Run("slab --ct ct.mha --geometry g" + n + ".json --focal-size 8x8 --image-size 64x48 -o s" + n + ".nrrd").status,
+      0);
+    std::filesystem::create_directories(dir + "/v" + n);
+    for (std::size_t k = 0; k < poses.size(); ++k)
+    {
+      ASSERT_EQ(Run("drr --ct ct.mha --geometry g" + n + ".json --pose " + poses[k] + " -o v" + n + "/f" +
+                    std::to_string(k) + ".mha")
+                  .status,
+                0);
+    }
+  }
+  const std::string views = "track --xray v0 --geometry g0.json --slab s0.nrrd --xray v90 --geometry g90.json --slab "
+                            "s90.nrrd --threads 2";
+  auto              r = Run(views + " -o track.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("tracked 4 frames in "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" frames/s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("latency per frame: median "), std::string::npos) << r.out;
+  std::istringstream csv(ReadText(dir + "/track.csv"));
+  std::string        line;
+  std::getline(csv, line);
+  EXPECT_EQ(line.rfind("frame,tx,ty,tz,rx,ry,rz,seconds,status,couch_lateral_mm,", 0), 0u) << line;
+  for (std::size_t k = 0; k < poses.size(); ++k)
+  {
+    ASSERT_TRUE(std::getline(csv, line));
+    std::vector<std::string> cells;
+    std::stringstream        row(line);
+    for (std::string cell; std::getline(row, cell, ',');)
+    {
+      cells.push_back(cell);
+    }
+    ASSERT_EQ(cells.size(), 16u) << line;
+    EXPECT_EQ(cells[0], std::to_string(k));
+    EXPECT_EQ(cells[8], "ok") << line;
+    std::vector<double> truth;
+    std::stringstream   given(poses[k]);
+    for (std::string value; std::getline(given, value, ',');)
+    {
+      truth.push_back(std::stod(value));
+    }
+    // Measured on this coarse phantom (8.3 mm voxels, 4 mm pixels): within 0.13 mm on tx and tz.
+    EXPECT_NEAR(std::stod(cells[1]), truth[0], 0.3) << line;
+    EXPECT_NEAR(std::stod(cells[3]), truth[2], 0.3) << line;
+  }
+  EXPECT_FALSE(std::getline(csv, line));
+
+  // Folders that do not pair, or hold nothing: refused before any frame, nothing written.
+  std::filesystem::create_directories(dir + "/empty");
+  std::filesystem::create_directories(dir + "/three");
+  for (int k = 0; k < 3; ++k)
+  {
+    std::filesystem::copy_file(dir + "/v90/f" + std::to_string(k) + ".mha",
+                               dir + "/three/f" + std::to_string(k) + ".mha");
+  }
+  const std::string first = "track --xray v0 --geometry g0.json --slab s0.nrrd --geometry g90.json --slab s90.nrrd";
+  ExpectRefused(first + " --xray three -o t.csv", "three: 3 frames, but v0 has 4", "one frame per frame set");
+  ExpectRefused(first + " --xray empty -o t.csv", "empty", "no frames in the folder (view 2)");
+
+  // A file that is not an image as the third frame of view 2: the two frames before it tracked and written.
+  std::filesystem::create_directories(dir + "/bad");
+  for (int k = 0; k < 4; ++k)
+  {
+    const std::string name = dir + "/bad/f" + std::to_string(k) + ".mha";
+    if (k == 2)
+    {
+      std::ofstream(name) << "not an image";
+    }
+    else
+    {
+      std::filesystem::copy_file(dir + "/v90/f" + std::to_string(k) + ".mha", name);
+    }
+  }
+  r = Run(first + " --xray bad -o bad.csv");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("lfdrr track: error: frame 3 of view 2 (bad/f2.mha): "), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  const auto kept = ReadText(dir + "/bad.csv");
+  EXPECT_EQ(std::count(kept.begin(), kept.end(), '\n'), 3) << "the header and frames 1 and 2: " << kept;
+  // A frame of another size than the detector's: named the same way.
+  std::filesystem::remove(dir + "/bad/f2.mha");
+  auto small = itk::Image<float, 2>::New();
+  small->SetRegions(itk::Image<float, 2>::SizeType{ { 32, 24 } });
+  small->Allocate(true);
+  itk::WriteImage(small, dir + "/bad/f2.mha");
+  r = Run(first + " --xray bad -o bad.csv");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("lfdrr track: error: frame 3 of view 2 (bad/f2.mha): "), std::string::npos) << r.err;
+}
