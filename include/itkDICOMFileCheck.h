@@ -102,6 +102,13 @@ public:
   static std::vector<std::pair<std::string, Info>>
   CheckFolder(const std::string & folder);
 
+  /** The files of the first DICOM series in `folder`, in GDCM's series order (GDCMSeriesFileNames), with what
+   * Check() found in each: the folder's entries checked first (a FIFO would block GDCM's scanner; CheckFolder()).
+   * Empty when GDCM finds no series; throws for a file of the series that was not checked (the folder changed
+   * meanwhile). The one place the module reads a folder as a series (the CT, its identity, its instances). */
+  static std::vector<std::pair<std::string, Info>>
+  FirstSeries(const std::string & folder);
+
   /** While one exists, GDCM's trace (debug, warning and error output) and ITK's global warning display are off;
    * the destructor restores what was there before. Not for use from several threads at once. */
   class LightFieldDRR_EXPORT QuietGDCM

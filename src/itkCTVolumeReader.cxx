@@ -18,7 +18,6 @@
 #include "itkCTVolumeReader.h"
 #include "itkDICOMFileCheck.h"
 #include "itkGDCMImageIO.h"
-#include "itkGDCMSeriesFileNames.h"
 #include "itkImageFileChecks.h"
 #include "itkImageFileReader.h"
 #include "itkImageSeriesReader.h"
@@ -36,14 +35,6 @@ namespace itk
 {
 namespace
 {
-// The file name of a path, its folder removed.
-std::string
-BaseName(const std::string & path)
-{
-  const auto slash = path.find_last_of('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
-
 // Slice k of `image` replaced by the values of the MONOCHROME1 file `path` as the module reads them (the Modality
 // LUT of the stored values, not inverted: RTImageFile::ReadPixels()), where ITK's GDCMImageIO inverted them.
 void
@@ -74,42 +65,30 @@ CTVolumeReader::Read(const std::string & path)
   {
     if (itksys::SystemTools::FileIsDirectory(path))
     {
-      auto names = GDCMSeriesFileNames::New();
-      ImageFileChecks::CheckFolderEntries(path); // a FIFO or device among the slices would block or never end
       // Every file is checked before GDCM's scanner parses it (a cut slice made GDCM assert and end the process).
-      std::map<std::string, DICOMFileCheck::Info> checked;
-      for (const auto & file : DICOMFileCheck::CheckFolder(path))
-      {
-        checked[BaseName(file.first)] = file.second;
-      }
-      DICOMFileCheck::QuietGDCM quiet;
-      names->SetDirectory(path);
-      const auto & uids = names->GetSeriesUIDs();
-      if (uids.empty())
+      const auto series = DICOMFileCheck::FirstSeries(path);
+      if (series.empty())
       {
         lfdrrExceptionMacro(path << ": no DICOM series in this folder");
       }
-      const auto files = names->GetFileNames(uids.front());
-      for (const auto & file : files)
+      std::vector<std::string> files;
+      for (const auto & file : series)
       {
-        const auto found = checked.find(BaseName(file));
-        if (found == checked.end())
+        if (!file.second.hasPixelData)
         {
-          lfdrrExceptionMacro(file << ": a file of the series that was not checked (the folder changed?)");
+          lfdrrExceptionMacro(file.first << ": Pixel Data (7fe0,0010) is missing: the DICOM file holds no image");
         }
-        if (!found->second.hasPixelData)
-        {
-          lfdrrExceptionMacro(file << ": Pixel Data (7fe0,0010) is missing: the DICOM file holds no image");
-        }
+        files.push_back(file.first);
       }
-      auto reader = ImageSeriesReader<ImageType>::New();
+      DICOMFileCheck::QuietGDCM quiet;
+      auto                      reader = ImageSeriesReader<ImageType>::New();
       reader->SetImageIO(GDCMImageIO::New());
       reader->SetFileNames(files);
       reader->Update();
       image = reader->GetOutput();
       for (std::size_t k = 0; k < files.size(); ++k)
       {
-        const auto & info = checked[BaseName(files[k])];
+        const auto & info = series[k].second;
         if (info.photometric == "MONOCHROME1")
         {
           ReplaceSlice(image, k, files[k], info);

@@ -16,7 +16,10 @@
  *
  *=========================================================================*/
 #include "itkDICOMFileCheck.h"
+#include "itkGDCMSeriesFileNames.h"
+#include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itksys/SystemTools.hxx"
 #include "itkObject.h"
 
 #include "gdcmDicts.h"
@@ -31,6 +34,7 @@
 #include <cstring>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
 #include <dirent.h>
 #include <sys/stat.h>
@@ -982,6 +986,36 @@ DICOMFileCheck::CheckFolder(const std::string & folder)
     lfdrrExceptionMacro(folder << ": no DICOM series in this folder (it holds no file)");
   }
   return files;
+}
+
+std::vector<std::pair<std::string, DICOMFileCheck::Info>>
+DICOMFileCheck::FirstSeries(const std::string & folder)
+{
+  ImageFileChecks::CheckFolderEntries(folder);
+  std::map<std::string, Info> checked;
+  for (auto & file : CheckFolder(folder))
+  {
+    checked[itksys::SystemTools::GetFilenameName(file.first)] = file.second;
+  }
+  QuietGDCM quiet;
+  auto      names = GDCMSeriesFileNames::New();
+  names->SetDirectory(folder);
+  const auto &                              uids = names->GetSeriesUIDs();
+  std::vector<std::pair<std::string, Info>> series;
+  if (uids.empty())
+  {
+    return series;
+  }
+  for (const auto & file : names->GetFileNames(uids.front()))
+  {
+    const auto found = checked.find(itksys::SystemTools::GetFilenameName(file));
+    if (found == checked.end())
+    {
+      lfdrrExceptionMacro(file << ": a file of the series that was not checked (the folder changed?)");
+    }
+    series.emplace_back(file, found->second);
+  }
+  return series;
 }
 
 DICOMFileCheck::QuietGDCM::QuietGDCM()

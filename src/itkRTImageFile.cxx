@@ -21,7 +21,6 @@
 #include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
 
-#include "itkGDCMSeriesFileNames.h"
 #include "itkImageFileReader.h"
 #include "itksys/SystemTools.hxx"
 
@@ -100,21 +99,12 @@ RTImageFile::ReadIdentity(const std::string & ctPath)
   DICOMFileCheck::QuietGDCM quiet;
   if (itksys::SystemTools::FileIsDirectory(ctPath))
   {
-    DICOMFileCheck::CheckFolder(ctPath); // GDCM's scanner parses every file of the folder
-    auto names = GDCMSeriesFileNames::New();
-    names->SetUseSeriesDetails(false);
-    names->SetDirectory(ctPath);
-    const auto & series = names->GetSeriesUIDs();
+    const auto series = DICOMFileCheck::FirstSeries(ctPath);
     if (series.empty())
     {
       return id;
     }
-    const auto files = names->GetFileNames(series.front());
-    if (files.empty())
-    {
-      return id;
-    }
-    file = files.front();
+    file = series.front().first;
   }
   if (!IsDICOM(file))
   {

@@ -22,7 +22,6 @@
 #include "itkImageFileChecks.h"
 #include "itkLightFieldDRRCommon.h"
 
-#include "itkGDCMSeriesFileNames.h"
 #include "itksys/SystemTools.hxx"
 
 #include "gdcmDicts.h"
@@ -375,16 +374,14 @@ SpatialRegistrationFile::ReadInstances(const std::string & path)
   DICOMFileCheck::QuietGDCM quiet;
   if (itksys::SystemTools::FileIsDirectory(path))
   {
-    ImageFileChecks::CheckFolderEntries(path); // a FIFO among the slices would block
-    DICOMFileCheck::CheckFolder(path);         // GDCM's scanner parses every file of the folder
-    auto names = GDCMSeriesFileNames::New();
-    names->SetDirectory(path);
-    const auto & series = names->GetSeriesUIDs();
-    if (series.empty())
+    for (const auto & file : DICOMFileCheck::FirstSeries(path))
+    {
+      files.push_back(file.first);
+    }
+    if (files.empty())
     {
       return {};
     }
-    files = names->GetFileNames(series.front());
   }
   else
   {
