@@ -40,22 +40,36 @@ struct LightFieldDRR_EXPORT RadiographMarker
  *
  * Detect():
  * - The projected size: `markerSizeMm` (DefaultMarkerSizeMm where <= 0) times the view's magnification at the
- *   isocenter, SID/SAD along the beam (source to detector plane over source to isocenter, from `geometry`), over
- *   the pixel spacing: w pixels. A seed is a short bar: its width, about a third of its length, sets the inner
- *   scale σ₁ = max(0.7, w / 6) pixels; the outer σ₂ = 3 σ₁. The response is G(σ₁) − G(σ₂) of the image made
- *   "markers bright" (the line integrals as they are with `lineIntegral` true; the negated intensities with false,
- *   markers being dark on a detector image), Gaussians by ITK's recursive filters with pixels outside `mask` set to
- *   the mask's mean before smoothing so that the collimator's edge gives no step.
- * - The noise: 1.4826 x the median absolute deviation of the response over the pixels inside the mask (a robust
- *   standard deviation: seeds and edges are few).
- * - Markers: strict local maxima over 3 x 3 whose response exceeds `noiseFactor` times the noise, inside the mask
- *   by at least 2 σ₂ (the border of the image counts as a mask edge), and blob-like: the smaller eigenvalue of the
- *   response's Hessian at least a fifth of the larger (a bone edge or the collimator is a ridge, not a blob).
- *   Sub-pixel by a quadratic fit over 3 x 3 (separable parabola, each offset clamped to half a pixel).
- * - At most `maximumCount`, strongest first, ties broken by (j, i): the same on every machine and thread count.
+ *   isocenter, SID/SAD along the detector normal (source to detector plane over source to isocenter, from
+ *   `geometry`), over the mean pixel spacing: w pixels (ProjectedSizePixels()).
+ * - The image made "markers bright": the line integrals as they are with `lineIntegral` true; with false, detector
+ *   intensities, -ln I (the line integral up to ln I0, a constant the difference removes; so that a marker's
+ *   contrast does not depend on the anatomy in front of it).
+ * - The response: G(s1) - G(s2) of that image, s1 = max(MinimumSigmaPixels, InnerSigmaFraction w), s2 =
+ *   OuterSigmaRatio s1, sampled Gaussians truncated at 4 sigma, as normalised convolutions with `mask` (each Gaussian
+ *   of the masked image over the Gaussian of the mask; null: every pixel), so that the collimator's edge and the
+ *   image's border make no step. Pixels are used where the mask is set and the inner Gaussian's support lies in it.
+ * - The noise, tile by tile (tiles of NoiseTileSigmas s2, 16 pixels at least; the noise differs behind thick and thin
+ *   anatomy): 1.4826 x the median absolute deviation of the response, bilinear between tile centres, at least
+ *   MinimumNoise.
+ * - Markers: strict local maxima over 3 x 3 above the tile's median plus `noiseFactor` noises, that are
+ *   - blob-like: the weaker eigenvalue of the response's Hessian at least MinimumBlobRatio of the stronger (a ridge,
+ *     an edge, has about 0);
+ *   - isolated: at 32 points of a circle of radius w/2 + 2 s1 about it, the inner-smoothed image lies below it by at
+ *     least IsolationFraction of the mean drop, less IsolationNoise noises (an edge, a corner or an object larger
+ *     than a marker has ring points as bright as it; a circle that leaves the used pixels is too near the mask).
+ * - Sub-pixel: the centroid of the response above a quarter of its height within that circle (point-symmetric for a
+ *   seed at any orientation).
+ * - One marker per blob (a weaker maximum within max(2, w) pixels of a stronger one is dropped); at most
+ *   `maximumCount`, strongest first, ties broken by (j, i): the same on every machine and thread count (rows are
+ *   convolved in parallel, each pixel's sum in a fixed order; the threads are ITK's global default).
+ * - `strength` is the height over the tile's median in noises. At the default 4 noises a 256 x 256 radiograph with
+ *   a kV detector's noise also gives a few noise maxima (below 6 noises in the tests); the pairing takes markers
+ *   by their layout.
  *
- * Refused (one line): a null or empty image, a mask of another size, a noise factor that is not positive and finite,
- * a geometry whose detector size is not the image's.
+ * Refused (one line, beginning "marker detection"): a null or empty image, a mask of another size, a noise factor
+ * that is not positive and finite, a geometry whose detector size is not the image's, intensities with no positive
+ * pixel, a mask with no usable pixel.
  *
  * \ingroup LightFieldDRR
  */
@@ -77,6 +91,16 @@ public:
   /** The smallest ratio of the response's Hessian eigenvalues (weaker over stronger curvature) of a marker: a
    * ridge (a bone edge, the collimator) has about 0. */
   static constexpr double MinimumBlobRatio = 0.2;
+  /** The noise is estimated tile by tile, tiles of this many outer sigmas (16 pixels at least). */
+  static constexpr double NoiseTileSigmas = 12.0;
+  /** The smallest noise assumed (the response's units: line integral), so that a noiseless DRR has a scale. */
+  static constexpr double MinimumNoise = 1e-3;
+  /** A marker's response falls below this fraction of its height all round a ring half its projected size plus two
+   * inner sigmas away: edges and corners, whose response goes on along them, are not markers. */
+  static constexpr double IsolationFraction = 0.5;
+  /** ... plus this many noise sigmas, so that the noise on the ring does not reject a faint marker. An edge as
+   * strong as the marker still fails: 0.5 r + 2 noise < r above the 4-noise threshold. */
+  static constexpr double IsolationNoise = 1.0;
 
   /** The markers of `radiograph` (pixels (i, j) of `geometry`'s detector), strongest first. */
   static std::vector<RadiographMarker>

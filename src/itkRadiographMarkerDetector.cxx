@@ -188,8 +188,7 @@ RadiographMarkerDetector::Detect(const ImageType * radiograph, const ProjectionG
   const auto          b2 = Convolve(b, nu, nv, k2, threads), m2 = Convolve(m, nu, nv, k2, threads);
   std::vector<double> response(count, 0.0);
   std::vector<char>   valid(count, 0);
-  std::vector<double> inside;
-  inside.reserve(count);
+  bool                any = false;
   for (std::size_t k = 0; k < count; ++k)
   {
     // Valid: in the mask, with the inner Gaussian's support nearly all in it.
@@ -197,34 +196,105 @@ RadiographMarkerDetector::Detect(const ImageType * radiograph, const ProjectionG
     {
       response[k] = b1[k] / m1[k] - b2[k] / m2[k];
       valid[k] = 1;
-      inside.push_back(response[k]);
+      any = true;
     }
   }
-  if (inside.empty())
+  if (!any)
   {
     lfdrrExceptionMacro("marker detection: no pixel inside the mask");
   }
-  // The noise: 1.4826 x the median absolute deviation, a standard deviation that markers and edges hardly move.
-  const double median = Median(inside);
-  for (auto & v : inside)
+  // The noise, tile by tile (the detector's noise differs behind thick and thin anatomy): 1.4826 x the median
+  // absolute deviation of the response over a tile's valid pixels, a standard deviation that markers and edges
+  // hardly move; bilinear between tile centres, at least MinimumNoise.
+  const long          tile = std::max<long>(16, static_cast<long>(std::ceil(NoiseTileSigmas * sigma2)));
+  const long          tu = (nu + tile - 1) / tile, tv = (nv + tile - 1) / tile;
+  std::vector<double> tileMedian(tu * tv, 0.0), tileNoise(tu * tv, -1.0);
+  std::vector<double> values;
+  for (long b = 0; b < tv; ++b)
   {
-    v = std::abs(v - median);
+    for (long a = 0; a < tu; ++a)
+    {
+      values.clear();
+      for (long j = b * tile; j < std::min(nv, (b + 1) * tile); ++j)
+      {
+        for (long i = a * tile; i < std::min(nu, (a + 1) * tile); ++i)
+        {
+          if (valid[j * nu + i])
+          {
+            values.push_back(response[j * nu + i]);
+          }
+        }
+      }
+      if (values.size() * 4 < static_cast<std::size_t>(tile * tile)) // a tile mostly outside the mask: its
+      {                                                              // neighbours' noise
+        continue;
+      }
+      const double median = Median(values);
+      for (auto & v : values)
+      {
+        v = std::abs(v - median);
+      }
+      tileMedian[b * tu + a] = median;
+      tileNoise[b * tu + a] = std::max(MinimumNoise, 1.4826 * Median(values));
+    }
   }
-  double noise = 1.4826 * Median(inside);
-  if (!(noise > 0.0))
+  // Tiles without enough pixels take the largest noise of the others (conservative).
+  double largest = MinimumNoise;
+  for (const double v : tileNoise)
   {
-    noise = std::numeric_limits<double>::min();
+    largest = std::max(largest, v);
   }
-  const double threshold = median + noiseFactor * noise;
+  for (auto & v : tileNoise)
+  {
+    v = v < 0.0 ? largest : v;
+  }
+  auto local = [&](const std::vector<double> & field, double i, double j) {
+    const double x = std::max(0.0, std::min(tu - 1.0, (i + 0.5) / tile - 0.5));
+    const double y = std::max(0.0, std::min(tv - 1.0, (j + 0.5) / tile - 0.5));
+    const long   x0 = std::min(tu - 1, static_cast<long>(x)), y0 = std::min(tv - 1, static_cast<long>(y));
+    const long   x1 = std::min(tu - 1, x0 + 1), y1 = std::min(tv - 1, y0 + 1);
+    const double fx = x - x0, fy = y - y0;
+    return (1 - fy) * ((1 - fx) * field[y0 * tu + x0] + fx * field[y0 * tu + x1]) +
+           fy * ((1 - fx) * field[y1 * tu + x0] + fx * field[y1 * tu + x1]);
+  };
+  // The image smoothed at the inner scale (normalised), and its value at a fractional pixel (bilinear); NaN off the
+  // valid pixels.
+  std::vector<double> smooth(count, 0.0);
+  for (std::size_t k = 0; k < count; ++k)
+  {
+    smooth[k] = valid[k] ? b1[k] / m1[k] : 0.0;
+  }
+  auto at = [&](double i, double j) {
+    const long i0 = static_cast<long>(std::floor(i)), j0 = static_cast<long>(std::floor(j));
+    if (i0 < 0 || j0 < 0 || i0 + 1 >= nu || j0 + 1 >= nv)
+    {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    const long k = j0 * nu + i0;
+    if (!valid[k] || !valid[k + 1] || !valid[k + nu] || !valid[k + nu + 1])
+    {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    const double fx = i - i0, fy = j - j0;
+    return (1 - fy) * ((1 - fx) * smooth[k] + fx * smooth[k + 1]) +
+           fy * ((1 - fx) * smooth[k + nu] + fx * smooth[k + nu + 1]);
+  };
+  // The ring of the isolation test: beyond half the projected length and the inner Gaussian's reach.
+  const double ring = 0.5 * width + 2.0 * sigma1;
 
   std::vector<RadiographMarker> found;
   for (long j = 1; j + 1 < nv; ++j)
   {
     for (long i = 1; i + 1 < nu; ++i)
     {
-      const long   k = j * nu + i;
+      const long k = j * nu + i;
+      if (!valid[k])
+      {
+        continue;
+      }
       const double r = response[k];
-      if (!valid[k] || r <= threshold)
+      const double median = local(tileMedian, i, j), noise = local(tileNoise, i, j);
+      if (r <= median + noiseFactor * noise)
       {
         continue;
       }
@@ -257,11 +327,66 @@ RadiographMarkerDetector::Detect(const ImageType * radiograph, const ProjectionG
       {
         continue;
       }
+      // Isolated: brighter than the ring about it in every direction. At 32 points p of a circle of radius rho
+      // about it, the smoothed image's drop c(p) = s(x) - s(p) must be at least IsolationFraction of their mean,
+      // less IsolationNoise noises: an edge, a corner or a larger object has ring points as bright as it (inside
+      // the object), a seed has background all round. A ring that leaves the valid pixels is a marker too near the
+      // mask's edge.
+      bool         isolated = true;
+      const double centre = smooth[k];
+      double       drop[32];
+      double       sum = 0.0;
+      for (int a = 0; a < 32 && isolated; ++a)
+      {
+        const double angle = 3.14159265358979323846 * a / 16.0;
+        drop[a] = centre - at(i + ring * std::cos(angle), j + ring * std::sin(angle));
+        isolated = std::isfinite(drop[a]);
+        sum += drop[a];
+      }
+      for (int a = 0; a < 32 && isolated; ++a)
+      {
+        isolated = drop[a] >= IsolationFraction * sum / 32.0 - IsolationNoise * noise;
+      }
+      if (!isolated)
+      {
+        continue;
+      }
+      // Sub-pixel: the centroid of the response above a quarter of its height within the ring (point-symmetric for a
+      // seed at any orientation, where a 3 x 3 fit is not).
       RadiographMarker marker;
-      const double     di = 0.5 * (response[k - 1] - response[k + 1]) / rxx;
-      const double     dj = 0.5 * (response[k - nu] - response[k + nu]) / ryy;
-      marker.i = i + std::max(-0.5, std::min(0.5, std::isfinite(di) ? di : 0.0));
-      marker.j = j + std::max(-0.5, std::min(0.5, std::isfinite(dj) ? dj : 0.0));
+      const double     half = median + 0.25 * (r - median);
+      const long       reach = static_cast<long>(std::ceil(ring)) + 1;
+      double           ci = i, cj = j; // the window's centre, moved to the centroid twice
+      for (int pass = 0; pass < 3; ++pass)
+      {
+        double w = 0.0, wi = 0.0, wj = 0.0;
+        for (long qj = j - reach; qj <= j + reach; ++qj)
+        {
+          for (long qi = i - reach; qi <= i + reach; ++qi)
+          {
+            const double dx = qi - ci, dy = qj - cj;
+            if (qi < 0 || qj < 0 || qi >= nu || qj >= nv || dx * dx + dy * dy > ring * ring)
+            {
+              continue;
+            }
+            const long q = qj * nu + qi;
+            if (valid[q] && response[q] > half)
+            {
+              const double weight = response[q] - half;
+              w += weight;
+              wi += weight * qi;
+              wj += weight * qj;
+            }
+          }
+        }
+        if (w > 0.0)
+        {
+          ci = wi / w;
+          cj = wj / w;
+        }
+      }
+      marker.i = ci;
+      marker.j = cj;
       marker.strength = (r - median) / noise;
       found.push_back(marker);
     }

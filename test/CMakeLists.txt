@@ -23,6 +23,7 @@ set(LightFieldDRRGTests
     itkHostileFilesGTest.cxx
     itkRegistrationExperimentGTest.cxx
     itkRegistrationReviewGTest.cxx
+    itkMarkerDetectionGTest.cxx
     itkMarkerRegistrationGTest.cxx
     itkRegistrationTrackerGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
