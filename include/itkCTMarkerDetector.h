@@ -45,9 +45,9 @@ struct LightFieldDRR_EXPORT CTMarker
  * ConnectedComponentImageFilter with FullyConnected on), keeps those whose volume (voxel count x voxel volume)
  * lies within [minVolumeMm3, maxVolumeMm3] (bone cortex and metal implants are larger, noise specks smaller) and
  * gives each one's centroid weighted by (HU - threshold + 1) through the CT's index-to-physical map (origin,
- * spacing, direction), its volume and its size: the longest extent of its voxels' boxes (the largest distance
- * between two voxel corners along its principal axis). Markers come ordered by z, then y, then x of their
- * centroid (world mm), the same on every machine.
+ * spacing, direction), its volume and its size: the extent of its voxel centres along their principal axis (the
+ * covariance's first eigenvector) plus one voxel's width along that axis. Markers come ordered by z, then y, then x of
+ * their centroid (world mm), the same on every machine.
  *
  * Refused, in one line naming the CT (`ctName`) or the file and line: no marker found (the line says how many
  * components were seen and their volume range), two markers closer than their sizes (centroids less than the mean
@@ -86,7 +86,7 @@ public:
   ReadList(const std::string & csvPath);
 
   /** The points of interest of the DICOM RT Structure Set at `path`: every Contour of Contour Geometric Type POINT
-   * (one point each; RTStructureSetFile::ReadAllContours), in the file's order. Refused when its ROI's Frame of
+   * (one point each; RTStructureSetFile::ReadStructures), in the file's order. Refused when its ROI's Frame of
    * Reference is not `ctFrameOfReferenceUID` (where both are non-empty), when the file has no POINT contour, or two
    * points are at the same place. */
   static std::vector<CTMarker>

@@ -714,3 +714,35 @@ TEST(RadiographMarkerDetector, RefusalsAndTimePerRadiograph)
   }
   itk::MultiThreaderBase::SetGlobalDefaultNumberOfThreads(threads);
 }
+
+TEST(GoldSeedBench, TheMigratedSeedMovesInTheAnatomyAloneAndThePlanningCTSaturates)
+{
+  const auto             ct = Body(Identity());
+  const auto             seeds = FourSeeds(28);
+  itk::Vector<double, 3> shift;
+  shift[0] = 6.0;
+  shift[1] = 0.0;
+  shift[2] = 0.0;
+  const auto seeded = lfdrr::SeedCT(ct, seeds, 2, shift);
+  ASSERT_EQ(seeded.planningSeeds.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k)
+  {
+    EXPECT_EQ(seeded.planningSeeds[k].centre, seeds[k].centre);
+    EXPECT_EQ(seeded.anatomySeeds[k].centre, k == 2 ? seeds[k].centre + shift : seeds[k].centre);
+  }
+  const float * planning = seeded.planning->GetBufferPointer();
+  const float * anatomy = seeded.anatomy->GetBufferPointer();
+  const auto    n = seeded.planning->GetBufferedRegion().GetNumberOfPixels();
+  EXPECT_EQ(*std::max_element(planning, planning + n), 3071.0f) << "the planning CT saturates";
+  EXPECT_GT(*std::max_element(anatomy, anatomy + n), 0.5 * lfdrr::GoldRadiographHU) << "gold in the anatomy";
+  // Each CT's seeds where it has them (the detector is the CT's; 0.2 mm as above).
+  for (const bool treatment : { false, true })
+  {
+    const auto markers = CTMarkerDetector::Detect(treatment ? seeded.anatomy : seeded.planning, "bench");
+    ASSERT_EQ(markers.size(), 4u);
+    for (const auto & s : treatment ? seeded.anatomySeeds : seeded.planningSeeds)
+    {
+      EXPECT_LT(Nearest(markers, s.centre).second, 0.2) << (treatment ? "anatomy" : "planning");
+    }
+  }
+}
