@@ -35,7 +35,7 @@ namespace itk
  * one radiograph per view, starts the registration from the last good pose (or, with SetPrediction, from the
  * constant-velocity prediction of the last two good poses, where both are the last two frames), and records a
  * Frame: pose, seconds of the registration (Update() alone: preparing the fixed images, the search, the answer's
- * checks), status. The settings for small steps (MakeTrackingSettings): one pyramid level, Powell's first step
+ * checks), status. The settings for small steps (MakeTrackingSettings): two pyramid levels (2, 1), Powell's first step
  * TrackingStepLength mm or degrees instead of 1, at most TrackingIterations iterations per run.
  *
  * A frame is flagged (FrameStatus other than Ok) when its answer lies at the range's limit or is weak
@@ -96,13 +96,14 @@ public:
     PatientPosition::CouchCorrection couch;            //!< the couch move that undoes the pose
   };
 
-  static constexpr double       DefaultJumpMm = 4.0;
-  static constexpr double       DefaultJumpDegrees = 3.0;
-  static constexpr double       TrackingStepLength = 0.5;
-  static constexpr unsigned int TrackingIterations = 3;
+  static constexpr double                       DefaultJumpMm = 4.0;
+  static constexpr double                       DefaultJumpDegrees = 3.0;
+  static constexpr double                       TrackingStepLength = 0.5;
+  static constexpr unsigned int                 TrackingIterations = 3;
+  static inline const std::vector<unsigned int> TrackingShrinkFactors{ 2, 1 };
 
-  /** `settings` made for small steps from the last pose: one pyramid level (shrink factors {1}) and at most
-   * TrackingIterations Powell iterations per run; the rest as given. */
+  /** `settings` made for small steps from the last pose: the pyramid TrackingShrinkFactors where the settings
+   * name none, and at most TrackingIterations Powell iterations per run; the rest as given. */
   static Settings
   MakeTrackingSettings(const Settings & settings);
 

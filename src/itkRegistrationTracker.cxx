@@ -56,8 +56,12 @@ RegistrationTracker::Settings
 RegistrationTracker::MakeTrackingSettings(const Settings & settings)
 {
   Settings s = settings;
-  // From the last pose the answer is a few mm away: no coarse level is needed to reach it.
-  s.shrinkFactors = { 1 };
+  // From the last pose the answer is a few mm away: one coarse level (binned by 2) to approach it cheaply, unless
+  // the settings name their levels.
+  if (s.shrinkFactors.empty())
+  {
+    s.shrinkFactors = TrackingShrinkFactors;
+  }
   s.maximumIterations = std::min(s.maximumIterations, TrackingIterations);
   return s;
 }

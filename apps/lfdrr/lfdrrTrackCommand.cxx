@@ -39,6 +39,7 @@ AddTrackCommand(CLI::App & app)
     std::string              start = "0,0,0,0,0,0";
     std::string              range = "5,5,5,5,5,5";
     std::string              jump;
+    std::string              pyramid = "2,1";
     std::string              tolerance = "2,1";
     bool                     prediction = false;
     int                      threads = 0;
@@ -82,6 +83,8 @@ AddTrackCommand(CLI::App & app)
                   "MM,DEGREES: a frame whose answer moves more than this from the last good pose is flagged (default " +
                     std::to_string(itk::RegistrationTracker::DefaultJumpMm).substr(0, 3) + "," +
                     std::to_string(itk::RegistrationTracker::DefaultJumpDegrees).substr(0, 3) + ")");
+  cmd->add_option("--pyramid", options->pyramid, "Image pyramid: binning factors coarse to fine ending in 1")
+    ->capture_default_str();
   cmd->add_flag("--prediction",
                 options->prediction,
                 "Start each frame from the constant-velocity prediction of the last two good frames");
@@ -120,6 +123,8 @@ AddTrackCommand(CLI::App & app)
     ForOption("--metric", [&]() {
       itk::RadiographRegistration::ParseMetricName(options->metric, settings.similarity, settings.refinementSimilarity);
     });
+    ForOption("--pyramid",
+              [&]() { settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(options->pyramid); });
     if (options->i0 > 0.0 && options->xrayType != "intensity")
     {
       throw Error("--i0: only with --xray-type intensity");
@@ -186,14 +191,16 @@ AddTrackCommand(CLI::App & app)
     }
     const auto & tracked = tracker->GetFrames();
     itk::AtomicFileWriter::WriteText(options->output, itk::RegistrationTracker::FormatCSV(tracked));
-    double total = 0.0;
+    double             total = 0.0;
+    itk::SizeValueType drrs = 0;
     for (const auto & f : tracked)
     {
       total += f.seconds;
+      drrs += f.evaluations;
     }
     std::cout << std::fixed << std::setprecision(1) << "tracked " << tracked.size() << " frames in " << total * 1000.0
-              << " ms (" << (total > 0.0 ? tracked.size() / total : 0.0) << " frames/s); written to " << options->output
-              << std::endl;
+              << " ms (" << (total > 0.0 ? tracked.size() / total : 0.0) << " frames/s), " << drrs
+              << " DRRs; written to " << options->output << std::endl;
     std::cout << "latency per frame: median " << itk::RegistrationTracker::SecondsPercentile(tracked, 50) * 1000.0
               << " ms, 95th percentile " << itk::RegistrationTracker::SecondsPercentile(tracked, 95) * 1000.0
               << " ms, max " << itk::RegistrationTracker::SecondsPercentile(tracked, 100) * 1000.0 << " ms"
