@@ -285,6 +285,10 @@ CTMarkerDetector::ReadList(const std::string & csvPath)
   while (std::getline(in, line))
   {
     ++number;
+    if (number == 1 && line.compare(0, 3, "\xEF\xBB\xBF") == 0)
+    {
+      line.erase(0, 3); // a UTF-8 byte order mark, as spreadsheets write
+    }
     const std::string where = csvPath + ":" + std::to_string(number);
     const std::size_t hash = line.find('#');
     const std::string text = Trimmed(hash == std::string::npos ? line : line.substr(0, hash));

@@ -294,6 +294,12 @@ TEST(CTMarkerDetector, ListsInOneLinePerRefusal)
     EXPECT_EQ(m.volumeMm3, 0.0);
   }
   EXPECT_EQ(CTMarkerDetector::ReadList(WriteText("bare.csv", "1,2,3")).size(), 1u);
+  EXPECT_EQ(CTMarkerDetector::ReadList(WriteText("bom.csv",
+                                                 "\xEF\xBB\xBF"
+                                                 "1,2,3\n"))
+              .front()
+              .position[0],
+            1.0);
   struct Case
   {
     std::string name, text, where, says;
