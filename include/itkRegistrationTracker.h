@@ -35,8 +35,9 @@ namespace itk
  * one radiograph per view, starts the registration from the last good pose (or, with SetPrediction, from the
  * constant-velocity prediction of the last two good poses, where both are the last two frames), and records a
  * Frame: pose, seconds of the registration (Update() alone: preparing the fixed images, the search, the answer's
- * checks), status. The settings for small steps (MakeTrackingSettings): two pyramid levels (2, 1), Powell's first step
- * TrackingStepLength mm or degrees instead of 1, at most TrackingIterations iterations per run.
+ * checks), status. The settings for small steps (MakeTrackingSettings): one pyramid level (no binning: from the last
+ * pose it renders the fewest DRRs, docs/BENCHMARKS.md), Powell's first step TrackingStepLength mm or degrees instead of
+ * 1, at most TrackingIterations iterations per run.
  *
  * A frame is flagged (FrameStatus other than Ok) when its answer lies at the range's limit or is weak
  * (RegistrationResult::Status), or jumps from the start pose by more than the jump thresholds (SetJumpThreshold:
@@ -100,7 +101,7 @@ public:
   static constexpr double                       DefaultJumpDegrees = 3.0;
   static constexpr double                       TrackingStepLength = 0.5;
   static constexpr unsigned int                 TrackingIterations = 3;
-  static inline const std::vector<unsigned int> TrackingShrinkFactors{ 2, 1 };
+  static inline const std::vector<unsigned int> TrackingShrinkFactors{ 1 };
 
   /** `settings` made for small steps from the last pose: the pyramid TrackingShrinkFactors where the settings
    * name none, and at most TrackingIterations Powell iterations per run; the rest as given. */

@@ -56,8 +56,8 @@ RegistrationTracker::Settings
 RegistrationTracker::MakeTrackingSettings(const Settings & settings)
 {
   Settings s = settings;
-  // From the last pose the answer is a few mm away: one coarse level (binned by 2) to approach it cheaply, unless
-  // the settings name their levels.
+  // From the last pose the answer is a few mm away: no coarse level, unless the settings name their levels (2,1
+  // rendered 44 % more DRRs for the same answers, docs/BENCHMARKS.md).
   if (s.shrinkFactors.empty())
   {
     s.shrinkFactors = TrackingShrinkFactors;

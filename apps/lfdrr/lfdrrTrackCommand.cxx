@@ -39,7 +39,7 @@ AddTrackCommand(CLI::App & app)
     std::string              start = "0,0,0,0,0,0";
     std::string              range = "5,5,5,5,5,5";
     std::string              jump;
-    std::string              pyramid = "2,1";
+    std::string              pyramid = "1";
     std::string              tolerance = "2,1";
     bool                     prediction = false;
     int                      threads = 0;
