@@ -24,6 +24,7 @@
 #include "itkPoseErrorMeasures.h"
 #include "itkRayCastDRRImageFilter.h"
 #include "itkRegistrationTracker.h"
+#include "lfdrrDetectorSimulator.h"
 #include "lfdrrTestUtilities.h"
 
 #include "gtest/gtest.h"
@@ -124,7 +125,7 @@ TheBench()
 }
 
 TrackerType::Pointer
-MakeTracker(bool prediction = false)
+MakeTracker(bool prediction = false, bool intensity = false)
 {
   const Bench & b = TheBench();
   auto          tracker = TrackerType::New();
@@ -140,6 +141,10 @@ MakeTracker(bool prediction = false)
   settings.numberOfThreads = 2;
   settings.similarity = "mi";
   settings.refinementSimilarity = "gc";
+  if (intensity)
+  {
+    settings.radiograph = itk::RadiographRegistrationEnums::Radiograph::Intensity;
+  }
   tracker->SetSettings(TrackerType::MakeTrackingSettings(settings));
   tracker->SetPrediction(prediction);
   return tracker;
@@ -186,6 +191,35 @@ TEST(RegistrationTracker, TracksABreathingSequence)
       EXPECT_EQ(again->Track(b.frames[k]).pose, tracker->GetFrames()[k].pose) << "frame " << k;
     }
   }
+}
+
+// The same sequence as a flat-panel detector records it (test/lfdrrDetectorSimulator.h: beam hardening, a couch top
+// absent from the CT, scatter, collimated borders, blur, Poisson noise at 4000 photons, each frame its own seed):
+// converted, masked and tracked as the line integrals are.
+TEST(RegistrationTracker, TracksDetectorFrames)
+{
+  const Bench &        b = TheBench();
+  lfdrr::DetectorModel model;
+  model.couchTop = lfdrr::CouchTopBelow(b.ct);
+  auto   tracker = MakeTracker(false, true);
+  double worst = 0.0;
+  for (unsigned int k = 0; k < Frames; ++k)
+  {
+    std::vector<RadiographType::ConstPointer> set;
+    for (unsigned int v = 0; v < 2; ++v)
+    {
+      set.push_back(lfdrr::SimulateDetector(b.frames[k][v], *b.geometries[v], model, 10 * k + v).GetPointer());
+    }
+    const auto & f = tracker->Track(set);
+    const double e = MTRE(b.poses[k], f.pose);
+    worst = std::max(worst, e);
+    EXPECT_EQ(f.status, TrackerType::FrameStatus::Ok) << "frame " << k << ": " << TrackerType::ToName(f.status);
+    std::cout << "detector frame " << k << ": mTRE " << e << " mm, " << f.evaluations << " DRRs" << std::endl;
+  }
+  std::cout << "detector frames: worst mTRE " << worst << " mm" << std::endl;
+  // Measured: 0.33-0.92 mm (the line integrals': 0.11-0.36 mm), the noise and scatter of 96x72 frames of 4 mm
+  // pixels over the CT's 320 mm grid of target points; a lost frame would be several mm off.
+  EXPECT_LT(worst, 1.2);
 }
 
 // A frame far from the last (here the next frame's radiographs replaced by those 6 mm off) is flagged as a jump,
