@@ -36,7 +36,7 @@ CreateGoogleTestDriver(LightFieldDRRSharedSlab "${LightFieldDRR-Test_LIBRARIES}"
 # Tests on the real CT volumes and against plastimatch.
 set(LightFieldDRRData_TEST_LABEL RUNS_LONG)
 set(LightFieldDRRDataGTests itkRealDataGTest.cxx itkDetectorImageRealDataGTest.cxx itkDetectorRegistrationRealDataGTest.cxx
-                            itkPatientPositionRealDataGTest.cxx)
+                            itkPatientPositionRealDataGTest.cxx itkMarkerRegistrationRealDataGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRData "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRDataGTests}")
 target_compile_definitions(LightFieldDRRDataGTestDriver PRIVATE LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
 
