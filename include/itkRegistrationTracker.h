@@ -37,7 +37,8 @@ namespace itk
  * Frame: pose, seconds of the registration (Update() alone: preparing the fixed images, the search, the answer's
  * checks), status. The settings for small steps (MakeTrackingSettings): one pyramid level (no binning: from the last
  * pose it renders the fewest DRRs, docs/BENCHMARKS.md), Powell's first step TrackingStepLength mm or degrees instead of
- * 1, at most TrackingIterations iterations per run.
+ * 1, the refinement's line tolerance TrackingRefinementStepTolerance instead of 0.01, at most TrackingIterations
+ * iterations per run.
  *
  * A frame is flagged (FrameStatus other than Ok) when its answer lies at the range's limit or is weak
  * (RegistrationResult::Status), or jumps from the start pose by more than the jump thresholds (SetJumpThreshold:
@@ -101,6 +102,7 @@ public:
   static constexpr double                       DefaultJumpDegrees = 3.0;
   static constexpr double                       TrackingStepLength = 0.5;
   static constexpr unsigned int                 TrackingIterations = 3;
+  static constexpr double                       TrackingRefinementStepTolerance = 0.1;
   static inline const std::vector<unsigned int> TrackingShrinkFactors{ 1 };
 
   /** `settings` made for small steps from the last pose: the pyramid TrackingShrinkFactors where the settings

@@ -50,6 +50,9 @@ RegistrationTracker::RegistrationTracker()
 {
   // Powell's first bracket: half a mm or degree, the size of a frame-to-frame move.
   m_Registration->SetStepLength(TrackingStepLength);
+  // The refinement run at the search's own line tolerance, not 0.01: a third fewer DRRs, the same answers
+  // (docs/BENCHMARKS.md, "Tracking a cine").
+  m_Registration->SetRefinementStepTolerance(TrackingRefinementStepTolerance);
 }
 
 RegistrationTracker::Settings

@@ -182,7 +182,7 @@ TEST(RegistrationTracker, TracksABreathingSequence)
     }
     std::cout << "prediction " << prediction << ": mean mTRE " << sum / Frames << " mm, worst " << worst << " mm"
               << std::endl;
-    // Measured: worst 0.36 mm, mean 0.24 mm (the phantom at 6.25 mm voxels, 96x72 detectors of 4 mm pixels).
+    // Measured: worst 0.36 mm, mean 0.23 mm (the phantom at 6.25 mm voxels, 96x72 detectors of 4 mm pixels).
     EXPECT_LT(worst, 0.6) << "prediction " << prediction;
     // Deterministic: the same frames again, the same poses to the bit.
     auto again = MakeTracker(prediction);
@@ -217,7 +217,7 @@ TEST(RegistrationTracker, TracksDetectorFrames)
     std::cout << "detector frame " << k << ": mTRE " << e << " mm, " << f.evaluations << " DRRs" << std::endl;
   }
   std::cout << "detector frames: worst mTRE " << worst << " mm" << std::endl;
-  // Measured: 0.33-0.92 mm (the line integrals': 0.11-0.36 mm), the noise and scatter of 96x72 frames of 4 mm
+  // Measured: worst 0.88 mm (the line integrals': 0.11-0.36 mm), the noise and scatter of 96x72 frames of 4 mm
   // pixels over the CT's 320 mm grid of target points; a lost frame would be several mm off.
   EXPECT_LT(worst, 1.2);
 }

@@ -973,7 +973,7 @@ TEST_F(CommandLine, TrackACine)
     {
       truth.push_back(std::stod(value));
     }
-    // Measured on this coarse phantom (8.3 mm voxels, 4 mm pixels): within 0.13 mm on tx and tz.
+    // Measured on this coarse phantom (8.3 mm voxels, 4 mm pixels): within 0.16 mm on tx and tz.
     EXPECT_NEAR(std::stod(cells[1]), truth[0], 0.3) << line;
     EXPECT_NEAR(std::stod(cells[3]), truth[2], 0.3) << line;
   }
