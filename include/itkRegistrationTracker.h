@@ -32,13 +32,13 @@ namespace itk
  *
  * The views (geometry, light slab or the CT, mask, weight) are given once (AddView, their radiographs ignored),
  * with the registration's settings (SetSettings: similarity, range, threads, radiograph type, ...). Track() takes
- * one radiograph per view, starts the registration from the last good pose (or, with SetPrediction, from the
- * constant-velocity prediction of the last two good poses, where both are the last two frames), and records a
- * Frame: pose, seconds of the registration (Update() alone: preparing the fixed images, the search, the answer's
- * checks), status. The settings for small steps (MakeTrackingSettings): one pyramid level (no binning: from the last
- * pose it renders the fewest DRRs, docs/BENCHMARKS.md), Powell's first step TrackingStepLength mm or degrees instead of
- * 1, the refinement's line tolerance TrackingRefinementStepTolerance instead of 0.01, at most TrackingIterations
- * iterations per run.
+ * one radiograph per view, starts the registration from the last good pose (or, with SetPrediction, the
+ * default, from the constant-velocity prediction of the last two good poses, where both are the last two frames), and
+ * records a Frame: pose, seconds of the registration (Update() alone: preparing the fixed images, the search, the
+ * answer's checks), status. The settings for small steps (MakeTrackingSettings): one pyramid level (no binning: from
+ * the last pose it renders the fewest DRRs, docs/BENCHMARKS.md), Powell's first step TrackingStepLength mm or degrees
+ * instead of 1, the refinement's line tolerance TrackingRefinementStepTolerance instead of 0.01, at most
+ * TrackingIterations iterations per run.
  *
  * A frame is flagged (FrameStatus other than Ok) when its answer lies at the range's limit or is weak
  * (RegistrationResult::Status), or jumps from the start pose by more than the jump thresholds (SetJumpThreshold:
@@ -137,7 +137,8 @@ public:
   SetJumpThreshold(double mm, double degrees);
   itkGetConstMacro(JumpMm, double);
   itkGetConstMacro(JumpDegrees, double);
-  /** Start each frame from the constant-velocity prediction of the last two frames when both were good. */
+  /** Start each frame from the constant-velocity prediction of the last two frames when both were good (default
+   * on: 10 % fewer DRRs for the same answers, docs/BENCHMARKS.md). */
   itkSetMacro(Prediction, bool);
   itkGetConstMacro(Prediction, bool);
   itkBooleanMacro(Prediction);
@@ -196,7 +197,7 @@ private:
   Settings                                    m_Settings;
   double                                      m_JumpMm{ DefaultJumpMm };
   double                                      m_JumpDegrees{ DefaultJumpDegrees };
-  bool                                        m_Prediction{ false };
+  bool                                        m_Prediction{ true };
   std::vector<Frame>                          m_Frames;
   std::vector<PoseType>                       m_Good; //!< the good frames' poses, last two
   std::vector<unsigned int>                   m_GoodIndex;

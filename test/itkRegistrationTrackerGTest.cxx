@@ -125,7 +125,7 @@ TheBench()
 }
 
 TrackerType::Pointer
-MakeTracker(bool prediction = false, bool intensity = false)
+MakeTracker(bool prediction = true, bool intensity = false)
 {
   const Bench & b = TheBench();
   auto          tracker = TrackerType::New();
@@ -164,8 +164,8 @@ MTRE(const PoseType & truth, const PoseType & found)
 TEST(RegistrationTracker, TracksABreathingSequence)
 {
   const Bench & b = TheBench();
-  // Prediction (constant velocity) measured in docs/BENCHMARKS.md; off here, as by default.
-  for (const bool prediction : { false })
+  // With and without the constant-velocity prediction (the default: on).
+  for (const bool prediction : { true, false })
   {
     auto   tracker = MakeTracker(prediction);
     double worst = 0.0, sum = 0.0;
@@ -201,7 +201,7 @@ TEST(RegistrationTracker, TracksDetectorFrames)
   const Bench &        b = TheBench();
   lfdrr::DetectorModel model;
   model.couchTop = lfdrr::CouchTopBelow(b.ct);
-  auto   tracker = MakeTracker(false, true);
+  auto   tracker = MakeTracker(true, true);
   double worst = 0.0;
   for (unsigned int k = 0; k < Frames; ++k)
   {

@@ -41,7 +41,7 @@ AddTrackCommand(CLI::App & app)
     std::string              jump;
     std::string              pyramid = "1";
     std::string              tolerance = "2,1";
-    bool                     prediction = false;
+    bool                     noPrediction = false;
     int                      threads = 0;
     std::string              output;
   };
@@ -85,9 +85,10 @@ AddTrackCommand(CLI::App & app)
                     std::to_string(itk::RegistrationTracker::DefaultJumpDegrees).substr(0, 3) + ")");
   cmd->add_option("--pyramid", options->pyramid, "Image pyramid: binning factors coarse to fine ending in 1")
     ->capture_default_str();
-  cmd->add_flag("--prediction",
-                options->prediction,
-                "Start each frame from the constant-velocity prediction of the last two good frames");
+  cmd->add_flag("--no-prediction",
+                options->noPrediction,
+                "Start each frame from the last good pose, not from the constant-velocity prediction of the last two "
+                "good frames");
   cmd->add_option("--tolerance", options->tolerance, "Couch correction tolerance MM,DEGREES")->capture_default_str();
   auto * threads = cmd->add_option("--threads", options->threads, "OpenMP threads for the DRRs (default: all cores)");
   cmd
@@ -158,7 +159,7 @@ AddTrackCommand(CLI::App & app)
     {
       tracker->SetCT(itk::CTVolumeReader::Read(options->ct));
     }
-    tracker->SetPrediction(options->prediction);
+    tracker->SetPrediction(!options->noPrediction);
     tracker->SetSettings(itk::RegistrationTracker::MakeTrackingSettings(settings));
     // Frame after frame; a frame that cannot be read or registered ends the track, the rows before it kept.
     std::string failure;
