@@ -60,7 +60,8 @@ namespace itk
  * its triangulated position and where that pose puts its CT position compared with the median of the same distance
  * of the others; the marker that stands out most (the largest ratio) is flagged moved when it is more than
  * MovedDistance mm off and more than MovedRatio times that median, and left out; the test is repeated on the rest
- * while three or more triangulated markers remain. A marker found in one view only cannot be tested.
+ * while four or more triangulated markers remain (leaving one out must leave three, a six-degree pose: from two, the
+ * rotations held, a good marker left out lands millimetres off). A marker found in one view only cannot be tested.
  *
  * Refused, in one line (ExceptionObject): no CT markers, two CT markers closer than the marker size, no view,
  * fewer than two (marker, view) pairs in all views together, non-finite input.

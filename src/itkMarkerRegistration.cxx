@@ -902,7 +902,9 @@ MarkerRegistration::Update()
         triangulated.push_back(m);
       }
     }
-    if (triangulated.size() < 3)
+    // Leaving one out must leave three for a six-degree pose: with fewer the rotations are held, and a good marker
+    // left out lands millimetres off.
+    if (triangulated.size() < 4)
     {
       break;
     }
@@ -917,7 +919,11 @@ MarkerRegistration::Update()
         continue;
       }
       const Solution loo = Solve(views, m_CTMarkers, pairs, without, solution.pose);
-      const double   off =
+      if (loo.degreesOfFreedom != 6)
+      {
+        continue;
+      }
+      const double off =
         Moved(geometry, loo.pose, m_CTMarkers[m]).EuclideanDistanceTo(*m_Result.markers[m].triangulated);
       std::vector<double> others;
       for (size_t k : triangulated)
