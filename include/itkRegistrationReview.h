@@ -20,8 +20,10 @@
 
 #include "LightFieldDRRExport.h"
 #include "itkImage.h"
+#include "itkMarkerRegistration.h"
 #include "itkProjectionGeometry.h"
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,13 @@ class RadiographRegistration;
  *   the magnification SID / SAD (the source's distances to the detector plane and to the isocenter's plane
  *   parallel to it).
  *
+ * - Marks(): a markers registration's points on one view (the detection paired with each CT marker and its
+ *   projection at the pose, fractional detector pixel indices) and MarkPixels() the pixels of a panel that draw them:
+ *   a ring of MarkRadius panel pixels about each detection (found), a cross of arms MarkRadius about each projection
+ *   (predicted), each flagged for a marker the registration found moved; the panel's pixel (x, y) shows detector
+ *   pixel ((x + 0.5) nu / w - 0.5, (y + 0.5) nv / h - 0.5), so a panel scaled or binned from the detector maps the
+ *   points the same way.
+ *
  * Make() gathers them for one view of a registration after its Update(): the radiograph as the similarity
  * compared it (line integrals, RadiographRegistration::PrepareView), the DRRs at the initial pose
  * (RadiographRegistration::RenderDRR, the registration's own projector) and at the answer (the result's).
@@ -71,6 +80,30 @@ public:
   static constexpr double ObliqueComponent = 0.25;
   /** The scale bar's length at the isocenter (mm). */
   static constexpr double ScaleBarLength = 10.0;
+  /** The radius (panel pixels) of a detection's ring and the arm of a projection's cross. */
+  static constexpr int MarkRadius = 5;
+
+  /** One CT marker on one view: the detection paired with it and its projection at the pose (fractional detector
+   * pixel indices: i column, j row; none where it was not found or projects behind the source). */
+  struct Mark
+  {
+    std::optional<MarkerRegistration::PixelType> found, predicted;
+    bool                                         moved{ false };
+  };
+  /** The marks of view `view` of a markers registration's result, one per CT marker found or predicted there. */
+  static std::vector<Mark>
+  Marks(const MarkerRegistration::Result & result, unsigned int view);
+
+  /** A panel pixel that draws a mark: a detection's ring (found) or a projection's cross, of a moved marker or not. */
+  struct MarkPixel
+  {
+    int  x, y;
+    bool found, moved;
+  };
+  /** The pixels, within the w x h panel, that draw `marks` of an nu x nv detector image (as the class description
+   * says); the crosses after the rings, so that a cross on a ring shows. Throws when a size is 0. */
+  static std::vector<MarkPixel>
+  MarkPixels(const std::vector<Mark> & marks, unsigned int nu, unsigned int nv, int w, int h);
 
   /** (x - mean) / sd, mean and sd over the pixels where `use` is non-zero (empty: every pixel), applied to every
    * pixel; x - mean where the image is the same at every pixel used (sd 0). Throws when `use` does not fit the image
@@ -137,9 +170,11 @@ public:
     double                 scaleBarPixels{ 0.0 }; //!< ScaleBarLength at the isocenter
     unsigned int           square{ 0 };
     double                 similarity{ 0.0 }; //!< the result's, at the answer
+    std::vector<Mark>      marks;             //!< a markers registration's, on the radiograph's grid (else none)
   };
 
-  /** View `view` of a registration after its Update(); `square` 0: DefaultCheckerboardSquare. */
+  /** View `view` of a registration after its Update(); `square` 0: DefaultCheckerboardSquare. The marks are the
+   * result's markers (RegistrationResult::markers) where it has them. */
   static View
   Make(const RadiographRegistration & registration, unsigned int view, unsigned int square = 0);
 };

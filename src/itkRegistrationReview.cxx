@@ -24,6 +24,7 @@
 #include "itkGradientMagnitudeImageFilter.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace itk
@@ -274,6 +275,80 @@ RegistrationReview::GantryAngle(const ProjectionGeometry & geometry)
   return g >= 360.0 ? 0.0 : g;
 }
 
+std::vector<RegistrationReview::Mark>
+RegistrationReview::Marks(const MarkerRegistration::Result & result, unsigned int view)
+{
+  std::vector<Mark> marks;
+  for (const auto & marker : result.markers)
+  {
+    Mark mark;
+    mark.found = view < marker.found.size() ? marker.found[view] : std::nullopt;
+    mark.predicted = view < marker.predicted.size() ? marker.predicted[view] : std::nullopt;
+    mark.moved = marker.moved;
+    if (mark.found || mark.predicted)
+    {
+      marks.push_back(mark);
+    }
+  }
+  return marks;
+}
+
+std::vector<RegistrationReview::MarkPixel>
+RegistrationReview::MarkPixels(const std::vector<Mark> & marks, unsigned int nu, unsigned int nv, int w, int h)
+{
+  if (nu == 0 || nv == 0 || w <= 0 || h <= 0)
+  {
+    lfdrrExceptionMacro("the review's marks need a detector and a panel of at least one pixel: "
+                        << nu << "x" << nv << " on " << w << "x" << h);
+  }
+  // The inverse of the panel's sampling (u = (x + 0.5) nu / w - 0.5): the panel's point of a detector point.
+  const double sx = static_cast<double>(w) / nu, sy = static_cast<double>(h) / nv;
+  auto         at = [&](const MarkerRegistration::PixelType & p) {
+    return std::array<double, 2>{ { (p[0] + 0.5) * sx - 0.5, (p[1] + 0.5) * sy - 0.5 } };
+  };
+  std::vector<MarkPixel> pixels;
+  auto                   add = [&](int x, int y, bool found, bool moved) {
+    if (x >= 0 && y >= 0 && x < w && y < h)
+    {
+      pixels.push_back({ x, y, found, moved });
+    }
+  };
+  for (const auto & mark : marks)
+  {
+    if (mark.found)
+    {
+      // The ring: every pixel whose centre lies within half a pixel of the circle.
+      const auto c = at(*mark.found);
+      const int  r = MarkRadius;
+      for (int y = static_cast<int>(std::floor(c[1])) - r - 1; y <= static_cast<int>(std::ceil(c[1])) + r + 1; ++y)
+      {
+        for (int x = static_cast<int>(std::floor(c[0])) - r - 1; x <= static_cast<int>(std::ceil(c[0])) + r + 1; ++x)
+        {
+          if (std::abs(std::hypot(x - c[0], y - c[1]) - r) <= 0.5)
+          {
+            add(x, y, true, mark.moved);
+          }
+        }
+      }
+    }
+  }
+  for (const auto & mark : marks)
+  {
+    if (mark.predicted)
+    {
+      // The cross (x): the two diagonals through the pixel nearest the projection.
+      const auto c = at(*mark.predicted);
+      const int  cx = static_cast<int>(std::lround(c[0])), cy = static_cast<int>(std::lround(c[1]));
+      for (int d = -MarkRadius; d <= MarkRadius; ++d)
+      {
+        add(cx + d, cy + d, false, mark.moved);
+        add(cx + d, cy - d, false, mark.moved);
+      }
+    }
+  }
+  return pixels;
+}
+
 RegistrationReview::View
 RegistrationReview::Make(const RadiographRegistration & registration, unsigned int view, unsigned int square)
 {
@@ -294,6 +369,27 @@ RegistrationReview::Make(const RadiographRegistration & registration, unsigned i
   row.checkerboard = Checkerboard(row.radiograph, row.answerDRR, row.square);
   row.orientation = OrientationOf(geometry);
   row.scaleBarPixels = ScaleBarPixels(geometry);
+  if (registration.GetResult().markers)
+  {
+    // The markers' points are on the view's detector grid; the review's images may be on another (binned).
+    row.marks = Marks(*registration.GetResult().markers, view);
+    const auto & detector = geometry.GetDetectorSize();
+    const auto & size = row.radiograph->GetBufferedRegion().GetSize();
+    const double fu = static_cast<double>(size[0]) / detector[0], fv = static_cast<double>(size[1]) / detector[1];
+    if (fu != 1.0 || fv != 1.0)
+    {
+      for (auto & mark : row.marks)
+      {
+        for (auto * p : { &mark.found, &mark.predicted })
+        {
+          if (*p)
+          {
+            **p = { { ((**p)[0] + 0.5) * fu - 0.5, ((**p)[1] + 0.5) * fv - 0.5 } };
+          }
+        }
+      }
+    }
+  }
   return row;
 }
 } // namespace itk

@@ -23,6 +23,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
 #include <set>
 
 namespace
@@ -277,4 +279,91 @@ TEST(RegistrationReview, ScaleBarAtTheIsocenter)
     EXPECT_NEAR(Review::GantryAngle(*Conventional(1000, 1500, gantry)), gantry, 1e-9) << gantry;
   }
   EXPECT_NEAR(Review::GantryAngle(*Conventional(1000, 1500, -90)), 270.0, 1e-9);
+}
+
+// A markers registration's marks on a panel: rings about the detections, crosses about the projections, the moved
+// marker's flagged; the detector points mapped through the panel's scale (a 40 x 20 detector on a 160 x 80 panel:
+// 4 panel pixels a detector pixel, detector (i, j) at panel (4 i + 1.5, 4 j + 1.5)).
+TEST(RegistrationReview, MarksOnAScaledPanel)
+{
+  using Review = itk::RegistrationReview;
+  itk::MarkerRegistration::Result result;
+  result.markers.resize(3);
+  // Marker 0: found and predicted in both views; marker 1 moved, found in view 0 only; marker 2 seen in view 1 only.
+  result.markers[0].found = { itk::MarkerRegistration::PixelType{ { 10.0, 5.0 } }, std::nullopt };
+  result.markers[0].predicted = { itk::MarkerRegistration::PixelType{ { 10.0, 5.0 } },
+                                  itk::MarkerRegistration::PixelType{ { 3.0, 3.0 } } };
+  result.markers[1].found = { itk::MarkerRegistration::PixelType{ { 25.0, 12.5 } }, std::nullopt };
+  result.markers[1].predicted = { itk::MarkerRegistration::PixelType{ { 30.0, 10.0 } }, std::nullopt };
+  result.markers[1].moved = true;
+  result.markers[2].found = { std::nullopt, std::nullopt };
+  result.markers[2].predicted = { std::nullopt, itk::MarkerRegistration::PixelType{ { 1.0, 1.0 } } };
+  const auto marks = Review::Marks(result, 0);
+  ASSERT_EQ(marks.size(), 2u); // marker 2 has nothing on view 0
+  EXPECT_FALSE(marks[0].moved);
+  EXPECT_TRUE(marks[1].moved);
+  EXPECT_EQ(Review::Marks(result, 1).size(), 2u);
+
+  const auto                                                    pixels = Review::MarkPixels(marks, 40, 20, 160, 80);
+  std::map<std::pair<int, int>, std::vector<Review::MarkPixel>> at;
+  for (const auto & p : pixels)
+  {
+    ASSERT_TRUE(p.x >= 0 && p.x < 160 && p.y >= 0 && p.y < 80);
+    at[{ p.x, p.y }].push_back(p);
+  }
+  auto has = [&](int x, int y, bool found, bool moved) {
+    for (const auto & p : at[{ x, y }])
+    {
+      if (p.found == found && p.moved == moved)
+      {
+        return true;
+      }
+    }
+    return false;
+  };
+  // Marker 0 at detector (10, 5): panel (41.5, 21.5); every ring pixel within half a pixel of the circle of radius
+  // MarkRadius about it.
+  const double r = Review::MarkRadius;
+  std::size_t  ring0 = 0;
+  for (const auto & p : pixels)
+  {
+    if (p.found && !p.moved)
+    {
+      const double d = std::hypot(p.x - 41.5, p.y - 21.5);
+      EXPECT_NEAR(d, r, 0.5 + 1e-9) << p.x << "," << p.y;
+      ++ring0;
+    }
+  }
+  EXPECT_GT(ring0, static_cast<std::size_t>(4 * r)); // a closed ring: at least 2 pi r pixels' worth, less rounding
+  EXPECT_FALSE(has(41, 21, true, false));            // no ring pixel at the centre
+  // Its cross: the pixel nearest (41.5, 21.5) (lround: 42, 22) and its diagonals to MarkRadius.
+  for (int d = -Review::MarkRadius; d <= Review::MarkRadius; ++d)
+  {
+    EXPECT_TRUE(has(42 + d, 22 + d, false, false)) << d;
+    EXPECT_TRUE(has(42 + d, 22 - d, false, false)) << d;
+  }
+  EXPECT_FALSE(has(42 + 1, 22, false, false)); // a cross (x), not a plus
+  // Marker 1 (moved): ring about (101.5, 51.5), cross at (122, 42), both flagged moved.
+  for (const auto & p : pixels)
+  {
+    if (p.moved)
+    {
+      const double d =
+        p.found ? std::hypot(p.x - 101.5, p.y - 51.5) : std::max(std::abs(p.x - 122), std::abs(p.y - 42));
+      EXPECT_LE(p.found ? std::abs(d - r) : d, p.found ? 0.5 + 1e-9 : r) << p.x << "," << p.y;
+    }
+  }
+  EXPECT_TRUE(has(122, 42, false, true));
+  EXPECT_TRUE(has(122 + 5, 42 - 5, false, true));
+  // The same marks on the detector's own grid: panel = detector.
+  const auto unscaled = Review::MarkPixels(marks, 40, 20, 40, 20);
+  bool       centre = false;
+  for (const auto & p : unscaled)
+  {
+    centre = centre || (!p.found && !p.moved && p.x == 10 && p.y == 5);
+  }
+  EXPECT_TRUE(centre);
+  // No marks, no pixels; a panel of no pixel is refused.
+  EXPECT_TRUE(Review::MarkPixels({}, 40, 20, 160, 80).empty());
+  EXPECT_THROW(Review::MarkPixels(marks, 0, 20, 160, 80), itk::ExceptionObject);
 }

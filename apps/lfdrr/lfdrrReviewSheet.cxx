@@ -45,8 +45,11 @@ constexpr RGB    Background{ { 24, 24, 24 } };
 constexpr RGB    LeftOut{ { 90, 90, 90 } }; // difference: pixels the similarity did not use
 constexpr RGB    EdgeColor{ { 40, 255, 40 } };
 constexpr RGB    BarColor{ { 255, 215, 0 } };
-constexpr double GreyWindow = 3.0;       // normalised values -3 ... 3 sd: black ... white
-constexpr double DifferenceWindow = 2.0; // -2 ... 2 sd: blue ... white ... red
+constexpr RGB    FoundColor{ { 0, 220, 255 } };     // a marker's detection (ring)
+constexpr RGB    PredictedColor{ { 255, 0, 255 } }; // its projection at the pose (cross)
+constexpr RGB    MovedColor{ { 255, 0, 0 } };       // either, of a marker the registration found moved
+constexpr double GreyWindow = 3.0;                  // normalised values -3 ... 3 sd: black ... white
+constexpr double DifferenceWindow = 2.0;            // -2 ... 2 sd: blue ... white ... red
 
 // The sheet's pixels, row 0 at the top (VTK's images start at the bottom: flipped when handed over).
 struct Canvas
@@ -170,6 +173,14 @@ DrawPanel(Canvas & canvas, const Review::View & view, Panel panel, int x0, int y
         }
       }
       canvas.Set(x0 + x, y0 + y, c);
+    }
+  }
+  // A markers registration's points, on the radiograph.
+  if (panel == Panel::Radiograph)
+  {
+    for (const auto & p : Review::MarkPixels(view.marks, nu, nv, w, h))
+    {
+      canvas.Set(x0 + p.x, y0 + p.y, p.moved ? MovedColor : p.found ? FoundColor : PredictedColor);
     }
   }
 }
