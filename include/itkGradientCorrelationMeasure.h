@@ -20,6 +20,7 @@
 
 #include "itkSimilarityMeasure.h"
 
+#include <cmath>
 #include <vector>
 
 namespace itk
@@ -82,6 +83,40 @@ public:
     di = (c[1 - w] + 2.0 * c[1] + c[1 + w]) - (c[-1 - w] + 2.0 * c[-1] + c[w - 1]);
     dj = (c[w - 1] + 2.0 * c[w] + c[w + 1]) - (c[-1 - w] + 2.0 * c[-w] + c[1 - w]);
   }
+
+  /** The running sums of the normalised cross-correlation of two images' derivatives along i and along j: Add()
+   * each pixel's gradients, x of the radiograph and y of the DRR; Correlation() their mean over the two axes (an
+   * axis without variance counts 0). */
+  struct GradientSums
+  {
+    double sa[2] = { 0, 0 }, sb[2] = { 0, 0 }, sab[2] = { 0, 0 }, saa[2] = { 0, 0 }, sbb[2] = { 0, 0 };
+    void
+    Add(const double x[2], const double y[2])
+    {
+      for (int d = 0; d < 2; ++d)
+      {
+        sa[d] += x[d];
+        sb[d] += y[d];
+        sab[d] += x[d] * y[d];
+        saa[d] += x[d] * x[d];
+        sbb[d] += y[d] * y[d];
+      }
+    }
+    /** Over n pixels, the means subtracted. */
+    double
+    Correlation(double n) const
+    {
+      double c = 0.0;
+      for (int d = 0; d < 2; ++d)
+      {
+        const double cov = sab[d] - sa[d] * sb[d] / n;
+        const double va = saa[d] - sa[d] * sa[d] / n;
+        const double vb = sbb[d] - sb[d] * sb[d] / n;
+        c += va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0.0;
+      }
+      return 0.5 * c;
+    }
+  };
 
 protected:
   GradientCorrelationMeasure() = default;

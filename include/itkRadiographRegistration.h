@@ -391,6 +391,10 @@ private:
   /** The intensity registration from Settings::initialPose (what Update() did before markers). */
   void
   UpdateByIntensity();
+  /** A result afresh, as a run records it before it starts: which run (method, `metric`, start, range), of which
+   * views and CT; what it finds comes at its end. */
+  RegistrationResult
+  FreshResult(const std::string & metric) const;
   /** Why a view's file is of another patient than the CT's or view 1's (PatientIdentity::SamePatientOrWhy);
    * empty if none is. */
   std::string

@@ -76,31 +76,16 @@ GradientCorrelationMeasure::Evaluate(const float * b, double, double) const
   // One pass over the pixels, no allocation: the DRR's derivatives are summed as they are computed (this runs
   // at every evaluation; the radiograph's derivatives were computed once).
   const std::size_t n = m_Pixels.size();
-  double            sa[2] = { 0, 0 }, sb[2] = { 0, 0 }, sab[2] = { 0, 0 }, saa[2] = { 0, 0 }, sbb[2] = { 0, 0 };
+  GradientSums      sums;
   for (std::size_t m = 0; m < n; ++m)
   {
     double bi, bj;
     Sobel(b + m_Pixels[m], static_cast<std::ptrdiff_t>(m_Width), bi, bj);
     const double x[2] = { m_RadiographI[m], m_RadiographJ[m] }, y[2] = { bi, bj };
-    for (int d = 0; d < 2; ++d)
-    {
-      sa[d] += x[d];
-      sb[d] += y[d];
-      sab[d] += x[d] * y[d];
-      saa[d] += x[d] * x[d];
-      sbb[d] += y[d] * y[d];
-    }
+    sums.Add(x, y);
   }
   // NCC with the means subtracted; an image without variance correlates with nothing.
-  double gc = 0.0;
-  for (int d = 0; d < 2; ++d)
-  {
-    const double cov = sab[d] - sa[d] * sb[d] / n;
-    const double va = saa[d] - sa[d] * sa[d] / n;
-    const double vb = sbb[d] - sb[d] * sb[d] / n;
-    gc += va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0.0;
-  }
-  return -0.5 * gc;
+  return -sums.Correlation(static_cast<double>(n));
 }
 
 void

@@ -25,17 +25,6 @@
 
 namespace itk
 {
-namespace
-{
-// One correlation coefficient from its sums over n pairs; an image without variance correlates with nothing.
-double
-Correlation(double n, double sa, double sb, double sab, double saa, double sbb)
-{
-  const double cov = sab - sa * sb / n, va = saa - sa * sa / n, vb = sbb - sb * sb / n;
-  return va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0.0;
-}
-} // namespace
-
 void
 PatchGradientCorrelationMeasure::Smooth(const float * image, std::vector<float> & out) const
 {
@@ -182,24 +171,15 @@ PatchGradientCorrelationMeasure::EvaluatePatches(const float * b) const
   std::vector<double> values(this->GetNumberOfPatches());
   for (std::size_t p = 0; p < values.size(); ++p)
   {
-    double sa[2] = { 0, 0 }, sb[2] = { 0, 0 }, sab[2] = { 0, 0 }, saa[2] = { 0, 0 }, sbb[2] = { 0, 0 };
+    GradientCorrelationMeasure::GradientSums sums;
     for (std::size_t m = m_PatchStart[p]; m < m_PatchStart[p + 1]; ++m)
     {
       double bi, bj;
       GradientCorrelationMeasure::Sobel(smooth.data() + m_Pixels[m], w, bi, bj);
       const double x[2] = { m_RadiographI[m], m_RadiographJ[m] }, y[2] = { bi, bj };
-      for (int d = 0; d < 2; ++d)
-      {
-        sa[d] += x[d];
-        sb[d] += y[d];
-        sab[d] += x[d] * y[d];
-        saa[d] += x[d] * x[d];
-        sbb[d] += y[d] * y[d];
-      }
+      sums.Add(x, y);
     }
-    const double n = static_cast<double>(m_PatchStart[p + 1] - m_PatchStart[p]);
-    values[p] = 0.5 * (Correlation(n, sa[0], sb[0], sab[0], saa[0], sbb[0]) +
-                       Correlation(n, sa[1], sb[1], sab[1], saa[1], sbb[1]));
+    values[p] = sums.Correlation(static_cast<double>(m_PatchStart[p + 1] - m_PatchStart[p]));
   }
   return values;
 }

@@ -730,24 +730,10 @@ RadiographRegistration::Update()
   }
   if (how == "markers" || !inRange)
   {
-    m_Result = RegistrationResult{};
-    m_Result.method = this->GetMethod();
-    m_Result.metric = how == "markers" ? "none" : this->GetMetricName();
+    m_Result = this->FreshResult(how == "markers" ? "none" : this->GetMetricName());
     m_Result.pose = markers.pose;
-    m_Result.initialPose = m_Settings.initialPose;
-    m_Result.range = m_Settings.range;
-    m_Result.radiograph = m_Settings.radiograph;
     m_Result.seconds = markers.seconds;
     m_Result.iterations = markers.iterations;
-    m_Result.views.resize(m_Views.size());
-    for (std::size_t k = 0; k < m_Views.size(); ++k)
-    {
-      m_Result.views[k].name = m_Views[k].name;
-      m_Result.views[k].weight = m_Views[k].weight;
-      m_Result.views[k].identity = m_Views[k].identity;
-    }
-    m_Result.ct = m_CTIdentity;
-    m_Result.otherPatientAllowed = !this->OtherPatient().empty();
     m_Result.couch = PatientPosition::CorrectionOf(m_Result.pose,
                                                    m_Views[0].geometry->GetPatientPosition(),
                                                    m_Views[0].geometry->GetCouchAngle(),
@@ -783,32 +769,39 @@ RadiographRegistration::Update()
   finish();
 }
 
+RegistrationResult
+RadiographRegistration::FreshResult(const std::string & metric) const
+{
+  RegistrationResult r;
+  r.method = this->GetMethod();
+  r.metric = metric;
+  r.initialPose = m_Settings.initialPose;
+  r.range = m_Settings.range;
+  r.radiograph = m_Settings.radiograph;
+  r.views.resize(m_Views.size());
+  for (std::size_t k = 0; k < m_Views.size(); ++k)
+  {
+    r.views[k].name = m_Views[k].name;
+    r.views[k].weight = m_Views[k].weight;
+    r.views[k].identity = m_Views[k].identity;
+  }
+  r.ct = m_CTIdentity;
+  r.otherPatientAllowed = !this->OtherPatient().empty();
+  return r;
+}
+
 void
 RadiographRegistration::UpdateByIntensity()
 {
   this->VerifyInputs();
   const auto levels = this->GetLevels();
   // The result afresh: first what this run is, at the end what it found.
-  m_Result = RegistrationResult{};
-  m_Result.method = this->GetMethod();
-  m_Result.metric = this->GetMetricName();
+  m_Result = this->FreshResult(this->GetMetricName());
   if (m_Result.method != MethodEnum::RayCast && m_CT)
   {
     m_Result.correctionRounds = 0; // slabs and the CT: the rounds are counted, none included
   }
-  m_Result.initialPose = m_Settings.initialPose;
-  m_Result.range = m_Settings.range;
   m_Result.levels = levels;
-  m_Result.radiograph = m_Settings.radiograph;
-  m_Result.views.resize(m_Views.size());
-  for (std::size_t k = 0; k < m_Views.size(); ++k)
-  {
-    m_Result.views[k].name = m_Views[k].name;
-    m_Result.views[k].weight = m_Views[k].weight;
-    m_Result.views[k].identity = m_Views[k].identity;
-  }
-  m_Result.ct = m_CTIdentity;
-  m_Result.otherPatientAllowed = !this->OtherPatient().empty();
   std::vector<PreparedView> prepared = this->PrepareViews();
   this->AssessPolarity(prepared);
 
