@@ -58,8 +58,11 @@ namespace itk
  * With two or more views each marker paired in two or more of them is triangulated (the point nearest its rays,
  * least squares). Each such marker in turn is left out, the pose solved from the others, and the distance between
  * its triangulated position and where that pose puts its CT position compared with the median of the same distance
- * of the others; the marker that stands out most (the largest ratio) is flagged moved when it is more than
- * MovedDistance mm off and more than MovedRatio times that median, and left out; the test is repeated on the rest
+ * of the others or, where larger, with how far the others' pose puts it by the detections' noise alone (the root of
+ * the trace of its predicted position's covariance, the noise per coordinate the larger of the others' residuals'
+ * and a robust estimate, 1.4826 x their median absolute value, over all the markers in use: three markers nearly in
+ * line hold a rotation weakly); the marker that stands out most (the largest ratio) is flagged moved when it is more
+ * than MovedDistance mm off and more than MovedRatio times that, and left out; the test is repeated on the rest
  * while four or more triangulated markers remain (leaving one out must leave three, a six-degree pose: from two, the
  * rotations held, a good marker left out lands millimetres off). A marker found in one view only cannot be tested.
  *
@@ -96,7 +99,7 @@ public:
    * of a millimetre; a migrated one is millimetres off). */
   static constexpr double HuberK = 1.0;
   /** A triangulated marker farther than this (mm) from where the pose puts it, and farther than MovedRatio times
-   * the others' median, has moved. */
+   * the others' median (or its predicted spread, where larger), has moved. */
   static constexpr double MovedDistance = 2.0;
   static constexpr double MovedRatio = 3.0;
   /** A fit whose root mean square residual (mm at the isocenter) exceeds this is weak (RegistrationResult::Weak):

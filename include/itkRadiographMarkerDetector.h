@@ -53,11 +53,13 @@ struct LightFieldDRR_EXPORT RadiographMarker
  *   anatomy): 1.4826 x the median absolute deviation of the response, bilinear between tile centres, at least
  *   MinimumNoise.
  * - Markers: strict local maxima over 3 x 3 above the tile's median plus `noiseFactor` noises, that are
- *   - blob-like: the weaker eigenvalue of the response's Hessian at least MinimumBlobRatio of the stronger (a ridge,
- *     an edge, has about 0);
- *   - isolated: at 32 points of a circle of radius w/2 + 2 s1 about it, the inner-smoothed image lies below it by at
- *     least IsolationFraction of the mean drop, less IsolationNoise noises (an edge, a corner or an object larger
- *     than a marker has ring points as bright as it; a circle that leaves the used pixels is too near the mask).
+ *   - blob-like: the weaker eigenvalue of the response's Hessian (a least-squares quadratic over the pixels within
+ *     w/2 about it) at least MinimumBlobRatio of the stronger (a ridge, an edge, has 0 or less);
+ *   - isolated: at 32 points of a circle of radius w/2 + 2 s1 about it, the inner-smoothed image lies below it,
+ *     less IsolationNoise noises, and each two opposite points by at least IsolationFraction of the mean drop on
+ *     average, less IsolationNoise noises (an edge, a corner or an object larger than a marker has ring points as
+ *     bright as it; a background sloping across the ring, a seed on the edge of the spine or the heart, cancels
+ *     out in the pairs; a circle that leaves the used pixels is too near the mask).
  * - Sub-pixel: the centroid of the response above a quarter of its height within that circle (point-symmetric for a
  *   seed at any orientation).
  * - One marker per blob (a weaker maximum within max(2, w) pixels of a stronger one is dropped); at most
@@ -88,9 +90,11 @@ public:
   static constexpr double MinimumSigmaPixels = 0.7;
   /** The outer Gaussian's sigma over the inner one's. */
   static constexpr double OuterSigmaRatio = 2.0;
-  /** The smallest ratio of the response's Hessian eigenvalues (weaker over stronger curvature) of a marker: a
-   * ridge (a bone edge, the collimator) has about 0. */
-  static constexpr double MinimumBlobRatio = 0.2;
+  /** The smallest ratio of the response's Hessian eigenvalues (weaker over stronger curvature) of a marker, the
+   * Hessian of the least-squares quadratic over the (2R + 1)^2 pixels about it, R half the projected size rounded
+   * (1 at least): a ridge (a bone edge, the collimator) has 0 or less at any angle, a 1 mm x 3 mm seed seen side on
+   * 0.18 or more at any sub-pixel position; about half that, so that the noise does not take a seed below it. */
+  static constexpr double MinimumBlobRatio = 0.1;
   /** The noise is estimated tile by tile, tiles of this many outer sigmas (16 pixels at least). */
   static constexpr double NoiseTileSigmas = 12.0;
   /** The smallest noise assumed (the response's units: line integral), so that a noiseless DRR has a scale. */

@@ -251,6 +251,13 @@ struct Solution
   unsigned int                 iterations{ 0 };
   unsigned int                 pairs{ 0 };
   double                       rms{ 0.0 };
+  //! (J^T W J)^-1 at the pose (its first degreesOfFreedom components): times the detections' variance, the pose's
+  //! covariance
+  vnl_matrix<double> inverseNormal;
+  //! the residuals' variance per coordinate (mm^2): the sum of squares over the coordinates less the unknowns
+  double variance{ 0.0 };
+  //! the residuals per coordinate (mm at the isocenter) of the pairs used
+  std::vector<double> residuals;
 };
 
 // Whether the markers in `use` that are paired somewhere hold three non-collinear points.
@@ -433,8 +440,23 @@ Solve(const std::vector<ViewData> & views, const std::vector<MarkerRegistration:
     }
   }
   double squares = 0.0;
-  evaluate(solution.pose, cost, nullptr, nullptr, &squares);
+  evaluate(solution.pose, cost, &H, &g, &squares);
   solution.rms = solution.pairs > 0 ? std::sqrt(squares / solution.pairs) : 0.0;
+  const double coordinates = 2.0 * solution.pairs;
+  solution.variance = coordinates > n ? squares / (coordinates - n) : 0.0;
+  solution.inverseNormal = vnl_svd<double>(H).pinverse();
+  for (size_t v = 0; v < views.size(); ++v)
+  {
+    for (size_t m = 0; m < markers.size(); ++m)
+    {
+      MarkerRegistration::PixelType q;
+      if (use[m] && pairs[v][m] >= 0 && ProjectMM(views[v], solution.pose, markers[m], q, nullptr))
+      {
+        solution.residuals.push_back(q[0] - views[v].detections[pairs[v][m]][0]);
+        solution.residuals.push_back(q[1] - views[v].detections[pairs[v][m]][1]);
+      }
+    }
+  }
   return solution;
 }
 
@@ -908,6 +930,20 @@ MarkerRegistration::Update()
     {
       break;
     }
+    // The detections' noise (mm per coordinate) from the pose of all the markers in use, robustly (1.4826 x the
+    // median absolute residual, a moved marker's residuals beyond it), over the coordinates less the unknowns.
+    double noise = 0.0;
+    {
+      std::vector<double> absolute;
+      for (const double r : solution.residuals)
+      {
+        absolute.push_back(std::abs(r));
+      }
+      const double coordinates = static_cast<double>(absolute.size());
+      noise = coordinates > solution.degreesOfFreedom
+                ? 1.4826 * Median(absolute) * std::sqrt(coordinates / (coordinates - solution.degreesOfFreedom))
+                : 0.0;
+    }
     double worst = -1.0, worstMedian = 0.0, worstRatio = -1.0;
     size_t worstMarker = M;
     for (size_t m : triangulated)
@@ -923,8 +959,33 @@ MarkerRegistration::Update()
       {
         continue;
       }
-      const double off =
-        Moved(geometry, loo.pose, m_CTMarkers[m]).EuclideanDistanceTo(*m_Result.markers[m].triangulated);
+      const PointType predicted = Moved(geometry, loo.pose, m_CTMarkers[m]);
+      const double    off = predicted.EuclideanDistanceTo(*m_Result.markers[m].triangulated);
+      // How far the pose of the others puts it by their detections' noise alone (the square root of the trace of
+      // its predicted position's covariance, G C G^T, G by central differences): three markers nearly in a line
+      // with the views hold a rotation weakly, and a good marker left out lands millimetres off.
+      double spread = 0.0;
+      {
+        std::array<Vector<double, 3>, 6> G;
+        for (unsigned int a = 0; a < loo.degreesOfFreedom; ++a)
+        {
+          constexpr double h = 1e-3;
+          PoseType         plus = loo.pose, minus = loo.pose;
+          plus[a] += h;
+          minus[a] -= h;
+          G[a] = (Moved(geometry, plus, m_CTMarkers[m]) - Moved(geometry, minus, m_CTMarkers[m])) / (2.0 * h);
+        }
+        for (unsigned int a = 0; a < loo.degreesOfFreedom; ++a)
+        {
+          for (unsigned int b = 0; b < loo.degreesOfFreedom; ++b)
+          {
+            spread += (G[a] * G[b]) * loo.inverseNormal(a, b);
+          }
+        }
+        // The noise: the others' own estimate, at least that of all (a few markers' residuals, fitted by as many
+        // unknowns, say little of it).
+        spread = std::sqrt(std::max(0.0, spread) * std::max(loo.variance, noise * noise));
+      }
       std::vector<double> others;
       for (size_t k : triangulated)
       {
@@ -936,7 +997,7 @@ MarkerRegistration::Update()
       }
       // The one that stands out most against the others' median (not the farthest: a pose fitted to a moved
       // marker may put a good one, left out, farther off than the moved one ever is).
-      const double median = Median(others);
+      const double median = std::max(Median(others), spread);
       const double ratio = off / std::max(median, 1e-6);
       if (ratio > worstRatio)
       {

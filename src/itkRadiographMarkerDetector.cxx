@@ -279,6 +279,19 @@ RadiographMarkerDetector::Detect(const ImageType * radiograph, const ProjectionG
     return (1 - fy) * ((1 - fx) * smooth[k] + fx * smooth[k + 1]) +
            fy * ((1 - fx) * smooth[k + nu] + fx * smooth[k + nu + 1]);
   };
+  // The blob test's window, R pixels about a maximum, and its least-squares sums: with N = 2R + 1 and m2, m4 the
+  // means of x^2, x^4 over -R..R, the quadratic's d2/dx2 is 2 sum((x^2 - m2) f) / (N^2 (m4 - m2^2)), its d2/dxdy
+  // sum(x y f) / (N^2 m2^2).
+  const long   fit = std::max(1L, std::lround(0.5 * width));
+  const double fitN = 2.0 * fit + 1.0;
+  double       fitSecond = 0.0, fitFourthMoment = 0.0;
+  for (long x = -fit; x <= fit; ++x)
+  {
+    fitSecond += static_cast<double>(x * x) / fitN;
+    fitFourthMoment += static_cast<double>(x * x * x * x) / fitN;
+  }
+  const double fitFourth = fitN * fitN * (fitFourthMoment - fitSecond * fitSecond);
+  const double fitCross = fitN * fitN * fitSecond * fitSecond;
   // The ring of the isolation test: beyond half the projected length and the inner Gaussian's reach.
   const double ring = 0.5 * width + 2.0 * sigma1;
 
@@ -315,11 +328,35 @@ RadiographMarkerDetector::Detect(const ImageType * radiograph, const ProjectionG
       {
         continue;
       }
-      // Blob, not ridge: the Hessian's eigenvalues (both negative at a maximum) of comparable size.
-      const double rxx = response[k - 1] - 2.0 * r + response[k + 1];
-      const double ryy = response[k - nu] - 2.0 * r + response[k + nu];
-      const double rxy =
-        0.25 * (response[k + nu + 1] - response[k + nu - 1] - response[k - nu + 1] + response[k - nu - 1]);
+      // Blob, not ridge: the Hessian's eigenvalues (both negative at a maximum) of comparable size, the Hessian of
+      // the least-squares quadratic over the (2R + 1)^2 pixels about it, R half the projected size: isotropic, where
+      // 3 x 3 differences give an oblique ridge 0.16 and a seed seen side on, its top flat between two pixels, 0.1.
+      if (i < fit || j < fit || i + fit >= nu || j + fit >= nv)
+      {
+        continue;
+      }
+      double sxx = 0.0, syy = 0.0, sxy = 0.0;
+      bool   inside = true;
+      for (long dj = -fit; dj <= fit && inside; ++dj)
+      {
+        for (long di = -fit; di <= fit; ++di)
+        {
+          const long q = k + dj * nu + di;
+          if (!valid[q])
+          {
+            inside = false;
+            break;
+          }
+          sxx += (di * di - fitSecond) * response[q];
+          syy += (dj * dj - fitSecond) * response[q];
+          sxy += di * dj * response[q];
+        }
+      }
+      if (!inside)
+      {
+        continue;
+      }
+      const double rxx = 2.0 * sxx / fitFourth, ryy = 2.0 * syy / fitFourth, rxy = sxy / fitCross;
       const double mean = 0.5 * (rxx + ryy);
       const double spread = std::sqrt(0.25 * (rxx - ryy) * (rxx - ryy) + rxy * rxy);
       const double strong = mean - spread, weak = mean + spread; // strong <= weak; both < 0 for a blob
@@ -343,9 +380,13 @@ RadiographMarkerDetector::Detect(const ImageType * radiograph, const ProjectionG
         isolated = std::isfinite(drop[a]);
         sum += drop[a];
       }
-      for (int a = 0; a < 32 && isolated; ++a)
+      // Opposite points taken together: a background that slopes across the ring (a marker on the spine's or the
+      // heart's edge) lowers the drop on one side as much as it raises it on the other, so that their mean is the
+      // marker's alone; each point on its own must still lie below the centre (a corner's inside does not).
+      for (int a = 0; a < 16 && isolated; ++a)
       {
-        isolated = drop[a] >= IsolationFraction * sum / 32.0 - IsolationNoise * noise;
+        isolated = 0.5 * (drop[a] + drop[a + 16]) >= IsolationFraction * sum / 32.0 - IsolationNoise * noise &&
+                   drop[a] >= -IsolationNoise * noise && drop[a + 16] >= -IsolationNoise * noise;
       }
       if (!isolated)
       {

@@ -145,12 +145,10 @@ Register(const std::vector<ProjectionGeometry::Pointer> & geometries, const std:
 } // namespace
 
 // Four seeds about the isocenter (in a 40 mm cube, 15 mm apart), three poses about 20 mm (mTRE over a 60 mm box about
-// the seeds) from the nominal start: the targets are, by markers alone, mTRE < 0.5 mm within 1 s (detection
-// included), and with one seed migrated 6 mm exactly it flagged, the pose still < 0.5 mm. Not met yet (disabled;
-// docs/BENCHMARKS.md "Pose from markers" has the figures): on the chest's AP view the detector misses a seed or two
-// over the mediastinum, a marker found in one view cannot be tested for migration, and a false detection within
-// 15 mm of a missed seed is paired with it. Run with --gtest_also_run_disabled_tests.
-TEST(MarkerRegistrationData, DISABLED_GoldSeedsInTheChestFromFarAway)
+// the seeds) from the nominal start: by markers alone mTRE < 0.5 mm within 1 s (detection included), every marker
+// found in both views, and with one seed migrated 6 mm exactly it flagged, the pose still < 0.5 mm. On the AP view
+// the seeds lie over the mediastinum and the spine: seen side on, on a background sloping across them.
+TEST(MarkerRegistrationData, GoldSeedsInTheChestFromFarAway)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   MarkerWorkFolder                               folder;
@@ -205,6 +203,8 @@ TEST(MarkerRegistrationData, DISABLED_GoldSeedsInTheChestFromFarAway)
       EXPECT_EQ(found.result.markers->degreesOfFreedom, 6u);
       for (size_t m = 0; m < markers.size(); ++m)
       {
+        EXPECT_TRUE(found.result.markers->markers[m].found[0] && found.result.markers->markers[m].found[1])
+          << "pose " << k << ", marker " << m;
         EXPECT_EQ(found.result.markers->markers[m].moved, static_cast<int>(m) == migrated)
           << "pose " << k << ", marker " << m;
       }
