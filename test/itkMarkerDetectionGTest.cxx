@@ -752,3 +752,68 @@ TEST(GoldSeedBench, TheMigratedSeedMovesInTheAnatomyAloneAndThePlanningCTSaturat
     }
   }
 }
+
+// Seeds seen side on, their tops flat between two pixels, on a background sloping across them (a seed over the
+// spine's or the heart's edge, as on the chest's AP view): line integrals, 256^2 at 1 mm, SAD 1000, SID 1500 (a seed
+// 4.5 pixels long, 1.5 wide). Rasterised analytically (8 x 8 samples a pixel): each pixel the mean of a 1 mm x 3 mm
+// rod's chord, 1.0 at its axis, over a ramp of 0.06 a pixel. A 3 x 3 Hessian gave these seeds a ratio of 0.1 (the
+// threshold was 0.2) and the ramp a drop of 0.07 of the mean 0.33 on one side of the ring; found within 0.3 pixel,
+// and nothing else (noiseless).
+TEST(RadiographMarkerDetector, SideOnSeedsOnASlopeFound)
+{
+  PointType iso;
+  iso.Fill(0.0);
+  const auto g =
+    ProjectionGeometry::FromConventional(1000, 1500, 0.0, iso, { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+  auto image = DRRType::New();
+  g->SetDetectorGridOf(image.GetPointer());
+  image->SetRegions(image->GetLargestPossibleRegion());
+  image->Allocate();
+  struct Rod
+  {
+    double i, j, angle, length;
+  };
+  // Near half a pixel (at exactly half, the noiseless response ties between pixels and has no strict maximum).
+  const Rod rods[] = { { 80.46, 80.53, 0.0, 4.5 }, { 170.54, 90.02, 90.0, 4.5 }, { 120.3, 170.6, 20.0, 4.5 } };
+
+  const double width = 1.5, slope = 0.06;
+  for (long j = 0; j < 256; ++j)
+  {
+    for (long i = 0; i < 256; ++i)
+    {
+      double sum = 0.0;
+      for (int b = 0; b < 8; ++b)
+      {
+        for (int a = 0; a < 8; ++a)
+        {
+          const double x = i - 0.5 + (a + 0.5) / 8.0, y = j - 0.5 + (b + 0.5) / 8.0;
+          for (const auto & rod : rods)
+          {
+            const double c = std::cos(rod.angle * M_PI / 180.0), s = std::sin(rod.angle * M_PI / 180.0);
+            const double along = c * (x - rod.i) + s * (y - rod.j), across = -s * (x - rod.i) + c * (y - rod.j);
+            if (std::abs(along) <= 0.5 * rod.length && std::abs(across) < 0.5 * width)
+            {
+              sum += std::sqrt(1.0 - 4.0 * across * across / (width * width));
+            }
+          }
+        }
+      }
+      image->GetBufferPointer()[j * 256 + i] = static_cast<float>(slope * i + sum / 64.0);
+    }
+  }
+  const auto found = RadiographMarkerDetector::Detect(image, *g, 3.0, true);
+  for (const auto & f : found)
+  {
+    std::cout << "side-on seed bench: (" << f.i << ", " << f.j << "), " << f.strength << " noises" << std::endl;
+  }
+  ASSERT_EQ(found.size(), 3u);
+  for (size_t k = 0; k < 3; ++k)
+  {
+    double nearest = 1e9;
+    for (const auto & f : found)
+    {
+      nearest = std::min(nearest, std::hypot(f.i - rods[k].i, f.j - rods[k].j));
+    }
+    EXPECT_LT(nearest, 0.3) << "seed " << k;
+  }
+}
