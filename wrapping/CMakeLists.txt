@@ -36,6 +36,7 @@ if(BUILD_TESTING AND TARGET lfdrr)
   list(APPEND _python_tests test_hostile_files)
   list(APPEND _python_tests test_registration_dicom)
   list(APPEND _python_tests test_structure_set)
+  list(APPEND _python_tests test_track)
   foreach(_test ${_python_tests})
     add_test(NAME LightFieldDRRPython.${_test}
              COMMAND ${Python_EXECUTABLE} -m unittest -v ${_test}

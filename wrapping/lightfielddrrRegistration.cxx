@@ -15,13 +15,14 @@
  *  limitations under the License.
  *
  *=========================================================================*/
-// lightfielddrr.register() and total_error().
+// lightfielddrr.register(), track() and total_error().
 #include "lightfielddrrCTRegion.h"
 #include "lightfielddrrPython.h"
 
 #include "itkPoseErrorMeasures.h"
 #include "itkRadiographReader.h"
 #include "itkRadiographRegistration.h"
+#include "itkRegistrationTracker.h"
 #include "itkSpatialRegistrationFile.h"
 
 #include <algorithm>
@@ -296,6 +297,212 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   result["drr"] = registration->GetFinalDRR() ? py::object(ToArray(registration->GetFinalDRR(), false)) : py::none();
   return result;
 }
+// `lfdrr track`: the views once (register()'s view dicts, their radiographs ignored), then a frame set at a time
+// from the iterable `frames` (one array or file path per view), each yielded as a dict of the CSV's columns.
+class Tracking
+{
+public:
+  Tracking(const py::list & views, const py::iterable & frames, const std::optional<CT> & ct,
+           const std::string & metric, const std::vector<double> & initialPose, const std::vector<double> & range,
+           const std::optional<int> & threads, const std::string & xrayType, double i0, bool collimator,
+           const std::string & pyramid, const std::vector<double> & tolerance,
+           const std::optional<std::vector<double>> & jump, bool prediction)
+    : m_Frames(py::iter(frames))
+  {
+    if (tolerance.size() != 2)
+    {
+      throw Error("tolerance: give (mm, degrees), two numbers");
+    }
+    try
+    {
+      itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "tolerance");
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      throw Error(e.GetDescription());
+    }
+    if (i0 > 0.0 && xrayType != "intensity")
+    {
+      throw Error("i0: only with xray_type='intensity'");
+    }
+    itk::RegistrationSettings settings;
+    itk::RadiographRegistration::ParseMetricName(metric, settings.similarity, settings.refinementSimilarity);
+    settings.radiograph = itk::RadiographRegistrationEnums::RadiographFromShortName(xrayType);
+    settings.initialPose = ToSix(initialPose, "init");
+    settings.range = ToSix(range, "range");
+    itk::LightSlabGeometry::VerifyPoseRange(settings.range, "range");
+    itk::LightSlabGeometry::VerifyPoseInRange(settings.initialPose, settings.range, "the range given for init");
+    settings.numberOfThreads = Threads(threads);
+    settings.i0 = i0;
+    settings.collimator = collimator;
+    settings.couchToleranceMm = tolerance[0];
+    settings.couchToleranceDegrees = tolerance[1];
+    if (!pyramid.empty())
+    {
+      try
+      {
+        settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(pyramid);
+      }
+      catch (const itk::ExceptionObject & e)
+      {
+        throw Error(std::string("pyramid: ") + e.GetDescription());
+      }
+    }
+    m_Tracker = itk::RegistrationTracker::New();
+    if (jump)
+    {
+      if (jump->size() != 2)
+      {
+        throw Error("jump: give (mm, degrees), two numbers");
+      }
+      m_Tracker->SetJumpThreshold((*jump)[0], (*jump)[1]);
+    }
+    if (views.empty())
+    {
+      throw Error("views: the list is empty");
+    }
+    std::size_t k = 0;
+    bool        slabs = false;
+    for (const auto & item : views)
+    {
+      const std::string name = "views[" + std::to_string(k++) + "]";
+      if (!py::isinstance<py::dict>(item))
+      {
+        throw Error(name + ": each view is a dict with geometry and optionally slab, mask, roi, weight");
+      }
+      const auto view = item.cast<py::dict>();
+      for (const auto & key : view)
+      {
+        const auto text = key.first.cast<std::string>();
+        if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight" &&
+            text != "roi")
+        {
+          throw Error(name + ": unknown key '" + text + "' (geometry, slab, mask, roi, weight; radiograph ignored)");
+        }
+      }
+      if (!view.contains("geometry"))
+      {
+        throw Error(name + ": geometry is required");
+      }
+      itk::RadiographRegistration::View v;
+      m_Geometries.push_back(view["geometry"].cast<Geometry>());
+      v.geometry = m_Geometries.back().geometry;
+      v.name = name;
+      if (view.contains("slab") && !view["slab"].is_none())
+      {
+        v.slab = view["slab"].cast<Slab>().slab;
+        v.slabName = name + "['slab']";
+        slabs = true;
+      }
+      if (view.contains("mask") && !view["mask"].is_none())
+      {
+        v.mask = MaskImage(view["mask"].cast<py::array>(), m_Geometries.back(), name + "['mask']");
+        v.maskName = name + "['mask']";
+      }
+      if (view.contains("roi") && !view["roi"].is_none())
+      {
+        v.roi = itk::RadiographPreparation::ParseROI(view["roi"].cast<std::string>(), name + "['roi']");
+      }
+      if (view.contains("weight"))
+      {
+        v.weight = view["weight"].cast<double>();
+      }
+      m_Tracker->AddView(v);
+    }
+    if (!ct && !slabs)
+    {
+      throw Error("track: give each view a slab (light-field DRRs) or ct= (ray-cast DRRs)");
+    }
+    if (ct && !slabs)
+    {
+      m_Tracker->SetCT(ct->image);
+    }
+    m_Tracker->SetPrediction(prediction);
+    m_Tracker->SetSettings(itk::RegistrationTracker::MakeTrackingSettings(settings));
+  }
+
+  py::dict
+  Next()
+  {
+    // The next frame set, or the end; a frame set that fails is not tried again.
+    const auto item = py::reinterpret_steal<py::object>(PyIter_Next(m_Frames.ptr()));
+    if (!item)
+    {
+      if (PyErr_Occurred())
+      {
+        throw py::error_already_set();
+      }
+      throw py::stop_iteration();
+    }
+    const auto        f = static_cast<unsigned int>(m_Tracker->GetFrames().size());
+    const std::string frameName = "frames[" + std::to_string(f) + "]";
+    const auto        views = m_Tracker->GetNumberOfViews();
+    if (py::isinstance<py::str>(item) || py::isinstance<py::array>(item) || !py::isinstance<py::sequence>(item) ||
+        py::len(item) != views)
+    {
+      throw Error(frameName + ": give a sequence of " + std::to_string(views) +
+                  " radiographs (an array or a file path per view)");
+    }
+    std::vector<itk::RegistrationTracker::RadiographType::ConstPointer> set;
+    std::vector<std::string>                                            names;
+    std::vector<FloatArray>                                             borrowed(views);
+    const auto                                                          sequence = item.cast<py::sequence>();
+    for (unsigned int k = 0; k < views; ++k)
+    {
+      const py::object  element = sequence[k];
+      const std::string name = frameName + "[" + std::to_string(k) + "]";
+      if (py::isinstance<py::str>(element))
+      {
+        const auto path = element.cast<std::string>();
+        set.push_back(itk::RegistrationTracker::ReadFrame(path, *m_Geometries[k].geometry, k, f));
+        names.push_back(path);
+      }
+      else
+      {
+        // Copied: the tracker keeps the frame's images after Track(), the array may go.
+        const auto borrowedImage = RadiographImage(element.cast<py::array>(), m_Geometries[k], name, borrowed[k]);
+        auto       image = DRRImageType::New();
+        image->CopyInformation(borrowedImage);
+        image->SetRegions(borrowedImage->GetLargestPossibleRegion());
+        image->Allocate();
+        std::copy(borrowed[k].data(), borrowed[k].data() + borrowed[k].size(), image->GetBufferPointer());
+        set.push_back(image.GetPointer());
+        names.push_back(name);
+      }
+    }
+    Interruptible interruptible;
+    auto *        registration = m_Tracker->GetRegistration();
+    interruptible.OnEvent(
+      registration->GetOptimizer(), itk::IterationEvent(), [registration]() { registration->RequestAbort(); });
+    const itk::RegistrationTracker::Frame * frame = nullptr;
+    interruptible.Run([&]() { frame = &m_Tracker->Track(set, names); });
+    py::dict out;
+    out["frame"] = frame->index;
+    out["pose"] = ToTuple(frame->pose.data(), 6);
+    out["start"] = ToTuple(frame->start.data(), 6);
+    out["seconds"] = frame->seconds;
+    out["status"] = itk::RegistrationTracker::ToName(frame->status);
+    out["reasons"] = frame->reasons;
+    out["evaluations"] = frame->evaluations;
+    const auto & c = frame->couch;
+    py::dict     couch;
+    couch["lateral_mm"] = c.lateral;
+    couch["longitudinal_mm"] = c.longitudinal;
+    couch["vertical_mm"] = c.vertical;
+    couch["pitch_deg"] = c.pitch;
+    couch["roll_deg"] = c.roll;
+    couch["yaw_deg"] = c.yaw;
+    couch["within_tolerance"] = c.withinTolerance;
+    out["couch"] = couch;
+    return out;
+  }
+
+private:
+  itk::RegistrationTracker::Pointer m_Tracker;
+  std::vector<Geometry>             m_Geometries;
+  py::object                        m_Frames; //!< the frames' Python iterator
+};
+
 // A 4 x 4 matrix as a NumPy array.
 py::array
 MatrixArray(const itk::SpatialRegistrationFile::MatrixType & m)
@@ -455,6 +662,65 @@ AddRegistration(py::module_ & m)
     "the markers alone: no slab needed, no DRR: drr None), 'markers+intensity' (the default with markers: the "
     "markers' pose starts the intensity registration) or 'intensity' (markers ignored); the dict then has "
     "registration_method, markers, degrees_of_freedom and marker_registration as RESULT.json.");
+  py::class_<Tracking>(
+    m, "Tracking", "The iterator track() returns: each next() registers the next frame set and returns its dict.")
+    .def("__iter__", [](Tracking & t) -> Tracking & { return t; })
+    .def("__next__", &Tracking::Next);
+  m.def(
+    "track",
+    [](const py::list &                           views,
+       const py::iterable &                       frames,
+       const std::optional<CT> &                  ct,
+       const std::string &                        metric,
+       const std::vector<double> &                init,
+       const std::vector<double> &                range,
+       const std::optional<int> &                 threads,
+       const std::string &                        xrayType,
+       double                                     i0,
+       bool                                       collimator,
+       const std::string &                        pyramid,
+       const std::vector<double> &                tolerance,
+       const std::optional<std::vector<double>> & jump,
+       bool                                       prediction) {
+      return Tracking(views,
+                      frames,
+                      ct,
+                      metric,
+                      init,
+                      range,
+                      threads,
+                      xrayType,
+                      i0,
+                      collimator,
+                      pyramid,
+                      tolerance,
+                      jump,
+                      prediction);
+    },
+    "views"_a,
+    "frames"_a,
+    "ct"_a = py::none(),
+    "metric"_a = itk::RegistrationSettings::DefaultMetricName,
+    "init"_a = std::vector<double>(6, 0.0),
+    "range"_a = std::vector<double>(6, 5.0),
+    "threads"_a = py::none(),
+    "xray_type"_a = "line-integral",
+    "i0"_a = 0.0,
+    "collimator"_a = true,
+    "pyramid"_a = "",
+    "tolerance"_a = std::vector<double>{ 2.0, 1.0 },
+    "jump"_a = py::none(),
+    "prediction"_a = true,
+    "Tracks a cine as `lfdrr track`: views as register() takes them (each a dict with geometry and slab, or ct= "
+    "for ray-cast DRRs; mask, roi, weight; a radiograph is ignored), frames an iterable of frame sets (a sequence "
+    "of one radiograph per view: a (rows, columns) array or a file path). Returns an iterator that registers a "
+    "frame set at a time, from the last good pose (the constant-velocity prediction unless prediction=False), "
+    "and yields a dict of the track CSV's columns: frame (0, 1, ...), pose (tx, ty, tz, rx, ry, rz), start, "
+    "seconds (the registration alone), status ('ok', 'jump', 'at-range-limit', 'weak'), reasons, evaluations and "
+    "couch (lateral_mm, longitudinal_mm, vertical_mm, pitch_deg, roll_deg, yaw_deg, within_tolerance). A frame "
+    "that cannot be read or does not fit its view raises lightfielddrr.Error naming it; the frames before it "
+    "were yielded. jump=(mm, degrees) the jump thresholds (default 4 mm, 3 degrees); init, range, metric, "
+    "xray_type, i0, collimator, pyramid ('' the tracking default), tolerance as register().");
   m.def("write_registration",
         &WriteRegistration,
         "path"_a,
