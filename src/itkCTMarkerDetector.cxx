@@ -16,8 +16,6 @@
  *
  *=========================================================================*/
 #include "itkCTMarkerDetector.h"
-#include "itkBinaryThresholdImageFilter.h"
-#include "itkConnectedComponentImageFilter.h"
 #include "itkImageFileChecks.h"
 #include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkLightFieldDRRCommon.h"
@@ -108,21 +106,53 @@ CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, doubl
     lfdrrExceptionMacro(ctName << ": marker volumes [" << minVolumeMm3 << ", " << maxVolumeMm3
                                << "] mm^3 are not a range (finite, 0 <= min <= max)");
   }
-  using MaskType = Image<unsigned char, 3>;
+  // The 26-connected components (a thin oblique seed stays one) of the voxels at or above the threshold, labelled
+  // 1, 2, ... in the index order of their first voxel, by a flood fill: ITK 5.2's ConnectedComponentImageFilter sets
+  // its line offsets up on an image without a buffer (ScanlineFilterCommon), undefined behaviour UBSan stops at.
   using LabelType = Image<unsigned int, 3>;
-  auto threshold = BinaryThresholdImageFilter<ImageType, MaskType>::New();
-  threshold->SetInput(ct);
-  threshold->SetLowerThreshold(static_cast<float>(thresholdHU));
-  threshold->SetUpperThreshold(std::numeric_limits<float>::max());
-  threshold->SetInsideValue(1);
-  threshold->SetOutsideValue(0);
-  auto components = ConnectedComponentImageFilter<MaskType, LabelType>::New();
-  components->SetInput(threshold->GetOutput());
-  components->SetFullyConnected(true); // 26-connected: a thin oblique seed stays one component
-  components->SetBackgroundValue(0);
-  components->Update();
-  const LabelType * labels = components->GetOutput();
-  const std::size_t n = components->GetObjectCount();
+  const auto &      region = ct->GetBufferedRegion();
+  const std::size_t nx = region.GetSize(0), ny = region.GetSize(1), nz = region.GetSize(2);
+  auto              labelImage = LabelType::New();
+  labelImage->CopyInformation(ct);
+  labelImage->SetRegions(region);
+  labelImage->Allocate(true);
+  unsigned int * label = labelImage->GetBufferPointer();
+  const float *  value = ct->GetBufferPointer();
+  const auto     lower = static_cast<float>(thresholdHU);
+  const auto inside = [&](std::size_t k) { return value[k] >= lower && value[k] <= std::numeric_limits<float>::max(); };
+  std::size_t              n = 0;
+  std::vector<std::size_t> stack;
+  for (std::size_t k = 0; k < nx * ny * nz; ++k)
+  {
+    if (label[k] != 0 || !inside(k))
+    {
+      continue;
+    }
+    label[k] = static_cast<unsigned int>(++n);
+    stack.push_back(k);
+    while (!stack.empty())
+    {
+      const std::size_t c = stack.back();
+      stack.pop_back();
+      const std::size_t x = c % nx, y = (c / nx) % ny, z = c / (nx * ny);
+      for (std::size_t zz = z > 0 ? z - 1 : 0; zz <= std::min(z + 1, nz - 1); ++zz)
+      {
+        for (std::size_t yy = y > 0 ? y - 1 : 0; yy <= std::min(y + 1, ny - 1); ++yy)
+        {
+          for (std::size_t xx = x > 0 ? x - 1 : 0; xx <= std::min(x + 1, nx - 1); ++xx)
+          {
+            const std::size_t o = (zz * ny + yy) * nx + xx;
+            if (label[o] == 0 && inside(o))
+            {
+              label[o] = static_cast<unsigned int>(n);
+              stack.push_back(o);
+            }
+          }
+        }
+      }
+    }
+  }
+  const LabelType * labels = labelImage;
   if (n == 0)
   {
     lfdrrExceptionMacro(ctName << ": no marker: no voxel at or above " << thresholdHU << " HU");
