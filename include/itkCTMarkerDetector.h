@@ -41,8 +41,8 @@ struct LightFieldDRR_EXPORT CTMarker
  * of interest of a DICOM RT Structure Set. Static functions, no instances (docs/CONVENTIONS.md, "Markers:
  * detection").
  *
- * Detect() thresholds the CT at `thresholdHU` (voxels at or above it), labels 26-connected components (ITK's
- * ConnectedComponentImageFilter with FullyConnected on), keeps those whose volume (voxel count x voxel volume)
+ * Detect() thresholds the CT at `thresholdHU` (voxels at or above it), labels 26-connected components (a flood
+ * fill in index order), keeps those whose volume (voxel count x voxel volume)
  * lies within [minVolumeMm3, maxVolumeMm3] (bone cortex and metal implants are larger, noise specks smaller) and
  * gives each one's centroid weighted by (HU - threshold + 1) through the CT's index-to-physical map (origin,
  * spacing, direction), its volume and its size: the extent of its voxel centres along their principal axis (the
