@@ -20,6 +20,7 @@ set(LightFieldDRR_SRCS
     itkLightSlabLineKernels.cxx
     itkLightSlabFileIO.cxx
     itkMappedFile.cxx
+    itkMappedSlabGuard.cxx
     itkLightFieldDRRMemory.cxx
     itkCTRegion.cxx
     itkAttenuationVolume.cxx
@@ -40,6 +41,7 @@ set(LightFieldDRR_SRCS
     itkRayCastCorrection.cxx
     itkRadiographRegistration.cxx
     itkRegistrationTracker.cxx
+    itkTrackingStream.cxx
     itkCaptureRangeProtocol.cxx
     itkRegistrationExperiment.cxx
     itkMarkerRegistration.cxx

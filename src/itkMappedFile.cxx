@@ -27,7 +27,6 @@
 
 #if defined(__unix__) || defined(__APPLE__)
 #  define LFDRR_HAVE_MMAP 1
-#  include <csignal>
 #  include <fcntl.h>
 #  include <sys/mman.h>
 #  include <sys/stat.h>
@@ -39,78 +38,17 @@ namespace itk
 #ifdef LFDRR_HAVE_MMAP
 namespace
 {
-// The mappings the SIGBUS guard knows: read by the signal handler, so lock-free atomics only.
+// The mappings the guard knows: read from a host's SIGBUS handler (MappedFile::HandleBusError), so lock-free
+// atomics only.
 struct GuardSlot
 {
   std::atomic<std::uintptr_t> begin{ 0 }, end{ 0 }; // whole pages; end == 0: free
   std::atomic<bool>           damaged{ false };
 };
-constexpr int    GuardSlots = 256;
-GuardSlot        Guard[GuardSlots];
-std::mutex       GuardMutex; // taken to claim and free slots, never in the handler
-struct sigaction PreviousBusAction;
+constexpr int GuardSlots = 256;
+GuardSlot     Guard[GuardSlots];
+std::mutex    GuardMutex; // taken to claim and free slots, never in the handler
 
-void
-BusHandler(int signal, siginfo_t * info, void * context)
-{
-  const auto address = reinterpret_cast<std::uintptr_t>(info->si_addr);
-  for (GuardSlot & slot : Guard)
-  {
-    const std::uintptr_t begin = slot.begin.load(std::memory_order_acquire);
-    const std::uintptr_t end = slot.end.load(std::memory_order_acquire);
-    if (end != 0 && begin <= address && address < end)
-    {
-      // The file was cut: zeros over the rest of the mapping, so that the read goes on, and a mark.
-      const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
-      const auto from = address / page * page;
-      if (::mmap(
-            reinterpret_cast<void *>(from), end - from, PROT_READ, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED, -1, 0) !=
-          MAP_FAILED)
-      {
-        slot.damaged.store(true, std::memory_order_release);
-        return;
-      }
-    }
-  }
-  // Not a mapped slab: what would have happened without this handler.
-  if ((PreviousBusAction.sa_flags & SA_SIGINFO) && PreviousBusAction.sa_sigaction)
-  {
-    PreviousBusAction.sa_sigaction(signal, info, context);
-    return;
-  }
-  if (PreviousBusAction.sa_handler == SIG_IGN && info->si_code <= 0)
-  {
-    return;
-  }
-  if (PreviousBusAction.sa_handler != SIG_DFL && PreviousBusAction.sa_handler != SIG_IGN)
-  {
-    PreviousBusAction.sa_handler(signal);
-    return;
-  }
-  struct sigaction fallback;
-  std::memset(&fallback, 0, sizeof(fallback));
-  fallback.sa_handler = SIG_DFL;
-  ::sigaction(SIGBUS, &fallback, nullptr);
-  if (info->si_code <= 0) // sent, not a fault: send it again, now to the default action
-  {
-    ::raise(SIGBUS);
-  }
-  // a fault: returning runs the access again, which faults again, now to the default action
-}
-
-void
-InstallBusHandler()
-{
-  static std::once_flag once;
-  std::call_once(once, [] {
-    struct sigaction action;
-    std::memset(&action, 0, sizeof(action));
-    action.sa_sigaction = BusHandler;
-    action.sa_flags = SA_SIGINFO | SA_NODEFER;
-    sigemptyset(&action.sa_mask);
-    ::sigaction(SIGBUS, &action, &PreviousBusAction);
-  });
-}
 } // namespace
 #endif
 
@@ -135,10 +73,9 @@ MappedFile::Open(const std::string & fileName)
     ::close(fd);
     return nullptr; // nothing to map: the reader explains what is wrong
   }
-  const auto page = static_cast<unsigned long long>(::sysconf(_SC_PAGESIZE));
-  const auto size = static_cast<unsigned long long>(st.st_size);
-  const auto mapped = (size + page - 1) / page * page;
-  InstallBusHandler();
+  const auto                  page = static_cast<unsigned long long>(::sysconf(_SC_PAGESIZE));
+  const auto                  size = static_cast<unsigned long long>(st.st_size);
+  const auto                  mapped = (size + page - 1) / page * page;
   std::shared_ptr<MappedFile> file(new MappedFile);
   {
     std::lock_guard<std::mutex> lock(GuardMutex);
@@ -238,6 +175,35 @@ MappedFile::HasChanged() const
       return true;
     }
   }
+#endif
+  return false;
+}
+
+bool
+MappedFile::HandleBusError(const void * address) noexcept
+{
+#ifdef LFDRR_HAVE_MMAP
+  const auto where = reinterpret_cast<std::uintptr_t>(address);
+  for (GuardSlot & slot : Guard)
+  {
+    const std::uintptr_t begin = slot.begin.load(std::memory_order_acquire);
+    const std::uintptr_t end = slot.end.load(std::memory_order_acquire);
+    if (end != 0 && begin <= where && where < end)
+    {
+      // The file was cut: zeros over the rest of the mapping, so that the read goes on, and a mark.
+      const auto page = static_cast<std::uintptr_t>(::sysconf(_SC_PAGESIZE));
+      const auto from = where / page * page;
+      if (::mmap(
+            reinterpret_cast<void *>(from), end - from, PROT_READ, MAP_PRIVATE | MAP_ANONYMOUS | MAP_FIXED, -1, 0) !=
+          MAP_FAILED)
+      {
+        slot.damaged.store(true, std::memory_order_release);
+        return true;
+      }
+    }
+  }
+#else
+  (void)address;
 #endif
   return false;
 }

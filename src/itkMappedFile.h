@@ -29,14 +29,15 @@
 namespace itk
 {
 /** \class MappedFile
- * \brief A file mapped read-only into memory (POSIX mmap), guarded against the file being cut while mapped.
+ * \brief A file mapped read-only into memory (POSIX mmap), which a host can guard against the file being cut.
  *
  * Pages of a mapped file share the page cache: processes that map one slab hold one copy of it. A page beyond
- * the end of a file that another process truncated raises SIGBUS when read. A process-wide SIGBUS handler
- * (installed with the first mapping, chaining to any handler before it) maps zeros over the rest of the
- * mapping where that happens, and marks it damaged: the read returns 0 instead of killing the process, and
- * IsDamaged() tells the renderers, which then refuse their result (LightSlab::VerifyMapping()). Signals for
- * other addresses go to the previous handler, or to the default action.
+ * the end of a file that another process truncated raises SIGBUS when read. The library installs no handler for
+ * it (it is a guest in its host): a host that wants to survive such a cut calls HandleBusError() from its own
+ * SIGBUS handler (MappedSlabGuard, the public face; lfdrr does), which maps zeros over the rest of the mapping
+ * where that happens and marks it damaged: the read then returns 0 instead of killing the process, and
+ * IsDamaged() tells the renderers, which refuse their result (LightSlab::VerifyMapping()). Without such a
+ * handler the signal's default action applies, as for any program reading a mapped file that is cut.
  *
  * Open() returns nullptr where the system has no mmap (Windows) or the guard's table of mappings is full: the
  * caller then reads the file (LightSlabFileIO does).
@@ -73,6 +74,12 @@ public:
   {
     return m_FileName;
   }
+
+  /** For a host's SIGBUS handler, async-signal-safe: where `address` lies in a mapping of this class, maps zeros
+   * over the rest of that mapping, marks it damaged and returns true (returning from the handler then reads the
+   * zeros); false for any other address. */
+  static bool
+  HandleBusError(const void * address) noexcept;
 
   /** Whether a page of the file went missing while mapped (the file was cut): it now reads as zeros. */
   bool

@@ -37,6 +37,7 @@
 #include "gdcmSequenceOfItems.h"
 #include "gdcmTrace.h"
 #include "gdcmWriter.h"
+#include "lfdrrHostBusGuard.h"
 
 #include <algorithm>
 #include <cctype>
@@ -1296,8 +1297,10 @@ TEST(MappedFile, AMissingFileThrowsNamingItAndAnEmptyOneIsNotMapped)
   std::remove(good.c_str());
 }
 
+// With a host's SIGBUS handler that asks the guard (the library installs none).
 TEST(MappedFile, AFileCutWhileMappedReadsZerosAndIsDamaged)
 {
+  const HostBusGuard      host;
   const std::size_t       page = PageSize();
   const std::string       path = Fresh("cut.bin");
   const std::string       otherPath = Fresh("uncut.bin");

@@ -29,6 +29,7 @@
 #include "itkImageFileWriter.h"
 #include "itkMetaDataObject.h"
 #include "itkResampleImageFilter.h"
+#include "lfdrrHostBusGuard.h"
 #include "lfdrrTestUtilities.h"
 
 #include <cctype>
@@ -467,16 +468,23 @@ TEST(LightSlab, FilesRoundTripAndBadFilesAreRefused)
 }
 
 // Slab files are mapped, not copied: the samples are the file's bytes, which ITK's own NRRD reader reads as the
-// same image; files of other writers (ITK's, whose samples may begin at any byte) are read into memory. A file
-// cut while mapped reads as zeros where it was cut, and the DRR rendered from it is refused; no SIGBUS.
+// same image; files of other writers (ITK's, whose samples may begin at any byte) are read into memory. Mapping
+// installs no signal handler (the library is a guest). With a host's SIGBUS handler that asks MappedSlabGuard (as
+// lfdrr's does), a file cut while mapped reads as zeros where it was cut, and the DRR rendered from it is refused.
 TEST(LightSlab, FilesAreMappedAndACutWhileMappedIsRefused)
 {
   const Scene &     s = GetScene();
   const std::string file = OutputDir() + "/slab_mapped.nrrd";
   itk::LightSlabFileIO::Write(*s.slab, file);
-  const size_t n = s.slabGeometry->GetNumberOfSamples();
-  const auto   mapped = itk::LightSlabFileIO::Read(file);
+  const size_t     n = s.slabGeometry->GetNumberOfSamples();
+  struct sigaction before, after;
+  ASSERT_EQ(::sigaction(SIGBUS, nullptr, &before), 0);
+  const auto mapped = itk::LightSlabFileIO::Read(file);
   ASSERT_TRUE(mapped->IsMapped());
+  ASSERT_EQ(::sigaction(SIGBUS, nullptr, &after), 0);
+  EXPECT_EQ(after.sa_handler, before.sa_handler) << "mapping a slab changed the host's SIGBUS handler";
+  EXPECT_EQ(after.sa_flags, before.sa_flags);
+  const HostBusGuard host;
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(mapped->GetData()->GetBufferPointer()) % 64, 0u);
   EXPECT_EQ(std::memcmp(mapped->GetData()->GetBufferPointer(), s.slab->GetData()->GetBufferPointer(), n * 4), 0);
 

@@ -18,6 +18,7 @@
 // lfdrr: the LightFieldDRR command-line tool. Each subcommand lives in its own lfdrr<Name>Command.cxx.
 #include "lfdrrCommon.h"
 #include "lfdrrPictures.h"
+#include "itkMappedSlabGuard.h"
 
 #include <csignal>
 #include <cstdio>
@@ -40,6 +41,27 @@ RemoveTemporariesAndExit(int signal)
   const ssize_t ignored = ::write(g_MessageFd, g_Interrupted, sizeof(g_Interrupted) - 1);
   (void)ignored;
   ::_exit(128 + signal);
+}
+
+// A slab file cut by another process while this one maps it raises SIGBUS on the next read of a missing page: the
+// library's guard maps zeros there (and refuses the DRRs from that slab, naming the file), so the tool reports it in
+// one line instead of dying. Any other SIGBUS gets the default action: the fault repeats once the handler returns.
+extern "C" void
+GuardMappedSlabs(int signal, siginfo_t * info, void *)
+{
+  if (itk::MappedSlabGuard::HandleBusError(info->si_addr))
+  {
+    return;
+  }
+  itk::AtomicFileWriter::RemoveTemporaries();
+  struct sigaction fallback;
+  std::memset(&fallback, 0, sizeof(fallback));
+  fallback.sa_handler = SIG_DFL;
+  ::sigaction(signal, &fallback, nullptr);
+  if (info->si_code <= 0) // sent, not a fault: send it again, now to the default action
+  {
+    ::raise(signal);
+  }
 }
 
 // ITK's MetaImage and NIfTI writers print their own lines on a failed write, which the library then reports:
@@ -92,6 +114,12 @@ main(int argc, char * argv[])
   std::signal(SIGINT, RemoveTemporariesAndExit);
   std::signal(SIGTERM, RemoveTemporariesAndExit);
   std::signal(SIGXFSZ, SIG_IGN); // a write beyond the file-size limit then fails (EFBIG) and is reported
+  struct sigaction busAction;
+  std::memset(&busAction, 0, sizeof(busAction));
+  busAction.sa_sigaction = GuardMappedSlabs;
+  busAction.sa_flags = SA_SIGINFO | SA_NODEFER;
+  sigemptyset(&busAction.sa_mask);
+  ::sigaction(SIGBUS, &busAction, nullptr);
   itk::AtomicFileWriter::SetWriteGuard(SilenceWriters);
   app.require_subcommand(1);
   app.set_version_flag("--version", "lfdrr 0.1.0");
