@@ -191,13 +191,14 @@ public:
   VerifyMarkersInside(const std::vector<PointType> & markers, const ImageBase<3> * ct, const std::string & source,
                       double margin = 0.0);
 
-  /** The CT's markers as a front end names them: "auto" detects them in `ct` (CTMarkerDetector::Detect, its
-   * defaults), a name ending in .csv reads the list (CTMarkerDetector::ReadList), any other file the points of an
-   * RT Structure Set of the CT's frame `ctFrameOfReferenceUID` (ReadStructureSetPoints). Listed markers must lie
-   * inside the CT (VerifyMarkersInside, 5 mm of slack): a list of another frame is refused in one line. */
+  /** The CT's markers as a front end names them: "auto" detects them in `ct` (`detector`'s Find: its rules and
+   * region, the registration's box or isocenter, CTMarkerDetector::SetRegistrationRegion; null: Detect, the default
+   * rules and no region), a name ending in .csv reads the list (CTMarkerDetector::ReadList), any other file the
+   * points of an RT Structure Set of the CT's frame `ctFrameOfReferenceUID` (ReadStructureSetPoints). Listed markers
+   * must lie inside the CT (VerifyMarkersInside, 5 mm of slack): a list of another frame is refused in one line. */
   static std::vector<CTMarker>
   ReadCTMarkers(const std::string & what, const Image<float, 3> * ct, const std::string & ctName,
-                const std::string & ctFrameOfReferenceUID);
+                const std::string & ctFrameOfReferenceUID, const CTMarkerDetector * detector = nullptr);
 
   /** The projection of CT point `p` at pose `pose` on `geometry` (fractional pixels) and, when `jacobian` is not
    * null, its derivatives d(i, j)/d(pose) (per mm, per degree; row 0: i, row 1: j), analytic. False where the point

@@ -16,6 +16,7 @@
  *
  *=========================================================================*/
 #include "itkCTMarkerDetector.h"
+#include "itkCTRegion.h"
 #include "itkImageFileChecks.h"
 #include "itkImageRegionConstIteratorWithIndex.h"
 #include "itkLightFieldDRRCommon.h"
@@ -89,27 +90,82 @@ struct Component
 };
 } // namespace
 
-std::vector<CTMarker>
-CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, double thresholdHU, double minVolumeMm3,
-                         double maxVolumeMm3)
+const double CTMarkerDetector::DefaultMaximumLengthMm = 10.0;
+const double CTMarkerDetector::DefaultMinimumPeakHU = 3000.0;
+const double CTMarkerDetector::DefaultMaximumDistanceMm = 60.0;
+
+CTMarkerDetector::CTMarkerDetector()
 {
-  if (ct == nullptr || ct->GetBufferedRegion().GetNumberOfPixels() == 0)
+  m_Isocenter.Fill(0.0);
+}
+
+void
+CTMarkerDetector::SetBox(const BoxType & box)
+{
+  if (!m_HasBox || m_Box != box)
   {
-    lfdrrExceptionMacro(ctName << ": no CT to find markers in");
+    m_HasBox = true;
+    m_Box = box;
+    this->Modified();
   }
-  if (!std::isfinite(thresholdHU))
+}
+
+void
+CTMarkerDetector::RemoveBox()
+{
+  if (m_HasBox)
   {
-    lfdrrExceptionMacro(ctName << ": marker threshold " << thresholdHU << " HU is not a finite number");
+    m_HasBox = false;
+    this->Modified();
   }
-  if (!std::isfinite(minVolumeMm3) || !std::isfinite(maxVolumeMm3) || minVolumeMm3 < 0.0 || maxVolumeMm3 < minVolumeMm3)
+}
+
+void
+CTMarkerDetector::SetIsocenter(const PointType & isocenter)
+{
+  if (!m_HasIsocenter || m_Isocenter != isocenter)
   {
-    lfdrrExceptionMacro(ctName << ": marker volumes [" << minVolumeMm3 << ", " << maxVolumeMm3
-                               << "] mm^3 are not a range (finite, 0 <= min <= max)");
+    m_HasIsocenter = true;
+    m_Isocenter = isocenter;
+    this->Modified();
   }
+}
+
+void
+CTMarkerDetector::RemoveIsocenter()
+{
+  if (m_HasIsocenter)
+  {
+    m_HasIsocenter = false;
+    this->Modified();
+  }
+}
+
+void
+CTMarkerDetector::SetRegistrationRegion(const CTRegion & region, const PointType & isocenter)
+{
+  this->SetIsocenter(isocenter);
+  if (region.HasBox)
+  {
+    this->SetBox(region.Box);
+  }
+  else
+  {
+    this->RemoveBox();
+  }
+}
+
+namespace
+{
+using LabelType = Image<unsigned int, 3>;
+
+// Every component of the voxels at or above `thresholdHU`, component k labelled k + 1 in `labelsOut` where given.
+std::vector<CTMarker>
+Measure(const CTMarkerDetector::ImageType * ct, double thresholdHU, LabelType::Pointer * labelsOut)
+{
   // The 26-connected components (a thin oblique seed stays one) of the voxels at or above the threshold, labelled
   // 1, 2, ... in the index order of their first voxel, by a flood fill: ITK 5.2's ConnectedComponentImageFilter sets
   // its line offsets up on an image without a buffer (ScanlineFilterCommon), undefined behaviour UBSan stops at.
-  using LabelType = Image<unsigned int, 3>;
   const auto &      region = ct->GetBufferedRegion();
   const std::size_t nx = region.GetSize(0), ny = region.GetSize(1), nz = region.GetSize(2);
   auto              labelImage = LabelType::New();
@@ -153,13 +209,10 @@ CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, doubl
     }
   }
   const LabelType * labels = labelImage;
-  if (n == 0)
-  {
-    lfdrrExceptionMacro(ctName << ": no marker: no voxel at or above " << thresholdHU << " HU");
-  }
 
   // Sums in index order (one thread): the same bits on every machine.
   std::vector<Component>                       parts(n + 1);
+  std::vector<double>                          peaks(n + 1, -std::numeric_limits<double>::infinity());
   ImageRegionConstIteratorWithIndex<LabelType> it(labels, labels->GetBufferedRegion());
   const float *                                hu = ct->GetBufferPointer();
   for (; !it.IsAtEnd(); ++it)
@@ -177,6 +230,7 @@ CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, doubl
     ct->TransformIndexToPhysicalPoint(index, p);
     ++c.count;
     c.weight += w;
+    peaks[label] = std::max(peaks[label], value);
     for (unsigned int d = 0; d < 3; ++d)
     {
       c.weighted[d] += w * p[d];
@@ -187,24 +241,18 @@ CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, doubl
   const auto &          spacing = ct->GetSpacing();
   const auto &          direction = ct->GetDirection();
   const double          voxelVolume = spacing[0] * spacing[1] * spacing[2];
-  std::vector<CTMarker> markers;
-  double                smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
+  std::vector<CTMarker> components;
   for (std::size_t label = 1; label <= n; ++label)
   {
     const Component & c = parts[label];
-    const double      volume = c.count * voxelVolume;
-    smallest = std::min(smallest, volume);
-    largest = std::max(largest, volume);
-    if (c.count == 0 || volume < minVolumeMm3 || volume > maxVolumeMm3)
-    {
-      continue;
-    }
-    CTMarker marker;
+    CTMarker          marker;
     for (unsigned int d = 0; d < 3; ++d)
     {
       marker.position[d] = c.weighted[d] / c.weight;
     }
-    marker.volumeMm3 = volume;
+    marker.volumeMm3 = c.count * voxelVolume;
+    marker.voxels = c.count;
+    marker.peakHU = peaks[label];
     // The size: the extent of the voxels along the principal axis of their centres, each voxel counting its own
     // extent along that axis (so that a single voxel measures its own width).
     Matrix<double, 3, 3> covariance;
@@ -255,17 +303,288 @@ CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, doubl
       voxelExtent += std::abs(along);
     }
     marker.sizeMm = hi - lo + voxelExtent;
-    markers.push_back(marker);
+    components.push_back(marker);
+  }
+  if (labelsOut)
+  {
+    *labelsOut = labelImage;
+  }
+  return components;
+}
+
+// The centroid of each marker (component `labels[k]`) again over its voxels and those touching it (26-neighbours),
+// weighted by (HU - B), B the median of the voxels two away (the tissue about it), negative weights none: the
+// partial-volume rim below the threshold holds the sub-voxel position that a saturated core lacks. Kept as it was
+// where B is not below the threshold (a marker within dense bone).
+void
+Refine(const CTMarkerDetector::ImageType * ct, const LabelType * labelImage, double thresholdHU,
+       const std::vector<unsigned int> & labels, std::vector<CTMarker> & markers)
+{
+  const auto &      region = ct->GetBufferedRegion();
+  const long        n[3] = { static_cast<long>(region.GetSize(0)),
+                             static_cast<long>(region.GetSize(1)),
+                             static_cast<long>(region.GetSize(2)) };
+  const unsigned *  label = labelImage->GetBufferPointer();
+  const float *     value = ct->GetBufferPointer();
+  std::vector<long> box(6 * markers.size());
+  std::vector<int>  slot(labels.empty() ? 1 : *std::max_element(labels.begin(), labels.end()) + 1, -1);
+  for (std::size_t k = 0; k < labels.size(); ++k)
+  {
+    slot[labels[k]] = static_cast<int>(k);
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      box[6 * k + d] = n[d];
+      box[6 * k + 3 + d] = -1;
+    }
+  }
+  for (long z = 0, o = 0; z < n[2]; ++z)
+  {
+    for (long y = 0; y < n[1]; ++y)
+    {
+      for (long x = 0; x < n[0]; ++x, ++o)
+      {
+        const unsigned l = label[o];
+        if (l == 0 || l >= slot.size() || slot[l] < 0)
+        {
+          continue;
+        }
+        long *     b = &box[6 * slot[l]];
+        const long at[3] = { x, y, z };
+        for (unsigned d = 0; d < 3; ++d)
+        {
+          b[d] = std::min(b[d], at[d]);
+          b[3 + d] = std::max(b[3 + d], at[d]);
+        }
+      }
+    }
+  }
+  for (std::size_t k = 0; k < markers.size(); ++k)
+  {
+    long lo[3], m[3];
+    for (unsigned d = 0; d < 3; ++d)
+    {
+      lo[d] = std::max(0L, box[6 * k + d] - 2);
+      m[d] = std::min(n[d] - 1, box[6 * k + 3 + d] + 2) - lo[d] + 1;
+    }
+    // Chebyshev distance (0, 1, 2; 3 beyond) of each voxel of the local box to the marker's voxels.
+    std::vector<unsigned char> distance(m[0] * m[1] * m[2], 3);
+    const auto global = [&](long x, long y, long z) { return ((z + lo[2]) * n[1] + (y + lo[1])) * n[0] + (x + lo[0]); };
+    for (long z = 0; z < m[2]; ++z)
+      for (long y = 0; y < m[1]; ++y)
+        for (long x = 0; x < m[0]; ++x)
+          if (label[global(x, y, z)] == labels[k])
+          {
+            for (long zz = std::max(0L, z - 2); zz <= std::min(m[2] - 1, z + 2); ++zz)
+              for (long yy = std::max(0L, y - 2); yy <= std::min(m[1] - 1, y + 2); ++yy)
+                for (long xx = std::max(0L, x - 2); xx <= std::min(m[0] - 1, x + 2); ++xx)
+                {
+                  const long      c = std::max({ std::abs(zz - z), std::abs(yy - y), std::abs(xx - x) });
+                  unsigned char & dd = distance[(zz * m[1] + yy) * m[0] + xx];
+                  dd = std::min<unsigned char>(dd, static_cast<unsigned char>(c));
+                }
+          }
+    std::vector<float> ring;
+    for (long z = 0; z < m[2]; ++z)
+      for (long y = 0; y < m[1]; ++y)
+        for (long x = 0; x < m[0]; ++x)
+          if (distance[(z * m[1] + y) * m[0] + x] == 2)
+          {
+            ring.push_back(value[global(x, y, z)]);
+          }
+    if (ring.empty())
+    {
+      continue;
+    }
+    std::nth_element(ring.begin(), ring.begin() + ring.size() / 2, ring.end());
+    const double background = ring[ring.size() / 2];
+    if (!(background < thresholdHU))
+    {
+      continue;
+    }
+    double weight = 0.0, weighted[3] = { 0.0, 0.0, 0.0 };
+    for (long z = 0; z < m[2]; ++z)
+      for (long y = 0; y < m[1]; ++y)
+        for (long x = 0; x < m[0]; ++x)
+        {
+          if (distance[(z * m[1] + y) * m[0] + x] > 1)
+          {
+            continue;
+          }
+          const double w = std::max(0.0, static_cast<double>(value[global(x, y, z)]) - background);
+          if (!(w > 0.0) || !std::isfinite(w))
+          {
+            continue;
+          }
+          Point<double, 3> p;
+          ct->TransformIndexToPhysicalPoint(
+            Index<3>{
+              { region.GetIndex(0) + x + lo[0], region.GetIndex(1) + y + lo[1], region.GetIndex(2) + z + lo[2] } },
+            p);
+          weight += w;
+          for (unsigned d = 0; d < 3; ++d)
+          {
+            weighted[d] += w * p[d];
+          }
+        }
+    if (weight > 0.0)
+    {
+      for (unsigned d = 0; d < 3; ++d)
+      {
+        markers[k].position[d] = weighted[d] / weight;
+      }
+    }
+  }
+}
+} // namespace
+
+std::vector<CTMarker>
+CTMarkerDetector::Components(const ImageType * ct, double thresholdHU)
+{
+  if (ct == nullptr || ct->GetBufferedRegion().GetNumberOfPixels() == 0)
+  {
+    lfdrrExceptionMacro("no CT to find markers in");
+  }
+  return Measure(ct, thresholdHU, nullptr);
+}
+
+std::vector<CTMarker>
+CTMarkerDetector::Find(const ImageType * ct, const std::string & ctName) const
+{
+  if (ct == nullptr || ct->GetBufferedRegion().GetNumberOfPixels() == 0)
+  {
+    lfdrrExceptionMacro(ctName << ": no CT to find markers in");
+  }
+  const double thresholdHU = m_ThresholdHU;
+  if (!std::isfinite(thresholdHU))
+  {
+    lfdrrExceptionMacro(ctName << ": marker threshold " << thresholdHU << " HU is not a finite number");
+  }
+  if (!std::isfinite(m_MinimumVolumeMm3) || !std::isfinite(m_MaximumVolumeMm3) || m_MinimumVolumeMm3 < 0.0 ||
+      m_MaximumVolumeMm3 < m_MinimumVolumeMm3)
+  {
+    lfdrrExceptionMacro(ctName << ": marker volumes [" << m_MinimumVolumeMm3 << ", " << m_MaximumVolumeMm3
+                               << "] mm^3 are not a range (finite, 0 <= min <= max)");
+  }
+  if (!(m_MaximumLengthMm > 0.0) || std::isnan(m_MinimumPeakHU) || !(m_MaximumDistanceMm > 0.0))
+  {
+    lfdrrExceptionMacro(ctName << ": marker rules: a longest extent of " << m_MaximumLengthMm
+                               << " mm, a distance from the isocenter of " << m_MaximumDistanceMm
+                               << " mm (both above 0) and a peak of " << m_MinimumPeakHU << " HU (a number)");
+  }
+  if (m_HasBox)
+  {
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!std::isfinite(m_Box[d]) || !std::isfinite(m_Box[d + 3]) || m_Box[d] > m_Box[d + 3])
+      {
+        lfdrrExceptionMacro(ctName << ": the markers' box is not a box (finite, low <= high along "
+                                   << "xyz"[d] << ")");
+      }
+    }
+  }
+  LabelType::Pointer labelImage;
+  const auto         components = Measure(ct, thresholdHU, &labelImage);
+  if (components.empty())
+  {
+    lfdrrExceptionMacro(ctName << ": no marker: no voxel at or above " << thresholdHU << " HU");
+  }
+  // Each rule in turn; a component refused counts against the first rule it fails.
+  std::size_t               byVolume = 0, byLength = 0, byPeak = 0, byRegion = 0;
+  double                    smallest = std::numeric_limits<double>::infinity(), largest = 0.0;
+  std::vector<CTMarker>     markers;
+  std::vector<unsigned int> kept;
+  for (std::size_t k = 0; k < components.size(); ++k)
+  {
+    const CTMarker & c = components[k];
+    smallest = std::min(smallest, c.volumeMm3);
+    largest = std::max(largest, c.volumeMm3);
+    bool inRegion = true;
+    if (m_HasBox)
+    {
+      for (unsigned int d = 0; d < 3; ++d)
+      {
+        inRegion = inRegion && c.position[d] >= m_Box[d] && c.position[d] <= m_Box[d + 3];
+      }
+    }
+    else if (m_HasIsocenter)
+    {
+      inRegion = c.position.EuclideanDistanceTo(m_Isocenter) <= m_MaximumDistanceMm;
+    }
+    if (c.volumeMm3 < m_MinimumVolumeMm3 || c.volumeMm3 > m_MaximumVolumeMm3)
+    {
+      ++byVolume;
+    }
+    else if (c.sizeMm > m_MaximumLengthMm)
+    {
+      ++byLength;
+    }
+    else if (c.peakHU < m_MinimumPeakHU)
+    {
+      ++byPeak;
+    }
+    else if (!inRegion)
+    {
+      ++byRegion;
+    }
+    else
+    {
+      markers.push_back(c);
+      kept.push_back(static_cast<unsigned int>(k + 1));
+    }
   }
   if (markers.empty())
   {
+    const std::size_t  n = components.size();
+    std::ostringstream where;
+    if (m_HasBox)
+    {
+      where << ", " << byRegion << " outside the box";
+    }
+    else if (m_HasIsocenter)
+    {
+      where << ", " << byRegion << " farther than " << m_MaximumDistanceMm << " mm from the isocenter";
+    }
     lfdrrExceptionMacro(ctName << ": no marker: " << n << " component" << (n == 1 ? "" : "s") << " at or above "
-                               << thresholdHU << " HU, of " << smallest << " to " << largest << " mm^3, none within ["
-                               << minVolumeMm3 << ", " << maxVolumeMm3 << "] mm^3");
+                               << thresholdHU << " HU, of " << smallest << " to " << largest << " mm^3: " << byVolume
+                               << " outside [" << m_MinimumVolumeMm3 << ", " << m_MaximumVolumeMm3 << "] mm^3, "
+                               << byLength << " longer than " << m_MaximumLengthMm << " mm, " << byPeak
+                               << " peaking below " << m_MinimumPeakHU << " HU" << where.str());
   }
+  Refine(ct, labelImage, thresholdHU, kept, markers);
   SortByZYX(markers);
   CheckSeparation(markers, ctName);
   return markers;
+}
+
+std::vector<CTMarker>
+CTMarkerDetector::Detect(const ImageType * ct, const std::string & ctName, double thresholdHU, double minVolumeMm3,
+                         double maxVolumeMm3)
+{
+  auto detector = CTMarkerDetector::New();
+  detector->SetThresholdHU(thresholdHU);
+  detector->SetMinimumVolumeMm3(minVolumeMm3);
+  detector->SetMaximumVolumeMm3(maxVolumeMm3);
+  return detector->Find(ct, ctName);
+}
+
+void
+CTMarkerDetector::PrintSelf(std::ostream & os, Indent indent) const
+{
+  Superclass::PrintSelf(os, indent);
+  os << indent << "ThresholdHU: " << m_ThresholdHU << "\n"
+     << indent << "Volume: [" << m_MinimumVolumeMm3 << ", " << m_MaximumVolumeMm3 << "] mm^3\n"
+     << indent << "MaximumLengthMm: " << m_MaximumLengthMm << "\n"
+     << indent << "MinimumPeakHU: " << m_MinimumPeakHU << "\n"
+     << indent << "MaximumDistanceMm: " << m_MaximumDistanceMm << "\n";
+  if (m_HasBox)
+  {
+    os << indent << "Box: " << m_Box[0] << ", " << m_Box[1] << ", " << m_Box[2] << " to " << m_Box[3] << ", "
+       << m_Box[4] << ", " << m_Box[5] << "\n";
+  }
+  if (m_HasIsocenter)
+  {
+    os << indent << "Isocenter: " << m_Isocenter << "\n";
+  }
 }
 
 void

@@ -653,7 +653,7 @@ MarkerRegistration::VerifyMarkersInside(const std::vector<PointType> & markers, 
 
 std::vector<CTMarker>
 MarkerRegistration::ReadCTMarkers(const std::string & what, const Image<float, 3> * ct, const std::string & ctName,
-                                  const std::string & ctFrameOfReferenceUID)
+                                  const std::string & ctFrameOfReferenceUID, const CTMarkerDetector * detector)
 {
   if (!ct)
   {
@@ -661,7 +661,7 @@ MarkerRegistration::ReadCTMarkers(const std::string & what, const Image<float, 3
   }
   if (what == "auto")
   {
-    return CTMarkerDetector::Detect(ct, ctName);
+    return detector ? detector->Find(ct, ctName) : CTMarkerDetector::Detect(ct, ctName);
   }
   std::vector<CTMarker> markers;
   const bool            csv = what.size() >= 4 &&

@@ -23,6 +23,7 @@
 // ProjectionGeometry::ProjectToPixel. The marker list (CSV) and RT Structure Set (written with GDCM) readers, every
 // refusal in one line.
 #include "itkCTMarkerDetector.h"
+#include "itkCTRegion.h"
 #include "itkCollimatorMaskImageFilter.h"
 #include "itkMultiThreaderBase.h"
 #include "itkRTStructureSetFile.h"
@@ -225,7 +226,7 @@ TEST(CTMarkerDetector, SeedsFoundWithinAFifthOfAMillimetreSizesAndVolumesRightOt
                 << nearest.first->sizeMm << " mm, volume " << nearest.first->volumeMm3 << " mm^3" << std::endl;
     }
     // The cut seed and the dense cube are there, outside the volume range.
-    const auto all = CTMarkerDetector::Detect(planning, what, 1800.0, 0.0, 1e9);
+    const auto all = CTMarkerDetector::Components(planning);
     for (const auto & m : all)
     {
       std::cout << what << ": component at " << m.position << ", " << m.volumeMm3 << " mm^3" << std::endl;
@@ -255,7 +256,7 @@ TEST(CTMarkerDetector, RefusalsNameTheCT)
 {
   const auto ct = Body(Identity());
   // No seed: the cube alone, too large.
-  ExpectOneLine(Refusal([&] { CTMarkerDetector::Detect(ct, "plan.mha"); }), "plan.mha", "none within [1, 150] mm^3");
+  ExpectOneLine(Refusal([&] { CTMarkerDetector::Detect(ct, "plan.mha"); }), "plan.mha", "1 outside [1, 150] mm^3");
   ExpectOneLine(
     Refusal([&] { CTMarkerDetector::Detect(ct, "plan.mha", 5000.0); }), "plan.mha", "no voxel at or above 5000 HU");
   ExpectOneLine(
@@ -275,6 +276,129 @@ TEST(CTMarkerDetector, RefusalsNameTheCT)
   b.centre[0] += 2.2;
   auto close = lfdrr::SeedCT(ct, { a, b }).planning;
   ExpectOneLine(Refusal([&] { CTMarkerDetector::Detect(close, "close.mha"); }), "close.mha", "closer than their sizes");
+}
+
+// The rules on a 1.5 mm grid (a resampled planning CT's): a water block holding a saturated seed (1 mm x 3 mm, gold
+// of 40000 HU through the scanner's 0.5 mm blur, clipped at 3071 HU) 10 mm from the isocenter, a lead-like rod of
+// the same gold 1 mm x 15 mm 30 mm away (within the volume range: refused as longer than 10 mm), a one-voxel speck of
+// bone at 2400 HU (3.4 mm^3: refused as peaking below 3000 HU) and an ECG electrode's snap (a saturated 4 mm seed)
+// 100 mm away on the skin (refused as farther than 60 mm); only the seed kept, within 0.2 mm. With a box the box
+// chooses instead of the distance.
+TEST(CTMarkerDetector, OnlyTheSeedKeptNotALeadABoneSpeckOrAnElectrode)
+{
+  PointType iso;
+  iso.Fill(0.0);
+  lfdrr::GoldSeed seed, rod, snap;
+  seed.centre[0] = 6.1;
+  seed.centre[1] = -7.3;
+  seed.centre[2] = 2.9; // 10 mm from the isocenter
+  seed.axis[0] = 0.3;
+  seed.axis[1] = 0.5;
+  seed.axis[2] = 0.8;
+  rod.centre[0] = -30.2;
+  rod.centre[1] = 3.1;
+  rod.centre[2] = -0.4;
+  rod.axis[0] = 0.2;
+  rod.axis[1] = 0.1;
+  rod.axis[2] = 1.0;
+  rod.length = 15.0;
+  snap.centre[0] = 100.3;
+  snap.centre[1] = -2.2;
+  snap.centre[2] = 1.7;
+  snap.length = 4.0;
+  constexpr double    gold = 40000.0;
+  const itk::Index<3> speck{ { 90, 30, 35 } }; // (15.75, -29.25, 8.25)
+  const auto          make = [&](bool withSeed) {
+    auto image = VolumeType::New();
+    image->SetRegions(VolumeType::SizeType{ { 160, 100, 60 } });
+    image->SetSpacing(1.5);
+    const double origin[3] = { -119.25, -74.25, -44.25 }; // voxel centres symmetric about 0
+    image->SetOrigin(origin);
+    image->Allocate();
+    image->FillBuffer(0.0f);
+    std::vector<lfdrr::GoldSeed> objects{ rod, snap };
+    if (withSeed)
+    {
+      objects.push_back(seed);
+    }
+    lfdrr::ImplantSeeds(image, objects, gold, lfdrr::GoldScannerMaximumHU, lfdrr::GoldScannerBlurMm);
+    image->SetPixel(speck, 2400.0f);
+    return image;
+  };
+  const auto ct = make(true);
+
+  auto detector = CTMarkerDetector::New();
+  EXPECT_EQ(detector->GetMaximumLengthMm(), CTMarkerDetector::DefaultMaximumLengthMm);
+  EXPECT_EQ(detector->GetMaximumLengthMm(), 10.0);
+  EXPECT_EQ(detector->GetMinimumPeakHU(), 3000.0);
+  EXPECT_EQ(detector->GetMaximumDistanceMm(), 60.0);
+  EXPECT_FALSE(detector->GetHasIsocenter());
+  // Every component there, measured.
+  const auto all = CTMarkerDetector::Components(ct);
+  ASSERT_EQ(all.size(), 4u);
+  for (const auto & c : all)
+  {
+    std::cout << "component at " << c.position << ": " << c.voxels << " voxels, " << c.volumeMm3 << " mm^3, "
+              << c.sizeMm << " mm long, peak " << c.peakHU << " HU" << std::endl;
+  }
+  const auto near = [&](const PointType & p) { return Nearest(all, p).first; };
+  PointType  speckAt;
+  ct->TransformIndexToPhysicalPoint(speck, speckAt);
+  EXPECT_EQ(near(speckAt)->voxels, 1u);
+  EXPECT_EQ(near(speckAt)->peakHU, 2400.0);
+  EXPECT_EQ(near(speckAt)->sizeMm, 1.5);
+  EXPECT_GE(near(rod.centre)->sizeMm, 15.0);
+  EXPECT_LE(near(rod.centre)->volumeMm3, 150.0);
+  EXPECT_EQ(near(seed.centre)->peakHU, 3071.0);
+  EXPECT_LE(near(seed.centre)->sizeMm, 7.5) << "3 mm, its blur and a voxel";
+
+  // No region: the electrode passes the other rules.
+  auto unplaced = detector->Find(ct, "plan.mha");
+  ASSERT_EQ(unplaced.size(), 2u);
+  EXPECT_LT(Nearest(unplaced, seed.centre).second, 0.2);
+  EXPECT_LT(Nearest(unplaced, snap.centre).second, 0.2);
+  // About the isocenter: the seed alone.
+  detector->SetIsocenter(iso);
+  const auto markers = detector->Find(ct, "plan.mha");
+  ASSERT_EQ(markers.size(), 1u);
+  EXPECT_LT(markers[0].position.EuclideanDistanceTo(seed.centre), 0.2);
+  std::cout << "seed found " << markers[0].position.EuclideanDistanceTo(seed.centre) << " mm from its centre"
+            << std::endl;
+  // Each rule is the one that refuses: loosened, its object comes back.
+  detector->SetMaximumLengthMm(30.0);
+  EXPECT_LT(Nearest(detector->Find(ct, "plan.mha"), rod.centre).second, 0.5);
+  EXPECT_EQ(detector->Find(ct, "plan.mha").size(), 2u);
+  detector->SetMaximumLengthMm(CTMarkerDetector::DefaultMaximumLengthMm);
+  detector->SetMinimumPeakHU(2000.0);
+  EXPECT_EQ(detector->Find(ct, "plan.mha").size(), 2u);
+  detector->SetMinimumPeakHU(CTMarkerDetector::DefaultMinimumPeakHU);
+  detector->SetMaximumDistanceMm(120.0);
+  EXPECT_EQ(detector->Find(ct, "plan.mha").size(), 2u);
+  detector->SetMaximumDistanceMm(CTMarkerDetector::DefaultMaximumDistanceMm);
+  // A box about the electrode alone replaces the distance; SetRegistrationRegion takes a region's box, or the
+  // isocenter without one.
+  itk::CTRegion region;
+  region.HasBox = true;
+  region.Box = { { 90, -10, -10, 110, 10, 10 } };
+  detector->SetRegistrationRegion(region, iso);
+  EXPECT_TRUE(detector->GetHasBox());
+  const auto boxed = detector->Find(ct, "plan.mha");
+  ASSERT_EQ(boxed.size(), 1u);
+  EXPECT_LT(boxed[0].position.EuclideanDistanceTo(snap.centre), 0.2);
+  region.Box = { { -20, -20, -20, 0, 0, 0 } }; // none there
+  detector->SetRegistrationRegion(region, iso);
+  ExpectOneLine(Refusal([&] { detector->Find(ct, "plan.mha"); }), "plan.mha", "2 outside the box");
+  detector->SetRegistrationRegion(itk::CTRegion(), iso);
+  EXPECT_FALSE(detector->GetHasBox());
+  EXPECT_EQ(detector->Find(ct, "plan.mha").size(), 1u);
+  // Without the seed: refused in one line, each rule's count said.
+  const auto        bare = make(false);
+  const std::string message = Refusal([&] { detector->Find(bare, "plan.mha"); });
+  ExpectOneLine(message, "plan.mha: no marker", "3 components");
+  ExpectOneLine(message, "1 longer than 10 mm", "1 peaking below 3000 HU");
+  ExpectOneLine(message, "0 outside [1, 150] mm^3", "1 farther than 60 mm from the isocenter");
+  detector->SetMaximumLengthMm(0.0);
+  ExpectOneLine(Refusal([&] { detector->Find(ct, "plan.mha"); }), "plan.mha", "marker rules");
 }
 
 TEST(CTMarkerDetector, ListsInOneLinePerRefusal)

@@ -254,3 +254,71 @@ TEST(MarkerRegistrationData, MarkersThenIntensityNotWorseThanIntensityAlone)
             << markersAlone.seconds << " s" << std::endl;
   EXPECT_LE(markersAlone.seconds, 1.0);
 }
+
+// `lfdrr register --markers auto` on the real chest (CTMarkerDetector's default rules, the CT's centre as the
+// isocenter): its own components at or above 1800 HU (cortical bone specks, calcifications, ECG leads on the skin:
+// 111 on the 1.5 mm volume) are all refused, in one line (no marker); with 4 seeds inserted about the centre as
+// PlaceSeeds places them (1 mm x 3 mm, blurred by the scanner's 0.5 mm, saturated at 3071 HU), exactly those 4 kept,
+// each within 0.2 mm of its seed's centre on the 1.5 mm volume, within 0.35 mm on the clinical series (a sixth of its
+// 2 mm slices; measured 0.04-0.30 mm). The seeds' gold is 40000 HU before the clipping (a tenth of gold's
+// attenuation at 70 keV, so that it saturates wherever the blurred seed fills 8 % of a voxel, as gold does on a
+// CT); SeedCT's 8000 HU saturates 0.8 mm voxels but not these (peaks of 2000-2800 HU on the 1.5 mm volume). Both
+// the 1.5 mm volume and the clinical DICOM series (0.98 x 0.98 x 2 mm).
+TEST(MarkerRegistrationData, ChestMarkersAutoDetectedOthersRefused)
+{
+  LFDRR_REQUIRE_DATA(small, "chest_ct_1p5mm.nii.gz");
+  LFDRR_REQUIRE_DATA(dicom, "chest_ct_dicom");
+  for (const std::string & path : { small, dicom })
+  {
+    const auto ct = itk::CTVolumeReader::Read(path);
+    const auto centre = itk::CTVolumeReader::Center(ct);
+    auto       detector = itk::CTMarkerDetector::New();
+    detector->SetIsocenter(centre);
+    const auto components = itk::CTMarkerDetector::Components(ct);
+    std::cout << path << ": " << components.size() << " components at or above 1800 HU; of 1-150 mm^3, at most 10 mm "
+              << "long and within 60 mm of the centre:" << std::endl;
+    for (const auto & c : components)
+    {
+      if (c.volumeMm3 >= 1.0 && c.volumeMm3 <= 150.0 && c.sizeMm <= 10.0 &&
+          c.position.EuclideanDistanceTo(centre) <= 60)
+      {
+        std::cout << "  " << c.voxels << " voxels, " << c.sizeMm << " mm long, peak " << c.peakHU << " HU, "
+                  << c.position.EuclideanDistanceTo(centre) << " mm from the centre" << std::endl;
+      }
+    }
+    std::string message;
+    try
+    {
+      detector->Find(ct, "chest.nii.gz");
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      message = e.GetDescription();
+    }
+    std::cout << "  without seeds: " << message << std::endl;
+    EXPECT_NE(message.find("chest.nii.gz: no marker"), std::string::npos) << path << ": " << message;
+    EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+
+    const auto seeds = lfdrr::PlaceSeeds(centre, 4, 20.0, 15.0, 2028);
+    auto       seeded = lfdrr::SeedCT(ct, {}).planning; // a copy
+    lfdrr::ImplantSeeds(seeded, seeds, 40000.0, lfdrr::GoldScannerMaximumHU, lfdrr::GoldScannerBlurMm);
+    const auto markers = detector->Find(seeded, "seeded chest");
+    ASSERT_EQ(markers.size(), 4u) << path;
+    for (const auto & s : seeds)
+    {
+      const itk::CTMarker * nearest = &markers[0];
+      for (const auto & m : markers)
+      {
+        if (m.position.EuclideanDistanceTo(s.centre) < nearest->position.EuclideanDistanceTo(s.centre))
+        {
+          nearest = &m;
+        }
+      }
+      const double distance = nearest->position.EuclideanDistanceTo(s.centre);
+      std::cout << "  seed " << s.centre.EuclideanDistanceTo(centre) << " mm from the centre: found " << distance
+                << " mm from it, " << nearest->voxels << " voxels, " << nearest->sizeMm << " mm long, peak "
+                << nearest->peakHU << " HU" << std::endl;
+      EXPECT_LT(distance, path == small ? 0.2 : 0.35) << path << ": seed at " << s.centre;
+    }
+  }
+}
