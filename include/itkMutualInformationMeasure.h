@@ -20,6 +20,9 @@
 
 #include "itkSimilarityMeasure.h"
 
+#include <cstdint>
+#include <vector>
+
 namespace itk
 {
 /** \class MutualInformationMeasure
@@ -42,6 +45,10 @@ public:
   itkNewMacro(Self);
   itkTypeMacro(MutualInformationMeasure, SimilarityMeasure);
 
+  /** Also bins the radiograph's used pixels once (the same bins Evaluate() would give them), so that Evaluate()
+   * bins the DRR alone. */
+  void
+  SetRadiograph(const float * a, std::size_t width, std::size_t height, const unsigned char * used) override;
   double
   Evaluate(const float * b, double bLow, double bHigh) const override;
   double
@@ -60,6 +67,14 @@ public:
 protected:
   MutualInformationMeasure() = default;
   ~MutualInformationMeasure() override = default;
+
+private:
+  // The radiograph's side of the joint histogram, which no DRR changes (SetRadiograph): per used pixel, in pixel
+  // order, its index, its bin's first cell (bin times the bins) and its weight towards the next bin.
+  std::vector<std::uint32_t> m_Pixels;
+  std::vector<std::uint32_t> m_Cells;
+  std::vector<double>        m_Weights;
+  unsigned int               m_BinnedWith{ 0 }; //!< the bins they were made for (0: none)
 };
 } // namespace itk
 

@@ -30,6 +30,8 @@
 #include "itkRayCastDRRImageFilter.h"
 #include "lfdrrTestUtilities.h"
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 #include <sstream>
 
@@ -521,6 +523,99 @@ TEST(SimilarityMeasure, TheBuiltInMeasuresAreRegisteredByTheirNames)
   EXPECT_FALSE(itk::SimilarityMeasure::RegisterMeasure(
     "cc", "another", [] { return itk::SimilarityMeasure::Pointer(MeanSquaredDifferenceMeasure::New()); }));
   EXPECT_STREQ(itk::SimilarityMeasure::Create("cc")->GetNameOfClass(), "CorrelationCoefficientMeasure");
+}
+
+// MI bins the radiograph once (SetRadiograph): its values equal, to the bit, those of the measure binning it at
+// each evaluation (the bins changed after SetRadiograph), and those of the partial-volume histogram written out here
+// (Maes et al. 1997: bilinear weights on both axes, the radiograph over its own range), with and without a mask.
+TEST(SimilarityMeasure, MutualInformationBinsTheRadiographOnce)
+{
+  constexpr std::size_t                 width = 37, height = 23, n = width * height;
+  std::mt19937                          random(11);
+  std::uniform_real_distribution<float> value(-1.0f, 3.0f);
+  std::vector<float>                    a(n), b(n);
+  std::vector<unsigned char>            used(n);
+  for (std::size_t k = 0; k < n; ++k)
+  {
+    a[k] = value(random);
+    b[k] = 0.7f * a[k] + 0.5f * value(random); // related, not equal
+    used[k] = (k % 7) != 3;
+  }
+  const auto direct = [&](const unsigned char * mask, unsigned int bins, double bLow, double bHigh) {
+    float lo = 1e30f, hi = -1e30f;
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      if (!mask || mask[k])
+      {
+        lo = std::min(lo, a[k]);
+        hi = std::max(hi, a[k]);
+      }
+    }
+    std::vector<double> joint(bins * bins, 0.0), pa(bins, 0.0), pb(bins, 0.0);
+    double              count = 0;
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      if (mask && !mask[k])
+      {
+        continue;
+      }
+      const double x = std::clamp((a[k] - double(lo)) * (bins - 1) / (double(hi) - lo), 0.0, bins - 1.0);
+      const double y = std::clamp((b[k] - bLow) * (bins - 1) / (bHigh - bLow), 0.0, bins - 1.0);
+      const auto   i = std::min(static_cast<unsigned int>(x), bins - 2),
+                 j = std::min(static_cast<unsigned int>(y), bins - 2);
+      for (unsigned int di = 0; di < 2; ++di)
+      {
+        for (unsigned int dj = 0; dj < 2; ++dj)
+        {
+          joint[(i + di) * bins + j + dj] += (di ? x - i : 1 - (x - i)) * (dj ? y - j : 1 - (y - j));
+        }
+      }
+      ++count;
+    }
+    double mi = 0.0;
+    for (auto & p : joint)
+    {
+      p /= count;
+    }
+    for (unsigned int i = 0; i < bins; ++i)
+    {
+      for (unsigned int j = 0; j < bins; ++j)
+      {
+        pa[i] += joint[i * bins + j];
+        pb[j] += joint[i * bins + j];
+      }
+    }
+    for (unsigned int i = 0; i < bins; ++i)
+    {
+      for (unsigned int j = 0; j < bins; ++j)
+      {
+        const double p = joint[i * bins + j];
+        mi += p > 0.0 ? p * std::log(p / (pa[i] * pb[j])) : 0.0;
+      }
+    }
+    return -mi;
+  };
+  const unsigned char * usedPixels = used.data();
+  for (const unsigned char * mask : { static_cast<const unsigned char *>(nullptr), usedPixels })
+  {
+    for (const unsigned int bins : { 32u, 12u })
+    {
+      auto once = itk::SimilarityMeasure::Create("mi");
+      once->SetNumberOfHistogramBins(bins);
+      once->SetRadiograph(a.data(), width, height, mask);
+      auto each = itk::SimilarityMeasure::Create("mi");
+      each->SetNumberOfHistogramBins(bins + 1); // binned for other bins: bins the radiograph at each evaluation
+      each->SetRadiograph(a.data(), width, height, mask);
+      each->SetNumberOfHistogramBins(bins);
+      for (const auto & [bLow, bHigh] : std::vector<std::pair<double, double>>{ { -1.5, 3.5 }, { 0.0, 1.0 } })
+      {
+        const double value = once->Evaluate(b.data(), bLow, bHigh);
+        EXPECT_EQ(value, each->Evaluate(b.data(), bLow, bHigh)) << bins << " bins, mask " << (mask != nullptr);
+        EXPECT_NEAR(value, direct(mask, bins, bLow, bHigh), 1e-12) << bins << " bins, mask " << (mask != nullptr);
+        EXPECT_LT(value, -0.05) << "related images share information";
+      }
+    }
+  }
 }
 
 TEST(SimilarityMeasure, AMeasureAddedByOneClassAndOneLineIsTheMetricsByName)
