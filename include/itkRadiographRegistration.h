@@ -35,6 +35,7 @@
 
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <optional>
 
 namespace itk
@@ -273,6 +274,34 @@ public:
   itkSetMacro(ParallelViews, bool);
   itkGetConstMacro(ParallelViews, bool);
   itkBooleanMacro(ParallelViews);
+  /** At most this many of Powell's passes over its directions in each run (the search, the refinement, each
+   * correction round; the coarse levels too); 0 (the default): Settings::maximumIterations alone decides
+   * (PowellOptimizer's iterations 0 to maximumIterations, one pass each). From a start within a frame's move of
+   * the answer, one pass finds it (RegistrationTracker, docs/BENCHMARKS.md "Tracking a cine"). */
+  itkSetMacro(MaximumPasses, unsigned int);
+  itkGetConstMacro(MaximumPasses, unsigned int);
+  /** A trust region about the start: the search stays within +/- `halfWidths` (tx, ty, tz mm, rx, ry, rz degrees)
+   * of Settings::initialPose as well as inside the range's box (the penalty box is their intersection), and an
+   * answer at its bound (RegistrationResult::RangeLimitFraction of a half-width from the start) is
+   * Status::AtRangeLimit with a reason naming the trust region. Each half-width positive and finite. None (the
+   * default, ClearTrustRegion()): the range's box alone. */
+  void
+  SetTrustRegion(const RangeType & halfWidths);
+  void
+  ClearTrustRegion();
+  const std::optional<RangeType> &
+  GetTrustRegion() const
+  {
+    return m_TrustRegion;
+  }
+  /** Tracking: an Update() on the views of the last one (the same geometries, slabs, masks, weights, CT and settings
+   * but the initial pose: only the radiographs' pixels differ) reuses what that one decided that the new pixels
+   * are not to change: each view's polarity (no DRR rendered at the start; ViewResult::startCorrelation and
+   * inverted are those of the Update() that decided it). Anything else that differs decides afresh. The answers
+   * are those of a fresh Update() with that polarity. Default off. */
+  itkSetMacro(ReuseAcrossUpdates, bool);
+  itkGetConstMacro(ReuseAcrossUpdates, bool);
+  itkBooleanMacro(ReuseAcrossUpdates);
   /** The HU conversion of the exact ray caster (the default interpolators and the corrections). */
   itkSetMacro(ConvertHUToAttenuation, bool);
   itkGetConstMacro(ConvertHUToAttenuation, bool);
@@ -437,6 +466,12 @@ private:
   PowellOptimizer::Pointer  m_Optimizer;
   RegistrationResult        m_Result;
   std::atomic<bool>         m_AbortRequested{ false };
+  unsigned int              m_MaximumPasses{ 0 };
+  std::optional<RangeType>  m_TrustRegion;
+  bool                      m_ReuseAcrossUpdates{ false };
+  // What ReuseAcrossUpdates keeps from one Update() to the next (defined in the .cxx).
+  struct Reused;
+  std::shared_ptr<Reused> m_Reused;
 };
 } // namespace itk
 

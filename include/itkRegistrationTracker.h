@@ -38,16 +38,20 @@ namespace itk
  * answer's checks), status. The settings for small steps (MakeTrackingSettings): one pyramid level (no binning: from
  * the last pose it renders the fewest DRRs, docs/BENCHMARKS.md), Powell's first step TrackingStepLength mm or degrees
  * instead of 1, the refinement's line tolerance TrackingRefinementStepTolerance instead of 0.01, at most
- * TrackingIterations iterations per run.
+ * TrackingIterations iterations per run. The registration itself is set for tracking: TrackingPasses of Powell's
+ * passes per run (RadiographRegistration::SetMaximumPasses; a frame's move needs one), each view's polarity decided
+ * on the first frame and kept (RadiographRegistration::ReuseAcrossUpdates: no DRR per frame for it), and a trust
+ * region about each frame's start of TrustRegionFactor times the jump thresholds (SetTrustRegion): the search does
+ * not wander beyond what the jump test would refuse anyway.
  *
  * A frame is flagged (FrameStatus other than Ok) when its answer lies at the range's limit or is weak
  * (RegistrationResult::Status), or jumps from the start pose by more than the jump thresholds (SetJumpThreshold:
  * any translation beyond JumpMm or rotation beyond JumpDegrees, default DefaultJumpMm, DefaultJumpDegrees): a
  * flagged frame's pose is recorded but not trusted, and the next frame starts from the last good pose.
  *
- * The penalty box of RadiographRegistration is the range about the nominal pose (0), not a trust region about the
- * start: the jump test plays that part after the search. The same frames give the same poses (the registration is
- * deterministic, whatever the threads).
+ * The search stays inside the range about the nominal pose (0) and inside the trust region about the start; an
+ * answer at either's bound is AtRangeLimit. The same frames give the same poses (the registration is deterministic,
+ * whatever the threads).
  *
  * ListFrames() and ReadFrame() are the rules of a cine on disk (one folder per view, frames in file-name order).
  *
@@ -103,6 +107,8 @@ public:
   static constexpr double                       TrackingStepLength = 0.5;
   static constexpr unsigned int                 TrackingIterations = 3;
   static constexpr double                       TrackingRefinementStepTolerance = 0.1;
+  static constexpr unsigned int                 TrackingPasses = 1;
+  static constexpr double                       TrustRegionFactor = 2.0;
   static inline const std::vector<unsigned int> TrackingShrinkFactors{ 1 };
 
   /** `settings` made for small steps from the last pose: the pyramid TrackingShrinkFactors where the settings
@@ -132,7 +138,8 @@ public:
   {
     m_CT = ct;
   }
-  /** The jump thresholds (mm per translation, degrees per rotation): positive. */
+  /** The jump thresholds (mm per translation, degrees per rotation): positive. The trust region about each frame's
+   * start follows them (TrustRegionFactor times). */
   void
   SetJumpThreshold(double mm, double degrees);
   itkGetConstMacro(JumpMm, double);

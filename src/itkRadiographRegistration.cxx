@@ -28,12 +28,101 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <sstream>
 
 namespace itk
 {
+namespace
+{
+// Bone-dark: the line integrals negated, so that bone is bright as in a DRR.
+void
+InvertView(RadiographPreparation::PreparedView & view)
+{
+  using RadiographType = RadiographRegistration::RadiographType;
+  const float *     a = view.lineIntegrals->GetBufferPointer();
+  const std::size_t n = view.use.size();
+  auto              inverted = RadiographType::New();
+  inverted->CopyInformation(view.lineIntegrals);
+  inverted->SetRegions(view.lineIntegrals->GetLargestPossibleRegion());
+  inverted->Allocate();
+  std::transform(a, a + n, inverted->GetBufferPointer(), [](float v) { return -v; });
+  view.lineIntegrals = inverted;
+  RadiographPreparation::MakeFixedImageAndMask(view);
+}
+} // namespace
+
+// ReuseAcrossUpdates: each view's polarity as an Update() decided it, and what it was decided for (the views'
+// objects are held, so that a new object at an old address is not taken for the old one).
+struct RadiographRegistration::Reused
+{
+  struct ViewPolarity
+  {
+    ProjectionGeometry::ConstPointer geometry;
+    LightSlab::ConstPointer          slab;
+    MaskImageType::ConstPointer      mask;
+    RadiographPreparation::ROIType   roi;
+    double                           correlation{ 0.0 };
+    bool                             inverted{ false };
+  };
+  std::vector<ViewPolarity> views;
+  CTImageType::ConstPointer ct;
+  Settings                  settings;
+  bool                      factory{ false }; // an interpolator factory set: one cannot compare two
+  bool                      convertHUToAttenuation{ true };
+  double                    waterAttenuation{ 0.0 };
+
+  // Whether what decides a polarity (the preparation, the renderer; not the start) is as it was.
+  bool
+  Matches(const RadiographRegistration & r) const
+  {
+    const Settings & a = settings;
+    const Settings & b = r.m_Settings;
+    const auto &     ca = a.ctRegion;
+    const auto &     cb = b.ctRegion;
+    if (views.size() != r.m_Views.size() || ct != r.m_CT || factory != static_cast<bool>(r.m_InterpolatorFactory) ||
+        convertHUToAttenuation != r.m_ConvertHUToAttenuation || waterAttenuation != r.m_WaterAttenuation ||
+        a.radiograph != b.radiograph || a.i0 != b.i0 || a.collimator != b.collimator || ca.HUMin != cb.HUMin ||
+        ca.HUMax != cb.HUMax || ca.HasBox != cb.HasBox || ca.Box != cb.Box || ca.BoxMode != cb.BoxMode)
+    {
+      return false;
+    }
+    for (std::size_t k = 0; k < views.size(); ++k)
+    {
+      const ViewPolarity & v = views[k];
+      const View &         w = r.m_Views[k];
+      if (v.geometry != w.geometry || v.slab != w.slab || v.mask != w.mask || v.roi != w.roi)
+      {
+        return false;
+      }
+    }
+    return true;
+  }
+};
+
 RadiographRegistration::RadiographRegistration()
   : m_Optimizer(PowellOptimizer::New())
 {}
+
+void
+RadiographRegistration::SetTrustRegion(const RangeType & halfWidths)
+{
+  for (const double h : halfWidths)
+  {
+    if (!(h > 0.0 && std::isfinite(h)))
+    {
+      lfdrrExceptionMacro("the trust region's half-widths must be positive and finite, not " << h);
+    }
+  }
+  m_TrustRegion = halfWidths;
+  this->Modified();
+}
+
+void
+RadiographRegistration::ClearTrustRegion()
+{
+  m_TrustRegion.reset();
+  this->Modified();
+}
 
 void
 RadiographRegistration::AddView(const View & view)
@@ -358,8 +447,25 @@ RadiographRegistration::PrepareViews()
 void
 RadiographRegistration::AssessPolarity(std::vector<PreparedView> & prepared)
 {
+  // ReuseAcrossUpdates: the polarity an earlier Update() decided for these views, without a DRR.
+  const bool reuse = m_ReuseAcrossUpdates && m_Reused && m_Reused->Matches(*this);
+  if (!reuse)
+  {
+    m_Reused.reset();
+  }
   for (unsigned int k = 0; k < prepared.size(); ++k)
   {
+    if (reuse)
+    {
+      const auto & r = m_Reused->views[k];
+      m_Result.views[k].startCorrelation = r.correlation;
+      if (r.inverted)
+      {
+        InvertView(prepared[k]);
+        m_Result.views[k].inverted = true;
+      }
+      continue;
+    }
     PreparedView &    view = prepared[k];
     const auto        drr = this->RenderDRR(k, m_Settings.initialPose);
     const float *     a = view.lineIntegrals->GetBufferPointer();
@@ -392,15 +498,24 @@ RadiographRegistration::AssessPolarity(std::vector<PreparedView> & prepared)
                                << ": whether it is stored bone-dark (inverted) is not clear; check the radiograph "
                                   "and its --xray-type, or start nearer (--init)");
     }
-    // Bone-dark: the line integrals negated, so that bone is bright as in a DRR.
-    auto inverted = RadiographType::New();
-    inverted->CopyInformation(view.lineIntegrals);
-    inverted->SetRegions(view.lineIntegrals->GetLargestPossibleRegion());
-    inverted->Allocate();
-    std::transform(a, a + n, inverted->GetBufferPointer(), [](float v) { return -v; });
-    view.lineIntegrals = inverted;
-    RadiographPreparation::MakeFixedImageAndMask(view);
+    InvertView(view);
     m_Result.views[k].inverted = true;
+  }
+  if (m_ReuseAcrossUpdates && !reuse)
+  {
+    auto kept = std::make_shared<Reused>();
+    for (std::size_t k = 0; k < m_Views.size(); ++k)
+    {
+      const View & v = m_Views[k];
+      kept->views.push_back(
+        { v.geometry, v.slab, v.mask, v.roi, m_Result.views[k].startCorrelation, m_Result.views[k].inverted });
+    }
+    kept->ct = m_CT;
+    kept->settings = m_Settings;
+    kept->factory = static_cast<bool>(m_InterpolatorFactory);
+    kept->convertHUToAttenuation = m_ConvertHUToAttenuation;
+    kept->waterAttenuation = m_WaterAttenuation;
+    m_Reused = kept;
   }
 }
 
@@ -544,6 +659,15 @@ RadiographRegistration::MakePenalisedMetric(MultiViewMetricType * similarity) co
   for (int k = 0; k < 6; ++k)
   {
     halfWidths[k] = m_Settings.range[k] * (1.0 + m_BoxMargin);
+    if (m_TrustRegion)
+    {
+      // The trust region about the start, widened alike, cut by the range's box (the start lies in both).
+      const double t = (*m_TrustRegion)[k] * (1.0 + m_BoxMargin);
+      const double low = std::max(-halfWidths[k], m_Settings.initialPose[k] - t);
+      const double high = std::min(halfWidths[k], m_Settings.initialPose[k] + t);
+      nominal[k] = 0.5 * (low + high);
+      halfWidths[k] = 0.5 * (high - low);
+    }
   }
   metric->SetBox(nominal, halfWidths);
   // Every view shares the isocenter (VerifyInputs), the centre of the pose.
@@ -846,6 +970,9 @@ RadiographRegistration::UpdateByIntensity()
   auto runStage = [&](Stage & stage, double stepLength, double stepTolerance) {
     m_Optimizer->SetStepLength(stepLength);
     m_Optimizer->SetStepTolerance(stepTolerance);
+    // PowellOptimizer makes one pass over its directions for each of its iterations 0 to the maximum.
+    m_Optimizer->SetMaximumIteration(m_MaximumPasses > 0 ? std::min(m_Settings.maximumIterations, m_MaximumPasses - 1)
+                                                         : m_Settings.maximumIterations);
     stopIfAsked();
     stage.registration->Update(); // Initialize() starts the metric's count again
     stopIfAsked();
@@ -920,6 +1047,23 @@ RadiographRegistration::UpdateByIntensity()
   transform->SetParameters(found);
   m_Result.pose = ProjectionGeometry::PoseFromRegistrationTransform(transform);
   m_Result.AssessRange();
+  if (m_TrustRegion)
+  {
+    static const char * const axes[6] = { "tx", "ty", "tz", "rx", "ry", "rz" };
+    for (int a = 0; a < 6; ++a)
+    {
+      const double moved = m_Result.pose[a] - m_Settings.initialPose[a];
+      if (std::abs(moved) >= RegistrationResult::RangeLimitFraction * (*m_TrustRegion)[a])
+      {
+        m_Result.status = RegistrationResult::Status::AtRangeLimit;
+        std::ostringstream reason;
+        reason << axes[a] << " = " << m_Result.pose[a] << (a < 3 ? " mm" : " degrees")
+               << " lies at the trust region's bound, +/-" << (*m_TrustRegion)[a] << " about the start "
+               << m_Settings.initialPose[a] << ": the patient may be further off";
+        m_Result.statusReasons.push_back(reason.str());
+      }
+    }
+  }
   // The couch move that undoes the pose, for view 0's patient position (VerifyViews: every view's).
   m_Result.couch = PatientPosition::CorrectionOf(m_Result.pose,
                                                  m_Views[0].geometry->GetPatientPosition(),
@@ -927,10 +1071,22 @@ RadiographRegistration::UpdateByIntensity()
                                                  m_Settings.couchToleranceMm,
                                                  m_Settings.couchToleranceDegrees);
   m_Result.cost = m_Optimizer->GetCurrentCost();
-  // How firmly the images hold each axis: the cost's curvature there, at the finest level, with the final measure
-  // (before the final DRRs, which share the metric's buffers).
-  const double h = RegistrationResult::CurvatureStep;
+  // The DRRs and similarities at the result (one more render per view, not counted), copied out of the metric's
+  // buffers, which the curvature's renders reuse.
   const double atAnswer = stage.similarity->GetValue(found);
+  for (unsigned int k = 0; k < m_Views.size(); ++k)
+  {
+    const RadiographType * last = stage.similarity->GetViewMetric(k)->GetLastDRR();
+    auto                   copy = RadiographType::New();
+    copy->CopyInformation(last);
+    copy->SetRegions(last->GetBufferedRegion());
+    copy->Allocate();
+    std::copy_n(last->GetBufferPointer(), last->GetBufferedRegion().GetNumberOfPixels(), copy->GetBufferPointer());
+    m_Result.views[k].similarity = -stage.similarity->GetLastViewValue(k);
+    m_Result.views[k].finalDRR = copy;
+  }
+  // How firmly the images hold each axis: the cost's curvature there, at the finest level, with the final measure.
+  const double h = RegistrationResult::CurvatureStep;
   for (int a = 0; a < 6; ++a)
   {
     double sum = 0.0;
@@ -941,15 +1097,6 @@ RadiographRegistration::UpdateByIntensity()
       sum += stage.similarity->GetValue(m_Views[0].geometry->MakeRegistrationParameters(moved));
     }
     m_Result.curvature[a] = (sum - 2.0 * atAnswer) / (h * h);
-  }
-  // The DRRs and similarities at the result (one more render per view, not counted).
-  stage.similarity->GetValue(found);
-  for (unsigned int k = 0; k < m_Views.size(); ++k)
-  {
-    auto * view = stage.similarity->GetViewMetric(k);
-    m_Result.views[k].similarity = -stage.similarity->GetLastViewValue(k);
-    m_Result.views[k].finalDRR = RadiographType::New();
-    m_Result.views[k].finalDRR->Graft(const_cast<RadiographType *>(view->GetLastDRR()));
   }
   std::vector<double> weakSimilarity;
   for (unsigned int k = 0; k < m_Views.size(); ++k)
@@ -1014,6 +1161,18 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "RefinementStepLength: " << m_RefinementStepLength << std::endl;
   os << indent << "NumberOfCorrections: " << s.numberOfCorrections << std::endl;
   os << indent << "BoxMargin: " << m_BoxMargin << std::endl;
+  os << indent << "MaximumPasses: " << m_MaximumPasses << (m_MaximumPasses ? "" : " (the settings' iterations)")
+     << std::endl;
+  if (m_TrustRegion)
+  {
+    os << indent;
+    six("TrustRegion: ", *m_TrustRegion);
+  }
+  else
+  {
+    os << indent << "TrustRegion: none" << std::endl;
+  }
+  os << indent << "ReuseAcrossUpdates: " << (m_ReuseAcrossUpdates ? "On" : "Off") << std::endl;
   os << indent << "NumberOfThreads: " << s.numberOfThreads << std::endl;
   os << indent << "ConvertHUToAttenuation: " << (m_ConvertHUToAttenuation ? "On" : "Off") << std::endl;
   os << indent << "WaterAttenuation: " << m_WaterAttenuation << std::endl;

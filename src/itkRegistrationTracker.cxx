@@ -53,6 +53,12 @@ RegistrationTracker::RegistrationTracker()
   // The refinement run at the search's own line tolerance, not 0.01: a third fewer DRRs, the same answers
   // (docs/BENCHMARKS.md, "Tracking a cine").
   m_Registration->SetRefinementStepTolerance(TrackingRefinementStepTolerance);
+  // From a start within a frame's move, one pass of Powell's directions per run finds the answer: less than half
+  // the DRRs of the settings' iterations for the same accuracy (docs/BENCHMARKS.md, "Tracking a cine").
+  m_Registration->SetMaximumPasses(TrackingPasses);
+  // The polarity is the cine's, not the frame's: decided on the first frame.
+  m_Registration->ReuseAcrossUpdatesOn();
+  this->SetJumpThreshold(m_JumpMm, m_JumpDegrees);
 }
 
 RegistrationTracker::Settings
@@ -93,6 +99,9 @@ RegistrationTracker::SetJumpThreshold(double mm, double degrees)
   }
   m_JumpMm = mm;
   m_JumpDegrees = degrees;
+  // The search stays near the start: an answer beyond the jump thresholds is refused anyway.
+  const double t = TrustRegionFactor * mm, r = TrustRegionFactor * degrees;
+  m_Registration->SetTrustRegion({ { t, t, t, r, r, r } });
 }
 
 RegistrationTracker::PoseType
@@ -297,6 +306,7 @@ RegistrationTracker::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "NumberOfViews: " << m_Views.size() << std::endl;
   os << indent << "JumpThreshold: " << m_JumpMm << " mm, " << m_JumpDegrees << " degrees" << std::endl;
   os << indent << "Prediction: " << (m_Prediction ? "on" : "off") << std::endl;
+  os << indent << "TrustRegion: " << TrustRegionFactor << " times the jump thresholds" << std::endl;
   os << indent << "Frames: " << m_Frames.size() << std::endl;
 }
 } // namespace itk

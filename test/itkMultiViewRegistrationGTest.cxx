@@ -34,6 +34,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -445,6 +446,166 @@ TEST(RadiographRegistration, RefinementWithAnotherSimilarity)
   }
   const auto json = nlohmann::json::parse(registration->GetResultAsJSON());
   EXPECT_EQ(json["metric"], "mi+gc");
+}
+
+// MaximumPasses: 0 (the default) and more passes than the settings' iterations leave the registration as it was, to
+// the bit; one pass per run renders fewer DRRs than two, which render fewer than the settings' iterations.
+TEST(RadiographRegistration, MaximumPassesLimitsEachRun)
+{
+  auto reference = MakeRegistration({ MakeView(0), MakeView(1) });
+  EXPECT_EQ(reference->GetMaximumPasses(), 0u);
+  reference->Update();
+  std::vector<itk::SizeValueType> evaluations;
+  for (const unsigned int passes : { 0u, 1000u, 1u, 2u })
+  {
+    auto registration = MakeRegistration({ MakeView(0), MakeView(1) });
+    registration->SetMaximumPasses(passes);
+    registration->Update();
+    evaluations.push_back(registration->GetNumberOfEvaluations());
+    if (passes == 0 || passes == 1000)
+    {
+      EXPECT_EQ(registration->GetPose(), reference->GetPose()) << passes << " passes";
+      EXPECT_EQ(registration->GetNumberOfEvaluations(), reference->GetNumberOfEvaluations()) << passes << " passes";
+    }
+  }
+  // Measured: 1 pass about a third of the reference's DRRs (the search and the refinement one pass each).
+  EXPECT_LT(evaluations[2], evaluations[3]);
+  EXPECT_LT(evaluations[3], evaluations[0]);
+  EXPECT_LT(evaluations[2], evaluations[0] / 2);
+}
+
+// A trust region about the start: the truth (2, -1.5, 1 mm, 1, -2, 1.5 degrees) beyond +/-1 about a start at 0 is
+// not reached, the answer stays within the region (widened by the box margin) and is at-range-limit, naming the
+// trust region; a region wider than the truth's offsets from the start does not stop the search.
+TEST(RadiographRegistration, TrustRegionAboutTheStart)
+{
+  const Case & c = TheCase();
+  auto         free = MakeRegistration({ MakeView(0), MakeView(1) });
+  free->Update();
+  ASSERT_EQ(free->GetResult().status, itk::RegistrationResult::Status::Ok);
+
+  auto narrow = MakeRegistration({ MakeView(0), MakeView(1) });
+  EXPECT_FALSE(narrow->GetTrustRegion());
+  narrow->SetTrustRegion({ { 1, 1, 1, 1, 1, 1 } });
+  ASSERT_TRUE(narrow->GetTrustRegion());
+  narrow->Update();
+  const auto & r = narrow->GetResult();
+  for (int a = 0; a < 6; ++a)
+  {
+    EXPECT_LE(std::abs(r.pose[a]), 1.0 * (1.0 + narrow->GetBoxMargin()) + 1e-9) << "axis " << a;
+  }
+  EXPECT_EQ(r.status, itk::RegistrationResult::Status::AtRangeLimit);
+  ASSERT_FALSE(r.statusReasons.empty());
+  EXPECT_NE(r.statusReasons[0].find("lies at the trust region's bound, +/-1 about the start 0"), std::string::npos)
+    << r.statusReasons[0];
+
+  // About a start of (1, -1, 1, 1, -1, 1), +/-3 holds the truth: the answer is the free search's, within 0.1.
+  auto wide = MakeRegistration({ MakeView(0), MakeView(1) });
+  Adjust(wide, [](RegistrationType::Settings & s) { s.initialPose = { { 1, -1, 1, 1, -1, 1 } }; });
+  wide->SetTrustRegion({ { 3, 3, 3, 3, 3, 3 } });
+  wide->Update();
+  EXPECT_EQ(wide->GetResult().status, itk::RegistrationResult::Status::Ok);
+  for (int a = 0; a < 6; ++a)
+  {
+    EXPECT_NEAR(wide->GetPose()[a], c.pose[a], 0.5) << "axis " << a;
+    EXPECT_NEAR(wide->GetPose()[a], free->GetPose()[a], 0.1) << "axis " << a;
+  }
+  wide->ClearTrustRegion();
+  EXPECT_FALSE(wide->GetTrustRegion());
+  for (const double bad : { 0.0, -1.0, std::numeric_limits<double>::infinity() })
+  {
+    EXPECT_NE(lfdrr_test::Refusal([&] {
+                wide->SetTrustRegion({ { 1, 1, bad, 1, 1, 1 } });
+              }).find("the trust region's half-widths must be positive and finite"),
+              std::string::npos);
+  }
+}
+
+// ReuseAcrossUpdates: the polarity decided once, kept while only the radiographs (and the start) change: no DRR for
+// it (the interpolator factory asked once per view and Update(), not twice), the decision's correlation and
+// inversion reported, the answer that of a fresh registration; a bone-dark cine stays inverted; another geometry
+// object decides afresh.
+TEST(RadiographRegistration, ReuseAcrossUpdatesKeepsThePolarity)
+{
+  const Case & c = TheCase();
+  const auto   defaults = RegistrationType::MakeDefaultInterpolatorFactory(true, 0.02);
+  unsigned int calls = 0;
+  const auto   counted = [&calls, defaults](const RegistrationType::View & view) {
+    ++calls;
+    return defaults(view);
+  };
+  // Bone-dark radiographs: 10 - the line integrals.
+  std::vector<RegistrationType::RadiographType::Pointer> dark;
+  for (const auto & radiograph : c.radiographs)
+  {
+    auto image = RegistrationType::RadiographType::New();
+    image->CopyInformation(radiograph);
+    image->SetRegions(radiograph->GetLargestPossibleRegion());
+    image->Allocate();
+    const std::size_t n = radiograph->GetBufferedRegion().GetNumberOfPixels();
+    std::transform(radiograph->GetBufferPointer(),
+                   radiograph->GetBufferPointer() + n,
+                   image->GetBufferPointer(),
+                   [](float v) { return 10.0f - v; });
+    dark.push_back(image);
+  }
+  for (const bool inverted : { false, true })
+  {
+    auto views = [&](std::size_t k) {
+      auto view = MakeView(k);
+      if (inverted)
+      {
+        view.radiograph = dark[k];
+      }
+      return view;
+    };
+    auto tracked = MakeRegistration({ views(0), views(1) });
+    tracked->SetInterpolatorFactory(counted);
+    tracked->ReuseAcrossUpdatesOn();
+    calls = 0;
+    tracked->Update();
+    EXPECT_EQ(calls, 4u) << "the first Update(): each view's DRR at the start and its metric's";
+    const double decided = tracked->GetViewResult(1).startCorrelation;
+    EXPECT_EQ(tracked->GetViewResult(1).inverted, inverted);
+    // The next frame: other radiograph objects (copies), another start.
+    tracked->RemoveAllViews();
+    for (std::size_t k = 0; k < 2; ++k)
+    {
+      auto view = views(k);
+      auto copy = RegistrationType::RadiographType::New();
+      copy->Graft(view.radiograph);
+      view.radiograph = copy;
+      tracked->AddView(view);
+    }
+    Adjust(tracked, [](RegistrationType::Settings & s) { s.initialPose = { { 1, -1, 1, 1, -1, 1 } }; });
+    calls = 0;
+    tracked->Update();
+    EXPECT_EQ(calls, 2u) << "the polarity kept: the metrics' interpolators alone";
+    EXPECT_EQ(tracked->GetViewResult(1).startCorrelation, decided);
+    EXPECT_EQ(tracked->GetViewResult(0).inverted, inverted);
+    EXPECT_EQ(tracked->GetViewResult(1).inverted, inverted);
+
+    auto fresh = MakeRegistration({ views(0), views(1) });
+    fresh->SetInterpolatorFactory(counted);
+    Adjust(fresh, [](RegistrationType::Settings & s) { s.initialPose = { { 1, -1, 1, 1, -1, 1 } }; });
+    fresh->Update();
+    EXPECT_EQ(tracked->GetPose(), fresh->GetPose()) << "inverted " << inverted;
+    EXPECT_EQ(tracked->GetNumberOfEvaluations(), fresh->GetNumberOfEvaluations());
+    EXPECT_NE(fresh->GetViewResult(1).startCorrelation, decided) << "another start, another correlation";
+    EXPECT_EQ(fresh->GetViewResult(1).inverted, inverted);
+
+    // Another geometry object (the same values): decided afresh.
+    tracked->RemoveAllViews();
+    auto other = views(0);
+    other.geometry = itk::ProjectionGeometry::FromConventional(
+      1000, 1500, 0.0, c.geometries[0]->GetIsocenter(), { { 64, 48 } }, itk::ProjectionGeometry::SpacingType(6.0));
+    tracked->AddView(other);
+    tracked->AddView(views(1));
+    calls = 0;
+    tracked->Update();
+    EXPECT_EQ(calls, 4u) << "a new geometry: the polarity decided again";
+    EXPECT_EQ(tracked->GetViewResult(1).startCorrelation, fresh->GetViewResult(1).startCorrelation);
+  }
 }
 
 // Settings are the one route of configuration: SetSettings verifies them, names the field of a bad value and

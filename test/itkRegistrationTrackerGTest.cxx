@@ -29,6 +29,7 @@
 
 #include "gtest/gtest.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -182,7 +183,8 @@ TEST(RegistrationTracker, TracksABreathingSequence)
     }
     std::cout << "prediction " << prediction << ": mean mTRE " << sum / Frames << " mm, worst " << worst << " mm"
               << std::endl;
-    // Measured: worst 0.36 mm, mean 0.23 mm (the phantom at 6.25 mm voxels, 96x72 detectors of 4 mm pixels).
+    // Measured: worst 0.35-0.38 mm, mean 0.26-0.27 mm (the phantom at 6.25 mm voxels, 96x72 detectors of 4 mm
+    // pixels; one pass of Powell's per run, 116-156 DRRs a frame).
     EXPECT_LT(worst, 0.6) << "prediction " << prediction;
     // Deterministic: the same frames again, the same poses to the bit.
     auto again = MakeTracker(prediction);
@@ -217,7 +219,7 @@ TEST(RegistrationTracker, TracksDetectorFrames)
     std::cout << "detector frame " << k << ": mTRE " << e << " mm, " << f.evaluations << " DRRs" << std::endl;
   }
   std::cout << "detector frames: worst mTRE " << worst << " mm" << std::endl;
-  // Measured: worst 0.88 mm (the line integrals': 0.11-0.36 mm), the noise and scatter of 96x72 frames of 4 mm
+  // Measured: worst 1.03 mm (the line integrals': 0.12-0.38 mm), the noise and scatter of 96x72 frames of 4 mm
   // pixels over the CT's 320 mm grid of target points; a lost frame would be several mm off.
   EXPECT_LT(worst, 1.2);
 }
@@ -248,6 +250,52 @@ TEST(RegistrationTracker, AJumpIsFlaggedAndTheNextFrameStartsFromTheLastGoodPose
             std::string::npos);
   EXPECT_NE(lfdrr_test::Refusal([&]() { tracker->Track({ b.frames[0][0] }); }).find("one radiograph per view"),
             std::string::npos);
+}
+
+// The registration is set for tracking: one pass of Powell's directions per run, the polarity kept from the first
+// frame, a trust region of TrustRegionFactor times the jump thresholds about each start. A frame beyond the trust
+// region (the 3 mm shift with thresholds of 1 mm: a region of 2 mm) is at-range-limit, naming the region; the next
+// starts from the last good pose. With the AP view alone, every frame is weak (the depth), as its curvature says.
+TEST(RegistrationTracker, TheRegistrationIsSetForTrackingAndFlagsItsLimits)
+{
+  const Bench & b = TheBench();
+  auto          tracker = MakeTracker();
+  auto *        registration = tracker->GetRegistration();
+  EXPECT_EQ(registration->GetMaximumPasses(), TrackerType::TrackingPasses);
+  EXPECT_TRUE(registration->GetReuseAcrossUpdates());
+  ASSERT_TRUE(registration->GetTrustRegion());
+  const double f = TrackerType::TrustRegionFactor;
+  EXPECT_EQ(*registration->GetTrustRegion(),
+            (itk::LightSlabGeometry::RangeType{ { f * 4, f * 4, f * 4, f * 3, f * 3, f * 3 } }));
+  tracker->SetJumpThreshold(1.0, 3.0);
+  EXPECT_EQ(*registration->GetTrustRegion(), (itk::LightSlabGeometry::RangeType{ { f, f, f, f * 3, f * 3, f * 3 } }));
+  tracker->SetPrediction(false);
+  tracker->Track(b.frames[0]);
+  const auto & beyond = tracker->Track(b.frames[6]);
+  EXPECT_EQ(beyond.status, TrackerType::FrameStatus::AtRangeLimit);
+  ASSERT_FALSE(beyond.reasons.empty());
+  EXPECT_NE(beyond.reasons[0].find("ty = "), std::string::npos) << beyond.reasons[0];
+  EXPECT_NE(beyond.reasons[0].find("trust region"), std::string::npos) << beyond.reasons[0];
+  EXPECT_LE(std::abs(beyond.pose[1] - beyond.start[1]), f * 1.05 + 1e-9);
+  EXPECT_EQ(tracker->GetNextStart(), tracker->GetFrames()[0].pose);
+
+  auto ap = TrackerType::New();
+  {
+    TrackerType::View view;
+    view.geometry = b.geometries[0];
+    view.slab = b.slabs[0];
+    ap->AddView(view);
+  }
+  ap->SetSettings(MakeTracker()->GetSettings());
+  for (unsigned int k = 0; k < 3; ++k)
+  {
+    const auto & frame = ap->Track({ b.frames[k][0] });
+    EXPECT_EQ(frame.status, TrackerType::FrameStatus::Weak) << "frame " << k;
+    const bool named = std::any_of(frame.reasons.begin(), frame.reasons.end(), [](const std::string & r) {
+      return r.find("weakly constrained") != std::string::npos;
+    });
+    EXPECT_TRUE(named) << "frame " << k;
+  }
 }
 
 // The CSV: a header, one row a frame, the couch readout.
