@@ -24,6 +24,7 @@
 #include "itkPoseErrorMeasures.h"
 #include "itkRayCastDRRImageFilter.h"
 #include "itkRegistrationTracker.h"
+#include "itkTrackingStream.h"
 #include "lfdrrDetectorSimulator.h"
 #include "lfdrrTestUtilities.h"
 
@@ -34,6 +35,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 
 namespace
 {
@@ -364,4 +366,48 @@ TEST(RegistrationTracker, ListFramesAndReadFrame)
   itk::WriteImage(b.frames[0][0], dir + "/good.mha");
   const auto good = TrackerType::ReadFrame(dir + "/good.mha", *b.geometries[0], 0, 0);
   EXPECT_EQ(good->GetLargestPossibleRegion().GetSize(), b.frames[0][0]->GetLargestPossibleRegion().GetSize());
+}
+
+// TrackingStream: a line's paths split at tabs only (spaces belong to a path), a final '\r' dropped, empty lines
+// skipped, a last line without '\n' read; a line that does not give one path per view refused naming its frame set
+// and line.
+TEST(TrackingStream, LinesOfFramePaths)
+{
+  using Stream = itk::TrackingStream;
+  EXPECT_EQ(Stream::ParseLine("a b/f 1.mha\tc/f1.mha", 2, 0, 1),
+            (std::vector<std::string>{ "a b/f 1.mha", "c/f1.mha" }));
+  EXPECT_EQ(Stream::ParseLine("c/f1.mha\r", 1, 0, 1), (std::vector<std::string>{ "c/f1.mha" }));
+  EXPECT_TRUE(Stream::ParseLine("", 2, 0, 1).empty());
+  EXPECT_TRUE(Stream::ParseLine("\r", 2, 0, 1).empty());
+  auto refusal = [](const std::string & line, unsigned int views) {
+    return lfdrr_test::Refusal([&]() { Stream::ParseLine(line, views, 4, 7); });
+  };
+  EXPECT_EQ(refusal("a.mha b.mha", 2),
+            "frame set 5 (line 7 of the stream): 1 path for 2 views: give one frame path per view, in the views' "
+            "order, separated by tabs");
+  EXPECT_EQ(refusal("a\tb\tc", 2).rfind("frame set 5 (line 7 of the stream): 3 paths for 2 views: ", 0), 0u);
+  EXPECT_EQ(refusal("a\tb", 1).rfind("frame set 5 (line 7 of the stream): 2 paths for 1 view: ", 0), 0u);
+  EXPECT_EQ(refusal("a\t", 2), "frame set 5 (line 7 of the stream): the path of view 2 is empty");
+  EXPECT_EQ(refusal(std::string("a\0b\tc", 5), 2), "frame set 5 (line 7 of the stream): the line holds a NUL byte");
+
+  std::istringstream       in("a0\tb0\n\n\r\na1\tb1\r\na2\tb2");
+  unsigned int             line = 0;
+  std::vector<std::string> paths;
+  ASSERT_TRUE(Stream::ReadFrameSet(in, 2, 0, line, paths));
+  EXPECT_EQ(paths, (std::vector<std::string>{ "a0", "b0" }));
+  EXPECT_EQ(line, 1u);
+  ASSERT_TRUE(Stream::ReadFrameSet(in, 2, 1, line, paths));
+  EXPECT_EQ(paths, (std::vector<std::string>{ "a1", "b1" }));
+  EXPECT_EQ(line, 4u);
+  ASSERT_TRUE(Stream::ReadFrameSet(in, 2, 2, line, paths));
+  EXPECT_EQ(paths, (std::vector<std::string>{ "a2", "b2" }));
+  EXPECT_FALSE(Stream::ReadFrameSet(in, 2, 3, line, paths));
+  EXPECT_TRUE(paths.empty());
+  std::istringstream wrong("a0\tb0\na1\n");
+  line = 0;
+  ASSERT_TRUE(Stream::ReadFrameSet(wrong, 2, 0, line, paths));
+  EXPECT_EQ(lfdrr_test::Refusal([&]() {
+              Stream::ReadFrameSet(wrong, 2, 1, line, paths);
+            }).rfind("frame set 2 (line 2 of the stream): 1 path for 2 views", 0),
+            0u);
 }

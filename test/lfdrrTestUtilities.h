@@ -301,9 +301,11 @@ struct RunOptions
 {
   /** The program's working folder ("": this process's). */
   std::string directory;
-  /** Files that take its standard output and error (opened in `directory`; "": /dev/null). Its input is /dev/null. */
+  /** Files that take its standard output and error (opened in `directory`; "": /dev/null). */
   std::string stdoutPath;
   std::string stderrPath;
+  /** The file its standard input reads (opened in `directory`; "": /dev/null). */
+  std::string stdinPath;
   /** Variables set (or replaced) in its environment, the rest being this process's. */
   std::vector<std::pair<std::string, std::string>> environment;
   /** A program and its options that run the argument vector (e.g. { "xvfb-run", "-a" }): they come before it. */
@@ -393,6 +395,7 @@ RunProgram(const std::vector<std::string> & argv, const RunOptions & options = {
   env.push_back(nullptr);
   const std::string out = options.stdoutPath.empty() ? "/dev/null" : options.stdoutPath;
   const std::string err = options.stderrPath.empty() ? "/dev/null" : options.stderrPath;
+  const std::string input = options.stdinPath.empty() ? "/dev/null" : options.stdinPath;
 
   const pid_t pid = ::fork();
   if (pid < 0)
@@ -410,7 +413,7 @@ RunProgram(const std::vector<std::string> & argv, const RunOptions & options = {
     {
       ::_exit(126);
     }
-    const int in = ::open("/dev/null", O_RDONLY);
+    const int in = ::open(input.c_str(), O_RDONLY);
     const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
     const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
     if (in < 0 || o < 0 || e < 0 || ::dup2(in, 0) < 0 || ::dup2(o, 1) < 0 || ::dup2(e, 2) < 0)

@@ -19,6 +19,7 @@
 #include "lfdrrCommon.h"
 #include "lfdrrCTRegionOptions.h"
 #include "lfdrrPictures.h"
+#include "lfdrrViewOptions.h"
 
 #include "itkMarkerRegistration.h"
 #include "itkPoseErrorMeasures.h"
@@ -66,13 +67,12 @@ ReviewLines(const itk::RadiographRegistration & registration, const std::string 
 void
 AddRegisterCommand(CLI::App & app)
 {
-  struct Options
+  struct Options : ViewOptions
   {
-    std::vector<std::string> xrays, geometries, slabs, masks, drrOuts, overlays, rois;
+    std::vector<std::string> drrOuts, overlays;
     CTRegionOptions          region;
     std::string              review;
     unsigned int             reviewSquare = 0;
-    std::vector<double>      weights;
     std::string              ct;
     std::string              metric = itk::RegistrationSettings::DefaultMetricName;
     std::string              xrayType = "line-integral";
@@ -100,40 +100,18 @@ AddRegisterCommand(CLI::App & app)
     "similarities (MI, CC or gradient correlation) between each radiograph and its DRRs (from a light slab per view, "
     "or ray cast through the CT), within +/- the range of the nominal pose. Repeated options pair by order: the "
     "first --xray with the first --geometry, --slab, --mask and --weight.");
-  cmd
-    ->add_option("--xray",
-                 options->xrays,
-                 "A radiograph: a 2-D image ITK reads (PNG, TIFF, MHA, DICOM), on its geometry's detector grid; "
-                 "repeat for more views (at most 8)")
-    ->required()
-    ->take_all();
-  cmd
-    ->add_option(
-      "--geometry",
-      options->geometries,
-      "Projection geometry (JSON, or a DICOM RT Image) of each --xray, in their order; optional for DICOM RT "
-      "Images, which carry theirs")
-    ->take_all();
+  options
+    ->AddXrays(cmd,
+               "A radiograph: a 2-D image ITK reads (PNG, TIFF, MHA, DICOM), on its geometry's detector grid; "
+               "repeat for more views (at most 8)",
+               "Projection geometry (JSON, or a DICOM RT Image) of each --xray, in their order; optional for DICOM RT "
+               "Images, which carry theirs")
+    ->required();
   auto * ct = cmd->add_option(
     "--ct", options->ct, "CT volume: register with exact ray-cast DRRs; with --slab, correct the light field by them");
-  auto * slab =
-    cmd->add_option("--slab", options->slabs, "Light slab (.nrrd) of each view: register with light-field DRRs")
-      ->take_all();
-  cmd
-    ->add_option(
-      "--mask",
-      options->masks,
-      "Mask of each view (a 2-D image on its detector grid): non-zero pixels are compared, zero ones left out")
-    ->take_all();
-  cmd
-    ->add_option("--roi",
-                 options->rois,
-                 "Region of each view compared, in pixels: a rectangle x0,y0,x1,y1 or a polygon x,y;x,y;x,y")
-    ->take_all();
+  options->AddPerView(cmd);
+  auto * slab = options->slabOption;
   options->region.Add(cmd);
-  cmd->add_option("--weight", options->weights, "Weight of each view in the mean of the similarities (default 1)")
-    ->take_all()
-    ->check(FiniteRange(1e-6, 1e6));
   auto * xrayTypeOption =
     cmd
       ->add_option(
@@ -282,32 +260,16 @@ AddRegisterCommand(CLI::App & app)
       throw Error("--overlay: a markers registration (--method markers) renders no DRR");
     }
     const std::size_t views = options->xrays.size();
-    auto              paired = [views](std::size_t given, const std::string & option, bool optional) {
-      if ((given != views && !(optional && given == 0)))
-      {
-        throw Error(option + ": given " + std::to_string(given) + " times for " + std::to_string(views) +
-                    " --xray; repeated options pair by order, one per view" + (optional ? " (or none)" : ""));
-      }
-    };
-    if (views > itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews)
-    {
-      throw Error("--xray: at most " +
-                  std::to_string(itk::RadiographRegistration::MultiViewMetricType::MaximumNumberOfViews) +
-                  " views, not " + std::to_string(views));
-    }
+    ViewOptions::CheckCount(views, "--xray");
     for (const auto & x : options->xrays)
     {
       itk::ImageFileChecks::CheckReadableFile(x, "radiograph file"); // before IsDICOM asks what it holds
     }
     // DICOM RT Images carry their geometry: --geometry is then optional (given, it overrides the file's).
     const bool allDICOM = std::all_of(options->xrays.begin(), options->xrays.end(), itk::RTImageFile::IsDICOM);
-    paired(options->geometries.size(), "--geometry", allDICOM);
-    paired(options->slabs.size(), "--slab", true);
-    paired(options->masks.size(), "--mask", true);
-    paired(options->rois.size(), "--roi", true);
-    paired(options->weights.size(), "--weight", true);
-    paired(options->drrOuts.size(), "--drr-out", true);
-    paired(options->overlays.size(), "--overlay", true);
+    options->CheckPaired(views, "--xray", allDICOM);
+    ViewOptions::Paired(views, "--xray", options->drrOuts.size(), "--drr-out", true);
+    ViewOptions::Paired(views, "--xray", options->overlays.size(), "--overlay", true);
     CheckOutputPath(options->output, { ".json" }, "--output");
     const std::vector<std::string> & images = itk::AtomicFileWriter::DRRExtensions(true);
     for (const auto & path : options->drrOuts)
@@ -384,26 +346,7 @@ AddRegisterCommand(CLI::App & app)
       view.geometry = xray.geometry;
       view.name = options->xrays[k];
       view.identity = xray.identity;
-      if (!options->masks.empty())
-      {
-        view.mask = itk::RadiographReader::ReadMask(options->masks[k]);
-        view.maskName = options->masks[k];
-      }
-      if (!options->rois.empty())
-      {
-        view.roi = itk::RadiographPreparation::ParseROI(options->rois[k], "--roi");
-      }
-      if (!options->weights.empty())
-      {
-        view.weight = options->weights[k];
-      }
-      if (!options->slabs.empty())
-      {
-        const auto s = itk::LightSlabFileIO::Read(options->slabs[k], *view.geometry);
-        ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
-        view.slab = s;
-        view.slabName = options->slabs[k];
-      }
+      options->FillView(view, k, range);
       registration->AddView(view);
     }
     if (!options->ct.empty())

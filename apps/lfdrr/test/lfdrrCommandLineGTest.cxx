@@ -922,28 +922,39 @@ TEST_F(CommandLine, RegisterByMarkers)
     "register" + plain + " --ct seeds.mha --markers auto --method markers -o r.json", "markers", "fewer than two");
 }
 
-// lfdrr track: two folders of frames of a short motion (superior-inferior and a drift), tracked from the last pose;
-// the CSV's rows; folders that do not pair refused; a bad frame in the middle ends the track, the rows before kept.
-TEST_F(CommandLine, TrackACine)
+// The poses of the short motion the track tests register (superior-inferior and a drift).
+const std::vector<std::string> CinePoses{ "0,0,0,0,0,0", "0.2,0,0.8,0,0,0", "0.4,0,1.5,0,0,0", "0.6,0,0.8,0,0,0" };
+
+// The cine of CinePoses in folders v0 and v90 (f0.mha, ...), AP and lateral, with their geometries g0.json,
+// g90.json and slabs s0.nrrd, s90.nrrd, in the test's folder.
+void
+MakeCine(const std::string & dir, const std::function<lfdrr_test::Result(const std::string &)> & run)
 {
-  ASSERT_EQ(Run("phantom --size 48 -o ct.mha").status, 0);
-  const std::vector<std::string> poses{ "0,0,0,0,0,0", "0.2,0,0.8,0,0,0", "0.4,0,1.5,0,0,0", "0.6,0,0.8,0,0,0" };
+  ASSERT_EQ(run("phantom --size 48 -o ct.mha").status, 0);
   for (const char * g : { "0", "90" })
   {
     const std::string n = g;
-    ASSERT_EQ(Run("geometry --gantry " + n + " --detector 64x48 --spacing 4 --ct ct.mha -o g" + n + ".json").status, 0);
+    ASSERT_EQ(run("geometry --gantry " + n + " --detector 64x48 --spacing 4 --ct ct.mha -o g" + n + ".json").status, 0);
     ASSERT_EQ(
-      Run("slab --ct ct.mha --geometry g" + n + ".json --focal-size 8x8 --image-size 64x48 -o s" + n + ".nrrd").status,
+      run("slab --ct ct.mha --geometry g" + n + ".json --focal-size 8x8 --image-size 64x48 -o s" + n + ".nrrd").status,
       0);
     std::filesystem::create_directories(dir + "/v" + n);
-    for (std::size_t k = 0; k < poses.size(); ++k)
+    for (std::size_t k = 0; k < CinePoses.size(); ++k)
     {
-      ASSERT_EQ(Run("drr --ct ct.mha --geometry g" + n + ".json --pose " + poses[k] + " -o v" + n + "/f" +
+      ASSERT_EQ(run("drr --ct ct.mha --geometry g" + n + ".json --pose " + CinePoses[k] + " -o v" + n + "/f" +
                     std::to_string(k) + ".mha")
                   .status,
                 0);
     }
   }
+}
+
+// lfdrr track: two folders of frames of a short motion (superior-inferior and a drift), tracked from the last pose;
+// the CSV's rows; folders that do not pair refused; a bad frame in the middle ends the track, the rows before kept.
+TEST_F(CommandLine, TrackACine)
+{
+  MakeCine(dir, [this](const std::string & args) { return Run(args); });
+  const auto &      poses = CinePoses;
   const std::string views = "track --xray v0 --geometry g0.json --slab s0.nrrd --xray v90 --geometry g90.json --slab "
                             "s90.nrrd --threads 2";
   auto              r = Run(views + " -o track.csv");
@@ -1020,4 +1031,146 @@ TEST_F(CommandLine, TrackACine)
   r = Run(first + " --xray bad -o bad.csv");
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("lfdrr track: error: frame 3 of view 2 (bad/f2.mha): "), std::string::npos) << r.err;
+}
+
+// The CSV's rows without the seconds column (the registration's time), for comparing two runs' answers.
+std::vector<std::string>
+RowsWithoutSeconds(const std::string & csv)
+{
+  std::vector<std::string> rows;
+  std::istringstream       in(csv);
+  for (std::string line; std::getline(in, line);)
+  {
+    std::vector<std::string> cells;
+    std::stringstream        row(line);
+    for (std::string cell; std::getline(row, cell, ',');)
+    {
+      cells.push_back(cell);
+    }
+    std::string kept;
+    for (std::size_t k = 0; k < cells.size(); ++k)
+    {
+      kept += k == 7 ? std::string(",") : (k ? "," : "") + cells[k];
+    }
+    rows.push_back(kept);
+  }
+  return rows;
+}
+
+// lfdrr track --stream: the frame sets named on standard input (a tab between a line's paths, a path with a space,
+// an empty line and a CRLF line), each row printed as it is tracked: the same rows as the folders give (the same
+// registrations), the CSV written at the end; a bad frame or a line of one path for two views ends the stream with
+// one line naming it, the rows before it printed and written.
+TEST_F(CommandLine, TrackAStream)
+{
+  MakeCine(dir, [this](const std::string & args) { return Run(args); });
+  const std::string views = "--geometry g0.json --slab s0.nrrd --geometry g90.json --slab s90.nrrd --threads 2";
+  auto              folders = Run("track --xray v0 --xray v90 " + views + " -o folders.csv");
+  ASSERT_EQ(folders.status, 0) << folders.err;
+  std::filesystem::create_directories(dir + "/with space");
+  std::filesystem::copy_file(dir + "/v0/f0.mha", dir + "/with space/f 0.mha");
+  const auto stream = [this](const std::string & text) {
+    std::ofstream(dir + "/stream.txt", std::ios::binary) << text;
+    lfdrr_test::RunOptions input;
+    input.stdinPath = "stream.txt";
+    return input;
+  };
+  auto r = Run("track --stream " + views + " -o stream.csv",
+               stream("with space/f 0.mha\tv90/f0.mha\n\nv0/f1.mha\tv90/f1.mha\r\nv0/f2.mha\tv90/f2.mha\n"
+                      "v0/f3.mha\tv90/f3.mha"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out, ReadText(dir + "/stream.csv")) << "standard output holds the CSV alone";
+  EXPECT_EQ(RowsWithoutSeconds(r.out), RowsWithoutSeconds(ReadText(dir + "/folders.csv"))) << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 5) << "the header and 4 rows: " << r.out;
+  // Without -o: the rows on standard output, no file.
+  const auto before = Listing(dir);
+  r = Run("track --stream " + views, stream("v0/f0.mha\tv90/f0.mha\n"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto expected = RowsWithoutSeconds(ReadText(dir + "/folders.csv"));
+  EXPECT_EQ(RowsWithoutSeconds(r.out), std::vector<std::string>(expected.begin(), expected.begin() + 2)) << r.out;
+  EXPECT_EQ(Listing(dir), before);
+
+  // A frame that is not an image as view 2's third: one line naming it, exit 1, the two rows before kept.
+  std::ofstream(dir + "/bad.mha") << "not an image";
+  r = Run("track --stream " + views + " -o bad.csv",
+          stream("v0/f0.mha\tv90/f0.mha\nv0/f1.mha\tv90/f1.mha\nv0/f2.mha\tbad.mha\nv0/f3.mha\tv90/f3.mha\n"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(r.err.rfind("lfdrr track: error: frame 3 of view 2 (bad.mha): ", 0), 0u) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 3) << "the header and frames 1 and 2: " << r.out;
+  EXPECT_EQ(ReadText(dir + "/bad.csv"), r.out);
+  // One path for two views (spaces are no separator): named by its frame set and line.
+  r = Run("track --stream " + views + " -o bad.csv", stream("v0/f0.mha\tv90/f0.mha\n\nv0/f1.mha v90/f1.mha\n"));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(r.err,
+            "lfdrr track: error: frame set 2 (line 3 of the stream): 1 path for 2 views: give one frame path per "
+            "view, in the views' order, separated by tabs\n");
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 2) << r.out;
+
+  // --xray with --stream, or no --geometry: refused before any frame, nothing written.
+  ExpectRefused("track --stream --xray v0 " + views + " -o t.csv", "--xray", "not with --stream");
+  ExpectRefused("track --stream --ct ct.mha -o t.csv", "--geometry", "one per view is required with --stream");
+  ExpectRefused("track --xray v0 --xray v90 " + views, "--output", "required (or --stream");
+}
+
+// `lfdrr register --markers auto --method markers` on the real chest (1.5 mm): four saturated gold seeds inserted
+// about the centre (40000 HU through the scanner's 0.5 mm blur, clipped at 3071 HU, as
+// MarkerRegistrationData.ChestMarkersAutoDetectedOthersRefused has them), rendered at 200000 HU in the radiographs'
+// anatomy; two ray-cast views at a pose 14 mm away: the four found among the chest's own 111 components and paired
+// in both views (with some of the chest's bone also detected on the radiographs), the pose to 0.3 mm and 1.5
+// degrees, the isocenter to 0.3 mm (as CommandLine.RegisterByMarkers: the seeds lie within 40 mm, a 0.3 mm residual
+// turns them by up to a degree). The chest without seeds is refused in one line (no marker).
+TEST_F(CommandLine, RegisterTheChestByAutoDetectedSeeds)
+{
+  LFDRR_REQUIRE_DATA(chest, "chest_ct_1p5mm.nii.gz");
+  const auto ct = itk::CTVolumeReader::Read(chest);
+  const auto seeds = lfdrr::PlaceSeeds(itk::CTVolumeReader::Center(ct), 4, 20.0, 15.0, 2028);
+  auto       planning = lfdrr::SeedCT(ct, {}).planning; // copies
+  auto       anatomy = lfdrr::SeedCT(ct, {}).anatomy;
+  lfdrr::ImplantSeeds(planning, seeds, 40000.0, lfdrr::GoldScannerMaximumHU, lfdrr::GoldScannerBlurMm);
+  lfdrr::ImplantSeeds(anatomy, seeds, lfdrr::GoldRadiographHU);
+  itk::WriteImage(planning, dir + "/chest_seeds.mha");
+  itk::WriteImage(anatomy, dir + "/anatomy.mha");
+  const std::string pose = "9,-8,7,2,-1.5,1"; // 14 mm at the isocenter
+  std::string       views;
+  for (const char * g : { "0", "90" })
+  {
+    const std::string n = g;
+    ASSERT_EQ(
+      Run("geometry --gantry " + n + " --detector 256x256 --spacing 1 --ct chest_seeds.mha -o c" + n + ".json").status,
+      0);
+    ASSERT_EQ(Run("drr --ct anatomy.mha --geometry c" + n + ".json --pose " + pose + " -o c" + n + ".mha").status, 0);
+    views += " --xray c" + n + ".mha --geometry c" + n + ".json";
+  }
+  auto r = Run("register" + views + " --ct chest_seeds.mha --markers auto --method markers --true-pose " + pose +
+               " -o chest.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("markers: 4 CT markers, view 1: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" found, 4 paired, view 2: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" found, 4 paired; 6 degrees of freedom"), std::string::npos) << r.out;
+  const auto json = nlohmann::json::parse(ReadText(dir + "/chest.json"));
+  EXPECT_EQ(json.at("status"), "ok") << json.dump();
+  ASSERT_EQ(json.at("markers").size(), 4u);
+  const auto error = json.at("error_per_axis").get<std::vector<double>>();
+  for (int a = 0; a < 6; ++a)
+  {
+    EXPECT_LT(std::abs(error[a]), a < 3 ? 0.3 : 1.5) << "axis " << a << ": " << json.dump();
+  }
+  EXPECT_LT(json.at("isocenter_error_mm").get<double>(), 0.3);
+  std::cout << "chest by auto-detected seeds: error per axis";
+  for (const double e : error)
+  {
+    std::cout << " " << e;
+  }
+  std::cout << ", isocenter " << json.at("isocenter_error_mm") << " mm" << std::endl;
+  // The chest's own components alone: none is a marker.
+  ExpectRefused(
+    "register" + views + " --ct " + chest + " --markers auto --method markers -o none.json", "--markers", "no marker");
+  // A lead-length limit below the seeds' measured 5-6 mm refuses them too.
+  ExpectRefused("register" + views +
+                  " --ct chest_seeds.mha --markers auto --method markers --marker-max-length 4 "
+                  "-o none.json",
+                "--markers",
+                "longer than 4 mm");
 }

@@ -156,7 +156,8 @@ protected:
   }
 
   // Runs lfdrr in the folder with `args`, split into words by SplitArguments (no shell), and `options` (a file-size
-  // limit, another user, a watchdog, environment variables, a launcher such as xvfb-run); its input is /dev/null.
+  // limit, another user, a watchdog, environment variables, a launcher such as xvfb-run); its input is /dev/null unless
+  // options.stdinPath names a file.
   Result
   Run(const std::string & args, const RunOptions & options = {}) const
   {
