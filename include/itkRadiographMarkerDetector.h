@@ -59,7 +59,8 @@ struct LightFieldDRR_EXPORT RadiographMarker
  *     less IsolationNoise noises, and each two opposite points by at least IsolationFraction of the mean drop on
  *     average, less IsolationNoise noises (an edge, a corner or an object larger than a marker has ring points as
  *     bright as it; a background sloping across the ring, a seed on the edge of the spine or the heart, cancels
- *     out in the pairs; a circle that leaves the used pixels is too near the mask).
+ *     out in the pairs, and where the ring is a plane's (PlanarRingFraction) each point is tested with the slope
+ *     taken out; a circle that leaves the used pixels is too near the mask).
  * - Sub-pixel: the centroid of the response above a quarter of its height within that circle (point-symmetric for a
  *   seed at any orientation).
  * - One marker per blob (a weaker maximum within max(2, w) pixels of a stronger one is dropped); at most
@@ -105,6 +106,10 @@ public:
   /** ... plus this many noise sigmas, so that the noise on the ring does not reject a faint marker. An edge as
    * strong as the marker still fails: 0.5 r + 2 noise < r above the 4-noise threshold. */
   static constexpr double IsolationNoise = 1.0;
+  /** A ring is a plane's (a sloping background) where its drops differ from their mean and first harmonic by at
+   * most this fraction of the mean drop; then each point need only lie below the marker once the slope is taken
+   * out (a corner's or an edge's ring is a step, far from a plane). */
+  static constexpr double PlanarRingFraction = 0.25;
 
   /** The markers of `radiograph` (pixels (i, j) of `geometry`'s detector), strongest first. */
   static std::vector<RadiographMarker>

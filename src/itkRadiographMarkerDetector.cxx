@@ -382,11 +382,32 @@ RadiographMarkerDetector::Detect(const ImageType * radiograph, const ProjectionG
       }
       // Opposite points taken together: a background that slopes across the ring (a marker on the spine's or the
       // heart's edge) lowers the drop on one side as much as it raises it on the other, so that their mean is the
-      // marker's alone; each point on its own must still lie below the centre (a corner's inside does not).
+      // marker's alone; each point on its own must still lie below the centre (a corner's inside does not), or,
+      // where the ring is a plane's (the drops their mean and first harmonic to within PlanarRingFraction of the
+      // mean drop: a background that slopes more steeply than a faint seed is high, an end-on seed behind the
+      // mediastinum), once that slope is taken out. A corner's or an edge's ring is a step, no plane.
+      double cosine = 0.0, sine = 0.0;
+      for (int a = 0; a < 32 && isolated; ++a)
+      {
+        const double angle = 3.14159265358979323846 * a / 16.0;
+        cosine += drop[a] * std::cos(angle) / 16.0;
+        sine += drop[a] * std::sin(angle) / 16.0;
+      }
+      const auto level = [&](int a) {
+        const double angle = 3.14159265358979323846 * a / 16.0;
+        return drop[a] - cosine * std::cos(angle) - sine * std::sin(angle);
+      };
+      bool planar = isolated;
+      for (int a = 0; a < 32 && planar; ++a)
+      {
+        planar = std::abs(level(a) - sum / 32.0) <= PlanarRingFraction * sum / 32.0;
+      }
       for (int a = 0; a < 16 && isolated; ++a)
       {
-        isolated = 0.5 * (drop[a] + drop[a + 16]) >= IsolationFraction * sum / 32.0 - IsolationNoise * noise &&
-                   drop[a] >= -IsolationNoise * noise && drop[a + 16] >= -IsolationNoise * noise;
+        const bool below = drop[a] >= -IsolationNoise * noise && drop[a + 16] >= -IsolationNoise * noise;
+        isolated =
+          0.5 * (drop[a] + drop[a + 16]) >= IsolationFraction * sum / 32.0 - IsolationNoise * noise &&
+          (below || (planar && level(a) >= -IsolationNoise * noise && level(a + 16) >= -IsolationNoise * noise));
       }
       if (!isolated)
       {

@@ -25,7 +25,8 @@ set(LightFieldDRRGTests
     itkRegistrationReviewGTest.cxx
     itkMarkerDetectionGTest.cxx
     itkMarkerRegistrationGTest.cxx
-    itkRegistrationTrackerGTest.cxx)
+    itkRegistrationTrackerGTest.cxx
+    lfdrrSeedProjectorGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRR "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRGTests}")
 
 # Registrations in parallel threads sharing one light slab (its own driver, so that a ThreadSanitizer build
@@ -36,7 +37,8 @@ CreateGoogleTestDriver(LightFieldDRRSharedSlab "${LightFieldDRR-Test_LIBRARIES}"
 # Tests on the real CT volumes and against plastimatch.
 set(LightFieldDRRData_TEST_LABEL RUNS_LONG)
 set(LightFieldDRRDataGTests itkRealDataGTest.cxx itkDetectorImageRealDataGTest.cxx itkDetectorRegistrationRealDataGTest.cxx
-                            itkPatientPositionRealDataGTest.cxx itkMarkerRegistrationRealDataGTest.cxx)
+                            itkPatientPositionRealDataGTest.cxx itkMarkerRegistrationRealDataGTest.cxx
+                            itkMarkerPlastimatchBenchGTest.cxx)
 CreateGoogleTestDriver(LightFieldDRRData "${LightFieldDRR-Test_LIBRARIES}" "${LightFieldDRRDataGTests}")
 target_compile_definitions(LightFieldDRRDataGTestDriver PRIVATE LFDRR_DEFAULT_DATA_DIR="${LFDRR_DATA_DIR}")
 
