@@ -59,6 +59,12 @@ public:
 
   using PointType = ProjectionGeometry::PointType;
 
+  /** The couch correction as RESULT.json's "couch" object (patient_position, couch_deg, lateral_mm,
+   * longitudinal_mm, vertical_mm, pitch_deg, roll_deg, yaw_deg, within_tolerance, tolerance_mm, tolerance_deg),
+   * on one line: what a tracked frame's couch is in Python's track(). */
+  static std::string
+  FormatCouch(const PatientPosition::CouchCorrection & couch);
+
   static std::string
   Format(const RegistrationResult & result, const PoseType * truePose = nullptr,
          const ProjectionGeometry * poseGeometry = nullptr, const std::vector<PointType> & targets = {});

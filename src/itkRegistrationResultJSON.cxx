@@ -46,7 +46,30 @@ IdentityJSON(const PatientIdentity & id)
   put("frame_of_reference_uid", id.frameOfReferenceUID);
   return out;
 }
+
+// RESULT.json's "couch" object.
+nlohmann::json
+CouchJSON(const PatientPosition::CouchCorrection & c)
+{
+  return { { "patient_position", PatientPosition::ToName(c.position) },
+           { "couch_deg", c.couchDegrees },
+           { "lateral_mm", c.lateral },
+           { "longitudinal_mm", c.longitudinal },
+           { "vertical_mm", c.vertical },
+           { "pitch_deg", c.pitch },
+           { "roll_deg", c.roll },
+           { "yaw_deg", c.yaw },
+           { "within_tolerance", c.withinTolerance },
+           { "tolerance_mm", c.toleranceMm },
+           { "tolerance_deg", c.toleranceDegrees } };
+}
 } // namespace
+
+std::string
+RegistrationResultJSON::FormatCouch(const PatientPosition::CouchCorrection & couch)
+{
+  return CouchJSON(couch).dump();
+}
 
 std::string
 RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * truePose,
@@ -90,18 +113,7 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
     views.push_back(view);
   }
   result["views"] = views;
-  const auto & c = r.couch;
-  result["couch"] = { { "patient_position", PatientPosition::ToName(c.position) },
-                      { "couch_deg", c.couchDegrees },
-                      { "lateral_mm", c.lateral },
-                      { "longitudinal_mm", c.longitudinal },
-                      { "vertical_mm", c.vertical },
-                      { "pitch_deg", c.pitch },
-                      { "roll_deg", c.roll },
-                      { "yaw_deg", c.yaw },
-                      { "within_tolerance", c.withinTolerance },
-                      { "tolerance_mm", c.toleranceMm },
-                      { "tolerance_deg", c.toleranceDegrees } };
+  result["couch"] = CouchJSON(r.couch);
   result["registration_method"] = r.registrationMethod;
   if (r.registrationMethod == "markers")
   {

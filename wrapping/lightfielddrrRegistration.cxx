@@ -22,8 +22,10 @@
 #include "itkPoseErrorMeasures.h"
 #include "itkRadiographReader.h"
 #include "itkRadiographRegistration.h"
+#include "itkRegistrationResultJSON.h"
 #include "itkRegistrationTracker.h"
 #include "itkSpatialRegistrationFile.h"
+#include "itkTrackingStream.h"
 
 #include <algorithm>
 
@@ -81,6 +83,80 @@ MaskImage(const py::array & mask, const Geometry & geometry, const std::string &
   return out;
 }
 
+// One view dict of register()'s views=[...] and track()'s views (the keys radiograph, geometry, slab, mask, roi,
+// weight, as --xray, --geometry, --slab, --mask, --roi, --weight): with `radiograph` its array is the view's
+// radiograph (borrowed into `pixels`) and required, without it any given is ignored (a tracker's frames come
+// later). `geometry` is set to the view's.
+itk::RadiographRegistration::View
+ParseView(const py::handle & item, const std::string & name, bool radiograph, Geometry & geometry, FloatArray & pixels)
+{
+  const std::string required = radiograph ? "radiograph and geometry" : "geometry";
+  if (!py::isinstance<py::dict>(item))
+  {
+    throw Error(name + ": each view is a dict with " + required + " (optionally slab, mask, roi, weight)");
+  }
+  const auto view = item.cast<py::dict>();
+  for (const auto & key : view)
+  {
+    const auto text = key.first.cast<std::string>();
+    if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight" &&
+        text != "roi")
+    {
+      throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, mask, roi, weight" +
+                  (radiograph ? ")" : "; radiograph ignored)"));
+    }
+  }
+  if ((radiograph && !view.contains("radiograph")) || !view.contains("geometry"))
+  {
+    throw Error(name + ": " + required + (radiograph ? " are" : " is") + " required");
+  }
+  itk::RadiographRegistration::View v;
+  geometry = view["geometry"].cast<Geometry>();
+  v.geometry = geometry.geometry;
+  if (radiograph)
+  {
+    v.radiograph = RadiographImage(view["radiograph"].cast<py::array>(), geometry, name + "['radiograph']", pixels);
+  }
+  v.name = name;
+  if (view.contains("slab") && !view["slab"].is_none())
+  {
+    v.slab = view["slab"].cast<Slab>().slab;
+    v.slabName = name + "['slab']";
+  }
+  if (view.contains("mask") && !view["mask"].is_none())
+  {
+    v.mask = MaskImage(view["mask"].cast<py::array>(), geometry, name + "['mask']");
+    v.maskName = name + "['mask']";
+  }
+  if (view.contains("roi") && !view["roi"].is_none())
+  {
+    v.roi = itk::RadiographPreparation::ParseROI(view["roi"].cast<std::string>(), name + "['roi']");
+  }
+  if (view.contains("weight"))
+  {
+    v.weight = view["weight"].cast<double>();
+  }
+  return v;
+}
+
+// tolerance=(mm, degrees), as --tolerance, checked by the library.
+void
+CheckTolerance(const std::vector<double> & tolerance)
+{
+  if (tolerance.size() != 2)
+  {
+    throw Error("tolerance: give (mm, degrees), two numbers");
+  }
+  try
+  {
+    itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "tolerance");
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    throw Error(e.GetDescription());
+  }
+}
+
 // `lfdrr register`: one radiograph (radiograph=, geometry=, slab=) or several (views=[{radiograph, geometry,
 // slab, mask, weight}, ...]).
 py::dict
@@ -95,18 +171,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::optional<std::string> & method)
 {
   const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode);
-  if (tolerance.size() != 2)
-  {
-    throw Error("tolerance: give (mm, degrees), two numbers");
-  }
-  try
-  {
-    itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "tolerance");
-  }
-  catch (const itk::ExceptionObject & e)
-  {
-    throw Error(e.GetDescription());
-  }
+  CheckTolerance(tolerance);
   std::string                similarity;
   std::optional<std::string> refinementSimilarity;
   itk::RadiographRegistration::ParseMetricName(metric, similarity, refinementSimilarity);
@@ -139,50 +204,9 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
     std::size_t k = 0;
     for (const auto & item : *views)
     {
-      const std::string name = "views[" + std::to_string(k++) + "]";
-      if (!py::isinstance<py::dict>(item))
-      {
-        throw Error(name + ": each view is a dict with radiograph, geometry and optionally slab, mask, weight");
-      }
-      const auto view = item.cast<py::dict>();
-      for (const auto & key : view)
-      {
-        const auto text = key.first.cast<std::string>();
-        if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight" &&
-            text != "roi")
-        {
-          throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, mask, roi, weight)");
-        }
-      }
-      if (!view.contains("radiograph") || !view.contains("geometry"))
-      {
-        throw Error(name + ": radiograph and geometry are required");
-      }
-      itk::RadiographRegistration::View v;
-      const auto                        g = view["geometry"].cast<Geometry>();
-      v.geometry = g.geometry;
+      Geometry g;
       borrowed.emplace_back();
-      v.radiograph = RadiographImage(view["radiograph"].cast<py::array>(), g, name + "['radiograph']", borrowed.back());
-      v.name = name;
-      if (view.contains("slab") && !view["slab"].is_none())
-      {
-        v.slab = view["slab"].cast<Slab>().slab;
-        v.slabName = name + "['slab']";
-      }
-      if (view.contains("mask") && !view["mask"].is_none())
-      {
-        v.mask = MaskImage(view["mask"].cast<py::array>(), g, name + "['mask']");
-        v.maskName = name + "['mask']";
-      }
-      if (view.contains("roi") && !view["roi"].is_none())
-      {
-        v.roi = itk::RadiographPreparation::ParseROI(view["roi"].cast<std::string>(), name + "['roi']");
-      }
-      if (view.contains("weight"))
-      {
-        v.weight = view["weight"].cast<double>();
-      }
-      registration->AddView(v);
+      registration->AddView(ParseView(item, "views[" + std::to_string(k++) + "]", true, g, borrowed.back()));
     }
   }
   else
@@ -309,18 +333,7 @@ public:
            const std::optional<std::vector<double>> & jump, bool prediction)
     : m_Frames(py::iter(frames))
   {
-    if (tolerance.size() != 2)
-    {
-      throw Error("tolerance: give (mm, degrees), two numbers");
-    }
-    try
-    {
-      itk::PatientPosition::VerifyTolerance(tolerance[0], tolerance[1], "tolerance");
-    }
-    catch (const itk::ExceptionObject & e)
-    {
-      throw Error(e.GetDescription());
-    }
+    CheckTolerance(tolerance);
     if (i0 > 0.0 && xrayType != "intensity")
     {
       throw Error("i0: only with xray_type='intensity'");
@@ -365,48 +378,10 @@ public:
     bool        slabs = false;
     for (const auto & item : views)
     {
-      const std::string name = "views[" + std::to_string(k++) + "]";
-      if (!py::isinstance<py::dict>(item))
-      {
-        throw Error(name + ": each view is a dict with geometry and optionally slab, mask, roi, weight");
-      }
-      const auto view = item.cast<py::dict>();
-      for (const auto & key : view)
-      {
-        const auto text = key.first.cast<std::string>();
-        if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight" &&
-            text != "roi")
-        {
-          throw Error(name + ": unknown key '" + text + "' (geometry, slab, mask, roi, weight; radiograph ignored)");
-        }
-      }
-      if (!view.contains("geometry"))
-      {
-        throw Error(name + ": geometry is required");
-      }
-      itk::RadiographRegistration::View v;
-      m_Geometries.push_back(view["geometry"].cast<Geometry>());
-      v.geometry = m_Geometries.back().geometry;
-      v.name = name;
-      if (view.contains("slab") && !view["slab"].is_none())
-      {
-        v.slab = view["slab"].cast<Slab>().slab;
-        v.slabName = name + "['slab']";
-        slabs = true;
-      }
-      if (view.contains("mask") && !view["mask"].is_none())
-      {
-        v.mask = MaskImage(view["mask"].cast<py::array>(), m_Geometries.back(), name + "['mask']");
-        v.maskName = name + "['mask']";
-      }
-      if (view.contains("roi") && !view["roi"].is_none())
-      {
-        v.roi = itk::RadiographPreparation::ParseROI(view["roi"].cast<std::string>(), name + "['roi']");
-      }
-      if (view.contains("weight"))
-      {
-        v.weight = view["weight"].cast<double>();
-      }
+      FloatArray unused;
+      m_Geometries.emplace_back();
+      const auto v = ParseView(item, "views[" + std::to_string(k++) + "]", false, m_Geometries.back(), unused);
+      slabs = slabs || v.slab;
       m_Tracker->AddView(v);
     }
     if (!ct && !slabs)
@@ -484,16 +459,8 @@ public:
     out["status"] = itk::RegistrationTracker::ToName(frame->status);
     out["reasons"] = frame->reasons;
     out["evaluations"] = frame->evaluations;
-    const auto & c = frame->couch;
-    py::dict     couch;
-    couch["lateral_mm"] = c.lateral;
-    couch["longitudinal_mm"] = c.longitudinal;
-    couch["vertical_mm"] = c.vertical;
-    couch["pitch_deg"] = c.pitch;
-    couch["roll_deg"] = c.roll;
-    couch["yaw_deg"] = c.yaw;
-    couch["within_tolerance"] = c.withinTolerance;
-    out["couch"] = couch;
+    // RESULT.json's couch object, written by the library.
+    out["couch"] = py::module_::import("json").attr("loads")(itk::RegistrationResultJSON::FormatCouch(frame->couch));
     return out;
   }
 
@@ -717,10 +684,23 @@ AddRegistration(py::module_ & m)
     "frame set at a time, from the last good pose (the constant-velocity prediction unless prediction=False), "
     "and yields a dict of the track CSV's columns: frame (0, 1, ...), pose (tx, ty, tz, rx, ry, rz), start, "
     "seconds (the registration alone), status ('ok', 'jump', 'at-range-limit', 'weak'), reasons, evaluations and "
-    "couch (lateral_mm, longitudinal_mm, vertical_mm, pitch_deg, roll_deg, yaw_deg, within_tolerance). A frame "
+    "couch (register()'s couch: patient_position, couch_deg, lateral_mm, longitudinal_mm, vertical_mm, pitch_deg, "
+    "roll_deg, yaw_deg, within_tolerance, tolerance_mm, tolerance_deg). A frame "
     "that cannot be read or does not fit its view raises lightfielddrr.Error naming it; the frames before it "
     "were yielded. jump=(mm, degrees) the jump thresholds (default 4 mm, 3 degrees); init, range, metric, "
     "xray_type, i0, collimator, pyramid ('' the tracking default), tolerance as register().");
+  m.def(
+    "parse_track_line",
+    [](const std::string & line, unsigned int views, unsigned int frameSet, unsigned int lineNumber) {
+      return itk::TrackingStream::ParseLine(line, views, frameSet, lineNumber);
+    },
+    "line"_a,
+    "views"_a,
+    "frame_set"_a = 0,
+    "line_number"_a = 1,
+    "The frame paths of one line of a frame-set stream, as `lfdrr track --stream` reads it: one path per view "
+    "separated by tabs (a final '\\r' dropped); an empty line gives []. Raises lightfielddrr.Error naming the "
+    "frame set (frame_set, 0-based) and line_number: not one path per view, or an empty path.");
   m.def("write_registration",
         &WriteRegistration,
         "path"_a,

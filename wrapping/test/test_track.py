@@ -84,10 +84,30 @@ class TrackTest(unittest.TestCase):
             self.assertIn(expected, str(raised.exception))
             self.assertEqual(str(raised.exception).count("\n"), 0)
 
+    def test_couch_is_register_s_couch(self):
+        # One couch writer: a tracked frame's couch has RESULT.json's keys, as register() gives them.
+        frame = next(lf.track(self.views, self.frames[:1], threads=fx.THREADS, tolerance=(1.5, 0.5)))
+        registered = lf.register(views=[dict(self.views[0], radiograph=fx.read_mha(fx.path("track_v0/f0.mha")))],
+                                 threads=fx.THREADS, tolerance=(1.5, 0.5))
+        self.assertEqual(sorted(frame["couch"]), sorted(registered["couch"]))
+        self.assertEqual(frame["couch"]["patient_position"], registered["couch"]["patient_position"])
+        self.assertEqual((frame["couch"]["tolerance_mm"], frame["couch"]["tolerance_deg"]), (1.5, 0.5))
+
+    def test_stream_lines(self):
+        # The rule `lfdrr track --stream` reads: tabs between a line's paths, spaces kept, a final CR dropped.
+        self.assertEqual(lf.parse_track_line("a b/f0.mha\tc/f0.mha\r", 2), ["a b/f0.mha", "c/f0.mha"])
+        self.assertEqual(lf.parse_track_line("", 2), [])
+        with self.assertRaises(lf.Error) as raised:
+            lf.parse_track_line("a.mha b.mha", 2, frame_set=3, line_number=5)
+        self.assertEqual(str(raised.exception), "frame set 4 (line 5 of the stream): 1 path for 2 views: give one "
+                                                "frame path per view, in the views' order, separated by tabs")
+
     def test_bad_views_are_refused(self):
         for kwargs, expected in ((dict(views=[]), "views: the list is empty"),
                                  (dict(views=[dict(self.views[0], colour=1)]), "views[0]: unknown key 'colour'"),
                                  (dict(views=[dict(geometry=self.views[0]["geometry"])]), "slab"),
+                                 (dict(views=[dict(slab=self.views[0]["slab"])]), "views[0]: geometry is required"),
+                                 (dict(views=[1]), "views[0]: each view is a dict with geometry"),
                                  (dict(views=self.views, jump=[1.0]), "jump: give (mm, degrees)")):
             with self.assertRaises(lf.Error) as raised:
                 lf.track(frames=[], threads=fx.THREADS, **kwargs)
