@@ -12,3 +12,8 @@ find_package(CLI11 REQUIRED)
 add_executable(lfdrrDetectorBenchmark lfdrrDetectorBenchmark.cxx lfdrrDetectorBenchmarkRuns.cxx)
 target_link_libraries(lfdrrDetectorBenchmark PRIVATE LightFieldDRR CLI11::CLI11)
 target_compile_definitions(lfdrrDetectorBenchmark PRIVATE LFDRR_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data")
+
+# The tracking benchmark's cines (plastimatch's exact DRR + test/lfdrrDetectorSimulator.h at a CSV's poses);
+# run_tracking_benchmark.sh runs it.
+add_executable(lfdrrTrackingCine lfdrrTrackingCine.cxx)
+target_link_libraries(lfdrrTrackingCine PRIVATE LightFieldDRR CLI11::CLI11)
