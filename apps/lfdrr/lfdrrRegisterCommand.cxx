@@ -92,6 +92,7 @@ AddRegisterCommand(CLI::App & app)
     std::string                           markers; // auto, a CSV or an RT Structure Set
     std::string                           method;  // intensity, markers, markers+intensity; empty: the default
     double                                markerSize = 0.0;
+    double                                markerMaxLength = itk::CTMarkerDetector::DefaultMaximumLengthMm;
   };
   auto   options = std::make_shared<Options>();
   auto * cmd = app.add_subcommand(
@@ -217,8 +218,9 @@ AddRegisterCommand(CLI::App & app)
                   "Isocenter X,Y,Z (CT world coordinates, mm) of DICOM RT Images without an Isocenter Position");
   cmd->add_option("--markers",
                   options->markers,
-                  "The CT's markers (gold seeds, fiducials): auto (found in the CT: voxels of 1800 HU or more, 1-150 "
-                  "mm^3 components), a CSV of x,y,z (CT world mm, one a line) or an RT Structure Set's points; found "
+                  "The CT's markers (gold seeds, fiducials): auto (found in the CT: components of 1800 HU or more, "
+                  "1-150 mm^3, at most 10 mm long, peaking at 3000 HU or more, inside --ct-box or within 60 mm of the "
+                  "isocenter), a CSV of x,y,z (CT world mm, one a line) or an RT Structure Set's points; found "
                   "on each radiograph at their size, paired and solved (with --ct)");
   cmd
     ->add_option("--method",
@@ -233,6 +235,12 @@ AddRegisterCommand(CLI::App & app)
                  "With --markers: the markers' longest extent (mm) searched for on the radiographs; default the CT "
                  "markers' largest where above 3 mm (a gold seed), else 3 mm")
     ->check(FiniteRange(0.1, 50.0));
+  cmd
+    ->add_option("--marker-max-length",
+                 options->markerMaxLength,
+                 "With --markers auto: the longest CT marker kept (mm; default 10: a gold seed is 3-5 mm, ECG leads "
+                 "longer)")
+    ->check(FiniteRange(0.1, 200.0));
   cmd->callback([options, threads, ct, slab, xrayTypeOption, reviewSquare]() {
     const bool byMarkers = !options->markers.empty() && options->method != "intensity";
     if ((options->method == "markers" || options->method == "markers+intensity") && options->markers.empty())
@@ -357,8 +365,14 @@ AddRegisterCommand(CLI::App & app)
       if (byMarkers)
       {
         registration->SetCTMarkers(ForOption("--markers", [&]() {
-          return itk::MarkerRegistration::ReadCTMarkers(
-            options->markers, registration->GetCT(), options->ct, registration->GetCTIdentity().frameOfReferenceUID);
+          auto detector = itk::CTMarkerDetector::New(); // auto: the markers inside --ct-box, else about the isocenter
+          detector->SetRegistrationRegion(settings.ctRegion, registration->GetView(0).geometry->GetIsocenter());
+          detector->SetMaximumLengthMm(options->markerMaxLength);
+          return itk::MarkerRegistration::ReadCTMarkers(options->markers,
+                                                        registration->GetCT(),
+                                                        options->ct,
+                                                        registration->GetCTIdentity().frameOfReferenceUID,
+                                                        detector);
         }));
       }
     }
