@@ -24,6 +24,7 @@
 // itk::RegistrationExperiment's; this front end simulates the radiographs and prints. --help lists the options.
 #include "lfdrrDetectorBenchmark.h"
 
+#include "itkPatchGradientCorrelationMeasure.h"
 #include "itkPoseErrorMeasures.h"
 
 #include <CLI/CLI.hpp>
@@ -36,6 +37,24 @@ using namespace lfdrr;
 
 namespace
 {
+// "pgcx": the patch gradient correlation with --pgc-params' patch size, sigma and trim fraction (the defaults
+// until given), to compare them.
+struct PatchParameters
+{
+  unsigned int patch{ 16 };
+  double       sigma{ 1.0 }, trim{ 0.25 };
+} patchParameters;
+
+itk::SimilarityMeasure::Pointer
+MakePatchMeasure()
+{
+  auto m = itk::PatchGradientCorrelationMeasure::New();
+  m->SetPatchSize(patchParameters.patch);
+  m->SetSigma(patchParameters.sigma);
+  m->SetTrimFraction(patchParameters.trim);
+  return m.GetPointer();
+}
+
 void
 AddOptions(CLI::App & app, Options & o)
 {
@@ -165,6 +184,30 @@ AddOptions(CLI::App & app, Options & o)
                  o.saveImages,
                  "A folder (existing) for each view's radiographs (detector and clean .mha), geometry (.json) and "
                  "the poses (poses.txt)");
+  app
+    .add_option_function<std::vector<double>>(
+      "--pgc-params",
+      [](const std::vector<double> & p) {
+        if (p.size() != 3 || !(p[0] >= 3 && p[0] <= 4096) || !(p[1] >= 0 && p[1] <= 32) || !(p[2] >= 0 && p[2] < 0.5))
+          throw CLI::ValidationError("--pgc-params", "PATCH,SIGMA,TRIM (patch 3-4096, sigma 0-32, trim in [0, 0.5))");
+        patchParameters = { static_cast<unsigned int>(p[0]), p[1], p[2] };
+      },
+      "The metric pgcx's patch size (pixels), Gaussian sigma (pixels) and trim fraction (default 16,1,0.25)")
+    ->delimiter(',');
+  app.add_flag("--correct", o.correct, "The light field corrected by ray casts through the CT at the pose found (lfc)");
+  app.add_option("--corrections", o.corrections, "The ray-cast correction's rounds at most (with --correct)")
+    ->capture_default_str()
+    ->check(CLI::Range(0u, 20u));
+  app
+    .add_option_function<std::string>(
+      "--start",
+      [&o](const std::string & v) { o.fromTruth = v == "truth"; },
+      "nominal (the default): each pose registered from the nominal pose; truth: from its true pose (where the "
+      "measure's own optimum lies)")
+    ->check(CLI::IsMember({ "nominal", "truth" }));
+  app.add_option("--view-weights", o.viewWeights, "Each view's weight in the mean of the similarities (two views)")
+    ->delimiter(',')
+    ->check(CLI::PositiveNumber);
   auto & m = o.model; // the detector model (defaults: test/lfdrrDetectorSimulator.h), to see what each effect costs
   app.add_option("--i0", m.i0, "Photons per unattenuated pixel")->capture_default_str()->check(CLI::Range(1.0, 1e9));
   app.add_option("--spr", m.scatterToPrimary, "Scatter-to-primary ratio")
@@ -215,6 +258,12 @@ Describe(std::ostream & out, const Options & o)
     out << "mTRE over a 5×5×5 grid of the rigid box. ";
   if (o.region.IsSet())
     out << "Registered: " << o.region.Describe() << ". ";
+  if (o.fromTruth)
+    out << "Each pose registered from its true pose. ";
+  if (o.viewWeights.size() >= 2)
+    out << "View weights " << o.viewWeights[0] << ", " << o.viewWeights[1] << ". ";
+  if (o.correct)
+    out << "Light field corrected by ray casts (at most " << o.corrections << " rounds). ";
   const std::string range = "±" + Fixed(o.range[0], 0) + " mm / ±" + Fixed(o.range[3], 0) + "°";
   if (o.starts)
   {
@@ -248,6 +297,7 @@ Describe(std::ostream & out, const Options & o)
 int
 main(int argc, char * argv[])
 {
+  itk::SimilarityMeasure::RegisterMeasure("pgcx", "pgc with --pgc-params", &MakePatchMeasure);
   Options  options;
   CLI::App app("Registration of simulated detector images (plastimatch DRRs through a detector model)");
   AddOptions(app, options);

@@ -100,6 +100,9 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
   for (const auto * v : set)
   {
     RadiographRegistration::View view;
+    const std::size_t            k = c.views.size();
+    if (set.size() > 1 && k < options.viewWeights.size())
+      view.weight = options.viewWeights[k];
     view.radiograph = detector ? v->detector[labels.pose] : v->clean[labels.pose];
     view.geometry = v->geometry;
     view.slab = v->slab;
@@ -107,7 +110,8 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
     view.slabName = v->name + " slab";
     c.views.push_back(view);
   }
-  Experiment::SetMethodAndMetric(c, rayCast ? "rc" : "lf", labels.metric, ct);
+  Experiment::SetMethodAndMetric(c, rayCast ? "rc" : options.correct ? "lfc" : "lf", labels.metric, ct);
+  c.settings.numberOfCorrections = options.corrections;
   c.exact = truth;
   c.targets = targets;
   Record r = Experiment::Register(c, Experiment::Refusals::Record);
@@ -232,8 +236,8 @@ RunPoses(Run & run, Record labels, const std::vector<ViewSet> & sets, const CTTy
             {
               const std::string where = labels.volume + " " + labels.pair + " pose " + std::to_string(labels.pose + 1) +
                                         "/" + std::to_string(count);
-              records.push_back(
-                run.Register(labels, set, ct, targets, poses[labels.pose], rc, where, PoseType{}, schedule));
+              const PoseType from = o.fromTruth ? poses[labels.pose] : PoseType{};
+              records.push_back(run.Register(labels, set, ct, targets, poses[labels.pose], rc, where, from, schedule));
             }
           }
         }
