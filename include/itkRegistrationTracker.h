@@ -38,11 +38,12 @@ namespace itk
  * answer's checks), status. The settings for small steps (MakeTrackingSettings): one pyramid level (no binning: from
  * the last pose it renders the fewest DRRs, docs/BENCHMARKS.md), Powell's first step TrackingStepLength mm or degrees
  * instead of 1, the refinement's line tolerance TrackingRefinementStepTolerance instead of 0.01, at most
- * TrackingIterations iterations per run. The registration itself is set for tracking: TrackingPasses of Powell's
- * passes per run (RadiographRegistration::SetMaximumPasses; a frame's move needs one), each view's polarity decided
- * on the first frame and kept (RadiographRegistration::ReuseAcrossUpdates: no DRR per frame for it), and a trust
- * region about each frame's start of TrustRegionFactor times the jump thresholds (SetTrustRegion): the search does
- * not wander beyond what the jump test would refuse anyway.
+ * TrackingIterations iterations per run. The registration itself is set for tracking: TrackingPasses of Powell's passes
+ * per run where the frame starts from the last frame's answer (RadiographRegistration::SetMaximumPasses; a frame's move
+ * needs one; the first frame and one after a flagged frame start further off and run the settings' iterations), each
+ * view's polarity decided on the first frame and kept (RadiographRegistration::ReuseAcrossUpdates: no DRR per frame for
+ * it), and a trust region about each frame's start of TrustRegionFactor times the jump thresholds (SetTrustRegion): the
+ * search does not wander beyond what the jump test would refuse anyway.
  *
  * A frame is flagged (FrameStatus other than Ok) when its answer lies at the range's limit or is weak
  * (RegistrationResult::Status), or jumps from the start pose by more than the jump thresholds (SetJumpThreshold:

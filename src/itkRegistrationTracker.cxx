@@ -53,9 +53,6 @@ RegistrationTracker::RegistrationTracker()
   // The refinement run at the search's own line tolerance, not 0.01: a third fewer DRRs, the same answers
   // (docs/BENCHMARKS.md, "Tracking a cine").
   m_Registration->SetRefinementStepTolerance(TrackingRefinementStepTolerance);
-  // From a start within a frame's move, one pass of Powell's directions per run finds the answer: less than half
-  // the DRRs of the settings' iterations for the same accuracy (docs/BENCHMARKS.md, "Tracking a cine").
-  m_Registration->SetMaximumPasses(TrackingPasses);
   // The polarity is the cine's, not the frame's: decided on the first frame.
   m_Registration->ReuseAcrossUpdatesOn();
   this->SetJumpThreshold(m_JumpMm, m_JumpDegrees);
@@ -152,6 +149,11 @@ RegistrationTracker::Track(const std::vector<RadiographType::ConstPointer> & rad
       k < names.size() ? names[k] : "frame " + std::to_string(frame.index + 1) + " of view " + std::to_string(k + 1);
     m_Registration->AddView(view);
   }
+  // From the last frame's answer (a frame's move away), one pass of Powell's directions per run finds the answer:
+  // less than half the DRRs of the settings' iterations for the same accuracy; from further (the first frame, or
+  // after a flagged one) the settings' iterations (docs/BENCHMARKS.md, "Tracking a cine").
+  const bool fromLastFrame = !m_GoodIndex.empty() && m_GoodIndex.back() + 1 == frame.index;
+  m_Registration->SetMaximumPasses(fromLastFrame ? TrackingPasses : 0);
   Settings settings = m_Settings;
   settings.initialPose = frame.start;
   m_Registration->SetSettings(settings);

@@ -185,8 +185,8 @@ TEST(RegistrationTracker, TracksABreathingSequence)
     }
     std::cout << "prediction " << prediction << ": mean mTRE " << sum / Frames << " mm, worst " << worst << " mm"
               << std::endl;
-    // Measured: worst 0.35-0.38 mm, mean 0.26-0.27 mm (the phantom at 6.25 mm voxels, 96x72 detectors of 4 mm
-    // pixels; one pass of Powell's per run, 116-156 DRRs a frame).
+    // Measured: worst 0.38-0.43 mm, mean 0.27-0.30 mm (the phantom at 6.25 mm voxels, 96x72 detectors of 4 mm
+    // pixels; from the second frame on one pass of Powell's per run, 116-156 DRRs a frame).
     EXPECT_LT(worst, 0.6) << "prediction " << prediction;
     // Deterministic: the same frames again, the same poses to the bit.
     auto again = MakeTracker(prediction);
@@ -221,7 +221,7 @@ TEST(RegistrationTracker, TracksDetectorFrames)
     std::cout << "detector frame " << k << ": mTRE " << e << " mm, " << f.evaluations << " DRRs" << std::endl;
   }
   std::cout << "detector frames: worst mTRE " << worst << " mm" << std::endl;
-  // Measured: worst 1.03 mm (the line integrals': 0.12-0.38 mm), the noise and scatter of 96x72 frames of 4 mm
+  // Measured: worst 1.00 mm (the line integrals': 0.12-0.43 mm), the noise and scatter of 96x72 frames of 4 mm
   // pixels over the CT's 320 mm grid of target points; a lost frame would be several mm off.
   EXPECT_LT(worst, 1.2);
 }
@@ -263,7 +263,6 @@ TEST(RegistrationTracker, TheRegistrationIsSetForTrackingAndFlagsItsLimits)
   const Bench & b = TheBench();
   auto          tracker = MakeTracker();
   auto *        registration = tracker->GetRegistration();
-  EXPECT_EQ(registration->GetMaximumPasses(), TrackerType::TrackingPasses);
   EXPECT_TRUE(registration->GetReuseAcrossUpdates());
   ASSERT_TRUE(registration->GetTrustRegion());
   const double f = TrackerType::TrustRegionFactor;
@@ -272,14 +271,20 @@ TEST(RegistrationTracker, TheRegistrationIsSetForTrackingAndFlagsItsLimits)
   tracker->SetJumpThreshold(1.0, 3.0);
   EXPECT_EQ(*registration->GetTrustRegion(), (itk::LightSlabGeometry::RangeType{ { f, f, f, f * 3, f * 3, f * 3 } }));
   tracker->SetPrediction(false);
-  tracker->Track(b.frames[0]);
+  // The first frame from the settings' start: their iterations; the next from its answer: one pass a run.
+  const auto first = tracker->Track(b.frames[0]);
+  EXPECT_EQ(registration->GetMaximumPasses(), 0u);
   const auto & beyond = tracker->Track(b.frames[6]);
+  EXPECT_EQ(registration->GetMaximumPasses(), TrackerType::TrackingPasses);
+  EXPECT_LT(beyond.evaluations, first.evaluations);
   EXPECT_EQ(beyond.status, TrackerType::FrameStatus::AtRangeLimit);
   ASSERT_FALSE(beyond.reasons.empty());
   EXPECT_NE(beyond.reasons[0].find("ty = "), std::string::npos) << beyond.reasons[0];
   EXPECT_NE(beyond.reasons[0].find("trust region"), std::string::npos) << beyond.reasons[0];
   EXPECT_LE(std::abs(beyond.pose[1] - beyond.start[1]), f * 1.05 + 1e-9);
   EXPECT_EQ(tracker->GetNextStart(), tracker->GetFrames()[0].pose);
+  tracker->Track(b.frames[2]);
+  EXPECT_EQ(registration->GetMaximumPasses(), 0u) << "after a flagged frame: from further off";
 
   auto ap = TrackerType::New();
   {
