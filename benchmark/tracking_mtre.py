@@ -40,7 +40,8 @@ if len(sys.argv) > 4:
     out = open(sys.argv[3]).read()
     rate = re.search(r"\(([\d.]+) frames/s\)", out)
     lat = re.search(r"median ([\d.]+) ms, 95th percentile ([\d.]+) ms, max ([\d.]+) ms", out)
-    cells = [sys.argv[4], "%d/%d" % (len(rows), len(truth)), rate.group(1) if rate else "–"]
+    drrs = re.search(r"frames/s\), (\d+) DRRs", out)
+    cells = [sys.argv[4], "%d/%d" % (len(rows), len(truth)), drrs.group(1) if drrs else "–", rate.group(1) if rate else "–"]
     cells += [lat.group(i) for i in (1, 2, 3)] if lat else ["–"] * 3
     cells += ["%.3f" % np.median(errors), "%.3f" % max(errors), str(flagged), recover]
     print("| " + " | ".join(cells) + " |")
