@@ -168,7 +168,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::string & pyramid, const std::vector<double> & tolerance, const std::optional<double> & huMin,
          const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
          const std::string & boxMode, const std::optional<std::string> & roi, const std::optional<py::object> & markers,
-         const std::optional<std::string> & method)
+         const std::optional<std::string> & method, const std::optional<double> & markerMaxLength)
 {
   const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode);
   CheckTolerance(tolerance);
@@ -259,7 +259,13 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
     std::vector<itk::CTMarker> list;
     if (py::isinstance<py::str>(*markers))
     {
-      list = itk::MarkerRegistration::ReadCTMarkers(markers->cast<std::string>(), ct->image, "ct", "");
+      auto detector = itk::CTMarkerDetector::New(); // 'auto': the markers inside ct_box, else about the isocenter
+      detector->SetRegistrationRegion(ctRegion, registration->GetView(0).geometry->GetIsocenter());
+      if (markerMaxLength)
+      {
+        detector->SetMaximumLengthMm(*markerMaxLength);
+      }
+      list = itk::MarkerRegistration::ReadCTMarkers(markers->cast<std::string>(), ct->image, "ct", "", detector);
     }
     else
     {
@@ -610,6 +616,7 @@ AddRegistration(py::module_ & m)
     "roi"_a = py::none(),
     "markers"_a = py::none(),
     "method"_a = py::none(),
+    "marker_max_length"_a = py::none(),
     "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
     "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
     "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
@@ -628,7 +635,9 @@ AddRegistration(py::module_ & m)
     "or RT Structure Set path, or a list of (x, y, z) CT world mm, as --markers; method= 'markers' (the pose from "
     "the markers alone: no slab needed, no DRR: drr None), 'markers+intensity' (the default with markers: the "
     "markers' pose starts the intensity registration) or 'intensity' (markers ignored); the dict then has "
-    "registration_method, markers, degrees_of_freedom and marker_registration as RESULT.json.");
+    "registration_method, markers, degrees_of_freedom and marker_registration as RESULT.json. 'auto' keeps the "
+    "markers inside ct_box, else within 60 mm of the isocenter, at most marker_max_length mm long (default 10), as "
+    "--marker-max-length.");
   py::class_<Tracking>(
     m, "Tracking", "The iterator track() returns: each next() registers the next frame set and returns its dict.")
     .def("__iter__", [](Tracking & t) -> Tracking & { return t; })

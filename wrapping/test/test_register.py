@@ -297,3 +297,13 @@ class MarkersTest(unittest.TestCase):
         with self.assertRaises(Exception) as e:
             lf.register(views=self.views, markers="auto", method="markers")
         self.assertIn("ct=", str(e.exception))
+        # 'auto' keeps markers at most marker_max_length mm long (these 2 mm cubes measure 2 to 3.5 mm), inside
+        # ct_box where one is given, as the tool's --marker-max-length and --ct-box.
+        with self.assertRaises(Exception) as e:
+            lf.register(views=self.views, ct=self.planning, markers="auto", method="markers", marker_max_length=1.5)
+        self.assertIn("4 longer than 1.5 mm", str(e.exception))
+        self.assertNotIn("\n", str(e.exception))
+        with self.assertRaises(Exception) as e:
+            lf.register(views=self.views, ct=self.planning, markers="auto", method="markers",
+                        ct_box=(30, 30, 30, 40, 40, 40))
+        self.assertIn("4 outside the box", str(e.exception))
