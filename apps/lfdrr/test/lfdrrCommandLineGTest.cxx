@@ -1001,6 +1001,9 @@ TEST_F(CommandLine, TrackACine)
   const std::string first = "track --xray v0 --geometry g0.json --slab s0.nrrd --geometry g90.json --slab s90.nrrd";
   ExpectRefused(first + " --xray three -o t.csv", "three: 3 frames, but v0 has 4", "one frame per frame set");
   ExpectRefused(first + " --xray empty -o t.csv", "empty", "no frames in the folder (view 2)");
+  // The per-view options are register's: one per view or none.
+  ExpectRefused(first + " --xray v90 --roi 0,0,40,30 -o t.csv", "--roi", "given 1 times for 2 --xray");
+  ExpectRefused(first + " --xray v90 --weight 1 -o t.csv", "--weight", "given 1 times for 2 --xray");
 
   // A file that is not an image as the third frame of view 2: the two frames before it tracked and written.
   std::filesystem::create_directories(dir + "/bad");
