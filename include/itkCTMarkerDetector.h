@@ -35,7 +35,7 @@ struct CTRegion;
 /** A marker in the CT (a gold seed, a fiducial), world mm (LPS, the CT's frame). */
 struct LightFieldDRR_EXPORT CTMarker
 {
-  Point<double, 3> position;         //!< sub-voxel centroid, weighted by (HU - threshold + 1) where detected
+  Point<double, 3> position;         //!< sub-voxel centroid where detected (CTMarkerDetector: how it is weighted)
   double           volumeMm3{ 0.0 }; //!< its voxels' volume (mm^3); 0 where given as a list
   double           sizeMm{ 0.0 };    //!< its longest extent (mm); 0 (unknown) where given as a list: the radiograph
                                      //!< detector then assumes a 1 mm x 3 mm gold seed
@@ -54,11 +54,13 @@ struct LightFieldDRR_EXPORT CTMarker
  * implants are larger, noise specks smaller), a size of at most MaximumLengthMm (ECG leads and wires are longer),
  * a peak of at least MinimumPeakHU (gold saturates the scanner; a speck of cortical bone or a calcification just
  * crosses the threshold), and a centroid inside the Box where one is set, else within MaximumDistanceMm of the
- * Isocenter where one is set (leads lie on the skin), else anywhere. Each marker's centroid is weighted by
- * (HU - threshold + 1) through the CT's index-to-physical map (origin, spacing, direction); its size is the extent of
- * its voxel centres along their principal axis (the covariance's first eigenvector) plus one voxel's width along
- * that axis. Markers come ordered by z, then y, then x of their centroid (world mm), the same on every machine.
- * Detect() is Find() with the default rules and no region.
+ * Isocenter where one is set (leads lie on the skin), else anywhere. Each component's centroid is weighted by
+ * (HU - threshold + 1) through the CT's index-to-physical map (origin, spacing, direction); a kept marker's is then
+ * taken again over its voxels and those touching them, weighted by HU less the median of the voxels two away (the
+ * partial-volume rim below the threshold holds the sub-voxel position that a saturated core lacks). Its size is the
+ * extent of its voxel centres along their principal axis (the covariance's first eigenvector) plus one voxel's width
+ * along that axis. Markers come ordered by z, then y, then x of their centroid (world mm), the same on every
+ * machine. Detect() is Find() with its threshold and volume range, the other rules' defaults and no region.
  *
  * Refused, in one line naming the CT (`ctName`) or the file and line: no marker found (the line says how many
  * components were seen and how many each rule refused), two markers closer than their sizes (centroids less than
