@@ -52,9 +52,9 @@ SeedView(const VolumeType * ct, double gantry)
     1000, 1500, gantry, itk::CTVolumeReader::Center(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
 }
 
-// The seeds as a plan lists them (their planned centres, a CSV's markers): on this CT (LPS from a flipped NIfTI)
-// CTMarkerDetector::Detect measures the seeds' sizes at 10-23 mm and refuses them as too close, so the bench takes
-// the list.
+// The seeds as a plan lists them (their planned centres, a CSV's markers), so that the bench measures the
+// registration, not the detection: these 8000 HU seeds do not saturate 1.5 mm voxels and fall below
+// CTMarkerDetector's peak rule (auto-detection on this CT: ChestMarkersAutoDetectedOthersRefused).
 std::vector<itk::CTMarker>
 Listed(const std::vector<lfdrr::GoldSeed> & seeds)
 {
