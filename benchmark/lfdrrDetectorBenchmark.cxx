@@ -199,6 +199,12 @@ AddOptions(CLI::App & app, Options & o)
     ->capture_default_str()
     ->check(CLI::Range(0u, 20u));
   app
+    .add_option("--restarts",
+                o.restarts,
+                "DEGREES: after each light-field registration, GC at full resolution from its answer and from it "
+                "turned by +/- DEGREES about each axis through the --ct-box's centre; the best GC kept")
+    ->check(CLI::Range(0.0, 5.0));
+  app
     .add_option_function<std::string>(
       "--start",
       [&o](const std::string & v) { o.fromTruth = v == "truth"; },

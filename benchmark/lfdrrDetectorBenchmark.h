@@ -77,6 +77,10 @@ struct Options
   // Settings::numberOfCorrections, --corrections).
   bool         correct{ false };
   unsigned int corrections{ 4 };
+  // --restarts DEGREES: after each light-field registration, GC at full resolution from its answer and from the
+  // answer turned by +/- DEGREES about each axis through the CT box's centre (the box's centre kept in place);
+  // the answer of the best GC is kept (0: none).
+  double restarts{ 0.0 };
 };
 
 struct ViewData
