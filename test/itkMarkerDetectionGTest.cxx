@@ -31,6 +31,7 @@
 #include "itkRadiographToLineIntegralImageFilter.h"
 #include "itkRayCastDRRImageFilter.h"
 #include "lfdrrDetectorSimulator.h"
+#include "lfdrrSeedProjector.h"
 #include "lfdrrTestUtilities.h"
 
 #include "gdcmSequenceOfItems.h"
@@ -939,5 +940,57 @@ TEST(RadiographMarkerDetector, SideOnSeedsOnASlopeFound)
       nearest = std::min(nearest, std::hypot(f.i - rods[k].i, f.j - rods[k].j));
     }
     EXPECT_LT(nearest, 0.3) << "seed " << k;
+  }
+}
+
+// Seeds seen end on (along the AP beam: a disc 1.5 pixels across, its line integral 0.3 at most, lfdrrSeedProjector.h)
+// on a background sloping 0.05 a pixel, as -ln I behind the mediastinum does: across the isolation ring's radius the
+// slope rises more than the smoothed seed is high, so the ring's upper side lies above the seed; the ring is a
+// plane's, and with the slope taken out every point lies below it (without, none is found). Each found within 0.3
+// pixel, nothing else.
+TEST(RadiographMarkerDetector, EndOnSeedsOnASteepSlopeFound)
+{
+  PointType iso;
+  iso.Fill(0.0);
+  const auto g =
+    ProjectionGeometry::FromConventional(1000, 1500, 0.0, iso, { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
+  auto background = DRRType::New();
+  g->SetDetectorGridOf(background.GetPointer());
+  background->SetRegions(background->GetLargestPossibleRegion());
+  background->Allocate();
+  for (long j = 0; j < 256; ++j)
+  {
+    for (long i = 0; i < 256; ++i)
+    {
+      background->GetBufferPointer()[j * 256 + i] = static_cast<float>(0.05 * i + 0.02 * j);
+    }
+  }
+  std::vector<lfdrr::GoldSeed> seeds(3);
+  const double                 x[3] = { -40.3, 0.2, 30.1 }, z[3] = { 30.2, -0.4, -35.3 };
+  for (int k = 0; k < 3; ++k)
+  {
+    seeds[k].centre[0] = x[k];
+    seeds[k].centre[1] = 0.0;
+    seeds[k].centre[2] = z[k];
+    seeds[k].axis[0] = 0.0;
+    seeds[k].axis[1] = 1.0;
+    seeds[k].axis[2] = 0.0;
+  }
+  const auto image = lfdrr::AddSeedLineIntegrals(background, *g, { { 0, 0, 0, 0, 0, 0 } }, seeds, 0.1);
+  const auto found = RadiographMarkerDetector::Detect(image, *g, 3.0, true);
+  for (const auto & f : found)
+  {
+    std::cout << "end-on seed bench: (" << f.i << ", " << f.j << "), " << f.strength << " noises" << std::endl;
+  }
+  const auto truth = Projections(seeds, *g);
+  EXPECT_EQ(found.size(), 3u);
+  for (const auto & t : truth)
+  {
+    double nearest = 1e9;
+    for (const auto & f : found)
+    {
+      nearest = std::min(nearest, std::hypot(f.i - t[0], f.j - t[1]));
+    }
+    EXPECT_LT(nearest, 0.3) << "seed at (" << t[0] << ", " << t[1] << ")";
   }
 }
