@@ -9,8 +9,11 @@
 # row by benchmark/tracking_mtre.py; the two views once more through --stream. Frames and slabs already in WORK_DIR for the same N and SIZE are reused.
 # Usage: benchmark/run_tracking_benchmark.sh BUILD_DIR CT WORK_DIR [N [SIZE [RADIOGRAPHS]]] [track options...]
 set -e
-BUILD=$(realpath "$1"); CT=$(realpath "$2"); WORK=$3; N=${4:-20}; SIZE=${5:-256}; KIND=${6:-exact}
-shift 6 || shift $#
+BUILD=$(realpath "$1"); CT=$(realpath "$2"); WORK=$3; shift 3
+N=20; SIZE=256; KIND=exact # each taken where given before the first option
+if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then N=$1; shift; fi
+if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then SIZE=$1; shift; fi
+if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then KIND=$1; shift; fi
 HERE=$(dirname "$(realpath "$0")")
 L=${LFDRR:-$BUILD/bin/lfdrr}
 CINE=${LFDRR_CINE:-$BUILD/benchmark/lfdrrTrackingCine}
