@@ -206,7 +206,7 @@ AddOptions(CLI::App & app, Options & o)
     ->check(CLI::Range(0.0, 5.0));
   app
     .add_option_function<std::string>(
-      "--start",
+      "--start-from",
       [&o](const std::string & v) { o.fromTruth = v == "truth"; },
       "nominal (the default): each pose registered from the nominal pose; truth: from its true pose (where the "
       "measure's own optimum lies)")

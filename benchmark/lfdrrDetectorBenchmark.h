@@ -68,7 +68,7 @@ struct Options
   // --save-images DIR: each view's radiographs (detector and clean, .mha), its geometry (.json) and the poses
   // (poses.txt), to look at what is registered.
   std::string saveImages;
-  // --start truth: each pose registered from its true pose (where the measure's own optimum lies, apart from the
+  // --start-from truth: each pose registered from its true pose (where the measure's own optimum lies, apart from the
   // optimiser's walk); nominal (the default): from the nominal pose.
   bool fromTruth{ false };
   // --view-weights: each view's weight in the mean of the similarities (RadiographRegistration::View::weight).
