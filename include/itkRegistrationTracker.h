@@ -103,6 +103,10 @@ public:
     PatientPosition::CouchCorrection couch;            //!< the couch move that undoes the pose
   };
 
+  /** The similarity a cine is tracked by where none is given: gradient correlation alone. On detector frames of the
+   * chest it tracks as closely as registration's default mi+gc (mTRE max 0.24 mm against 0.25) with 11 % fewer
+   * DRRs a frame (docs/BENCHMARKS.md, "Tracking a cine"): from the last pose no coarse search is needed. */
+  static constexpr const char *                 DefaultMetricName = "gc";
   static constexpr double                       DefaultJumpMm = 4.0;
   static constexpr double                       DefaultJumpDegrees = 3.0;
   static constexpr double                       TrackingStepLength = 0.5;

@@ -676,7 +676,7 @@ AddRegistration(py::module_ & m)
     "views"_a,
     "frames"_a,
     "ct"_a = py::none(),
-    "metric"_a = itk::RegistrationSettings::DefaultMetricName,
+    "metric"_a = itk::RegistrationTracker::DefaultMetricName,
     "init"_a = std::vector<double>(6, 0.0),
     "range"_a = std::vector<double>(6, 5.0),
     "threads"_a = py::none(),
@@ -697,7 +697,8 @@ AddRegistration(py::module_ & m)
     "roll_deg, yaw_deg, within_tolerance, tolerance_mm, tolerance_deg). A frame "
     "that cannot be read or does not fit its view raises lightfielddrr.Error naming it; the frames before it "
     "were yielded. jump=(mm, degrees) the jump thresholds (default 4 mm, 3 degrees); init, range, metric, "
-    "xray_type, i0, collimator, pyramid ('' the tracking default), tolerance as register().");
+    "xray_type, i0, collimator, pyramid ('' the tracking default), tolerance as register(), but metric's default is "
+    "'gc' (RegistrationTracker::DefaultMetricName).");
   m.def(
     "parse_track_line",
     [](const std::string & line, unsigned int views, unsigned int frameSet, unsigned int lineNumber) {

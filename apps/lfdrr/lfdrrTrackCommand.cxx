@@ -34,7 +34,7 @@ AddTrackCommand(CLI::App & app)
   struct Options : ViewOptions
   {
     std::string ct;
-    std::string metric = itk::RegistrationSettings::DefaultMetricName;
+    std::string metric = itk::RegistrationTracker::DefaultMetricName;
     std::string xrayType = "line-integral";
     double      i0 = 0.0;
     std::string collimator = "on";
