@@ -23,6 +23,7 @@
 // The CT the registration uses holds the seeds as a scanner shows them (SeedCT's planning CT: blurred, saturated
 // at 3071 HU); the markers are given as a plan lists them.
 #include "lfdrrSeedProjector.h"
+#include "lfdrrMarkerBench.h"
 #include "lfdrrTestUtilities.h"
 
 #include "itkCTMarkerDetector.h"
@@ -41,33 +42,6 @@ namespace
 using itk::PoseErrorMeasures;
 using itk::ProjectionGeometry;
 using itk::RadiographRegistration;
-
-struct BenchFolder
-{
-  const std::string path{ itk::PlastimatchProjector::MakeWorkFolder() };
-  ~BenchFolder() { itk::PlastimatchProjector::RemoveWorkFolder(path); }
-};
-
-// AP and lateral, 256^2 at 1 mm, SAD 1000, SID 1500, about the CT's centre (the seeds' centre).
-ProjectionGeometry::Pointer
-BenchView(const VolumeType * ct, double gantry)
-{
-  return ProjectionGeometry::FromConventional(
-    1000, 1500, gantry, itk::CTVolumeReader::Center(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
-}
-
-std::vector<itk::CTMarker>
-Listed(const std::vector<lfdrr::GoldSeed> & seeds)
-{
-  std::vector<itk::CTMarker> markers;
-  for (const auto & s : seeds)
-  {
-    itk::CTMarker m;
-    m.position = s.centre;
-    markers.push_back(m);
-  }
-  return markers;
-}
 
 // Photons per unattenuated 1 mm pixel: ten times DetectorModel's default 4000, which leaves a few tens behind the
 // mediastinum on the AP view, under the scatter (about 1.5 times the primary there), where an end-on gold seed is
@@ -139,7 +113,7 @@ struct Bench
     : ct(itk::CTVolumeReader::Read(path))
     , centre(itk::CTVolumeReader::Center(ct))
     , seeds(lfdrr::PlaceSeeds(centre, 4, 20.0, 15.0, 2028))
-    , views{ BenchView(ct, 0), BenchView(ct, 90) }
+    , views{ SeedBenchView(ct, 0), SeedBenchView(ct, 90) }
   {
     // The mTRE over a 60 mm box about the seeds.
     targets = lfdrr::BoxTargetPoints(
@@ -155,9 +129,9 @@ struct Bench
 TEST(MarkerPlastimatchBench, GoldSeedsFromFarAway)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  BenchFolder                        folder;
+  PlastimatchWorkFolder              folder;
   const Bench                        bench(path);
-  const auto                         markers = Listed(bench.seeds);
+  const auto                         markers = ListedMarkers(bench.seeds);
   const ProjectionGeometry::PoseType start{ { 0, 0, 0, 0, 0, 0 } };
   const ProjectionGeometry::PoseType truths[] = { { { 12, -11, 10, 3, -2, 2.5 } },
                                                   { { -13, 10, -11, -2.5, 3, -2 } },
@@ -222,9 +196,9 @@ TEST(MarkerPlastimatchBench, GoldSeedsFromFarAway)
 TEST(MarkerPlastimatchBench, MarkersThenIntensityNotWorseThanIntensityAlone)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  BenchFolder                        folder;
+  PlastimatchWorkFolder              folder;
   const Bench                        bench(path);
-  const auto                         markers = Listed(bench.seeds);
+  const auto                         markers = ListedMarkers(bench.seeds);
   const auto                         seeded = lfdrr::SeedCT(bench.ct, bench.seeds);
   const ProjectionGeometry::PoseType near{ { 3, -2.5, 2, 2, -1.5, 1.5 } };
   std::vector<DRRType::Pointer>      radiographs;

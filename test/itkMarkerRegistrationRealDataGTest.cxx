@@ -19,6 +19,7 @@
 // CT, gold-like in the anatomy), radiographs from the exact ray caster through the detector model, found on them
 // by RadiographMarkerDetector and solved by MarkerRegistration, from starts about 20 mm (mTRE) away.
 #include "lfdrrDetectorSimulator.h"
+#include "lfdrrMarkerBench.h"
 #include "lfdrrTestUtilities.h"
 
 #include "itkCTMarkerDetector.h"
@@ -37,36 +38,6 @@ namespace
 using itk::PoseErrorMeasures;
 using itk::ProjectionGeometry;
 using itk::RadiographRegistration;
-
-struct MarkerWorkFolder
-{
-  const std::string path{ itk::PlastimatchProjector::MakeWorkFolder() };
-  ~MarkerWorkFolder() { itk::PlastimatchProjector::RemoveWorkFolder(path); }
-};
-
-// AP and lateral, 256^2 at 1 mm, SAD 1000, SID 1500, about the CT's centre (the seeds' centre).
-ProjectionGeometry::Pointer
-SeedView(const VolumeType * ct, double gantry)
-{
-  return ProjectionGeometry::FromConventional(
-    1000, 1500, gantry, itk::CTVolumeReader::Center(ct), { { 256, 256 } }, ProjectionGeometry::SpacingType(1.0));
-}
-
-// The seeds as a plan lists them (their planned centres, a CSV's markers), so that the bench measures the
-// registration, not the detection: these 8000 HU seeds do not saturate 1.5 mm voxels and fall below
-// CTMarkerDetector's peak rule (auto-detection on this CT: ChestMarkersAutoDetectedOthersRefused).
-std::vector<itk::CTMarker>
-Listed(const std::vector<lfdrr::GoldSeed> & seeds)
-{
-  std::vector<itk::CTMarker> markers;
-  for (const auto & s : seeds)
-  {
-    itk::CTMarker m;
-    m.position = s.centre;
-    markers.push_back(m);
-  }
-  return markers;
-}
 
 // The radiographs' anatomy: the seeds at 200000 HU (4.0 /mm, under half of gold's 8.7 /mm), as the detection bench
 // of docs/BENCHMARKS.md has them; SeedCT's 80000 HU is fainter than a seed on the chest's mediastinum.
@@ -151,11 +122,11 @@ Register(const std::vector<ProjectionGeometry::Pointer> & geometries, const std:
 TEST(MarkerRegistrationData, GoldSeedsInTheChestFromFarAway)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  MarkerWorkFolder                               folder;
+  PlastimatchWorkFolder                          folder;
   const auto                                     ct = itk::CTVolumeReader::Read(path);
   const auto                                     centre = itk::CTVolumeReader::Center(ct);
   const auto                                     seeds = lfdrr::PlaceSeeds(centre, 4, 20.0, 15.0, 2028);
-  const std::vector<ProjectionGeometry::Pointer> views = { SeedView(ct, 0), SeedView(ct, 90) };
+  const std::vector<ProjectionGeometry::Pointer> views = { SeedBenchView(ct, 0), SeedBenchView(ct, 90) };
   const std::array<double, 6>                    box = {
                        { centre[0] - 30, centre[1] - 30, centre[2] - 30, centre[0] + 30, centre[1] + 30, centre[2] + 30 }
   };
@@ -172,7 +143,7 @@ TEST(MarkerRegistrationData, GoldSeedsInTheChestFromFarAway)
     shift[1] = -2.88;
     shift[2] = 3.84; // 6 mm
     const auto        seeded = lfdrr::SeedCT(ct, seeds, migrated, shift);
-    const auto        markers = Listed(seeds);
+    const auto        markers = ListedMarkers(seeds);
     const std::string anatomy = folder.path + "/anatomy.mha";
     const auto        anatomyCT = Anatomy(ct, seeded.anatomySeeds);
     itk::WriteImage(anatomyCT, anatomy);
@@ -217,11 +188,11 @@ TEST(MarkerRegistrationData, GoldSeedsInTheChestFromFarAway)
 TEST(MarkerRegistrationData, MarkersThenIntensityNotWorseThanIntensityAlone)
 {
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
-  MarkerWorkFolder                               folder;
+  PlastimatchWorkFolder                          folder;
   const auto                                     ct = itk::CTVolumeReader::Read(path);
   const auto                                     centre = itk::CTVolumeReader::Center(ct);
   const auto                                     seeds = lfdrr::PlaceSeeds(centre, 4, 20.0, 15.0, 2028);
-  const std::vector<ProjectionGeometry::Pointer> views = { SeedView(ct, 0), SeedView(ct, 90) };
+  const std::vector<ProjectionGeometry::Pointer> views = { SeedBenchView(ct, 0), SeedBenchView(ct, 90) };
   const std::array<double, 6>                    box = {
                        { centre[0] - 30, centre[1] - 30, centre[2] - 30, centre[0] + 30, centre[1] + 30, centre[2] + 30 }
   };
@@ -229,7 +200,7 @@ TEST(MarkerRegistrationData, MarkersThenIntensityNotWorseThanIntensityAlone)
   const lfdrr::DetectorModel         model;
   const ProjectionGeometry::PoseType start{ { 0, 0, 0, 0, 0, 0 } };
   const auto                         seeded = lfdrr::SeedCT(ct, seeds);
-  const auto                         markers = Listed(seeds);
+  const auto                         markers = ListedMarkers(seeds);
   const std::string                  anatomy = folder.path + "/anatomy.mha";
   const ProjectionGeometry::PoseType near{ { 3, -2.5, 2, 2, -1.5, 1.5 } };
   const auto                         anatomyCT = Anatomy(ct, seeded.anatomySeeds);
