@@ -21,6 +21,7 @@
 #include "itkSimilarityMeasure.h"
 
 #include <cmath>
+#include <utility>
 #include <vector>
 
 namespace itk
@@ -29,8 +30,9 @@ namespace itk
  * \brief The negated gradient correlation \f$-\frac{1}{2}(\mathrm{NCC}(\partial_i f, \partial_i g) +
  * \mathrm{NCC}(\partial_j f, \partial_j g))\f$ of the 3 x 3 Sobel derivatives, at the pixels whose whole 3 x 3
  * neighbourhood is in the image and used (Penney et al. 1998). It compares edges, so what the CT lacks (a couch, a
- * table, scatter) weighs little. The radiograph's derivatives are computed once, in SetRadiograph(); each evaluation
- * sums the DRR's as they are computed, without allocating. In [-1, 1].
+ * table, scatter) weighs little. The radiograph's derivatives and their sums are computed once, in SetRadiograph();
+ * each evaluation sums the DRR's as they are computed, along runs of a row's pixels in SIMD lanes (a fixed order:
+ * the same value on every run and thread count), without allocating. In [-1, 1].
  *
  * \ingroup LightFieldDRR
  */
@@ -128,6 +130,12 @@ private:
   std::vector<std::size_t> m_Pixels;
   std::vector<double>      m_RadiographI;
   std::vector<double>      m_RadiographJ;
+  // m_Pixels as runs of consecutive pixels of a row (first pixel's index into m_Pixels, length): each run's
+  // derivatives are contiguous loads, summed in SIMD lanes.
+  std::vector<std::pair<std::size_t, std::size_t>> m_Runs;
+  // The radiograph's sums of its derivatives and of their squares (i, j), which no DRR changes.
+  double m_RadiographSum[2]{ 0, 0 };
+  double m_RadiographSumOfSquares[2]{ 0, 0 };
 };
 } // namespace itk
 

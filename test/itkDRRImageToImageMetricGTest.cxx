@@ -375,6 +375,64 @@ TEST(DRRImageToImageMetric, GradientCorrelationByHand)
   EXPECT_NEAR(metric->Compare(f.data(), ramp.data(), 6, 6, 0, 1), -0.5, 1e-14);
 }
 
+TEST(DRRImageToImageMetric, GradientCorrelationWithHolesAgainstItsDefinition)
+{
+  // A mask with seeded holes (runs of every length, rows cut anywhere): the pixels are those whose whole 3 x 3
+  // neighbourhood is used, checked one by one, and GC is the mean of the two axes' NCC of the Sobel derivatives,
+  // summed here pixel by pixel in one long double pass: the measure's row runs in SIMD lanes agree to 1e-12.
+  const std::size_t                     w = 53, h = 37;
+  std::mt19937                          rng(11);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<float>                    a(w * h), b(w * h);
+  std::vector<unsigned char>            used(w * h);
+  for (std::size_t k = 0; k < w * h; ++k)
+  {
+    const double x = static_cast<double>(k % w), y = static_cast<double>(k / w);
+    a[k] = static_cast<float>(std::sin(0.3 * x) * std::cos(0.2 * y) + 0.1 * unit(rng));
+    b[k] = static_cast<float>(std::sin(0.3 * x + 0.2) * std::cos(0.2 * y - 0.1) + 0.1 * unit(rng));
+    used[k] = unit(rng) > 0.04f;
+  }
+  std::vector<std::size_t> expected;
+  for (std::size_t j = 1; j + 1 < h; ++j)
+    for (std::size_t i = 1; i + 1 < w; ++i)
+    {
+      bool inside = true;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di)
+          inside = inside && used[(i + di) + (j + dj) * w];
+      if (inside)
+        expected.push_back(i + j * w);
+    }
+  EXPECT_EQ(itk::GradientCorrelationMeasure::FindPixels(w, h, used.data()), expected);
+  ASSERT_GT(expected.size(), 500u);
+  long double sa[2] = {}, sb[2] = {}, sab[2] = {}, saa[2] = {}, sbb[2] = {};
+  for (const std::size_t p : expected)
+  {
+    double x[2], y[2];
+    itk::GradientCorrelationMeasure::Sobel(a.data() + p, static_cast<std::ptrdiff_t>(w), x[0], x[1]);
+    itk::GradientCorrelationMeasure::Sobel(b.data() + p, static_cast<std::ptrdiff_t>(w), y[0], y[1]);
+    for (int d = 0; d < 2; ++d)
+    {
+      sa[d] += x[d];
+      sb[d] += y[d];
+      sab[d] += x[d] * y[d];
+      saa[d] += x[d] * x[d];
+      sbb[d] += y[d] * y[d];
+    }
+  }
+  const long double n = expected.size();
+  long double       reference = 0;
+  for (int d = 0; d < 2; ++d)
+  {
+    reference += (sab[d] - sa[d] * sb[d] / n) / std::sqrt((saa[d] - sa[d] * sa[d] / n) * (sbb[d] - sb[d] * sb[d] / n));
+  }
+  auto gc = itk::GradientCorrelationMeasure::New();
+  gc->SetRadiograph(a.data(), w, h, used.data());
+  EXPECT_EQ(gc->GetNumberOfComparedPixels(), expected.size());
+  EXPECT_NEAR(gc->Evaluate(b.data(), 0, 1), -0.5 * static_cast<double>(reference), 1e-12);
+  EXPECT_GT(-gc->Evaluate(b.data(), 0, 1), 0.5); // the shifted pattern still correlates
+}
+
 TEST(DRRImageToImageMetric, HalfMaskIsTheCroppedHalf)
 {
   // The mask keeps the columns i < 32: CC and MI over those pixels, GC over those whose 3 x 3 neighbourhood
