@@ -90,6 +90,26 @@ public:
   itkSetMacro(NumberOfThreads, int);
   itkGetConstMacro(NumberOfThreads, int);
 
+  /** The detector pixels that must be rendered, a region of the detector's index grid (pixel (i, j) at index
+   * (i, j)); an empty region (the default) means all. A registration that compares only some pixels (a collimator,
+   * masks) renders their bounding box: the pixels inside hold the values of the whole DRR bit for bit, those
+   * outside it 0 (LightFieldImageFilter, RayCastDRRImageFilter; a projector that ignores the window renders them).
+   * A window that does not lie inside the detector is refused when rendering. */
+  void
+  SetRenderWindow(const ImageRegion<2> & window)
+  {
+    if (window != m_RenderWindow)
+    {
+      m_RenderWindow = window;
+      this->Modified();
+    }
+  }
+  const ImageRegion<2> &
+  GetRenderWindow() const
+  {
+    return m_RenderWindow;
+  }
+
   /** Render on the calling thread only (the paper's RC and LF). */
   itkSetMacro(Serial, bool);
   itkGetConstMacro(Serial, bool);
@@ -153,6 +173,10 @@ protected:
   typename TransformType::ConstPointer
   GetInverseMotion(const PoseType & pose) const;
 
+  /** The render window resolved: the whole detector where none is set; throws when it leaves the detector. */
+  ImageRegion<2>
+  GetPixelsToRender() const;
+
   /** The thread count to run with (NumberOfThreads resolved). */
   int
   GetThreadsToUse() const
@@ -168,6 +192,7 @@ private:
   bool                                 m_PoseIsSet{ false };
   int                                  m_NumberOfThreads{ 0 };
   bool                                 m_Serial{ false };
+  ImageRegion<2>                       m_RenderWindow; //!< empty: the whole detector
 };
 
 /** \class DRRProjectorFactory

@@ -108,6 +108,25 @@ DRRImageSource<TOutputImage>::GenerateOutputInformation()
 }
 
 template <typename TOutputImage>
+ImageRegion<2>
+DRRImageSource<TOutputImage>::GetPixelsToRender() const
+{
+  const auto &         size = m_Geometry->GetDetectorSize();
+  const ImageRegion<2> detector({ { 0, 0 } }, { { size[0], size[1] } });
+  if (m_RenderWindow.GetNumberOfPixels() == 0)
+  {
+    return detector;
+  }
+  if (!detector.IsInside(m_RenderWindow))
+  {
+    lfdrrExceptionMacro("the render window " << m_RenderWindow.GetIndex() << " + " << m_RenderWindow.GetSize()
+                                             << " does not lie inside the " << size[0] << "x" << size[1]
+                                             << " detector");
+  }
+  return m_RenderWindow;
+}
+
+template <typename TOutputImage>
 auto
 DRRImageSource<TOutputImage>::GetInverseMotion() const -> typename TransformType::ConstPointer
 {
@@ -165,6 +184,7 @@ DRRImageSource<TOutputImage>::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "TransformMovesTheRays: " << (m_TransformMovesTheRays ? "On" : "Off") << std::endl;
   os << indent << "NumberOfThreads: " << m_NumberOfThreads << std::endl;
   os << indent << "Serial: " << (m_Serial ? "On" : "Off") << std::endl;
+  os << indent << "RenderWindow: " << m_RenderWindow.GetIndex() << " + " << m_RenderWindow.GetSize() << std::endl;
 }
 } // namespace itk
 

@@ -186,7 +186,21 @@ public:
     return m_NumberOfEvaluations;
   }
 
-  /** The DRR of the last evaluation (with the correction added, if one is set). */
+  /** The bounding box of the pixels inside the mask (on the detector's index grid), set by Initialize(); empty
+   * without a mask (every pixel used). */
+  const ImageRegion<2> &
+  GetUsedWindow() const
+  {
+    return m_UsedWindow;
+  }
+  /** Whether the DRRs are rendered over GetUsedWindow() only (default on): the measures read no other pixel, so
+   * their values are those of the whole DRRs, bit for bit, for less rendering (a collimator's borders, masks).
+   * The pixels outside the window then hold 0 in GetLastDRR(); turn it off to render an answer's whole DRR. */
+  void
+  SetRenderUsedPixelsOnly(bool on);
+  itkGetConstMacro(RenderUsedPixelsOnly, bool);
+  itkBooleanMacro(RenderUsedPixelsOnly);
+  /** The DRR of the last evaluation (with the correction added, if one is set); see SetRenderUsedPixelsOnly(). */
   const DRRType *
   GetLastDRR() const;
 
@@ -230,9 +244,15 @@ protected:
 
 private:
   using ProjectorType = DRRProjectorFactory::ProjectorType;
+  using MaskType = typename Superclass::FixedImageMaskType;
+  using MaskImageType = Image<unsigned char, 3>;
 
   const DRRType *
   Render(const ParametersType & parameters) const;
+  /** The mask's image where the mask is an ImageMaskSpatialObject on the fixed image's grid (no transform, no
+   * children): its pixels are the mask's answers; nullptr otherwise. */
+  static const MaskImageType *
+  SameGridMask(const MaskType * mask, const TFixedImage * fixed);
 
   ProjectionGeometry::ConstPointer m_Geometry;
   SimilarityMeasure::Pointer       m_Measure{ SimilarityMeasure::Create("mi") };
@@ -241,7 +261,9 @@ private:
   int                              m_NumberOfThreads{ 0 };
   typename ProjectorType::Pointer  m_Projector;
   std::vector<float>               m_Radiograph;
-  std::vector<unsigned char>       m_Used; // empty: no mask, every pixel used
+  std::vector<unsigned char>       m_Used;       // empty: no mask, every pixel used
+  ImageRegion<2>                   m_UsedWindow; // the used pixels' bounding box; empty: no mask
+  bool                             m_RenderUsedPixelsOnly{ true };
   SizeValueType                    m_NumberOfUsedPixels{ 0 };
   std::size_t                      m_Width{ 0 };
   SizeValueType                    m_NumberOfGradientPixels{ 0 };

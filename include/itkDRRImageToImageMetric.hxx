@@ -20,6 +20,7 @@
 
 #include "itkDRRImageToImageMetric.h"
 #include "itkGradientCorrelationMeasure.h"
+#include "itkImageMaskSpatialObject.h"
 #include "itkLightFieldDRRCommon.h"
 
 #include <algorithm>
@@ -51,11 +52,16 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
   // The mask, once per pixel at its physical point; no mask leaves m_Used empty, the unmasked arithmetic.
   m_Used.clear();
   m_NumberOfUsedPixels = m_Radiograph.size();
+  m_UsedWindow = ImageRegion<2>();
   if (this->m_FixedImageMask)
   {
     m_Used.assign(m_Radiograph.size(), 0);
     m_NumberOfUsedPixels = 0;
     const auto start = this->m_FixedImage->GetBufferedRegion().GetIndex();
+    // A mask image on the radiograph's own grid (a collimator's) is read as it is: what IsInsideInWorldSpace
+    // answers at each pixel's point, without a point's round trip per pixel (a tracker sets masks every frame).
+    const auto * maskImage = SameGridMask(this->m_FixedImageMask, this->m_FixedImage);
+    std::size_t  low[2] = { m_Width, height }, high[2] = { 0, 0 };
     for (std::size_t j = 0; j < height; ++j)
     {
       for (std::size_t i = 0; i < m_Width; ++i)
@@ -63,12 +69,25 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
         auto index = start;
         index[0] += static_cast<IndexValueType>(i);
         index[1] += static_cast<IndexValueType>(j);
-        typename TFixedImage::PointType point;
-        this->m_FixedImage->TransformIndexToPhysicalPoint(index, point);
-        if (this->m_FixedImageMask->IsInsideInWorldSpace(point))
+        bool inside = false;
+        if (maskImage)
+        {
+          inside = maskImage->GetPixel(index) != 0;
+        }
+        else
+        {
+          typename TFixedImage::PointType point;
+          this->m_FixedImage->TransformIndexToPhysicalPoint(index, point);
+          inside = this->m_FixedImageMask->IsInsideInWorldSpace(point);
+        }
+        if (inside)
         {
           m_Used[i + j * m_Width] = 1;
           ++m_NumberOfUsedPixels;
+          low[0] = std::min(low[0], i);
+          low[1] = std::min(low[1], j);
+          high[0] = std::max(high[0], i);
+          high[1] = std::max(high[1], j);
         }
       }
     }
@@ -76,6 +95,8 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
     {
       lfdrrExceptionMacro("the mask leaves no pixel of the radiograph");
     }
+    m_UsedWindow = ImageRegion<2>({ { static_cast<IndexValueType>(low[0]), static_cast<IndexValueType>(low[1]) } },
+                                  { { high[0] - low[0] + 1, high[1] - low[1] + 1 } });
   }
   // GC's pixels (the whole 3 x 3 neighbourhood in the image and in the mask), counted for every measure; the
   // measure keeps what it needs of the radiograph.
@@ -95,12 +116,48 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::Initialize()
   m_Projector = factory->CreateDRRProjector(this->m_MovingImage);
   m_Projector->SetGeometry(m_Geometry);
   m_Projector->SetNumberOfThreads(m_NumberOfThreads);
+  m_Projector->SetRenderWindow(m_RenderUsedPixelsOnly ? m_UsedWindow : ImageRegion<2>());
   // The DRR's bins: its range at the starting pose, widened by 10 %.
   const DRRType * first = this->Render(this->m_Transform->GetParameters());
   const auto      bins = ComputeDRRRange(first->GetBufferPointer(), m_Radiograph.size(), used);
   m_MovingLow = bins[0];
   m_MovingHigh = bins[1];
   m_NumberOfEvaluations = 0;
+}
+
+template <typename TFixedImage, typename TMovingImage>
+auto
+DRRImageToImageMetric<TFixedImage, TMovingImage>::SameGridMask(const MaskType * mask, const TFixedImage * fixed)
+  -> const MaskImageType *
+{
+  const auto * imageMask = dynamic_cast<const ImageMaskSpatialObject<3, unsigned char> *>(mask);
+  if (!imageMask || !imageMask->GetImage() || imageMask->GetNumberOfChildren() != 0)
+  {
+    return nullptr;
+  }
+  const auto * toWorld = imageMask->GetObjectToWorldTransform();
+  const auto * image = imageMask->GetImage();
+  const bool   identity =
+    !toWorld || (toWorld->GetMatrix().GetVnlMatrix().is_identity() && toWorld->GetOffset().GetNorm() == 0.0);
+  const bool sameGrid = image->GetOrigin() == fixed->GetOrigin() && image->GetSpacing() == fixed->GetSpacing() &&
+                        image->GetDirection() == fixed->GetDirection() &&
+                        image->GetBufferedRegion().IsInside(fixed->GetBufferedRegion());
+  return identity && sameGrid ? image : nullptr;
+}
+
+template <typename TFixedImage, typename TMovingImage>
+void
+DRRImageToImageMetric<TFixedImage, TMovingImage>::SetRenderUsedPixelsOnly(bool on)
+{
+  if (on != m_RenderUsedPixelsOnly)
+  {
+    m_RenderUsedPixelsOnly = on;
+    if (m_Projector)
+    {
+      m_Projector->SetRenderWindow(on ? m_UsedWindow : ImageRegion<2>());
+    }
+    this->Modified();
+  }
 }
 
 template <typename TFixedImage, typename TMovingImage>
@@ -284,6 +341,8 @@ DRRImageToImageMetric<TFixedImage, TMovingImage>::PrintSelf(std::ostream & os, I
   itkPrintSelfObjectMacro(Projector);
   os << indent << "RadiographPixels: " << m_Radiograph.size() << std::endl;
   os << indent << "Mask: " << (m_Used.empty() ? "none (every pixel used)" : "evaluated per pixel") << std::endl;
+  os << indent << "UsedWindow: " << m_UsedWindow.GetIndex() << " + " << m_UsedWindow.GetSize() << std::endl;
+  os << indent << "RenderUsedPixelsOnly: " << (m_RenderUsedPixelsOnly ? "On" : "Off") << std::endl;
   os << indent << "NumberOfUsedPixels: " << m_NumberOfUsedPixels << std::endl;
   os << indent << "Width: " << m_Width << std::endl;
   os << indent << "NumberOfGradientPixels: " << m_NumberOfGradientPixels << std::endl;

@@ -126,7 +126,11 @@ LightFieldImageFilter<TOutputImage>::RenderRows(const TransformType * inverse, O
   const int             nu = static_cast<int>(g.GetDetectorSize()[0]);
   const int             nv = static_cast<int>(g.GetDetectorSize()[1]);
   const OutputPixelType outside = m_OutsideValue;
-  const bool            affine = !inverse || inverse->IsLinear();
+  // The render window: rows v0 <= j < v1, columns u0 <= i < u1; the pixels outside it hold 0.
+  const auto window = this->GetPixelsToRender();
+  const int  u0 = static_cast<int>(window.GetIndex()[0]), u1 = u0 + static_cast<int>(window.GetSize()[0]);
+  const int  v0 = static_cast<int>(window.GetIndex()[1]), v1 = v0 + static_cast<int>(window.GetSize()[1]);
+  const bool affine = !inverse || inverse->IsLinear();
 
   // For a linear pose the ray direction d = P'(i, j) - S' is affine in (i, j), and so are its components
   // along the slab's normal and axes: a detector row is a LightSlab::RayLine, rendered by the vectorised kernel.
@@ -151,6 +155,13 @@ LightFieldImageFilter<TOutputImage>::RenderRows(const TransformType * inverse, O
   const auto dj = toCT(g.GetPixelCenter(0, 1)) - source - d00;
   auto       renderRow = [&](int j, std::vector<float> & scratch) {
     OutputPixelType * row = buffer + static_cast<size_t>(j) * nu;
+    if (j < v0 || j >= v1)
+    {
+      std::fill(row, row + nu, OutputPixelType{});
+      return 0LL;
+    }
+    std::fill(row, row + u0, OutputPixelType{});
+    std::fill(row + u1, row + nu, OutputPixelType{});
     if (affine)
     {
       const auto         d = d00 + dj * static_cast<double>(j);
@@ -163,18 +174,18 @@ LightFieldImageFilter<TOutputImage>::RenderRows(const TransformType * inverse, O
       r.dz = di * n;
       if constexpr (std::is_same<OutputPixelType, float>::value)
       {
-        return static_cast<long long>(slab->EvaluateLine(r, nu, row, static_cast<float>(outside)));
+        return static_cast<long long>(slab->EvaluateLine(r, nu, u0, u1, row, static_cast<float>(outside)));
       }
       else
       {
         scratch.resize(nu);
-        const auto rowMissed = slab->EvaluateLine(r, nu, scratch.data(), static_cast<float>(outside));
-        std::copy(scratch.begin(), scratch.end(), row);
+        const auto rowMissed = slab->EvaluateLine(r, nu, u0, u1, scratch.data(), static_cast<float>(outside));
+        std::copy(scratch.begin() + u0, scratch.begin() + u1, row + u0);
         return static_cast<long long>(rowMissed);
       }
     }
     long long rowMissed = 0;
-    for (int i = 0; i < nu; ++i)
+    for (int i = u0; i < u1; ++i)
     {
       bool         inside = false;
       const double value = slab->EvaluateRay(source, toCT(g.GetPixelCenter(i, j)), inside);

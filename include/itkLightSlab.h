@@ -128,6 +128,15 @@ public:
   };
   SizeValueType
   EvaluateLine(const RayLine & line, int count, float * out, float outside,
+               LineKernel kernel = LineKernel::Automatic) const
+  {
+    return this->EvaluateLine(line, count, 0, count, out, outside, kernel);
+  }
+  /** The same for the rays first <= i < last of the line's count only (a render window): out[first], ...,
+   * out[last - 1] get the bits the whole line's render gives them, nothing else of out is written; returns how
+   * many of those rays were outside. */
+  SizeValueType
+  EvaluateLine(const RayLine & line, int count, int first, int last, float * out, float outside,
                LineKernel kernel = LineKernel::Automatic) const;
 
   /** Whether this build and processor can run a kernel of EvaluateLine(). */

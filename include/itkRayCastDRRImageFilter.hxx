@@ -99,16 +99,37 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
   const InterpolatorType &   caster = *m_Interpolator;
   const ProjectionGeometry & geometry = *this->GetGeometry();
 
+  // The render window: tiles that meet it are cast whole (their rays' lanes as without a window), the pixels
+  // outside it hold 0.
+  const auto window = this->GetPixelsToRender();
+  const int  w0 = static_cast<int>(window.GetIndex()[0]), w1 = w0 + static_cast<int>(window.GetSize()[0]);
+  const int  h0 = static_cast<int>(window.GetIndex()[1]), h1 = h0 + static_cast<int>(window.GetSize()[1]);
+
   auto renderTile = [&](int t) {
     const int u0 = (t % tilesU) * tile;
     const int v0 = (t / tilesU) * tile;
     const int u1 = std::min(u0 + tile, nu);
     const int v1 = std::min(v0 + tile, nv);
+    if (u1 <= w0 || u0 >= w1 || v1 <= h0 || v0 >= h1)
+    {
+      for (int j = v0; j < v1; ++j)
+      {
+        std::fill(
+          buffer + static_cast<size_t>(j) * nu + u0, buffer + static_cast<size_t>(j) * nu + u1, OutputPixelType{});
+      }
+      return;
+    }
     // A tile's row of rays goes through the CT together (SIMD lanes of neighbouring rays).
     typename InterpolatorType::InputPointType targets[tile];
     double                                    sums[tile];
     for (int j = v0; j < v1; ++j)
     {
+      OutputPixelType * row = buffer + static_cast<size_t>(j) * nu;
+      if (j < h0 || j >= h1)
+      {
+        std::fill(row + u0, row + u1, OutputPixelType{});
+        continue;
+      }
       for (int i = u0; i < u1; ++i)
       {
         targets[i - u0] = toCT(geometry.GetPixelCenter(i, j));
@@ -116,7 +137,7 @@ RayCastDRRImageFilter<TInputImage, TOutputImage>::GenerateData()
       caster.IntegrateRays(source, targets, static_cast<unsigned int>(u1 - u0), sums);
       for (int i = u0; i < u1; ++i)
       {
-        buffer[static_cast<size_t>(j) * nu + i] = static_cast<OutputPixelType>(sums[i - u0]);
+        row[i] = i >= w0 && i < w1 ? static_cast<OutputPixelType>(sums[i - u0]) : OutputPixelType{};
       }
     }
   };

@@ -64,7 +64,8 @@ LightSlab::IsLineKernelAvailable(LineKernel kernel)
 }
 
 SizeValueType
-LightSlab::EvaluateLine(const RayLine & line, int count, float * out, float outside, LineKernel kernel) const
+LightSlab::EvaluateLine(const RayLine & line, int count, int first, int last, float * out, float outside,
+                        LineKernel kernel) const
 {
   static const LineKernel fastest = IsLineKernelAvailable(LineKernel::AVX512) ? LineKernel::AVX512
                                     : IsLineKernelAvailable(LineKernel::AVX2) ? LineKernel::AVX2
@@ -77,7 +78,7 @@ LightSlab::EvaluateLine(const RayLine & line, int count, float * out, float outs
   {
     lfdrrExceptionMacro("this processor cannot run the requested light-field kernel");
   }
-  return LightSlabLineKernels::Evaluate({ m_Buffer, m_Size, m_Stride }, line, count, out, outside, kernel);
+  return LightSlabLineKernels::Evaluate({ m_Buffer, m_Size, m_Stride }, line, count, out, outside, kernel, first, last);
 }
 
 bool

@@ -880,18 +880,43 @@ LightSlabLineKernels::IsAvailable(LineKernel kernel)
 
 SizeValueType
 LightSlabLineKernels::Evaluate(const Samples & slab, const RayLine & line, int count, float * out, float outside,
-                               LineKernel kernel)
+                               LineKernel kernel, int first, int last)
 {
+  first = std::max(first, 0);
+  last = std::min(last, count);
+  if (first >= last)
+  {
+    return 0;
+  }
   // 32-bit sample offsets where the slab allows (twice as many per register).
   const bool smallSlab = slab.stride[1] * slab.size[1] < (1LL << 31);
+  // The parts as the whole line has them (where the per-ray test is skipped, whether the float path runs), cut to
+  // the rays asked for: each ray's bits are then those of the whole line's render.
   const auto inner = InsideRange(line, count, slab.size);
   auto       task = [&](int begin, int end) {
-    return LineTask{ line, begin, end, out, outside, slab.buffer, slab.size, slab.stride };
+    return LineTask{ line,       std::max(begin, first), std::min(end, last), out, outside, slab.buffer, slab.size,
+                     slab.stride };
   };
-  const auto middle = task(inner.first, inner.second);
-  return EvaluateLinePart<true>(task(0, inner.first), kernel, smallSlab) +
-         (FloatPathFits(line, inner.first, inner.second) ? EvaluateFloatPart(middle, kernel, smallSlab)
-                                                         : EvaluateLinePart<false>(middle, kernel, smallSlab)) +
-         EvaluateLinePart<true>(task(inner.second, count), kernel, smallSlab);
+  SizeValueType missed = EvaluateLinePart<true>(task(0, inner.first), kernel, smallSlab) +
+                         EvaluateLinePart<true>(task(inner.second, count), kernel, smallSlab);
+  auto middle = task(inner.first, inner.second);
+  if (middle.begin >= middle.end)
+  {
+    return missed;
+  }
+  if (!FloatPathFits(line, inner.first, inner.second))
+  {
+    return missed + EvaluateLinePart<false>(middle, kernel, smallSlab);
+  }
+  // The float path computes each block of eight rays from the block's centre: the blocks start where the whole
+  // line's do, and the rays of the first block before `first` are kept as they were.
+  const int aligned = inner.first + (middle.begin - inner.first) / FloatRays * FloatRays;
+  float     kept[FloatRays];
+  std::copy(out + aligned, out + middle.begin, kept);
+  const int before = middle.begin - aligned;
+  middle.begin = aligned;
+  missed += EvaluateFloatPart(middle, kernel, smallSlab);
+  std::copy(kept, kept + before, out + aligned);
+  return missed;
 }
 } // namespace itk

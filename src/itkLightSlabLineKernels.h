@@ -59,9 +59,11 @@ public:
 
   /** The count rays of the line, written to out (outside for rays outside the slab), by the given kernel,
    * which must be available (anything but AVX2 and AVX512 runs the portable kernel); returns how many rays
-   * were outside. */
+   * were outside. Only the rays first <= i < last are rendered (out[first], ..., out[last - 1]; nothing else of
+   * out is written), with the bits they have in the whole line's render. */
   static SizeValueType
-  Evaluate(const Samples & slab, const RayLine & line, int count, float * out, float outside, LineKernel kernel);
+  Evaluate(const Samples & slab, const RayLine & line, int count, float * out, float outside, LineKernel kernel,
+           int first, int last);
 };
 } // namespace itk
 

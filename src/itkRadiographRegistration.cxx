@@ -1071,11 +1071,17 @@ RadiographRegistration::UpdateByIntensity()
                                                  m_Settings.couchToleranceMm,
                                                  m_Settings.couchToleranceDegrees);
   m_Result.cost = m_Optimizer->GetCurrentCost();
-  // The DRRs and similarities at the result (one more render per view, not counted), copied out of the metric's
-  // buffers, which the curvature's renders reuse.
+  // The DRRs and similarities at the result (one more render per view, not counted), whole (the search rendered
+  // the compared pixels' bounding box only), copied out of the metric's buffers, which the curvature's renders
+  // reuse.
+  for (unsigned int k = 0; k < m_Views.size(); ++k)
+  {
+    stage.similarity->GetViewMetric(k)->RenderUsedPixelsOnlyOff();
+  }
   const double atAnswer = stage.similarity->GetValue(found);
   for (unsigned int k = 0; k < m_Views.size(); ++k)
   {
+    stage.similarity->GetViewMetric(k)->RenderUsedPixelsOnlyOn();
     const RadiographType * last = stage.similarity->GetViewMetric(k)->GetLastDRR();
     auto                   copy = RadiographType::New();
     copy->CopyInformation(last);

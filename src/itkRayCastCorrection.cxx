@@ -66,6 +66,9 @@ RayCastCorrection::Run(RegistrationMethodType * registration, MultiViewMetricTyp
       rayCast->SetRayTransform(transform); // the registration's transform moves the rays
       rayCast->Update();
       view->SetCorrection(nullptr);
+      // The whole light-field DRR, so that the correction holds on every pixel (the answer's DRR is whole).
+      const bool windowed = view->GetRenderUsedPixelsOnly();
+      view->RenderUsedPixelsOnlyOff();
       view->GetValue(parameters);
       auto correction = RadiographType::New();
       correction->CopyInformation(rayCast->GetOutput());
@@ -79,6 +82,7 @@ RayCastCorrection::Run(RegistrationMethodType * registration, MultiViewMetricTyp
       {
         d[p] = exact[p] - field[p];
       }
+      view->SetRenderUsedPixelsOnly(windowed);
       view->SetCorrection(correction);
       m_NumberOfEvaluations += 2;
     }

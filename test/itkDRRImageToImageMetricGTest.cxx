@@ -131,7 +131,7 @@ MakeMask(TInside inside)
 
 // A metric of the measure registered as `name`, set up at the start pose and initialised.
 MetricType::Pointer
-MakeMetric(const std::string & name, const MaskType * mask)
+MakeMetric(const std::string & name, const itk::SpatialObject<3> * mask, bool renderUsedPixelsOnly = true)
 {
   const auto & s = Shared();
   auto         metric = MetricType::New();
@@ -150,14 +150,15 @@ MakeMetric(const std::string & name, const MaskType * mask)
     metric->SetFixedImageMask(mask);
   }
   metric->SetNumberOfThreads(2);
+  metric->SetRenderUsedPixelsOnly(renderUsedPixelsOnly);
   metric->Initialize();
   return metric;
 }
 
 MetricType::Pointer
-MakeMetric(SimilarityEnum similarity, const MaskType * mask)
+MakeMetric(SimilarityEnum similarity, const itk::SpatialObject<3> * mask, bool renderUsedPixelsOnly = true)
 {
-  return MakeMetric(itk::DRRImageToImageMetricEnums::ToShortName(similarity), mask);
+  return MakeMetric(itk::DRRImageToImageMetricEnums::ToShortName(similarity), mask, renderUsedPixelsOnly);
 }
 
 std::vector<float>
@@ -511,6 +512,81 @@ TEST(DRRImageToImageMetric, NoMaskChangesNoBit)
   MakeMetric(SimilarityEnum::GradientCorrelation, all)->Print(printed);
   EXPECT_NE(printed.str().find("NumberOfUsedPixels: 3072"), std::string::npos);
   EXPECT_NE(printed.str().find("NumberOfGradientPixels: 2852"), std::string::npos);
+}
+
+TEST(DRRImageToImageMetric, OnlyTheUsedPixelsAreRenderedAndTheValuesKeepTheirBits)
+{
+  // A mask with a hole, off the detector's edges: the DRRs are rendered over its bounding box only, and every
+  // measure's values are those of whole DRRs to the bit. The same mask on a grid twice as fine (not the
+  // radiograph's, so read through IsInsideInWorldSpace at each pixel's point) uses the same pixels.
+  const auto & s = Shared();
+  auto         inside = [](unsigned int i, unsigned int j) {
+    return i >= 5 && i < 50 && j >= 7 && j < 41 && !(i >= 20 && i < 25 && j >= 15 && j < 20);
+  };
+  const auto mask = MakeMask(inside);
+  auto       fineImage = MaskImageType::New();
+  auto       spacing = s.fixed->GetSpacing();
+  spacing[0] /= 2;
+  spacing[1] /= 2;
+  fineImage->SetSpacing(spacing);
+  fineImage->SetOrigin(s.fixed->GetOrigin());
+  fineImage->SetDirection(s.fixed->GetDirection());
+  fineImage->SetRegions(MaskImageType::SizeType{ { 2 * Width, 2 * Height, 1 } });
+  fineImage->Allocate();
+  for (unsigned int j = 0; j < 2 * Height; ++j)
+  {
+    for (unsigned int i = 0; i < 2 * Width; ++i)
+    {
+      fineImage->GetBufferPointer()[i + j * 2 * Width] = inside(i / 2, j / 2) ? 1 : 0;
+    }
+  }
+  auto fine = MaskType::New();
+  fine->SetImage(fineImage);
+  fine->Update();
+  for (const auto similarity : AllSimilarities)
+  {
+    const auto windowed = MakeMetric(similarity, mask);
+    const auto whole = MakeMetric(similarity, mask, false);
+    const auto generic = MakeMetric(similarity, fine);
+    EXPECT_EQ(windowed->GetUsedWindow(), itk::ImageRegion<2>({ { 5, 7 } }, { { 45, 34 } }));
+    EXPECT_EQ(generic->GetUsedWindow(), windowed->GetUsedWindow());
+    EXPECT_EQ(windowed->GetNumberOfUsedPixels(), 45u * 34u - 25u);
+    EXPECT_EQ(generic->GetNumberOfUsedPixels(), windowed->GetNumberOfUsedPixels());
+    EXPECT_EQ(generic->GetNumberOfGradientPixels(), windowed->GetNumberOfGradientPixels());
+    EXPECT_EQ(windowed->GetDRRRangeLow(), whole->GetDRRRangeLow());
+    EXPECT_EQ(windowed->GetDRRRangeHigh(), whole->GetDRRRangeHigh());
+    const double value = windowed->GetValue(s.moved);
+    EXPECT_EQ(value, whole->GetValue(s.moved)) << similarity;
+    EXPECT_EQ(value, generic->GetValue(s.moved)) << similarity;
+    int differ = 0, notZero = 0, wholeZero = 0;
+    for (unsigned int j = 0; j < Height; ++j)
+    {
+      for (unsigned int i = 0; i < Width; ++i)
+      {
+        const float a = windowed->GetLastDRR()->GetPixel({ { i, j } });
+        const float b = whole->GetLastDRR()->GetPixel({ { i, j } });
+        if (windowed->GetUsedWindow().IsInside(itk::Index<2>{ { i, j } }))
+        {
+          differ += std::memcmp(&a, &b, sizeof(float)) != 0;
+        }
+        else
+        {
+          notZero += a != 0.0f;
+          wholeZero += b == 0.0f;
+        }
+      }
+    }
+    EXPECT_EQ(differ, 0) << similarity;
+    EXPECT_EQ(notZero, 0) << similarity;
+    EXPECT_LT(wholeZero, 10) << "the whole DRR is rendered where asked";
+    // Turned off after Initialize(): the next DRR is whole, the value the same.
+    windowed->RenderUsedPixelsOnlyOff();
+    EXPECT_EQ(windowed->GetValue(s.moved), value);
+    EXPECT_EQ(0,
+              std::memcmp(windowed->GetLastDRR()->GetBufferPointer(),
+                          whole->GetLastDRR()->GetBufferPointer(),
+                          Width * Height * sizeof(float)));
+  }
 }
 
 namespace

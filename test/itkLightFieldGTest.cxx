@@ -32,6 +32,7 @@
 #include "lfdrrHostBusGuard.h"
 #include "lfdrrTestUtilities.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdint>
 #include <cstring>
@@ -272,6 +273,21 @@ TEST(LightSlab, LineKernelsAgreeBitForBitAndWithEvaluate)
       EXPECT_EQ(slab->EvaluateLine(line, count, values.data(), -7.0f, k), missed);
       EXPECT_EQ(0, std::memcmp(values.data(), reference.data(), count * sizeof(float)))
         << "kernel " << static_cast<int>(k);
+      // A part of the line (a render window): its rays' bits as in the whole line, nothing else written, the
+      // misses of its own rays.
+      for (int w = 0; w < 3; ++w)
+      {
+        const int          first = static_cast<int>(unit(rng) * count);
+        const int          last = first + 1 + static_cast<int>(unit(rng) * (count - first));
+        std::vector<float> part(count, 12345.0f);
+        const auto         partMissed = slab->EvaluateLine(line, count, first, last, part.data(), -7.0f, k);
+        EXPECT_EQ(
+          partMissed,
+          static_cast<itk::SizeValueType>(std::count(reference.begin() + first, reference.begin() + last, -7.0f)));
+        EXPECT_EQ(0, std::memcmp(part.data() + first, reference.data() + first, (last - first) * sizeof(float)))
+          << "kernel " << static_cast<int>(k) << ", rays " << first << " to " << last << " of " << count;
+        EXPECT_EQ(std::count(part.begin(), part.end(), 12345.0f), count - (last - first));
+      }
     }
     itk::SizeValueType expectedMissed = 0;
     for (int i = 0; i < count; ++i)
@@ -397,6 +413,83 @@ TEST(LightFieldImageFilter, PosesOutsideTheSlabAreReportedNotCrashed)
   serial->SerialOn();
   serial->Update();
   EXPECT_EQ(std::memcmp(serial->GetOutput()->GetBufferPointer(), lf->GetOutput()->GetBufferPointer(), 40 * 32 * 4), 0);
+}
+
+TEST(LightFieldImageFilter, ARenderWindowHoldsTheWholeDRRsBitsAndZerosElsewhere)
+{
+  // A detector of 1.6 mm pixels over the scene's field (the float path of detector rows), poses inside the slab
+  // and one that leaves it; windows of every shape: a pixel, a row, a column, off the block grid, the whole.
+  const Scene &                 s = GetScene();
+  ProjectionGeometry::PointType iso;
+  iso.Fill(0.0);
+  const auto fine =
+    ProjectionGeometry::FromConventional(1000, 1500, 20, iso, { { 250, 203 } }, ProjectionGeometry::SpacingType(1.6));
+  const itk::ImageRegion<2> windows[] = { { { { 0, 0 } }, { { 250, 203 } } },   { { { 37, 11 } }, { { 181, 170 } } },
+                                          { { { 13, 100 } }, { { 1, 1 } } },    { { { 0, 57 } }, { { 250, 1 } } },
+                                          { { { 249, 0 } }, { { 1, 203 } } },   { { { 9, 3 } }, { { 7, 190 } } },
+                                          { { { 120, 40 } }, { { 130, 163 } } } };
+  for (const ProjectionGeometry::PoseType & pose : { ProjectionGeometry::PoseType{ { 2, -3, 1, 3, -2, 4 } },
+                                                     ProjectionGeometry::PoseType{ { 0, 0, 0, 0, 0, 0 } },
+                                                     ProjectionGeometry::PoseType{ { 0, 0, 0, 0, 0, 30 } } })
+  {
+    auto whole = itk::LightFieldImageFilter<DRRType>::New();
+    whole->SetInput(s.slab);
+    whole->SetGeometry(fine);
+    whole->SetTransform(fine->MakePoseTransform(pose));
+    whole->SetOutsideValue(-1.0f);
+    whole->Update();
+    for (const auto & window : windows)
+    {
+      for (const bool serial : { false, true })
+      {
+        auto part = itk::LightFieldImageFilter<DRRType>::New();
+        part->SetInput(s.slab);
+        part->SetGeometry(fine);
+        part->SetTransform(fine->MakePoseTransform(pose));
+        part->SetOutsideValue(-1.0f);
+        part->SetRenderWindow(window);
+        part->SetSerial(serial);
+        part->Update();
+        itk::SizeValueType missed = 0;
+        int                differ = 0, notZero = 0;
+        for (unsigned int j = 0; j < 203; ++j)
+        {
+          for (unsigned int i = 0; i < 250; ++i)
+          {
+            const float a = part->GetOutput()->GetPixel({ { i, j } });
+            const float b = whole->GetOutput()->GetPixel({ { i, j } });
+            if (window.IsInside(itk::Index<2>{ { i, j } }))
+            {
+              differ += std::memcmp(&a, &b, sizeof(float)) != 0;
+              missed += b == -1.0f;
+            }
+            else
+            {
+              notZero += a != 0.0f;
+            }
+          }
+        }
+        EXPECT_EQ(differ, 0) << window << " pose rz " << pose[5];
+        EXPECT_EQ(notZero, 0) << window;
+        EXPECT_EQ(part->GetNumberOfRaysOutside(), missed) << window;
+      }
+    }
+    EXPECT_EQ(whole->GetNumberOfRaysOutside() > 0, pose[5] == 30) << "the last pose leaves the slab";
+  }
+  auto outside = itk::LightFieldImageFilter<DRRType>::New();
+  outside->SetInput(s.slab);
+  outside->SetGeometry(fine);
+  outside->SetRenderWindow({ { { 200, 0 } }, { { 51, 10 } } });
+  try
+  {
+    outside->Update();
+    FAIL() << "a window beyond the detector was rendered";
+  }
+  catch (const itk::ExceptionObject & e)
+  {
+    EXPECT_NE(std::string(e.GetDescription()).find("does not lie inside the 250x203 detector"), std::string::npos)
+      << e.GetDescription();
+  }
 }
 
 TEST(LightSlab, FilesRoundTripAndBadFilesAreRefused)

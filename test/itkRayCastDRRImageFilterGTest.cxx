@@ -108,6 +108,49 @@ TEST(RayCastDRRImageFilter, SameImageWhateverTheThreadCount)
   }
 }
 
+TEST(RayCastDRRImageFilter, ARenderWindowHoldsTheWholeDRRsBitsAndZerosElsewhere)
+{
+  auto       ct = Phantom(64);
+  auto       g = Geometry(45, 61, 6.0);
+  const auto pose = g->MakePoseTransform({ 3, -2, 4, 2, -3, 1.5 });
+  const auto whole = Render(ct, g, pose, 2);
+  for (const itk::ImageRegion<2> & window : { itk::ImageRegion<2>({ { 5, 7 } }, { { 40, 33 } }),
+                                              itk::ImageRegion<2>({ { 60, 0 } }, { { 1, 61 } }),
+                                              itk::ImageRegion<2>({ { 16, 16 } }, { { 16, 16 } }) })
+  {
+    for (const int threads : { 1, 2 })
+    {
+      auto filter = FilterType::New();
+      filter->SetInput(ct);
+      filter->SetGeometry(g);
+      filter->SetTransform(pose);
+      filter->SetNumberOfThreads(threads);
+      filter->ConvertHUToAttenuationOn();
+      filter->SetRenderWindow(window);
+      filter->Update();
+      int differ = 0, notZero = 0;
+      for (unsigned int j = 0; j < 61; ++j)
+      {
+        for (unsigned int i = 0; i < 61; ++i)
+        {
+          const float a = filter->GetOutput()->GetPixel({ { i, j } });
+          const float b = whole->GetPixel({ { i, j } });
+          if (window.IsInside(itk::Index<2>{ { i, j } }))
+          {
+            differ += std::memcmp(&a, &b, sizeof(float)) != 0;
+          }
+          else
+          {
+            notZero += a != 0.0f;
+          }
+        }
+      }
+      EXPECT_EQ(differ, 0) << window << ", " << threads << " threads";
+      EXPECT_EQ(notZero, 0) << window;
+    }
+  }
+}
+
 TEST(RayCastDRRImageFilter, PoseEqualsTheDRROfTheMovedCT)
 {
   // DRR(v) must be the projection of the CT moved by G(v): compare with the DRR at the identity pose of the
