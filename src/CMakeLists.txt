@@ -49,7 +49,9 @@ set(LightFieldDRR_SRCS
 itk_module_add_library(LightFieldDRR ${LightFieldDRR_SRCS})
 # ITK's own itk_module_add_library links ITK modules only.
 target_link_libraries(LightFieldDRR PUBLIC OpenMP::OpenMP_CXX PRIVATE nlohmann_json::nlohmann_json)
-# One walk with fused multiply-adds and the other without would give a ray different bits on different processors.
-set_source_files_properties(itkAttenuationVolume.cxx PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# One walk (or gradient correlation's clone) with fused multiply-adds and another without would give different bits
+# on different processors.
+set_source_files_properties(itkAttenuationVolume.cxx itkGradientCorrelationMeasure.cxx PROPERTIES COMPILE_OPTIONS
+                                                                                        "-ffp-contract=off")
 # RT Images are written with GDCM itself (ITK's GDCMImageIO writes Secondary Capture only), the GDCM of ITK's
 # ITKGDCM module (a PRIVATE_DEPENDS of itk-module.cmake): its libraries and headers come with the module's.

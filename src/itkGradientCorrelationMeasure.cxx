@@ -17,11 +17,68 @@
  *=========================================================================*/
 #include "itkGradientCorrelationMeasure.h"
 #include "itkLightFieldDRRCommon.h"
+#include "itkTargetClones.h"
 
 #include <cmath>
 
 namespace itk
 {
+namespace
+{
+constexpr int Lanes = 8; // the sums' lanes: pixel k of a run goes to lane k % 8
+
+// The DRR's sums along one run of n pixels from *c (ai, aj the radiograph's derivatives there), added to the
+// lanes' sums (sums[q][l]: q = b_i, b_j, a_i b_i, a_j b_j, b_i^2, b_j^2). Eight lanes whatever the clone, and
+// compiled without contraction (src/CMakeLists.txt): the AVX-512, AVX2 and baseline clones give the same bits.
+LFDRR_TARGET_CLONES void
+AddRunSums(const float * c, std::ptrdiff_t w, const double * ai, const double * aj, std::ptrdiff_t n,
+           double (&sums)[6][Lanes])
+{
+  double         s[6][Lanes];
+  std::ptrdiff_t k = 0;
+  for (int q = 0; q < 6; ++q)
+  {
+    for (int l = 0; l < Lanes; ++l)
+    {
+      s[q][l] = sums[q][l];
+    }
+  }
+  for (; k + Lanes <= n; k += Lanes)
+  {
+#pragma omp simd
+    for (int l = 0; l < Lanes; ++l)
+    {
+      double bi, bj;
+      GradientCorrelationMeasure::Sobel(c + k + l, w, bi, bj);
+      s[0][l] += bi;
+      s[1][l] += bj;
+      s[2][l] += ai[k + l] * bi;
+      s[3][l] += aj[k + l] * bj;
+      s[4][l] += bi * bi;
+      s[5][l] += bj * bj;
+    }
+  }
+  for (int l = 0; k + l < n; ++l)
+  {
+    double bi, bj;
+    GradientCorrelationMeasure::Sobel(c + k + l, w, bi, bj);
+    s[0][l] += bi;
+    s[1][l] += bj;
+    s[2][l] += ai[k + l] * bi;
+    s[3][l] += aj[k + l] * bj;
+    s[4][l] += bi * bi;
+    s[5][l] += bj * bj;
+  }
+  for (int q = 0; q < 6; ++q)
+  {
+    for (int l = 0; l < Lanes; ++l)
+    {
+      sums[q][l] = s[q][l];
+    }
+  }
+}
+} // namespace
+
 std::vector<std::size_t>
 GradientCorrelationMeasure::FindPixels(std::size_t width, std::size_t height, const unsigned char * used)
 {
@@ -98,26 +155,25 @@ GradientCorrelationMeasure::Evaluate(const float * b, double, double) const
 {
   // One pass over the pixels, no allocation: the DRR's derivatives are summed as they are computed (this runs
   // at every evaluation; the radiograph's derivatives and sums were computed once). Along a run the loads are
-  // contiguous and the sums go to SIMD lanes, added in a fixed order: the same value on every run.
+  // contiguous and the sums go to eight SIMD lanes, added in a fixed order: the same value on every run, thread
+  // count and processor.
   const auto w = static_cast<std::ptrdiff_t>(m_Width);
-  double     sbi = 0, sbj = 0, sabi = 0, sabj = 0, sbbi = 0, sbbj = 0;
+  double     lanes[6][Lanes] = {};
   for (const auto & run : m_Runs)
   {
-    const float *  c = b + m_Pixels[run.first];
-    const double * ai = m_RadiographI.data() + run.first;
-    const double * aj = m_RadiographJ.data() + run.first;
-    const auto     n = static_cast<std::ptrdiff_t>(run.second);
-#pragma omp simd reduction(+ : sbi, sbj, sabi, sabj, sbbi, sbbj)
-    for (std::ptrdiff_t k = 0; k < n; ++k)
+    AddRunSums(b + m_Pixels[run.first],
+               w,
+               m_RadiographI.data() + run.first,
+               m_RadiographJ.data() + run.first,
+               static_cast<std::ptrdiff_t>(run.second),
+               lanes);
+  }
+  double total[6] = {};
+  for (int q = 0; q < 6; ++q)
+  {
+    for (int l = 0; l < Lanes; ++l)
     {
-      double bi, bj;
-      Sobel(c + k, w, bi, bj);
-      sbi += bi;
-      sbj += bj;
-      sabi += ai[k] * bi;
-      sabj += aj[k] * bj;
-      sbbi += bi * bi;
-      sbbj += bj * bj;
+      total[q] += lanes[q][l];
     }
   }
   GradientSums sums;
@@ -125,13 +181,10 @@ GradientCorrelationMeasure::Evaluate(const float * b, double, double) const
   {
     sums.sa[d] = m_RadiographSum[d];
     sums.saa[d] = m_RadiographSumOfSquares[d];
+    sums.sb[d] = total[d];
+    sums.sab[d] = total[2 + d];
+    sums.sbb[d] = total[4 + d];
   }
-  sums.sb[0] = sbi;
-  sums.sb[1] = sbj;
-  sums.sab[0] = sabi;
-  sums.sab[1] = sabj;
-  sums.sbb[0] = sbbi;
-  sums.sbb[1] = sbbj;
   // NCC with the means subtracted; an image without variance correlates with nothing.
   return -sums.Correlation(static_cast<double>(m_Pixels.size()));
 }

@@ -18,6 +18,7 @@
 // The kernels of LightSlab::EvaluateLine(), apart from the slab's data and interpolation: the only unit of the
 // library compiled with target attributes, target clones and <immintrin.h>.
 #include "itkLightSlabLineKernels.h"
+#include "itkTargetClones.h"
 
 #include <algorithm>
 #include <cmath>
@@ -125,15 +126,7 @@ LineSamples(const LineTask & task, int first, int m, TOffset * index, float (*f)
   }
 }
 
-// GCC clones the portable kernel per x86-64 level; clang 14 (the fuzz build) clones no templates and knows no
-// "x86-64-v4" CPU test, so it gets the portable kernel alone, as do ThreadSanitizer builds (the clones' resolver
-// runs, instrumented, while the library is loaded, before TSan is up, and crashes).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
-#  define LFDRR_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#  define LFDRR_HAVE_CLONES 1
-#else
-#  define LFDRR_TARGET_CLONES
-#endif
+// GCC clones the portable kernel per x86-64 level (itkTargetClones.h).
 
 // The float path of rays known to be inside (EvaluateLinePart<false>): blocks of eight rays about their centre
 // ic, where x(ic + d) = x(ic) + K / z(ic)^2 * d / (1 + rho d), with K = dx z0 - x0 dz and rho = dz / z(ic) (and

@@ -432,6 +432,37 @@ TEST(DRRImageToImageMetric, GradientCorrelationWithHolesAgainstItsDefinition)
   EXPECT_EQ(gc->GetNumberOfComparedPixels(), expected.size());
   EXPECT_NEAR(gc->Evaluate(b.data(), 0, 1), -0.5 * static_cast<double>(reference), 1e-12);
   EXPECT_GT(-gc->Evaluate(b.data(), 0, 1), 0.5); // the shifted pattern still correlates
+
+  // And to the bit, whichever clone this processor runs (AVX-512, AVX2 or the baseline): the radiograph's sums
+  // pixel after pixel, the DRR's in eight lanes (pixel k of a row's run in lane k % 8) added from lane 0 to 7.
+  // This file is compiled for the baseline, which has no fused multiply-add to contract into.
+  itk::GradientCorrelationMeasure::GradientSums sums;
+  double                                        lanes[6][8] = {};
+  for (std::size_t m = 0, k = 0; m < expected.size(); ++m)
+  {
+    k = m > 0 && expected[m] == expected[m - 1] + 1 ? k + 1 : 0;
+    double x[2], y[2];
+    itk::GradientCorrelationMeasure::Sobel(a.data() + expected[m], static_cast<std::ptrdiff_t>(w), x[0], x[1]);
+    itk::GradientCorrelationMeasure::Sobel(b.data() + expected[m], static_cast<std::ptrdiff_t>(w), y[0], y[1]);
+    sums.Add(x, x);
+    for (int d = 0; d < 2; ++d)
+    {
+      lanes[d][k % 8] += y[d];
+      lanes[2 + d][k % 8] += x[d] * y[d];
+      lanes[4 + d][k % 8] += y[d] * y[d];
+    }
+  }
+  for (int d = 0; d < 2; ++d)
+  {
+    sums.sb[d] = sums.sab[d] = sums.sbb[d] = 0.0;
+    for (int l = 0; l < 8; ++l)
+    {
+      sums.sb[d] += lanes[d][l];
+      sums.sab[d] += lanes[2 + d][l];
+      sums.sbb[d] += lanes[4 + d][l];
+    }
+  }
+  EXPECT_EQ(gc->Evaluate(b.data(), 0, 1), -sums.Correlation(static_cast<double>(expected.size())));
 }
 
 TEST(DRRImageToImageMetric, HalfMaskIsTheCroppedHalf)
