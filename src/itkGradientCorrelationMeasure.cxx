@@ -19,6 +19,7 @@
 #include "itkLightFieldDRRCommon.h"
 #include "itkTargetClones.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace itk
@@ -27,55 +28,43 @@ namespace
 {
 constexpr int Lanes = 8; // the sums' lanes: pixel k of a run goes to lane k % 8
 
-// The DRR's sums along one run of n pixels from *c (ai, aj the radiograph's derivatives there), added to the
-// lanes' sums (sums[q][l]: q = b_i, b_j, a_i b_i, a_j b_j, b_i^2, b_j^2). Eight lanes whatever the clone, and
-// compiled without contraction (src/CMakeLists.txt): the AVX-512, AVX2 and baseline clones give the same bits.
+// Pixel *c's terms added to lane l of the sums (s[q][l]: q = b_i, b_j, a_i b_i, a_j b_j, b_i^2, b_j^2).
+inline __attribute__((always_inline)) void
+AddPixel(double (&s)[6][Lanes], int l, const float * c, std::ptrdiff_t w, double ai, double aj)
+{
+  double bi, bj;
+  GradientCorrelationMeasure::Sobel(c, w, bi, bj);
+  s[0][l] += bi;
+  s[1][l] += bj;
+  s[2][l] += ai * bi;
+  s[3][l] += aj * bj;
+  s[4][l] += bi * bi;
+  s[5][l] += bj * bj;
+}
+
+// The DRR's sums along one run of n pixels from *c (ai, aj the radiograph's derivatives there) added to the
+// lanes' sums. Eight lanes whatever the clone, and compiled without contraction (src/CMakeLists.txt): the
+// AVX-512, AVX2 and baseline clones give the same bits.
 LFDRR_TARGET_CLONES void
 AddRunSums(const float * c, std::ptrdiff_t w, const double * ai, const double * aj, std::ptrdiff_t n,
            double (&sums)[6][Lanes])
 {
-  double         s[6][Lanes];
+  double s[6][Lanes];
+  std::copy(&sums[0][0], &sums[0][0] + 6 * Lanes, &s[0][0]);
   std::ptrdiff_t k = 0;
-  for (int q = 0; q < 6; ++q)
-  {
-    for (int l = 0; l < Lanes; ++l)
-    {
-      s[q][l] = sums[q][l];
-    }
-  }
   for (; k + Lanes <= n; k += Lanes)
   {
 #pragma omp simd
     for (int l = 0; l < Lanes; ++l)
     {
-      double bi, bj;
-      GradientCorrelationMeasure::Sobel(c + k + l, w, bi, bj);
-      s[0][l] += bi;
-      s[1][l] += bj;
-      s[2][l] += ai[k + l] * bi;
-      s[3][l] += aj[k + l] * bj;
-      s[4][l] += bi * bi;
-      s[5][l] += bj * bj;
+      AddPixel(s, l, c + k + l, w, ai[k + l], aj[k + l]);
     }
   }
   for (int l = 0; k + l < n; ++l)
   {
-    double bi, bj;
-    GradientCorrelationMeasure::Sobel(c + k + l, w, bi, bj);
-    s[0][l] += bi;
-    s[1][l] += bj;
-    s[2][l] += ai[k + l] * bi;
-    s[3][l] += aj[k + l] * bj;
-    s[4][l] += bi * bi;
-    s[5][l] += bj * bj;
+    AddPixel(s, l, c + k + l, w, ai[k + l], aj[k + l]);
   }
-  for (int q = 0; q < 6; ++q)
-  {
-    for (int l = 0; l < Lanes; ++l)
-    {
-      sums[q][l] = s[q][l];
-    }
-  }
+  std::copy(&s[0][0], &s[0][0] + 6 * Lanes, &sums[0][0]);
 }
 } // namespace
 

@@ -53,7 +53,7 @@ Geometry(double gantry, unsigned int n, double pixel)
 
 DRRType::Pointer
 Render(const VolumeType * ct, const ProjectionGeometry * g, const itk::Transform<double, 3, 3> * pose, int threads,
-       bool serial = false)
+       bool serial = false, const itk::ImageRegion<2> & window = {})
 {
   auto filter = FilterType::New();
   filter->SetInput(ct);
@@ -61,6 +61,7 @@ Render(const VolumeType * ct, const ProjectionGeometry * g, const itk::Transform
   filter->SetTransform(pose);
   filter->SetNumberOfThreads(threads);
   filter->SetSerial(serial);
+  filter->SetRenderWindow(window);
   filter->ConvertHUToAttenuationOn();
   filter->Update();
   return filter->GetOutput();
@@ -120,20 +121,13 @@ TEST(RayCastDRRImageFilter, ARenderWindowHoldsTheWholeDRRsBitsAndZerosElsewhere)
   {
     for (const int threads : { 1, 2 })
     {
-      auto filter = FilterType::New();
-      filter->SetInput(ct);
-      filter->SetGeometry(g);
-      filter->SetTransform(pose);
-      filter->SetNumberOfThreads(threads);
-      filter->ConvertHUToAttenuationOn();
-      filter->SetRenderWindow(window);
-      filter->Update();
-      int differ = 0, notZero = 0;
+      const auto part = Render(ct, g, pose, threads, false, window);
+      int        differ = 0, notZero = 0;
       for (unsigned int j = 0; j < 61; ++j)
       {
         for (unsigned int i = 0; i < 61; ++i)
         {
-          const float a = filter->GetOutput()->GetPixel({ { i, j } });
+          const float a = part->GetPixel({ { i, j } });
           const float b = whole->GetPixel({ { i, j } });
           if (window.IsInside(itk::Index<2>{ { i, j } }))
           {
