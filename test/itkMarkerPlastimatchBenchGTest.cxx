@@ -61,45 +61,6 @@ Radiograph(const DRRType * anatomy, const ProjectionGeometry & g, const Projecti
   return lfdrr::SimulateDetector(lfdrr::AddSeedLineIntegrals(anatomy, g, pose, seeds), g, model, noise);
 }
 
-struct Outcome
-{
-  ProjectionGeometry::PoseType pose;
-  double                       seconds{ 0.0 };
-  itk::RegistrationResult      result;
-};
-
-Outcome
-Register(const std::vector<ProjectionGeometry::Pointer> & geometries, const std::vector<DRRType::Pointer> & radiographs,
-         const std::vector<itk::CTMarker> & markers, const VolumeType * ct, const std::string & method)
-{
-  auto registration = RadiographRegistration::New();
-  for (size_t v = 0; v < geometries.size(); ++v)
-  {
-    RadiographRegistration::View view;
-    view.radiograph = radiographs[v];
-    view.geometry = geometries[v];
-    view.name = "view " + std::to_string(v + 1);
-    registration->AddView(view);
-  }
-  registration->SetCTMarkers(markers);
-  if (ct)
-  {
-    registration->SetCT(ct);
-  }
-  RadiographRegistration::Settings settings;
-  RadiographRegistration::ParseMetricName("mi+gc", settings.similarity, settings.refinementSimilarity);
-  settings.radiograph = itk::RadiographRegistrationEnums::Radiograph::Intensity;
-  settings.registrationMethod = method;
-  settings.numberOfThreads = 2;
-  registration->SetSettings(settings);
-  const auto begin = std::chrono::steady_clock::now();
-  registration->Update();
-  Outcome out;
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  out.pose = registration->GetPose();
-  out.result = registration->GetResult();
-  return out;
-}
 
 struct Bench
 {
@@ -162,7 +123,7 @@ TEST(MarkerPlastimatchBench, GoldSeedsFromFarAway)
         radiographs.push_back(Radiograph(
           anatomy[v], *bench.views[v], truth, moved < 0 ? bench.seeds : migrated, bench.ct, 10 * k + v + (moved + 1)));
       }
-      const auto   found = Register(bench.views, radiographs, markers, nullptr, "markers");
+      const auto   found = RegisterMarkerBench(bench.views, radiographs, markers, nullptr, "markers");
       const double mtre =
         PoseErrorMeasures::MeanTargetRegistrationError(*bench.views[0], truth, found.pose, bench.targets);
       const auto & m = *found.result.markers;
@@ -207,9 +168,9 @@ TEST(MarkerPlastimatchBench, MarkersThenIntensityNotWorseThanIntensityAlone)
     const auto anatomy = lfdrr::RenderPlastimatch(path, bench.ct, *bench.views[v], near, folder.path);
     radiographs.push_back(Radiograph(anatomy, *bench.views[v], near, bench.seeds, bench.ct, 100 + v));
   }
-  const auto   both = Register(bench.views, radiographs, markers, seeded.planning, "markers+intensity");
-  const auto   alone = Register(bench.views, radiographs, markers, seeded.planning, "intensity");
-  const auto   markersAlone = Register(bench.views, radiographs, markers, nullptr, "markers");
+  const auto   both = RegisterMarkerBench(bench.views, radiographs, markers, seeded.planning, "markers+intensity");
+  const auto   alone = RegisterMarkerBench(bench.views, radiographs, markers, seeded.planning, "intensity");
+  const auto   markersAlone = RegisterMarkerBench(bench.views, radiographs, markers, nullptr, "markers");
   const double bothMTRE =
     PoseErrorMeasures::MeanTargetRegistrationError(*bench.views[0], near, both.pose, bench.targets);
   const double aloneMTRE =

@@ -72,47 +72,6 @@ Simulate(const VolumeType * anatomy, const ProjectionGeometry & g, const Project
   return lfdrr::SimulateDetector(filter->GetOutput(), g, placed, seed);
 }
 
-struct Outcome
-{
-  ProjectionGeometry::PoseType pose;
-  double                       seconds{ 0.0 };
-  itk::RegistrationResult      result;
-};
-
-Outcome
-Register(const std::vector<ProjectionGeometry::Pointer> & geometries, const std::vector<DRRType::Pointer> & radiographs,
-         const std::vector<itk::CTMarker> & markers, const VolumeType * ct, const std::string & method,
-         const ProjectionGeometry::PoseType & start)
-{
-  auto registration = RadiographRegistration::New();
-  for (size_t v = 0; v < geometries.size(); ++v)
-  {
-    RadiographRegistration::View view;
-    view.radiograph = radiographs[v];
-    view.geometry = geometries[v];
-    view.name = "view " + std::to_string(v + 1);
-    registration->AddView(view);
-  }
-  registration->SetCTMarkers(markers);
-  if (ct)
-  {
-    registration->SetCT(ct);
-  }
-  RadiographRegistration::Settings settings;
-  RadiographRegistration::ParseMetricName("mi+gc", settings.similarity, settings.refinementSimilarity);
-  settings.radiograph = itk::RadiographRegistrationEnums::Radiograph::Intensity;
-  settings.registrationMethod = method;
-  settings.initialPose = start;
-  settings.numberOfThreads = 2;
-  registration->SetSettings(settings);
-  const auto begin = std::chrono::steady_clock::now();
-  registration->Update();
-  Outcome out;
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  out.pose = registration->GetPose();
-  out.result = registration->GetResult();
-  return out;
-}
 } // namespace
 
 // Four seeds about the isocenter (in a 40 mm cube, 15 mm apart), three poses about 20 mm (mTRE over a 60 mm box about
@@ -158,7 +117,7 @@ TEST(MarkerRegistrationData, GoldSeedsInTheChestFromFarAway)
       {
         radiographs.push_back(Simulate(anatomyCT, *views[v], truth, model, 10 * k + v));
       }
-      const auto   found = Register(views, radiographs, markers, nullptr, "markers", start);
+      const auto   found = RegisterMarkerBench(views, radiographs, markers, nullptr, "markers", start);
       const double mtre = PoseErrorMeasures::MeanTargetRegistrationError(*views[0], truth, found.pose, targets);
       std::cout << "markers, pose " << k << (migrated >= 0 ? ", one migrated" : "") << ": from " << away << " mm, mTRE "
                 << mtre << " mm, " << found.seconds << " s, rms residual " << found.result.markers->rmsResidual
@@ -210,8 +169,8 @@ TEST(MarkerRegistrationData, MarkersThenIntensityNotWorseThanIntensityAlone)
   {
     radiographs.push_back(Simulate(anatomyCT, *views[v], near, model, 100 + v));
   }
-  const auto   both = Register(views, radiographs, markers, seeded.planning, "markers+intensity", start);
-  const auto   alone = Register(views, radiographs, markers, seeded.planning, "intensity", start);
+  const auto   both = RegisterMarkerBench(views, radiographs, markers, seeded.planning, "markers+intensity", start);
+  const auto   alone = RegisterMarkerBench(views, radiographs, markers, seeded.planning, "intensity", start);
   const double bothMTRE = PoseErrorMeasures::MeanTargetRegistrationError(*views[0], near, both.pose, targets);
   const double aloneMTRE = PoseErrorMeasures::MeanTargetRegistrationError(*views[0], near, alone.pose, targets);
   std::cout << "markers then intensity: mTRE " << bothMTRE << " mm (" << both.seconds << " s); intensity alone "
@@ -219,7 +178,7 @@ TEST(MarkerRegistrationData, MarkersThenIntensityNotWorseThanIntensityAlone)
   EXPECT_EQ(both.result.registrationMethod, "markers+intensity");
   EXPECT_LE(bothMTRE, aloneMTRE + 0.05);
   EXPECT_LT(bothMTRE, 0.5);
-  const auto markersAlone = Register(views, radiographs, markers, nullptr, "markers", start);
+  const auto markersAlone = RegisterMarkerBench(views, radiographs, markers, nullptr, "markers", start);
   std::cout << "markers alone: mTRE "
             << PoseErrorMeasures::MeanTargetRegistrationError(*views[0], near, markersAlone.pose, targets) << " mm, "
             << markersAlone.seconds << " s" << std::endl;

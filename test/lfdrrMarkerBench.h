@@ -18,8 +18,8 @@
 #ifndef lfdrrMarkerBench_h
 #define lfdrrMarkerBench_h
 
-// What the chest marker benches share: plastimatch's work folder, the two views about the seeds and the seeds as a
-// plan lists them.
+// What the chest marker benches share: plastimatch's work folder, the two views about the seeds, the seeds as a
+// plan lists them and the registration of a bench's radiographs.
 
 #include "lfdrrDetectorSimulator.h"
 #include "lfdrrTestUtilities.h"
@@ -28,7 +28,9 @@
 #include "itkCTVolumeReader.h"
 #include "itkPlastimatchProjector.h"
 #include "itkProjectionGeometry.h"
+#include "itkRadiographRegistration.h"
 
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -62,6 +64,52 @@ ListedMarkers(const std::vector<lfdrr::GoldSeed> & seeds)
     markers.push_back(m);
   }
   return markers;
+}
+/** What a bench registration found, and how long it took. */
+struct MarkerBenchOutcome
+{
+  itk::ProjectionGeometry::PoseType pose;
+  double                            seconds{ 0.0 };
+  itk::RegistrationResult           result;
+};
+
+/** The views' radiographs (detector intensities) registered by `method` ("markers", "intensity" or
+ * "markers+intensity", metric mi+gc, 2 threads) from `start`, with the CT's markers and, for intensity, the CT. */
+inline MarkerBenchOutcome
+RegisterMarkerBench(const std::vector<itk::ProjectionGeometry::Pointer> & geometries,
+                    const std::vector<DRRType::Pointer> & radiographs, const std::vector<itk::CTMarker> & markers,
+                    const VolumeType * ct, const std::string & method,
+                    const itk::ProjectionGeometry::PoseType & start = { { 0, 0, 0, 0, 0, 0 } })
+{
+  using itk::RadiographRegistration;
+  auto registration = RadiographRegistration::New();
+  for (size_t v = 0; v < geometries.size(); ++v)
+  {
+    RadiographRegistration::View view;
+    view.radiograph = radiographs[v];
+    view.geometry = geometries[v];
+    view.name = "view " + std::to_string(v + 1);
+    registration->AddView(view);
+  }
+  registration->SetCTMarkers(markers);
+  if (ct)
+  {
+    registration->SetCT(ct);
+  }
+  RadiographRegistration::Settings settings;
+  RadiographRegistration::ParseMetricName("mi+gc", settings.similarity, settings.refinementSimilarity);
+  settings.radiograph = itk::RadiographRegistrationEnums::Radiograph::Intensity;
+  settings.registrationMethod = method;
+  settings.initialPose = start;
+  settings.numberOfThreads = 2;
+  registration->SetSettings(settings);
+  const auto begin = std::chrono::steady_clock::now();
+  registration->Update();
+  MarkerBenchOutcome out;
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  out.pose = registration->GetPose();
+  out.result = registration->GetResult();
+  return out;
 }
 } // namespace lfdrr_test
 
