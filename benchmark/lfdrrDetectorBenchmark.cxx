@@ -201,9 +201,27 @@ AddOptions(CLI::App & app, Options & o)
   app
     .add_option("--restarts",
                 o.restarts,
-                "DEGREES: after each light-field registration, GC at full resolution from its answer and from it "
-                "turned by +/- DEGREES about each axis through the --ct-box's centre; the best GC kept")
-    ->check(CLI::Range(0.0, 5.0));
+                "DEGREES: the registration's local restarts (lfdrr register --restarts): the final measure at full "
+                "resolution from the answer turned by +/- DEGREES about each axis through the --ct-box's centre, "
+                "the best kept")
+    ->check(CLI::Range(0.0, 10.0));
+  app.add_option("--restart-passes", o.restartPasses, "Powell passes per restart at most (0: the iterations')")
+    ->capture_default_str();
+  app.add_option("--restart-step", o.restartStepLength, "Powell's step length in the restarts (mm, degrees)")
+    ->capture_default_str();
+  app
+    .add_option("--restart-tolerance",
+                o.restartStepTolerance,
+                "Powell's line tolerance in the restarts (0: the registration's step tolerance)")
+    ->capture_default_str();
+  app
+    .add_option("--restart-refinement",
+                o.restartRefinement,
+                "Refine the best restart with the refinement's step and tolerance (true, false)")
+    ->capture_default_str();
+  app.add_option("--restart-axes", o.restartAxes, "The turns started: bit 0 about x, 1 about y, 2 about z (1 to 7)")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, 7u));
   app
     .add_option_function<std::string>(
       "--start-from",

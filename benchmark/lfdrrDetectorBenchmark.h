@@ -77,10 +77,16 @@ struct Options
   // Settings::numberOfCorrections, --corrections).
   bool         correct{ false };
   unsigned int corrections{ 4 };
-  // --restarts DEGREES: after each light-field registration, GC at full resolution from its answer and from the
-  // answer turned by +/- DEGREES about each axis through the CT box's centre (the box's centre kept in place);
-  // the answer of the best GC is kept (0: none).
-  double restarts{ 0.0 };
+  // --restarts DEGREES: the registration's local restarts (RadiographRegistration::Settings::restartDegrees: the
+  // final measure at full resolution from the answer turned by +/- DEGREES about each axis through the CT box's
+  // centre, the best kept; 0: none), and how each restart searches (--restart-passes, --restart-step,
+  // --restart-tolerance, --restart-refinement: the registration's SetRestartPasses, ...).
+  double       restarts{ 0.0 };
+  unsigned int restartPasses{ 2 };
+  double       restartStepLength{ 1.0 };
+  double       restartStepTolerance{ 0.0 };
+  bool         restartRefinement{ true };
+  unsigned int restartAxes{ 7 };
 };
 
 struct ViewData

@@ -114,62 +114,21 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
   }
   Experiment::SetMethodAndMetric(c, rayCast ? "rc" : options.correct ? "lfc" : "lf", labels.metric, ct);
   c.settings.numberOfCorrections = options.corrections;
+  c.settings.restartDegrees = options.restarts;
+  if (options.restarts > 0.0)
+  {
+    const Options & o = options;
+    c.configure = [&o](RadiographRegistration & registration) {
+      registration.SetRestartPasses(o.restartPasses);
+      registration.SetRestartStepLength(o.restartStepLength);
+      registration.SetRestartStepTolerance(o.restartStepTolerance);
+      registration.SetRestartRefinement(o.restartRefinement);
+      registration.SetRestartAxes(o.restartAxes);
+    };
+  }
   c.exact = truth;
   c.targets = targets;
   Record r = Experiment::Register(c, Experiment::Refusals::Record);
-  if (options.restarts > 0.0 && r.error.empty() && !rayCast && options.region.HasBox)
-  {
-    // GC at full resolution from the answer and from turns about the box's centre around it: the best GC kept.
-    Experiment::Case g = c;
-    Experiment::SetMethodAndMetric(g, options.correct ? "lfc" : "lf", "gc", ct);
-    g.settings.shrinkFactors = { 1 };
-    const auto & b = options.region.Box;
-    const auto   iso = set[0]->geometry->GetIsocenter();
-    const double d[3] = { 0.5 * (b[0] + b[3]) - iso[0], 0.5 * (b[1] + b[4]) - iso[1], 0.5 * (b[2] + b[5]) - iso[2] };
-    const double radian = 3.14159265358979323846 / 180.0;
-    Record       best;
-    double       bestValue = -2.0, seconds = r.seconds;
-    auto         evaluations = r.evaluations;
-    for (int k = 0; k < 7; ++k)
-    {
-      PoseType start = r.found;
-      if (k > 0)
-      {
-        const int    axis = (k - 1) / 2;
-        const double angle = (k % 2 ? 1.0 : -1.0) * options.restarts;
-        double       w[3] = { 0, 0, 0 };
-        w[axis] = angle * radian;
-        const double shift[3] = { w[1] * d[2] - w[2] * d[1], w[2] * d[0] - w[0] * d[2], w[0] * d[1] - w[1] * d[0] };
-        start[3 + axis] += angle;
-        for (int a = 0; a < 3; ++a)
-          start[a] -= shift[a];
-      }
-      for (int a = 0; a < 6; ++a)
-        start[a] = std::max(-0.99 * options.range[a], std::min(0.99 * options.range[a], start[a]));
-      g.settings.initialPose = start;
-      const Record q = Experiment::Register(g, Experiment::Refusals::Record);
-      seconds += q.seconds;
-      evaluations += q.evaluations;
-      if (!q.error.empty())
-        continue;
-      std::istringstream in(q.similarity);
-      double             value = 0.0, v;
-      int                n = 0;
-      for (; in >> v; ++n)
-        value += v;
-      if (n && value / n > bestValue)
-      {
-        bestValue = value / n;
-        best = q;
-      }
-    }
-    if (bestValue > -2.0)
-    {
-      best.seconds = seconds;
-      best.evaluations = evaluations;
-      r = best;
-    }
-  }
   r.CopyLabelsFrom(labels);
   std::cerr << "[" << where << "] " << r.radiographs << " " << r.views << " " << r.metric << " " << r.method << ": "
             << Experiment::Summary(r) << " (" << Fixed(Seconds(), 0) << " s)" << std::endl;

@@ -71,6 +71,16 @@ namespace itk
  * other axes: with 0.1 alone, depth errors of 1 mm (xi 4.6 %) remain where the path meets the box's wall.
  * GetNumberOfIterations() and GetNumberOfEvaluations() count every run.
  *
+ * Local restarts (Settings::restartDegrees, 0 = off, the default): after the refinement, the final measure at full
+ * resolution is searched again from six starts, the answer turned by +/- restartDegrees about each axis through the
+ * CT box's centre (the isocenter without a box; a small turn w about a point at d from the isocenter is the
+ * pose's rotation plus the shift -w x d that keeps the point in place), each clamped into the range (and the trust
+ * region); the best of them is refined and kept where the registration's metric (the views' weighted mean) is better
+ * there than at the answer. The corrections, the result's range, curvature and weak checks then start from the kept
+ * answer; its DRRs and time are counted in the result. Where a measure has several optima close together (a bone box
+ * turned about its own long axis) this finds the one nearest the truth that a single Powell walk misses
+ * (docs/BENCHMARKS.md).
+ *
  * With both a slab and the CT (SetSlab and SetCT), the light field registers and the exact ray caster
  * corrects it (RayCastCorrection, at most Settings::numberOfCorrections rounds, default 4; 0 turns it off): at the
  * found pose, the difference between the ray-cast and the light-field DRR is added to every later light-field DRR
@@ -280,6 +290,22 @@ public:
    * the answer, one pass finds it (RegistrationTracker, docs/BENCHMARKS.md "Tracking a cine"). */
   itkSetMacro(MaximumPasses, unsigned int);
   itkGetConstMacro(MaximumPasses, unsigned int);
+  /** Settings::restartDegrees's runs: each turned start is searched by at most RestartPasses Powell passes (default 2)
+   * with a step of RestartStepLength (default 1) and a line tolerance of RestartStepTolerance (default 0: the
+   * settings' stepTolerance); the one of them that ends best is refined (RestartRefinement, default on: the
+   * refinement's step and tolerance, SetRefinementStepTolerance) and kept where its similarity beats the answer's.
+   * RestartAxes: which turns are started, bit 0 about x, 1 about y, 2 about z (default 7: all six starts). */
+  itkSetMacro(RestartPasses, unsigned int);
+  itkGetConstMacro(RestartPasses, unsigned int);
+  itkSetMacro(RestartStepLength, double);
+  itkGetConstMacro(RestartStepLength, double);
+  itkSetMacro(RestartStepTolerance, double);
+  itkGetConstMacro(RestartStepTolerance, double);
+  itkSetMacro(RestartRefinement, bool);
+  itkGetConstMacro(RestartRefinement, bool);
+  itkBooleanMacro(RestartRefinement);
+  itkSetClampMacro(RestartAxes, unsigned int, 1u, 7u);
+  itkGetConstMacro(RestartAxes, unsigned int);
   /** A trust region about the start: the search stays within +/- `halfWidths` (tx, ty, tz mm, rx, ry, rz degrees)
    * of Settings::initialPose as well as inside the range's box (the penalty box is their intersection), and an
    * answer at its bound (RegistrationResult::RangeLimitFraction of a half-width from the start) is
@@ -467,6 +493,11 @@ private:
   RegistrationResult        m_Result;
   std::atomic<bool>         m_AbortRequested{ false };
   unsigned int              m_MaximumPasses{ 0 };
+  unsigned int              m_RestartPasses{ 2 };
+  double                    m_RestartStepLength{ 1.0 };
+  double                    m_RestartStepTolerance{ 0.0 };
+  bool                      m_RestartRefinement{ true };
+  unsigned int              m_RestartAxes{ 7 };
   std::optional<RangeType>  m_TrustRegion;
   bool                      m_ReuseAcrossUpdates{ false };
   // What ReuseAcrossUpdates keeps from one Update() to the next (defined in the .cxx).

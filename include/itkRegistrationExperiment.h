@@ -143,6 +143,8 @@ public:
     PoseType                                  exact{};
     ProjectionGeometry::ConstPointer          poseGeometry;
     std::vector<PointType>                    targets;
+    //! what a caller sets beyond the settings (RadiographRegistration's ITK setters), before Update(); none: nothing
+    std::function<void(RadiographRegistration &)> configure;
   };
 
   /** What Register() does with a refusal of the registration (an exception of Update()): rethrow it, or record

@@ -53,6 +53,7 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   static constexpr double       MaximumStepTolerance = 10.0;
   static constexpr unsigned int MaximumIterationsLimit = 10000;
   static constexpr unsigned int MaximumNumberOfCorrections = 20;
+  static constexpr double       MaximumRestartDegrees = 10.0;
 
   /** The measure the front ends (`lfdrr register`, Python's register()) use when the user names none:
    * RadiographRegistration::ParseMetricName's "mi+gc", MI's wide basin then GC's precision, the best measured on
@@ -94,6 +95,12 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   //! the markers' size (mm, their longest extent) the radiographs are searched at; 0: a gold seed's
   //! (RadiographMarkerDetector::DefaultMarkerSizeMm, 3 mm), or the CT markers' largest where larger
   double markerSizeMm{ 0.0 };
+  //! local restarts (degrees; 0, the default: none): after the search and its refinement, the final measure at full
+  //! resolution is run again from the answer turned by +/- restartDegrees about each axis through the CT box's centre
+  //! (the isocenter without a box), and the answer with the best similarity is kept
+  //! (RadiographRegistration::Update). A wider search for the optimum nearest the truth where the measure has
+  //! several close ones (a bone box's long axis, docs/BENCHMARKS.md); its DRRs and time count in the result.
+  double restartDegrees{ 0.0 };
 
   /** Throws a one-line exception that names the field of a value out of its bounds: range (in (0, 90],
    * LightSlabGeometry::VerifyPoseRange), initialPose (inside the range), numberOfThreads (0 to
@@ -102,7 +109,7 @@ struct LightFieldDRR_EXPORT RegistrationSettings
    * i0 (finite, 0 or more), shrinkFactors (none, or falling to 1: RegistrationPyramid::VerifyShrinkFactors),
    * similarity and refinementSimilarity (registered measures), couchToleranceMm and couchToleranceDegrees
    * (PatientPosition::VerifyTolerance), registrationMethod (empty, intensity, markers or markers+intensity),
-   * markerSizeMm (0 or a positive size up to 50 mm). */
+   * markerSizeMm (0 or a positive size up to 50 mm), restartDegrees (0 to MaximumRestartDegrees). */
   void
   Verify() const;
 };

@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace itk
@@ -943,19 +944,26 @@ RadiographRegistration::UpdateByIntensity()
     PenalisedMetricType::Pointer           penalised;
     RegistrationMethodType::Pointer        registration;
   };
+  // A registration method on a stage's metric and interpolators (the restarts make one per start, so that each
+  // keeps its own last parameters).
+  auto makeRegistration =
+    [&](const Stage & stage, const std::vector<PreparedView> & views, const TransformType::ParametersType & initial) {
+      auto registration = RegistrationMethodType::New();
+      registration->SetMetric(stage.penalised);
+      registration->SetOptimizer(m_Optimizer);
+      registration->SetTransform(transform);
+      registration->SetInterpolator(stage.interpolators[0]);
+      registration->SetFixedImage(views[0].fixed);
+      registration->SetMovingImage(moving);
+      registration->SetFixedImageRegion(views[0].fixed->GetLargestPossibleRegion());
+      registration->SetInitialTransformParameters(initial);
+      return registration;
+    };
   auto makeStage = [&](const std::vector<PreparedView> & views, const TransformType::ParametersType & initial) {
     Stage stage;
     stage.similarity = this->MakeMultiViewMetric(views, stage.interpolators);
     stage.penalised = this->MakePenalisedMetric(stage.similarity);
-    stage.registration = RegistrationMethodType::New();
-    stage.registration->SetMetric(stage.penalised);
-    stage.registration->SetOptimizer(m_Optimizer);
-    stage.registration->SetTransform(transform);
-    stage.registration->SetInterpolator(stage.interpolators[0]);
-    stage.registration->SetFixedImage(views[0].fixed);
-    stage.registration->SetMovingImage(moving);
-    stage.registration->SetFixedImageRegion(views[0].fixed->GetLargestPossibleRegion());
-    stage.registration->SetInitialTransformParameters(initial);
+    stage.registration = makeRegistration(stage, views, initial);
     return stage;
   };
   const auto start = std::chrono::steady_clock::now();
@@ -967,18 +975,20 @@ RadiographRegistration::UpdateByIntensity()
       throw e;
     }
   };
-  auto runStage = [&](Stage & stage, double stepLength, double stepTolerance) {
+  double lastCost = 0.0; // the penalised cost where the last run ended
+  auto   runStage = [&](Stage & stage, double stepLength, double stepTolerance, unsigned int passes) {
     m_Optimizer->SetStepLength(stepLength);
     m_Optimizer->SetStepTolerance(stepTolerance);
     // PowellOptimizer makes one pass over its directions for each of its iterations 0 to the maximum.
-    m_Optimizer->SetMaximumIteration(m_MaximumPasses > 0 ? std::min(m_Settings.maximumIterations, m_MaximumPasses - 1)
-                                                         : m_Settings.maximumIterations);
+    m_Optimizer->SetMaximumIteration(passes > 0 ? std::min(m_Settings.maximumIterations, passes - 1)
+                                                : m_Settings.maximumIterations);
     stopIfAsked();
     stage.registration->Update(); // Initialize() starts the metric's count again
     stopIfAsked();
     stage.registration->SetInitialTransformParameters(stage.registration->GetLastTransformParameters());
     m_Result.iterations += m_Optimizer->GetCurrentIteration();
     m_Result.evaluations += stage.similarity->GetNumberOfEvaluations();
+    lastCost = m_Optimizer->GetCurrentCost();
   };
   Stage stage;
   try
@@ -993,11 +1003,11 @@ RadiographRegistration::UpdateByIntensity()
         binned.push_back(RadiographPreparation::Bin(view, levels[l]));
       }
       Stage coarse = makeStage(binned, parameters);
-      runStage(coarse, m_StepLength * levels[l], m_Settings.stepTolerance * levels[l]);
+      runStage(coarse, m_StepLength * levels[l], m_Settings.stepTolerance * levels[l], m_MaximumPasses);
       parameters = coarse.registration->GetLastTransformParameters();
     }
     stage = makeStage(prepared, parameters);
-    runStage(stage, m_StepLength, m_Settings.stepTolerance);
+    runStage(stage, m_StepLength, m_Settings.stepTolerance, m_MaximumPasses);
     if (m_Settings.refinementSimilarity && *m_Settings.refinementSimilarity != m_Settings.similarity)
     {
       // The refinement's measure from here on: each view's, and the penalty's supremum with it.
@@ -1009,7 +1019,96 @@ RadiographRegistration::UpdateByIntensity()
     }
     if (m_RefinementStepTolerance > 0.0)
     {
-      runStage(stage, m_RefinementStepLength, m_RefinementStepTolerance);
+      runStage(stage, m_RefinementStepLength, m_RefinementStepTolerance, m_MaximumPasses);
+    }
+    if (m_Settings.restartDegrees > 0.0)
+    {
+      // Local restarts: the answer turned by +/- restartDegrees about each axis through the box's centre (the
+      // isocenter without one), x'' = W (x' - c) + c: the pose's rotation plus W, its translation less w x d.
+      // A run's end compared by the cost there, rendered (Powell's last cost may be another point's where a pass
+      // limit stops it), its DRRs counted. MI's bins are set where each run starts (DRRImageToImageMetric::
+      // Initialize), so the answer and the best restart are compared at the end, in the last run's bins, which the
+      // result's similarities use too.
+      auto costAt = [&](const TransformType::ParametersType & parameters) {
+        const SizeValueType before = stage.similarity->GetNumberOfEvaluations();
+        const double        value = stage.penalised->GetValue(parameters);
+        m_Result.evaluations += stage.similarity->GetNumberOfEvaluations() - before;
+        return value;
+      };
+      const TransformType::ParametersType answer = stage.registration->GetLastTransformParameters();
+      transform->SetParameters(answer);
+      const PoseType pose = ProjectionGeometry::PoseFromRegistrationTransform(transform);
+      const auto &   isocenter = m_Views[0].geometry->GetIsocenter();
+      const auto &   box = m_Settings.ctRegion.Box;
+      double         d[3] = { 0.0, 0.0, 0.0 };
+      if (m_Settings.ctRegion.HasBox)
+      {
+        for (int i = 0; i < 3; ++i)
+        {
+          d[i] = 0.5 * (box[i] + box[i + 3]) - isocenter[i];
+        }
+      }
+      const double tolerance = m_RestartStepTolerance > 0.0 ? m_RestartStepTolerance : m_Settings.stepTolerance;
+      Stage        best;
+      double       bestCost = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 6; ++k)
+      {
+        const int axis = k / 2;
+        if (!(m_RestartAxes & (1u << axis)))
+        {
+          continue;
+        }
+        const double angle = (k % 2 ? -1.0 : 1.0) * m_Settings.restartDegrees;
+        double       w[3] = { 0.0, 0.0, 0.0 };
+        w[axis] = angle * Math::pi / 180.0;
+        const double shift[3] = { w[1] * d[2] - w[2] * d[1], w[2] * d[0] - w[0] * d[2], w[0] * d[1] - w[1] * d[0] };
+        PoseType     start = pose;
+        start[3 + axis] += angle;
+        for (int a = 0; a < 3; ++a)
+        {
+          start[a] -= shift[a];
+        }
+        // Inside the range's box (and the trust region), off its wall.
+        for (int a = 0; a < 6; ++a)
+        {
+          double low = -0.99 * m_Settings.range[a], high = 0.99 * m_Settings.range[a];
+          if (m_TrustRegion)
+          {
+            low = std::max(low, m_Settings.initialPose[a] - 0.99 * (*m_TrustRegion)[a]);
+            high = std::min(high, m_Settings.initialPose[a] + 0.99 * (*m_TrustRegion)[a]);
+          }
+          start[a] = std::max(low, std::min(high, start[a]));
+        }
+        Stage candidate = stage;
+        candidate.registration =
+          makeRegistration(candidate, prepared, m_Views[0].geometry->MakeRegistrationParameters(start));
+        runStage(candidate, m_RestartStepLength, tolerance, m_RestartPasses);
+        const double cost = costAt(candidate.registration->GetLastTransformParameters());
+        if (cost < bestCost)
+        {
+          bestCost = cost;
+          best = candidate;
+        }
+      }
+      if (best.registration && m_RestartRefinement && m_RefinementStepTolerance > 0.0)
+      {
+        runStage(best, m_RefinementStepLength, m_RefinementStepTolerance, m_MaximumPasses);
+      }
+      const double answerCost = costAt(answer);
+      if (best.registration)
+      {
+        bestCost = costAt(best.registration->GetLastTransformParameters());
+      }
+      // The answer kept: the restart's where its cost (the views' weighted mean, inside the box) is lower.
+      if (best.registration && bestCost < answerCost)
+      {
+        stage = best;
+        lastCost = bestCost;
+      }
+      else
+      {
+        lastCost = answerCost;
+      }
     }
     if (this->GetMethod() == MethodEnum::CorrectedLightField)
     {
@@ -1028,8 +1127,9 @@ RadiographRegistration::UpdateByIntensity()
       correction->SetMaximumNumberOfRounds(m_Settings.numberOfCorrections);
       correction->SetStepTolerance(m_Settings.stepTolerance);
       const double tolerance = m_RefinementStepTolerance > 0.0 ? m_RefinementStepTolerance : m_Settings.stepTolerance;
-      correction->Run(
-        stage.registration, stage.similarity, transform, [&]() { runStage(stage, m_RefinementStepLength, tolerance); });
+      correction->Run(stage.registration, stage.similarity, transform, [&]() {
+        runStage(stage, m_RefinementStepLength, tolerance, m_MaximumPasses);
+      });
       m_Result.evaluations += correction->GetNumberOfEvaluations();
       m_Result.correctionRounds = correction->GetNumberOfRounds();
     }
@@ -1070,7 +1170,7 @@ RadiographRegistration::UpdateByIntensity()
                                                  m_Views[0].geometry->GetCouchAngle(),
                                                  m_Settings.couchToleranceMm,
                                                  m_Settings.couchToleranceDegrees);
-  m_Result.cost = m_Optimizer->GetCurrentCost();
+  m_Result.cost = lastCost; // the optimiser's where the kept run ended
   // The DRRs and similarities at the result (one more render per view, not counted), whole (the search rendered
   // the compared pixels' bounding box only), copied out of the metric's buffers, which the curvature's renders
   // reuse.
@@ -1168,6 +1268,11 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "NumberOfCorrections: " << s.numberOfCorrections << std::endl;
   os << indent << "BoxMargin: " << m_BoxMargin << std::endl;
   os << indent << "MaximumPasses: " << m_MaximumPasses << (m_MaximumPasses ? "" : " (the settings' iterations)")
+     << std::endl;
+  os << indent << "RestartDegrees: " << s.restartDegrees << (s.restartDegrees > 0.0 ? "" : " (none)") << std::endl;
+  os << indent << "RestartPasses: " << m_RestartPasses << ", RestartStepLength: " << m_RestartStepLength
+     << ", RestartStepTolerance: " << m_RestartStepTolerance
+     << ", RestartRefinement: " << (m_RestartRefinement ? "On" : "Off") << ", RestartAxes: " << m_RestartAxes
      << std::endl;
   if (m_TrustRegion)
   {

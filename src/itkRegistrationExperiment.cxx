@@ -41,6 +41,10 @@ RegisterInto(const Experiment::Case & c, Experiment::Record & record)
 {
   auto registration = RadiographRegistration::New();
   registration->SetSettings(c.settings);
+  if (c.configure)
+  {
+    c.configure(*registration);
+  }
   for (const auto & view : c.views)
   {
     registration->AddView(view);

@@ -74,6 +74,11 @@ RegistrationSettings::Verify() const
   {
     lfdrrExceptionMacro("markerSizeMm must be from 0 (the CT markers') to 50 mm, not " << markerSizeMm);
   }
+  if (!(restartDegrees >= 0.0 && restartDegrees <= MaximumRestartDegrees))
+  {
+    lfdrrExceptionMacro("restartDegrees must be from 0 (no restarts) to " << MaximumRestartDegrees << " degrees, not "
+                                                                          << restartDegrees);
+  }
   PatientPosition::VerifyTolerance(couchToleranceMm, couchToleranceDegrees, "couchToleranceMm, couchToleranceDegrees");
   for (const std::string * name : { &similarity, refinementSimilarity ? &*refinementSimilarity : nullptr })
   {

@@ -474,6 +474,63 @@ TEST(RadiographRegistration, MaximumPassesLimitsEachRun)
   EXPECT_LT(evaluations[2], evaluations[0] / 2);
 }
 
+// Local restarts (Settings::restartDegrees), GC: 0 (the default) leaves the registration as it was, to the bit; with
+// restarts the kept answer's cost is never above the answer without them (the restarts are started from it and
+// kept only where better), it is the registration's metric at the kept pose (the weighted mean of the views'
+// similarities there, negated), and the restarts' DRRs are counted.
+TEST(RadiographRegistration, LocalRestartsKeepTheBestAnswer)
+{
+  const Case & c = TheCase();
+  EXPECT_EQ(RegistrationType::Settings{}.restartDegrees, 0.0);
+  for (const unsigned int passes : { 0u, 1u })
+  {
+    // GC, whose values compare across runs (MI's bins are set where each run starts).
+    auto plain = MakeRegistration({ MakeView(0), MakeView(1) });
+    plain->SetMaximumPasses(passes);
+    Adjust(plain, [](RegistrationType::Settings & s) { s.similarity = "gc"; });
+    plain->Update();
+    auto zero = MakeRegistration({ MakeView(0), MakeView(1) });
+    zero->SetMaximumPasses(passes);
+    Adjust(zero, [](RegistrationType::Settings & s) {
+      s.similarity = "gc";
+      s.restartDegrees = 0.0;
+    });
+    zero->Update();
+    EXPECT_EQ(zero->GetPose(), plain->GetPose()) << passes << " passes";
+    EXPECT_EQ(zero->GetCost(), plain->GetCost()) << passes << " passes";
+    EXPECT_EQ(zero->GetNumberOfEvaluations(), plain->GetNumberOfEvaluations()) << passes << " passes";
+    EXPECT_EQ(zero->GetNumberOfIterations(), plain->GetNumberOfIterations()) << passes << " passes";
+
+    auto restarted = MakeRegistration({ MakeView(0), MakeView(1) });
+    restarted->SetMaximumPasses(passes);
+    Adjust(restarted, [](RegistrationType::Settings & s) {
+      s.similarity = "gc";
+      s.restartDegrees = 1.5;
+    });
+    restarted->Update();
+    // The metric at an answer, inside the box (no penalty): minus the views' mean similarity there (weights 1),
+    // rendered whole. With restarts it is the result's cost; without, Powell's last (another point's where a pass
+    // limit stopped it, so compared only without one).
+    auto costAt = [](const RegistrationType * r) {
+      return -0.5 * (r->GetViewResult(0).similarity + r->GetViewResult(1).similarity);
+    };
+    EXPECT_NEAR(restarted->GetCost(), costAt(restarted), 1e-9) << passes << " passes";
+    if (passes == 0)
+    {
+      EXPECT_NEAR(plain->GetCost(), costAt(plain), 1e-9);
+    }
+    EXPECT_LE(costAt(restarted), costAt(plain)) << passes << " passes";
+    EXPECT_GT(restarted->GetNumberOfEvaluations(), plain->GetNumberOfEvaluations()) << passes << " passes";
+    for (auto * r : { plain.GetPointer(), restarted.GetPointer() })
+    {
+      EXPECT_LT(itk::PoseErrorMeasures::TotalError(c.pose, r->GetPose(), r->GetResult().range), 5.0);
+    }
+    std::cout << passes << " passes: cost " << costAt(plain) << " -> " << costAt(restarted) << " with restarts, "
+              << plain->GetNumberOfEvaluations() << " -> " << restarted->GetNumberOfEvaluations() << " DRRs"
+              << std::endl;
+  }
+}
+
 // A trust region about the start: the truth (2, -1.5, 1 mm, 1, -2, 1.5 degrees) beyond +/-1 about a start at 0 is
 // not reached, the answer stays within the region (widened by the box margin) and is at-range-limit, naming the
 // trust region; a region wider than the truth's offsets from the start does not stop the search.
@@ -621,6 +678,7 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
   limits.range = { { 90, 90, 90, 90, 90, 90 } };
   limits.initialPose = { { -90, 90, 0, 0, 0, 90 } };
   limits.shrinkFactors = { 4, 2, 1 };
+  limits.restartDegrees = Settings::MaximumRestartDegrees;
   EXPECT_NO_THROW(limits.Verify());
   limits.stepTolerance = RegistrationType::MaximumStepTolerance;
   EXPECT_NO_THROW(limits.Verify());
@@ -639,6 +697,10 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
     { "i0 ", [](Settings & s) { s.i0 = -1.0; } },
     { "i0 ", [](Settings & s) { s.i0 = std::numeric_limits<double>::infinity(); } },
     { "shrinkFactors: ", [](Settings & s) { s.shrinkFactors = { 2 }; } },
+    { "restartDegrees ", [](Settings & s) { s.restartDegrees = -0.5; } },
+    { "restartDegrees ", [](Settings & s) { s.restartDegrees = std::nan(""); } },
+    { "restartDegrees ", [](Settings & s) { s.restartDegrees = Settings::MaximumRestartDegrees + 0.5; } },
+    { "restartDegrees ", [](Settings & s) { s.restartDegrees = std::numeric_limits<double>::infinity(); } },
   };
   auto registration = RegistrationType::New();
   for (const auto & [field, change] : bad)

@@ -168,7 +168,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::string & pyramid, const std::vector<double> & tolerance, const std::optional<double> & huMin,
          const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
          const std::string & boxMode, const std::optional<std::string> & roi, const std::optional<py::object> & markers,
-         const std::optional<std::string> & method, const std::optional<double> & markerMaxLength)
+         const std::optional<std::string> & method, const std::optional<double> & markerMaxLength, double restarts)
 {
   const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode);
   CheckTolerance(tolerance);
@@ -300,6 +300,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.couchToleranceDegrees = tolerance[1];
   settings.ctRegion = ctRegion;
   settings.registrationMethod = method.value_or("");
+  settings.restartDegrees = restarts; // Verify() refuses a bad value, naming restartDegrees
   try
   {
     settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(pyramid);
@@ -617,6 +618,7 @@ AddRegistration(py::module_ & m)
     "markers"_a = py::none(),
     "method"_a = py::none(),
     "marker_max_length"_a = py::none(),
+    "restarts"_a = 0.0,
     "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
     "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
     "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
@@ -637,7 +639,8 @@ AddRegistration(py::module_ & m)
     "markers' pose starts the intensity registration) or 'intensity' (markers ignored); the dict then has "
     "registration_method, markers, degrees_of_freedom and marker_registration as RESULT.json. 'auto' keeps the "
     "markers inside ct_box, else within 60 mm of the isocenter, at most marker_max_length mm long (default 10), as "
-    "--marker-max-length.");
+    "--marker-max-length. restarts= degrees (0: none), as --restarts: the final measure at full resolution again "
+    "from the answer turned by +/- restarts about each axis through ct_box's centre, the best kept.");
   py::class_<Tracking>(
     m, "Tracking", "The iterator track() returns: each next() registers the next frame set and returns its dict.")
     .def("__iter__", [](Tracking & t) -> Tracking & { return t; })

@@ -180,6 +180,14 @@ AddRegisterCommand(CLI::App & app)
     ->capture_default_str()
     ->check(CLI::Range(1u, itk::RadiographRegistration::MaximumIterationsLimit));
   cmd
+    ->add_option("--restarts",
+                 options->settings.restartDegrees,
+                 "DEGREES: local restarts: after the refinement, the final measure at full resolution from the answer "
+                 "turned by +/- DEGREES about each axis through the --ct-box's centre (the isocenter without one), "
+                 "the best similarity kept; 0 (default): none")
+    ->capture_default_str()
+    ->check(FiniteRange(0.0, itk::RegistrationSettings::MaximumRestartDegrees));
+  cmd
     ->add_option("-o,--output",
                  options->output,
                  "Result (.json): pose, metric, method, cost, evaluations, iterations, seconds, views")

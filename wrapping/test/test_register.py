@@ -78,6 +78,21 @@ class RegisterTest(unittest.TestCase):
             lf.register(self.xray, self.geometry, slab=self.slab, pyramid="2,4,1")
         self.assertIn("pyramid: the shrink factors must fall", str(raised.exception))
 
+    def test_restarts_equal_the_tool(self):
+        # Local restarts: the tool's answer to the bit, more DRRs than without, a cost never above it.
+        cli, cli_drr = self.cli("register_lf_restarts", "--slab", fx.path("slab.nrrd"), "--metric", "gc",
+                                "--restarts", "1.5")
+        python = lf.register(self.xray, self.geometry, slab=self.slab, metric="gc", threads=fx.THREADS,
+                             restarts=1.5)
+        self.assertSameResult(python, cli, cli_drr)
+        plain = lf.register(self.xray, self.geometry, slab=self.slab, metric="gc", threads=fx.THREADS)
+        self.assertGreater(python["evaluations"], plain["evaluations"])
+        self.assertLessEqual(python["cost"], plain["cost"])
+        for bad in (-1.0, 11.0, float("nan")):
+            with self.assertRaises(lf.Error) as raised:
+                lf.register(self.xray, self.geometry, slab=self.slab, restarts=bad)
+            self.assertIn("restartDegrees must be from 0", str(raised.exception))
+
     def test_the_couch_correction_undoes_the_pose(self):
         # Head first supine (the fixtures' geometry): LPS = M t with x = X_t, y = -Z_t, z = Y_t; the correction is
         # M^T (-R^T t) and M^T R^T M = R_z(yaw) R_y(roll) R_x(pitch), computed here with NumPy.

@@ -367,6 +367,9 @@ TEST_F(CommandLine, BadRegistrationInputIsRefused)
   ExpectRefused(reg + "--xray pr.mha --init 0,0,0,0,0,7", "--init", "outside");
   ExpectRefused(reg + "--xray pr.mha --range 6,5,5,5,5,5", "--range", "exceeds the light slab");
   ExpectRefused(reg + "--xray pr.mha --metric ssd", "--metric", "");
+  ExpectRefused(reg + "--xray pr.mha --restarts -1", "--restarts", "");
+  ExpectRefused(reg + "--xray pr.mha --restarts 11", "--restarts", "");
+  ExpectRefused(reg + "--xray pr.mha --restarts nan", "--restarts", "");
   ExpectRefused("register --xray pr.mha --geometry g.json -o out.json", "--ct or --slab", "required");
   ExpectRefused("register --xray pr.mha --geometry g.json --ct missing.mha -o out.json", "missing.mha", "no such");
 }
