@@ -469,3 +469,78 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
   // detector noise in its narrow shadow, about 1 mm as planned too, not the motion).
   EXPECT_LT(mtre[4][0] + mtre[4][1], 0.7 * (mtre[2][0] + mtre[2][1]));
 }
+
+TEST(DetectorRegistration, TheSpineOfABreathingChestWithRestarts)
+{
+  // The bone recipe of TheSpineOfABreathingChest (the vertebrae box from 100 HU, inside, pyramid 4-2-1) with GC and
+  // the registration's local restarts (Settings::restartDegrees 1.5: GC at full resolution again from the answer
+  // turned by +/-1.5 degrees about each axis through the box's centre, the best kept), on breathing radiographs at a
+  // radiograph's exposure (the detector model's i0 100000 photons per unattenuated pixel, where the 8 poses of
+  // docs/BENCHMARKS.md meet the target, "The bone recipe with restarts"), for that test's 2 poses and noise seeds.
+  // Required: the restarts' cost never above the answer's without them, their DRRs counted, the spine mTRE below
+  // 1 mm at each pose (measured 0.49 and 0.91 mm; without restarts 0.74 and 0.90 mm) and their sum below the sum
+  // without restarts.
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
+  WorkFolder           folder;
+  const auto           ct = itk::CTVolumeReader::Read(path);
+  lfdrr::DetectorModel model;
+  model.i0 = 100000.0;
+  lfdrr::BreathingDeformation breathing;
+  breathing.rigidBox = lfdrr::ChestSpineBox;
+  breathing.seed = 2027;
+  const std::string treatmentDay = lfdrr::WriteBreathingCT(ct, breathing, folder.path);
+  const auto        deformed = itk::CTVolumeReader::Read(treatmentDay);
+  const auto        spine = lfdrr::BoxTargetPoints(lfdrr::ChestSpineBox);
+  const auto        poses = RandomPoses(2027, 2, 5.0);
+  itk::CTRegion     bone;
+  bone.HUMin = 100.0;
+  bone.HasBox = true;
+  bone.Box = lfdrr::ChestVertebraeBox;
+  bone.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  auto   views = ChestViewsOf(ct, bone);
+  double sums[2] = { 0.0, 0.0 }; // the spine mTRE over the poses without and with restarts
+  for (int k = 0; k < 2; ++k)
+  {
+    const auto & truth = poses[k];
+    for (int v = 0; v < 2; ++v)
+    {
+      views[v].radiograph = lfdrr::SimulateRadiograph(
+        treatmentDay, deformed.GetPointer(), *views[v].geometry, truth, model, 100 * k + v, folder.path);
+    }
+    RadiographRegistration::Pointer registrations[2];
+    double                          mtres[2] = { 0.0, 0.0 };
+    for (int restarts = 0; restarts < 2; ++restarts)
+    {
+      auto registration = RadiographRegistration::New();
+      auto settings = registration->GetSettings();
+      settings.similarity = "gc";
+      settings.radiograph = RadiographRegistration::RadiographEnum::Intensity;
+      settings.i0 = 0.0;
+      settings.collimator = true;
+      settings.ctRegion = bone;
+      settings.shrinkFactors = { 4, 2, 1 };
+      settings.restartDegrees = restarts ? 1.5 : 0.0;
+      registration->SetSettings(settings);
+      registration->AddView(views[0]);
+      registration->AddView(views[1]);
+      registration->Update();
+      const double mtre =
+        PoseErrorMeasures::MeanTargetRegistrationError(*views[0].geometry, truth, registration->GetPose(), spine);
+      std::cout << "pose " << k << (restarts ? ", restarts 1.5" : ", no restarts") << ": spine mTRE " << mtre
+                << " mm, cost " << registration->GetCost() << ", " << registration->GetNumberOfEvaluations()
+                << " DRRs, " << registration->GetSeconds() << " s" << std::endl;
+      if (restarts)
+      {
+        EXPECT_LT(mtre, 1.0) << "pose " << k;
+      }
+      registrations[restarts] = registration;
+      mtres[restarts] = mtre;
+    }
+    EXPECT_LE(registrations[1]->GetCost(), registrations[0]->GetCost()) << "pose " << k;
+    EXPECT_GT(registrations[1]->GetNumberOfEvaluations(), registrations[0]->GetNumberOfEvaluations()) << "pose " << k;
+    sums[0] += mtres[0];
+    sums[1] += mtres[1];
+  }
+  EXPECT_LT(sums[1], sums[0]);
+}
