@@ -350,6 +350,13 @@ public:
   MakeDefaultInterpolatorFactory(bool convertHUToAttenuation, double waterAttenuation,
                                  const CTRegion & region = CTRegion());
 
+  /** A restart's start (Settings::restartDegrees): `pose` turned by `degrees` about axis `axis` (0 x, 1 y, 2 z)
+   * through the point `offset` (mm) from the isocenter, to first order in the turn: the angle added to the pose's,
+   * the translation less w x offset, so that the point stays where the pose puts it (within |w| |offset| times the
+   * pose's rotation). */
+  static PoseType
+  TurnedPose(const PoseType & pose, unsigned int axis, double degrees, const std::array<double, 3> & offset);
+
   /** The method the inputs make: a slab alone the light field, the CT alone the ray cast, both the light field
    * corrected by ray casts (unless Settings::numberOfCorrections is 0). */
   MethodEnum

@@ -104,6 +104,29 @@ RadiographRegistration::RadiographRegistration()
   : m_Optimizer(PowellOptimizer::New())
 {}
 
+RadiographRegistration::PoseType
+RadiographRegistration::TurnedPose(const PoseType & pose, unsigned int axis, double degrees,
+                                   const std::array<double, 3> & offset)
+{
+  if (axis > 2)
+  {
+    lfdrrExceptionMacro("the axis of a turn is 0 (x), 1 (y) or 2 (z), not " << axis);
+  }
+  // The turn w about the point c + d moves the pose's translation by -w x d, to first order.
+  double w[3] = { 0.0, 0.0, 0.0 };
+  w[axis] = degrees * Math::pi / 180.0;
+  const double shift[3] = { w[1] * offset[2] - w[2] * offset[1],
+                            w[2] * offset[0] - w[0] * offset[2],
+                            w[0] * offset[1] - w[1] * offset[0] };
+  PoseType     turned = pose;
+  turned[3 + axis] += degrees;
+  for (int a = 0; a < 3; ++a)
+  {
+    turned[a] -= shift[a];
+  }
+  return turned;
+}
+
 void
 RadiographRegistration::SetTrustRegion(const RangeType & halfWidths)
 {
@@ -1058,16 +1081,8 @@ RadiographRegistration::UpdateByIntensity()
         {
           continue;
         }
-        const double angle = (k % 2 ? -1.0 : 1.0) * m_Settings.restartDegrees;
-        double       w[3] = { 0.0, 0.0, 0.0 };
-        w[axis] = angle * Math::pi / 180.0;
-        const double shift[3] = { w[1] * d[2] - w[2] * d[1], w[2] * d[0] - w[0] * d[2], w[0] * d[1] - w[1] * d[0] };
-        PoseType     start = pose;
-        start[3 + axis] += angle;
-        for (int a = 0; a < 3; ++a)
-        {
-          start[a] -= shift[a];
-        }
+        PoseType start =
+          TurnedPose(pose, axis, (k % 2 ? -1.0 : 1.0) * m_Settings.restartDegrees, { { d[0], d[1], d[2] } });
         // Inside the range's box (and the trust region), off its wall.
         for (int a = 0; a < 6; ++a)
         {

@@ -474,6 +474,47 @@ TEST(RadiographRegistration, MaximumPassesLimitsEachRun)
   EXPECT_LT(evaluations[2], evaluations[0] / 2);
 }
 
+// A restart's start against the poses' motions (Euler3DTransform, ZYX, about the isocenter): turned by 1.5 degrees
+// about each axis through a point 68 mm from the isocenter, the point stays where the pose put it, within the first
+// order's bound |w| |d| (theta + |w|) (theta the pose's rotation angle; the turn the other way round would leave it
+// 2 |w x d|, about 3 mm, off), while a point 50 mm from it across the axis moves by |w| 50 mm.
+TEST(RadiographRegistration, TurnedPoseKeepsThePointInPlace)
+{
+  const auto &                geometry = TheCase().geometries[0];
+  const auto                  isocenter = geometry->GetIsocenter();
+  const std::array<double, 3> d{ { -3.0, -62.0, 27.0 } };
+  const double                length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  for (const PoseType & pose :
+       { PoseType{ { 0, 0, 0, 0, 0, 0 } }, PoseType{ { 2, -1.5, 1, 1, -2, 1.5 } }, PoseType{ { 5, -5, 5, 5, -5, 5 } } })
+  {
+    const auto   motion = geometry->MakePoseTransform(pose);
+    const auto & m = motion->GetMatrix();
+    const double theta = std::acos(std::min(1.0, 0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)));
+    for (unsigned int axis = 0; axis < 3; ++axis)
+    {
+      for (const double degrees : { 1.5, -1.5 })
+      {
+        const PoseType        turned = RegistrationType::TurnedPose(pose, axis, degrees, d);
+        const auto            moved = geometry->MakePoseTransform(turned);
+        itk::Point<double, 3> c, q;
+        for (int i = 0; i < 3; ++i)
+        {
+          c[i] = isocenter[i] + d[i];
+          q[i] = c[i] + (i == int((axis + 1) % 3) ? 50.0 : 0.0);
+        }
+        const double w = std::abs(degrees) * itk::Math::pi / 180.0;
+        EXPECT_LT(moved->TransformPoint(c).EuclideanDistanceTo(motion->TransformPoint(c)),
+                  w * length * (theta + w) + 1e-9)
+          << "axis " << axis << ", " << degrees << " degrees";
+        EXPECT_NEAR(moved->TransformPoint(q).EuclideanDistanceTo(motion->TransformPoint(q)), w * 50.0, 0.3)
+          << "axis " << axis << ", " << degrees << " degrees";
+        EXPECT_DOUBLE_EQ(turned[3 + axis], pose[3 + axis] + degrees);
+      }
+    }
+  }
+  EXPECT_THROW(RegistrationType::TurnedPose(PoseType{}, 3, 1.0, d), itk::ExceptionObject);
+}
+
 // Local restarts (Settings::restartDegrees), GC: 0 (the default) leaves the registration as it was, to the bit; with
 // restarts the kept answer's cost is never above the answer without them (the restarts are started from it and
 // kept only where better), it is the registration's metric at the kept pose (the weighted mean of the views'
