@@ -377,6 +377,36 @@ RegisterPose(const std::vector<RadiographRegistration::View> & views, const itk:
 }
 } // namespace
 
+namespace
+{
+// The breathing chest's bench (both spine tests): the planning CT, the treatment day's CT (lfdrr::BreathingCT of
+// the spine box, seed 2027) in a work folder, the spine's grid, the two seeded poses and the bone region (the
+// vertebrae box from 100 HU, inside).
+struct BreathingChestBench
+{
+  explicit BreathingChestBench(const std::string & path)
+    : ct(itk::CTVolumeReader::Read(path))
+  {
+    lfdrr::BreathingDeformation breathing;
+    breathing.rigidBox = lfdrr::ChestSpineBox;
+    breathing.seed = 2027;
+    treatmentDay = lfdrr::WriteBreathingCT(ct, breathing, folder.path);
+    deformed = itk::CTVolumeReader::Read(treatmentDay);
+    bone.HUMin = 100.0;
+    bone.HasBox = true;
+    bone.Box = lfdrr::ChestVertebraeBox;
+    bone.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  }
+  WorkFolder                                 folder;
+  VolumeType::Pointer                        ct;
+  std::string                                treatmentDay;
+  VolumeType::Pointer                        deformed;
+  std::vector<ProjectionGeometry::PointType> spine = lfdrr::BoxTargetPoints(lfdrr::ChestSpineBox);
+  std::vector<ProjectionGeometry::PoseType>  poses = RandomPoses(2027, 2, 5.0);
+  itk::CTRegion                              bone;
+};
+} // namespace
+
 TEST(DetectorRegistration, TheSpineOfABreathingChest)
 {
   // "Treatment day": the radiographs (AP and lateral, the default detector model) are simulated from the chest CT
@@ -393,21 +423,15 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
   // 0.52 times). The table is in docs/BENCHMARKS.md ("A breathing chest").
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
-  WorkFolder                  folder;
-  const auto                  ct = itk::CTVolumeReader::Read(path);
-  const lfdrr::DetectorModel  model;
-  lfdrr::BreathingDeformation breathing;
-  breathing.rigidBox = lfdrr::ChestSpineBox;
-  breathing.seed = 2027;
-  const std::string treatmentDay = lfdrr::WriteBreathingCT(ct, breathing, folder.path);
-  const auto        deformed = itk::CTVolumeReader::Read(treatmentDay);
-  const auto        spine = lfdrr::BoxTargetPoints(lfdrr::ChestSpineBox);
-  const auto        poses = RandomPoses(2027, 2, 5.0);
-  itk::CTRegion     bone;
-  bone.HUMin = 100.0;
-  bone.HasBox = true;
-  bone.Box = lfdrr::ChestVertebraeBox;
-  bone.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  const BreathingChestBench  bench(path);
+  const lfdrr::DetectorModel model;
+  const auto &               folder = bench.folder;
+  const auto &               ct = bench.ct;
+  const auto &               treatmentDay = bench.treatmentDay;
+  const auto &               deformed = bench.deformed;
+  const auto &               spine = bench.spine;
+  const auto &               poses = bench.poses;
+  const auto &               bone = bench.bone;
   struct Condition
   {
     std::string               name;
@@ -482,24 +506,18 @@ TEST(DetectorRegistration, TheSpineOfABreathingChestWithRestarts)
   // without restarts.
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
-  WorkFolder           folder;
-  const auto           ct = itk::CTVolumeReader::Read(path);
-  lfdrr::DetectorModel model;
+  const BreathingChestBench bench(path);
+  lfdrr::DetectorModel      model;
   model.i0 = 100000.0;
-  lfdrr::BreathingDeformation breathing;
-  breathing.rigidBox = lfdrr::ChestSpineBox;
-  breathing.seed = 2027;
-  const std::string treatmentDay = lfdrr::WriteBreathingCT(ct, breathing, folder.path);
-  const auto        deformed = itk::CTVolumeReader::Read(treatmentDay);
-  const auto        spine = lfdrr::BoxTargetPoints(lfdrr::ChestSpineBox);
-  const auto        poses = RandomPoses(2027, 2, 5.0);
-  itk::CTRegion     bone;
-  bone.HUMin = 100.0;
-  bone.HasBox = true;
-  bone.Box = lfdrr::ChestVertebraeBox;
-  bone.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
-  auto   views = ChestViewsOf(ct, bone);
-  double sums[2] = { 0.0, 0.0 }; // the spine mTRE over the poses without and with restarts
+  const auto & folder = bench.folder;
+  const auto & ct = bench.ct;
+  const auto & treatmentDay = bench.treatmentDay;
+  const auto & deformed = bench.deformed;
+  const auto & spine = bench.spine;
+  const auto & poses = bench.poses;
+  const auto & bone = bench.bone;
+  auto         views = ChestViewsOf(ct, bone);
+  double       sums[2] = { 0.0, 0.0 }; // the spine mTRE over the poses without and with restarts
   for (int k = 0; k < 2; ++k)
   {
     const auto & truth = poses[k];
