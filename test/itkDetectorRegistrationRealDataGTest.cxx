@@ -425,13 +425,7 @@ TEST(DetectorRegistration, TheSpineOfABreathingChest)
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
   const BreathingChestBench  bench(path);
   const lfdrr::DetectorModel model;
-  const auto &               folder = bench.folder;
-  const auto &               ct = bench.ct;
-  const auto &               treatmentDay = bench.treatmentDay;
-  const auto &               deformed = bench.deformed;
-  const auto &               spine = bench.spine;
-  const auto &               poses = bench.poses;
-  const auto &               bone = bench.bone;
+  const auto & [folder, ct, treatmentDay, deformed, spine, poses, bone] = bench;
   struct Condition
   {
     std::string               name;
@@ -509,15 +503,9 @@ TEST(DetectorRegistration, TheSpineOfABreathingChestWithRestarts)
   const BreathingChestBench bench(path);
   lfdrr::DetectorModel      model;
   model.i0 = 100000.0;
-  const auto & folder = bench.folder;
-  const auto & ct = bench.ct;
-  const auto & treatmentDay = bench.treatmentDay;
-  const auto & deformed = bench.deformed;
-  const auto & spine = bench.spine;
-  const auto & poses = bench.poses;
-  const auto & bone = bench.bone;
-  auto         views = ChestViewsOf(ct, bone);
-  double       sums[2] = { 0.0, 0.0 }; // the spine mTRE over the poses without and with restarts
+  const auto & [folder, ct, treatmentDay, deformed, spine, poses, bone] = bench;
+  auto   views = ChestViewsOf(ct, bone);
+  double sums[2] = { 0.0, 0.0 }; // the spine mTRE over the poses without and with restarts
   for (int k = 0; k < 2; ++k)
   {
     const auto & truth = poses[k];
