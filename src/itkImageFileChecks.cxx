@@ -25,9 +25,12 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <regex>
+#include <vector>
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -267,6 +270,80 @@ StartsLikeADataSet(const std::string & path)
   unsigned char head[2] = { 0, 0 };
   return in.read(reinterpret_cast<char *>(head), 2) && head[1] == 0 && (head[0] == 0x08 || head[0] == 0x02);
 }
+
+// libpng ends the process (abort()) on a damaged chunk, where ITK 5.2's PNGImageIO set no point to return to: a PNG
+// file's chunks are checked before ITK reads it, as the PNG specification lays them out (the signature, then
+// chunks of a 4-byte length, a type of four letters, the data and a CRC-32 of the type and data; IHDR first, of
+// 13 bytes; IEND last).
+void
+CheckPNGChunks(const std::string & path)
+{
+  std::ifstream                    in(path, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto                             refuse = [&path](const std::string & why) {
+    lfdrrExceptionMacro(path << ": not a valid PNG file (" << why << ")");
+  };
+  static const unsigned char signature[8] = { 0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n' };
+  if (bytes.size() < 8 || !std::equal(signature, signature + 8, bytes.begin()))
+  {
+    refuse("no PNG signature");
+  }
+  std::uint32_t table[256];
+  for (std::uint32_t n = 0; n < 256; ++n)
+  {
+    std::uint32_t c = n;
+    for (int k = 0; k < 8; ++k)
+    {
+      c = (c & 1u) ? 0xedb88320u ^ (c >> 1) : c >> 1;
+    }
+    table[n] = c;
+  }
+  auto word = [&bytes](std::size_t at) {
+    return (std::uint32_t{ bytes[at] } << 24) | (std::uint32_t{ bytes[at + 1] } << 16) |
+           (std::uint32_t{ bytes[at + 2] } << 8) | std::uint32_t{ bytes[at + 3] };
+  };
+  std::size_t at = 8;
+  for (bool first = true;; first = false)
+  {
+    if (bytes.size() - at < 12)
+    {
+      refuse("a chunk is cut short");
+    }
+    const std::uint32_t length = word(at);
+    if (length > 0x7fffffffu || bytes.size() - at - 12 < length)
+    {
+      refuse("a chunk runs past the end of the file");
+    }
+    std::string type;
+    for (std::size_t k = 0; k < 4; ++k)
+    {
+      const unsigned char c = bytes[at + 4 + k];
+      if (!((c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z')))
+      {
+        refuse("a chunk's type is not four letters");
+      }
+      type += static_cast<char>(c);
+    }
+    if (first && (type != "IHDR" || length != 13))
+    {
+      refuse("the first chunk is not a 13-byte IHDR");
+    }
+    std::uint32_t crc = 0xffffffffu;
+    for (std::size_t k = at + 4; k < at + 8 + length; ++k)
+    {
+      crc = table[(crc ^ bytes[k]) & 0xffu] ^ (crc >> 8);
+    }
+    if ((crc ^ 0xffffffffu) != word(at + 8 + length))
+    {
+      refuse("the CRC of its " + type + " chunk does not match");
+    }
+    if (type == "IEND")
+    {
+      return;
+    }
+    at += 12 + length;
+  }
+}
 } // namespace
 
 ImageIOBase::Pointer
@@ -301,6 +378,10 @@ ImageFileChecks::CreateReadImageIO(const std::string & path)
       DICOMFileCheck::Check(path); // says what a DICOM file without the Part-10 header lacks
     }
     lfdrrExceptionMacro(path << ": not an image in a format ITK reads");
+  }
+  if (std::string(io->GetNameOfClass()) == "PNGImageIO")
+  {
+    CheckPNGChunks(path);
   }
   io->SetFileName(path);
   io->ReadImageInformation();

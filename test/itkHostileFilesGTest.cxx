@@ -23,6 +23,7 @@
 #include "itkCommand.h"
 #include "itkDRRBatchImageSource.h"
 #include "itkImageFileChecks.h"
+#include "itkImageFileWriter.h"
 #include "itkLightFieldImageFilter.h"
 #include "itkLightSlabFileIO.h"
 #include "itkLightSlabImageFilter.h"
@@ -43,6 +44,7 @@
 #include <fcntl.h>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
@@ -238,6 +240,61 @@ TEST(HostileFiles, AFIFOIsRefusedByEveryReaderWithoutBeingOpened)
 }
 
 // A device is refused (/dev/zero would be read without end), and so is a folder where a file is expected.
+TEST(HostileFiles, ADamagedPNGIsRefusedInOneLineNotAborted)
+{
+  // libpng aborts the process on a damaged chunk (a fuzzer found one: a chunk type of non-letters): the chunks are
+  // checked first. A PNG written by ITK reads; the same with a chunk's type, its CRC, its length or its end spoiled
+  // is refused in one line naming the file.
+  const std::string good = "hostile_good.png";
+  {
+    auto image = itk::Image<unsigned char, 2>::New();
+    image->SetRegions(itk::Size<2>{ { 16, 12 } });
+    image->Allocate();
+    image->FillBuffer(7);
+    auto writer = itk::ImageFileWriter<itk::Image<unsigned char, 2>>::New();
+    writer->SetFileName(good);
+    writer->SetInput(image);
+    writer->Update();
+  }
+  EXPECT_NO_THROW(itk::RadiographReader::Read(good));
+  std::ifstream                    in(good, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 45u);
+  struct Damage
+  {
+    const char *                                      name;
+    std::function<void(std::vector<unsigned char> &)> spoil;
+    const char *                                      why;
+  };
+  const Damage damages[] = {
+    { "type", [](std::vector<unsigned char> & b) { b[8 + 25 + 4] = 0x00; }, "type is not four letters" },
+    { "crc", [](std::vector<unsigned char> & b) { b[8 + 8 + 13] ^= 0x01; }, "CRC of its IHDR chunk" },
+    { "length", [](std::vector<unsigned char> & b) { b[8 + 25] = 0x7f; }, "runs past the end" },
+    { "cut", [](std::vector<unsigned char> & b) { b.resize(b.size() - 12); }, "cut short" },
+  };
+  for (const auto & damage : damages)
+  {
+    auto spoiled = bytes;
+    damage.spoil(spoiled);
+    const std::string path = std::string("hostile_") + damage.name + ".png";
+    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char *>(spoiled.data()), spoiled.size());
+    try
+    {
+      itk::RadiographReader::Read(path);
+      ADD_FAILURE() << damage.name << ": read";
+    }
+    catch (const itk::ExceptionObject & e)
+    {
+      const std::string message = e.GetDescription();
+      EXPECT_NE(message.find(path + ": not a valid PNG file"), std::string::npos) << message;
+      EXPECT_NE(message.find(damage.why), std::string::npos) << message;
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+    }
+    std::remove(path.c_str());
+  }
+  std::remove(good.c_str());
+}
+
 TEST(HostileFiles, DevicesAndFoldersAreRefused)
 {
   const std::string dir = Folder();
