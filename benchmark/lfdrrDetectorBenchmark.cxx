@@ -180,6 +180,9 @@ AddOptions(CLI::App & app, Options & o)
     [&o](const std::string & v) { o.region.BoxMode = itk::CTRegion::ParseBoxMode(v, "--box-mode"); },
     "shadow: the rays integrate the whole (windowed) CT, the box chooses the pixels compared; inside: the box "
     "only (default: shadow, as lfdrr's)");
+  app.add_option("--box-taper",
+                 o.region.BoxTaper,
+                 "MM: with --box-mode inside, the voxels' weight falls smoothly to 0 over MM towards each face");
   app.add_option("--save-images",
                  o.saveImages,
                  "A folder (existing) for each view's radiographs (detector and clean .mha), geometry (.json) and "

@@ -22,6 +22,7 @@
 #include "itkImageBase.h"
 #include "itkProjectionGeometry.h"
 
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <string>
@@ -49,7 +50,8 @@ namespace itk
  * with the same region.
  *
  * Refusals (Verify) are one line naming the option: --hu-min/--hu-max (NaN, an empty window: min >= max), --ct-box
- * (NaN, zero size, min above max, or a box that misses the CT's voxels).
+ * (NaN, zero size, min above max, or a box that misses the CT's voxels), --box-taper (negative, NaN, without a box
+ * in Inside mode, or above half the box's smallest side).
  *
  * \ingroup LightFieldDRR
  */
@@ -66,6 +68,13 @@ struct LightFieldDRR_EXPORT CTRegion
   bool                  HasBox{ false };
   std::array<double, 6> Box{ { 0, 0, 0, 0, 0, 0 } }; //!< x0, y0, z0, x1, y1, z1 (world mm)
   BoxModeEnum           BoxMode{ BoxModeEnum::Shadow };
+  /** With BoxMode Inside: the width (mm) over which a voxel's weight falls from 1 to 0 towards each face, inward
+   * (smoothstep of the distance to the face over BoxTaper, the three axes' product). 0, the default: every voxel
+   * inside weighs 1 (a hard cut). A hard cut through the anatomy draws edges into the DRR that no radiograph holds
+   * (the box's faces across the vertebrae and the ribs), and gradient correlation aligns them too: measured on
+   * noise-free radiographs of the chest as planned, the vertebrae box's GC optimum lies 0.44 mm from the truth with
+   * a hard cut (docs/BENCHMARKS.md). */
+  double BoxTaper{ 0.0 };
 
   /** The margin (detector pixels) added on each side of the box shadow's bounding rectangle: the box moves with
    * the pose during a registration (a few mm at most), and its edge should not cut the structures it holds. */
@@ -97,15 +106,29 @@ struct LightFieldDRR_EXPORT CTRegion
   {
     return v >= HUMin && v <= HUMax;
   }
-  /** Whether the rays integrate the point (world mm): inside the box, or anywhere without a box or in Shadow mode. */
-  bool
-  Attenuates(const double p[3]) const
+  /** How much the rays integrate the point (world mm), 0 to 1: 1 anywhere without a box or in Shadow mode; with
+   * Inside 0 outside the box, 1 inside, less within BoxTaper of a face. */
+  double
+  Weight(const double p[3]) const
   {
     if (!HasBox || BoxMode == BoxModeEnum::Shadow)
     {
-      return true;
+      return 1.0;
     }
-    return p[0] >= Box[0] && p[0] <= Box[3] && p[1] >= Box[1] && p[1] <= Box[4] && p[2] >= Box[2] && p[2] <= Box[5];
+    double w = 1.0;
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (!(p[d] >= Box[d] && p[d] <= Box[d + 3]))
+      {
+        return 0.0;
+      }
+      if (BoxTaper > 0.0)
+      {
+        const double t = std::min(1.0, std::min(p[d] - Box[d], Box[d + 3] - p[d]) / BoxTaper);
+        w *= t * t * (3.0 - 2.0 * t);
+      }
+    }
+    return w;
   }
 
   /** "x0,y0,z0,x1,y1,z1" to a box; throws "<what>: ..." unless six finite numbers. */

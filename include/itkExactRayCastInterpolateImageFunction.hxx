@@ -201,9 +201,10 @@ ExactRayCastInterpolateImageFunction<TInputImage, TCoordRep>::Initialize()
       {
         p[r] = base[r] + column[0][r] * x + column[1][r] * y + column[2][r] * z;
       }
-      if (!ctRegion.Attenuates(p))
+      const double w = ctRegion.Weight(p);
+      if (w != 1.0)
       {
-        return 0.0f;
+        return static_cast<float>(w * valueOf(v));
       }
     }
     return valueOf(v);

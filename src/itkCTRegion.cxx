@@ -120,6 +120,25 @@ CTRegion::Verify() const
       }
     }
   }
+  if (!(BoxTaper >= 0.0 && std::isfinite(BoxTaper)))
+  {
+    lfdrrExceptionMacro("--box-taper: must be a finite width of 0 mm or more, not " << BoxTaper);
+  }
+  if (BoxTaper > 0.0)
+  {
+    if (!HasBox || BoxMode != BoxModeEnum::Inside)
+    {
+      lfdrrExceptionMacro("--box-taper: needs a --ct-box with --box-mode inside (the taper weighs the voxels inside)");
+    }
+    for (unsigned int d = 0; d < 3; ++d)
+    {
+      if (BoxTaper > 0.5 * (Box[d + 3] - Box[d]))
+      {
+        lfdrrExceptionMacro("--box-taper: " << BoxTaper << " mm is more than half the box's side along "
+                                            << "xyz"[d] << " (" << Box[d + 3] - Box[d] << " mm)");
+      }
+    }
+  }
 }
 
 void
@@ -271,6 +290,10 @@ CTRegion::ToString() const
       text += "," + Number(Box[k]);
     }
     text += "] " + BoxModeName(BoxMode);
+    if (BoxTaper > 0.0)
+    {
+      text += " taper[" + Number(BoxTaper) + "]";
+    }
   }
   return text;
 }
@@ -301,6 +324,13 @@ CTRegion::FromString(const std::string & text, const std::string & sourceName)
     if (key == "hu" && values.size() == 2)
     {
       if (!ReadNumber(values[0], region.HUMin) || !ReadNumber(values[1], region.HUMax))
+      {
+        fail();
+      }
+    }
+    else if (key == "taper" && values.size() == 1)
+    {
+      if (!ReadNumber(values[0], region.BoxTaper))
       {
         fail();
       }
@@ -348,7 +378,7 @@ CTRegion::Describe() const
   {
     out << " and the CT box [" << Number(Box[0]) << ", " << Number(Box[1]) << ", " << Number(Box[2]) << "; "
         << Number(Box[3]) << ", " << Number(Box[4]) << ", " << Number(Box[5]) << "] mm (" << BoxModeName(BoxMode)
-        << ")";
+        << (BoxTaper > 0.0 ? ", tapered over " + Number(BoxTaper) + " mm" : std::string()) << ")";
   }
   else
   {

@@ -83,7 +83,8 @@ struct RadiographRegistration::Reused
     if (views.size() != r.m_Views.size() || ct != r.m_CT || factory != static_cast<bool>(r.m_InterpolatorFactory) ||
         convertHUToAttenuation != r.m_ConvertHUToAttenuation || waterAttenuation != r.m_WaterAttenuation ||
         a.radiograph != b.radiograph || a.i0 != b.i0 || a.collimator != b.collimator || ca.HUMin != cb.HUMin ||
-        ca.HUMax != cb.HUMax || ca.HasBox != cb.HasBox || ca.Box != cb.Box || ca.BoxMode != cb.BoxMode)
+        ca.HUMax != cb.HUMax || ca.HasBox != cb.HasBox || ca.Box != cb.Box || ca.BoxMode != cb.BoxMode ||
+        ca.BoxTaper != cb.BoxTaper)
     {
       return false;
     }

@@ -765,6 +765,101 @@ TEST(ExactRayCast, HUWindowAndCTBoxCountOnlyTheVoxelsInside)
   }
 }
 
+// A tapered box (CTRegion::BoxTaper) against its definition: water (0 HU, mu 0.02/mm) on a 1 mm grid, rays along
+// x through rows of voxel centres, each voxel's chord 1 mm: the integral is 0.02 times the sum of the voxels'
+// weights, each the product over the axes of smoothstep(min(1, distance to the nearer face / taper)), written here
+// from the formula, to 1e-6. Taper 0 is the hard box to the bit; the canonical text carries the taper.
+TEST(ExactRayCast, ATaperedBoxWeighsEachVoxelBySmoothstepsOfItsDistanceToTheFaces)
+{
+  VolumeType::SpacingType spacing;
+  spacing.Fill(1.0);
+  VolumeType::DirectionType identity;
+  identity.SetIdentity();
+  VolumeType::PointType origin;
+  origin.Fill(0.0);
+  auto          image = MakeVolume({ { 40, 30, 30 } }, spacing, origin, identity, 0.0f);
+  itk::CTRegion hard;
+  hard.HasBox = true;
+  hard.BoxMode = itk::CTRegion::BoxModeEnum::Inside;
+  hard.Box = { { 5.3, 4.6, 6.2, 33.7, 24.1, 22.8 } };
+  itk::CTRegion tapered = hard;
+  tapered.BoxTaper = 4.5;
+  auto make = [&](const itk::CTRegion & region) {
+    auto interp = InterpolatorType::New();
+    interp->ConvertHUToAttenuationOn();
+    interp->SetThreshold(0.0);
+    interp->SetCTRegion(region);
+    interp->SetInputImage(image);
+    return interp;
+  };
+  const auto h = make(hard);
+  const auto t = make(tapered);
+  auto       smoothstep = [](double d, double taper) {
+    const double u = std::min(1.0, d / taper);
+    return u * u * (3.0 - 2.0 * u);
+  };
+  auto weight = [&](const double p[3]) {
+    double w = 1.0;
+    for (int a = 0; a < 3; ++a)
+    {
+      if (p[a] < hard.Box[a] || p[a] > hard.Box[a + 3])
+      {
+        return 0.0;
+      }
+      w *= smoothstep(std::min(p[a] - hard.Box[a], hard.Box[a + 3] - p[a]), tapered.BoxTaper);
+    }
+    return w;
+  };
+  int partial = 0;
+  for (int y = 0; y < 30; y += 3)
+  {
+    for (int z = 1; z < 30; z += 4)
+    {
+      PointType src, tgt;
+      src[0] = -10.0;
+      tgt[0] = 50.0;
+      src[1] = tgt[1] = y;
+      src[2] = tgt[2] = z;
+      double sum = 0.0, count = 0.0;
+      for (int x = 0; x < 40; ++x)
+      {
+        const double p[3] = { static_cast<double>(x), static_cast<double>(y), static_cast<double>(z) };
+        sum += weight(p);
+        count += hard.Weight(p);
+        partial += weight(p) > 0.0 && weight(p) < 1.0;
+      }
+      EXPECT_NEAR(t->IntegrateRay(src, tgt), 0.02 * sum, 1e-6) << "y " << y << " z " << z;
+      EXPECT_NEAR(h->IntegrateRay(src, tgt), 0.02 * count, 1e-6) << "y " << y << " z " << z;
+    }
+  }
+  EXPECT_GT(partial, 100); // the rays cross the taper
+  tapered.BoxTaper = 0.0;
+  const auto zero = make(tapered);
+  PointType  src, tgt;
+  src[0] = -10.0;
+  tgt[0] = 50.0;
+  src[1] = tgt[1] = 15.0;
+  src[2] = tgt[2] = 12.0;
+  EXPECT_EQ(zero->IntegrateRay(src, tgt), h->IntegrateRay(src, tgt));
+  // The taper in the canonical text (a slab's header) and back; the refusals name --box-taper.
+  tapered.BoxTaper = 4.5;
+  EXPECT_NE(tapered.ToString().find("taper[4.5]"), std::string::npos);
+  EXPECT_EQ(itk::CTRegion::FromString(tapered.ToString(), "test").BoxTaper, 4.5);
+  EXPECT_NE(tapered, hard);
+  itk::CTRegion r = tapered;
+  r.BoxTaper = -1.0;
+  EXPECT_NE(Refusal([&] { r.Verify(); }).find("--box-taper: must be a finite width"), std::string::npos);
+  r.BoxTaper = std::nan("");
+  EXPECT_NE(Refusal([&] { r.Verify(); }).find("--box-taper"), std::string::npos);
+  r.BoxTaper = 8.0; // half of the z side is 8.3 mm
+  EXPECT_EQ(Refusal([&] { r.Verify(); }), "");
+  r.BoxTaper = 8.5;
+  EXPECT_NE(Refusal([&] { r.Verify(); }).find("more than half the box's side along z"), std::string::npos);
+  r.BoxTaper = 2.0;
+  r.BoxMode = itk::CTRegion::BoxModeEnum::Shadow;
+  EXPECT_NE(Refusal([&] { r.Verify(); }).find("needs a --ct-box with --box-mode inside"), std::string::npos);
+}
+
 // Bad windows and boxes: one line naming the option; a box that holds no voxel centre of the CT is refused when
 // the CT is set.
 TEST(ExactRayCast, BadHUWindowsAndCTBoxesAreRefused)

@@ -28,11 +28,11 @@
 namespace lightfielddrr
 {
 /** The CT region of the keyword arguments hu_min, hu_max, ct_box (six numbers x0, y0, z0, x1, y1, z1; mm) and
- * box_mode ("shadow" or "inside"), as the tool's --hu-min, --hu-max, --ct-box and --box-mode; the library checks
- * them (itk::CTRegion::Verify, whose messages name the tool's options). */
+ * box_mode ("shadow" or "inside") and box_taper (mm), as the tool's --hu-min, --hu-max, --ct-box, --box-mode and
+ * --box-taper; the library checks them (itk::CTRegion::Verify, whose messages name the tool's options). */
 inline itk::CTRegion
 MakeCTRegion(const std::optional<double> & huMin, const std::optional<double> & huMax,
-             const std::optional<std::vector<double>> & box, const std::string & boxMode)
+             const std::optional<std::vector<double>> & box, const std::string & boxMode, double boxTaper = 0.0)
 {
   itk::CTRegion region;
   if (huMin)
@@ -53,6 +53,7 @@ MakeCTRegion(const std::optional<double> & huMin, const std::optional<double> & 
     std::copy(box->begin(), box->end(), region.Box.begin());
   }
   region.BoxMode = itk::CTRegion::ParseBoxMode(boxMode, "box_mode");
+  region.BoxTaper = boxTaper;
   region.Verify();
   return region;
 }

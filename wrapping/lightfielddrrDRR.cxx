@@ -107,10 +107,10 @@ py::list
 DRRFromCTViews(const CT & ct, const std::vector<Geometry> & geometries, const std::vector<double> & pose,
                const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
                double muWater, const std::optional<double> & huMin, const std::optional<double> & huMax,
-               const std::optional<std::vector<double>> & ctBox, const std::string & boxMode)
+               const std::optional<std::vector<double>> & ctBox, const std::string & boxMode, double boxTaper)
 {
   VerifyViews(geometries);
-  const auto region = MakeCTRegion(huMin, huMax, ctBox, boxMode);
+  const auto region = MakeCTRegion(huMin, huMax, ctBox, boxMode, boxTaper);
   region.Verify(ct.image);
   const auto v = ToSix(pose, "pose");
   const int  n = Threads(threads);
@@ -147,9 +147,10 @@ py::array
 DRRFromCT(const CT & ct, const Geometry & geometry, const std::vector<double> & pose,
           const std::optional<int> & threads, bool serial, const std::optional<py::array> & poses, bool raw,
           double muWater, const std::optional<double> & huMin, const std::optional<double> & huMax,
-          const std::optional<std::vector<double>> & ctBox, const std::string & boxMode)
+          const std::optional<std::vector<double>> & ctBox, const std::string & boxMode, double boxTaper)
 {
-  return DRRFromCTViews(ct, { geometry }, pose, threads, serial, poses, raw, muWater, huMin, huMax, ctBox, boxMode)[0]
+  return DRRFromCTViews(
+           ct, { geometry }, pose, threads, serial, poses, raw, muWater, huMin, huMax, ctBox, boxMode, boxTaper)[0]
     .cast<py::array>();
 }
 
@@ -229,20 +230,23 @@ DefineDRR(py::module_ & m, Function function, const char * input, const Extra &.
 void
 AddDRR(py::module_ & m)
 {
-  DefineDRR(m,
-            &DRRFromCT,
-            "ct",
-            "raw"_a = false,
-            "mu_water"_a = 0.02,
-            "hu_min"_a = py::none(),
-            "hu_max"_a = py::none(),
-            "ct_box"_a = py::none(),
-            "box_mode"_a = "shadow",
-            "Exact ray-cast DRR (Siddon-Jacobs) of the CT at a pose, as `lfdrr drr --ct`: float32, shape (rows, "
-            "columns); with poses= an (N, 6) array, the N DRRs as (N, rows, columns), each as its pose alone "
-            "(`lfdrr drr --poses`). raw sums the stored values instead of converting HU to attenuation. hu_min, "
-            "hu_max: voxels outside the HU window do not attenuate; ct_box (x0, y0, z0, x1, y1, z1 mm) with "
-            "box_mode 'inside': only the voxels in the box attenuate (--hu-min, --hu-max, --ct-box, --box-mode).");
+  DefineDRR(
+    m,
+    &DRRFromCT,
+    "ct",
+    "raw"_a = false,
+    "mu_water"_a = 0.02,
+    "hu_min"_a = py::none(),
+    "hu_max"_a = py::none(),
+    "ct_box"_a = py::none(),
+    "box_mode"_a = "shadow",
+    "box_taper"_a = 0.0,
+    "Exact ray-cast DRR (Siddon-Jacobs) of the CT at a pose, as `lfdrr drr --ct`: float32, shape (rows, "
+    "columns); with poses= an (N, 6) array, the N DRRs as (N, rows, columns), each as its pose alone "
+    "(`lfdrr drr --poses`). raw sums the stored values instead of converting HU to attenuation. hu_min, "
+    "hu_max: voxels outside the HU window do not attenuate; ct_box (x0, y0, z0, x1, y1, z1 mm) with "
+    "box_mode 'inside': only the voxels in the box attenuate, their weight falling to 0 over the last box_taper mm "
+    "before the faces (--hu-min, --hu-max, --ct-box, --box-mode, --box-taper).");
   DefineDRR(m,
             &DRRFromCTViews,
             "ct",
@@ -252,6 +256,7 @@ AddDRR(py::module_ & m)
             "hu_max"_a = py::none(),
             "ct_box"_a = py::none(),
             "box_mode"_a = "shadow",
+            "box_taper"_a = 0.0,
             "Several views of the CT at one pose (geometry= a list sharing the isocenter, as `lfdrr drr` with "
             "--geometry repeated): a list of DRRs, one per geometry, the CT's weights computed once.");
   DefineDRR(m,

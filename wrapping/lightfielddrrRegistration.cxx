@@ -168,9 +168,10 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::string & pyramid, const std::vector<double> & tolerance, const std::optional<double> & huMin,
          const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
          const std::string & boxMode, const std::optional<std::string> & roi, const std::optional<py::object> & markers,
-         const std::optional<std::string> & method, const std::optional<double> & markerMaxLength, double restarts)
+         const std::optional<std::string> & method, const std::optional<double> & markerMaxLength, double restarts,
+         double boxTaper)
 {
-  const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode);
+  const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode, boxTaper);
   CheckTolerance(tolerance);
   std::string                similarity;
   std::optional<std::string> refinementSimilarity;
@@ -619,6 +620,7 @@ AddRegistration(py::module_ & m)
     "method"_a = py::none(),
     "marker_max_length"_a = py::none(),
     "restarts"_a = 0.0,
+    "box_taper"_a = 0.0,
     "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
     "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
     "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
@@ -630,8 +632,10 @@ AddRegistration(py::module_ & m)
     "initial_pose, range, pyramid, radiograph_type, views with each view's similarity and drr, and "
     "correction_rounds with "
     "both, couch: the couch correction in table-top axes with within_tolerance judged against tolerance=(mm, "
-    "degrees)) and drr, view 0's final DRR. hu_min, hu_max, ct_box (x0, y0, z0, x1, y1, z1 mm), box_mode: the "
-    "part of the CT registered, as --hu-min, --hu-max, --ct-box, --box-mode (slabs must have been computed "
+    "degrees)) and drr, view 0's final DRR. hu_min, hu_max, ct_box (x0, y0, z0, x1, y1, z1 mm), box_mode, box_taper: "
+    "the "
+    "part of the CT registered, as --hu-min, --hu-max, --ct-box, --box-mode, --box-taper (slabs must have been "
+    "computed "
     "with the same; with a box each view compares only its shadow); roi= (one view) or a view's 'roi': "
     "'x0,y0,x1,y1' or 'x,y;x,y;x,y' in pixels, as --roi. markers= (with ct=): 'auto' (found in the CT), a CSV "
     "or RT Structure Set path, or a list of (x, y, z) CT world mm, as --markers; method= 'markers' (the pose from "

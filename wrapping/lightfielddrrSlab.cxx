@@ -32,9 +32,9 @@ ComputeSlab(const CT & ct, const Geometry & geometry, const std::vector<double> 
             const std::vector<long long> & focalSize, const std::vector<long long> & imageSize, double virtualPlane,
             const std::optional<int> & threads, bool raw, double muWater, const std::optional<double> & huMin,
             const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
-            const std::string & boxMode)
+            const std::string & boxMode, double boxTaper)
 {
-  const auto region = MakeCTRegion(huMin, huMax, ctBox, boxMode);
+  const auto region = MakeCTRegion(huMin, huMax, ctBox, boxMode, boxTaper);
   region.Verify(ct.image);
   const auto r = ToSix(range, "range");
   itk::LightSlabGeometry::VerifyPoseRange(r, "range");
@@ -129,9 +129,10 @@ AddSlab(py::module_ & m)
         "hu_max"_a = py::none(),
         "ct_box"_a = py::none(),
         "box_mode"_a = "shadow",
+        "box_taper"_a = 0.0,
         "Computes a light slab, as `lfdrr slab`: focal (nu, nv) and image-plane (ns, nt) samples, covering every "
         "pose within +/- range (mm, degrees). hu_min/hu_max (HU window: voxels outside do not attenuate) and ct_box "
         "(x0, y0, z0, x1, y1, z1 mm; with box_mode 'inside' the rays integrate the box only) are recorded in the "
-        "slab (ct_region), as --hu-min, --hu-max, --ct-box and --box-mode.");
+        "slab (ct_region), as --hu-min, --hu-max, --ct-box, --box-mode and --box-taper.");
 }
 } // namespace lightfielddrr

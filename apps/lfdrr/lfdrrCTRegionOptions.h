@@ -36,6 +36,7 @@ struct CTRegionOptions
   double      huMax{ std::numeric_limits<double>::infinity() };
   std::string box;
   std::string boxMode{ "shadow" };
+  double      boxTaper{ 0.0 };
   std::string structure; //!< RTSTRUCT.dcm:NAME, the box about the structure's contours instead of --ct-box
   double      margin{ itk::RTStructureSetFile::DefaultMargin };
 
@@ -62,6 +63,12 @@ struct CTRegionOptions
                    "shadow (default): rays integrate the whole (windowed) CT, the box chooses the pixels compared; "
                    "inside: rays integrate the box only")
       ->capture_default_str();
+    cmd
+      ->add_option("--box-taper",
+                   boxTaper,
+                   "MM: with --box-mode inside, each voxel's weight falls smoothly from 1 to 0 over the last MM "
+                   "before the box's faces, so that the faces cut no edge into the DRR (0: a hard cut)")
+      ->capture_default_str();
   }
 
   /** The region the options give, --structure's box read with the Frame of Reference of the CT at `ctPath` (none
@@ -85,6 +92,7 @@ struct CTRegionOptions
       region.Box = itk::RTStructureSetFile::ReadBoxForCT(file, name, margin, ctPath).ToArray();
     }
     region.BoxMode = itk::CTRegion::ParseBoxMode(boxMode, "--box-mode");
+    region.BoxTaper = boxTaper;
     region.Verify();
     return region;
   }

@@ -167,6 +167,16 @@ class DRRTest(unittest.TestCase):
         self.assertGreater(float(drr.max()), 0.5)
         self.assertLess(float(drr.sum()), 0.5 * float(full.sum()))
         self.assertTrue(np.all(drr <= full + 1e-6))
+        # A taper (box_taper, --box-taper): bit for bit the tool's; every pixel at most the hard box's, some less.
+        tout = fx.path("drr_bone_box_taper.mha")
+        fx.lfdrr("drr", "--ct", fx.path("ct.mha"), "--geometry", fx.path("geometry.json"), "--pose",
+                 fx.pose_text(fx.POSE), "--threads", fx.THREADS, "--hu-min", 200, "--ct-box",
+                 ",".join("%g" % b for b in box), "--box-mode", "inside", "--box-taper", 10, "-o", tout)
+        tapered = lf.drr(self.ct, self.geometry, fx.POSE, threads=fx.THREADS, hu_min=200, ct_box=box,
+                         box_mode="inside", box_taper=10)
+        self.assertEqual(tapered.tobytes(), fx.read_mha(tout).tobytes())
+        self.assertTrue(np.all(tapered <= drr + 1e-6))
+        self.assertLess(float(tapered.sum()), float(drr.sum()))
         # In shadow mode (the default) the box does not change the DRR, the window does.
         self.assertEqual(lf.drr(self.ct, self.geometry, fx.POSE, threads=fx.THREADS, ct_box=box).tobytes(),
                          full.tobytes())
@@ -176,7 +186,8 @@ class DRRTest(unittest.TestCase):
                              ({"ct_box": (500, 500, 500, 600, 600, 600)}, "lies outside the CT"),
                              ({"ct_box": (0, 0, 0, 0, 10, 10)}, "zero size"),
                              ({"ct_box": (0, 0, 0)}, "ct_box: expected 6 numbers"),
-                             ({"ct_box": box, "box_mode": "around"}, "box_mode 'around'")):
+                             ({"ct_box": box, "box_mode": "around"}, "box_mode 'around'"),
+                             ({"ct_box": box, "box_taper": 5}, "--box-taper: needs a --ct-box with")):
             with self.assertRaises(lf.Error) as caught:
                 lf.drr(self.ct, self.geometry, fx.POSE, **kwargs)
             self.assertIn(text, str(caught.exception))

@@ -411,6 +411,12 @@ Matrix()
            { "ctbox_count", "--ct-box 1,2,3", "--ct-box", "expected six numbers" },
            { "ctbox_nan", "--ct-box 0,0,0,10,10,nan", "--ct-box", "not a finite number" },
            { "boxmode_word", "--ct-box 0,0,0,10,10,10 --box-mode outside", "--box-mode", "expected inside or shadow" },
+           { "taper_shadow", "--ct-box 0,0,0,10,10,10 --box-taper 2", "--box-taper", "needs a --ct-box with" },
+           { "taper_negative", "--ct-box 0,0,0,10,10,10 --box-mode inside --box-taper -1", "--box-taper", "not -1" },
+           { "taper_wide",
+             "--ct-box 0,0,0,10,10,10 --box-mode inside --box-taper 6",
+             "--box-taper",
+             "more than half the box's side along x" },
          })
     {
       rows.push_back({ command + "_" + label, line + args, subject, problem });
