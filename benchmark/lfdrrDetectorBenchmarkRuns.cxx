@@ -250,7 +250,14 @@ RunPoses(Run & run, Record labels, const std::vector<ViewSet> & sets, const CTTy
             {
               const std::string where = labels.volume + " " + labels.pair + " pose " + std::to_string(labels.pose + 1) +
                                         "/" + std::to_string(count);
-              const PoseType from = o.fromTruth ? poses[labels.pose] : PoseType{};
+              PoseType from = o.fromTruth ? poses[labels.pose] : PoseType{};
+              if (!o.startPoses.empty())
+              {
+                // Another run's answer, inside the range (a whole-CT answer may end on its wall, 5 % beyond).
+                from = o.startPoses.at(labels.pose);
+                for (int a = 0; a < 6; ++a)
+                  from[a] = std::max(-0.99 * o.range[a], std::min(0.99 * o.range[a], from[a]));
+              }
               records.push_back(run.Register(labels, set, ct, targets, poses[labels.pose], rc, where, from, schedule));
             }
           }

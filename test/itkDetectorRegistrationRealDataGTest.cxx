@@ -357,11 +357,14 @@ ChestViewsOf(const VolumeType * ct, const itk::CTRegion & region)
 // registration's choice): the found pose.
 ProjectionGeometry::PoseType
 RegisterPose(const std::vector<RadiographRegistration::View> & views, const itk::CTRegion & region,
-             const std::string & metric = "mi", const std::vector<unsigned int> & shrink = {})
+             const std::string & metric = "mi", const std::vector<unsigned int> & shrink = {},
+             const ProjectionGeometry::PoseType & initial = {}, double restarts = 0.0)
 {
   auto registration = RadiographRegistration::New();
   auto settings = registration->GetSettings();
   RadiographRegistration::ParseMetricName(metric, settings.similarity, settings.refinementSimilarity);
+  settings.initialPose = initial;
+  settings.restartDegrees = restarts;
   settings.radiograph = RadiographRegistration::RadiographEnum::Intensity;
   settings.i0 = 0.0;
   settings.collimator = true;
@@ -547,6 +550,59 @@ TEST(DetectorRegistration, TheSpineOfABreathingChestWithRestarts)
     EXPECT_GT(registrations[1]->GetNumberOfEvaluations(), registrations[0]->GetNumberOfEvaluations()) << "pose " << k;
     sums[0] += mtres[0];
     sums[1] += mtres[1];
+  }
+  EXPECT_LT(sums[1], sums[0]);
+}
+
+TEST(DetectorRegistration, TheSpineOfABreathingChestFromTheWholeCTThroughATaperedBox)
+{
+  // The two-step bone registration of docs/BENCHMARKS.md ("A tapered box, started from the whole CT's answer"), on
+  // TheSpineOfABreathingChest's bench (breathing radiographs at the detector model's default exposure, its 2 poses
+  // and noise seeds): the whole CT first (mi+gc, the defaults), then, from its answer (inside the range), GC on
+  // the voxels from 100 HU of the vertebrae box widened by 6 mm (x, y) and 10 mm (z) on each side, tapered over
+  // those 6 mm (CTRegion::BoxTaper), pyramid 4-2-1, restarts 1.5 degrees. Required: the spine mTRE below 1 mm at each
+  // pose, and the sum over the poses below that of the hard vertebrae box's GC from the nominal pose (measured
+  // 0.57 and 0.48 mm against 0.82 and 1.12 mm).
+  LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
+  LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
+  const BreathingChestBench  bench(path);
+  const lfdrr::DetectorModel model;
+  const auto & [folder, ct, treatmentDay, deformed, spine, poses, bone] = bench;
+  itk::CTRegion tapered = bone;
+  const double  widen[3] = { 6.0, 6.0, 10.0 };
+  for (int d = 0; d < 3; ++d)
+  {
+    tapered.Box[d] -= widen[d];
+    tapered.Box[d + 3] += widen[d];
+  }
+  tapered.BoxTaper = 6.0;
+  auto   whole = ChestViewsOf(ct, {});
+  auto   hard = ChestViewsOf(ct, bone);
+  auto   soft = ChestViewsOf(ct, tapered);
+  double sums[2] = { 0.0, 0.0 }; // the hard box, the two steps
+  for (int k = 0; k < 2; ++k)
+  {
+    const auto & truth = poses[k];
+    for (int v = 0; v < 2; ++v)
+    {
+      whole[v].radiograph = lfdrr::SimulateRadiograph(
+        treatmentDay, deformed.GetPointer(), *whole[v].geometry, truth, model, 100 * k + v, folder.path);
+      hard[v].radiograph = soft[v].radiograph = whole[v].radiograph;
+    }
+    auto start = RegisterPose({ whole[0], whole[1] }, {}, "mi+gc");
+    for (auto & a : start)
+    {
+      a = std::max(-4.95, std::min(4.95, a)); // inside the range of +/-5
+    }
+    const auto   found = RegisterPose({ soft[0], soft[1] }, tapered, "gc", { 4, 2, 1 }, start, 1.5);
+    const double mtre = PoseErrorMeasures::MeanTargetRegistrationError(*whole[0].geometry, truth, found, spine);
+    const double hardMTRE = PoseErrorMeasures::MeanTargetRegistrationError(
+      *whole[0].geometry, truth, RegisterPose({ hard[0], hard[1] }, bone, "gc", { 4, 2, 1 }), spine);
+    std::cout << "pose " << k << ": the two steps, spine mTRE " << mtre << " mm; the hard box from nominal " << hardMTRE
+              << " mm" << std::endl;
+    EXPECT_LT(mtre, 1.0) << "pose " << k;
+    sums[0] += hardMTRE;
+    sums[1] += mtre;
   }
   EXPECT_LT(sums[1], sums[0]);
 }
