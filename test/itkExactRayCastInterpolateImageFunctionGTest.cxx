@@ -643,6 +643,21 @@ TEST(ExactRayCast, EvaluateIsConstAndThreadSafe)
   EXPECT_NE(os.str().find("FocalPoint"), std::string::npos);
 }
 
+namespace
+{
+// A ray caster of HU converted to attenuation (threshold 0) through `region` of `image`.
+InterpolatorType::Pointer
+MakeRegionInterpolator(const VolumeType * image, const itk::CTRegion & region)
+{
+  auto interp = InterpolatorType::New();
+  interp->ConvertHUToAttenuationOn();
+  interp->SetThreshold(0.0);
+  interp->SetCTRegion(region);
+  interp->SetInputImage(image);
+  return interp;
+}
+} // namespace
+
 // The HU window and the CT box (CTRegion) against analytic chords: a bone box (1000 HU, mu 0.04/mm) and a
 // disjoint soft-tissue box (0 HU, mu 0.02/mm) in air, on an anisotropic grid with a flipped axis. Each oblique
 // ray's integral with a window or a box equals mu times the chord through the voxels the window or box keeps
@@ -698,14 +713,7 @@ TEST(ExactRayCast, HUWindowAndCTBoxCountOnlyTheVoxelsInside)
   intersect(boneLo, boneHi, cutLo, cutHi, boneCutLo, boneCutHi);
   intersect(softLo, softHi, cutLo, cutHi, softCutLo, softCutHi);
 
-  auto make = [&](const itk::CTRegion & region) {
-    auto interp = InterpolatorType::New();
-    interp->ConvertHUToAttenuationOn();
-    interp->SetThreshold(0.0);
-    interp->SetCTRegion(region);
-    interp->SetInputImage(image);
-    return interp;
-  };
+  auto          make = [&](const itk::CTRegion & region) { return MakeRegionInterpolator(image, region); };
   itk::CTRegion bone;
   bone.HUMin = 200.0;
   itk::CTRegion soft;
@@ -784,14 +792,7 @@ TEST(ExactRayCast, ATaperedBoxWeighsEachVoxelBySmoothstepsOfItsDistanceToTheFace
   hard.Box = { { 5.3, 4.6, 6.2, 33.7, 24.1, 22.8 } };
   itk::CTRegion tapered = hard;
   tapered.BoxTaper = 4.5;
-  auto make = [&](const itk::CTRegion & region) {
-    auto interp = InterpolatorType::New();
-    interp->ConvertHUToAttenuationOn();
-    interp->SetThreshold(0.0);
-    interp->SetCTRegion(region);
-    interp->SetInputImage(image);
-    return interp;
-  };
+  auto       make = [&](const itk::CTRegion & region) { return MakeRegionInterpolator(image, region); };
   const auto h = make(hard);
   const auto t = make(tapered);
   auto       smoothstep = [](double d, double taper) {
