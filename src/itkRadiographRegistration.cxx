@@ -78,13 +78,10 @@ struct RadiographRegistration::Reused
   {
     const Settings & a = settings;
     const Settings & b = r.m_Settings;
-    const auto &     ca = a.ctRegion;
-    const auto &     cb = b.ctRegion;
+    // The region as CTRegion compares it (its canonical text: every field that changes a DRR, the taper included).
     if (views.size() != r.m_Views.size() || ct != r.m_CT || factory != static_cast<bool>(r.m_InterpolatorFactory) ||
         convertHUToAttenuation != r.m_ConvertHUToAttenuation || waterAttenuation != r.m_WaterAttenuation ||
-        a.radiograph != b.radiograph || a.i0 != b.i0 || a.collimator != b.collimator || ca.HUMin != cb.HUMin ||
-        ca.HUMax != cb.HUMax || ca.HasBox != cb.HasBox || ca.Box != cb.Box || ca.BoxMode != cb.BoxMode ||
-        ca.BoxTaper != cb.BoxTaper)
+        a.radiograph != b.radiograph || a.i0 != b.i0 || a.collimator != b.collimator || a.ctRegion != b.ctRegion)
     {
       return false;
     }
