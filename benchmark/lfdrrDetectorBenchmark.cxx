@@ -56,73 +56,6 @@ MakePatchMeasure()
   return m.GetPointer();
 }
 
-// --start-poses: the found pose of the first "detector" row of each pose index of a --csv, by its header's names.
-std::vector<PoseType>
-ReadStartPoses(const std::string & file)
-{
-  std::ifstream in(file);
-  if (!in)
-  {
-    throw CLI::ValidationError("--start-poses", file + ": cannot be read");
-  }
-  auto split = [](const std::string & line) {
-    std::vector<std::string> fields;
-    std::string              field;
-    std::istringstream       text(line);
-    while (std::getline(text, field, ','))
-    {
-      fields.push_back(field);
-    }
-    return fields;
-  };
-  std::string line;
-  std::getline(in, line);
-  const auto                         header = split(line);
-  std::map<std::string, std::size_t> column;
-  for (std::size_t k = 0; k < header.size(); ++k)
-  {
-    column[header[k]] = k;
-  }
-  const char * names[] = { "found_tx", "found_ty", "found_tz", "found_rx", "found_ry", "found_rz" };
-  for (const char * name : { "radiographs", "pose", names[0], names[1], names[2], names[3], names[4], names[5] })
-  {
-    if (!column.count(name))
-    {
-      throw CLI::ValidationError("--start-poses", file + ": no column " + name);
-    }
-  }
-  std::map<unsigned long, PoseType> found;
-  while (std::getline(in, line))
-  {
-    const auto fields = split(line);
-    if (fields.size() < header.size() || fields[column["radiographs"]] != "detector")
-    {
-      continue;
-    }
-    const unsigned long pose = std::stoul(fields[column["pose"]]);
-    if (found.count(pose))
-    {
-      continue;
-    }
-    PoseType p;
-    for (int a = 0; a < 6; ++a)
-    {
-      p[a] = std::stod(fields[column[names[a]]]);
-    }
-    found[pose] = p;
-  }
-  std::vector<PoseType> poses;
-  for (const auto & [index, pose] : found)
-  {
-    if (index != poses.size())
-    {
-      throw CLI::ValidationError("--start-poses", file + ": pose " + std::to_string(poses.size()) + " is missing");
-    }
-    poses.push_back(pose);
-  }
-  return poses;
-}
-
 void
 AddOptions(CLI::App & app, Options & o)
 {
@@ -300,11 +233,10 @@ AddOptions(CLI::App & app, Options & o)
       "nominal (the default): each pose registered from the nominal pose; truth: from its true pose (where the "
       "measure's own optimum lies)")
     ->check(CLI::IsMember({ "nominal", "truth" }));
-  app.add_option_function<std::string>(
-    "--start-poses",
-    [&o](const std::string & file) { o.startPoses = ReadStartPoses(file); },
-    "FILE.csv: each pose k registered from the pose another run (--csv) found for it, its first detector row of "
-    "pose k (the whole CT first, then the bone from its answer)");
+  app.add_option("--whole-ct-first",
+                 o.wholeCTFirst,
+                 "METRIC: register the whole CT first with this measure, then the region from its answer (lfdrr "
+                 "register --whole-ct-first; a slab of the whole CT per view too)");
   app.add_option("--view-weights", o.viewWeights, "Each view's weight in the mean of the similarities (two views)")
     ->delimiter(',')
     ->check(CLI::PositiveNumber);

@@ -71,9 +71,9 @@ struct Options
   // --start-from truth: each pose registered from its true pose (where the measure's own optimum lies, apart from the
   // optimiser's walk); nominal (the default): from the nominal pose.
   bool fromTruth{ false };
-  // --start-poses FILE.csv: each pose k registered from the pose found for it in another run's --csv (the first
-  // detector row of pose k): a two-step registration, the whole CT first, then the bone from its answer.
-  std::vector<PoseType> startPoses;
+  // --whole-ct-first METRIC: the registration's first stage (RegistrationSettings::wholeCTFirst), with a slab of the
+  // whole CT per view besides the region's.
+  std::string wholeCTFirst;
   // --view-weights: each view's weight in the mean of the similarities (RadiographRegistration::View::weight).
   std::vector<double> viewWeights;
   // --correct: the light field corrected by ray casts at the pose found (RadiographRegistration's rounds,
@@ -97,6 +97,7 @@ struct ViewData
   std::string                  name;
   ProjectionGeometry::Pointer  geometry;
   itk::LightSlab::ConstPointer slab;
+  itk::LightSlab::ConstPointer wholeSlab; // of the whole CT (--whole-ct-first with a region)
   // Per pose: the detector image (intensities) and the clean plastimatch DRR (line integrals).
   std::vector<lfdrr::DetectorImageType::Pointer> detector, clean;
 };

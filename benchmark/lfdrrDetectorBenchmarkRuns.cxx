@@ -99,6 +99,7 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
   c.settings.initialPose = initial;
   c.settings.shrinkFactors = shrink;
   c.settings.ctRegion = options.region;
+  c.settings.wholeCTFirst = options.wholeCTFirst;
   for (const auto * v : set)
   {
     RadiographRegistration::View view;
@@ -108,8 +109,10 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
     view.radiograph = detector ? v->detector[labels.pose] : v->clean[labels.pose];
     view.geometry = v->geometry;
     view.slab = v->slab;
+    view.wholeSlab = v->wholeSlab;
     view.name = v->name;
     view.slabName = v->name + " slab";
+    view.wholeSlabName = v->name + " whole CT's slab";
     c.views.push_back(view);
   }
   Experiment::SetMethodAndMetric(c, rayCast ? "rc" : options.correct ? "lfc" : "lf", labels.metric, ct);
@@ -250,14 +253,7 @@ RunPoses(Run & run, Record labels, const std::vector<ViewSet> & sets, const CTTy
             {
               const std::string where = labels.volume + " " + labels.pair + " pose " + std::to_string(labels.pose + 1) +
                                         "/" + std::to_string(count);
-              PoseType from = o.fromTruth ? poses[labels.pose] : PoseType{};
-              if (!o.startPoses.empty())
-              {
-                // Another run's answer, inside the range (a whole-CT answer may end on its wall, 5 % beyond).
-                from = o.startPoses.at(labels.pose);
-                for (int a = 0; a < 6; ++a)
-                  from[a] = std::max(-0.99 * o.range[a], std::min(0.99 * o.range[a], from[a]));
-              }
+              const PoseType from = o.fromTruth ? poses[labels.pose] : PoseType{};
               records.push_back(run.Register(labels, set, ct, targets, poses[labels.pose], rc, where, from, schedule));
             }
           }
@@ -300,13 +296,20 @@ SimulateViews(Run & run, ViewData (&views)[2], const double (&gantries)[2], cons
       const auto t0 = run.Seconds();
       auto       geometry = itk::LightSlabGeometry::New();
       geometry->Fit(*views[v].geometry, ct, o.range, o.slab[0], o.slab[1], o.slab[2], o.slab[3]);
-      auto filter = itk::LightSlabImageFilter<CTType>::New();
-      filter->SetInput(ct);
-      filter->SetSlabGeometry(geometry);
-      filter->SetCTRegion(o.region);
-      filter->SetNumberOfThreads(o.threads);
-      filter->Update();
-      views[v].slab = filter->GetSlab();
+      const auto slabOf = [&](const itk::CTRegion & region) {
+        auto filter = itk::LightSlabImageFilter<CTType>::New();
+        filter->SetInput(ct);
+        filter->SetSlabGeometry(geometry);
+        filter->SetCTRegion(region);
+        filter->SetNumberOfThreads(o.threads);
+        filter->Update();
+        return itk::LightSlab::ConstPointer(filter->GetSlab());
+      };
+      views[v].slab = slabOf(o.region);
+      if (!o.wholeCTFirst.empty())
+      {
+        views[v].wholeSlab = slabOf(itk::CTRegion());
+      }
       slabs += (v ? ", " : "") + Fixed(run.Seconds() - t0, 1) + " s";
       if (o.starts)
       {

@@ -81,6 +81,12 @@ namespace itk
  * turned about its own long axis) this finds the one nearest the truth that a single Powell walk misses
  * (docs/BENCHMARKS.md).
  *
+ * Two registrations (Settings::wholeCTFirst, a measure's name; with a CT region only): the whole CT is registered
+ * first (no region; each view's View::wholeSlab with slabs; the pyramid from the range, no restarts), and its answer,
+ * each axis kept within RegistrationResult::RangeLimitFraction of the range, starts the registration of the region
+ * with the settings as given. The result is the second's, with the first's in RegistrationResult::wholeCTFirst and
+ * both runs' DRRs, iterations and time counted; its initial pose is the one given.
+ *
  * With both a slab and the CT (SetSlab and SetCT), the light field registers and the exact ray caster
  * corrects it (RayCastCorrection, at most Settings::numberOfCorrections rounds, default 4; 0 turns it off): at the
  * found pose, the difference between the ray-cast and the light-field DRR is added to every later light-field DRR
@@ -143,13 +149,16 @@ public:
     RadiographType::ConstPointer     radiograph;
     ProjectionGeometry::ConstPointer geometry;
     LightSlab::ConstPointer          slab;
-    MaskImageType::ConstPointer      mask;
-    double                           weight{ 1.0 };
-    std::string                      name;
-    std::string                      slabName;
-    std::string                      maskName;
-    RadiographPreparation::ROIType   roi;      //!< a region drawn on the radiograph (--roi; empty: every pixel)
-    PatientIdentity                  identity; //!< what its file says of patient, study and frame (DICOM)
+    //! the light slab of the whole CT (no CTRegion) that Settings::wholeCTFirst's first registration renders with
+    LightSlab::ConstPointer        wholeSlab;
+    MaskImageType::ConstPointer    mask;
+    double                         weight{ 1.0 };
+    std::string                    name;
+    std::string                    slabName;
+    std::string                    wholeSlabName;
+    std::string                    maskName;
+    RadiographPreparation::ROIType roi;      //!< a region drawn on the radiograph (--roi; empty: every pixel)
+    PatientIdentity                identity; //!< what its file says of patient, study and frame (DICOM)
   };
 
   /** A radiograph's polarity from its correlation with the DRR at the initial pose (over the pixels used): at
@@ -450,9 +459,13 @@ private:
   /** The markers' pose (SetCTMarkers), their size in `size`; throws as MarkerRegistration does. */
   MarkerRegistration::Result
   RegisterByMarkers(double & size) const;
-  /** The intensity registration from Settings::initialPose (what Update() did before markers). */
+  /** The intensity registration from Settings::initialPose: with Settings::wholeCTFirst the whole CT's first, then
+   * the region's from its answer; else RegisterByIntensity() alone. */
   void
   UpdateByIntensity();
+  /** One intensity registration with the settings as they are: the pyramid, refinement, restarts, corrections. */
+  void
+  RegisterByIntensity();
   /** A result afresh, as a run records it before it starts: which run (method, `metric`, start, range), of which
    * views and CT; what it finds comes at its end. */
   RegistrationResult

@@ -135,6 +135,22 @@ struct LightFieldDRR_EXPORT RegistrationResult
   std::optional<MarkerRegistration::Result> markers;
   //! the size (mm) the radiographs were searched for markers at
   double markerSizeMm{ 0.0 };
+  /** The first registration of the whole CT (RegistrationSettings::wholeCTFirst) whose answer started this one: its
+   * measure, the pose it found, its status and reasons, the start it gave the region's registration (the pose kept
+   * within RangeLimitFraction of the range), its pyramid, DRRs, iterations and seconds (counted in the totals too). */
+  struct WholeCTStage
+  {
+    std::string               metric;
+    PoseType                  pose{ { 0, 0, 0, 0, 0, 0 } };
+    Status                    status{ Status::Ok };
+    std::vector<std::string>  statusReasons;
+    PoseType                  regionStart{ { 0, 0, 0, 0, 0, 0 } };
+    std::vector<unsigned int> levels;
+    SizeValueType             evaluations{ 0 };
+    SizeValueType             iterations{ 0 };
+    double                    seconds{ 0.0 };
+  };
+  std::optional<WholeCTStage> wholeCTFirst;
 };
 } // namespace itk
 

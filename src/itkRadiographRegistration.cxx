@@ -377,6 +377,11 @@ RadiographRegistration::VerifyInputs() const
       }
       ProjectionGeometry::VerifyViews(geometries);
     }
+    if (view.wholeSlab && m_Settings.wholeCTFirst.empty())
+    {
+      lfdrrExceptionMacro(name << "a slab of the whole CT (--whole-slab) serves only a first registration of the "
+                                  "whole CT: give its measure (--whole-ct-first)");
+    }
     const std::string slabName = view.slabName.empty() ? "the light slab" : view.slabName;
     if (view.slab)
     {
@@ -939,6 +944,85 @@ RadiographRegistration::FreshResult(const std::string & metric) const
 void
 RadiographRegistration::UpdateByIntensity()
 {
+  if (m_Settings.wholeCTFirst.empty())
+  {
+    this->RegisterByIntensity();
+    return;
+  }
+  m_Settings.Verify();
+  for (std::size_t k = 0; k < m_Views.size(); ++k)
+  {
+    if (m_Views[k].slab && !m_Views[k].wholeSlab)
+    {
+      lfdrrExceptionMacro((m_Views.size() > 1 ? "view " + std::to_string(k + 1) + ": " : std::string())
+                          << "a first registration of the whole CT (--whole-ct-first) with light slabs needs each "
+                             "view's slab of the whole CT (--whole-slab)");
+    }
+  }
+  // The whole CT first, with its own measure and the pyramid from the range, then the region from its answer; the
+  // settings and views as given afterwards, whatever happens.
+  const Settings          given = m_Settings;
+  const std::vector<View> views = m_Views;
+  RegistrationResult      first;
+  try
+  {
+    Settings whole = given;
+    whole.ctRegion = CTRegion();
+    whole.wholeCTFirst.clear();
+    ParseMetricName(given.wholeCTFirst, whole.similarity, whole.refinementSimilarity);
+    whole.shrinkFactors.clear();
+    whole.restartDegrees = 0.0;
+    m_Settings = whole;
+    for (auto & v : m_Views)
+    {
+      if (v.slab)
+      {
+        v.slab = v.wholeSlab;
+        v.wholeSlab = nullptr;
+        v.slabName = v.wholeSlabName.empty() ? "the whole CT's light slab" : v.wholeSlabName;
+      }
+    }
+    this->RegisterByIntensity();
+    first = m_Result;
+    m_Settings = given;
+    m_Views = views;
+    // A whole-CT answer may end on the penalty's wall (5 % beyond the range): the start is kept inside.
+    for (int a = 0; a < 6; ++a)
+    {
+      const double bound = RegistrationResult::RangeLimitFraction * given.range[a];
+      m_Settings.initialPose[a] = std::max(-bound, std::min(bound, first.pose[a]));
+    }
+    this->RegisterByIntensity();
+  }
+  catch (...)
+  {
+    m_Settings = given;
+    m_Views = views;
+    throw;
+  }
+  const PoseType regionStart = m_Settings.initialPose;
+  m_Settings = given;
+  m_Views = views;
+  RegistrationResult::WholeCTStage stage;
+  stage.metric = first.metric;
+  stage.pose = first.pose;
+  stage.status = first.status;
+  stage.statusReasons = first.statusReasons;
+  stage.regionStart = regionStart;
+  stage.levels = first.levels;
+  stage.evaluations = first.evaluations;
+  stage.iterations = first.iterations;
+  stage.seconds = first.seconds;
+  m_Result.initialPose = given.initialPose;
+  m_Result.evaluations += first.evaluations;
+  m_Result.iterations += first.iterations;
+  m_Result.seconds += first.seconds;
+  m_Result.wholeCTFirst = stage;
+}
+
+void
+RadiographRegistration::RegisterByIntensity()
+{
   this->VerifyInputs();
   const auto levels = this->GetLevels();
   // The result afresh: first what this run is, at the end what it found.
@@ -1239,7 +1323,8 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   {
     const View & v = m_Views[k];
     os << indent << "View " << k + 1 << ": " << (v.name.empty() ? "(unnamed)" : v.name) << ", weight " << v.weight
-       << ", slab " << (v.slab ? (v.slabName.empty() ? "given" : v.slabName) : "none") << ", mask "
+       << ", slab " << (v.slab ? (v.slabName.empty() ? "given" : v.slabName) : "none") << ", whole CT's slab "
+       << (v.wholeSlab ? (v.wholeSlabName.empty() ? "given" : v.wholeSlabName) : "none") << ", mask "
        << (v.mask ? "given" : "none") << std::endl;
     if (v.geometry)
     {
@@ -1283,6 +1368,7 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "MaximumPasses: " << m_MaximumPasses << (m_MaximumPasses ? "" : " (the settings' iterations)")
      << std::endl;
   os << indent << "RestartDegrees: " << s.restartDegrees << (s.restartDegrees > 0.0 ? "" : " (none)") << std::endl;
+  os << indent << "WholeCTFirst: " << (s.wholeCTFirst.empty() ? std::string("none") : s.wholeCTFirst) << std::endl;
   os << indent << "RestartPasses: " << m_RestartPasses << ", RestartStepLength: " << m_RestartStepLength
      << ", RestartStepTolerance: " << m_RestartStepTolerance
      << ", RestartRefinement: " << (m_RestartRefinement ? "On" : "Off") << ", RestartAxes: " << m_RestartAxes

@@ -233,6 +233,7 @@ RegistrationExperiment::SetMethodAndMetric(Case & c, const std::string & method,
     for (auto & view : c.views)
     {
       view.slab = nullptr;
+      view.wholeSlab = nullptr;
     }
   }
   c.ct = chosen == MethodEnum::LightField ? nullptr : ct;

@@ -150,6 +150,19 @@ RegistrationResultJSON::Format(const RegistrationResult & r, const PoseType * tr
       { "notes", mr.notes }
     };
   }
+  if (r.wholeCTFirst)
+  {
+    const auto & w = *r.wholeCTFirst;
+    result["whole_ct_first"] = { { "metric", w.metric },
+                                 { "pose", w.pose },
+                                 { "status", RegistrationResult::ToName(w.status) },
+                                 { "status_reasons", w.statusReasons },
+                                 { "region_start", w.regionStart },
+                                 { "pyramid", w.levels },
+                                 { "evaluations", w.evaluations },
+                                 { "iterations", w.iterations },
+                                 { "seconds", w.seconds } };
+  }
   result["ct_dicom"] = IdentityJSON(r.ct);
   result["other_patient_allowed"] = r.otherPatientAllowed;
   if (truePose)

@@ -79,6 +79,31 @@ RegistrationSettings::Verify() const
     lfdrrExceptionMacro("restartDegrees must be from 0 (no restarts) to " << MaximumRestartDegrees << " degrees, not "
                                                                           << restartDegrees);
   }
+  if (!wholeCTFirst.empty())
+  {
+    if (!ctRegion.IsSet())
+    {
+      lfdrrExceptionMacro(
+        "wholeCTFirst (--whole-ct-first): a first registration of the whole CT needs a region to register after it "
+        "(a window or a box: --hu-min, --hu-max, --ct-box)");
+    }
+    const auto plus = wholeCTFirst.find('+');
+    for (const std::string & name :
+         { wholeCTFirst.substr(0, plus), plus == std::string::npos ? std::string() : wholeCTFirst.substr(plus + 1) })
+    {
+      try
+      {
+        if (!name.empty() || plus != std::string::npos)
+        {
+          SimilarityMeasure::Create(name); // its message lists the registered names
+        }
+      }
+      catch (const ExceptionObject & e)
+      {
+        lfdrrExceptionMacro("wholeCTFirst (--whole-ct-first): " << e.GetDescription());
+      }
+    }
+  }
   PatientPosition::VerifyTolerance(couchToleranceMm, couchToleranceDegrees, "couchToleranceMm, couchToleranceDegrees");
   for (const std::string * name : { &similarity, refinementSimilarity ? &*refinementSimilarity : nullptr })
   {

@@ -358,10 +358,12 @@ ChestViewsOf(const VolumeType * ct, const itk::CTRegion & region)
 ProjectionGeometry::PoseType
 RegisterPose(const std::vector<RadiographRegistration::View> & views, const itk::CTRegion & region,
              const std::string & metric = "mi", const std::vector<unsigned int> & shrink = {},
-             const ProjectionGeometry::PoseType & initial = {}, double restarts = 0.0)
+             const ProjectionGeometry::PoseType & initial = {}, double restarts = 0.0,
+             const std::string & wholeCTFirst = {})
 {
   auto registration = RadiographRegistration::New();
   auto settings = registration->GetSettings();
+  settings.wholeCTFirst = wholeCTFirst;
   RadiographRegistration::ParseMetricName(metric, settings.similarity, settings.refinementSimilarity);
   settings.initialPose = initial;
   settings.restartDegrees = restarts;
@@ -558,7 +560,8 @@ TEST(DetectorRegistration, TheSpineOfABreathingChestFromTheWholeCTThroughATapere
 {
   // The two-step bone registration of docs/BENCHMARKS.md ("A tapered box, started from the whole CT's answer"), on
   // TheSpineOfABreathingChest's bench (breathing radiographs at the detector model's default exposure, its 2 poses
-  // and noise seeds): the whole CT first (mi+gc, the defaults), then, from its answer (inside the range), GC on
+  // and noise seeds), in one registration (Settings::wholeCTFirst): the whole CT first (mi+gc, the pyramid from the
+  // range), then, from its answer (inside the range), GC on
   // the voxels from 100 HU of the vertebrae box widened by 6 mm (x, y) and 10 mm (z) on each side, tapered over
   // those 6 mm (CTRegion::BoxTaper), pyramid 4-2-1, restarts 1.5 degrees. Required: the spine mTRE below 1 mm at each
   // pose, and the sum over the poses below that of the hard vertebrae box's GC from the nominal pose (measured
@@ -589,12 +592,11 @@ TEST(DetectorRegistration, TheSpineOfABreathingChestFromTheWholeCTThroughATapere
         treatmentDay, deformed.GetPointer(), *whole[v].geometry, truth, model, 100 * k + v, folder.path);
       hard[v].radiograph = soft[v].radiograph = whole[v].radiograph;
     }
-    auto start = RegisterPose({ whole[0], whole[1] }, {}, "mi+gc");
-    for (auto & a : start)
+    for (int v = 0; v < 2; ++v)
     {
-      a = std::max(-4.95, std::min(4.95, a)); // inside the range of +/-5
+      soft[v].wholeSlab = whole[v].slab;
     }
-    const auto   found = RegisterPose({ soft[0], soft[1] }, tapered, "gc", { 4, 2, 1 }, start, 1.5);
+    const auto   found = RegisterPose({ soft[0], soft[1] }, tapered, "gc", { 4, 2, 1 }, {}, 1.5, "mi+gc");
     const double mtre = PoseErrorMeasures::MeanTargetRegistrationError(*whole[0].geometry, truth, found, spine);
     const double hardMTRE = PoseErrorMeasures::MeanTargetRegistrationError(
       *whole[0].geometry, truth, RegisterPose({ hard[0], hard[1] }, bone, "gc", { 4, 2, 1 }), spine);

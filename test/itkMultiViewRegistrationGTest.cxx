@@ -706,6 +706,162 @@ TEST(RadiographRegistration, ReuseAcrossUpdatesKeepsThePolarity)
   }
 }
 
+// A light slab of view k's geometry (TheCase's fit) computed with `region`.
+itk::LightSlab::ConstPointer
+RegionSlab(std::size_t k, const itk::CTRegion & region)
+{
+  const Case &                         c = TheCase();
+  std::array<itk::Point<double, 3>, 8> corners;
+  for (int i = 0; i < 8; ++i)
+  {
+    itk::ContinuousIndex<double, 3> index;
+    for (int d = 0; d < 3; ++d)
+    {
+      index[d] = (i >> d) & 1 ? 47.5 : -0.5;
+    }
+    c.ct->TransformContinuousIndexToPhysicalPoint(index, corners[i]);
+  }
+  auto geometry = itk::LightSlabGeometry::New();
+  geometry->Fit(*c.geometries[k], corners, { { 5, 5, 5, 5, 5, 5 } }, 8, 8, 64, 48);
+  auto slab = itk::LightSlabImageFilter<CTType>::New();
+  slab->SetInput(c.ct);
+  slab->SetSlabGeometry(geometry);
+  slab->SetCTRegion(region);
+  slab->Update();
+  return slab->GetSlab();
+}
+
+// The whole CT first (Settings::wholeCTFirst): the result is, to the bit, a registration of the whole CT with that
+// measure (its own slabs, the pyramid from the range, no restarts) followed by the region's registration from its
+// answer kept within 0.99 of the range (here tx: the truth, 2 mm, lies beyond the 1.8 mm range), with the given
+// settings; the first one's pose, status and counts are in the result and RESULT.json, both runs' DRRs, iterations
+// and time in the totals; the settings are as given afterwards. The refusals: no region, an unknown measure, slabs
+// without the whole CT's, a whole CT's slab without wholeCTFirst or computed with a region.
+TEST(RadiographRegistration, TheWholeCTFirstStartsTheRegionFromItsAnswer)
+{
+  itk::CTRegion region;
+  region.HUMin = 100.0;
+  const itk::LightSlab::ConstPointer bone[2] = { RegionSlab(0, region), RegionSlab(1, region) };
+  const auto                         views = [&](bool whole) {
+    std::vector<RegistrationType::View> list;
+    for (std::size_t k = 0; k < 2; ++k)
+    {
+      auto v = MakeView(k);
+      v.slab = bone[k];
+      v.slabName = k ? "lateral bone slab" : "AP bone slab";
+      if (whole)
+      {
+        v.wholeSlab = TheCase().slabs[k];
+        v.wholeSlabName = k ? "lateral whole slab" : "AP whole slab";
+      }
+      list.push_back(v);
+    }
+    return list;
+  };
+  const auto given = [&](RegistrationType::Settings & s) {
+    s.similarity = "gc";
+    s.ctRegion = region;
+    s.shrinkFactors = { 2, 1 };
+    s.restartDegrees = 1.0;
+    s.range[0] = 1.8;
+    s.initialPose = { { 0.5, 0, 0, 0, 0.5, 0 } };
+  };
+  auto two = MakeRegistration(views(true));
+  Adjust(two, [&](RegistrationType::Settings & s) {
+    given(s);
+    s.wholeCTFirst = "mi+gc";
+  });
+  two->Update();
+  ASSERT_TRUE(two->GetResult().wholeCTFirst);
+  const auto & first = *two->GetResult().wholeCTFirst;
+
+  auto whole = MakeRegistration({ MakeView(0), MakeView(1) });
+  Adjust(whole, [&](RegistrationType::Settings & s) {
+    given(s);
+    s.similarity = "mi";
+    s.refinementSimilarity = "gc";
+    s.ctRegion = itk::CTRegion();
+    s.shrinkFactors.clear();
+    s.restartDegrees = 0.0;
+  });
+  whole->Update();
+  EXPECT_EQ(first.pose, whole->GetPose());
+  EXPECT_EQ(first.metric, "mi+gc");
+  EXPECT_EQ(first.status, whole->GetResult().status);
+  EXPECT_EQ(first.levels, whole->GetResult().levels);
+  EXPECT_EQ(first.evaluations, whole->GetNumberOfEvaluations());
+  EXPECT_EQ(first.iterations, whole->GetNumberOfIterations());
+  EXPECT_GT(whole->GetPose()[0], 0.99 * 1.8) << "the whole CT's answer lies beyond 0.99 of the range";
+  PoseType start = whole->GetPose();
+  for (int a = 0; a < 6; ++a)
+  {
+    start[a] =
+      std::max(-0.99 * whole->GetSettings().range[a], std::min(0.99 * whole->GetSettings().range[a], start[a]));
+  }
+  EXPECT_EQ(first.regionStart, start);
+  EXPECT_EQ(first.regionStart[0], 0.99 * 1.8);
+
+  auto alone = MakeRegistration(views(false));
+  Adjust(alone, [&](RegistrationType::Settings & s) {
+    given(s);
+    s.initialPose = start;
+  });
+  alone->Update();
+  EXPECT_EQ(two->GetPose(), alone->GetPose());
+  EXPECT_EQ(two->GetCost(), alone->GetCost());
+  EXPECT_EQ(two->GetResult().status, alone->GetResult().status);
+  EXPECT_EQ(two->GetResult().levels, alone->GetResult().levels);
+  EXPECT_EQ(two->GetNumberOfEvaluations(), alone->GetNumberOfEvaluations() + whole->GetNumberOfEvaluations());
+  EXPECT_EQ(two->GetNumberOfIterations(), alone->GetNumberOfIterations() + whole->GetNumberOfIterations());
+  EXPECT_EQ(two->GetResult().initialPose, (PoseType{ { 0.5, 0, 0, 0, 0.5, 0 } })) << "the start given";
+  EXPECT_EQ(two->GetSettings().wholeCTFirst, "mi+gc");
+  EXPECT_EQ(two->GetSettings().ctRegion, region);
+  EXPECT_EQ(two->GetView(0).slab, bone[0]) << "the views as given";
+  EXPECT_EQ(two->GetView(1).wholeSlab, TheCase().slabs[1]);
+  EXPECT_LT(itk::PoseErrorMeasures::TotalError(TheCase().pose, two->GetPose(), two->GetSettings().range), 100.0);
+  const auto json = nlohmann::json::parse(two->GetResultAsJSON());
+  ASSERT_TRUE(json.contains("whole_ct_first")) << json.dump();
+  EXPECT_EQ(json["whole_ct_first"]["metric"], "mi+gc");
+  EXPECT_EQ(json["whole_ct_first"]["pose"].get<std::vector<double>>()[0], whole->GetPose()[0]);
+  EXPECT_EQ(json["whole_ct_first"]["region_start"].get<std::vector<double>>()[0], 0.99 * 1.8);
+  EXPECT_EQ(json["whole_ct_first"]["evaluations"], whole->GetNumberOfEvaluations());
+  EXPECT_FALSE(nlohmann::json::parse(alone->GetResultAsJSON()).contains("whole_ct_first"));
+
+  // The refusals, each one line.
+  const auto refused = [](RegistrationType * registration, const std::string & part) {
+    const std::string refusal = RefusalOf(registration);
+    EXPECT_NE(refusal.find(part), std::string::npos) << refusal;
+    EXPECT_EQ(refusal.find('\n'), std::string::npos) << refusal;
+  };
+  RegistrationType::Settings noRegion;
+  noRegion.wholeCTFirst = "mi+gc";
+  EXPECT_THROW(noRegion.Verify(), itk::ExceptionObject);
+  for (const std::string bad : { "xx", "mi+", "+gc", "mi+xx" })
+  {
+    RegistrationType::Settings s;
+    s.ctRegion = region;
+    s.wholeCTFirst = bad;
+    EXPECT_THROW(s.Verify(), itk::ExceptionObject) << bad;
+  }
+  auto noWhole = MakeRegistration(views(false));
+  Adjust(noWhole, [&](RegistrationType::Settings & s) {
+    given(s);
+    s.wholeCTFirst = "mi+gc";
+  });
+  refused(noWhole, "needs each view's slab of the whole CT (--whole-slab)");
+  auto noFirst = MakeRegistration(views(true));
+  Adjust(noFirst, given);
+  refused(noFirst, "serves only a first registration of the whole CT: give its measure (--whole-ct-first)");
+  auto boneAsWhole = views(true);
+  boneAsWhole[1].wholeSlab = bone[1];
+  auto wrong = MakeRegistration(boneAsWhole);
+  Adjust(wrong, [&](RegistrationType::Settings & s) {
+    given(s);
+    s.wholeCTFirst = "mi+gc";
+  });
+  refused(wrong, "lateral whole slab");
+}
+
 // Settings are the one route of configuration: SetSettings verifies them, names the field of a bad value and
 // keeps the settings it had.
 TEST(RadiographRegistration, SettingsVerifyNamesTheField)
@@ -742,6 +898,13 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
     { "restartDegrees ", [](Settings & s) { s.restartDegrees = std::nan(""); } },
     { "restartDegrees ", [](Settings & s) { s.restartDegrees = Settings::MaximumRestartDegrees + 0.5; } },
     { "restartDegrees ", [](Settings & s) { s.restartDegrees = std::numeric_limits<double>::infinity(); } },
+    { "wholeCTFirst (--whole-ct-first): a first registration of the whole CT needs a region",
+      [](Settings & s) { s.wholeCTFirst = "mi+gc"; } },
+    { "wholeCTFirst (--whole-ct-first): ",
+      [](Settings & s) {
+        s.ctRegion.HUMin = 100.0;
+        s.wholeCTFirst = "mi+xx";
+      } },
   };
   auto registration = RegistrationType::New();
   for (const auto & [field, change] : bad)

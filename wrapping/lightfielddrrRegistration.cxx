@@ -99,10 +99,10 @@ ParseView(const py::handle & item, const std::string & name, bool radiograph, Ge
   for (const auto & key : view)
   {
     const auto text = key.first.cast<std::string>();
-    if (text != "radiograph" && text != "geometry" && text != "slab" && text != "mask" && text != "weight" &&
-        text != "roi")
+    if (text != "radiograph" && text != "geometry" && text != "slab" && text != "whole_slab" && text != "mask" &&
+        text != "weight" && text != "roi")
     {
-      throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, mask, roi, weight" +
+      throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, whole_slab, mask, roi, weight" +
                   (radiograph ? ")" : "; radiograph ignored)"));
     }
   }
@@ -122,6 +122,11 @@ ParseView(const py::handle & item, const std::string & name, bool radiograph, Ge
   {
     v.slab = view["slab"].cast<Slab>().slab;
     v.slabName = name + "['slab']";
+  }
+  if (view.contains("whole_slab") && !view["whole_slab"].is_none())
+  {
+    v.wholeSlab = view["whole_slab"].cast<Slab>().slab;
+    v.wholeSlabName = name + "['whole_slab']";
   }
   if (view.contains("mask") && !view["mask"].is_none())
   {
@@ -169,7 +174,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::optional<double> & huMax, const std::optional<std::vector<double>> & ctBox,
          const std::string & boxMode, const std::optional<std::string> & roi, const std::optional<py::object> & markers,
          const std::optional<std::string> & method, const std::optional<double> & markerMaxLength, double restarts,
-         double boxTaper)
+         double boxTaper, const std::optional<Slab> & wholeSlab, const std::optional<std::string> & wholeCTFirst)
 {
   const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode, boxTaper);
   CheckTolerance(tolerance);
@@ -194,9 +199,9 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   std::vector<FloatArray> borrowed; // the radiographs' pixels, alive until Update() has copied them
   if (views)
   {
-    if (radiograph || geometry || slab)
+    if (radiograph || geometry || slab || wholeSlab)
     {
-      throw Error("register: give views=[...] or radiograph=, geometry= (and slab=), not both");
+      throw Error("register: give views=[...] or radiograph=, geometry= (and slab=, whole_slab=), not both");
     }
     if (views->empty())
     {
@@ -225,6 +230,11 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
     {
       v.slab = slab->slab;
       v.slabName = "slab";
+    }
+    if (wholeSlab)
+    {
+      v.wholeSlab = wholeSlab->slab;
+      v.wholeSlabName = "whole_slab";
     }
     if (roi)
     {
@@ -301,7 +311,8 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.couchToleranceDegrees = tolerance[1];
   settings.ctRegion = ctRegion;
   settings.registrationMethod = method.value_or("");
-  settings.restartDegrees = restarts; // Verify() refuses a bad value, naming restartDegrees
+  settings.restartDegrees = restarts;                // Verify() refuses a bad value, naming restartDegrees
+  settings.wholeCTFirst = wholeCTFirst.value_or(""); // Verify() refuses an unknown measure or one without a region
   try
   {
     settings.shrinkFactors = itk::RadiographRegistration::ParseShrinkFactors(pyramid);
@@ -621,6 +632,8 @@ AddRegistration(py::module_ & m)
     "marker_max_length"_a = py::none(),
     "restarts"_a = 0.0,
     "box_taper"_a = 0.0,
+    "whole_slab"_a = py::none(),
+    "whole_ct_first"_a = py::none(),
     "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
     "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
     "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
@@ -644,7 +657,10 @@ AddRegistration(py::module_ & m)
     "registration_method, markers, degrees_of_freedom and marker_registration as RESULT.json. 'auto' keeps the "
     "markers inside ct_box, else within 60 mm of the isocenter, at most marker_max_length mm long (default 10), as "
     "--marker-max-length. restarts= degrees (0: none), as --restarts: the final measure at full resolution again "
-    "from the answer turned by +/- restarts about each axis through ct_box's centre, the best kept.");
+    "from the answer turned by +/- restarts about each axis through ct_box's centre, the best kept. "
+    "whole_ct_first= a measure ('mi+gc'), as --whole-ct-first: the whole CT registered first (with slabs, "
+    "whole_slab= or each view's 'whole_slab', computed without a region), its answer starting the region's; the dict "
+    "then has whole_ct_first as RESULT.json.");
   py::class_<Tracking>(
     m, "Tracking", "The iterator track() returns: each next() registers the next frame set and returns its dict.")
     .def("__iter__", [](Tracking & t) -> Tracking & { return t; })

@@ -111,6 +111,7 @@ AddRegisterCommand(CLI::App & app)
   auto * ct = cmd->add_option(
     "--ct", options->ct, "CT volume: register with exact ray-cast DRRs; with --slab, correct the light field by them");
   options->AddPerView(cmd);
+  options->AddWholeSlabs(cmd);
   auto * slab = options->slabOption;
   options->region.Add(cmd);
   auto * xrayTypeOption =
@@ -187,6 +188,11 @@ AddRegisterCommand(CLI::App & app)
                  "the best similarity kept; 0 (default): none")
     ->capture_default_str()
     ->check(FiniteRange(0.0, itk::RegistrationSettings::MaximumRestartDegrees));
+  cmd->add_option("--whole-ct-first",
+                  options->settings.wholeCTFirst,
+                  "METRIC: register the whole CT first with this measure (mi+gc, say; no --hu-min, --hu-max, "
+                  "--ct-box; light slabs from --whole-slab), then the region from its answer; default: the region "
+                  "alone");
   cmd
     ->add_option("-o,--output",
                  options->output,
@@ -470,6 +476,14 @@ AddRegisterCommand(CLI::App & app)
       }
     }
     const auto & result = registration->GetResult();
+    if (result.wholeCTFirst)
+    {
+      const auto & w = *result.wholeCTFirst;
+      std::cout << std::setprecision(3) << "whole CT first (" << w.metric << "): " << w.pose[0] << "," << w.pose[1]
+                << "," << w.pose[2] << "," << w.pose[3] << "," << w.pose[4] << "," << w.pose[5] << ", "
+                << itk::RegistrationResult::ToName(w.status) << ", in " << w.seconds << " s, " << w.evaluations
+                << " DRRs" << std::endl;
+    }
     if (result.markers)
     {
       // What the markers said: how many were paired in each view, the degrees of freedom, the moved ones.

@@ -32,11 +32,11 @@
 namespace lfdrr
 {
 /** The options of the views, one per view and paired by order, shared by register and track: --xray, --geometry
- * (AddXrays: what an --xray is differs) and --slab, --mask, --roi, --weight (AddPerView). They only parse and pair;
- * the library reads and checks. */
+ * (AddXrays: what an --xray is differs) and --slab, --mask, --roi, --weight (AddPerView), --whole-slab (AddWholeSlabs).
+ * They only parse and pair; the library reads and checks. */
 struct ViewOptions
 {
-  std::vector<std::string> xrays, geometries, slabs, masks, rois;
+  std::vector<std::string> xrays, geometries, slabs, wholeSlabs, masks, rois;
   std::vector<double>      weights;
   CLI::Option *            slabOption{ nullptr };
 
@@ -68,6 +68,18 @@ struct ViewOptions
       ->check(FiniteRange(1e-6, 1e6));
   }
 
+  /** --whole-slab (register: the slabs of the first registration, --whole-ct-first). */
+  void
+  AddWholeSlabs(CLI::App * cmd)
+  {
+    cmd
+      ->add_option("--whole-slab",
+                   wholeSlabs,
+                   "Light slab (.nrrd) of the whole CT (no --hu-min, --hu-max, --ct-box) of each view: the DRRs of "
+                   "the first registration (--whole-ct-first)")
+      ->take_all();
+  }
+
   /** Refuses more views than a registration takes (CheckCount) and per-view options given neither once per view nor
    * (where optional) not at all; `geometryOptional`: --geometry may be left out (DICOM RT Images carry theirs). */
   void
@@ -76,6 +88,7 @@ struct ViewOptions
     CheckCount(views, viewOption);
     Paired(views, viewOption, geometries.size(), "--geometry", geometryOptional);
     Paired(views, viewOption, slabs.size(), "--slab", true);
+    Paired(views, viewOption, wholeSlabs.size(), "--whole-slab", true);
     Paired(views, viewOption, masks.size(), "--mask", true);
     Paired(views, viewOption, rois.size(), "--roi", true);
     Paired(views, viewOption, weights.size(), "--weight", true);
@@ -105,6 +118,13 @@ struct ViewOptions
       ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
       view.slab = s;
       view.slabName = slabs[k];
+    }
+    if (!wholeSlabs.empty())
+    {
+      const auto s = itk::LightSlabFileIO::Read(wholeSlabs[k], *view.geometry);
+      ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
+      view.wholeSlab = s;
+      view.wholeSlabName = wholeSlabs[k];
     }
   }
 

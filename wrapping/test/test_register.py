@@ -184,6 +184,42 @@ class TwoViewsTest(unittest.TestCase):
         self.assertEqual(python["drr"].tobytes(), python["views"][0]["drr"].tobytes())
         self.assertLess(cli["xi_percent"], 2.0)
 
+    def test_whole_ct_first_equals_the_tool(self):
+        # The whole CT first (its slabs), then the bone from its answer (slabs from 200 HU): the tool's answer to the
+        # bit, its first registration in the dict as in RESULT.json.
+        p = fx.path
+        cli_args = []
+        views = []
+        for k, (geometry, xray, whole) in enumerate((("geometry.json", "drr_rc.mha", "slab.nrrd"),
+                                                     ("lateral.json", "lateral_rc.mha", "lateral.nrrd"))):
+            fx.lfdrr("slab", "--ct", p("ct.mha"), "--geometry", p(geometry), "--focal-size", "%dx%d" % fx.FOCAL_SIZE,
+                     "--image-size", "%dx%d" % fx.IMAGE_SIZE, "--threads", fx.THREADS, "--hu-min", 200, "-o",
+                     p("bone%d.nrrd" % k))
+            cli_args += ["--xray", p(xray), "--geometry", p(geometry), "--slab", p("bone%d.nrrd" % k),
+                         "--whole-slab", p(whole)]
+            view = self.views[k]
+            views.append(dict(view, slab=lf.Slab.read(p("bone%d.nrrd" % k), view["geometry"]),
+                              whole_slab=view["slab"]))
+        fx.lfdrr("register", *cli_args, "--hu-min", 200, "--whole-ct-first", "mi+gc", "--metric", "gc",
+                 "--threads", fx.THREADS, "-o", p("whole_first.json"), statuses=(0, 3, 4))
+        cli = fx.read_json("whole_first.json")
+        python = lf.register(views=views, metric="gc", hu_min=200, whole_ct_first="mi+gc", threads=fx.THREADS)
+        self.assertEqual(list(python["pose"]), cli["pose"])
+        self.assertEqual(python["evaluations"], cli["evaluations"])
+        first = dict(python["whole_ct_first"])
+        self.assertEqual(first["metric"], "mi+gc")
+        for key in ("pose", "region_start", "evaluations", "iterations", "status", "pyramid"):
+            self.assertEqual(first[key], cli["whole_ct_first"][key], key)
+        whole = lf.register(views=self.views, metric="mi+gc", threads=fx.THREADS)
+        self.assertEqual(list(first["pose"]), list(whole["pose"]))
+        with self.assertRaises(lf.Error) as raised:
+            lf.register(views=[dict(v, whole_slab=None) for v in views], hu_min=200, whole_ct_first="mi+gc")
+        self.assertIn("(--whole-slab)", str(raised.exception))
+        with self.assertRaises(lf.Error) as raised:
+            lf.register(views=self.views, whole_ct_first="mi+gc")
+        self.assertIn("wholeCTFirst (--whole-ct-first): a first registration of the whole CT needs a region",
+                      str(raised.exception))
+
     def test_intensities_register_as_line_integrals(self):
         line = lf.register(views=self.views, threads=fx.THREADS, collimator=False)
         counts = [dict(v, radiograph=4000.0 * np.exp(-v["radiograph"].astype(np.float64))) for v in self.views]

@@ -432,6 +432,24 @@ Matrix()
                    regSlab + "--range 4,4,4,4,4,4 --hu-min 200",
                    "s.nrrd",
                    "computed with no HU window" });
+  rows.push_back({ "register_wholefirst_noregion",
+                   regSlab + "--range 4,4,4,4,4,4 --whole-ct-first mi+gc",
+                   "--whole-ct-first",
+                   "a first registration of the whole CT needs a region" });
+  rows.push_back(
+    { "register_wholefirst_metric", regCT + "--hu-min 100 --whole-ct-first mi+xx", "--whole-ct-first", "" });
+  rows.push_back({ "register_wholefirst_noslab",
+                   regSlab + "--range 4,4,4,4,4,4 --hu-min 200 --whole-ct-first mi+gc",
+                   "--whole-slab",
+                   "needs each view's slab of the whole CT" });
+  rows.push_back({ "register_wholeslab_nofirst",
+                   regSlab + "--range 4,4,4,4,4,4 --whole-slab s.nrrd",
+                   "--whole-ct-first",
+                   "serves only a first registration of the whole CT" });
+  rows.push_back({ "register_wholeslab_count",
+                   regSlab + "--range 4,4,4,4,4,4 --whole-slab s.nrrd --whole-slab s.nrrd",
+                   "--whole-slab",
+                   "given 2 times" });
   rows.push_back(
     { "drr_slab_otherregion", "drr --slab s.nrrd --geometry g.json -o out.mha --hu-min 200", "s.nrrd", "no CT box" });
   return rows;

@@ -806,6 +806,26 @@ TEST_F(CommandLine, RegisterTheBoneInACTBox)
   ExpectRefused("register --xray x0.mha --geometry g0.json --slab bone.nrrd --ct ct.mha -o whole.json",
                 "bone.nrrd",
                 "the light slab was computed with the HU window [200, inf] and the CT box");
+
+  // The whole CT first, then the bone from its answer (ray casts: the light field at this resolution is too coarse
+  // for the bone alone); RESULT.json and the terminal say the first registration; a whole CT's slab must be the whole
+  // CT's.
+  r = Run("register" + views + " --ct ct.mha --hu-min 200 --ct-box " + box +
+          " --whole-ct-first mi+gc --metric gc --true-pose " + pose + " -o two.json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto two = nlohmann::json::parse(ReadText(dir + "/two.json"));
+  ASSERT_TRUE(two.contains("whole_ct_first")) << two.dump();
+  EXPECT_EQ(two.at("whole_ct_first").at("metric"), "mi+gc");
+  EXPECT_EQ(two.at("whole_ct_first").at("status"), "ok");
+  EXPECT_EQ(two.at("metric"), "gc");
+  EXPECT_LT(two.at("xi_percent").get<double>(), 2.0) << two.dump();
+  EXPECT_GT(two.at("evaluations").get<long long>(), two.at("whole_ct_first").at("evaluations").get<long long>());
+  EXPECT_NE(r.out.find("whole CT first (mi+gc): "), std::string::npos) << r.out;
+  ASSERT_EQ(Run("slab --ct ct.mha --geometry g0.json --focal-size 4x4 --image-size 16x16 -o whole.nrrd").status, 0);
+  ExpectRefused("register --xray x0.mha --geometry g0.json --slab whole.nrrd --whole-slab bone.nrrd --ct-box " + box +
+                  " --hu-min 200 --whole-ct-first mi+gc -o two.json",
+                "bone.nrrd",
+                "the light slab was computed with the HU window [200, inf] and the CT box");
 }
 
 // Markers: four gold seeds (1 mm x 3 mm, lfdrrDetectorSimulator.h: saturated in the planning CT, gold-like in the
