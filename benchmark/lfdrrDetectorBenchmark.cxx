@@ -223,6 +223,12 @@ AddOptions(CLI::App & app, Options & o)
                 o.restartRefinement,
                 "Refine the best restart with the refinement's step and tolerance (true, false)")
     ->capture_default_str();
+  app
+    .add_option("--restart-rounds",
+                o.restartRounds,
+                "Rounds of restarts at most, each from the answer the last kept (lfdrr register --restart-rounds)")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, itk::RegistrationSettings::MaximumRestartRounds));
   app.add_option("--restart-axes", o.restartAxes, "The turns started: bit 0 about x, 1 about y, 2 about z (1 to 7)")
     ->capture_default_str()
     ->check(CLI::Range(1u, 7u));

@@ -90,6 +90,7 @@ struct Options
   double       restartStepTolerance{ 0.0 };
   bool         restartRefinement{ true };
   unsigned int restartAxes{ 7 };
+  unsigned int restartRounds{ 1 };
 };
 
 struct ViewData

@@ -74,7 +74,9 @@ const std::vector<Experiment::CSVColumn> CSVColumns{ { "volume", F::Volume },
                                                      { "i0", F::I0 },
                                                      { "borders", F::Borders },
                                                      { "error", F::Error },
-                                                     { "initial_mtre_mm", F::InitialMTRE } };
+                                                     { "initial_mtre_mm", F::InitialMTRE },
+                                                     { "status", F::Status },
+                                                     { "whole_ct_first_", F::WholeCTFirst } };
 
 
 bool
@@ -118,6 +120,7 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
   Experiment::SetMethodAndMetric(c, rayCast ? "rc" : options.correct ? "lfc" : "lf", labels.metric, ct);
   c.settings.numberOfCorrections = options.corrections;
   c.settings.restartDegrees = options.restarts;
+  c.settings.restartRounds = options.restartRounds;
   if (options.restarts > 0.0)
   {
     const Options & o = options;

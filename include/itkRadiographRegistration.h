@@ -76,7 +76,8 @@ namespace itk
  * CT box's centre (the isocenter without a box; a small turn w about a point at d from the isocenter is the
  * pose's rotation plus the shift -w x d that keeps the point in place), each clamped into the range (and the trust
  * region); the best of them is refined and kept where the registration's metric (the views' weighted mean) is better
- * there than at the answer. The corrections, the result's range, curvature and weak checks then start from the kept
+ * there than at the answer; Settings::restartRounds rounds at most, each from the answer the last one kept, until
+ * one keeps none. The corrections, the result's range, curvature and weak checks then start from the kept
  * answer; its DRRs and time are counted in the result. Where a measure has several optima close together (a bone box
  * turned about its own long axis) this finds the one nearest the truth that a single Powell walk misses
  * (docs/BENCHMARKS.md).
@@ -84,8 +85,10 @@ namespace itk
  * Two registrations (Settings::wholeCTFirst, a measure's name; with a CT region only): the whole CT is registered
  * first (no region; each view's View::wholeSlab with slabs; the pyramid from the range, no restarts), and its answer,
  * each axis kept within RegistrationResult::RangeLimitFraction of the range, starts the registration of the region
- * with the settings as given. The result is the second's, with the first's in RegistrationResult::wholeCTFirst and
- * both runs' DRRs, iterations and time counted; its initial pose is the one given.
+ * with the settings as given, searched within +/- the range about that start (the trust region, unless one is set:
+ * the bone lies near where the whole CT put it; a search that runs further ends at that bound, at-range-limit). The
+ * result is the second's, with the first's in RegistrationResult::wholeCTFirst and both runs' DRRs, iterations and time
+ * counted; its initial pose is the one given.
  *
  * With both a slab and the CT (SetSlab and SetCT), the light field registers and the exact ray caster
  * corrects it (RayCastCorrection, at most Settings::numberOfCorrections rounds, default 4; 0 turns it off): at the

@@ -26,6 +26,7 @@
 #include <iosfwd>
 #include <limits>
 #include <random>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,10 @@ public:
     //! per view, separated by spaces: similarity at the found pose, I0, collimated borders (left/right/top/bottom)
     std::string similarity, i0, borders;
     std::string error; //!< the refusal's description (Refusals::Record); empty: registered
+    //! RegistrationResult::ToName of the result's status ("ok", "at-range-limit", "weak"); empty: refused
+    std::string status;
+    //! with RegistrationSettings::wholeCTFirst, the first registration's pose; else none
+    std::optional<PoseType> wholeCTFirst;
 
     /** Takes `labels`' labels, pose number and initial mTRE; the results stay. */
     void
@@ -299,7 +304,9 @@ public:
     I0,
     Borders,
     Error,
-    InitialMTRE
+    InitialMTRE,
+    Status,
+    WholeCTFirst //!< six columns, the header's name followed by tx ... rz; empty without a first registration
   };
   struct CSVColumn
   {

@@ -54,6 +54,7 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   static constexpr unsigned int MaximumIterationsLimit = 10000;
   static constexpr unsigned int MaximumNumberOfCorrections = 20;
   static constexpr double       MaximumRestartDegrees = 10.0;
+  static constexpr unsigned int MaximumRestartRounds = 10;
 
   /** The measure the front ends (`lfdrr register`, Python's register()) use when the user names none:
    * RadiographRegistration::ParseMetricName's "mi+gc", MI's wide basin then GC's precision, the best measured on
@@ -101,10 +102,14 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   //! (RadiographRegistration::Update). A wider search for the optimum nearest the truth where the measure has
   //! several close ones (a bone box's long axis, docs/BENCHMARKS.md); its DRRs and time count in the result.
   double restartDegrees{ 0.0 };
+  //! rounds of local restarts at most (1, the default: one), each from the answer the last one kept; they stop at the
+  //! first round that keeps none
+  unsigned int restartRounds{ 1 };
   //! a first registration of the whole CT (empty, the default: none): its measure (ParseMetricName: "mi+gc"), with no
   //! ctRegion, the pyramid from the range and no restarts; its answer, kept within RangeLimitFraction of the range,
-  //! starts the registration of ctRegion. Where the soft tissue moved, the whole CT's wide basin brings the bone's
-  //! narrow one within reach (docs/BENCHMARKS.md). Needs a ctRegion, and with slabs each view's View::wholeSlab.
+  //! starts the registration of ctRegion, within +/- range of it. Where the soft tissue moved, the whole CT's wide
+  //! basin brings the bone's narrow one within reach (docs/BENCHMARKS.md). Needs a ctRegion, and with slabs each view's
+  //! View::wholeSlab.
   std::string wholeCTFirst;
 
   /** Throws a one-line exception that names the field of a value out of its bounds: range (in (0, 90],
@@ -114,8 +119,8 @@ struct LightFieldDRR_EXPORT RegistrationSettings
    * i0 (finite, 0 or more), shrinkFactors (none, or falling to 1: RegistrationPyramid::VerifyShrinkFactors),
    * similarity and refinementSimilarity (registered measures), couchToleranceMm and couchToleranceDegrees
    * (PatientPosition::VerifyTolerance), registrationMethod (empty, intensity, markers or markers+intensity),
-   * markerSizeMm (0 or a positive size up to 50 mm), restartDegrees (0 to MaximumRestartDegrees), wholeCTFirst
-   * (empty, or registered measures with a ctRegion). */
+   * markerSizeMm (0 or a positive size up to 50 mm), restartDegrees (0 to MaximumRestartDegrees), restartRounds (1 to
+   * MaximumRestartRounds), wholeCTFirst (empty, or registered measures with a ctRegion). */
   void
   Verify() const;
 };

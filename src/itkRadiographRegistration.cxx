@@ -961,9 +961,10 @@ RadiographRegistration::UpdateByIntensity()
   }
   // The whole CT first, with its own measure and the pyramid from the range, then the region from its answer; the
   // settings and views as given afterwards, whatever happens.
-  const Settings          given = m_Settings;
-  const std::vector<View> views = m_Views;
-  RegistrationResult      first;
+  const Settings                 given = m_Settings;
+  const std::vector<View>        views = m_Views;
+  const std::optional<RangeType> trust = m_TrustRegion;
+  RegistrationResult             first;
   try
   {
     Settings whole = given;
@@ -992,17 +993,25 @@ RadiographRegistration::UpdateByIntensity()
       const double bound = RegistrationResult::RangeLimitFraction * given.range[a];
       m_Settings.initialPose[a] = std::max(-bound, std::min(bound, first.pose[a]));
     }
+    // The region is searched within the range of the whole CT's answer (unless a trust region is set): the bone lies
+    // near where the whole CT put it, and a search that runs further ends at that bound, said in the status.
+    if (!m_TrustRegion)
+    {
+      m_TrustRegion = given.range;
+    }
     this->RegisterByIntensity();
   }
   catch (...)
   {
     m_Settings = given;
     m_Views = views;
+    m_TrustRegion = trust;
     throw;
   }
   const PoseType regionStart = m_Settings.initialPose;
   m_Settings = given;
   m_Views = views;
+  m_TrustRegion = trust;
   RegistrationResult::WholeCTStage stage;
   stage.metric = first.metric;
   stage.pose = first.pose;
@@ -1140,12 +1149,9 @@ RadiographRegistration::RegisterByIntensity()
         m_Result.evaluations += stage.similarity->GetNumberOfEvaluations() - before;
         return value;
       };
-      const TransformType::ParametersType answer = stage.registration->GetLastTransformParameters();
-      transform->SetParameters(answer);
-      const PoseType pose = ProjectionGeometry::PoseFromRegistrationTransform(transform);
-      const auto &   isocenter = m_Views[0].geometry->GetIsocenter();
-      const auto &   box = m_Settings.ctRegion.Box;
-      double         d[3] = { 0.0, 0.0, 0.0 };
+      const auto & isocenter = m_Views[0].geometry->GetIsocenter();
+      const auto & box = m_Settings.ctRegion.Box;
+      double       d[3] = { 0.0, 0.0, 0.0 };
       if (m_Settings.ctRegion.HasBox)
       {
         for (int i = 0; i < 3; ++i)
@@ -1154,57 +1160,62 @@ RadiographRegistration::RegisterByIntensity()
         }
       }
       const double tolerance = m_RestartStepTolerance > 0.0 ? m_RestartStepTolerance : m_Settings.stepTolerance;
-      Stage        best;
-      double       bestCost = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 6; ++k)
+      // Settings::restartRounds: the restarts again from a kept restart's answer, until a round keeps none.
+      for (unsigned int round = 0; round < m_Settings.restartRounds; ++round)
       {
-        const int axis = k / 2;
-        if (!(m_RestartAxes & (1u << axis)))
+        const TransformType::ParametersType answer = stage.registration->GetLastTransformParameters();
+        transform->SetParameters(answer);
+        const PoseType pose = ProjectionGeometry::PoseFromRegistrationTransform(transform);
+        Stage          best;
+        double         bestCost = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < 6; ++k)
         {
-          continue;
-        }
-        PoseType start =
-          TurnedPose(pose, axis, (k % 2 ? -1.0 : 1.0) * m_Settings.restartDegrees, { { d[0], d[1], d[2] } });
-        // Inside the range's box (and the trust region), off its wall.
-        for (int a = 0; a < 6; ++a)
-        {
-          double low = -0.99 * m_Settings.range[a], high = 0.99 * m_Settings.range[a];
-          if (m_TrustRegion)
+          const int axis = k / 2;
+          if (!(m_RestartAxes & (1u << axis)))
           {
-            low = std::max(low, m_Settings.initialPose[a] - 0.99 * (*m_TrustRegion)[a]);
-            high = std::min(high, m_Settings.initialPose[a] + 0.99 * (*m_TrustRegion)[a]);
+            continue;
           }
-          start[a] = std::max(low, std::min(high, start[a]));
+          PoseType start =
+            TurnedPose(pose, axis, (k % 2 ? -1.0 : 1.0) * m_Settings.restartDegrees, { { d[0], d[1], d[2] } });
+          // Inside the range's box (and the trust region), off its wall.
+          for (int a = 0; a < 6; ++a)
+          {
+            double low = -0.99 * m_Settings.range[a], high = 0.99 * m_Settings.range[a];
+            if (m_TrustRegion)
+            {
+              low = std::max(low, m_Settings.initialPose[a] - 0.99 * (*m_TrustRegion)[a]);
+              high = std::min(high, m_Settings.initialPose[a] + 0.99 * (*m_TrustRegion)[a]);
+            }
+            start[a] = std::max(low, std::min(high, start[a]));
+          }
+          Stage candidate = stage;
+          candidate.registration =
+            makeRegistration(candidate, prepared, m_Views[0].geometry->MakeRegistrationParameters(start));
+          runStage(candidate, m_RestartStepLength, tolerance, m_RestartPasses);
+          const double cost = costAt(candidate.registration->GetLastTransformParameters());
+          if (cost < bestCost)
+          {
+            bestCost = cost;
+            best = candidate;
+          }
         }
-        Stage candidate = stage;
-        candidate.registration =
-          makeRegistration(candidate, prepared, m_Views[0].geometry->MakeRegistrationParameters(start));
-        runStage(candidate, m_RestartStepLength, tolerance, m_RestartPasses);
-        const double cost = costAt(candidate.registration->GetLastTransformParameters());
-        if (cost < bestCost)
+        if (best.registration && m_RestartRefinement && m_RefinementStepTolerance > 0.0)
         {
-          bestCost = cost;
-          best = candidate;
+          runStage(best, m_RefinementStepLength, m_RefinementStepTolerance, m_MaximumPasses);
         }
-      }
-      if (best.registration && m_RestartRefinement && m_RefinementStepTolerance > 0.0)
-      {
-        runStage(best, m_RefinementStepLength, m_RefinementStepTolerance, m_MaximumPasses);
-      }
-      const double answerCost = costAt(answer);
-      if (best.registration)
-      {
-        bestCost = costAt(best.registration->GetLastTransformParameters());
-      }
-      // The answer kept: the restart's where its cost (the views' weighted mean, inside the box) is lower.
-      if (best.registration && bestCost < answerCost)
-      {
+        const double answerCost = costAt(answer);
+        if (best.registration)
+        {
+          bestCost = costAt(best.registration->GetLastTransformParameters());
+        }
+        // The answer kept: the restart's where its cost (the views' weighted mean, inside the box) is lower.
+        if (!(best.registration && bestCost < answerCost))
+        {
+          lastCost = answerCost;
+          break;
+        }
         stage = best;
         lastCost = bestCost;
-      }
-      else
-      {
-        lastCost = answerCost;
       }
     }
     if (this->GetMethod() == MethodEnum::CorrectedLightField)
@@ -1367,7 +1378,8 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "BoxMargin: " << m_BoxMargin << std::endl;
   os << indent << "MaximumPasses: " << m_MaximumPasses << (m_MaximumPasses ? "" : " (the settings' iterations)")
      << std::endl;
-  os << indent << "RestartDegrees: " << s.restartDegrees << (s.restartDegrees > 0.0 ? "" : " (none)") << std::endl;
+  os << indent << "RestartDegrees: " << s.restartDegrees << (s.restartDegrees > 0.0 ? "" : " (none)")
+     << ", RestartRounds: " << s.restartRounds << std::endl;
   os << indent << "WholeCTFirst: " << (s.wholeCTFirst.empty() ? std::string("none") : s.wholeCTFirst) << std::endl;
   os << indent << "RestartPasses: " << m_RestartPasses << ", RestartStepLength: " << m_RestartStepLength
      << ", RestartStepTolerance: " << m_RestartStepTolerance

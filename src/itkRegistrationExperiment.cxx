@@ -62,6 +62,11 @@ RegisterInto(const Experiment::Case & c, Experiment::Record & record)
   record.seconds = registration->GetSeconds();
   record.evaluations = registration->GetNumberOfEvaluations();
   record.iterations = registration->GetNumberOfIterations();
+  record.status = RegistrationResult::ToName(registration->GetResult().status);
+  if (registration->GetResult().wholeCTFirst)
+  {
+    record.wholeCTFirst = registration->GetResult().wholeCTFirst->pose;
+  }
   for (unsigned int v = 0; v < c.views.size(); ++v)
   {
     const auto & result = registration->GetViewResult(v);
@@ -538,7 +543,7 @@ RegistrationExperiment::WriteCSVHeader(std::ostream & out, const std::vector<CSV
   const char * separator = "";
   for (const auto & c : columns)
   {
-    if (c.field == Field::Exact || c.field == Field::Found)
+    if (c.field == Field::Exact || c.field == Field::Found || c.field == Field::WholeCTFirst)
     {
       for (const char * axis : { "tx", "ty", "tz", "rx", "ry", "rz" })
       {
@@ -630,6 +635,19 @@ RegistrationExperiment::WriteCSVRow(std::ostream & out, const Record & r, const 
         break;
       case Field::InitialMTRE:
         number(r.initialMTRE);
+        break;
+      case Field::Status:
+        row << Quoted(r.status);
+        break;
+      case Field::WholeCTFirst:
+        for (int a = 0; a < 6; ++a)
+        {
+          row << (a ? "," : "");
+          if (r.wholeCTFirst)
+          {
+            number((*r.wholeCTFirst)[a]);
+          }
+        }
         break;
     }
   }

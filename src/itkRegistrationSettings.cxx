@@ -79,6 +79,10 @@ RegistrationSettings::Verify() const
     lfdrrExceptionMacro("restartDegrees must be from 0 (no restarts) to " << MaximumRestartDegrees << " degrees, not "
                                                                           << restartDegrees);
   }
+  if (restartRounds < 1 || restartRounds > MaximumRestartRounds)
+  {
+    lfdrrExceptionMacro("restartRounds must be from 1 to " << MaximumRestartRounds << ", not " << restartRounds);
+  }
   if (!wholeCTFirst.empty())
   {
     if (!ctRegion.IsSet())

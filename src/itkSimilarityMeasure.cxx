@@ -51,7 +51,8 @@ Registry()
     { "cc", "correlation coefficient", &Make<CorrelationCoefficientMeasure> },
     { "mi", "mutual information", &Make<MutualInformationMeasure> },
     { "gc", "gradient correlation", &Make<GradientCorrelationMeasure> },
-    { "pgc", "gradient correlation per patch, trimmed mean (a bone through moved tissue)",
+    { "pgc",
+      "gradient correlation per patch, trimmed mean (a bone through moved tissue)",
       &Make<PatchGradientCorrelationMeasure> },
   };
   return entries;

@@ -518,7 +518,7 @@ TEST(RadiographRegistration, TurnedPoseKeepsThePointInPlace)
 // Local restarts (Settings::restartDegrees), GC: 0 (the default) leaves the registration as it was, to the bit; with
 // restarts the kept answer's cost is never above the answer without them (the restarts are started from it and
 // kept only where better), it is the registration's metric at the kept pose (the weighted mean of the views'
-// similarities there, negated), and the restarts' DRRs are counted.
+// similarities there, negated), and the restarts' DRRs are counted; more rounds (Settings::restartRounds) end no worse.
 TEST(RadiographRegistration, LocalRestartsKeepTheBestAnswer)
 {
   const Case & c = TheCase();
@@ -562,7 +562,28 @@ TEST(RadiographRegistration, LocalRestartsKeepTheBestAnswer)
     }
     EXPECT_LE(costAt(restarted), costAt(plain)) << passes << " passes";
     EXPECT_GT(restarted->GetNumberOfEvaluations(), plain->GetNumberOfEvaluations()) << passes << " passes";
-    for (auto * r : { plain.GetPointer(), restarted.GetPointer() })
+    // Rounds of restarts: a second round runs only from a kept restart's answer, and ends no worse.
+    EXPECT_EQ(restarted->GetSettings().restartRounds, 1u);
+    auto rounds = MakeRegistration({ MakeView(0), MakeView(1) });
+    rounds->SetMaximumPasses(passes);
+    Adjust(rounds, [](RegistrationType::Settings & s) {
+      s.similarity = "gc";
+      s.restartDegrees = 1.5;
+      s.restartRounds = 3;
+    });
+    rounds->Update();
+    EXPECT_NEAR(rounds->GetCost(), costAt(rounds), 1e-9) << passes << " passes";
+    EXPECT_LE(costAt(rounds), costAt(restarted)) << passes << " passes";
+    if (costAt(restarted) < costAt(plain))
+    {
+      EXPECT_GT(rounds->GetNumberOfEvaluations(), restarted->GetNumberOfEvaluations()) << passes << " passes";
+    }
+    else
+    {
+      EXPECT_EQ(rounds->GetPose(), restarted->GetPose()) << passes << " passes";
+      EXPECT_EQ(rounds->GetNumberOfEvaluations(), restarted->GetNumberOfEvaluations()) << passes << " passes";
+    }
+    for (auto * r : { plain.GetPointer(), restarted.GetPointer(), rounds.GetPointer() })
     {
       EXPECT_LT(itk::PoseErrorMeasures::TotalError(c.pose, r->GetPose(), r->GetResult().range), 5.0);
     }
@@ -734,9 +755,10 @@ RegionSlab(std::size_t k, const itk::CTRegion & region)
 // The whole CT first (Settings::wholeCTFirst): the result is, to the bit, a registration of the whole CT with that
 // measure (its own slabs, the pyramid from the range, no restarts) followed by the region's registration from its
 // answer kept within 0.99 of the range (here tx: the truth, 2 mm, lies beyond the 1.8 mm range), with the given
-// settings; the first one's pose, status and counts are in the result and RESULT.json, both runs' DRRs, iterations
-// and time in the totals; the settings are as given afterwards. The refusals: no region, an unknown measure, slabs
-// without the whole CT's, a whole CT's slab without wholeCTFirst or computed with a region.
+// settings and a trust region of the range about that start; the first one's pose, status and counts are in the result
+// and RESULT.json, both runs' DRRs, iterations and time in the totals; the settings are as given afterwards. The
+// refusals: no region, an unknown measure, slabs without the whole CT's, a whole CT's slab without wholeCTFirst or
+// computed with a region.
 TEST(RadiographRegistration, TheWholeCTFirstStartsTheRegionFromItsAnswer)
 {
   itk::CTRegion region;
@@ -806,6 +828,7 @@ TEST(RadiographRegistration, TheWholeCTFirstStartsTheRegionFromItsAnswer)
     given(s);
     s.initialPose = start;
   });
+  alone->SetTrustRegion(alone->GetSettings().range); // the region's search: within the range of the first answer
   alone->Update();
   EXPECT_EQ(two->GetPose(), alone->GetPose());
   EXPECT_EQ(two->GetCost(), alone->GetCost());
@@ -818,6 +841,7 @@ TEST(RadiographRegistration, TheWholeCTFirstStartsTheRegionFromItsAnswer)
   EXPECT_EQ(two->GetSettings().ctRegion, region);
   EXPECT_EQ(two->GetView(0).slab, bone[0]) << "the views as given";
   EXPECT_EQ(two->GetView(1).wholeSlab, TheCase().slabs[1]);
+  EXPECT_FALSE(two->GetTrustRegion()) << "none set, none after";
   EXPECT_LT(itk::PoseErrorMeasures::TotalError(TheCase().pose, two->GetPose(), two->GetSettings().range), 100.0);
   const auto json = nlohmann::json::parse(two->GetResultAsJSON());
   ASSERT_TRUE(json.contains("whole_ct_first")) << json.dump();
@@ -898,6 +922,8 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
     { "restartDegrees ", [](Settings & s) { s.restartDegrees = std::nan(""); } },
     { "restartDegrees ", [](Settings & s) { s.restartDegrees = Settings::MaximumRestartDegrees + 0.5; } },
     { "restartDegrees ", [](Settings & s) { s.restartDegrees = std::numeric_limits<double>::infinity(); } },
+    { "restartRounds ", [](Settings & s) { s.restartRounds = 0; } },
+    { "restartRounds ", [](Settings & s) { s.restartRounds = Settings::MaximumRestartRounds + 1; } },
     { "wholeCTFirst (--whole-ct-first): a first registration of the whole CT needs a region",
       [](Settings & s) { s.wholeCTFirst = "mi+gc"; } },
     { "wholeCTFirst (--whole-ct-first): ",

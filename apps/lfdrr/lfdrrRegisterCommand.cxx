@@ -188,6 +188,12 @@ AddRegisterCommand(CLI::App & app)
                  "the best similarity kept; 0 (default): none")
     ->capture_default_str()
     ->check(FiniteRange(0.0, itk::RegistrationSettings::MaximumRestartDegrees));
+  cmd
+    ->add_option("--restart-rounds",
+                 options->settings.restartRounds,
+                 "N: rounds of --restarts at most, each from the answer the last one kept, until one keeps none")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, itk::RegistrationSettings::MaximumRestartRounds));
   cmd->add_option("--whole-ct-first",
                   options->settings.wholeCTFirst,
                   "METRIC: register the whole CT first with this measure (mi+gc, say; no --hu-min, --hu-max, "

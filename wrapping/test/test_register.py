@@ -92,6 +92,18 @@ class RegisterTest(unittest.TestCase):
             with self.assertRaises(lf.Error) as raised:
                 lf.register(self.xray, self.geometry, slab=self.slab, restarts=bad)
             self.assertIn("restartDegrees must be from 0", str(raised.exception))
+        # Rounds of restarts, as --restart-rounds: the tool's answer to the bit, a cost never above one round's.
+        cli, cli_drr = self.cli("register_lf_rounds", "--slab", fx.path("slab.nrrd"), "--metric", "gc",
+                                "--restarts", "1.5", "--restart-rounds", "3")
+        rounds = lf.register(self.xray, self.geometry, slab=self.slab, metric="gc", threads=fx.THREADS,
+                             restarts=1.5, restart_rounds=3)
+        self.assertSameResult(rounds, cli, cli_drr)
+        self.assertLessEqual(rounds["cost"], python["cost"])
+        self.assertGreaterEqual(rounds["evaluations"], python["evaluations"])
+        for bad in (0, 11):
+            with self.assertRaises(lf.Error) as raised:
+                lf.register(self.xray, self.geometry, slab=self.slab, restarts=1.5, restart_rounds=bad)
+            self.assertIn("restartRounds must be from 1 to 10", str(raised.exception))
 
     def test_the_couch_correction_undoes_the_pose(self):
         # Head first supine (the fixtures' geometry): LPS = M t with x = X_t, y = -Z_t, z = Y_t; the correction is

@@ -432,6 +432,8 @@ Matrix()
                    regSlab + "--range 4,4,4,4,4,4 --hu-min 200",
                    "s.nrrd",
                    "computed with no HU window" });
+  rows.push_back({ "register_restartrounds_zero", regSlab + "--restart-rounds 0", "--restart-rounds", "" });
+  rows.push_back({ "register_restartrounds_huge", regSlab + "--restart-rounds 11", "--restart-rounds", "" });
   rows.push_back({ "register_wholefirst_noregion",
                    regSlab + "--range 4,4,4,4,4,4 --whole-ct-first mi+gc",
                    "--whole-ct-first",
