@@ -56,6 +56,30 @@ struct Case
   PoseType                                               pose{ { 2, -1.5, 1, 1, -2, 1.5 } };
 };
 
+// A light slab of `geometry` (every test's fit: +/-5, 8 x 8 focal, 64 x 48 image) from `ct` with `region`.
+itk::LightSlab::ConstPointer
+SlabOf(const CTType * ct, const itk::ProjectionGeometry & geometry, const itk::CTRegion & region = itk::CTRegion())
+{
+  std::array<itk::Point<double, 3>, 8> corners;
+  for (int k = 0; k < 8; ++k)
+  {
+    itk::ContinuousIndex<double, 3> index;
+    for (int d = 0; d < 3; ++d)
+    {
+      index[d] = (k >> d) & 1 ? 47.5 : -0.5;
+    }
+    ct->TransformContinuousIndexToPhysicalPoint(index, corners[k]);
+  }
+  auto slabGeometry = itk::LightSlabGeometry::New();
+  slabGeometry->Fit(geometry, corners, { { 5, 5, 5, 5, 5, 5 } }, 8, 8, 64, 48);
+  auto slab = itk::LightSlabImageFilter<CTType>::New();
+  slab->SetInput(ct);
+  slab->SetSlabGeometry(slabGeometry);
+  slab->SetCTRegion(region);
+  slab->Update();
+  return slab->GetSlab();
+}
+
 const Case &
 TheCase()
 {
@@ -67,26 +91,10 @@ TheCase()
     c.ct = phantom->GetOutput();
     itk::ProjectionGeometry::PointType iso;
     iso.Fill(0.0);
-    std::array<itk::Point<double, 3>, 8> corners;
-    for (int k = 0; k < 8; ++k)
-    {
-      itk::ContinuousIndex<double, 3> index;
-      for (int d = 0; d < 3; ++d)
-      {
-        index[d] = (k >> d) & 1 ? 47.5 : -0.5;
-      }
-      c.ct->TransformContinuousIndexToPhysicalPoint(index, corners[k]);
-    }
     for (double gantry : { 0.0, 90.0 })
     {
       auto geometry = itk::ProjectionGeometry::FromConventional(
         1000, 1500, gantry, iso, { { 64, 48 } }, itk::ProjectionGeometry::SpacingType(6.0));
-      auto slabGeometry = itk::LightSlabGeometry::New();
-      slabGeometry->Fit(*geometry, corners, { { 5, 5, 5, 5, 5, 5 } }, 8, 8, 64, 48);
-      auto slab = itk::LightSlabImageFilter<CTType>::New();
-      slab->SetInput(c.ct);
-      slab->SetSlabGeometry(slabGeometry);
-      slab->Update();
       auto drr = itk::RayCastDRRImageFilter<CTType>::New();
       drr->SetInput(c.ct);
       drr->SetGeometry(geometry);
@@ -94,7 +102,7 @@ TheCase()
       drr->SetConvertHUToAttenuation(true);
       drr->Update();
       c.geometries.push_back(geometry);
-      c.slabs.push_back(slab->GetSlab());
+      c.slabs.push_back(SlabOf(c.ct, *geometry));
       c.radiographs.push_back(drr->GetOutput());
     }
     return c;
@@ -727,31 +735,6 @@ TEST(RadiographRegistration, ReuseAcrossUpdatesKeepsThePolarity)
   }
 }
 
-// A light slab of view k's geometry (TheCase's fit) computed with `region`.
-itk::LightSlab::ConstPointer
-RegionSlab(std::size_t k, const itk::CTRegion & region)
-{
-  const Case &                         c = TheCase();
-  std::array<itk::Point<double, 3>, 8> corners;
-  for (int i = 0; i < 8; ++i)
-  {
-    itk::ContinuousIndex<double, 3> index;
-    for (int d = 0; d < 3; ++d)
-    {
-      index[d] = (i >> d) & 1 ? 47.5 : -0.5;
-    }
-    c.ct->TransformContinuousIndexToPhysicalPoint(index, corners[i]);
-  }
-  auto geometry = itk::LightSlabGeometry::New();
-  geometry->Fit(*c.geometries[k], corners, { { 5, 5, 5, 5, 5, 5 } }, 8, 8, 64, 48);
-  auto slab = itk::LightSlabImageFilter<CTType>::New();
-  slab->SetInput(c.ct);
-  slab->SetSlabGeometry(geometry);
-  slab->SetCTRegion(region);
-  slab->Update();
-  return slab->GetSlab();
-}
-
 // The whole CT first (Settings::wholeCTFirst): the result is, to the bit, a registration of the whole CT with that
 // measure (its own slabs, the pyramid from the range, no restarts) followed by the region's registration from its
 // answer kept within 0.99 of the range (here tx: the truth, 2 mm, lies beyond the 1.8 mm range), with the given
@@ -763,7 +746,8 @@ TEST(RadiographRegistration, TheWholeCTFirstStartsTheRegionFromItsAnswer)
 {
   itk::CTRegion region;
   region.HUMin = 100.0;
-  const itk::LightSlab::ConstPointer bone[2] = { RegionSlab(0, region), RegionSlab(1, region) };
+  const itk::LightSlab::ConstPointer bone[2] = { SlabOf(TheCase().ct, *TheCase().geometries[0], region),
+                                                 SlabOf(TheCase().ct, *TheCase().geometries[1], region) };
   const auto                         views = [&](bool whole) {
     std::vector<RegistrationType::View> list;
     for (std::size_t k = 0; k < 2; ++k)
