@@ -99,10 +99,12 @@ ParseView(const py::handle & item, const std::string & name, bool radiograph, Ge
   for (const auto & key : view)
   {
     const auto text = key.first.cast<std::string>();
-    if (text != "radiograph" && text != "geometry" && text != "slab" && text != "whole_slab" && text != "mask" &&
-        text != "weight" && text != "roi")
+    // whole_slab: register()'s first registration of the whole CT (whole_ct_first=); track() has none.
+    if (text != "radiograph" && text != "geometry" && text != "slab" && !(text == "whole_slab" && radiograph) &&
+        text != "mask" && text != "weight" && text != "roi")
     {
-      throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, whole_slab, mask, roi, weight" +
+      throw Error(name + ": unknown key '" + text + "' (radiograph, geometry, slab, " +
+                  (radiograph ? "whole_slab, " : "") + "mask, roi, weight" +
                   (radiograph ? ")" : "; radiograph ignored)"));
     }
   }

@@ -105,6 +105,8 @@ class TrackTest(unittest.TestCase):
     def test_bad_views_are_refused(self):
         for kwargs, expected in ((dict(views=[]), "views: the list is empty"),
                                  (dict(views=[dict(self.views[0], colour=1)]), "views[0]: unknown key 'colour'"),
+                                 (dict(views=[dict(self.views[0], whole_slab=None)]),
+                                  "views[0]: unknown key 'whole_slab'"),
                                  (dict(views=[dict(geometry=self.views[0]["geometry"])]), "slab"),
                                  (dict(views=[dict(slab=self.views[0]["slab"])]), "views[0]: geometry is required"),
                                  (dict(views=[1]), "views[0]: each view is a dict with geometry"),
