@@ -112,6 +112,13 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   //! View::wholeSlab.
   std::string wholeCTFirst;
 
+  /** A registered measure's name, or two joined by '+' (the first run's, then the refinement's: "mi+gc"), into
+   * `similarity` and `refinementSimilarity` (none without '+'); throws for a name nobody registered, listing the
+   * registered ones (RadiographRegistration::ParseMetricName). */
+  static void
+  ParseMetricName(const std::string & name, std::string & similarity,
+                  std::optional<std::string> & refinementSimilarity);
+
   /** Throws a one-line exception that names the field of a value out of its bounds: range (in (0, 90],
    * LightSlabGeometry::VerifyPoseRange), initialPose (inside the range), numberOfThreads (0 to
    * LightFieldDRRMaximumNumberOfThreads), stepTolerance (MinimumStepTolerance to MaximumStepTolerance),

@@ -285,14 +285,7 @@ void
 RadiographRegistration::ParseMetricName(const std::string & name, std::string & similarity,
                                         std::optional<std::string> & refinementSimilarity)
 {
-  const auto plus = name.find('+');
-  // Create() refuses a name nobody registered, listing the registered ones.
-  similarity = SimilarityMeasure::Create(name.substr(0, plus))->GetName();
-  refinementSimilarity.reset();
-  if (plus != std::string::npos)
-  {
-    refinementSimilarity = SimilarityMeasure::Create(name.substr(plus + 1))->GetName();
-  }
+  Settings::ParseMetricName(name, similarity, refinementSimilarity);
 }
 
 std::string
@@ -964,7 +957,12 @@ RadiographRegistration::UpdateByIntensity()
   const Settings                 given = m_Settings;
   const std::vector<View>        views = m_Views;
   const std::optional<RangeType> trust = m_TrustRegion;
-  RegistrationResult             first;
+  const auto                     restore = [&]() {
+    m_Settings = given;
+    m_Views = views;
+    m_TrustRegion = trust;
+  };
+  RegistrationResult first;
   try
   {
     Settings whole = given;
@@ -985,8 +983,7 @@ RadiographRegistration::UpdateByIntensity()
     }
     this->RegisterByIntensity();
     first = m_Result;
-    m_Settings = given;
-    m_Views = views;
+    restore();
     // A whole-CT answer may end on the penalty's wall (5 % beyond the range): the start is kept inside.
     for (int a = 0; a < 6; ++a)
     {
@@ -1003,15 +1000,11 @@ RadiographRegistration::UpdateByIntensity()
   }
   catch (...)
   {
-    m_Settings = given;
-    m_Views = views;
-    m_TrustRegion = trust;
+    restore();
     throw;
   }
   const PoseType regionStart = m_Settings.initialPose;
-  m_Settings = given;
-  m_Views = views;
-  m_TrustRegion = trust;
+  restore();
   RegistrationResult::WholeCTStage stage;
   stage.metric = first.metric;
   stage.pose = first.pose;

@@ -27,6 +27,20 @@
 namespace itk
 {
 void
+RegistrationSettings::ParseMetricName(const std::string & name, std::string & similarity,
+                                      std::optional<std::string> & refinementSimilarity)
+{
+  const auto plus = name.find('+');
+  // Create() refuses a name nobody registered, listing the registered ones.
+  similarity = SimilarityMeasure::Create(name.substr(0, plus))->GetName();
+  refinementSimilarity.reset();
+  if (plus != std::string::npos)
+  {
+    refinementSimilarity = SimilarityMeasure::Create(name.substr(plus + 1))->GetName();
+  }
+}
+
+void
 RegistrationSettings::Verify() const
 {
   ctRegion.Verify();
@@ -91,21 +105,15 @@ RegistrationSettings::Verify() const
         "wholeCTFirst (--whole-ct-first): a first registration of the whole CT needs a region to register after it "
         "(a window or a box: --hu-min, --hu-max, --ct-box)");
     }
-    const auto plus = wholeCTFirst.find('+');
-    for (const std::string & name :
-         { wholeCTFirst.substr(0, plus), plus == std::string::npos ? std::string() : wholeCTFirst.substr(plus + 1) })
+    try
     {
-      try
-      {
-        if (!name.empty() || plus != std::string::npos)
-        {
-          SimilarityMeasure::Create(name); // its message lists the registered names
-        }
-      }
-      catch (const ExceptionObject & e)
-      {
-        lfdrrExceptionMacro("wholeCTFirst (--whole-ct-first): " << e.GetDescription());
-      }
+      std::string                first;
+      std::optional<std::string> refinement;
+      ParseMetricName(wholeCTFirst, first, refinement);
+    }
+    catch (const ExceptionObject & e)
+    {
+      lfdrrExceptionMacro("wholeCTFirst (--whole-ct-first): " << e.GetDescription());
     }
   }
   PatientPosition::VerifyTolerance(couchToleranceMm, couchToleranceDegrees, "couchToleranceMm, couchToleranceDegrees");

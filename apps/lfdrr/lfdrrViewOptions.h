@@ -112,18 +112,19 @@ struct ViewOptions
     {
       view.weight = weights[k];
     }
+    const auto read = [&](const std::string & file) {
+      const auto s = itk::LightSlabFileIO::Read(file, *view.geometry);
+      ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
+      return s;
+    };
     if (!slabs.empty())
     {
-      const auto s = itk::LightSlabFileIO::Read(slabs[k], *view.geometry);
-      ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
-      view.slab = s;
+      view.slab = read(slabs[k]);
       view.slabName = slabs[k];
     }
     if (!wholeSlabs.empty())
     {
-      const auto s = itk::LightSlabFileIO::Read(wholeSlabs[k], *view.geometry);
-      ForOption("--range", [&]() { s->GetGeometry()->VerifyRange(range); });
-      view.wholeSlab = s;
+      view.wholeSlab = read(wholeSlabs[k]);
       view.wholeSlabName = wholeSlabs[k];
     }
   }
