@@ -806,6 +806,14 @@ CheckImage(Walker & walker, DICOMFileCheck::Info & info, const std::string & pat
     {
       walker.Fail(PixelDataTag, "is missing: the DICOM file holds no image");
     }
+    // GDCM's series scanner reads the image attributes of every file, pixels or none, and aborts on Samples per
+    // Pixel above 4: a file of a series folder with one is refused here.
+    if (walker.At(0x00280002u).present && walker.At(0x00280002u).number > 4)
+    {
+      walker.Fail(0x00280002u,
+                  "is " + std::to_string(walker.At(0x00280002u).number) +
+                    ": a colour image; a grey-level image (1 sample a pixel) is needed");
+    }
     return;
   }
   auto required = [&](std::uint32_t tag) -> long {

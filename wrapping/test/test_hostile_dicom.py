@@ -165,6 +165,23 @@ class HostileDICOMTest(unittest.TestCase):
         self.assertIn(paths[2] + ": Pixel Data (7fe0,0010) is 96 bytes long but the file holds only 48", message)
         self.assertNotIn("\n", message)
 
+    def test_a_series_file_without_pixels_but_with_samples_per_pixel_above_4(self):
+        # GDCM's series scanner reads the image attributes of every file of the folder, pixels or none, and aborts on
+        # Samples per Pixel above 4 (found by the DICOM fuzzer): refused in one line instead, the interpreter alive.
+        series = self.name("series_spp")
+        os.mkdir(series)
+        for k in range(3):
+            ct_slice(os.path.join(series, "s%d.dcm" % k), float(k))
+        odd = ct_slice(os.path.join(series, "t.dcm"), 3.0, SamplesPerPixel=7)
+        ds = pydicom.dcmread(odd)
+        del ds.PixelData
+        ds.save_as(odd, write_like_original=False)
+        with self.assertRaises(lf.Error) as caught:
+            lf.read_ct(series)
+        message = str(caught.exception)
+        self.assertIn(odd + ": Samples per Pixel (0028,0002) is 7", message)
+        self.assertNotIn("\n", message)
+
     def test_radiographs_of_another_patient_are_refused_unless_allowed(self):
         # A small CT series of patient P-001; its DRR as an RT Image carries the patient; the same RT Image with
         # another Patient ID is refused by lfdrr register (one line naming the file and the tag, nothing written),
