@@ -229,6 +229,12 @@ AddOptions(CLI::App & app, Options & o)
                 "Rounds of restarts at most, each from the answer the last kept (lfdrr register --restart-rounds)")
     ->capture_default_str()
     ->check(CLI::Range(1u, itk::RegistrationSettings::MaximumRestartRounds));
+  app
+    .add_option("--restart-steps",
+                o.restartSteps,
+                "Turns of each round of restarts: +/- DEG, ..., N DEG (lfdrr register --restart-steps)")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, itk::RegistrationSettings::MaximumRestartSteps));
   app.add_option("--restart-axes", o.restartAxes, "The turns started: bit 0 about x, 1 about y, 2 about z (1 to 7)")
     ->capture_default_str()
     ->check(CLI::Range(1u, 7u));

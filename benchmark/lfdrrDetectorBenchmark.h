@@ -91,6 +91,7 @@ struct Options
   bool         restartRefinement{ true };
   unsigned int restartAxes{ 7 };
   unsigned int restartRounds{ 1 };
+  unsigned int restartSteps{ 1 };
 };
 
 struct ViewData

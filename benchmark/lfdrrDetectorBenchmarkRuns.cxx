@@ -121,6 +121,7 @@ Run::Register(Record labels, const ViewSet & set, const CTType * ct,
   c.settings.numberOfCorrections = options.corrections;
   c.settings.restartDegrees = options.restarts;
   c.settings.restartRounds = options.restartRounds;
+  c.settings.restartSteps = options.restartSteps;
   if (options.restarts > 0.0)
   {
     const Options & o = options;

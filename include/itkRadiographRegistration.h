@@ -73,14 +73,14 @@ namespace itk
  *
  * Local restarts (Settings::restartDegrees, 0 = off, the default): after the refinement, the final measure at full
  * resolution is searched again from six starts, the answer turned by +/- restartDegrees about each axis through the
- * CT box's centre (the isocenter without a box; a small turn w about a point at d from the isocenter is the
- * pose's rotation plus the shift -w x d that keeps the point in place), each clamped into the range (and the trust
- * region); the best of them is refined and kept where the registration's metric (the views' weighted mean) is better
- * there than at the answer; Settings::restartRounds rounds at most, each from the answer the last one kept, until
- * one keeps none. The corrections, the result's range, curvature and weak checks then start from the kept
- * answer; its DRRs and time are counted in the result. Where a measure has several optima close together (a bone box
- * turned about its own long axis) this finds the one nearest the truth that a single Powell walk misses
- * (docs/BENCHMARKS.md).
+ * (Settings::restartSteps N: 6 N starts, also by +/- 2, ..., N times restartDegrees) CT box's centre (the isocenter
+ * without a box; a small turn w about a point at d from the isocenter is the pose's rotation plus the shift -w x d that
+ * keeps the point in place), each clamped into the range (and the trust region); the best of them is refined and kept
+ * where the registration's metric (the views' weighted mean) is better there than at the answer;
+ * Settings::restartRounds rounds at most, each from the answer the last one kept, until one keeps none. The
+ * corrections, the result's range, curvature and weak checks then start from the kept answer; its DRRs and time are
+ * counted in the result. Where a measure has several optima close together (a bone box turned about its own long axis)
+ * this finds the one nearest the truth that a single Powell walk misses (docs/BENCHMARKS.md).
  *
  * Two registrations (Settings::wholeCTFirst, a measure's name; with a CT region only): the whole CT is registered
  * first (no region; each view's View::wholeSlab with slabs; the pyramid from the range, no restarts), and its answer,

@@ -55,6 +55,7 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   static constexpr unsigned int MaximumNumberOfCorrections = 20;
   static constexpr double       MaximumRestartDegrees = 10.0;
   static constexpr unsigned int MaximumRestartRounds = 10;
+  static constexpr unsigned int MaximumRestartSteps = 4;
 
   /** The measure the front ends (`lfdrr register`, Python's register()) use when the user names none:
    * RadiographRegistration::ParseMetricName's "mi+gc", MI's wide basin then GC's precision, the best measured on
@@ -105,6 +106,10 @@ struct LightFieldDRR_EXPORT RegistrationSettings
   //! rounds of local restarts at most (1, the default: one), each from the answer the last one kept; they stop at the
   //! first round that keeps none
   unsigned int restartRounds{ 1 };
+  //! the turns of each round of restarts (1, the default: +/- restartDegrees about each axis; N: also 2, ..., N times
+  //! restartDegrees, 6 N starts): a bone box's close optima lie up to 3 degrees apart about its long axis
+  //! (docs/BENCHMARKS.md)
+  unsigned int restartSteps{ 1 };
   //! a first registration of the whole CT (empty, the default: none): its measure (ParseMetricName: "mi+gc"), with no
   //! ctRegion, the pyramid from the range and no restarts; its answer, kept within RangeLimitFraction of the range,
   //! starts the registration of ctRegion, within +/- range of it. Where the soft tissue moved, the whole CT's wide
@@ -127,7 +132,8 @@ struct LightFieldDRR_EXPORT RegistrationSettings
    * similarity and refinementSimilarity (registered measures), couchToleranceMm and couchToleranceDegrees
    * (PatientPosition::VerifyTolerance), registrationMethod (empty, intensity, markers or markers+intensity),
    * markerSizeMm (0 or a positive size up to 50 mm), restartDegrees (0 to MaximumRestartDegrees), restartRounds (1 to
-   * MaximumRestartRounds), wholeCTFirst (empty, or registered measures with a ctRegion). */
+   * MaximumRestartRounds), restartSteps (1 to MaximumRestartSteps), wholeCTFirst (empty, or registered measures with a
+   * ctRegion). */
   void
   Verify() const;
 };

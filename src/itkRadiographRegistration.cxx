@@ -1161,15 +1161,16 @@ RadiographRegistration::RegisterByIntensity()
         const PoseType pose = ProjectionGeometry::PoseFromRegistrationTransform(transform);
         Stage          best;
         double         bestCost = std::numeric_limits<double>::infinity();
-        for (int k = 0; k < 6; ++k)
+        // Settings::restartSteps: the six turns by restartDegrees, then by twice it, and so on.
+        for (unsigned int k = 0; k < 6 * m_Settings.restartSteps; ++k)
         {
-          const int axis = k / 2;
+          const unsigned int axis = (k % 6) / 2;
           if (!(m_RestartAxes & (1u << axis)))
           {
             continue;
           }
-          PoseType start =
-            TurnedPose(pose, axis, (k % 2 ? -1.0 : 1.0) * m_Settings.restartDegrees, { { d[0], d[1], d[2] } });
+          const double degrees = (k % 2 ? -1.0 : 1.0) * (1 + k / 6) * m_Settings.restartDegrees;
+          PoseType     start = TurnedPose(pose, axis, degrees, { { d[0], d[1], d[2] } });
           // Inside the range's box (and the trust region), off its wall.
           for (int a = 0; a < 6; ++a)
           {
@@ -1372,7 +1373,7 @@ RadiographRegistration::PrintSelf(std::ostream & os, Indent indent) const
   os << indent << "MaximumPasses: " << m_MaximumPasses << (m_MaximumPasses ? "" : " (the settings' iterations)")
      << std::endl;
   os << indent << "RestartDegrees: " << s.restartDegrees << (s.restartDegrees > 0.0 ? "" : " (none)")
-     << ", RestartRounds: " << s.restartRounds << std::endl;
+     << ", RestartRounds: " << s.restartRounds << ", RestartSteps: " << s.restartSteps << std::endl;
   os << indent << "WholeCTFirst: " << (s.wholeCTFirst.empty() ? std::string("none") : s.wholeCTFirst) << std::endl;
   os << indent << "RestartPasses: " << m_RestartPasses << ", RestartStepLength: " << m_RestartStepLength
      << ", RestartStepTolerance: " << m_RestartStepTolerance

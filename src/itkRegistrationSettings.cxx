@@ -97,6 +97,10 @@ RegistrationSettings::Verify() const
   {
     lfdrrExceptionMacro("restartRounds must be from 1 to " << MaximumRestartRounds << ", not " << restartRounds);
   }
+  if (restartSteps < 1 || restartSteps > MaximumRestartSteps)
+  {
+    lfdrrExceptionMacro("restartSteps must be from 1 to " << MaximumRestartSteps << ", not " << restartSteps);
+  }
   if (!wholeCTFirst.empty())
   {
     if (!ctRegion.IsSet())

@@ -359,12 +359,13 @@ ProjectionGeometry::PoseType
 RegisterPose(const std::vector<RadiographRegistration::View> & views, const itk::CTRegion & region,
              const std::string & metric = "mi", const std::vector<unsigned int> & shrink = {},
              const ProjectionGeometry::PoseType & initial = {}, double restarts = 0.0,
-             const std::string & wholeCTFirst = {}, unsigned int restartRounds = 1)
+             const std::string & wholeCTFirst = {}, unsigned int restartRounds = 1, unsigned int restartSteps = 1)
 {
   auto registration = RadiographRegistration::New();
   auto settings = registration->GetSettings();
   settings.wholeCTFirst = wholeCTFirst;
   settings.restartRounds = restartRounds;
+  settings.restartSteps = restartSteps;
   RadiographRegistration::ParseMetricName(metric, settings.similarity, settings.refinementSimilarity);
   settings.initialPose = initial;
   settings.restartDegrees = restarts;
@@ -564,9 +565,9 @@ TEST(DetectorRegistration, TheSpineOfABreathingChestFromTheWholeCTThroughATapere
   // and noise seeds), in one registration (Settings::wholeCTFirst): the whole CT first (mi+gc, the pyramid from the
   // range), then, from its answer (inside the range, searched within the range of it), GC on the voxels from 100 HU
   // of the vertebrae box widened by 6 mm (x, y) and 10 mm (z) on each side, tapered over those 6 mm
-  // (CTRegion::BoxTaper), pyramid 4-2-1, restarts 1.5 degrees in at most 3 rounds. Required: the spine mTRE below
-  // 1 mm at each pose, and the sum over the poses below that of the hard vertebrae box's GC from the nominal pose
-  // (measured 0.41 and 0.48 mm against 0.82 and 1.12 mm).
+  // (CTRegion::BoxTaper), pyramid 4-2-1, restarts 1.5 degrees in two steps (1.5 and 3 degrees) and at most 3 rounds.
+  // Required: the spine mTRE below 1 mm at each pose, and the sum over the poses below that of the hard vertebrae
+  // box's GC from the nominal pose (measured 0.41 and 0.48 mm, as with one step, against 0.82 and 1.12 mm).
   LFDRR_REQUIRE_DATA(path, "chest_ct_1p5mm.nii.gz");
   LFDRR_DETECTOR_REQUIRE_PLASTIMATCH();
   const BreathingChestBench  bench(path);
@@ -597,7 +598,7 @@ TEST(DetectorRegistration, TheSpineOfABreathingChestFromTheWholeCTThroughATapere
     {
       soft[v].wholeSlab = whole[v].slab;
     }
-    const auto   found = RegisterPose({ soft[0], soft[1] }, tapered, "gc", { 4, 2, 1 }, {}, 1.5, "mi+gc", 3);
+    const auto   found = RegisterPose({ soft[0], soft[1] }, tapered, "gc", { 4, 2, 1 }, {}, 1.5, "mi+gc", 3, 2);
     const double mtre = PoseErrorMeasures::MeanTargetRegistrationError(*whole[0].geometry, truth, found, spine);
     const double hardMTRE = PoseErrorMeasures::MeanTargetRegistrationError(
       *whole[0].geometry, truth, RegisterPose({ hard[0], hard[1] }, bone, "gc", { 4, 2, 1 }), spine);

@@ -591,7 +591,25 @@ TEST(RadiographRegistration, LocalRestartsKeepTheBestAnswer)
       EXPECT_EQ(rounds->GetPose(), restarted->GetPose()) << passes << " passes";
       EXPECT_EQ(rounds->GetNumberOfEvaluations(), restarted->GetNumberOfEvaluations()) << passes << " passes";
     }
-    for (auto * r : { plain.GetPointer(), restarted.GetPointer(), rounds.GetPointer() })
+    // Steps of restarts: each round also turns by twice the angle (12 starts); kept only where better, and counted.
+    EXPECT_EQ(restarted->GetSettings().restartSteps, 1u);
+    auto steps = MakeRegistration({ MakeView(0), MakeView(1) });
+    steps->SetMaximumPasses(passes);
+    Adjust(steps, [](RegistrationType::Settings & s) {
+      s.similarity = "gc";
+      s.restartDegrees = 1.5;
+      s.restartSteps = 2;
+    });
+    steps->Update();
+    EXPECT_EQ(steps->GetSettings().restartSteps, 2u);
+    EXPECT_NEAR(steps->GetCost(), costAt(steps), 1e-9) << passes << " passes";
+    EXPECT_LE(costAt(steps), costAt(plain)) << passes << " passes";
+    EXPECT_GT(steps->GetNumberOfEvaluations(), plain->GetNumberOfEvaluations()) << passes << " passes";
+    // This case's one round: the six turns by 1.5 degrees, as restarted's, and six more by 3.
+    EXPECT_GT(steps->GetNumberOfEvaluations(), restarted->GetNumberOfEvaluations()) << passes << " passes";
+    std::cout << passes << " passes: restart steps 1, 2: cost " << costAt(restarted) << ", " << costAt(steps) << "; "
+              << restarted->GetNumberOfEvaluations() << ", " << steps->GetNumberOfEvaluations() << " DRRs" << std::endl;
+    for (auto * r : { plain.GetPointer(), restarted.GetPointer(), rounds.GetPointer(), steps.GetPointer() })
     {
       EXPECT_LT(itk::PoseErrorMeasures::TotalError(c.pose, r->GetPose(), r->GetResult().range), 5.0);
     }
@@ -884,6 +902,7 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
   limits.initialPose = { { -90, 90, 0, 0, 0, 90 } };
   limits.shrinkFactors = { 4, 2, 1 };
   limits.restartDegrees = Settings::MaximumRestartDegrees;
+  limits.restartSteps = Settings::MaximumRestartSteps;
   EXPECT_NO_THROW(limits.Verify());
   limits.stepTolerance = RegistrationType::MaximumStepTolerance;
   EXPECT_NO_THROW(limits.Verify());
@@ -908,6 +927,8 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
     { "restartDegrees ", [](Settings & s) { s.restartDegrees = std::numeric_limits<double>::infinity(); } },
     { "restartRounds ", [](Settings & s) { s.restartRounds = 0; } },
     { "restartRounds ", [](Settings & s) { s.restartRounds = Settings::MaximumRestartRounds + 1; } },
+    { "restartSteps ", [](Settings & s) { s.restartSteps = 0; } },
+    { "restartSteps ", [](Settings & s) { s.restartSteps = Settings::MaximumRestartSteps + 1; } },
     { "wholeCTFirst (--whole-ct-first): a first registration of the whole CT needs a region",
       [](Settings & s) { s.wholeCTFirst = "mi+gc"; } },
     { "wholeCTFirst (--whole-ct-first): ",

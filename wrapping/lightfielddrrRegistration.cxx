@@ -177,7 +177,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
          const std::string & boxMode, const std::optional<std::string> & roi, const std::optional<py::object> & markers,
          const std::optional<std::string> & method, const std::optional<double> & markerMaxLength, double restarts,
          double boxTaper, const std::optional<Slab> & wholeSlab, const std::optional<std::string> & wholeCTFirst,
-         unsigned int restartRounds)
+         unsigned int restartRounds, unsigned int restartSteps)
 {
   const auto ctRegion = MakeCTRegion(huMin, huMax, ctBox, boxMode, boxTaper);
   CheckTolerance(tolerance);
@@ -316,6 +316,7 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   settings.registrationMethod = method.value_or("");
   settings.restartDegrees = restarts;                // Verify() refuses a bad value, naming restartDegrees
   settings.restartRounds = restartRounds;            // Verify() refuses a bad value, naming restartRounds
+  settings.restartSteps = restartSteps;              // Verify() refuses a bad value, naming restartSteps
   settings.wholeCTFirst = wholeCTFirst.value_or(""); // Verify() refuses an unknown measure or one without a region
   try
   {
@@ -639,6 +640,7 @@ AddRegistration(py::module_ & m)
     "whole_slab"_a = py::none(),
     "whole_ct_first"_a = py::none(),
     "restart_rounds"_a = 1,
+    "restart_steps"_a = 1,
     "Registers a radiograph (rows, columns array on the geometry's detector) to the CT (ct=, ray-cast DRRs), "
     "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
     "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
@@ -666,7 +668,8 @@ AddRegistration(py::module_ & m)
     "whole_ct_first= a measure ('mi+gc'), as --whole-ct-first: the whole CT registered first (with slabs, "
     "whole_slab= or each view's 'whole_slab', computed without a region), its answer starting the region's; the dict "
     "then has whole_ct_first as RESULT.json. restart_rounds= as --restart-rounds: rounds of restarts at most, each "
-    "from the answer the last one kept.");
+    "from the answer the last one kept; restart_steps= as --restart-steps: each round's turns by +/- restarts, 2 "
+    "restarts, ... restart_steps times restarts.");
   py::class_<Tracking>(
     m, "Tracking", "The iterator track() returns: each next() registers the next frame set and returns its dict.")
     .def("__iter__", [](Tracking & t) -> Tracking & { return t; })

@@ -194,6 +194,13 @@ AddRegisterCommand(CLI::App & app)
                  "N: rounds of --restarts at most, each from the answer the last one kept, until one keeps none")
     ->capture_default_str()
     ->check(CLI::Range(1u, itk::RegistrationSettings::MaximumRestartRounds));
+  cmd
+    ->add_option("--restart-steps",
+                 options->settings.restartSteps,
+                 "N: each round of --restarts turns by +/- DEGREES, 2 DEGREES, ..., N DEGREES about each axis (6 N "
+                 "starts)")
+    ->capture_default_str()
+    ->check(CLI::Range(1u, itk::RegistrationSettings::MaximumRestartSteps));
   cmd->add_option("--whole-ct-first",
                   options->settings.wholeCTFirst,
                   "METRIC: register the whole CT first with this measure (mi+gc, say; no --hu-min, --hu-max, "

@@ -104,6 +104,18 @@ class RegisterTest(unittest.TestCase):
             with self.assertRaises(lf.Error) as raised:
                 lf.register(self.xray, self.geometry, slab=self.slab, restarts=1.5, restart_rounds=bad)
             self.assertIn("restartRounds must be from 1 to 10", str(raised.exception))
+        # Steps of restarts, as --restart-steps: the tool's answer to the bit, a cost never above no restarts'.
+        cli, cli_drr = self.cli("register_lf_steps", "--slab", fx.path("slab.nrrd"), "--metric", "gc",
+                                "--restarts", "1.5", "--restart-steps", "2")
+        steps = lf.register(self.xray, self.geometry, slab=self.slab, metric="gc", threads=fx.THREADS,
+                            restarts=1.5, restart_steps=2)
+        self.assertSameResult(steps, cli, cli_drr)
+        self.assertLessEqual(steps["cost"], plain["cost"])
+        self.assertGreater(steps["evaluations"], plain["evaluations"])
+        for bad in (0, 5):
+            with self.assertRaises(lf.Error) as raised:
+                lf.register(self.xray, self.geometry, slab=self.slab, restarts=1.5, restart_steps=bad)
+            self.assertIn("restartSteps must be from 1 to 4", str(raised.exception))
 
     def test_the_couch_correction_undoes_the_pose(self):
         # Head first supine (the fixtures' geometry): LPS = M t with x = X_t, y = -Z_t, z = Y_t; the correction is

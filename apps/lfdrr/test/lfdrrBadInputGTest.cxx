@@ -434,6 +434,8 @@ Matrix()
                    "computed with no HU window" });
   rows.push_back({ "register_restartrounds_zero", regSlab + "--restart-rounds 0", "--restart-rounds", "" });
   rows.push_back({ "register_restartrounds_huge", regSlab + "--restart-rounds 11", "--restart-rounds", "" });
+  rows.push_back({ "register_restartsteps_zero", regSlab + "--restart-steps 0", "--restart-steps", "" });
+  rows.push_back({ "register_restartsteps_huge", regSlab + "--restart-steps 5", "--restart-steps", "" });
   rows.push_back({ "register_wholefirst_noregion",
                    regSlab + "--range 4,4,4,4,4,4 --whole-ct-first mi+gc",
                    "--whole-ct-first",
