@@ -365,7 +365,7 @@ TEST(HostileFiles, AByteOrderMarkDoesNotLoseTheFirstPose)
   const std::vector<PoseType> poses{ { { 1, -2, 0.5, 2, -1, 3 } },
                                      { { 0, 0, 0, 0, 0, 0 } },
                                      { { -3, 1, 2, -1, 4, -2 } } };
-  for (const std::string header : { std::string(), std::string("tx,ty,tz,rx,ry,rz\r\n") })
+  for (const std::string & header : { std::string(), std::string("tx,ty,tz,rx,ry,rz\r\n") })
   {
     WriteText(csv, "\xEF\xBB\xBF" + header + "1,-2,0.5,2,-1,3\r\n0,0,0,0,0,0\r\n-3,1,2,-1,4,-2\r\n");
     const auto read = itk::DRRBatchImageSource::ReadPoses(csv);
