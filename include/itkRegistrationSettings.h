@@ -62,6 +62,17 @@ struct LightFieldDRR_EXPORT RegistrationSettings
    * radiographs the project did not render (docs/BENCHMARKS.md: every two-view detector image within xi 2 %, where
    * MI alone is biased by scatter; on clean line integrals as good as MI). */
   static constexpr const char * DefaultMetricName = "mi+gc";
+  /** The measure with a CT region (a window or a box): "gc". The region's DRR lacks what the radiograph shows
+   * around it, so MI's joint histogram has little to match (12.7 mm off on a breathing chest's bone box, where GC
+   * ends 1.0 mm off; docs/BENCHMARKS.md "The default measure with a CT region"); on a rigid patient GC is as good. */
+  static constexpr const char * RegionDefaultMetricName = "gc";
+  /** What a front end registers with when the user names no measure: RegionDefaultMetricName with a region set,
+   * else DefaultMetricName. */
+  static const char *
+  DefaultMetricNameFor(const CTRegion & region)
+  {
+    return region.IsSet() ? RegionDefaultMetricName : DefaultMetricName;
+  }
 
   //! the similarity measure by its registered name (SimilarityMeasure: "cc", "mi", "gc", or one a program adds)
   std::string    similarity{ "mi" };

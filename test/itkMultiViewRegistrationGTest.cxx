@@ -894,6 +894,15 @@ TEST(RadiographRegistration, SettingsVerifyNamesTheField)
 {
   using Settings = RegistrationType::Settings;
   EXPECT_NO_THROW(Settings{}.Verify());
+  // The front ends' measure when none is named: mi+gc for the whole CT, gc with a window or a box.
+  itk::CTRegion region;
+  EXPECT_STREQ(Settings::DefaultMetricNameFor(region), "mi+gc");
+  region.HUMin = 100.0;
+  EXPECT_STREQ(Settings::DefaultMetricNameFor(region), "gc");
+  region = itk::CTRegion();
+  region.HasBox = true;
+  region.Box = { { -10, -10, -10, 10, 10, 10 } };
+  EXPECT_STREQ(Settings::DefaultMetricNameFor(region), "gc");
   Settings limits;
   limits.stepTolerance = RegistrationType::MinimumStepTolerance;
   limits.maximumIterations = RegistrationType::MaximumIterationsLimit;

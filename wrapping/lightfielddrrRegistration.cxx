@@ -168,7 +168,7 @@ CheckTolerance(const std::vector<double> & tolerance)
 // slab, mask, weight}, ...]).
 py::dict
 Register(const std::optional<py::array> & radiograph, const std::optional<Geometry> & geometry,
-         const std::optional<CT> & ct, const std::optional<Slab> & slab, const std::string & metric,
+         const std::optional<CT> & ct, const std::optional<Slab> & slab, const std::optional<std::string> & metric,
          const std::vector<double> & initialPose, const std::vector<double> & range, const std::optional<int> & threads,
          double stepTolerance, unsigned int maximumIterations, unsigned int corrections,
          const std::optional<py::list> & views, const std::string & xrayType, double i0, bool collimator,
@@ -183,7 +183,8 @@ Register(const std::optional<py::array> & radiograph, const std::optional<Geomet
   CheckTolerance(tolerance);
   std::string                similarity;
   std::optional<std::string> refinementSimilarity;
-  itk::RadiographRegistration::ParseMetricName(metric, similarity, refinementSimilarity);
+  itk::RadiographRegistration::ParseMetricName(
+    metric.value_or(itk::RegistrationSettings::DefaultMetricNameFor(ctRegion)), similarity, refinementSimilarity);
   const auto type = itk::RadiographRegistrationEnums::RadiographFromShortName(xrayType);
   const auto init = ToSix(initialPose, "init");
   const auto r = ToSix(range, "range");
@@ -614,7 +615,7 @@ AddRegistration(py::module_ & m)
     "geometry"_a = py::none(),
     "ct"_a = py::none(),
     "slab"_a = py::none(),
-    "metric"_a = itk::RegistrationSettings::DefaultMetricName,
+    "metric"_a = py::none(),
     "init"_a = std::vector<double>(6, 0.0),
     "range"_a = std::vector<double>(6, 5.0),
     "threads"_a = py::none(),
@@ -645,7 +646,8 @@ AddRegistration(py::module_ & m)
     "its light slab (slab=), or both (light-field DRRs corrected by at most `corrections` rounds of ray casts), "
     "as `lfdrr register`; or several at one pose: views=[{'radiograph': array, 'geometry': g, 'slab': s, "
     "'mask': array (non-zero = use), 'weight': w}, ...]. metric 'mi', 'cc', 'gc' or 'pgc', or two joined by '+' (the "
-    "first run's and the refinement's, 'mi+gc'); xray_type 'intensity' "
+    "first run's and the refinement's, 'mi+gc'; None, the default: 'mi+gc', 'gc' with hu_min, hu_max or ct_box); "
+    "xray_type 'intensity' "
     "converts detector intensities to -ln(I/I0) (i0=0: estimated); collimator=True leaves collimated borders out; "
     "pyramid 'auto' (none within +/-5 mm / 5 deg, '4,2,1' beyond) or binning factors '4,2,1' ending in 1. "
     "Returns a dict with the RESULT.json keys (pose, metric, method, cost, evaluations, iterations, seconds, "

@@ -74,7 +74,7 @@ AddRegisterCommand(CLI::App & app)
     std::string              review;
     unsigned int             reviewSquare = 0;
     std::string              ct;
-    std::string              metric = itk::RegistrationSettings::DefaultMetricName;
+    std::string              metric; // empty: RegistrationSettings::DefaultMetricNameFor the CT region
     std::string              xrayType = "line-integral";
     double                   i0 = 0.0;
     std::string              collimator = "on";
@@ -141,14 +141,14 @@ AddRegisterCommand(CLI::App & app)
                  "With --ct and --slab: ray-cast correction rounds, at most")
     ->capture_default_str()
     ->check(CLI::Range(0u, itk::RadiographRegistration::MaximumNumberOfCorrections));
-  cmd
-    ->add_option(
-      "--metric",
-      options->metric,
-      "Similarity: " + MeasureNames() +
-        "; or two joined by '+', the first run's and the refinement's: mi+gc finds the pose with MI's wide basin "
-        "and refines it with GC, which ignores what the CT lacks")
-    ->capture_default_str();
+  cmd->add_option(
+    "--metric",
+    options->metric,
+    "Similarity: " + MeasureNames() +
+      "; or two joined by '+', the first run's and the refinement's: mi+gc finds the pose with MI's wide basin "
+      "and refines it with GC, which ignores what the CT lacks; default: " +
+      itk::RegistrationSettings::DefaultMetricName + ", " + itk::RegistrationSettings::RegionDefaultMetricName +
+      " with --hu-min, --hu-max, --ct-box or --structure");
   auto * initOption =
     cmd->add_option("--init", options->init, "Initial pose tx,ty,tz,rx,ry,rz (mm, degrees), inside the range")
       ->capture_default_str();
@@ -343,6 +343,10 @@ AddRegisterCommand(CLI::App & app)
     settings.couchToleranceMm = tolerance[0];
     settings.couchToleranceDegrees = tolerance[1];
     settings.ctRegion = options->region.Region(options->ct);
+    if (options->metric.empty())
+    {
+      options->metric = itk::RegistrationSettings::DefaultMetricNameFor(settings.ctRegion);
+    }
     settings.registrationMethod = options->method;
     settings.markerSizeMm = options->markerSize;
     ForOption("--metric", [&]() {

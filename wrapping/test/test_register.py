@@ -230,6 +230,10 @@ class TwoViewsTest(unittest.TestCase):
         python = lf.register(views=views, metric="gc", hu_min=200, whole_ct_first="mi+gc", threads=fx.THREADS)
         self.assertEqual(list(python["pose"]), cli["pose"])
         self.assertEqual(python["evaluations"], cli["evaluations"])
+        # With a CT region and no metric the default is gc (RegistrationSettings::DefaultMetricNameFor).
+        default = lf.register(views=views, hu_min=200, whole_ct_first="mi+gc", threads=fx.THREADS)
+        self.assertEqual(default["metric"], "gc")
+        self.assertEqual(list(default["pose"]), cli["pose"])
         first = dict(python["whole_ct_first"])
         self.assertEqual(first["metric"], "mi+gc")
         for key in ("pose", "region_start", "evaluations", "iterations", "status", "pyramid"):

@@ -785,6 +785,7 @@ TEST_F(CommandLine, RegisterTheBoneInACTBox)
   const auto json = nlohmann::json::parse(ReadText(dir + "/bone.json"));
   EXPECT_EQ(json.at("status"), "ok");
   EXPECT_LT(json.at("xi_percent").get<double>(), 2.0) << json.dump();
+  EXPECT_EQ(json.at("metric"), "gc"); // no --metric with a region: RegistrationSettings::RegionDefaultMetricName
   itk::CTRegion region;
   region.HasBox = true;
   region.Box = { { -40, -40, -40, 40, 40, 40 } };
